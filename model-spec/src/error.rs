@@ -9,7 +9,10 @@ use std::path::{Path, PathBuf};
 /// can tell them apart without parsing messages.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ErrorKind {
-    /// The spec or a propeller file could not be read (no position: line and column are 0).
+    /// The spec or a propeller file could not be read: missing, unreadable, not a regular
+    /// file, or larger than [`crate::MAX_INPUT_BYTES`]. No position (line and column 0),
+    /// except for a propeller file, whose error is located at its `propeller_file` key in
+    /// the spec (field `thruster[k].propeller_file`).
     Io,
     /// Not valid TOML (or not UTF-8).
     Syntax,
@@ -51,6 +54,13 @@ pub enum ErrorKind {
     Conflict,
     /// A value outside its allowed set (unknown DOF name, unknown option, wrong array length).
     InvalidValue,
+    /// Beyond a size limit of the format ([`crate::limits`]): a name too long, too many
+    /// thrusters or too many propeller coefficients.
+    LimitExceeded,
+    /// A quantity derived from finite inputs is not finite (it overflows f64): an entry of
+    /// the mass matrix, the configuration matrix or the restoring forces, a bollard-pull
+    /// coefficient K_T0 / K_Q0, a propeller's coefficient sum, or ρ D⁵.
+    NonFiniteDerived,
 }
 
 /// An invalid or unreadable spec.

@@ -63,6 +63,28 @@
 //! `C_T*(β) = Σ_k AT[k] cos kβ + BT[k] sin kβ`, and C_Q*(β) likewise (see
 //! [`crate::Propeller`]).
 //!
+//! ## Input files and limits
+//! A spec or propeller file must be a regular file (not a directory, FIFO or device) of at
+//! most 16 MiB ([`crate::MAX_INPUT_BYTES`]) of UTF-8 text; [`crate::read_input_file`]
+//! enforces this for every input file. Beyond these sizes a spec is refused
+//! ([`crate::ErrorKind::LimitExceeded`], located at the key):
+//!
+//! | what | limit |
+//! |---|---|
+//! | `name`, `thruster.name` | 64 characters ([`crate::limits::MAX_NAME_LEN`]) |
+//! | a propeller's `name` | 256 characters ([`crate::limits::MAX_LABEL_LEN`]) |
+//! | `[[thruster]]` tables | 64 ([`crate::limits::MAX_THRUSTERS`]) |
+//! | `AT`, `BT`, `AQ`, `BQ` | 64 coefficients each ([`crate::limits::MAX_FOURIER_COEFFICIENTS`]) |
+//!
+//! At these limits `fathom check`, `generate` and `eval` take seconds and well below 1 GB.
+//!
+//! ## JSON Schema
+//! `docs/schema/spec.schema.json` (written by `fathom schema spec`, derived from the parser's
+//! own types) describes every key with its unit; the shipped specs start with
+//! `#:schema ../docs/schema/spec.schema.json` so that TOML editors (taplo, Even Better TOML)
+//! validate and complete them. The schema checks structure and types; the physical rules
+//! below are checked by Fathom only.
+//!
 //! ## Validation (one [`crate::ErrorKind`] each)
 //! Syntax, unknown keys, missing fields, wrong types, non-finite numbers, non-positive
 //! m / W / B / D / ρ / g / max_speed / modelled moments of inertia, inertia matrix not
@@ -70,4 +92,16 @@
 //! unequal-length coefficient arrays, M = M_RB + M_A of the modelled DOFs not symmetric
 //! (relative tolerance 1e-9) or not positive definite, a modelled DOF on which no thruster
 //! acts, a missing propeller file, duplicate or non-identifier names, empty `dofs` or no
-//! thrusters, and mutually exclusive alternatives given together (or neither).
+//! thrusters, mutually exclusive alternatives given together (or neither), sizes beyond the
+//! limits above, and derived quantities that overflow f64 although every input is finite
+//! (m g, W r_g, B r_b, M_RB + M_A, r × e, ρ D⁵, K_T0, K_Q0, the coefficient sums).
+//!
+//! ## Warnings ([`crate::warnings`]; the spec is valid, but this is often a mistake)
+//! W ≠ m g by more than 1 %; m g and B differ by more than a factor 2 (a unit mistake: a mass
+//! in grams); net buoyancy; CG not below CB; a non-zero static roll/pitch moment at level
+//! attitude; mass-matrix coupling to unmodelled DOFs; coefficients of unmodelled DOFs; a
+//! diagonal damping derivative > 0 (adds energy); a diagonal added-mass derivative > 0
+//! (SNAME says negative); no added mass / no damping at all; a configuration matrix of
+//! deficient rank; thrusters that produce force or moment in unmodelled DOFs; a propeller
+//! whose bollard-pull thrust coefficients C_T*(0) (n > 0) and C_T*(π) (n < 0) are not
+//! positive and negative (it cannot reverse; a one-term series is constant) or are zero.

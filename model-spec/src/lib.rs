@@ -16,9 +16,12 @@
 //! ```
 
 mod coefficients;
+mod derived;
 mod error;
 mod fields;
 pub mod format;
+mod input;
+pub mod limits;
 mod locate;
 pub mod model;
 mod names;
@@ -30,6 +33,7 @@ mod warnings;
 
 pub use coefficients::{parse_added_mass_key, parse_damping_key, DampingKey};
 pub use error::{write_located, ErrorKind, SpecError};
+pub use input::{read_input_file, MAX_INPUT_BYTES};
 pub use model::*;
 pub use names::check_identifier;
 pub use propeller::parse_propeller_str;
@@ -42,7 +46,7 @@ use std::path::Path;
 /// Read, resolve and validate the spec at `path`. Propeller files are resolved relative to
 /// the spec's directory. The returned model's `source` is `Some(path)`.
 pub fn load(path: &Path) -> Result<Model, SpecError> {
-    let text = parse::read_text(path)?;
+    let text = read_input_file(path, "spec")?;
     let mut model = parse_str(&text, path)?;
     model.source = Some(path.to_path_buf());
     Ok(model)

@@ -1,10 +1,9 @@
 //! Reading TOML into the [`crate::raw`] structures, and turning every TOML / serde failure
 //! into a located [`SpecError`].
 
-use crate::error::{io_error, ErrorKind, Source, SpecError};
+use crate::error::{ErrorKind, Source, SpecError};
 use crate::locate::{locate, path_at};
 use serde::de::DeserializeOwned;
-use std::path::Path;
 
 /// Parse `src` as TOML and deserialize it into `T`. Syntax errors are
 /// [`ErrorKind::Syntax`]; serde's errors are classified (unknown key, missing field, wrong
@@ -74,25 +73,6 @@ fn serde_error(src: &Source<'_>, e: &toml::de::Error) -> SpecError {
         }
     }
     src.error(kind, span, field, message)
-}
-
-/// Read `path` as UTF-8 text. A missing or unreadable file is [`ErrorKind::Io`]; bytes that
-/// are not UTF-8 are a [`ErrorKind::Syntax`] error at the first bad byte.
-pub(crate) fn read_text(path: &Path) -> Result<String, SpecError> {
-    let bytes =
-        std::fs::read(path).map_err(|e| io_error(path, format!("cannot read file: {e}")))?;
-    String::from_utf8(bytes).map_err(|e| {
-        let valid = e.utf8_error().valid_up_to();
-        let bytes = e.as_bytes();
-        // The valid prefix decodes by construction; positions are computed on it.
-        let prefix = std::str::from_utf8(&bytes[..valid]).unwrap_or_default();
-        Source::new(prefix, path).error(
-            ErrorKind::Syntax,
-            valid..valid,
-            "",
-            "the file is not valid UTF-8",
-        )
-    })
 }
 
 #[cfg(test)]

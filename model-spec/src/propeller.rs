@@ -4,10 +4,12 @@
 //! (the Fourier coefficients of C_T*(β) and C_Q*(β), see [`crate::Propeller`]). Errors inside
 //! a propeller file name that file and its line.
 
-use crate::error::{io_error, ErrorKind, Source, SpecError};
+use crate::error::{ErrorKind, Source, SpecError};
 use crate::fields::finite;
+use crate::input::read_input_file;
+use crate::limits::{MAX_FOURIER_COEFFICIENTS, MAX_LABEL_LEN};
 use crate::model::Propeller;
-use crate::parse::{deserialize, read_text};
+use crate::parse::deserialize;
 use crate::raw::{Numbers, RawPropeller};
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -34,6 +36,15 @@ pub(crate) fn from_raw(
             "the propeller name is empty",
         ));
     }
+    let len = raw.name.get_ref().chars().count();
+    if len > MAX_LABEL_LEN {
+        return Err(src.error(
+            ErrorKind::LimitExceeded,
+            raw.name.span(),
+            at("name"),
+            format!("the propeller name has {len} characters, the limit is {MAX_LABEL_LEN}"),
+        ));
+    }
     let arrays: [(&str, &Numbers); 4] = [
         ("AT", &raw.at),
         ("BT", &raw.bt),
@@ -48,6 +59,18 @@ pub(crate) fn from_raw(
                 arr.span(),
                 at(key),
                 format!("`{key}` is empty: expected the Fourier coefficients for k = 0, 1, …, N−1"),
+            ));
+        }
+        if arr.get_ref().len() > MAX_FOURIER_COEFFICIENTS {
+            return Err(src.error(
+                ErrorKind::LimitExceeded,
+                arr.span(),
+                at(key),
+                format!(
+                    "`{key}` has {} coefficients, the limit is {MAX_FOURIER_COEFFICIENTS} (k = 0 … {})",
+                    arr.get_ref().len(),
+                    MAX_FOURIER_COEFFICIENTS - 1
+                ),
             ));
         }
         let mut v = Vec::with_capacity(arr.get_ref().len());
@@ -115,10 +138,20 @@ pub(crate) fn load_referenced(
             format!("propeller file `{rel}` not found (looked for `{}`, relative to the spec's directory)", path.display()),
         ));
     }
-    if !path.is_file() {
-        return Err(io_error(&path, "the propeller file is not a regular file"));
-    }
-    let text = read_text(&path)?;
+    // An I/O failure is told at the reference (spec line, `thruster[k].propeller_file`);
+    // errors inside the file (syntax, UTF-8, values) are located in the file itself.
+    let text = read_input_file(&path, "propeller file").map_err(|e| {
+        if e.kind == ErrorKind::Io {
+            src.error(
+                ErrorKind::Io,
+                reference.span(),
+                field,
+                format!("propeller file `{}`: {}", path.display(), e.message),
+            )
+        } else {
+            e
+        }
+    })?;
     parse_propeller_str(&text, &path)
 }
 

@@ -7,6 +7,7 @@
 use crate::coefficients::{parse_added_mass_key, parse_damping_key, DampingKey};
 use crate::error::{ErrorKind, Source, SpecError};
 use crate::fields::{finite, positive, square, vec3};
+use crate::limits::{MAX_NAME_LEN, MAX_THRUSTERS};
 use crate::model::*;
 use crate::names::check_identifier;
 use crate::propeller;
@@ -29,6 +30,7 @@ type EntrySpans = HashMap<(usize, usize), (String, Range<usize>)>;
 
 /// Build and validate the model. `base_dir` resolves `propeller_file` references.
 pub(crate) fn build(raw: &RawSpec, src: &Source<'_>, base_dir: &Path) -> Result<Model, SpecError> {
+    name_length(src, &raw.name, "name")?;
     check_identifier(raw.name.get_ref())
         .map_err(|m| src.error(ErrorKind::BadName, raw.name.span(), "name", m))?;
 
@@ -52,6 +54,7 @@ pub(crate) fn build(raw: &RawSpec, src: &Source<'_>, base_dir: &Path) -> Result<
         thrusters,
         options,
     };
+    crate::derived::check(&model, raw, src)?;
     check_mass_matrix(&model, src, raw, inertia_at, &am_spans)?;
     check_controllability(&model, src, &dof_spans)?;
     Ok(model)
@@ -361,12 +364,22 @@ fn thrusters(
             "no thrusters: add at least one `[[thruster]]` table",
         ));
     }
+    let count = list.get_ref().len();
+    if count > MAX_THRUSTERS {
+        return Err(src.error(
+            ErrorKind::LimitExceeded,
+            list.span(),
+            "thruster",
+            format!("{count} thrusters, the limit is {MAX_THRUSTERS}"),
+        ));
+    }
     let mut seen: HashMap<String, usize> = HashMap::new();
     let mut out = Vec::with_capacity(list.get_ref().len());
     for (k, t) in list.get_ref().iter().enumerate() {
         let prefix = format!("thruster[{k}]");
         let r = t.get_ref();
         let name = r.name.get_ref();
+        name_length(src, &r.name, &format!("{prefix}.name"))?;
         check_identifier(name).map_err(|m| {
             src.error(
                 ErrorKind::BadName,
@@ -448,6 +461,20 @@ fn thrusters(
         });
     }
     Ok(out)
+}
+
+/// [`ErrorKind::LimitExceeded`] for a name longer than [`MAX_NAME_LEN`] characters.
+fn name_length(src: &Source<'_>, name: &Spanned<String>, field: &str) -> Result<(), SpecError> {
+    let len = name.get_ref().chars().count();
+    if len > MAX_NAME_LEN {
+        return Err(src.error(
+            ErrorKind::LimitExceeded,
+            name.span(),
+            field,
+            format!("the name has {len} characters, the limit is {MAX_NAME_LEN} (names become Rust identifiers)"),
+        ));
+    }
+    Ok(())
 }
 
 /// Restrict a 6×6 matrix to the modelled DOFs.

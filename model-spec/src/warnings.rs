@@ -6,6 +6,11 @@ use crate::model::*;
 /// Relative mismatch |W − m g| / (m g) above which a warning is given.
 pub const WEIGHT_MISMATCH: f64 = 0.01;
 
+/// Factor by which m·g and the buoyancy B = ρ g ∇ may differ before a warning says the mass
+/// (or the displaced volume) is probably in the wrong unit: a vehicle is near neutral, so
+/// m ≈ ρ ∇ within a few per cent; a mass in grams is off by 1000.
+pub const MASS_BUOYANCY_RATIO: f64 = 2.0;
+
 /// Findings, one sentence each, in a fixed order.
 pub fn warnings(model: &Model) -> Vec<String> {
     let mut out = Vec::new();
@@ -21,6 +26,17 @@ pub fn warnings(model: &Model) -> Vec<String> {
             "weight W = {w} N differs from m·g = {mg:.3} N by {:.2} % (more than {} %)",
             100.0 * (w - mg) / mg,
             100.0 * WEIGHT_MISMATCH
+        ));
+    }
+    // Mass vs. displaced mass ρ∇ = B / g (a mass in grams, a volume in litres).
+    let ratio = mg / b;
+    if ratio > MASS_BUOYANCY_RATIO || ratio < 1.0 / MASS_BUOYANCY_RATIO {
+        let rho = model.environment.water_density;
+        out.push(format!(
+            "the mass m = {} kg is not near the displaced mass ρ∇ = B/g = {:.4} kg (∇ = {:.4e} m³ at ρ = {rho} kg/m³):              m·g/B = {ratio:.4e}; is a value in the wrong unit (grams, litres)?",
+            rb.mass,
+            b / g,
+            b / (rho * g),
         ));
     }
     // Net buoyancy.
@@ -112,6 +128,18 @@ pub fn warnings(model: &Model) -> Vec<String> {
             ));
         }
     }
+    // Added-mass diagonal derivatives are negative in SNAME (X_udot < 0 adds mass).
+    for &d in &model.dofs {
+        let i = d.index();
+        if model.added_mass[i][i] > 0.0 {
+            out.push(format!(
+                "{} = {} > 0: SNAME added-mass derivatives on the diagonal are negative (X_udot < 0 adds mass); \
+                 a positive value removes mass (was M_A's sign given?)",
+                added_mass_name(i, i),
+                model.added_mass[i][i]
+            ));
+        }
+    }
     if model
         .dofs
         .iter()
@@ -134,7 +162,65 @@ pub fn warnings(model: &Model) -> Vec<String> {
             model.n_dof()
         ));
     }
+    thrusters_on_unmodelled_dofs(model, &mut out);
+    propellers(model, &mut out);
     out
+}
+
+/// Force and moment components of the thrusters in DOFs that the spec does not model: the
+/// restricted model drops them, so the real vehicle would also move in those DOFs.
+fn thrusters_on_unmodelled_dofs(model: &Model, out: &mut Vec<String>) {
+    let cols = model.configuration_matrix_full();
+    let mut items = Vec::new();
+    for (t, col) in model.thrusters.iter().zip(&cols) {
+        let parts: Vec<String> = Dof::ALL
+            .iter()
+            .filter(|d| !model.dofs.contains(d))
+            .filter(|d| col[d.index()].abs() > crate::ZERO_ROW_TOLERANCE)
+            .map(|d| {
+                let unit = if d.is_rotational() { " m" } else { "" };
+                format!("{} {:.4}{unit}", d.force_letter(), col[d.index()])
+            })
+            .collect();
+        if !parts.is_empty() {
+            items.push(format!("{} ({})", t.name, parts.join(", ")));
+        }
+    }
+    if !items.is_empty() {
+        out.push(format!(
+            "thrusters produce force or moment per newton of thrust in DOFs the spec does not model, which the model drops: {}",
+            items.join("; ")
+        ));
+    }
+}
+
+/// Propellers that cannot reverse or give no thrust. At bollard pull (V_a = 0) the advance
+/// angle is β = 0 for n > 0 and β = π for n < 0, so the thrust has the sign of C_T*(0)
+/// forward and of C_T*(π) in reverse; a one-term series (C_T* = AT[0]) is the same constant
+/// in both.
+fn propellers(model: &Model, out: &mut Vec<String>) {
+    for t in &model.thrusters {
+        let p = &t.propeller;
+        let (fwd, rev) = (p.ct(0.0), p.ct(std::f64::consts::PI));
+        let scale = p.at.iter().chain(&p.bt).fold(0.0f64, |a, x| a.max(x.abs()));
+        let zero = |x: f64| x.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE);
+        let who = format!("thruster `{}` (propeller `{}`)", t.name, p.name);
+        if scale == 0.0 || (zero(fwd) && zero(rev)) {
+            out.push(format!(
+                "{who} gives zero thrust at bollard pull: C_T*(0) = {fwd:e} and C_T*(π) = {rev:e}"
+            ));
+        } else if fwd * rev >= 0.0 || fwd <= 0.0 {
+            let hint = if p.at.len() == 1 {
+                " (a one-term series C_T* = AT[0] is constant in β)"
+            } else {
+                ""
+            };
+            out.push(format!(
+                "{who} cannot reverse as expected: at bollard pull C_T*(0) = {fwd:.6} (n > 0) and C_T*(π) = {rev:.6} (n < 0) \
+                 should be positive and negative{hint}"
+            ));
+        }
+    }
 }
 
 fn full_mass_matrix(model: &Model) -> [[f64; 6]; 6] {

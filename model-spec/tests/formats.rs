@@ -25,7 +25,7 @@ name = "t"
 position = [-0.5, 0.0, 0.0]
 direction = [1.0, 0.0, 0.0]
 diameter = 0.1
-propeller = { name = "toy", AT = [0.5, 0.1], BT = [0.0, 0.0], AQ = [0.05, 0.01], BQ = [0.0, 0.0] }
+propeller = { name = "toy", AT = [0.1, 0.5], BT = [0.0, 0.0], AQ = [0.05, 0.01], BQ = [0.0, 0.0] }
 "#
     .to_string()
 }
@@ -118,7 +118,7 @@ fn quoted_abs_spelling_of_quadratic_damping() {
 fn propeller_ref_resolves_relative_to_the_spec_directory() {
     let specs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
     let text = base().replace(
-        "propeller = { name = \"toy\", AT = [0.5, 0.1], BT = [0.0, 0.0], AQ = [0.05, 0.01], BQ = [0.0, 0.0] }",
+        "propeller = { name = \"toy\", AT = [0.1, 0.5], BT = [0.0, 0.0], AQ = [0.05, 0.01], BQ = [0.0, 0.0] }",
         "propeller_file = \"propellers/wageningen-b4-70-pd1.0.toml\"",
     );
     let m = parse_str(&text, &specs.join("virtual.toml")).unwrap();
