@@ -28,6 +28,7 @@ mod names;
 mod parse;
 mod propeller;
 mod raw;
+pub mod schema;
 mod validate;
 mod warnings;
 
@@ -37,6 +38,7 @@ pub use input::{read_input_file, MAX_INPUT_BYTES};
 pub use model::*;
 pub use names::check_identifier;
 pub use propeller::parse_propeller_str;
+pub use schema::{spec_schema, spec_schema_json};
 pub use validate::{SYMMETRY_TOLERANCE, UNIT_VECTOR_TOLERANCE, ZERO_ROW_TOLERANCE};
 pub use warnings::{warnings, WEIGHT_MISMATCH};
 

@@ -31,6 +31,8 @@ enum Command {
     Stability(cli::stability::StabilityArgs),
     /// Solve QP thrust allocation, or report the attainable set.
     Allocate(cli::allocate::AllocateArgs),
+    /// Print the JSON Schema of an input format (editor support).
+    Schema(cli::schema::SchemaArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,5 +45,6 @@ fn main() -> ExitCode {
         Command::Simulate(a) => cli::simulate::run(a),
         Command::Stability(a) => cli::stability::run(a),
         Command::Allocate(a) => cli::allocate::run(a),
+        Command::Schema(a) => cli::schema::run(a),
     }
 }

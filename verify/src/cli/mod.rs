@@ -6,6 +6,7 @@ pub mod check;
 pub mod eval;
 pub mod generate;
 pub mod paper;
+pub mod schema;
 pub mod simulate;
 pub mod stability;
 
