@@ -38,7 +38,7 @@ pub use input::{read_input_file, MAX_INPUT_BYTES};
 pub use model::*;
 pub use names::check_identifier;
 pub use propeller::parse_propeller_str;
-pub use schema::{spec_schema, spec_schema_json};
+pub use schema::{propeller_schema, propeller_schema_json, spec_schema, spec_schema_json};
 pub use validate::{SYMMETRY_TOLERANCE, UNIT_VECTOR_TOLERANCE, ZERO_ROW_TOLERANCE};
 pub use warnings::{warnings, WEIGHT_MISMATCH};
 

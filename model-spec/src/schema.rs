@@ -4,12 +4,13 @@
 //! ([`crate::coefficients`]): every SNAME key the parser accepts is listed with its meaning
 //! and unit, and no other key is allowed.
 //!
-//! `fathom schema spec` prints [`spec_schema_json`]; the committed copy is
-//! `docs/schema/spec.schema.json`.
+//! `fathom schema spec` prints [`spec_schema_json`], `fathom schema propeller`
+//! [`propeller_schema_json`] (a propeller file); the committed copies are
+//! `docs/schema/spec.schema.json` and `docs/schema/propeller.schema.json`.
 
 use crate::model::{added_mass_name, linear_damping_name, quadratic_damping_name};
 use crate::model::{FORCE_LETTERS, VELOCITY_LETTERS};
-use crate::raw::{RawAddedMass, RawSpec, SpannedMap};
+use crate::raw::{RawAddedMass, RawPropeller, RawSpec, SpannedMap};
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde_json::{Map, Value};
 use std::borrow::Cow;
@@ -23,7 +24,27 @@ pub fn spec_schema() -> Value {
 /// [`spec_schema`] as pretty-printed JSON with a final newline: the bytes of
 /// `docs/schema/spec.schema.json`.
 pub fn spec_schema_json() -> String {
-    let mut s = serde_json::to_string_pretty(&spec_schema()).unwrap_or_default();
+    pretty(&spec_schema())
+}
+
+/// The JSON Schema (draft-07) of a propeller file: exactly `name`, `AT`, `BT`, `AQ`, `BQ`.
+pub fn propeller_schema() -> Value {
+    let generator = schemars::generate::SchemaSettings::draft07().into_generator();
+    let mut v = generator.into_root_schema_for::<RawPropeller>().to_value();
+    if let Some(o) = v.as_object_mut() {
+        o.insert("title".into(), "Fathom propeller file".into());
+    }
+    v
+}
+
+/// [`propeller_schema`] as pretty-printed JSON with a final newline: the bytes of
+/// `docs/schema/propeller.schema.json`.
+pub fn propeller_schema_json() -> String {
+    pretty(&propeller_schema())
+}
+
+fn pretty(v: &Value) -> String {
+    let mut s = serde_json::to_string_pretty(v).unwrap_or_default();
     s.push('\n');
     s
 }

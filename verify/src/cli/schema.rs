@@ -1,11 +1,13 @@
 //! `fathom schema FORMAT [-o FILE]`: print the JSON Schema (draft-07) of one of Fathom's
 //! input formats, derived from the parser's own types so that it cannot drift from what is
-//! accepted. `spec` is the vehicle spec format ([`model_spec::spec_schema`]).
+//! accepted. `spec` is the vehicle spec format ([`model_spec::spec_schema`]), `propeller` a
+//! propeller file ([`model_spec::propeller_schema`]).
 //!
 //! The committed copies live in `docs/schema/` and are referenced from the shipped TOML
 //! files with taplo's `#:schema ../docs/schema/spec.schema.json` first line. After a format
 //! change, bless them with `cargo run --release -p verify -- schema spec -o
-//! docs/schema/spec.schema.json` (a test compares the committed file with this output).
+//! docs/schema/spec.schema.json` and `… schema propeller -o docs/schema/propeller.schema.json`
+//! (a test compares the committed files with this output).
 //!
 //! Exit code 0, or 2 if the output file cannot be written.
 
@@ -19,6 +21,8 @@ use std::process::ExitCode;
 pub enum SchemaFormat {
     /// The vehicle spec (TOML), `docs/schema/spec.schema.json`.
     Spec,
+    /// A propeller file (TOML), `docs/schema/propeller.schema.json`.
+    Propeller,
 }
 
 impl SchemaFormat {
@@ -26,6 +30,7 @@ impl SchemaFormat {
     pub fn schema_json(self) -> String {
         match self {
             SchemaFormat::Spec => model_spec::spec_schema_json(),
+            SchemaFormat::Propeller => model_spec::propeller_schema_json(),
         }
     }
 }

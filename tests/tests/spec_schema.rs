@@ -1,0 +1,136 @@
+//! The committed JSON Schemas (`docs/schema/`) are what `fathom schema` prints, and every
+//! shipped spec and propeller file validates against them (the TOML converted to a JSON
+//! value, validated with the pure-Rust `boon` validator). Bless after a format change:
+//! `cargo run --release -p verify -- schema spec -o docs/schema/spec.schema.json` and
+//! `cargo run --release -p verify -- schema propeller -o docs/schema/propeller.schema.json`.
+
+use std::path::{Path, PathBuf};
+use verify::cli::schema::SchemaFormat;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn committed(name: &str) -> String {
+    std::fs::read_to_string(root().join("docs/schema").join(name)).unwrap()
+}
+
+/// A compiled schema and its index.
+fn compile(name: &str) -> (boon::Schemas, boon::SchemaIndex) {
+    let value: serde_json::Value = serde_json::from_str(&committed(name)).unwrap();
+    let mut schemas = boon::Schemas::new();
+    let mut compiler = boon::Compiler::new();
+    let url = format!("file:///fathom/docs/schema/{name}");
+    compiler.add_resource(&url, value).unwrap();
+    let index = compiler.compile(&url, &mut schemas).unwrap();
+    (schemas, index)
+}
+
+fn toml_value(text: &str) -> serde_json::Value {
+    toml::from_str::<serde_json::Value>(text).unwrap()
+}
+
+fn tomls(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn committed_schemas_are_what_fathom_schema_prints() {
+    for (format, file) in [
+        (SchemaFormat::Spec, "spec.schema.json"),
+        (SchemaFormat::Propeller, "propeller.schema.json"),
+    ] {
+        assert!(
+            committed(file) == format.schema_json(),
+            "docs/schema/{file} is stale: bless it with `cargo run --release -p verify -- schema {format:?} -o docs/schema/{file}` (lower-case format)"
+        );
+    }
+}
+
+#[test]
+fn every_shipped_spec_validates_and_names_its_schema() {
+    let (schemas, index) = compile("spec.schema.json");
+    let dirs = [
+        (root().join("specs"), "#:schema ../docs/schema/spec.schema.json"),
+        (
+            root().join("examples/embed-model/spec"),
+            "#:schema ../../../docs/schema/spec.schema.json",
+        ),
+    ];
+    let mut n = 0;
+    for (dir, directive) in dirs {
+        for path in tomls(&dir) {
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert_eq!(text.lines().next(), Some(directive), "{}", path.display());
+            // The directive's relative path resolves to the committed schema.
+            let rel = directive.trim_start_matches("#:schema ");
+            assert!(dir.join(rel).is_file(), "{}", path.display());
+            let value = toml_value(&text);
+            if let Err(e) = schemas.validate(&value, index) {
+                panic!("{} does not validate: {e:#}", path.display());
+            }
+            // And Fathom itself accepts it.
+            model_spec::load(&path).unwrap();
+            n += 1;
+        }
+    }
+    assert_eq!(n, 4);
+}
+
+#[test]
+fn every_shipped_propeller_file_validates() {
+    let (schemas, index) = compile("propeller.schema.json");
+    let dir = root().join("specs/propellers");
+    let files = tomls(&dir);
+    assert!(!files.is_empty());
+    for path in files {
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            text.lines().next(),
+            Some("#:schema ../../docs/schema/propeller.schema.json")
+        );
+        let value = toml_value(&text);
+        if let Err(e) = schemas.validate(&value, index) {
+            panic!("{} does not validate: {e:#}", path.display());
+        }
+    }
+}
+
+#[test]
+fn the_schema_rejects_what_the_parser_rejects_structurally() {
+    let (schemas, index) = compile("spec.schema.json");
+    let text = std::fs::read_to_string(root().join("specs/testbed_auv.toml")).unwrap();
+    let ok = toml_value(&text);
+    assert!(schemas.validate(&ok, index).is_ok());
+    let edits = [
+        ("mass = 80.1", "mass = -80.1"),           // exclusiveMinimum 0
+        ("mass = 80.1", "mass = 80.1\nmasss = 1"), // unknown key
+        ("name = \"testbed_auv\"", "name = \"Testbed\""), // not an identifier
+        ("X_udot", "X_udott"),                     // not an SNAME key
+        ("coriolis = \"full\"", "coriolis = \"fossen\""),
+        ("dofs = [\"surge\", \"heave\", \"pitch\"]", "dofs = [\"surge\", \"heave\", \"surge\"]"),
+    ];
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from}");
+        let bad = toml_value(&text.replacen(from, to, 1));
+        assert!(schemas.validate(&bad, index).is_err(), "{to} was accepted");
+        assert!(model_spec::parse_str(&text.replacen(from, to, 1), &root().join("specs/x.toml")).is_err(), "{to}");
+    }
+}
+
+#[test]
+fn sname_keys_carry_meaning_and_units() {
+    let s: serde_json::Value = serde_json::from_str(&committed("spec.schema.json")).unwrap();
+    let d = &s["definitions"];
+    let desc = |t: &str, k: &str| d[t]["properties"][k]["description"].as_str().unwrap().to_string();
+    assert!(desc("AddedMass", "Z_qdot").contains("heave force Z") && desc("AddedMass", "Z_qdot").contains("pitch rate q") && desc("AddedMass", "Z_qdot").contains("kg·m"));
+    assert!(desc("Damping", "M_qq").contains("|q| q") && desc("Damping", "M_qq").contains("kg·m²"));
+    assert!(desc("Damping", "X_u").contains("kg/s"));
+    assert!(desc("RawRigidBody", "mass").contains("kg"));
+}
