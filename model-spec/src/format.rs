@@ -73,17 +73,22 @@
 //! |---|---|
 //! | `name`, `thruster.name` | 64 characters ([`crate::limits::MAX_NAME_LEN`]) |
 //! | a propeller's `name` | 256 characters ([`crate::limits::MAX_LABEL_LEN`]) |
-//! | `[[thruster]]` tables | 64 ([`crate::limits::MAX_THRUSTERS`]) |
+//! | `[[thruster]]` tables | 32 ([`crate::limits::MAX_THRUSTERS`]) |
 //! | `AT`, `BT`, `AQ`, `BQ` | 64 coefficients each ([`crate::limits::MAX_FOURIER_COEFFICIENTS`]) |
 //!
-//! At these limits `fathom check`, `generate` and `eval` take seconds and well below 1 GB.
+//! Code generation time and memory grow about linearly in the thruster count (measured on a
+//! loaded 2-core machine: 10 thrusters 6.5 s / 86 MB, 30 thrusters 22 s / 230 MB for
+//! `fathom generate`; `fathom eval` 0.6 s and 3.1 s, below 20 MB); 64 coefficients per
+//! array take 1.7 s / 27 MB in `generate`.
 //!
 //! ## JSON Schema
 //! `docs/schema/spec.schema.json` (written by `fathom schema spec`, derived from the parser's
 //! own types) describes every key with its unit; the shipped specs start with
 //! `#:schema ../docs/schema/spec.schema.json` so that TOML editors (taplo, Even Better TOML)
-//! validate and complete them. The schema checks structure and types; the physical rules
-//! below are checked by Fathom only.
+//! validate and complete them; propeller files likewise reference
+//! `docs/schema/propeller.schema.json` (`fathom schema propeller`). The schemas check
+//! structure, types, name patterns, limits and signs of required positive values; the
+//! physical rules below are checked by Fathom only.
 //!
 //! ## Validation (one [`crate::ErrorKind`] each)
 //! Syntax, unknown keys, missing fields, wrong types, non-finite numbers, non-positive

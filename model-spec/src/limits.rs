@@ -8,6 +8,6 @@ pub const MAX_NAME_LEN: usize = 64;
 /// Longest propeller name (a free-form label), in characters.
 pub const MAX_LABEL_LEN: usize = 256;
 /// Most thrusters in one spec.
-pub const MAX_THRUSTERS: usize = 64;
+pub const MAX_THRUSTERS: usize = 32;
 /// Most Fourier coefficients per propeller array (`AT`, `BT`, `AQ`, `BQ`; k = 0 … N−1).
 pub const MAX_FOURIER_COEFFICIENTS: usize = 64;

@@ -48,8 +48,8 @@ pub struct RawSpec {
     #[schemars(with = "Option<RawOptions>")]
     pub options: Option<Spanned<RawOptions>>,
     /// The thrusters, one `[[thruster]]` table each, in the order of the columns of B in
-    /// τ = B T (1 to 64).
-    #[schemars(with = "Vec<RawThruster>", length(min = 1, max = 64))]
+    /// τ = B T (1 to 32).
+    #[schemars(with = "Vec<RawThruster>", length(min = 1, max = 32))]
     pub thruster: Spanned<Vec<Spanned<RawThruster>>>,
 }
 
