@@ -57,7 +57,10 @@ fn committed_schemas_are_what_fathom_schema_prints() {
 fn every_shipped_spec_validates_and_names_its_schema() {
     let (schemas, index) = compile("spec.schema.json");
     let dirs = [
-        (root().join("specs"), "#:schema ../docs/schema/spec.schema.json"),
+        (
+            root().join("specs"),
+            "#:schema ../docs/schema/spec.schema.json",
+        ),
         (
             root().join("examples/embed-model/spec"),
             "#:schema ../../../docs/schema/spec.schema.json",
@@ -114,13 +117,20 @@ fn the_schema_rejects_what_the_parser_rejects_structurally() {
         ("name = \"testbed_auv\"", "name = \"Testbed\""), // not an identifier
         ("X_udot", "X_udott"),                     // not an SNAME key
         ("coriolis = \"full\"", "coriolis = \"fossen\""),
-        ("dofs = [\"surge\", \"heave\", \"pitch\"]", "dofs = [\"surge\", \"heave\", \"surge\"]"),
+        (
+            "dofs = [\"surge\", \"heave\", \"pitch\"]",
+            "dofs = [\"surge\", \"heave\", \"surge\"]",
+        ),
     ];
     for (from, to) in edits {
         assert!(text.contains(from), "{from}");
         let bad = toml_value(&text.replacen(from, to, 1));
         assert!(schemas.validate(&bad, index).is_err(), "{to} was accepted");
-        assert!(model_spec::parse_str(&text.replacen(from, to, 1), &root().join("specs/x.toml")).is_err(), "{to}");
+        assert!(
+            model_spec::parse_str(&text.replacen(from, to, 1), &root().join("specs/x.toml"))
+                .is_err(),
+            "{to}"
+        );
     }
 }
 
@@ -128,8 +138,17 @@ fn the_schema_rejects_what_the_parser_rejects_structurally() {
 fn sname_keys_carry_meaning_and_units() {
     let s: serde_json::Value = serde_json::from_str(&committed("spec.schema.json")).unwrap();
     let d = &s["definitions"];
-    let desc = |t: &str, k: &str| d[t]["properties"][k]["description"].as_str().unwrap().to_string();
-    assert!(desc("AddedMass", "Z_qdot").contains("heave force Z") && desc("AddedMass", "Z_qdot").contains("pitch rate q") && desc("AddedMass", "Z_qdot").contains("kg·m"));
+    let desc = |t: &str, k: &str| {
+        d[t]["properties"][k]["description"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert!(
+        desc("AddedMass", "Z_qdot").contains("heave force Z")
+            && desc("AddedMass", "Z_qdot").contains("pitch rate q")
+            && desc("AddedMass", "Z_qdot").contains("kg·m")
+    );
     assert!(desc("Damping", "M_qq").contains("|q| q") && desc("Damping", "M_qq").contains("kg·m²"));
     assert!(desc("Damping", "X_u").contains("kg/s"));
     assert!(desc("RawRigidBody", "mass").contains("kg"));

@@ -20,7 +20,11 @@ pub fn run(text: &str, file: &Path) -> bool {
         Err(e) => {
             if e.kind != model_spec::ErrorKind::Io || e.line > 0 {
                 let lines = text.split('\n').count().max(1);
-                assert!(e.line >= 1 && e.line <= lines, "line {} of {lines}: {e}", e.line);
+                assert!(
+                    e.line >= 1 && e.line <= lines,
+                    "line {} of {lines}: {e}",
+                    e.line
+                );
                 assert!(e.column >= 1, "{e}");
             }
             let _ = e.to_string();
