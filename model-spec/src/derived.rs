@@ -24,7 +24,11 @@ pub(crate) fn check(model: &Model, raw: &RawSpec, src: &Source<'_>) -> Result<()
     };
     let mg = rb.mass * g;
     if !mg.is_finite() {
-        return Err(fail(r.mass.span(), "rigid_body.mass", format!("m·g = {} · {g}", rb.mass)));
+        return Err(fail(
+            r.mass.span(),
+            "rigid_body.mass",
+            format!("m·g = {} · {g}", rb.mass),
+        ));
     }
     let restoring = |w: f64, c: [f64; 3]| c.iter().all(|x| (w * x).is_finite());
     if !restoring(rb.weight, rb.center_of_gravity) || !(rb.weight - rb.buoyancy).is_finite() {
@@ -56,10 +60,7 @@ pub(crate) fn check(model: &Model, raw: &RawSpec, src: &Source<'_>) -> Result<()
             let x = mrb[i][j] + ma[i][j];
             scale = scale.max(x.abs());
             if !x.is_finite() || !scale.is_finite() {
-                let span = raw
-                    .added_mass
-                    .as_ref()
-                    .map_or(r.mass.span(), |a| a.span());
+                let span = raw.added_mass.as_ref().map_or(r.mass.span(), |a| a.span());
                 return Err(fail(
                     span,
                     "added_mass",

@@ -26,7 +26,9 @@ pub fn read_input_file(path: &Path, what: &str) -> Result<String, SpecError> {
         let kind = describe(&meta);
         return Err(io_error(
             path,
-            format!("the {what} is not a regular file (it is {kind}); give the path of a TOML file"),
+            format!(
+                "the {what} is not a regular file (it is {kind}); give the path of a TOML file"
+            ),
         ));
     }
     if meta.len() > MAX_INPUT_BYTES {
@@ -86,7 +88,10 @@ fn decode(bytes: Vec<u8>, path: &Path, what: &str) -> Result<String, SpecError> 
             ErrorKind::Syntax,
             valid..valid,
             "",
-            format!("the {what} is not valid UTF-8 (byte 0x{:02x})", bytes[valid]),
+            format!(
+                "the {what} is not valid UTF-8 (byte 0x{:02x})",
+                bytes[valid]
+            ),
         )
     })
 }

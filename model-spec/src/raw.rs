@@ -8,8 +8,8 @@
 //! attributes give each spanned field its plain type, and the doc comments (with units)
 //! become the schema's descriptions, so the schema cannot drift from the parser.
 
-use serde::de::{Deserializer, MapAccess, Visitor};
 use schemars::JsonSchema;
+use serde::de::{Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 use std::fmt;
 use toml::Spanned;
@@ -21,11 +21,18 @@ pub type Matrix = Spanned<Vec<Numbers>>;
 
 #[derive(Deserialize, Debug, JsonSchema)]
 #[serde(deny_unknown_fields)]
-#[schemars(title = "Fathom vehicle spec", description = "An underwater vehicle for Fathom: SI units, body frame x forward, y starboard, z down, origin CO; angles in radians. Documented in model_spec::format.")]
+#[schemars(
+    title = "Fathom vehicle spec",
+    description = "An underwater vehicle for Fathom: SI units, body frame x forward, y starboard, z down, origin CO; angles in radians. Documented in model_spec::format."
+)]
 pub struct RawSpec {
     /// The vehicle's name, a Rust identifier `[a-z_][a-z0-9_]*` (not a keyword, at most 64
     /// characters): the generated module's name.
-    #[schemars(with = "String", regex(pattern = r"^[a-z_][a-z0-9_]*$"), length(min = 1, max = 64))]
+    #[schemars(
+        with = "String",
+        regex(pattern = r"^[a-z_][a-z0-9_]*$"),
+        length(min = 1, max = 64)
+    )]
     pub name: Spanned<String>,
     /// The modelled DOFs, a non-empty subset without duplicates, in any order (stored in
     /// Fossen's order surge, sway, heave, roll, pitch, yaw).
@@ -222,7 +229,11 @@ pub enum RawCoriolis {
 #[serde(deny_unknown_fields)]
 pub struct RawThruster {
     /// Unique name, a Rust identifier `[a-z_][a-z0-9_]*` of at most 64 characters.
-    #[schemars(with = "String", regex(pattern = r"^[a-z_][a-z0-9_]*$"), length(min = 1, max = 64))]
+    #[schemars(
+        with = "String",
+        regex(pattern = r"^[a-z_][a-z0-9_]*$"),
+        length(min = 1, max = 64)
+    )]
     pub name: Spanned<String>,
     /// Position r of the propeller, m, body frame.
     #[schemars(with = "[f64; 3]")]

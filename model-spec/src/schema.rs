@@ -184,7 +184,10 @@ impl JsonSchema for SpannedMap {
                 props.insert(quadratic_damping_name(f, v), number(description.clone()));
                 props.insert(
                     format!("{fl}_|{vl}|{vl}"),
-                    number(format!("{description} Same as `{}`.", quadratic_damping_name(f, v))),
+                    number(format!(
+                        "{description} Same as `{}`.",
+                        quadratic_damping_name(f, v)
+                    )),
                 );
             }
         }
@@ -217,10 +220,19 @@ mod tests {
         for k in d.keys() {
             assert!(parse_damping_key(k).is_ok(), "{k}");
         }
-        assert!(am["X_udot"]["description"].as_str().unwrap().contains(", kg "));
-        assert!(am["M_qdot"]["description"].as_str().unwrap().contains("kg·m²"));
+        assert!(am["X_udot"]["description"]
+            .as_str()
+            .unwrap()
+            .contains(", kg "));
+        assert!(am["M_qdot"]["description"]
+            .as_str()
+            .unwrap()
+            .contains("kg·m²"));
         assert!(d["X_uu"]["description"].as_str().unwrap().contains("kg/m"));
-        assert!(d["N_r"]["description"].as_str().unwrap().contains("kg·m²/s"));
+        assert!(d["N_r"]["description"]
+            .as_str()
+            .unwrap()
+            .contains("kg·m²/s"));
     }
 
     #[test]
@@ -230,10 +242,19 @@ mod tests {
         let defs = &s["definitions"];
         assert_eq!(s["properties"]["name"]["maxLength"], MAX_NAME_LEN);
         assert_eq!(s["properties"]["thruster"]["maxItems"], MAX_THRUSTERS);
-        assert_eq!(defs["RawThruster"]["properties"]["name"]["maxLength"], MAX_NAME_LEN);
+        assert_eq!(
+            defs["RawThruster"]["properties"]["name"]["maxLength"],
+            MAX_NAME_LEN
+        );
         for k in ["AT", "BT", "AQ", "BQ"] {
-            assert_eq!(defs["RawPropeller"]["properties"][k]["maxItems"], MAX_FOURIER_COEFFICIENTS);
+            assert_eq!(
+                defs["RawPropeller"]["properties"][k]["maxItems"],
+                MAX_FOURIER_COEFFICIENTS
+            );
         }
-        assert_eq!(defs["RawPropeller"]["properties"]["name"]["maxLength"], MAX_LABEL_LEN);
+        assert_eq!(
+            defs["RawPropeller"]["properties"]["name"]["maxLength"],
+            MAX_LABEL_LEN
+        );
     }
 }
