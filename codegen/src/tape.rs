@@ -5,8 +5,10 @@
 //! the constants, then one register per instruction (single assignment). Every instruction
 //! uses the semantics of [`crate::expr::ops`] and the same operand order as the emitted Rust,
 //! so a tape and compiled code agree bit for bit (given the same `sin`/`cos`/`atan2`).
+//! A `sin a` and a `cos a` of the same operand are one `SinCos` instruction (`f64::sin_cos`),
+//! as the emitted code computes them with one `fathom_math::sin_cos` call.
 
-use crate::expr::{absorbed_negations, ops, schedule, Graph, Id, Node};
+use crate::expr::{absorbed_negations, ops, schedule, sincos_partners, Graph, Id, Node};
 use std::collections::HashMap;
 
 /// Why a tape could not be built or run.
@@ -57,6 +59,11 @@ enum Op {
     Sqrt(u32),
     Sin(u32),
     Cos(u32),
+    /// `(sin a, cos a)` into this instruction's register and the next one; the next slot
+    /// holds [`Op::Pair`] and is not executed.
+    SinCos(u32),
+    /// The second register of a [`Op::SinCos`] (skipped by the evaluation loop).
+    Pair,
     Atan2(u32, u32),
     Abs(u32),
     Sign(u32),
@@ -119,9 +126,24 @@ impl Tape {
             Node::Neg(z) => Some(z),
             _ => None,
         };
+        let partners = sincos_partners(g, &order);
         let mut ops_list = Vec::with_capacity(order.len());
         for &id in &order {
-            if skip.contains(&id) {
+            if skip.contains(&id) || reg.contains_key(&id) {
+                // absorbed negation, or the second of a sin/cos pair (already computed)
+                continue;
+            }
+            if let Some(&partner) = partners.get(&id) {
+                let (sin, cos, arg) = match *g.node(id) {
+                    Node::Sin(a) => (id, partner, a),
+                    Node::Cos(a) => (partner, id, a),
+                    _ => unreachable!("sincos_partners pairs sin and cos nodes"),
+                };
+                let dst = first + ops_list.len() as u32;
+                reg.insert(sin, dst);
+                reg.insert(cos, dst + 1);
+                ops_list.push(Op::SinCos(reg[&arg]));
+                ops_list.push(Op::Pair);
                 continue;
             }
             let r = |a: Id| reg[&a];
@@ -225,6 +247,13 @@ impl Tape {
         for (k, op) in self.ops.iter().enumerate() {
             let v = |r: u32| regs[r as usize];
             let value = match *op {
+                Op::SinCos(a) => {
+                    let (s, c) = v(a).sin_cos();
+                    regs[first + k + 1] = c;
+                    s
+                }
+                // written by the SinCos before it
+                Op::Pair => continue,
                 Op::Add(a, b) => v(a) + v(b),
                 Op::Sub(a, b) => v(a) - v(b),
                 Op::NegSub(a, b) => -v(a) - v(b),

@@ -296,7 +296,8 @@ fn emitted_code_is_no_std_with_libm() {
     std::fs::write(
         dir.join("libm.rs"),
         "#![no_std]\npub fn sqrt(x: f64) -> f64 { x }\npub fn sin(x: f64) -> f64 { x }\n\
-         pub fn cos(x: f64) -> f64 { x }\npub fn atan2(y: f64, x: f64) -> f64 { y + x }\n",
+         pub fn cos(x: f64) -> f64 { x }\npub fn atan2(y: f64, x: f64) -> f64 { y + x }\n\
+         pub fn sincos(x: f64) -> (f64, f64) { (x, x) }\n",
     )
     .unwrap();
     rustc(

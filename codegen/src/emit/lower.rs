@@ -2,7 +2,10 @@
 //! instruction selection.
 
 use super::{EmitError, Function, Module, ParamMode, Shape};
-use crate::expr::{absorbed_negations, instruction_counts, schedule, Graph, Id, Node, OpCounts};
+use crate::expr::{
+    absorbed_negations, instruction_counts, libm_counts, schedule, sincos_partners, Graph, Id,
+    LibmCounts, Node, OpCounts,
+};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::{HashMap, HashSet};
@@ -50,6 +53,20 @@ pub(crate) fn math_shim() -> TokenStream {
         }
     };
     let sqrt = transcendental("sqrt", &["x"]);
+    let sin_cos = quote! {
+        /// `(sin x, cos x)` from one call (one argument reduction).
+        #[inline]
+        pub fn sin_cos(x: f64) -> (f64, f64) {
+            #[cfg(feature = "libm")]
+            {
+                libm::sincos(x)
+            }
+            #[cfg(not(feature = "libm"))]
+            {
+                x.sin_cos()
+            }
+        }
+    };
     let sin = transcendental("sin", &["x"]);
     let cos = transcendental("cos", &["x"]);
     let atan2 = transcendental("atan2", &["y", "x"]);
@@ -60,6 +77,7 @@ pub(crate) fn math_shim() -> TokenStream {
             #sqrt
             #sin
             #cos
+            #sin_cos
             #atan2
             /// `|x|` as `if x < 0 { -x } else { x }`.
             #[inline]
@@ -606,26 +624,29 @@ fn new_instructions(g: &Graph, hoisted: &[Id]) -> Vec<Id> {
     order.into_iter().filter(|id| !skip.contains(id)).collect()
 }
 
-/// Per-call operation counts of the emitted functions, and of `Model::new`.
+/// Per-call operation counts of the emitted functions, their math-library calls, and the
+/// operation counts of `Model::new`.
+pub(crate) type Counts = (Vec<(String, OpCounts)>, Vec<(String, LibmCounts)>, OpCounts);
+
+/// Per-call operation counts and math-library calls of the emitted functions, and the
+/// operation counts of `Model::new`.
 pub(crate) fn emitted_counts(
     g: &mut Graph,
     m: &Module,
     mode: ParamMode,
-) -> Result<(Vec<(String, OpCounts)>, OpCounts), EmitError> {
+) -> Result<Counts, EmitError> {
     let plan = plan(g, m, mode)?;
     let g: &Graph = g;
-    let per_fn = plan
-        .functions
-        .iter()
-        .map(|f| {
-            (
-                f.name.clone(),
-                instruction_counts(g, &body_instructions(g, f, &plan.kind)),
-            )
-        })
-        .collect();
+    let mut per_fn = Vec::with_capacity(plan.functions.len());
+    let mut libm = Vec::with_capacity(plan.functions.len());
+    for f in &plan.functions {
+        let body = body_instructions(g, f, &plan.kind);
+        per_fn.push((f.name.clone(), instruction_counts(g, &body)));
+        libm.push((f.name.clone(), libm_counts(g, &body)));
+    }
     Ok((
         per_fn,
+        libm,
         instruction_counts(g, &new_instructions(g, &plan.hoisted)),
     ))
 }
@@ -766,12 +787,7 @@ fn new_tokens(
         scope.atoms.insert(s, Atom::Param(n.clone()));
     }
     let mut stmts = Vec::new();
-    for (k, id) in new_instructions(g, hoisted).into_iter().enumerate() {
-        let rhs = scope.instruction(id, math)?;
-        let t = format_ident!("t{}", k);
-        stmts.push(quote!(let #t = #rhs;));
-        scope.atoms.insert(id, Atom::Local(t));
-    }
+    let_statements(&mut scope, &new_instructions(g, hoisted), "t", math, &mut stmts)?;
     let pre: Vec<TokenStream> = hoisted
         .iter()
         .map(|&h| scope.operand(h))
@@ -785,6 +801,46 @@ fn new_tokens(
         }
     };
     Ok((tokens, hoisted.len()))
+}
+
+/// One single-assignment `let {prefix}k = ..;` per instruction `order[k]`; a `sin a` / `cos a`
+/// pair of one operand becomes one `let ({prefix}i, {prefix}j) = sin_cos(a);` at the first of
+/// the two (`i` the sin's index, `j` the cos's), as [`crate::tape::Tape`] computes it.
+fn let_statements(
+    scope: &mut Scope<'_>,
+    order: &[Id],
+    prefix: &str,
+    math: &TokenStream,
+    stmts: &mut Vec<TokenStream>,
+) -> Result<(), EmitError> {
+    let g = scope.g;
+    let partners = sincos_partners(g, order);
+    let position: HashMap<Id, usize> = order.iter().enumerate().map(|(k, &id)| (id, k)).collect();
+    for (k, &id) in order.iter().enumerate() {
+        if scope.atoms.contains_key(&id) {
+            continue; // the second of a sin/cos pair
+        }
+        if let Some(&partner) = partners.get(&id) {
+            let (sin, cos, arg) = match *g.node(id) {
+                Node::Sin(a) => (id, partner, a),
+                Node::Cos(a) => (partner, id, a),
+                _ => unreachable!("sincos_partners pairs sin and cos nodes"),
+            };
+            let ts = format_ident!("{}{}", prefix, position[&sin]);
+            let tc = format_ident!("{}{}", prefix, position[&cos]);
+            let a = scope.operand(arg)?;
+            let rhs = call(math, "sin_cos", &[a]);
+            stmts.push(quote!(let (#ts, #tc) = #rhs;));
+            scope.atoms.insert(sin, Atom::Local(ts));
+            scope.atoms.insert(cos, Atom::Local(tc));
+            continue;
+        }
+        let rhs = scope.instruction(id, math)?;
+        let t = format_ident!("{}{}", prefix, k);
+        stmts.push(quote!(let #t = #rhs;));
+        scope.atoms.insert(id, Atom::Local(t));
+    }
+    Ok(())
 }
 
 fn function_tokens(
@@ -890,12 +946,7 @@ fn function_tokens(
             stmts.push(quote!(let #local = #arg[#i];));
         }
     }
-    for (k, &id) in order.iter().enumerate() {
-        let rhs = scope.instruction(id, math)?;
-        let t = format_ident!("{}{}", tp, k);
-        stmts.push(quote!(let #t = #rhs;));
-        scope.atoms.insert(id, Atom::Local(t));
-    }
+    let_statements(&mut scope, &order, tp, math, &mut stmts)?;
     let mut atoms = Vec::with_capacity(outs.len());
     if f.output_labels.is_empty() {
         for &o in &outs {

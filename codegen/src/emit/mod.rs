@@ -16,8 +16,8 @@
 //! ([`Graph::substitute`]), so everything parameter-only folds into literals.
 //!
 //! The generated code is `#![no_std]`-compatible: fixed-size arrays only, no allocation, no
-//! `Vec`/`Box`/`unwrap`/`expect`/`panic!`, only constant indices. `sqrt`, `sin`, `cos` and
-//! `atan2` go through a private shim module `fathom_math` that calls `libm` when the
+//! `Vec`/`Box`/`unwrap`/`expect`/`panic!`, only constant indices. `sqrt`, `sin`, `cos`, `sin_cos`
+//! (`sin a` and `cos a` of one operand from one call) and `atan2` go through a private shim module `fathom_math` that calls `libm` when the
 //! including crate's `libm` feature is on and `std`'s methods otherwise (so a `no_std`
 //! build needs that feature); `abs`, `sign`, `min`, `max`, `select` and `powi` are written
 //! out without `std` (semantics of [`crate::expr::ops`]). Floats are printed with Rust's
@@ -30,7 +30,7 @@
 mod lower;
 mod text;
 
-use crate::expr::{dag_counts, tree_counts, Graph, Id, OpCounts};
+use crate::expr::{dag_counts, tree_counts, Graph, Id, LibmCounts, OpCounts};
 use proc_macro2::TokenStream;
 
 /// How parameters enter the generated code.
@@ -291,8 +291,11 @@ pub fn bake_params(g: &mut Graph, params: &[Param], roots: &[Id]) -> Vec<Id> {
 /// subtractions, `powi` as its multiplications), and the one-off cost of `Model::new`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct EmittedCounts {
-    /// `(function name, operations per call)`, in module order.
+    /// `(function name, operations per call)`, in module order (a `sin`/`cos` pair computed
+    /// by one `sin_cos` call counts as two transcendental operations here).
     pub functions: Vec<(String, OpCounts)>,
+    /// `(function name, math-library calls per call)`, in module order.
+    pub libm: Vec<(String, LibmCounts)>,
     /// Operations of `Model::new` (zero in Baked mode).
     pub model_new: OpCounts,
 }
@@ -306,9 +309,10 @@ pub fn emitted_counts(
     m: &Module,
     mode: ParamMode,
 ) -> Result<EmittedCounts, EmitError> {
-    let (functions, model_new) = lower::emitted_counts(g, m, mode)?;
+    let (functions, libm, model_new) = lower::emitted_counts(g, m, mode)?;
     Ok(EmittedCounts {
         functions,
+        libm,
         model_new,
     })
 }

@@ -187,3 +187,88 @@ pub(crate) fn absorbed_negations(g: &Graph, order: &[Id], keep: &[Id]) -> HashSe
     candidates.retain(|id| in_order.contains(id));
     candidates
 }
+
+/// The `sin a` / `cos a` nodes of `order` whose partner (`cos a` / `sin a`, same operand) is
+/// in `order` as well, each mapped to that partner. The emitter and the tape compute such a
+/// pair with one `sin_cos` call, at the position of whichever of the two comes first.
+pub(crate) fn sincos_partners(g: &Graph, order: &[Id]) -> HashMap<Id, Id> {
+    let mut sin_of: HashMap<Id, Id> = HashMap::new();
+    let mut cos_of: HashMap<Id, Id> = HashMap::new();
+    for &id in order {
+        match *g.node(id) {
+            Node::Sin(a) => {
+                sin_of.insert(a, id);
+            }
+            Node::Cos(a) => {
+                cos_of.insert(a, id);
+            }
+            _ => {}
+        }
+    }
+    let mut out = HashMap::new();
+    for (a, &s) in &sin_of {
+        if let Some(&c) = cos_of.get(a) {
+            out.insert(s, c);
+            out.insert(c, s);
+        }
+    }
+    out
+}
+
+/// Calls of the math library (the `fathom_math` shim: `libm`, or `std`'s methods) in a
+/// straight-line program, per function: a `sin`/`cos` pair of one argument is one `sincos`.
+/// `sqrt` is listed apart: on x86-64 and AArch64 it is one hardware instruction
+/// (`sqrtsd`/`fsqrt`), not a library call.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LibmCounts {
+    /// `sqrt` (a hardware instruction on the usual targets).
+    pub sqrt: usize,
+    /// `sin` without a `cos` of the same argument.
+    pub sin: usize,
+    /// `cos` without a `sin` of the same argument.
+    pub cos: usize,
+    /// `sin_cos` (one call for `sin a` and `cos a`).
+    pub sincos: usize,
+    /// `atan2`.
+    pub atan2: usize,
+}
+
+impl LibmCounts {
+    /// Calls of transcendental functions proper: `sin + cos + sincos + atan2` (no `sqrt`).
+    pub fn calls(&self) -> usize {
+        self.sin + self.cos + self.sincos + self.atan2
+    }
+}
+
+impl std::fmt::Display for LibmCounts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} libm calls ({} sincos, {} sin, {} cos, {} atan2) + {} sqrt",
+            self.calls(),
+            self.sincos,
+            self.sin,
+            self.cos,
+            self.atan2,
+            self.sqrt
+        )
+    }
+}
+
+/// The [`LibmCounts`] of exactly the instructions `ids` (as [`instruction_counts`]), pairing
+/// `sin a` with `cos a` as the emitter and the tape do.
+pub(crate) fn libm_counts(g: &Graph, ids: &[Id]) -> LibmCounts {
+    let partners = sincos_partners(g, ids);
+    let mut c = LibmCounts::default();
+    for &id in ids {
+        match g.node(id) {
+            Node::Sqrt(_) => c.sqrt += 1,
+            Node::Atan2(..) => c.atan2 += 1,
+            Node::Sin(_) if partners.contains_key(&id) => c.sincos += 1,
+            Node::Sin(_) => c.sin += 1,
+            Node::Cos(_) if !partners.contains_key(&id) => c.cos += 1,
+            _ => {}
+        }
+    }
+    c
+}

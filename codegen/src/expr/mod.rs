@@ -31,6 +31,16 @@
 //!   `abs(abs x) = abs x`, `abs(−x) = abs x`, `abs(powi(x, 2k)) = powi(x, 2k)`,
 //!   `sign(sign x) = sign x`, `sin(−x) = −sin x`, `cos(−x) = cos x`, `min(x, x) = x`,
 //!   `select(c, a, a) = a`, `select(const, a, b)` picks a branch.
+//! * Trigonometry of an angle given as `atan2(y, x)` is algebra (no transcendental call):
+//!   `cos(atan2(y, x)) = select(r², x/√r², 1)` and `sin(atan2(y, x)) = select(r², y/√r², 0)`
+//!   with `r² = x² + y²`. At the origin the select gives the values of `cos(atan2(0, 0)) =
+//!   cos 0 = 1` and `sin(atan2(0, 0)) = sin 0 = 0` (the select is left out when `x` or `y` is a
+//!   nonzero constant). Exact for finite `r²` (overflow beyond |x|, |y| ≈ 1.3e154 is not
+//!   guarded); it differs from the libm composition by rounding only (a few ulps). Multiples
+//!   `cos kβ`, `sin kβ` need no rule of their own: the four-quadrant propeller builds them by
+//!   the angle-addition recurrence from `cos β`, `sin β`. The derivative of the new form
+//!   follows from the rules below: at the origin `d select = select(r², ·, 0) = 0`, the same
+//!   convention as `d atan2` there.
 //! * **Assumes finite operands:** `x·0 = 0`, `0/x = 0`, `x − x = 0`, `c₁x + c₂x = (c₁+c₂)x`
 //!   (with `x + x = 2x`), i.e. these are exact for every finite `x` (and `x ≠ 0` for `0/x`)
 //!   but hide a NaN/∞ that `x` might carry. `x/x` is *not* simplified (unsafe at 0).
@@ -64,8 +74,8 @@ mod eval;
 pub mod ops;
 mod simplify;
 
-pub(crate) use count::{absorbed_negations, instruction_counts};
-pub use count::{dag_counts, schedule, tree_counts, OpCounts};
+pub(crate) use count::{absorbed_negations, instruction_counts, libm_counts, sincos_partners};
+pub use count::{dag_counts, schedule, tree_counts, LibmCounts, OpCounts};
 
 use std::collections::HashMap;
 

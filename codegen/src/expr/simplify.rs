@@ -285,6 +285,9 @@ impl Graph {
             let s = self.sin(x);
             return self.neg(s);
         }
+        if let Node::Atan2(y, x) = *self.node(a) {
+            return self.atan2_leg(y, x, y, 0.0);
+        }
         self.intern(Node::Sin(a))
     }
 
@@ -298,7 +301,29 @@ impl Graph {
         if let Node::Neg(x) = *self.node(a) {
             return self.cos(x);
         }
+        if let Node::Atan2(y, x) = *self.node(a) {
+            return self.atan2_leg(y, x, x, 1.0);
+        }
         self.intern(Node::Cos(a))
+    }
+
+    /// `leg / √(x² + y²)` for `cos(atan2(y, x))` (`leg = x`, `at_origin = 1`) or
+    /// `sin(atan2(y, x))` (`leg = y`, `at_origin = 0`), as
+    /// `select(x² + y², leg / √(x² + y²), at_origin)`: the value of cos(atan2(0, 0)) =
+    /// cos 0 = 1 and sin(atan2(0, 0)) = sin 0 = 0 at the origin. The select is omitted when
+    /// `x` or `y` is a nonzero constant (then `x² + y² > 0`). Assumes `x² + y²` finite.
+    fn atan2_leg(&mut self, y: Id, x: Id, leg: Id, at_origin: f64) -> Id {
+        let x2 = self.powi(x, 2);
+        let y2 = self.powi(y, 2);
+        let r2 = self.add(x2, y2);
+        let r = self.sqrt(r2);
+        let q = self.div(leg, r);
+        let nonzero_const = |g: &Graph, v: Id| g.as_const(v).is_some_and(|c| c != 0.0);
+        if nonzero_const(self, x) || nonzero_const(self, y) {
+            return q;
+        }
+        let k = self.constant(at_origin);
+        self.select(r2, q, k)
     }
 
     /// `atan2(y, x)`.

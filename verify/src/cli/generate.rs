@@ -112,6 +112,10 @@ fn stats(args: &GenerateArgs) -> ExitCode {
         "",
         row(&emitted.model_new)
     );
+    println!("math-library calls per call of the emitted code (a sin/cos pair of one argument is one sincos)");
+    for (name, c) in &emitted.libm {
+        println!("{name:<22} {c}");
+    }
     ExitCode::SUCCESS
 }
 
