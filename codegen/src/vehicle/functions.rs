@@ -204,6 +204,7 @@ pub fn module(sys: &VehicleSystem) -> Module {
             output_labels: vec![],
         },
     ];
+    let n_arg_vec = n_arg;
     let n_arg = Arg {
         name: "n".into(),
         symbols: vec![sys.n_scalar],
@@ -256,6 +257,42 @@ pub fn module(sys: &VehicleSystem) -> Module {
             output_labels: vec![],
         });
     }
+    // Fused functions: one CSE'd schedule for several outputs (shared subexpressions computed
+    // once; each output bit-identical to the function that computes it alone).
+    for (t, o) in m.thrusters.iter().zip(&sys.thrusters) {
+        functions.push(Function {
+            name: format!("thrust_and_dthrust_{}", t.name),
+            doc: format!(
+                "Thrust and its exact partial derivatives in one pass: (T in N, as \
+                 `thrust_{0}`; ∂T/∂n in N·s and ∂T/∂V_a in N·s/m, as `dthrust_{0}`) of \
+                 thruster `{0}` at n rev/s and inflow va m/s (Eqs. 9–12; at n = V_a = 0 the \
+                 derivatives are those of `dthrust_{0}`).",
+                t.name
+            ),
+            args: vec![n_arg.clone(), va_arg.clone()],
+            output: Shape::Tuple(vec![
+                Shape::Scalar(o.thrust),
+                Shape::Scalar(o.dthrust_dn),
+                Shape::Scalar(o.dthrust_dva),
+            ]),
+            output_labels: vec![],
+        });
+    }
+    functions.push(Function {
+        name: "xdot_and_jacobians".into(),
+        doc: format!(
+            "ẋ = f(x, n) and its exact Jacobians in one pass: (ẋ as `xdot`, {ns}; ∂f/∂x as \
+             `dfdx`, {ns}×{ns}; ∂f/∂n as `dfdn`, {ns}×{nt}), from one CSE'd schedule.\n\n\
+             {io}; {n_in}."
+        ),
+        args: vec![x_arg.clone(), n_arg_vec.clone()],
+        output: Shape::Tuple(vec![
+            vector(&sys.xdot),
+            matrix(&sys.dfdx),
+            matrix(&sys.dfdn),
+        ]),
+        output_labels: vec![],
+    });
 
     Module {
         name: m.name.clone(),
@@ -346,6 +383,7 @@ fn items(sys: &VehicleSystem) -> Vec<TokenStream> {
     let thrust_arms = arms("thrust");
     let torque_arms = arms("torque");
     let dthrust_arms = arms("dthrust");
+    let fused_arms = arms("thrust_and_dthrust");
     let fp = crate::fingerprint::fingerprint(m);
     vec![
         quote! {
@@ -382,6 +420,10 @@ fn items(sys: &VehicleSystem) -> Vec<TokenStream> {
                 /// (∂T/∂n, ∂T/∂V_a) of thruster `k`; NaN for a bad index.
                 pub fn dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64) {
                     match k { #dthrust_arms _ => (f64::NAN, f64::NAN) }
+                }
+                /// (T, ∂T/∂n, ∂T/∂V_a) of thruster `k` in one pass; NaN for a bad index.
+                pub fn thrust_and_dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64, f64) {
+                    match k { #fused_arms _ => (f64::NAN, f64::NAN, f64::NAN) }
                 }
             }
         },

@@ -1,0 +1,110 @@
+//! The hand-written nalgebra testbed (the model bench's baseline) computes the same ẋ, ∂f/∂x
+//! and ∂f/∂n as the generated code, to ~1e-12; and the fused generated functions equal the
+//! separate ones bit for bit.
+
+use fathom_tests::nalgebra_testbed::NalgebraTestbed;
+use generated::{testbed_auv, testbed_auv_baked};
+use nalgebra::{Vector3, Vector6};
+
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        // xorshift64*
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let u = (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * u
+    }
+}
+
+fn state(rng: &mut Rng) -> ([f64; 6], [f64; 3]) {
+    let mut x = [0.0; 6];
+    for v in &mut x {
+        *v = rng.uniform(-1.5, 1.5);
+    }
+    let n = [
+        rng.uniform(-80.0, 80.0),
+        rng.uniform(-80.0, 80.0),
+        rng.uniform(-80.0, 80.0),
+    ];
+    (x, n)
+}
+
+/// |a − b| ≤ 1e-12 · max(1, max |b| over the output), entry by entry.
+fn close(what: &str, a: &[f64], b: &[f64]) {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-12 * scale,
+            "{what}[{i}]: nalgebra {x} vs generated {y} (scale {scale})"
+        );
+    }
+}
+
+#[test]
+fn nalgebra_testbed_agrees_with_generated_code() {
+    let na = NalgebraTestbed::paper();
+    let m = testbed_auv::Model::nominal();
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    for _ in 0..500 {
+        let (x, n) = state(&mut rng);
+        let (xv, nv) = (Vector6::from_row_slice(&x), Vector3::from_row_slice(&n));
+        close("xdot", na.xdot(&xv, &nv).as_slice(), &m.xdot(&x, &n));
+        // nalgebra is column-major: compare through the transpose's slice (row-major)
+        close(
+            "dfdx",
+            na.dfdx(&xv, &nv).transpose().as_slice(),
+            m.dfdx(&x, &n).as_flattened(),
+        );
+        close(
+            "dfdn",
+            na.dfdn(&xv, &nv).transpose().as_slice(),
+            m.dfdn(&x, &n).as_flattened(),
+        );
+        let (t, dn, dva) = na.thrust_and_derivatives(n[1], x[4]);
+        close(
+            "thrust_and_dthrust_vf",
+            &[t, dn, dva],
+            &{
+                let (a, b, c) = m.thrust_and_dthrust_vf(n[1], x[4]);
+                [a, b, c]
+            },
+        );
+    }
+}
+
+#[test]
+fn fused_functions_equal_the_separate_ones_bit_for_bit() {
+    let mut rng = Rng(17);
+    let (b, r) = (
+        testbed_auv_baked::Model::nominal(),
+        testbed_auv::Model::nominal(),
+    );
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for k in 0..300 {
+        let (mut x, mut n) = state(&mut rng);
+        if k == 0 {
+            // the origin of every thruster's (V_a, 0.7πnD): the select conventions
+            x = [0.0; 6];
+            n = [0.0; 3];
+        }
+        let (f, fx, fn_) = b.xdot_and_jacobians(&x, &n);
+        assert_eq!(bits(&f), bits(&b.xdot(&x, &n)));
+        assert_eq!(bits(fx.as_flattened()), bits(b.dfdx(&x, &n).as_flattened()));
+        assert_eq!(bits(fn_.as_flattened()), bits(b.dfdn(&x, &n).as_flattened()));
+        let (f, fx, fn_) = r.xdot_and_jacobians(&x, &n);
+        assert_eq!(bits(&f), bits(&r.xdot(&x, &n)));
+        assert_eq!(bits(fx.as_flattened()), bits(r.dfdx(&x, &n).as_flattened()));
+        assert_eq!(bits(fn_.as_flattened()), bits(r.dfdn(&x, &n).as_flattened()));
+        for (kt, va) in [(0, x[3]), (1, x[4]), (2, x[5])] {
+            let (t, dn, dva) = b.thrust_and_dthrust(kt, n[kt], va);
+            let (d1, d2) = b.dthrust(kt, n[kt], va);
+            assert_eq!(
+                bits(&[t, dn, dva]),
+                bits(&[b.thrust(kt, n[kt], va), d1, d2])
+            );
+        }
+    }
+}
