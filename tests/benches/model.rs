@@ -23,21 +23,39 @@ fn bench(c: &mut Criterion) {
     let (xv, nv) = (Vector6::from_row_slice(&X), Vector3::from_row_slice(&N));
 
     let mut g = c.benchmark_group("testbed_xdot");
-    g.bench_function("baked", |b| b.iter(|| baked.xdot(black_box(&X), black_box(&N))));
-    g.bench_function("runtime", |b| b.iter(|| runtime.xdot(black_box(&X), black_box(&N))));
-    g.bench_function("nalgebra", |b| b.iter(|| na.xdot(black_box(&xv), black_box(&nv))));
+    g.bench_function("baked", |b| {
+        b.iter(|| baked.xdot(black_box(&X), black_box(&N)))
+    });
+    g.bench_function("runtime", |b| {
+        b.iter(|| runtime.xdot(black_box(&X), black_box(&N)))
+    });
+    g.bench_function("nalgebra", |b| {
+        b.iter(|| na.xdot(black_box(&xv), black_box(&nv)))
+    });
     g.finish();
 
     let mut g = c.benchmark_group("testbed_dfdx");
-    g.bench_function("baked", |b| b.iter(|| baked.dfdx(black_box(&X), black_box(&N))));
-    g.bench_function("runtime", |b| b.iter(|| runtime.dfdx(black_box(&X), black_box(&N))));
-    g.bench_function("nalgebra", |b| b.iter(|| na.dfdx(black_box(&xv), black_box(&nv))));
+    g.bench_function("baked", |b| {
+        b.iter(|| baked.dfdx(black_box(&X), black_box(&N)))
+    });
+    g.bench_function("runtime", |b| {
+        b.iter(|| runtime.dfdx(black_box(&X), black_box(&N)))
+    });
+    g.bench_function("nalgebra", |b| {
+        b.iter(|| na.dfdx(black_box(&xv), black_box(&nv)))
+    });
     g.finish();
 
     let mut g = c.benchmark_group("testbed_dfdn");
-    g.bench_function("baked", |b| b.iter(|| baked.dfdn(black_box(&X), black_box(&N))));
-    g.bench_function("runtime", |b| b.iter(|| runtime.dfdn(black_box(&X), black_box(&N))));
-    g.bench_function("nalgebra", |b| b.iter(|| na.dfdn(black_box(&xv), black_box(&nv))));
+    g.bench_function("baked", |b| {
+        b.iter(|| baked.dfdn(black_box(&X), black_box(&N)))
+    });
+    g.bench_function("runtime", |b| {
+        b.iter(|| runtime.dfdn(black_box(&X), black_box(&N)))
+    });
+    g.bench_function("nalgebra", |b| {
+        b.iter(|| na.dfdn(black_box(&xv), black_box(&nv)))
+    });
     g.finish();
 
     let mut g = c.benchmark_group("testbed_xdot_and_jacobians");

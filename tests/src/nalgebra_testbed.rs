@@ -58,7 +58,9 @@ impl NalgebraTestbed {
             -p.m * p.x_g - p.m_wdot,
             p.i_yy - p.m_qdot,
         );
-        let m_inv = m.try_inverse().expect("the testbed mass matrix is invertible");
+        let m_inv = m
+            .try_inverse()
+            .expect("the testbed mass matrix is invertible");
         let b = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, -1.0, 0.0, p.l_vf, p.l_va);
         let s = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, p.l_vf, 0.0, -1.0, p.l_va);
         let k_thrust = std::f64::consts::PI / 8.0 * p.rho * p.d_prop * p.d_prop;
@@ -188,7 +190,11 @@ impl NalgebraTestbed {
     }
 
     /// (∂T_k/∂n_k, ∂T_k/∂V_a,k) of the three thrusters.
-    fn thrust_derivatives(&self, x: &Vector6<f64>, n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    fn thrust_derivatives(
+        &self,
+        x: &Vector6<f64>,
+        n: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let va = self.s * Self::nu(x);
         let mut dn = Vector3::zeros();
         let mut dva = Vector3::zeros();

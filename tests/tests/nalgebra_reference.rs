@@ -64,14 +64,10 @@ fn nalgebra_testbed_agrees_with_generated_code() {
             m.dfdn(&x, &n).as_flattened(),
         );
         let (t, dn, dva) = na.thrust_and_derivatives(n[1], x[4]);
-        close(
-            "thrust_and_dthrust_vf",
-            &[t, dn, dva],
-            &{
-                let (a, b, c) = m.thrust_and_dthrust_vf(n[1], x[4]);
-                [a, b, c]
-            },
-        );
+        close("thrust_and_dthrust_vf", &[t, dn, dva], &{
+            let (a, b, c) = m.thrust_and_dthrust_vf(n[1], x[4]);
+            [a, b, c]
+        });
     }
 }
 
@@ -93,11 +89,17 @@ fn fused_functions_equal_the_separate_ones_bit_for_bit() {
         let (f, fx, fn_) = b.xdot_and_jacobians(&x, &n);
         assert_eq!(bits(&f), bits(&b.xdot(&x, &n)));
         assert_eq!(bits(fx.as_flattened()), bits(b.dfdx(&x, &n).as_flattened()));
-        assert_eq!(bits(fn_.as_flattened()), bits(b.dfdn(&x, &n).as_flattened()));
+        assert_eq!(
+            bits(fn_.as_flattened()),
+            bits(b.dfdn(&x, &n).as_flattened())
+        );
         let (f, fx, fn_) = r.xdot_and_jacobians(&x, &n);
         assert_eq!(bits(&f), bits(&r.xdot(&x, &n)));
         assert_eq!(bits(fx.as_flattened()), bits(r.dfdx(&x, &n).as_flattened()));
-        assert_eq!(bits(fn_.as_flattened()), bits(r.dfdn(&x, &n).as_flattened()));
+        assert_eq!(
+            bits(fn_.as_flattened()),
+            bits(r.dfdn(&x, &n).as_flattened())
+        );
         for (kt, va) in [(0, x[3]), (1, x[4]), (2, x[5])] {
             let (t, dn, dva) = b.thrust_and_dthrust(kt, n[kt], va);
             let (d1, d2) = b.dthrust(kt, n[kt], va);

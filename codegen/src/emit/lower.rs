@@ -787,7 +787,13 @@ fn new_tokens(
         scope.atoms.insert(s, Atom::Param(n.clone()));
     }
     let mut stmts = Vec::new();
-    let_statements(&mut scope, &new_instructions(g, hoisted), "t", math, &mut stmts)?;
+    let_statements(
+        &mut scope,
+        &new_instructions(g, hoisted),
+        "t",
+        math,
+        &mut stmts,
+    )?;
     let pre: Vec<TokenStream> = hoisted
         .iter()
         .map(|&h| scope.operand(h))
