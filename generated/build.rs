@@ -7,6 +7,7 @@ fn main() {
         .spec(format!("{specs}/testbed_auv.toml"))
         .spec_baked(format!("{specs}/testbed_auv.toml"), "testbed_auv_baked")
         .spec(format!("{specs}/bluerov2_heavy.toml"))
+        .registry()
         .compile();
     if let Err(e) = result {
         // A build script reports failure by exiting non-zero with a message.

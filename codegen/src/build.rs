@@ -12,6 +12,11 @@
 //! // lib.rs
 //! // include!(concat!(env!("OUT_DIR"), "/fathom_models.rs"));
 //! ```
+//!
+//! Every emitted `Model` implements `fathom_plant::Plant`, so the including crate depends on
+//! `fathom-plant`. With [`Builder::registry`] the file also lists its modules (`COMPILED`) and,
+//! when the including crate's `std` feature is on, `compiled(fingerprint)` returns the model
+//! of a spec by its fingerprint as a `Box<dyn fathom_plant::Plant>`.
 
 use crate::emit::{self, ParamMode};
 use crate::vehicle::{self, VehicleError};
@@ -52,6 +57,7 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     file_name: Option<String>,
     emit_rerun: bool,
+    registry: bool,
 }
 
 impl Builder {
@@ -91,6 +97,15 @@ impl Builder {
         self.file_name = Some(name.into());
         self
     }
+    /// Also emit the registry of the generated modules: `COMPILED`, a list of (module name,
+    /// spec fingerprint, runtime parameters?), and (with the including crate's `std` feature)
+    /// `compiled(fingerprint) -> Option<Box<dyn fathom_plant::Plant>>`, the model of the spec
+    /// with that fingerprint at its nominal parameters, preferring a runtime-parameter module
+    /// over a baked one.
+    pub fn registry(mut self) -> Self {
+        self.registry = true;
+        self
+    }
     /// Whether to print `cargo:rerun-if-changed` lines (default true).
     pub fn emit_rerun_if_changed(mut self, yes: bool) -> Self {
         self.emit_rerun = yes;
@@ -102,6 +117,7 @@ impl Builder {
         let mut read = Vec::new();
         let mut modules = Vec::new();
         let mut graphs = Vec::new();
+        let mut fingerprints = Vec::new();
         for e in &self.entries {
             let model = model_spec::load(&e.path)?;
             read.push(e.path.clone());
@@ -116,10 +132,11 @@ impl Builder {
                 path: e.path.clone(),
                 source,
             })?;
-            let mut module = vehicle::module(&sys);
+            let mut module = vehicle::compiled_module(&sys, e.mode);
             if let Some(name) = &e.module {
                 module.name = name.clone();
             }
+            fingerprints.push(crate::fingerprint::fingerprint(&model));
             graphs.push(sys.graph);
             modules.push((module, e.mode));
         }
@@ -132,6 +149,14 @@ impl Builder {
             })?;
             out.push_str(&src);
             out.push('\n');
+        }
+        if self.registry {
+            let entries: Vec<(&str, &str, bool)> = modules
+                .iter()
+                .zip(&fingerprints)
+                .map(|((m, mode), fp)| (m.name.as_str(), fp.as_str(), *mode == ParamMode::Runtime))
+                .collect();
+            out.push_str(&registry_source(&entries));
         }
         Ok((out, read))
     }
@@ -160,6 +185,44 @@ impl Builder {
         }
         Ok(path)
     }
+}
+
+/// The registry of `entries` (module, fingerprint, runtime?): `COMPILED` and `compiled`.
+fn registry_source(entries: &[(&str, &str, bool)]) -> String {
+    let mut s = String::from(
+        "/// The modules of this file: (module name, spec fingerprint, runtime parameters?).\n",
+    );
+    s.push_str(&format!(
+        "pub const COMPILED: [(&str, &str, bool); {}] = [\n",
+        entries.len()
+    ));
+    for (m, fp, rt) in entries {
+        s.push_str(&format!("    ({m:?}, {fp:?}, {rt}),\n"));
+    }
+    s.push_str("];\n\n");
+    s.push_str(
+        "/// The compiled model of the spec with `fingerprint` (`codegen::fingerprint`) at its\n\
+         /// nominal parameters, or `None` when no module was generated from that spec. A\n\
+         /// runtime-parameter module is preferred over a baked one.\n\
+         #[allow(unexpected_cfgs)]\n\
+         #[cfg(feature = \"std\")]\n\
+         pub fn compiled(fingerprint: &str) -> Option<::std::boxed::Box<dyn ::fathom_plant::Plant>> {\n    \
+         match fingerprint {\n",
+    );
+    let mut seen: Vec<&str> = Vec::new();
+    let mut ordered: Vec<&(&str, &str, bool)> = entries.iter().filter(|e| e.2).collect();
+    ordered.extend(entries.iter().filter(|e| !e.2));
+    for (m, fp, _) in ordered {
+        if seen.contains(fp) {
+            continue;
+        }
+        seen.push(fp);
+        s.push_str(&format!(
+            "        {fp:?} => Some(::std::boxed::Box::new({m}::Model::nominal())),\n"
+        ));
+    }
+    s.push_str("        _ => None,\n    }\n}\n");
+    s
 }
 
 const HEADER: &str =

@@ -4,6 +4,11 @@
 //! - [`testbed_auv_baked`]: the same with the parameters baked in as constants.
 //! - [`bluerov2_heavy`]: a 6-DOF vehicle with 8 thrusters, runtime parameters.
 //!
+//! Every `Model` implements [`fathom_plant::Plant`]; [`COMPILED`] lists the modules and (with
+//! the default `std` feature) `compiled(fingerprint)` returns the model of a spec by its
+//! fingerprint (`codegen::fingerprint`), so a tool finds the compiled code of any spec listed
+//! in `build.rs` without naming it.
+//!
 //! `#![no_std]` with `default-features = false, features = ["libm"]`.
 #![cfg_attr(not(feature = "std"), no_std)]
 

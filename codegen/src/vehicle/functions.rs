@@ -1,389 +1,570 @@
-//! The generated functions of one vehicle: names, argument order, documentation.
+//! THE table of generated functions: name, inputs, output shape (in terms of nd, ns, nt),
+//! documentation, equation, and how the outputs are taken from the [`VehicleSystem`].
+//!
+//! Everything else is derived from [`FUNCTIONS`]:
+//! - the emitter's functions of a vehicle module ([`super::module`]) and its
+//!   `impl fathom_plant::Plant for Model` ([`super::module::plant_items`]);
+//! - the interpreter's tapes and its `Plant` implementation ([`crate::interp`]);
+//! - the generated-function part of the `fathom_plant::Plant` trait and its index-dispatch
+//!   macro ([`super::plant_source`], checked byte for byte by the `golden` test).
+//!
+//! Adding a generated function: one entry here (plus its equations in [`VehicleSystem`]),
+//! then `FATHOM_BLESS=1 cargo test --release -p codegen --test golden`.
 
 use super::VehicleSystem;
-use crate::emit::{Arg, Function, Module, Shape};
-use proc_macro2::{Literal, TokenStream};
-use quote::{format_ident, quote};
+use crate::emit::Shape;
+use crate::expr::Id;
 
-fn vector(ids: &[crate::expr::Id]) -> Shape {
+/// A size in terms of the model's dimensions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dim {
+    /// Modelled DOFs `nd`.
+    Nd,
+    /// States `ns = 2·nd`.
+    Ns,
+    /// Thrusters `nt`.
+    Nt,
+    /// `nd²` (flattened nd×nd matrices, row `i·nd + j`).
+    NdNd,
+}
+
+impl Dim {
+    /// The size for a model with `nd` DOFs and `nt` thrusters.
+    pub fn size(self, nd: usize, nt: usize) -> usize {
+        match self {
+            Dim::Nd => nd,
+            Dim::Ns => 2 * nd,
+            Dim::Nt => nt,
+            Dim::NdNd => nd * nd,
+        }
+    }
+    /// The symbol used in docs (`nd`, `ns`, `nt`, `nd²`).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Dim::Nd => "nd",
+            Dim::Ns => "ns",
+            Dim::Nt => "nt",
+            Dim::NdNd => "nd·nd",
+        }
+    }
+}
+
+/// An input of a generated function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    /// The state x = [η; ν] (ns).
+    X,
+    /// Propeller speeds n, rev/s (nt).
+    N,
+    /// Generalized force τ, N and N·m (nd).
+    Tau,
+    /// Propeller speed of one thruster, rev/s (scalar).
+    Speed,
+    /// Axial inflow of one thruster, m/s (scalar).
+    Inflow,
+}
+
+impl Input {
+    /// Argument name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Input::X => "x",
+            Input::N | Input::Speed => "n",
+            Input::Tau => "tau",
+            Input::Inflow => "va",
+        }
+    }
+    /// Length of a vector input (`None` for the scalars).
+    pub fn dim(self) -> Option<Dim> {
+        match self {
+            Input::X => Some(Dim::Ns),
+            Input::N => Some(Dim::Nt),
+            Input::Tau => Some(Dim::Nd),
+            Input::Speed | Input::Inflow => None,
+        }
+    }
+    /// The graph symbols of this input in `sys`.
+    pub fn symbols(self, sys: &VehicleSystem) -> Vec<Id> {
+        match self {
+            Input::X => sys.states.clone(),
+            Input::N => sys.speeds.clone(),
+            Input::Tau => sys.forces.clone(),
+            Input::Speed => vec![sys.n_scalar],
+            Input::Inflow => vec![sys.va_scalar],
+        }
+    }
+}
+
+/// The shape of one output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutShape {
+    /// One `f64`.
+    Scalar,
+    /// A vector.
+    Vector(Dim),
+    /// A row-major matrix, rows × columns.
+    Matrix(Dim, Dim),
+}
+
+impl OutShape {
+    /// Number of scalars.
+    pub fn len(self, nd: usize, nt: usize) -> usize {
+        match self {
+            OutShape::Scalar => 1,
+            OutShape::Vector(d) => d.size(nd, nt),
+            OutShape::Matrix(r, c) => r.size(nd, nt) * c.size(nd, nt),
+        }
+    }
+}
+
+/// One output of a generated function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Output {
+    /// Name of the `&mut [f64]` argument in the `Plant` trait.
+    pub name: &'static str,
+    /// Shape.
+    pub shape: OutShape,
+}
+
+/// Whether a function exists once per model or once per thruster.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// One function of the model (slices in and out in the `Plant` trait).
+    Model,
+    /// One function per thruster `k` (`<name>_<thruster>` in the generated module, dispatched
+    /// by index in the `Plant` trait: `name(k, n, va)`).
+    PerThruster,
+}
+
+/// Per-output comment labels in the generated code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Labels {
+    /// None.
+    None,
+    /// `d<state>/dt`.
+    StateDerivatives,
+    /// `V_a of thruster <name>`.
+    Inflows,
+}
+
+/// Text the generated docs are written from.
+pub struct DocContext {
+    /// `Inputs: x = [..] (..)`.
+    pub io: String,
+    /// `` `n` = [..] propeller speeds, rev/s ``.
+    pub n_in: String,
+    /// `` `tau` = [..] generalized force ``.
+    pub tau_in: String,
+    /// DOF names, comma-separated.
+    pub dofs: String,
+    /// Thruster names, comma-separated.
+    pub thrusters: String,
+    /// nd, ns, nt.
+    pub nd: usize,
+    /// States.
+    pub ns: usize,
+    /// Thrusters.
+    pub nt: usize,
+    /// Per-thruster functions: a description of thruster `k` (empty otherwise).
+    pub what: String,
+}
+
+/// One generated function.
+pub struct GeneratedFn {
+    /// Name (the `Plant` method; per-thruster functions are `<name>_<thruster>` in the module).
+    pub name: &'static str,
+    /// Model-wide or per thruster.
+    pub kind: Kind,
+    /// Arguments of the `Plant` method, in order (per-thruster methods take `k` first).
+    pub inputs: &'static [Input],
+    /// The subset of `inputs` the generated function takes (the others do not change the
+    /// result: state-independent outputs).
+    pub uses: &'static [Input],
+    /// Outputs, in order.
+    pub outputs: &'static [Output],
+    /// One-line summary (the `Plant` method's doc).
+    pub summary: &'static str,
+    /// The equation (the `Plant` method's doc).
+    pub equation: &'static str,
+    /// Output comment labels in the generated code.
+    pub labels: Labels,
+    /// Doc of the generated function.
+    pub doc: fn(&DocContext) -> String,
+    /// The outputs in `sys` (for thruster `k` when per thruster), one [`Shape`] per output.
+    pub take: fn(&VehicleSystem, usize) -> Vec<Shape>,
+}
+
+impl GeneratedFn {
+    /// The generated function's return shape: the one output, or a tuple.
+    pub fn shape(&self, sys: &VehicleSystem, k: usize) -> Shape {
+        let mut parts = (self.take)(sys, k);
+        if parts.len() == 1 {
+            parts.remove(0)
+        } else {
+            Shape::Tuple(parts)
+        }
+    }
+    /// Total number of output scalars.
+    pub fn output_len(&self, nd: usize, nt: usize) -> usize {
+        self.outputs.iter().map(|o| o.shape.len(nd, nt)).sum()
+    }
+}
+
+fn v(ids: &[Id]) -> Shape {
     Shape::Vector(ids.to_vec())
 }
-fn matrix(rows: &[Vec<crate::expr::Id>]) -> Shape {
+fn m(rows: &[Vec<Id>]) -> Shape {
     Shape::Matrix(rows.to_vec())
 }
 
-/// Names of the state vector, joined for docs.
-fn list(names: &[String]) -> String {
-    names.join(", ")
+use Input::{Inflow, Speed, Tau, X};
+use OutShape::{Matrix, Scalar, Vector};
+const XN: &[Input] = &[X, Input::N];
+const XT: &[Input] = &[X, Tau];
+const NVA: &[Input] = &[Speed, Inflow];
+const fn out(name: &'static str, shape: OutShape) -> Output {
+    Output { name, shape }
 }
 
-/// The emitter module for `sys`, with every function of the public model API.
-pub fn module(sys: &VehicleSystem) -> Module {
-    let m = &sys.model;
-    let nd = sys.n_dof();
-    let ns = sys.n_states();
-    let nt = sys.n_thrusters();
-    let states: Vec<String> = m.state_names().iter().map(|s| s.to_string()).collect();
-    let dofs: Vec<String> = m.dofs.iter().map(|d| d.name().to_string()).collect();
-    let thr: Vec<String> = m.thrusters.iter().map(|t| t.name.clone()).collect();
-    let x_arg = Arg {
-        name: "x".into(),
-        symbols: sys.states.clone(),
-        scalar: false,
-    };
-    let n_arg = Arg {
-        name: "n".into(),
-        symbols: sys.speeds.clone(),
-        scalar: false,
-    };
-    let tau_arg = Arg {
-        name: "tau".into(),
-        symbols: sys.forces.clone(),
-        scalar: false,
-    };
-    let io = format!(
-        "Inputs: `x` = [{}] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame)",
-        list(&states)
-    );
-    let n_in = format!("`n` = [{}] propeller speeds, rev/s", list(&thr));
-    let tau_in = format!(
-        "`tau` = [{}] generalized force, N and N·m, body frame",
-        list(&dofs)
-    );
-    let xdot_labels: Vec<String> = states.iter().map(|s| format!("d{s}/dt")).collect();
-    let mut functions = vec![
-        Function {
-            name: "xdot".into(),
-            doc: format!(
+/// The generated functions, in the order of the generated module and the `Plant` trait.
+pub static FUNCTIONS: &[GeneratedFn] = &[
+    GeneratedFn {
+        name: "xdot",
+        kind: Kind::Model,
+        inputs: XN,
+        uses: XN,
+        outputs: &[out("out", Vector(Dim::Ns))],
+        summary: "State derivative ẋ = f(x, n).",
+        equation: "η̇ = J(η)ν, ν̇ = M⁻¹(τ_T(x, n) − C(ν)ν − D(ν)ν − g(η)) (Eqs. 1–13).",
+        labels: Labels::StateDerivatives,
+        doc: |c| {
+            format!(
                 "State derivative ẋ = f(x, n) (Eqs. 1–13): η̇ = J(η)ν, \
                  ν̇ = M⁻¹(τ_T(x, n) − C(ν)ν − D(ν)ν − g(η)), with τ_T = Σ_k [e_k; r_k × e_k] T_k \
                  and T_k from the four-quadrant model at the inflow V_a,k = e_k·(v + ω × r_k).\n\n\
-                 {io}; {n_in}.\nOutput: ẋ in the order of `x`."
-            ),
-            args: vec![x_arg.clone(), n_arg.clone()],
-            output: vector(&sys.xdot),
-            output_labels: xdot_labels.clone(),
+                 {}; {}.\nOutput: ẋ in the order of `x`.",
+                c.io, c.n_in
+            )
         },
-        Function {
-            name: "xdot_tau".into(),
-            doc: format!(
+        take: |s, _| vec![v(&s.xdot)],
+    },
+    GeneratedFn {
+        name: "xdot_tau",
+        kind: Kind::Model,
+        inputs: XT,
+        uses: XT,
+        outputs: &[out("out", Vector(Dim::Ns))],
+        summary: "State derivative ẋ = f_τ(x, τ) with the generalized force given.",
+        equation: "η̇ = J(η)ν, ν̇ = M⁻¹(τ − C(ν)ν − D(ν)ν − g(η)) (Eq. 3).",
+        labels: Labels::StateDerivatives,
+        doc: |c| {
+            format!(
                 "State derivative ẋ = f_τ(x, τ) with the generalized force given (Eq. 3): \
-                 η̇ = J(η)ν, ν̇ = M⁻¹(τ − C(ν)ν − D(ν)ν − g(η)).\n\n{io}; {tau_in}.\n\
-                 Output: ẋ in the order of `x`."
-            ),
-            args: vec![x_arg.clone(), tau_arg.clone()],
-            output: vector(&sys.xdot_tau),
-            output_labels: xdot_labels,
+                 η̇ = J(η)ν, ν̇ = M⁻¹(τ − C(ν)ν − D(ν)ν − g(η)).\n\n{}; {}.\n\
+                 Output: ẋ in the order of `x`.",
+                c.io, c.tau_in
+            )
         },
-        Function {
-            name: "dfdx".into(),
-            doc: format!(
-                "Exact Jacobian ∂f/∂x of `xdot` (symbolic differentiation).\n\n{io}; {n_in}.\n\
-                 Output: row i = ∂ẋ_i/∂x_j, {ns}×{ns}."
-            ),
-            args: vec![x_arg.clone(), n_arg.clone()],
-            output: matrix(&sys.dfdx),
-            output_labels: vec![],
+        take: |s, _| vec![v(&s.xdot_tau)],
+    },
+    GeneratedFn {
+        name: "dfdx",
+        kind: Kind::Model,
+        inputs: XN,
+        uses: XN,
+        outputs: &[out("out", Matrix(Dim::Ns, Dim::Ns))],
+        summary: "Exact Jacobian ∂f/∂x of `xdot`.",
+        equation: "row i = ∂ẋ_i/∂x_j (symbolic differentiation).",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
+                "Exact Jacobian ∂f/∂x of `xdot` (symbolic differentiation).\n\n{}; {}.\n\
+                 Output: row i = ∂ẋ_i/∂x_j, {ns}×{ns}.",
+                c.io,
+                c.n_in,
+                ns = c.ns
+            )
         },
-        Function {
-            name: "dfdn".into(),
-            doc: format!(
+        take: |s, _| vec![m(&s.dfdx)],
+    },
+    GeneratedFn {
+        name: "dfdn",
+        kind: Kind::Model,
+        inputs: XN,
+        uses: XN,
+        outputs: &[out("out", Matrix(Dim::Ns, Dim::Nt))],
+        summary: "Exact Jacobian ∂f/∂n of `xdot` with respect to the propeller speeds.",
+        equation: "row i = ∂ẋ_i/∂n_k.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Exact Jacobian ∂f/∂n of `xdot` with respect to the propeller speeds.\n\n\
-                 {io}; {n_in}.\nOutput: row i = ∂ẋ_i/∂n_k, {ns}×{nt}."
-            ),
-            args: vec![x_arg.clone(), n_arg.clone()],
-            output: matrix(&sys.dfdn),
-            output_labels: vec![],
+                 {}; {}.\nOutput: row i = ∂ẋ_i/∂n_k, {}×{}.",
+                c.io, c.n_in, c.ns, c.nt
+            )
         },
-        Function {
-            name: "dftau_dx".into(),
-            doc: format!(
-                "Exact Jacobian ∂f_τ/∂x of `xdot_tau`.\n\n{io}; {tau_in}.\n\
-                 Output: row i = ∂ẋ_i/∂x_j, {ns}×{ns}."
-            ),
-            args: vec![x_arg.clone(), tau_arg.clone()],
-            output: matrix(&sys.dftau_dx),
-            output_labels: vec![],
+        take: |s, _| vec![m(&s.dfdn)],
+    },
+    GeneratedFn {
+        name: "dftau_dx",
+        kind: Kind::Model,
+        inputs: XT,
+        uses: XT,
+        outputs: &[out("out", Matrix(Dim::Ns, Dim::Ns))],
+        summary: "Exact Jacobian ∂f_τ/∂x of `xdot_tau`.",
+        equation: "row i = ∂ẋ_i/∂x_j.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
+                "Exact Jacobian ∂f_τ/∂x of `xdot_tau`.\n\n{}; {}.\n\
+                 Output: row i = ∂ẋ_i/∂x_j, {ns}×{ns}.",
+                c.io,
+                c.tau_in,
+                ns = c.ns
+            )
         },
-        Function {
-            name: "dftau_dtau".into(),
-            doc: format!(
+        take: |s, _| vec![m(&s.dftau_dx)],
+    },
+    GeneratedFn {
+        name: "dftau_dtau",
+        kind: Kind::Model,
+        inputs: XT,
+        uses: &[],
+        outputs: &[out("out", Matrix(Dim::Ns, Dim::Nd))],
+        summary: "Exact Jacobian ∂f_τ/∂τ of `xdot_tau` (independent of the state).",
+        equation: "∂f_τ/∂τ = [0; M⁻¹], row i = ∂ẋ_i/∂τ_j.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Exact Jacobian ∂f_τ/∂τ = [0; M⁻¹] of `xdot_tau` (independent of the state).\n\n\
-                 Output: row i = ∂ẋ_i/∂τ_j, {ns}×{nd}."
-            ),
-            args: vec![],
-            output: matrix(&sys.dftau_dtau),
-            output_labels: vec![],
+                 Output: row i = ∂ẋ_i/∂τ_j, {}×{}.",
+                c.ns, c.nd
+            )
         },
-        Function {
-            name: "inflow".into(),
-            doc: format!(
+        take: |s, _| vec![m(&s.dftau_dtau)],
+    },
+    GeneratedFn {
+        name: "inflow",
+        kind: Kind::Model,
+        inputs: &[X],
+        uses: &[X],
+        outputs: &[out("out", Vector(Dim::Nt))],
+        summary: "Axial inflow of every thruster, m/s.",
+        equation: "V_a,k = e_k·(v + ω × r_k) (Eq. 13, corrected per NOTES), body frame.",
+        labels: Labels::Inflows,
+        doc: |c| {
+            format!(
                 "Axial inflow of every thruster (Eq. 13, corrected per NOTES): \
-                 V_a,k = e_k·(v + ω × r_k), m/s, body frame.\n\n{io}.\nOutput: [{}].",
-                list(&thr)
-            ),
-            args: vec![x_arg.clone()],
-            output: vector(&sys.inflow),
-            output_labels: thr.iter().map(|t| format!("V_a of thruster {t}")).collect(),
+                 V_a,k = e_k·(v + ω × r_k), m/s, body frame.\n\n{}.\nOutput: [{}].",
+                c.io, c.thrusters
+            )
         },
-        Function {
-            name: "dinflow_dx".into(),
-            doc: format!(
+        take: |s, _| vec![v(&s.inflow)],
+    },
+    GeneratedFn {
+        name: "dinflow_dx",
+        kind: Kind::Model,
+        inputs: &[X],
+        uses: &[],
+        outputs: &[out("out", Matrix(Dim::Nt, Dim::Ns))],
+        summary: "Jacobian ∂V_a/∂x of `inflow` (constant: the inflow is linear in ν).",
+        equation: "row k = ∂V_a,k/∂x_j.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Jacobian ∂V_a/∂x of `inflow` (constant: the inflow is linear in ν).\n\n\
-                 Output: row k = ∂V_a,k/∂x_j, {nt}×{ns}."
-            ),
-            args: vec![],
-            output: matrix(&sys.dinflow_dx),
-            output_labels: vec![],
+                 Output: row k = ∂V_a,k/∂x_j, {}×{}.",
+                c.nt, c.ns
+            )
         },
-        Function {
-            name: "mass_matrix".into(),
-            doc: format!(
+        take: |s, _| vec![m(&s.dinflow_dx)],
+    },
+    GeneratedFn {
+        name: "mass_matrix",
+        kind: Kind::Model,
+        inputs: &[],
+        uses: &[],
+        outputs: &[out("out", Matrix(Dim::Nd, Dim::Nd))],
+        summary: "Mass matrix M = M_RB + M_A about the body origin; kg, kg·m, kg·m².",
+        equation: "M = M_RB + M_A (Eq. 4).",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Mass matrix M = M_RB + M_A (Eq. 4), about the body origin, rows and columns \
                  [{}]; kg, kg·m, kg·m².",
-                list(&dofs)
-            ),
-            args: vec![],
-            output: matrix(&sys.mass),
-            output_labels: vec![],
+                c.dofs
+            )
         },
-        Function {
-            name: "mass_matrix_inv".into(),
-            doc: "Inverse mass matrix M⁻¹ (exact symbolic Gauss–Jordan elimination of the SPD \
-                  matrix M; computed once when the parameters are set)."
-                .into(),
-            args: vec![],
-            output: matrix(&sys.mass_inv),
-            output_labels: vec![],
+        take: |s, _| vec![m(&s.mass)],
+    },
+    GeneratedFn {
+        name: "mass_matrix_inv",
+        kind: Kind::Model,
+        inputs: &[],
+        uses: &[],
+        outputs: &[out("out", Matrix(Dim::Nd, Dim::Nd))],
+        summary: "Inverse mass matrix M⁻¹.",
+        equation: "exact symbolic Gauss–Jordan elimination of the SPD matrix M.",
+        labels: Labels::None,
+        doc: |_| {
+            "Inverse mass matrix M⁻¹ (exact symbolic Gauss–Jordan elimination of the SPD \
+             matrix M; computed once when the parameters are set)."
+                .into()
         },
-        Function {
-            name: "fl_terms".into(),
-            doc: format!(
+        take: |s, _| vec![m(&s.mass_inv)],
+    },
+    GeneratedFn {
+        name: "fl_terms",
+        kind: Kind::Model,
+        inputs: &[X],
+        uses: &[X],
+        outputs: &[
+            out("m_theta", Matrix(Dim::Nd, Dim::Nd)),
+            out("lambda", Vector(Dim::Nd)),
+        ],
+        summary: "Feedback-linearization terms of Eq. 15 (M_θ, Λ).",
+        equation: "M_θ = M J⁻¹(η), Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η), so that \
+                   τ = Λ + M_θ a gives η̈ = a.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Feedback-linearization terms of Eq. 15: M_θ = M J⁻¹(η) and \
                  Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (NOTES' correction), so that τ = Λ + M_θ a \
-                 gives η̈ = a for the nominal model.\n\n{io}.\n\
+                 gives η̈ = a for the nominal model.\n\n{}.\n\
                  Output: (M_θ, {nd}×{nd}; Λ, {nd}: [{}])",
-                list(&dofs)
-            ),
-            args: vec![x_arg.clone()],
-            output: Shape::Tuple(vec![matrix(&sys.m_theta), vector(&sys.lambda)]),
-            output_labels: vec![],
+                c.io,
+                c.dofs,
+                nd = c.nd
+            )
         },
-        Function {
-            name: "fl_terms_jacobian".into(),
-            doc: format!(
+        take: |s, _| vec![m(&s.m_theta), v(&s.lambda)],
+    },
+    GeneratedFn {
+        name: "fl_terms_jacobian",
+        kind: Kind::Model,
+        inputs: &[X],
+        uses: &[X],
+        outputs: &[
+            out("dm_theta_dx", Matrix(Dim::NdNd, Dim::Ns)),
+            out("dlambda_dx", Matrix(Dim::Nd, Dim::Ns)),
+        ],
+        summary: "Exact Jacobians of `fl_terms` (∂M_θ/∂x, ∂Λ/∂x).",
+        equation: "row i·nd + j of ∂M_θ/∂x is ∂(M_θ)_ij/∂x.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Exact Jacobians of `fl_terms`: (∂M_θ/∂x with row i·{nd} + j = ∂(M_θ)_ij/∂x, \
-                 {}×{ns}; ∂Λ/∂x, {nd}×{ns}).\n\n{io}.",
-                nd * nd
-            ),
-            args: vec![x_arg.clone()],
-            output: Shape::Tuple(vec![matrix(&sys.dm_theta_dx), matrix(&sys.dlambda_dx)]),
-            output_labels: vec![],
+                 {}×{ns}; ∂Λ/∂x, {nd}×{ns}).\n\n{}.",
+                c.nd * c.nd,
+                c.io,
+                nd = c.nd,
+                ns = c.ns
+            )
         },
-        Function {
-            name: "accel_map".into(),
-            doc: format!(
+        take: |s, _| vec![m(&s.dm_theta_dx), m(&s.dlambda_dx)],
+    },
+    GeneratedFn {
+        name: "accel_map",
+        kind: Kind::Model,
+        inputs: &[X],
+        uses: &[X],
+        outputs: &[out("p", Matrix(Dim::Nd, Dim::Nd)), out("p0", Vector(Dim::Nd))],
+        summary: "Plant acceleration map η̈ = P(x) τ + p₀(x), affine in the generalized force.",
+        equation: "P = J(η) M⁻¹, p₀ = η̈ at τ = 0 = J̇ν − J M⁻¹(C(ν)ν + D(ν)ν + g(η)); a \
+                   body-frame disturbance d adds P d.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Plant acceleration map, affine in the generalized force: η̈ = P(x) τ + p₀(x) with \
                  P = J(η) M⁻¹ and p₀ = (∂η̇/∂x) f_τ(x, 0) = J̇ν − J M⁻¹(C(ν)ν + D(ν)ν + g(η)) \
                  (the inertial acceleration an ideal accelerometer would report; a body-frame \
-                 disturbance d adds P d).\n\n{io}.\nOutput: (P, {nd}×{nd}; p₀, {nd})."
-            ),
-            args: vec![x_arg.clone()],
-            output: Shape::Tuple(vec![matrix(&sys.accel_p), vector(&sys.accel_p0)]),
-            output_labels: vec![],
+                 disturbance d adds P d).\n\n{}.\nOutput: (P, {nd}×{nd}; p₀, {nd}).",
+                c.io,
+                nd = c.nd
+            )
         },
-        Function {
-            name: "accel_map_jacobian".into(),
-            doc: format!(
+        take: |s, _| vec![m(&s.accel_p), v(&s.accel_p0)],
+    },
+    GeneratedFn {
+        name: "accel_map_jacobian",
+        kind: Kind::Model,
+        inputs: &[X],
+        uses: &[X],
+        outputs: &[
+            out("dp", Matrix(Dim::NdNd, Dim::Ns)),
+            out("dp0", Matrix(Dim::Nd, Dim::Ns)),
+        ],
+        summary: "Exact Jacobians of `accel_map` (∂P/∂x, ∂p₀/∂x).",
+        equation: "row i·nd + j of ∂P/∂x is ∂P_ij/∂x.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Exact Jacobians of `accel_map`: (∂P/∂x with row i·{nd} + j = ∂P_ij/∂x, {}×{ns}; \
-                 ∂p₀/∂x, {nd}×{ns}).\n\n{io}.",
-                nd * nd
-            ),
-            args: vec![x_arg.clone()],
-            output: Shape::Tuple(vec![matrix(&sys.daccel_p_dx), matrix(&sys.daccel_p0_dx)]),
-            output_labels: vec![],
+                 ∂p₀/∂x, {nd}×{ns}).\n\n{}.",
+                c.nd * c.nd,
+                c.io,
+                nd = c.nd,
+                ns = c.ns
+            )
         },
-    ];
-    let n_arg = Arg {
-        name: "n".into(),
-        symbols: vec![sys.n_scalar],
-        scalar: true,
-    };
-    let va_arg = Arg {
-        name: "va".into(),
-        symbols: vec![sys.va_scalar],
-        scalar: true,
-    };
-    for (t, o) in m.thrusters.iter().zip(&sys.thrusters) {
-        let p = &t.propeller;
-        let what = format!(
-            "thruster `{}` (D = {} m, {} harmonics of `{}`), at n rev/s and inflow va m/s",
-            t.name,
-            t.diameter,
-            p.at.len(),
-            p.name
-        );
-        functions.push(Function {
-            name: format!("thrust_{}", t.name),
-            doc: format!(
+        take: |s, _| vec![m(&s.daccel_p_dx), m(&s.daccel_p0_dx)],
+    },
+    GeneratedFn {
+        name: "thrust",
+        kind: Kind::PerThruster,
+        inputs: NVA,
+        uses: NVA,
+        outputs: &[out("thrust", Scalar)],
+        summary: "Thrust T_k(n, V_a) of thruster `k`, N; NaN for `k ≥ nt`.",
+        equation: "T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D² (Eq. 10), β = atan2(V_a, 0.7πnD) \
+                   (Eq. 9).",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Thrust T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D², N (Eq. 10), \
-                 β = atan2(V_a, 0.7πnD) (Eq. 9), of {what}."
-            ),
-            args: vec![n_arg.clone(), va_arg.clone()],
-            output: Shape::Scalar(o.thrust),
-            output_labels: vec![],
-        });
-        functions.push(Function {
-            name: format!("torque_{}", t.name),
-            doc: format!(
-                "Torque Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³, N·m (Eq. 11), of {what}."
-            ),
-            args: vec![n_arg.clone(), va_arg.clone()],
-            output: Shape::Scalar(o.torque),
-            output_labels: vec![],
-        });
-        functions.push(Function {
-            name: format!("dthrust_{}", t.name),
-            doc: format!(
+                 β = atan2(V_a, 0.7πnD) (Eq. 9), of {}.",
+                c.what
+            )
+        },
+        take: |s, k| vec![Shape::Scalar(s.thrusters[k].thrust)],
+    },
+    GeneratedFn {
+        name: "torque",
+        kind: Kind::PerThruster,
+        inputs: NVA,
+        uses: NVA,
+        outputs: &[out("torque", Scalar)],
+        summary: "Torque Q_k(n, V_a) of thruster `k`, N·m; NaN for `k ≥ nt`.",
+        equation: "Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³ (Eq. 11).",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
+                "Torque Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³, N·m (Eq. 11), of {}.",
+                c.what
+            )
+        },
+        take: |s, k| vec![Shape::Scalar(s.thrusters[k].torque)],
+    },
+    GeneratedFn {
+        name: "dthrust",
+        kind: Kind::PerThruster,
+        inputs: NVA,
+        uses: NVA,
+        outputs: &[out("dthrust_dn", Scalar), out("dthrust_dva", Scalar)],
+        summary: "(∂T_k/∂n in N·s, ∂T_k/∂V_a in N·s/m) of thruster `k`; NaN for `k ≥ nt`.",
+        equation: "exact partial derivatives of Eq. 10; at n = V_a = 0 the atan2 derivative \
+                   is taken as 0.",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
                 "Exact partial derivatives (∂T/∂n in N·s, ∂T/∂V_a in N·s/m) of the thrust of \
-                 {what}; at n = V_a = 0 the atan2 derivative is taken as 0."
-            ),
-            args: vec![n_arg.clone(), va_arg.clone()],
-            output: Shape::Tuple(vec![
-                Shape::Scalar(o.dthrust_dn),
-                Shape::Scalar(o.dthrust_dva),
-            ]),
-            output_labels: vec![],
-        });
-    }
-
-    Module {
-        name: m.name.clone(),
-        doc: module_doc(sys),
-        params: sys.params.clone(),
-        functions,
-        items: items(sys),
-    }
-}
-
-fn module_doc(sys: &VehicleSystem) -> String {
-    let m = &sys.model;
-    let src = m
-        .source
-        .as_ref()
-        .and_then(|p| p.file_name())
-        .map(|f| f.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "<string>".into());
-    format!(
-        "Vehicle `{}` generated by Fathom from `{}`. Do not edit.\n\n\
-         Fossen's model restricted to the DOFs [{}]: η̇ = J(η)ν, \
-         M ν̇ + C(ν)ν + D(ν)ν + g(η) = τ. Body frame x forward, y starboard, z down; SI units; \
-         propeller speeds in rev/s. Coriolis: {:?}.",
-        m.name,
-        src,
-        m.dofs
-            .iter()
-            .map(|d| d.name())
-            .collect::<Vec<_>>()
-            .join(", "),
-        m.options.coriolis
-    )
-}
-
-fn str_array(items: &[String]) -> TokenStream {
-    let lits = items.iter().map(|s| Literal::string(s));
-    quote! { [#(#lits),*] }
-}
-
-fn f64_lit(v: f64) -> Literal {
-    Literal::f64_suffixed(v)
-}
-
-/// Constants (names, sizes, the configuration matrix, speed limits) and the index-dispatched
-/// thruster functions.
-fn items(sys: &VehicleSystem) -> Vec<TokenStream> {
-    let m = &sys.model;
-    let nd = sys.n_dof();
-    let ns = sys.n_states();
-    let nt = sys.n_thrusters();
-    let dofs = str_array(
-        &m.dofs
-            .iter()
-            .map(|d| d.name().to_string())
-            .collect::<Vec<_>>(),
-    );
-    let states = str_array(
-        &m.state_names()
-            .iter()
-            .map(|s| s.to_string())
-            .collect::<Vec<_>>(),
-    );
-    let thr = str_array(
-        &m.thrusters
-            .iter()
-            .map(|t| t.name.clone())
-            .collect::<Vec<_>>(),
-    );
-    let b = m.configuration_matrix();
-    let rows = (0..nd).map(|i| {
-        let cols = (0..nt).map(|k| f64_lit(b[(i, k)] + 0.0));
-        quote! { [#(#cols),*] }
-    });
-    let limits = m.thrusters.iter().map(|t| match t.max_speed {
-        Some(v) => {
-            let v = f64_lit(v);
-            quote! { Some(#v) }
-        }
-        None => quote! { None },
-    });
-    let arms = |prefix: &str| {
-        let arms = m.thrusters.iter().enumerate().map(|(k, t)| {
-            let f = format_ident!("{}_{}", prefix, t.name);
-            quote! { #k => self.#f(n, va), }
-        });
-        quote! { #(#arms)* }
-    };
-    let thrust_arms = arms("thrust");
-    let torque_arms = arms("torque");
-    let dthrust_arms = arms("dthrust");
-    let fp = crate::fingerprint::fingerprint(m);
-    vec![
-        quote! {
-            /// Fingerprint of the validated spec this module was generated from
-            /// (`codegen::fingerprint`).
-            pub const SPEC_FINGERPRINT: &str = #fp;
-            /// Number of modelled DOFs.
-            pub const N_DOF: usize = #nd;
-            /// Number of states (positions, then velocities).
-            pub const N_STATES: usize = #ns;
-            /// Number of thrusters.
-            pub const N_THRUSTERS: usize = #nt;
-            /// Modelled DOFs, in order.
-            pub const DOF_NAMES: [&str; #nd] = #dofs;
-            /// State names, in order.
-            pub const STATE_NAMES: [&str; #ns] = #states;
-            /// Thruster names, in spec order.
-            pub const THRUSTER_NAMES: [&str; #nt] = #thr;
-            /// Thruster configuration matrix B, τ = B T (Eq. 8): rows DOFs, columns thrusters.
-            pub const CONFIGURATION: [[f64; #nt]; #nd] = [#(#rows),*];
-            /// Speed limit of each thruster, rev/s (`None`: unlimited).
-            pub const MAX_SPEED: [Option<f64>; #nt] = [#(#limits),*];
+                 {}; at n = V_a = 0 the atan2 derivative is taken as 0.",
+                c.what
+            )
         },
-        quote! {
-            impl Model {
-                /// Thrust of thruster `k` (index into `THRUSTER_NAMES`), N; NaN for a bad index.
-                pub fn thrust(&self, k: usize, n: f64, va: f64) -> f64 {
-                    match k { #thrust_arms _ => f64::NAN }
-                }
-                /// Torque of thruster `k`, N·m; NaN for a bad index.
-                pub fn torque(&self, k: usize, n: f64, va: f64) -> f64 {
-                    match k { #torque_arms _ => f64::NAN }
-                }
-                /// (∂T/∂n, ∂T/∂V_a) of thruster `k`; NaN for a bad index.
-                pub fn dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64) {
-                    match k { #dthrust_arms _ => (f64::NAN, f64::NAN) }
-                }
-            }
+        take: |s, k| {
+            let t = &s.thrusters[k];
+            vec![Shape::Scalar(t.dthrust_dn), Shape::Scalar(t.dthrust_dva)]
         },
-    ]
-}
+    },
+];

@@ -16,13 +16,15 @@
 //! the feedback-linearization terms M_θ = M J⁻¹ and Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (the
 //! NOTES' correction of Eq. 15: with τ = Λ + M_θ a the nominal model has η̈ = a).
 
-mod functions;
+pub mod functions;
 pub mod kinematics;
+mod module;
 pub mod params;
+pub mod plant_source;
 pub mod rigid;
 pub mod thrusters;
 
-pub use functions::module;
+pub use module::{compiled_module, module, plant_items};
 
 use crate::emit::Param;
 use crate::expr::{Graph, Id};
@@ -51,6 +53,7 @@ pub struct ThrusterOutputs {
 }
 
 /// The assembled equations: one graph, all outputs.
+#[derive(Clone)]
 pub struct VehicleSystem {
     pub graph: Graph,
     pub model: Model,
