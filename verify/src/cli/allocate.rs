@@ -43,6 +43,7 @@ use crate::allocation::{
     ThrusterRole,
 };
 use crate::backend::{load_model, Backend};
+use crate::model::PlantExt;
 use crate::inversion::invert_thrust;
 use crate::model::VehicleModel;
 use std::path::PathBuf;

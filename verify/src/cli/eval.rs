@@ -1,7 +1,8 @@
 //! `fathom eval SPEC --x x,z,theta,u,w,q --n n_p,n_vf,n_va [--backend compiled|interpreter]
 //! [--json]`: the state derivative and its Jacobians at one state.
 
-use crate::backend::{load_model, Backend};
+use crate::backend::{load_model_on, Backend};
+use crate::model::PlantExt;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -63,7 +64,7 @@ pub fn run(args: EvalArgs) -> ExitCode {
 }
 
 fn eval(args: &EvalArgs) -> Result<(), String> {
-    let model = load_model(&args.spec, args.backend).map_err(|e| e.to_string())?;
+    let (model, backend) = load_model_on(&args.spec, args.backend).map_err(|e| e.to_string())?;
     let ns = model.n_states();
     let nt = model.n_thrusters();
     let x = parse_list("x", &args.x, ns)?;
@@ -78,6 +79,7 @@ fn eval(args: &EvalArgs) -> Result<(), String> {
     let inputs = model.thruster_names();
     if args.json {
         let v = serde_json::json!({
+            "backend": backend.as_str(),
             "states": states,
             "inputs": inputs,
             "xdot": xdot,

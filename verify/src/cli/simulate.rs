@@ -1,7 +1,7 @@
 //! `fathom simulate SPEC SCENARIO [--out DIR] [--json] [--backend B]`: run every controller
 //! of a scenario on a vehicle and print the performance indices (Eq. 32–33).
 
-use crate::backend::{load_model, Backend};
+use crate::backend::{load_model_on, Backend};
 use crate::metrics::{self, Metrics};
 use crate::model::VehicleModel;
 use crate::scenario::Scenario;
@@ -51,10 +51,19 @@ pub fn load_and_run(
     scenario: &Path,
     backend: Option<Backend>,
 ) -> Result<(Scenario, Vec<Run>), String> {
-    let model = load_model(spec, backend).map_err(|e| e.to_string())?;
+    load_and_run_on(spec, scenario, backend).map(|(sc, runs, _)| (sc, runs))
+}
+
+/// [`load_and_run`], also saying which backend ran.
+pub fn load_and_run_on(
+    spec: &Path,
+    scenario: &Path,
+    backend: Option<Backend>,
+) -> Result<(Scenario, Vec<Run>, Backend), String> {
+    let (model, backend) = load_model_on(spec, backend).map_err(|e| e.to_string())?;
     let sc = crate::scenario::load(scenario).map_err(|e| e.to_string())?;
     let runs = run_all(model.as_ref(), &sc)?;
-    Ok((sc, runs))
+    Ok((sc, runs, backend))
 }
 
 /// Write `<dir>/<controller>.csv` for every run (every 0.1 s); returns the paths.
@@ -127,7 +136,7 @@ pub fn final_state(log: &SimLog, name: &str) -> Option<f64> {
 
 /// Run `fathom simulate`.
 pub fn run(args: SimulateArgs) -> ExitCode {
-    let (_, runs) = match load_and_run(&args.spec, &args.scenario, args.backend) {
+    let (_, runs, backend) = match load_and_run_on(&args.spec, &args.scenario, args.backend) {
         Ok(v) => v,
         Err(e) => {
             eprintln!("error: {e}");
@@ -150,10 +159,11 @@ pub fn run(args: SimulateArgs) -> ExitCode {
         }
     }
     if args.json {
-        let obj: serde_json::Map<String, serde_json::Value> = runs
+        let mut obj: serde_json::Map<String, serde_json::Value> = runs
             .iter()
             .map(|r| (r.log.controller.clone(), metrics_json(r)))
             .collect();
+        obj.insert("backend".into(), backend.as_str().into());
         println!("{}", serde_json::Value::Object(obj));
     } else {
         for r in &runs {

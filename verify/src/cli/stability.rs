@@ -16,7 +16,8 @@
 //! JSON (`--json`): one controller as `{"trim", "modes", "spectral_abscissa", "stable", …}`
 //! ([`crate::stability::report`]); several as an object keyed by controller name. Sweeps:
 //! `{"cases": n, "controllers": {name: {"worst_spectral_abscissa", "worst_case",
-//! "max_design_error", "n_stable", "n_errors", "first_error"}}}`.
+//! "max_design_error", "n_stable", "n_errors", "first_error"}}}`. Every JSON object also has
+//! `"backend": "compiled" | "interpreter"`, the engine that evaluated the plant.
 
 use crate::backend::Backend;
 use crate::stability::analysis::{analyse, Criteria};
@@ -90,7 +91,7 @@ pub fn run(args: StabilityArgs) -> ExitCode {
         Ok(m) => m,
         Err(e) => return bad(e),
     };
-    let model = match crate::backend::model_on(&spec_model, args.backend) {
+    let (model, backend) = match crate::backend::resolve(&spec_model, args.backend) {
         Ok(m) => m,
         Err(e) => return bad(e),
     };
@@ -217,7 +218,12 @@ pub fn run(args: StabilityArgs) -> ExitCode {
                 .collect();
             println!(
                 "{}",
-                serde_json::json!({ "cases": cases.len(), "controllers": m, "stable": ok })
+                serde_json::json!({
+                    "backend": backend.as_str(),
+                    "cases": cases.len(),
+                    "controllers": m,
+                    "stable": ok
+                })
             );
         } else {
             println!("{what}");
@@ -282,7 +288,11 @@ pub fn run(args: StabilityArgs) -> ExitCode {
         }
     }
     if args.json {
-        println!("{}", report::to_json_all(&all));
+        let mut v = report::to_json_all(&all);
+        if let Some(o) = v.as_object_mut() {
+            o.insert("backend".into(), backend.as_str().into());
+        }
+        println!("{v}");
     } else {
         for a in &all {
             print!("{}", report::to_text(a, args.discrete));

@@ -5,7 +5,7 @@
 
 use super::SimError;
 use crate::control::Structure;
-use crate::model::VehicleModel;
+use crate::model::{PlantExt, VehicleModel};
 use crate::scenario::{Allocation, Disturbance, Reference, Scenario, ScenarioError};
 use nalgebra::DMatrix;
 

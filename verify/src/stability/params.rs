@@ -7,8 +7,8 @@
 //! [−1, 1] (SplitMix64 stream seeded by the user's seed; deterministic across platforms).
 
 use super::StabilityError;
-use crate::backend::{CompiledTestbed, Interpreted};
-use crate::model::VehicleModel;
+use crate::model::{PlantError, VehicleModel};
+use codegen::interp::Interpreter;
 use model_spec::Model;
 
 /// (name, nominal) of the perturbed parameters of `model`, in the codegen's parameter order.
@@ -63,61 +63,45 @@ pub fn sample_parameters(
         .collect()
 }
 
-/// The testbed's runtime parameters with `overrides` (by field name).
-pub fn testbed_params(
-    overrides: &[(String, f64)],
-) -> Result<generated::testbed_auv::Params, StabilityError> {
-    let mut p = generated::testbed_auv::Params::NOMINAL;
-    for (name, v) in overrides {
-        let slot = match name.as_str() {
-            "m" => &mut p.m,
-            "I_yy" => &mut p.I_yy,
-            "z_g" => &mut p.z_g,
-            "W" => &mut p.W,
-            "B" => &mut p.B,
-            "X_udot" => &mut p.X_udot,
-            "Z_wdot" => &mut p.Z_wdot,
-            "Z_qdot" => &mut p.Z_qdot,
-            "M_wdot" => &mut p.M_wdot,
-            "M_qdot" => &mut p.M_qdot,
-            "X_u" => &mut p.X_u,
-            "Z_w" => &mut p.Z_w,
-            "Z_q" => &mut p.Z_q,
-            "M_w" => &mut p.M_w,
-            "M_q" => &mut p.M_q,
-            "X_uu" => &mut p.X_uu,
-            "Z_ww" => &mut p.Z_ww,
-            "Z_qq" => &mut p.Z_qq,
-            "M_ww" => &mut p.M_ww,
-            "M_qq" => &mut p.M_qq,
-            _ => {
-                return Err(StabilityError::Input(format!(
-                    "the compiled testbed has no parameter `{name}`"
-                )))
-            }
-        };
-        *slot = *v;
-    }
-    Ok(p)
-}
-
-/// The plant with `overrides`: the compiled testbed (runtime `Params`) when `compiled` and the
-/// spec is the compiled-in testbed, otherwise the interpreter.
+/// The plant with `overrides` (SNAME names): the compiled model of the spec when `compiled`
+/// and the spec was compiled in with runtime parameters (any spec listed in
+/// `generated/build.rs`), parameters set by name ([`crate::model::Plant::set_params_by_name`]);
+/// otherwise the interpreter built with them.
 pub fn perturbed_plant(
     model: &Model,
     compiled: bool,
     overrides: &[(String, f64)],
 ) -> Result<Box<dyn VehicleModel>, StabilityError> {
-    if compiled
-        && codegen::fingerprint::fingerprint(model) == generated::testbed_auv::SPEC_FINGERPRINT
-    {
-        let p = testbed_params(overrides)?;
-        return Ok(Box::new(CompiledTestbed::with_params(&p, model)));
-    }
     let o: Vec<(&str, f64)> = overrides.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-    Interpreted::with_params(model, &o)
+    if compiled {
+        if let Some(mut plant) = crate::backend::compiled_for(model) {
+            match plant.set_params_by_name(&o) {
+                Ok(()) => return Ok(plant),
+                // A baked module cannot change its parameters: interpret instead.
+                Err(PlantError::ParametersBaked) => {}
+                Err(e) => return Err(parameter_error(plant.as_ref(), &o, e)),
+            }
+        }
+    }
+    Interpreter::with_params(model, &o)
         .map(|m| Box::new(m) as Box<dyn VehicleModel>)
         .map_err(|e| StabilityError::Input(e.to_string()))
+}
+
+/// The error of setting `values` on `plant`, naming the offending parameter.
+fn parameter_error(plant: &dyn VehicleModel, values: &[(&str, f64)], e: PlantError) -> StabilityError {
+    let culprit = values.iter().find(|(n, v)| plant.param_index(n).is_none() || !v.is_finite());
+    match culprit {
+        Some((name, v)) if plant.param_index(name).is_some() => StabilityError::Input(format!(
+            "parameter `{name}` of `{}` is not finite ({v})",
+            plant.name()
+        )),
+        Some((name, _)) => StabilityError::Input(format!(
+            "the model `{}` has no parameter `{name}`",
+            plant.name()
+        )),
+        None => StabilityError::Input(format!("setting parameters of `{}`: {e}", plant.name())),
+    }
 }
 
 #[cfg(test)]
@@ -139,10 +123,14 @@ mod tests {
 
     #[test]
     fn testbed_params_by_name() {
-        let p = testbed_params(&[("Z_wdot".into(), -90.0), ("W".into(), 700.0)]).unwrap();
-        assert_eq!(p.Z_wdot, -90.0);
-        assert_eq!(p.W, 700.0);
-        assert_eq!(p.B, generated::testbed_auv::Params::NOMINAL.B);
-        assert!(testbed_params(&[("Y_v".into(), 1.0)]).is_err());
+        let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/testbed_auv.toml");
+        let model = model_spec::load(&spec).unwrap();
+        let p = perturbed_plant(&model, true, &[("Z_wdot".into(), -90.0), ("W".into(), 700.0)])
+            .unwrap();
+        let get = |name: &str| p.param(p.param_index(name).unwrap());
+        assert_eq!(get("Z_wdot"), -90.0);
+        assert_eq!(get("W"), 700.0);
+        assert_eq!(get("B"), generated::testbed_auv::Params::NOMINAL.B);
+        assert!(perturbed_plant(&model, true, &[("Y_v".into(), 1.0)]).is_err());
     }
 }
