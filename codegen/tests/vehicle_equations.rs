@@ -2,7 +2,7 @@
 //! computed values: hand-derived Table II numbers, finite differences, and the defining
 //! identities of M⁻¹ and of the feedback-linearization terms.
 
-use codegen::interp::Interpreter;
+use codegen::interp::{Interpreter, Plant};
 use std::path::PathBuf;
 
 fn spec(name: &str) -> PathBuf {
@@ -120,7 +120,7 @@ fn check_jacobians(model: &model_spec::Model, seed: u64) {
         let mut jtx = vec![0.0; ns * ns];
         let mut jtt = vec![0.0; ns * nd];
         it.dftau_dx(&x, &tau, &mut jtx);
-        it.dftau_dtau(&mut jtt);
+        it.dftau_dtau(&x, &tau, &mut jtt);
         let ft_x = |xx: &[f64]| {
             let mut o = vec![0.0; ns];
             it.xdot_tau(xx, &tau, &mut o);

@@ -377,14 +377,41 @@ impl VehicleModel for ReferenceTestbed {
     fn name(&self) -> &str {
         "testbed_auv_reference"
     }
-    fn dofs(&self) -> &[Dof] {
-        &self.dofs
+    /// Not generated from a spec: no fingerprint.
+    fn fingerprint(&self) -> &str {
+        ""
     }
-    fn thruster_names(&self) -> Vec<String> {
-        THRUSTER_NAMES.iter().map(|s| s.to_string()).collect()
+    fn n_dof(&self) -> usize {
+        ND
+    }
+    fn dof_name(&self, i: usize) -> &str {
+        self.dofs.get(i).map_or("", |d| d.name())
+    }
+    fn state_name(&self, i: usize) -> &str {
+        match (self.dofs.get(i), i.checked_sub(ND).and_then(|j| self.dofs.get(j))) {
+            (Some(d), _) => d.position_name(),
+            (None, Some(d)) => d.velocity_name(),
+            (None, None) => "",
+        }
+    }
+    fn thruster_name(&self, k: usize) -> &str {
+        THRUSTER_NAMES.get(k).copied().unwrap_or("")
     }
     fn n_thrusters(&self) -> usize {
         NT
+    }
+    /// The reference's constants are fixed: no settable parameters.
+    fn n_params(&self) -> usize {
+        0
+    }
+    fn param_name(&self, _i: usize) -> &str {
+        ""
+    }
+    fn param(&self, _i: usize) -> f64 {
+        f64::NAN
+    }
+    fn set_param(&mut self, _i: usize, _v: f64) -> Result<(), verify::model::PlantError> {
+        Err(verify::model::PlantError::UnknownParameter)
     }
     fn xdot(&self, x: &[f64], n: &[f64], out: &mut [f64]) {
         let tau = self.tau_of(x, n);

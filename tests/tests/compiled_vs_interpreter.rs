@@ -2,8 +2,9 @@
 //! function of the model API, at random states, inputs and forces, for every shipped spec.
 
 use std::path::PathBuf;
-use verify::backend::{compiled_for, Interpreted};
-use verify::model::VehicleModel;
+use codegen::interp::Interpreter;
+use verify::backend::compiled_for;
+use verify::model::{PlantExt, VehicleModel};
 
 fn spec(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -38,7 +39,7 @@ fn close(what: &str, a: &[f64], b: &[f64]) {
 fn compare(name: &str, seed: u64) {
     let model = model_spec::load(&spec(name)).expect("spec loads");
     let c = compiled_for(&model).expect("shipped spec is compiled in");
-    let i = Interpreted::new(&model).expect("interpreter builds");
+    let i = Interpreter::new(&model).expect("interpreter builds");
     let (nd, ns, nt) = (c.n_dof(), c.n_states(), c.n_thrusters());
     assert_eq!((nd, ns, nt), (i.n_dof(), i.n_states(), i.n_thrusters()));
     assert_eq!(c.state_names(), i.state_names());

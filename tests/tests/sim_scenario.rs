@@ -146,18 +146,18 @@ fn negative_gains_are_accepted() {
 #[test]
 fn model_dependent_names_are_checked_with_positions() {
     use fathom_tests::reference::ReferenceTestbed;
-    use verify::model::VehicleModel;
+    use verify::model::PlantExt;
     let m = ReferenceTestbed::paper();
     let text = format!("{BASE}[disturbance.sway]\nconstant = 1.0\n{CTRL}");
     let s = parse_str(&text, Path::new("m.toml")).unwrap();
     let e = s
-        .check_model(m.dofs(), &m.state_names(), &m.thruster_names())
+        .check_model(&m.dofs(), &m.state_names(), &m.thruster_names())
         .unwrap_err();
     assert_eq!((e.line, e.field.as_str()), (4, "disturbance.sway"));
     let text = format!("{BASE}[thrusters]\nfixed_speed = {{ main = 12.5 }}\n{CTRL}");
     let s = parse_str(&text, Path::new("m.toml")).unwrap();
     let e = s
-        .check_model(m.dofs(), &m.state_names(), &m.thruster_names())
+        .check_model(&m.dofs(), &m.state_names(), &m.thruster_names())
         .unwrap_err();
     assert_eq!(
         (e.line, e.field.as_str()),
