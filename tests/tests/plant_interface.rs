@@ -95,7 +95,7 @@ fn parameters_by_name_agree_across_backends() {
     // A runtime-parameter compiled module with parameters set by name against the
     // interpreter built with the same values: agreement to rounding (1e-11 relative).
     let model = spec("bluerov2_heavy.toml");
-    let sets = [("Z_wdot", -95.5), ("N_r", -3.25), ("W", 112.0)];
+    let sets = [("Z_wdot", -30.5), ("N_rr", -2.25), ("W", 112.0)];
     let mut c = compiled_for(&model).unwrap();
     for (n, v) in sets {
         c.set_param_by_name(n, v).unwrap();
