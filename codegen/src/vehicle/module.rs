@@ -296,9 +296,11 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
             });
             (
                 quote! {
+                    /// The current value ([`Model::params`]).
                     fn param(&self, i: usize) -> f64 {
                         match self.params().get(i) { Some(v) => v, None => f64::NAN }
                     }
+                    /// [`Params::index_of`].
                     fn param_index(&self, name: &str) -> Option<usize> {
                         Params::index_of(name)
                     }
@@ -340,9 +342,11 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
             let np = sys.params.len();
             (
                 quote! {
+                    /// The baked-in value ([`PARAM_VALUES`]).
                     fn param(&self, i: usize) -> f64 {
                         match PARAM_VALUES.get(i) { Some(v) => *v, None => f64::NAN }
                     }
+                    /// Position in [`PARAM_NAMES`].
                     fn param_index(&self, name: &str) -> Option<usize> {
                         match name { #(#name_arms)* _ => None }
                     }
@@ -368,28 +372,40 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
     let methods: Vec<TokenStream> = FUNCTIONS.iter().map(|f| plant_method(f, nd, nt)).collect();
     items.push(quote! {
         impl ::fathom_plant::Plant for Model {
+            /// [`VEHICLE_NAME`].
             fn name(&self) -> &str { VEHICLE_NAME }
+            /// [`SPEC_FINGERPRINT`].
             fn fingerprint(&self) -> &str { SPEC_FINGERPRINT }
+            /// [`N_DOF`].
             fn n_dof(&self) -> usize { N_DOF }
+            /// [`N_STATES`].
             fn n_states(&self) -> usize { N_STATES }
+            /// [`N_THRUSTERS`].
             fn n_thrusters(&self) -> usize { N_THRUSTERS }
+            /// [`DOF_NAMES`]`[i]`, `""` out of range.
             fn dof_name(&self, i: usize) -> &str {
                 match DOF_NAMES.get(i) { Some(s) => s, None => "" }
             }
+            /// [`STATE_NAMES`]`[i]`, `""` out of range.
             fn state_name(&self, i: usize) -> &str {
                 match STATE_NAMES.get(i) { Some(s) => s, None => "" }
             }
+            /// [`THRUSTER_NAMES`]`[k]`, `""` out of range.
             fn thruster_name(&self, k: usize) -> &str {
                 match THRUSTER_NAMES.get(k) { Some(s) => s, None => "" }
             }
+            /// [`N_PARAMS`].
             fn n_params(&self) -> usize { N_PARAMS }
+            /// [`PARAM_NAMES`]`[i]`, `""` out of range.
             fn param_name(&self, i: usize) -> &str {
                 match PARAM_NAMES.get(i) { Some(s) => s, None => "" }
             }
             #param_impl
+            /// [`CONFIGURATION`], row-major.
             fn configuration_matrix(&self, out: &mut [f64]) {
                 ::fathom_plant::adapt::put_matrix(&CONFIGURATION, out)
             }
+            /// [`MAX_SPEED`]`[k]`.
             fn max_speed(&self, k: usize) -> Option<f64> {
                 match MAX_SPEED.get(k) { Some(v) => *v, None => None }
             }
@@ -405,7 +421,9 @@ fn plant_method(f: &GeneratedFn, nd: usize, nt: usize) -> TokenStream {
     let name = format_ident!("{}", f.name);
     if f.kind == Kind::PerThruster {
         let (ret, _) = scalar_return(f);
+        let doc = format!("[`Model::{}`].", f.name);
         return quote! {
+            #[doc = #doc]
             fn #name(&self, k: usize, n: f64, va: f64) -> #ret {
                 Model::#name(self, k, n, va)
             }
@@ -459,7 +477,12 @@ fn plant_method(f: &GeneratedFn, nd: usize, nt: usize) -> TokenStream {
             }
         }
     };
+    let doc = format!(
+        "Slice adapter over [`Model::{}`]: NaN outputs when a slice has the wrong length.",
+        f.name
+    );
     quote! {
+        #[doc = #doc]
         fn #name(&self, #(#ins: &[f64],)* #(#outs: &mut [f64]),*) {
             #body
         }

@@ -32883,54 +32883,66 @@ pub mod bluerov2_heavy {
         }
     }
     impl ::fathom_plant::Plant for Model {
+        /// [`VEHICLE_NAME`].
         fn name(&self) -> &str {
             VEHICLE_NAME
         }
+        /// [`SPEC_FINGERPRINT`].
         fn fingerprint(&self) -> &str {
             SPEC_FINGERPRINT
         }
+        /// [`N_DOF`].
         fn n_dof(&self) -> usize {
             N_DOF
         }
+        /// [`N_STATES`].
         fn n_states(&self) -> usize {
             N_STATES
         }
+        /// [`N_THRUSTERS`].
         fn n_thrusters(&self) -> usize {
             N_THRUSTERS
         }
+        /// [`DOF_NAMES`]`[i]`, `""` out of range.
         fn dof_name(&self, i: usize) -> &str {
             match DOF_NAMES.get(i) {
                 Some(s) => s,
                 None => "",
             }
         }
+        /// [`STATE_NAMES`]`[i]`, `""` out of range.
         fn state_name(&self, i: usize) -> &str {
             match STATE_NAMES.get(i) {
                 Some(s) => s,
                 None => "",
             }
         }
+        /// [`THRUSTER_NAMES`]`[k]`, `""` out of range.
         fn thruster_name(&self, k: usize) -> &str {
             match THRUSTER_NAMES.get(k) {
                 Some(s) => s,
                 None => "",
             }
         }
+        /// [`N_PARAMS`].
         fn n_params(&self) -> usize {
             N_PARAMS
         }
+        /// [`PARAM_NAMES`]`[i]`, `""` out of range.
         fn param_name(&self, i: usize) -> &str {
             match PARAM_NAMES.get(i) {
                 Some(s) => s,
                 None => "",
             }
         }
+        /// The current value ([`Model::params`]).
         fn param(&self, i: usize) -> f64 {
             match self.params().get(i) {
                 Some(v) => v,
                 None => f64::NAN,
             }
         }
+        /// [`Params::index_of`].
         fn param_index(&self, name: &str) -> Option<usize> {
             Params::index_of(name)
         }
@@ -32970,15 +32982,18 @@ pub mod bluerov2_heavy {
             *self = Model::new(&p);
             Ok(())
         }
+        /// [`CONFIGURATION`], row-major.
         fn configuration_matrix(&self, out: &mut [f64]) {
             ::fathom_plant::adapt::put_matrix(&CONFIGURATION, out)
         }
+        /// [`MAX_SPEED`]`[k]`.
         fn max_speed(&self, k: usize) -> Option<f64> {
             match MAX_SPEED.get(k) {
                 Some(v) => *v,
                 None => None,
             }
         }
+        ///Slice adapter over [`Model::xdot`]: NaN outputs when a slice has the wrong length.
         fn xdot(&self, x: &[f64], n: &[f64], out: &mut [f64]) {
             match (
                 ::fathom_plant::adapt::array::<12>(x),
@@ -32993,6 +33008,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::xdot_tau`]: NaN outputs when a slice has the wrong length.
         fn xdot_tau(&self, x: &[f64], tau: &[f64], out: &mut [f64]) {
             match (
                 ::fathom_plant::adapt::array::<12>(x),
@@ -33007,6 +33023,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::dfdx`]: NaN outputs when a slice has the wrong length.
         fn dfdx(&self, x: &[f64], n: &[f64], out: &mut [f64]) {
             match (
                 ::fathom_plant::adapt::array::<12>(x),
@@ -33021,6 +33038,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::dfdn`]: NaN outputs when a slice has the wrong length.
         fn dfdn(&self, x: &[f64], n: &[f64], out: &mut [f64]) {
             match (
                 ::fathom_plant::adapt::array::<12>(x),
@@ -33035,6 +33053,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::dftau_dx`]: NaN outputs when a slice has the wrong length.
         fn dftau_dx(&self, x: &[f64], tau: &[f64], out: &mut [f64]) {
             match (
                 ::fathom_plant::adapt::array::<12>(x),
@@ -33049,6 +33068,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::dftau_dtau`]: NaN outputs when a slice has the wrong length.
         fn dftau_dtau(&self, x: &[f64], tau: &[f64], out: &mut [f64]) {
             match (
                 ::fathom_plant::adapt::array::<12>(x),
@@ -33065,6 +33085,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::inflow`]: NaN outputs when a slice has the wrong length.
         fn inflow(&self, x: &[f64], out: &mut [f64]) {
             match (::fathom_plant::adapt::array::<12>(x),) {
                 (Some(x),) => {
@@ -33076,6 +33097,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::dinflow_dx`]: NaN outputs when a slice has the wrong length.
         fn dinflow_dx(&self, x: &[f64], out: &mut [f64]) {
             match (::fathom_plant::adapt::array::<12>(x),) {
                 (Some(x),) => {
@@ -33088,14 +33110,17 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::mass_matrix`]: NaN outputs when a slice has the wrong length.
         fn mass_matrix(&self, out: &mut [f64]) {
             let r0 = Model::mass_matrix(self);
             ::fathom_plant::adapt::put_matrix(&r0, out);
         }
+        ///Slice adapter over [`Model::mass_matrix_inv`]: NaN outputs when a slice has the wrong length.
         fn mass_matrix_inv(&self, out: &mut [f64]) {
             let r0 = Model::mass_matrix_inv(self);
             ::fathom_plant::adapt::put_matrix(&r0, out);
         }
+        ///Slice adapter over [`Model::fl_terms`]: NaN outputs when a slice has the wrong length.
         fn fl_terms(&self, x: &[f64], m_theta: &mut [f64], lambda: &mut [f64]) {
             match (::fathom_plant::adapt::array::<12>(x),) {
                 (Some(x),) => {
@@ -33109,6 +33134,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::fl_terms_jacobian`]: NaN outputs when a slice has the wrong length.
         fn fl_terms_jacobian(
             &self,
             x: &[f64],
@@ -33127,6 +33153,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::accel_map`]: NaN outputs when a slice has the wrong length.
         fn accel_map(&self, x: &[f64], p: &mut [f64], p0: &mut [f64]) {
             match (::fathom_plant::adapt::array::<12>(x),) {
                 (Some(x),) => {
@@ -33140,6 +33167,7 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///Slice adapter over [`Model::accel_map_jacobian`]: NaN outputs when a slice has the wrong length.
         fn accel_map_jacobian(&self, x: &[f64], dp: &mut [f64], dp0: &mut [f64]) {
             match (::fathom_plant::adapt::array::<12>(x),) {
                 (Some(x),) => {
@@ -33153,12 +33181,15 @@ pub mod bluerov2_heavy {
                 }
             }
         }
+        ///[`Model::thrust`].
         fn thrust(&self, k: usize, n: f64, va: f64) -> f64 {
             Model::thrust(self, k, n, va)
         }
+        ///[`Model::torque`].
         fn torque(&self, k: usize, n: f64, va: f64) -> f64 {
             Model::torque(self, k, n, va)
         }
+        ///[`Model::dthrust`].
         fn dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64) {
             Model::dthrust(self, k, n, va)
         }
