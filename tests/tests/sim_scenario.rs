@@ -1,9 +1,7 @@
 //! Scenario parsing: the paper's numbers, and refusal of bad scenarios with positions.
 
 use std::path::Path;
-use verify::scenario::{
-    parse_str, AccelRealization, Allocation, ControllerKind, Evaluation, Uncontrolled,
-};
+use verify::scenario::{parse_str, AccelRealization, Allocation, Evaluation, Uncontrolled};
 
 fn paper() -> verify::scenario::Scenario {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.toml");
@@ -51,7 +49,7 @@ fn paper_toml_has_eq_27_to_31() {
         ["heave", "pitch"]
     );
     let fl = &s.controllers[0];
-    assert_eq!((fl.name.as_str(), fl.kind), ("fl", ControllerKind::Fl));
+    assert_eq!((fl.name.as_str(), fl.kind.as_str()), ("fl", "fl"));
     assert_eq!(
         (
             fl.gains[0].k_p,
@@ -63,12 +61,8 @@ fn paper_toml_has_eq_27_to_31() {
     );
     let ude = &s.controllers[1];
     assert_eq!(
-        (ude.name.as_str(), ude.kind, ude.acceleration),
-        (
-            "alpha_ude",
-            ControllerKind::AlphaUde,
-            AccelRealization::Exact
-        )
+        (ude.name.as_str(), ude.kind.as_str(), ude.acceleration),
+        ("alpha_ude", "alpha_ude", AccelRealization::Exact)
     );
     assert_eq!(
         (

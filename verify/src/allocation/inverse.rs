@@ -19,6 +19,7 @@
 
 use super::common::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
 use crate::model::VehicleModel;
+use crate::scalar::Scalar;
 use nalgebra::DMatrix;
 
 /// Largest accepted condition number of B_free (2-norm); beyond it the inverse amplifies
@@ -29,7 +30,10 @@ pub const MAX_CONDITION: f64 = 1e12;
 #[derive(Clone, Debug)]
 pub struct InverseAllocator {
     layout: Layout,
-    /// B_free⁻¹, row-major n_free × nd (n_free = nd).
+    /// The rows R of B the inverse serves (all DOFs for [`InverseAllocator::new`], the
+    /// controlled DOFs for [`InverseAllocator::for_rows`]).
+    rows: Vec<usize>,
+    /// B[R, free]⁻¹, row-major n_free × |R| (n_free = |R|).
     inv: Vec<f64>,
     /// Preallocated τ_d − τ_fixed and T_free.
     rhs: Vec<f64>,
@@ -41,15 +45,47 @@ impl InverseAllocator {
     /// ignored). Errors unless the free columns form a square matrix with condition number
     /// ≤ [`MAX_CONDITION`].
     pub fn new(b: &[f64], n_dof: usize, roles: &[ThrusterRole]) -> Result<Self, AllocError> {
+        let rows: Vec<usize> = (0..n_dof).collect();
+        InverseAllocator::for_rows(b, n_dof, roles, &rows)
+    }
+
+    /// The inverse of B restricted to the rows `rows` (DOF indices, in the order the demand
+    /// is given to [`InverseAllocator::free_thrusts`]) and the free columns: Eq. 8 inverted on
+    /// the controlled DOFs, T_free = B[R, free]⁻¹ (τ_R − τ_fix,R). Errors unless the rows are
+    /// distinct DOFs, as many as free thrusters, and B[R, free] has condition number ≤
+    /// [`MAX_CONDITION`].
+    pub fn for_rows(
+        b: &[f64],
+        n_dof: usize,
+        roles: &[ThrusterRole],
+        rows: &[usize],
+    ) -> Result<Self, AllocError> {
         let layout = Layout::new(b, n_dof, roles)?;
         let nd = layout.nd;
+        let nr = rows.len();
         let nf = layout.free.len();
-        if nf != nd {
+        if let Some(&r) = rows.iter().find(|&&r| r >= nd) {
             return Err(AllocError::InvalidInput(format!(
-                "the inverse allocator needs as many free thrusters as DOFs: {nf} free, {nd} DOFs"
+                "row {r} of the inverse allocation is not a DOF (only {nd} DOFs)"
             )));
         }
-        let bf = DMatrix::from_fn(nd, nf, |i, j| layout.b[i * layout.nt + layout.free[j]]);
+        if (1..nr).any(|i| rows[..i].contains(&rows[i])) {
+            return Err(AllocError::InvalidInput(
+                "the rows of the inverse allocation repeat a DOF".into(),
+            ));
+        }
+        if nf != nr {
+            return Err(AllocError::InvalidInput(if nr == nd {
+                format!(
+                    "the inverse allocator needs as many free thrusters as DOFs: {nf} free, {nd} DOFs"
+                )
+            } else {
+                format!(
+                    "the inverse allocator needs as many free thrusters as allocated DOFs: {nf} free, {nr} DOFs"
+                )
+            }));
+        }
+        let bf = DMatrix::from_fn(nr, nf, |i, j| layout.b[rows[i] * layout.nt + layout.free[j]]);
         let sv = bf.singular_values();
         let smax = sv.max();
         let smin = sv.min();
@@ -62,15 +98,47 @@ impl InverseAllocator {
             AllocError::InvalidInput("free configuration matrix is singular".into())
         })?;
         let inv = (0..nf)
-            .flat_map(|j| (0..nd).map(move |i| (j, i)))
+            .flat_map(|j| (0..nr).map(move |i| (j, i)))
             .map(|(j, i)| inv[(j, i)])
             .collect();
         Ok(InverseAllocator {
             inv,
+            rows: rows.to_vec(),
             rhs: vec![0.0; nd],
             x: vec![0.0; nf],
             layout,
         })
+    }
+
+    /// The free thrusters' thrusts T_free = B[R, free]⁻¹ r for the demand r = τ_R − τ_fix,R
+    /// (one entry per row of [`InverseAllocator::rows`]), over any scalar (the simulator on
+    /// `f64`, the linearization on dual numbers). `out[j]` is the thrust of the j-th free
+    /// thruster ([`InverseAllocator::free`]), N. No clipping, no allocation.
+    pub fn free_thrusts<S: Scalar>(&self, r: &[S], out: &mut [S]) {
+        let nr = self.rows.len();
+        for (j, o) in out.iter_mut().enumerate().take(self.layout.free.len()) {
+            let mut t = S::zero();
+            for i in 0..nr {
+                t += r[i] * self.inv[j * nr + i];
+            }
+            *o = t;
+        }
+    }
+
+    /// B[R, free]⁻¹ as a matrix (n_free × |R|).
+    pub fn inverse(&self) -> DMatrix<f64> {
+        let nr = self.rows.len();
+        DMatrix::from_fn(self.layout.free.len(), nr, |j, i| self.inv[j * nr + i])
+    }
+
+    /// The DOF rows R the inverse serves.
+    pub fn rows(&self) -> &[usize] {
+        &self.rows
+    }
+
+    /// The free thrusters' indices, ascending.
+    pub fn free(&self) -> &[usize] {
+        &self.layout.free
     }
 
     /// From `model`: thrusters with `fixed[k]` are held; the rest (bounded iff a speed limit
@@ -111,14 +179,15 @@ impl InverseAllocator {
     ) -> Result<(), AllocError> {
         self.layout.check_inputs(tau_d, limits, fixed)?;
         let nd = self.layout.nd;
+        let nr = self.rows.len();
         self.layout.tau_fixed(fixed, &mut self.rhs);
         for i in 0..nd {
             self.rhs[i] = tau_d[i] - self.rhs[i];
         }
-        for j in 0..nd {
+        for j in 0..self.layout.free.len() {
             let mut t = 0.0;
-            for i in 0..nd {
-                t += self.inv[j * nd + i] * self.rhs[i];
+            for (i, &r) in self.rows.iter().enumerate() {
+                t += self.inv[j * nr + i] * self.rhs[r];
             }
             self.x[j] = t;
         }

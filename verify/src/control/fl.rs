@@ -5,7 +5,9 @@
 //! η̃_ss = −d_acc/k_p under a constant d.
 
 use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
-use super::{ControlError, Controller, LawInput, LawOutput};
+use super::{ControlError, ControlLaw, Controller, LawInput, LawOutput};
+use crate::scenario::ControllerSpec;
+use crate::stability::spectrum::{pd_roots, DesignedPole, ModeKind};
 use crate::scalar::Scalar;
 
 /// The FL controller.
@@ -49,7 +51,19 @@ impl FeedbackLinearization {
     }
 }
 
-impl Controller for FeedbackLinearization {
+impl FeedbackLinearization {
+    /// The registry's constructor: gains per controlled DOF from the scenario.
+    pub fn from_spec(spec: &ControllerSpec, structure: Structure) -> Box<dyn Controller> {
+        Box::new(FeedbackLinearization::new(
+            spec.name.clone(),
+            structure,
+            spec.gains.iter().map(|g| g.k_p).collect(),
+            spec.gains.iter().map(|g| g.k_d).collect(),
+        ))
+    }
+}
+
+impl ControlLaw for FeedbackLinearization {
     fn name(&self) -> &str {
         &self.name
     }
@@ -65,14 +79,33 @@ impl Controller for FeedbackLinearization {
     fn needs_accel_map(&self) -> bool {
         false
     }
+    fn state_names(&self, _dof_names: &[String]) -> Vec<String> {
+        Vec::new()
+    }
     fn init(&self, _eta_dot0: &[f64], _z: &mut [f64], _mem: &mut [f64]) {}
-    fn evaluate(
+    fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
+    /// The roots of s² + k_d s + k_p per controlled DOF (Eq. 17).
+    fn designed_poles(&self, dof_names: &[String]) -> Vec<DesignedPole> {
+        let mut out = Vec::new();
+        for (i, &c) in self.structure.controlled.iter().enumerate() {
+            for (re, im) in pd_roots(self.k_p[i], self.k_d[i]) {
+                out.push(DesignedPole {
+                    re,
+                    im,
+                    kind: ModeKind::Designed,
+                    dof: dof_names[c].clone(),
+                });
+            }
+        }
+        out
+    }
+    fn evaluate<S: Scalar>(
         &self,
-        inp: &LawInput<'_, f64>,
-        _z: &[f64],
-        _mem: &[f64],
-    ) -> Result<LawOutput<f64>, ControlError> {
+        inp: &LawInput<'_, S>,
+        _z: &[S],
+        _mem: &[S],
+        _continuous: bool,
+    ) -> Result<LawOutput<S>, ControlError> {
         self.evaluate_generic(inp)
     }
-    fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
 }

@@ -35,7 +35,9 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
-use super::{ControlError, Controller, LawInput, LawOutput};
+use super::{controlled_state_names, ControlError, ControlLaw, Controller, LawInput, LawOutput};
+use crate::scenario::ControllerSpec;
+use crate::stability::spectrum::{assign, filtered_axis_poles, pd_roots, DesignedPole, ModeKind};
 use crate::scalar::{solve_in_place, Scalar};
 use crate::scenario::AccelRealization;
 
@@ -88,6 +90,18 @@ impl AlphaUde {
         z: &[S],
         mem: &[S],
     ) -> Result<LawOutput<S>, ControlError> {
+        self.evaluate_with(self.acceleration, inp, z, mem)
+    }
+
+    /// The law with the acceleration realisation `acceleration` in place of the configured
+    /// one.
+    fn evaluate_with<S: Scalar>(
+        &self,
+        acceleration: AccelRealization,
+        inp: &LawInput<'_, S>,
+        z: &[S],
+        mem: &[S],
+    ) -> Result<LawOutput<S>, ControlError> {
         let st = &self.structure;
         let nc = st.n_controlled();
         let nd = st.nd;
@@ -108,7 +122,7 @@ impl AlphaUde {
         }
         let mut d_hat = [S::zero(); MAX_DOF];
         let mut zdot = [S::zero(); 2 * MAX_DOF];
-        match self.acceleration {
+        match acceleration {
             AccelRealization::PreviousStep => {
                 for i in 0..nc {
                     d_hat[i] = (mem[i] - u[i]) * self.c1(i) + base[i];
@@ -172,13 +186,31 @@ impl AlphaUde {
     }
 }
 
-impl Controller for AlphaUde {
+impl AlphaUde {
+    /// The registry's constructor: gains, α-filter and acceleration realisation from the
+    /// scenario.
+    pub fn from_spec(spec: &ControllerSpec, structure: Structure) -> Box<dyn Controller> {
+        Box::new(AlphaUde::new(
+            spec.name.clone(),
+            structure,
+            spec.gains.iter().map(|g| g.k_p).collect(),
+            spec.gains.iter().map(|g| g.k_d).collect(),
+            spec.filter.iter().map(|f| f.tau_d).collect(),
+            spec.filter.iter().map(|f| f.alpha).collect(),
+            spec.acceleration,
+        ))
+    }
+}
+
+impl ControlLaw for AlphaUde {
     fn name(&self) -> &str {
         &self.name
     }
     fn structure(&self) -> &Structure {
         &self.structure
     }
+    /// ξ per controlled DOF, and the dirty-derivative state v per controlled DOF when the
+    /// accelerometer is filtered.
     fn n_states(&self) -> usize {
         let nc = self.structure.n_controlled();
         match self.acceleration {
@@ -186,6 +218,7 @@ impl Controller for AlphaUde {
             _ => nc,
         }
     }
+    /// The previous step's η̈_C per controlled DOF (previous-step accelerometer only).
     fn n_memory(&self) -> usize {
         match self.acceleration {
             AccelRealization::PreviousStep => self.structure.n_controlled(),
@@ -194,6 +227,13 @@ impl Controller for AlphaUde {
     }
     fn needs_accel_map(&self) -> bool {
         !matches!(self.acceleration, AccelRealization::Filtered { .. })
+    }
+    fn state_names(&self, dof_names: &[String]) -> Vec<String> {
+        let mut out = controlled_state_names("xi", &self.structure, dof_names);
+        if let AccelRealization::Filtered { .. } = self.acceleration {
+            out.extend(controlled_state_names("v", &self.structure, dof_names));
+        }
+        out
     }
     fn init(&self, eta_dot0: &[f64], z: &mut [f64], mem: &mut [f64]) {
         let nc = self.structure.n_controlled();
@@ -207,19 +247,81 @@ impl Controller for AlphaUde {
             *m = 0.0;
         }
     }
-    fn evaluate(
-        &self,
-        inp: &LawInput<'_, f64>,
-        z: &[f64],
-        mem: &[f64],
-    ) -> Result<LawOutput<f64>, ControlError> {
-        self.evaluate_generic(inp, z, mem)
-    }
     fn update_memory(&self, plant_eta_ddot: &[f64], mem: &mut [f64]) {
         if let AccelRealization::PreviousStep = self.acceleration {
             for (i, &c) in self.structure.controlled.iter().enumerate() {
                 mem[i] = plant_eta_ddot[c];
             }
         }
+    }
+    /// Per controlled DOF the roots of s² + k_d s + k_p (Eq. 25) and the filter pole −1/τ_d
+    /// (Eq. 26); with the filtered accelerometer the four eigenvalues of the per-axis
+    /// design-level loop, assigned to the PD roots, −1/τ_d and −1/τ_f (see
+    /// [`crate::stability::spectrum`]).
+    fn designed_poles(&self, dof_names: &[String]) -> Vec<DesignedPole> {
+        let (k_p, k_d) = (&self.k_p, &self.k_d);
+        let mut out = Vec::new();
+        let mut filters = Vec::new();
+        for (i, &c) in self.structure.controlled.iter().enumerate() {
+            let dof = dof_names[c].clone();
+            if let AccelRealization::Filtered { tau_f } = self.acceleration {
+                let p = filtered_axis_poles(k_p[i], k_d[i], self.tau_d[i], self.alpha[i], tau_f);
+                let r = pd_roots(k_p[i], k_d[i]);
+                let ideal = [r[0], r[1], (-1.0 / self.tau_d[i], 0.0), (-1.0 / tau_f, 0.0)];
+                let who = assign(&p, &ideal);
+                for (j, &pi) in who.iter().enumerate() {
+                    if let Some(&(re, im)) = p.get(pi) {
+                        let kind = if j < 2 {
+                            ModeKind::Designed
+                        } else {
+                            ModeKind::Filter
+                        };
+                        let pole = DesignedPole {
+                            re,
+                            im,
+                            kind,
+                            dof: dof.clone(),
+                        };
+                        if j < 2 {
+                            out.push(pole)
+                        } else {
+                            filters.push(pole)
+                        }
+                    }
+                }
+            } else {
+                for (re, im) in pd_roots(k_p[i], k_d[i]) {
+                    out.push(DesignedPole {
+                        re,
+                        im,
+                        kind: ModeKind::Designed,
+                        dof: dof.clone(),
+                    });
+                }
+                filters.push(DesignedPole {
+                    re: -1.0 / self.tau_d[i],
+                    im: 0.0,
+                    kind: ModeKind::Filter,
+                    dof: dof.clone(),
+                });
+            }
+        }
+        out.extend(filters);
+        out
+    }
+    /// In the continuous-time view the previous-step accelerometer is its dt → 0 limit, the
+    /// exact one.
+    fn evaluate<S: Scalar>(
+        &self,
+        inp: &LawInput<'_, S>,
+        z: &[S],
+        mem: &[S],
+        continuous: bool,
+    ) -> Result<LawOutput<S>, ControlError> {
+        let acceleration = match self.acceleration {
+            AccelRealization::PreviousStep if continuous => AccelRealization::Exact,
+            a => a,
+        };
+        self.evaluate_with(acceleration, inp, z, mem)
     }
 }

@@ -126,15 +126,6 @@ pub enum Allocation {
     Qp,
 }
 
-/// Controller family.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ControllerKind {
-    /// Feedback linearization, Eq. 15–16.
-    Fl,
-    /// α-filter UDE, Eq. 18–24.
-    AlphaUde,
-}
-
 /// How the α-UDE obtains the inertial acceleration η̈.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AccelRealization {
@@ -162,11 +153,26 @@ pub struct AlphaFilter {
     pub alpha: f64,
 }
 
+/// Longest accepted controller name.
+pub const MAX_CONTROLLER_NAME: usize = 64;
+
+/// Is `s` a valid controller name: `[A-Za-z_][A-Za-z0-9_]*`, at most
+/// [`MAX_CONTROLLER_NAME`] characters?
+pub fn is_identifier(s: &str) -> bool {
+    let mut c = s.chars();
+    matches!(c.next(), Some(f) if f.is_ascii_alphabetic() || f == '_')
+        && c.all(|x| x.is_ascii_alphanumeric() || x == '_')
+        && s.len() <= MAX_CONTROLLER_NAME
+}
+
 /// One controller of a scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerSpec {
+    /// Unique label, an identifier (`[A-Za-z_][A-Za-z0-9_]*`, at most
+    /// [`MAX_CONTROLLER_NAME`] characters: it names output files).
     pub name: String,
-    pub kind: ControllerKind,
+    /// The `type`: a name registered in [`crate::control::CONTROLLERS`].
+    pub kind: String,
     /// Gains per controlled DOF, in the order of [`Scenario::controlled`].
     pub gains: Vec<Gains>,
     /// α-filter per controlled DOF (α-UDE only; empty for FL).

@@ -434,21 +434,34 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
     for (i, c) in raw.controller.get_ref().iter().enumerate() {
         let base = format!("controller[{i}]");
         let rc = c.get_ref();
-        let kind = match rc.kind.get_ref().as_str() {
-            "fl" => ControllerKind::Fl,
-            "alpha_ude" => ControllerKind::AlphaUde,
-            o => {
-                return Err(cx.err(
-                    &rc.kind,
-                    &format!("{base}.type"),
-                    format!("unknown controller type `{o}` (expected \"fl\" or \"alpha_ude\")"),
-                ))
-            }
-        };
+        let kind = rc.kind.get_ref().clone();
+        if !crate::control::CONTROLLERS.iter().any(|(n, _)| *n == kind) {
+            let known: Vec<String> = crate::control::registry::type_names()
+                .iter()
+                .map(|n| format!("\"{n}\""))
+                .collect();
+            return Err(cx.err(
+                &rc.kind,
+                &format!("{base}.type"),
+                format!("unknown controller type `{kind}` (expected {})", or_list(&known)),
+            ));
+        }
         let name = rc
             .name
             .as_ref()
             .map_or_else(|| rc.kind.get_ref().clone(), |n| n.get_ref().clone());
+        if !is_identifier(&name) {
+            let at = rc.name.as_ref().map_or(cx.pos(&rc.kind), |n| cx.pos(n));
+            return Err(ScenarioError {
+                file: file.to_path_buf(),
+                line: at.line,
+                column: at.column,
+                field: format!("{base}.name"),
+                message: format!(
+                    "controller name `{name}` is not an identifier ([A-Za-z_][A-Za-z0-9_]*, at most {MAX_CONTROLLER_NAME} characters; it names output files)"
+                ),
+            });
+        }
         if controllers.iter().any(|x| x.name == name) {
             let at = rc.name.as_ref().map_or(cx.pos(c), |n| cx.pos(n));
             return Err(ScenarioError {
@@ -471,8 +484,8 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
                 })
             },
         )?;
-        let filter = match (kind, &rc.filter) {
-            (ControllerKind::AlphaUde, Some(fl)) => {
+        let filter = match (kind.as_str(), &rc.filter) {
+            ("alpha_ude", Some(fl)) => {
                 per_dof(&cx, fl, &format!("{base}.filter"), &controlled, |p, f| {
                     let tau_d = cx.positive(&p.tau_d, &format!("{f}.tau_d"))?;
                     let alpha = cx.finite(&p.alpha, &format!("{f}.alpha"))?;
@@ -486,26 +499,26 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
                     Ok(AlphaFilter { tau_d, alpha })
                 })?
             }
-            (ControllerKind::AlphaUde, None) => {
+            ("alpha_ude", None) => {
                 return Err(cx.err(
                     c,
                     &format!("{base}.filter"),
                     "missing field `filter` (tau_d, alpha per controlled DOF)",
                 ))
             }
-            (ControllerKind::Fl, Some(fl)) => {
+            (_, Some(fl)) => {
                 return Err(cx.err(
                     fl,
                     &format!("{base}.filter"),
                     "an \"fl\" controller has no filter",
                 ))
             }
-            (ControllerKind::Fl, None) => Vec::new(),
+            (_, None) => Vec::new(),
         };
         let acceleration = match (&rc.acceleration, &rc.tau_f) {
             (None, None) => AccelRealization::Exact,
             (Some(a), tf) => {
-                if kind == ControllerKind::Fl {
+                if kind != "alpha_ude" {
                     return Err(cx.err(
                         a,
                         &format!("{base}.acceleration"),
@@ -576,6 +589,15 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
         allocation,
         controllers,
     })
+}
+
+/// `"a"`, `"a" or "b"`, `"a", "b" or "c"`.
+fn or_list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [a] => a.clone(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
 }
 
 /// One entry per controlled DOF (in `controlled` order) from a `{dof = {...}}` table: unknown

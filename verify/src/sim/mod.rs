@@ -2,6 +2,7 @@
 //! controller of a [`Scenario`] (see [`run`] for the timing conventions).
 
 pub mod log;
+pub mod rk4;
 pub mod run;
 pub mod setup;
 
@@ -40,7 +41,7 @@ pub fn simulate(
     controller: &ControllerSpec,
 ) -> Result<SimLog, SimError> {
     let setup = Setup::new(model, scenario)?;
-    let ctrl = crate::control::build(controller, setup.structure.clone());
+    let ctrl = build_controller(controller, &setup)?;
     run::run(model, &setup, ctrl.as_ref(), scenario.evaluation)
 }
 
@@ -54,8 +55,21 @@ pub fn simulate_all(
         .controllers
         .iter()
         .map(|c| {
-            let ctrl = crate::control::build(c, setup.structure.clone());
+            let ctrl = build_controller(c, &setup)?;
             run::run(model, &setup, ctrl.as_ref(), scenario.evaluation)
         })
         .collect()
+}
+
+/// The registered controller `spec` names, on the scenario's structure.
+pub fn build_controller(
+    spec: &ControllerSpec,
+    setup: &Setup,
+) -> Result<Box<dyn crate::control::Controller>, SimError> {
+    crate::control::build(spec, setup.structure.clone()).ok_or_else(|| {
+        SimError::Setup(format!(
+            "controller `{}`: type `{}` is not registered",
+            spec.name, spec.kind
+        ))
+    })
 }

@@ -19,6 +19,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
+use super::rk4::Rk4;
 use super::setup::Setup;
 use super::{SimError, SimLog};
 use crate::allocation::{model_limits, Allocation, Allocator, QpSettings};
@@ -47,6 +48,9 @@ struct Work {
     d: Vec<f64>,
     tau_actual: Vec<f64>,
     plant_acc: Vec<f64>,
+    /// τ_C − τ_fix,C (nC) and the free thrusters' thrusts (n_free), N.
+    demand: Vec<f64>,
+    t_free: Vec<f64>,
     /// QP allocation (`allocation = "qp"`): the allocator and its per-step inputs/outputs.
     qp: Option<Qp>,
 }
@@ -105,6 +109,8 @@ impl Work {
             d: vec![0.0; nd],
             tau_actual: vec![0.0; nd],
             plant_acc: vec![0.0; nd],
+            demand: vec![0.0; nd],
+            t_free: vec![0.0; s.free_thrusters.len()],
         })
     }
 }
@@ -162,7 +168,7 @@ fn command(
         accel_p0: if need_map { &w.accel_p0 } else { &[] },
     };
     let out = ctrl
-        .evaluate(&inp, z, mem)
+        .evaluate_f64(&inp, z, mem, false)
         .map_err(|source| SimError::Control { t, source })?;
     // Allocation of the controlled rows, then thrust inversion.
     let st = ctrl.structure();
@@ -185,18 +191,22 @@ fn command(
             .solve_into(&qp.tau_d, &qp.limits, &qp.fixed, &mut qp.out)
             .map_err(|e| SimError::Setup(format!("QP allocation at t = {t} s: {e}")))?;
     }
+    if let Some(qp) = w.qp.as_ref() {
+        for (j, &k) in s.free_thrusters.iter().enumerate() {
+            w.t_free[j] = qp.out.thrusts[k];
+        }
+    } else if let Some(inv) = s.inverse.as_ref() {
+        for (i, &c) in st.controlled.iter().enumerate() {
+            w.demand[i] = out.tau_c[i] - w.tau_fixed[c];
+        }
+        inv.free_thrusts(&w.demand[..nc], &mut w.t_free);
+    } else {
+        return Err(SimError::Setup(
+            "no allocation: the scenario resolved neither the inverse nor the QP".into(),
+        ));
+    }
     for (j, &k) in s.free_thrusters.iter().enumerate() {
-        let tk = match w.qp.as_ref() {
-            Some(qp) => qp.out.thrusts[k],
-            None => {
-                let mut tk = 0.0;
-                for i in 0..nc {
-                    tk += s.b_cf_inv[j * nc + i] * (out.tau_c[i] - w.tau_fixed[st.controlled[i]]);
-                }
-                tk
-            }
-        };
-        let n = invert_thrust(model, k, tk, w.va[k], w.n[k])
+        let n = invert_thrust(model, k, w.t_free[j], w.va[k], w.n[k])
             .map_err(|source| SimError::Inversion { t, source })?;
         w.n[k] = n;
         w.thrust[k] = model.thrust(k, n, w.va[k]);
@@ -416,11 +426,11 @@ pub fn run(
         v.reserve(cap);
     }
     log.t.reserve(cap);
-    let mut k1 = vec![0.0; ny];
-    let mut k2 = vec![0.0; ny];
-    let mut k3 = vec![0.0; ny];
-    let mut k4 = vec![0.0; ny];
-    let mut ytmp = vec![0.0; ny];
+    // One integrator over the plant state (ZOH) or over plant and controller (per stage).
+    let mut rk4 = Rk4::<f64>::new(match evaluation {
+        Evaluation::Zoh => ns,
+        Evaluation::PerStage => ny,
+    });
     let mut dbuf = vec![0.0; nd];
     let mut n_held = vec![0.0; s.nt];
 
@@ -435,85 +445,27 @@ pub fn run(
         match evaluation {
             Evaluation::Zoh => {
                 n_held.copy_from_slice(&w.n);
-                let xs = &y[..ns];
-                plant(model, s, t, xs, &n_held, &mut dbuf, &mut k1[..ns]);
-                for i in 0..ns {
-                    ytmp[i] = xs[i] + 0.5 * dt * k1[i];
-                }
-                plant(
-                    model,
-                    s,
-                    t + 0.5 * dt,
-                    &ytmp[..ns],
-                    &n_held,
-                    &mut dbuf,
-                    &mut k2[..ns],
-                );
-                for i in 0..ns {
-                    ytmp[i] = xs[i] + 0.5 * dt * k2[i];
-                }
-                plant(
-                    model,
-                    s,
-                    t + 0.5 * dt,
-                    &ytmp[..ns],
-                    &n_held,
-                    &mut dbuf,
-                    &mut k3[..ns],
-                );
-                for i in 0..ns {
-                    ytmp[i] = xs[i] + dt * k3[i];
-                }
-                plant(
-                    model,
-                    s,
-                    t + dt,
-                    &ytmp[..ns],
-                    &n_held,
-                    &mut dbuf,
-                    &mut k4[..ns],
-                );
-                for i in 0..ns {
-                    y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-                }
+                rk4.step(t, dt, &mut y[..ns], |_, ts, xs, k| {
+                    plant(model, s, ts, xs, &n_held, &mut dbuf, k);
+                    Ok::<(), SimError>(())
+                })?;
                 for j in 0..nz {
                     y[ns + j] += dt * out.zdot[j];
                 }
             }
             Evaluation::PerStage => {
                 // Stage 1 is the evaluation just logged.
-                let mut stage = |ts: f64,
-                                 ys: &[f64],
-                                 k: &mut [f64],
-                                 first: Option<&LawOutput<f64>>,
-                                 w: &mut Work|
-                 -> Result<(), SimError> {
-                    let o = match first {
-                        Some(o) => *o,
-                        None => command(model, s, ctrl, ts, &ys[..ns], &ys[ns..], &mem, w)?,
+                rk4.step(t, dt, &mut y, |i, ts, ys, k| {
+                    let o = if i == 0 {
+                        out
+                    } else {
+                        command(model, s, ctrl, ts, &ys[..ns], &ys[ns..], &mem, &mut w)?
                     };
                     n_held.copy_from_slice(&w.n);
                     plant(model, s, ts, &ys[..ns], &n_held, &mut dbuf, &mut k[..ns]);
                     k[ns..].copy_from_slice(&o.zdot[..nz]);
-                    Ok(())
-                };
-                let y0 = y.clone();
-                stage(t, &y0, &mut k1, Some(&out), &mut w)?;
-                for i in 0..ny {
-                    ytmp[i] = y0[i] + 0.5 * dt * k1[i];
-                }
-                stage(t + 0.5 * dt, &ytmp.clone(), &mut k2, None, &mut w)?;
-                for i in 0..ny {
-                    ytmp[i] = y0[i] + 0.5 * dt * k2[i];
-                }
-                stage(t + 0.5 * dt, &ytmp.clone(), &mut k3, None, &mut w)?;
-                for i in 0..ny {
-                    ytmp[i] = y0[i] + dt * k3[i];
-                }
-                stage(t + dt, &ytmp.clone(), &mut k4, None, &mut w)?;
-                for i in 0..ny {
-                    y[i] = y0[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-                }
+                    Ok::<(), SimError>(())
+                })?;
             }
         }
         if ctrl.n_memory() > 0 {

@@ -4,6 +4,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::SimError;
+use crate::allocation::{InverseAllocator, ThrusterRole};
 use crate::control::Structure;
 use crate::model::VehicleModel;
 use crate::scenario::{Allocation, Disturbance, Reference, Scenario, ScenarioError};
@@ -24,8 +25,9 @@ pub struct Setup {
     pub free_thrusters: Vec<usize>,
     /// B, nd×nt row-major.
     pub b: Vec<f64>,
-    /// B[C, free]⁻¹, nC×nC row-major (inverse allocation, Eq. 8 inverted; zeros for the QP).
-    pub b_cf_inv: Vec<f64>,
+    /// Inverse allocation T_free = B[C, free]⁻¹ (τ_C − τ_fix,C) (Eq. 8 inverted on the
+    /// controlled rows); `None` with `allocation = "qp"`.
+    pub inverse: Option<InverseAllocator>,
     /// M⁻¹, nd×nd row-major.
     pub m_inv: Vec<f64>,
     /// The PFL structure for the controllers.
@@ -87,30 +89,34 @@ impl Setup {
             })
         };
         let nf = free.len();
-        let mut b_cf_inv = vec![0.0; nc * nc];
         let mut coupling = vec![0.0; nf * nc];
+        let mut inverse = None;
         if scenario.allocation.value == Allocation::Inverse {
             // B[C, free] (square by check_model) and its inverse.
-            let bcf = DMatrix::from_fn(nc, nc, |i, j| b[controlled[i] * nt + free_thrusters[j]]);
-            let inv = bcf.lu().try_inverse().ok_or_else(|| {
-                alloc_err(
-                    "the free thrusters cannot produce the controlled forces: B[controlled, free] is singular"
-                        .into(),
-                )
+            let roles: Vec<ThrusterRole> = fixed_speed
+                .iter()
+                .map(|f| match f {
+                    Some(_) => ThrusterRole::Fixed,
+                    None => ThrusterRole::Free {
+                        weight: 1.0,
+                        bounded: false,
+                    },
+                })
+                .collect();
+            let alloc = InverseAllocator::for_rows(&b, nd, &roles, &controlled).map_err(|e| {
+                alloc_err(format!(
+                    "the free thrusters cannot produce the controlled forces: B[controlled, free] is singular ({e})"
+                ))
             })?;
-            for i in 0..nc {
-                for j in 0..nc {
-                    b_cf_inv[i * nc + j] = inv[(i, j)];
-                }
-            }
             // K = B[F, free] B[C, free]⁻¹.
             let bff = DMatrix::from_fn(nf, nc, |i, j| b[free[i] * nt + free_thrusters[j]]);
-            let k = &bff * &inv;
+            let k = &bff * &alloc.inverse();
             for i in 0..nf {
                 for j in 0..nc {
                     coupling[i * nc + j] = k[(i, j)];
                 }
             }
+            inverse = Some(alloc);
         }
         // With the QP the coupling K is taken as 0: the QP is asked for τ_F = τ_fix,F on the
         // uncontrolled rows (the free thrusters should add nothing there).
@@ -140,7 +146,7 @@ impl Setup {
             fixed_speed,
             free_thrusters,
             b,
-            b_cf_inv,
+            inverse,
             m_inv,
             structure,
             references,

@@ -3,12 +3,8 @@
 
 use super::closed_loop::{ClosedLoop, Trim};
 use super::eigen::eigenvalues;
-use super::law::Law;
-use super::spectrum::{
-    assign, filtered_axis_poles, match_modes, pd_roots, DesignedPole, Mode, ModeKind,
-};
+use super::spectrum::{match_modes, DesignedPole, Mode, ModeKind};
 use super::StabilityError;
-use crate::scenario::AccelRealization;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -103,68 +99,8 @@ pub fn designed_poles(
 ) -> Result<Vec<DesignedPole>, StabilityError> {
     let s = &cl.setup;
     let st = cl.law.structure();
-    let (k_p, k_d) = cl.law.gains();
-    let mut out = Vec::new();
-    let mut filters = Vec::new();
-    for (i, &c) in st.controlled.iter().enumerate() {
-        let dof = s.dof_names[c].clone();
-        match &cl.law {
-            Law::AlphaUde(l) => {
-                if let AccelRealization::Filtered { tau_f } = l.acceleration {
-                    let p = filtered_axis_poles(k_p[i], k_d[i], l.tau_d[i], l.alpha[i], tau_f);
-                    let r = pd_roots(k_p[i], k_d[i]);
-                    let ideal = [r[0], r[1], (-1.0 / l.tau_d[i], 0.0), (-1.0 / tau_f, 0.0)];
-                    let who = assign(&p, &ideal);
-                    for (j, &pi) in who.iter().enumerate() {
-                        if let Some(&(re, im)) = p.get(pi) {
-                            let kind = if j < 2 {
-                                ModeKind::Designed
-                            } else {
-                                ModeKind::Filter
-                            };
-                            let pole = DesignedPole {
-                                re,
-                                im,
-                                kind,
-                                dof: dof.clone(),
-                            };
-                            if j < 2 {
-                                out.push(pole)
-                            } else {
-                                filters.push(pole)
-                            }
-                        }
-                    }
-                } else {
-                    for (re, im) in pd_roots(k_p[i], k_d[i]) {
-                        out.push(DesignedPole {
-                            re,
-                            im,
-                            kind: ModeKind::Designed,
-                            dof: dof.clone(),
-                        });
-                    }
-                    filters.push(DesignedPole {
-                        re: -1.0 / l.tau_d[i],
-                        im: 0.0,
-                        kind: ModeKind::Filter,
-                        dof: dof.clone(),
-                    });
-                }
-            }
-            Law::Fl(_) => {
-                for (re, im) in pd_roots(k_p[i], k_d[i]) {
-                    out.push(DesignedPole {
-                        re,
-                        im,
-                        kind: ModeKind::Designed,
-                        dof: dof.clone(),
-                    });
-                }
-            }
-        }
-    }
-    out.extend(filters);
+    // The controller's own poles (designed, then filter), then the uncontrolled block.
+    let mut out = cl.law.designed_poles(&s.dof_names);
     // Uncontrolled block of Ã = T A T⁻¹, T = ∂(η, J(η)ν, z)/∂(η, ν, z).
     let (nd, ns) = (s.nd, s.ns);
     let ny = a.nrows();

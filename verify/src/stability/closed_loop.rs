@@ -20,14 +20,13 @@
 //! The law's model and the plant may differ (Monte Carlo over parameter uncertainty: the
 //! controller keeps the nominal model); propeller data and geometry are the same in both.
 
-use super::law::Law;
 use super::operating::OperatingPoint;
 use super::StabilityError;
-use crate::control::{LawInput, ModelTerms};
+use crate::control::{Controller, LawInput, LawScalar, ModelTerms};
 use crate::inversion::invert_thrust;
 use crate::model::VehicleModel;
 use crate::scalar::Dual;
-use crate::scenario::{ControllerSpec, Evaluation, Scenario};
+use crate::scenario::{Allocation, ControllerSpec, Evaluation, Scenario};
 use crate::sim::Setup;
 use nalgebra::{DMatrix, DVector};
 
@@ -90,6 +89,25 @@ pub(crate) fn split<const N: usize>(out: &[Dual<N>], cols: usize) -> (DVector<f6
     (v, a)
 }
 
+/// The error for a scenario whose allocation the linearization does not model yet.
+fn qp_not_linearized() -> StabilityError {
+    StabilityError::Input(
+        "QP allocation is not linearized yet: the closed-loop linearization models the inverse \
+         allocation only (use allocation = \"inverse\" in the scenario's [thrusters] table)"
+            .into(),
+    )
+}
+
+/// Refuse a resolved scenario the linearization cannot represent (bad input, not a failed
+/// verdict): today the QP allocation (`allocation = "qp"`), whose active set makes the map
+/// τ_C ↦ T piecewise and which the linearization does not differentiate yet.
+pub fn refuse_unlinearized(setup: &Setup) -> Result<(), StabilityError> {
+    match (setup.allocation, &setup.inverse) {
+        (Allocation::Inverse, Some(_)) => Ok(()),
+        _ => Err(qp_not_linearized()),
+    }
+}
+
 /// One evaluation of the controller chain (step 1–3 of the module doc).
 pub(crate) struct Command<const N: usize> {
     /// Propeller speeds, rev/s (nt).
@@ -129,7 +147,8 @@ pub struct ClosedLoop<'a> {
     pub law_model: &'a dyn VehicleModel,
     /// The scenario resolved on the law's model (structure, allocation).
     pub setup: Setup,
-    pub law: Law,
+    /// The controller (any registered [`crate::control::ControlLaw`]).
+    pub law: Box<dyn Controller>,
     pub op: OperatingPoint,
     /// ZOH or per-stage (for the discrete-time view).
     pub evaluation: Evaluation,
@@ -149,6 +168,7 @@ impl<'a> ClosedLoop<'a> {
     ) -> Result<Self, StabilityError> {
         let setup =
             Setup::new(law_model, scenario).map_err(|e| StabilityError::Input(e.to_string()))?;
+        refuse_unlinearized(&setup)?;
         if plant.n_states() != law_model.n_states()
             || plant.n_thrusters() != law_model.n_thrusters()
         {
@@ -172,7 +192,12 @@ impl<'a> ClosedLoop<'a> {
                 "operating point changes which thrusters are fixed-speed".into(),
             ));
         }
-        let law = Law::from_spec(controller, setup.structure.clone());
+        let law = crate::control::build(controller, setup.structure.clone()).ok_or_else(|| {
+            StabilityError::Input(format!(
+                "controller `{}`: type `{}` is not registered",
+                controller.name, controller.kind
+            ))
+        })?;
         let mut plant_m_inv = vec![0.0; setup.nd * setup.nd];
         plant.mass_matrix_inv(&mut plant_m_inv);
         let mut plant_b = vec![0.0; setup.nd * setup.nt];
@@ -209,7 +234,10 @@ impl<'a> ClosedLoop<'a> {
         mem: &[Dual<N>],
         continuous: bool,
         warm: &mut [f64],
-    ) -> Result<Command<N>, StabilityError> {
+    ) -> Result<Command<N>, StabilityError>
+    where
+        Dual<N>: LawScalar,
+    {
         let s = &self.setup;
         let (nd, ns, nt) = (s.nd, s.ns, s.nt);
         let lm = self.law_model;
@@ -321,18 +349,19 @@ impl<'a> ClosedLoop<'a> {
                 &[]
             },
         };
-        let out = self
-            .law
-            .evaluate(&inp, z, mem, continuous)
+        let out = <Dual<N> as LawScalar>::evaluate(self.law.as_ref(), &inp, z, mem, continuous)
             .map_err(|e| StabilityError::Evaluation(e.to_string()))?;
         // Inverse allocation and thrust inversion.
         let st = self.law.structure();
         let nc = st.n_controlled();
+        let inverse = s.inverse.as_ref().ok_or_else(qp_not_linearized)?;
+        let demand: Vec<Dual<N>> = (0..nc)
+            .map(|i| out.tau_c[i] - tau_fixed[st.controlled[i]])
+            .collect();
+        let mut t_free = vec![Dual::<N>::constant(0.0); s.free_thrusters.len()];
+        inverse.free_thrusts(&demand, &mut t_free);
         for (j, &k) in s.free_thrusters.iter().enumerate() {
-            let mut tk = Dual::<N>::constant(0.0);
-            for i in 0..nc {
-                tk += (out.tau_c[i] - tau_fixed[st.controlled[i]]) * s.b_cf_inv[j * nc + i];
-            }
+            let tk = t_free[j];
             let nk = invert_thrust(lm, k, tk.v, va[k].v, warm[k])
                 .map_err(|e| StabilityError::Evaluation(e.to_string()))?;
             let (dtdn, dtdva) = lm.dthrust(k, nk, va[k].v);
@@ -415,7 +444,10 @@ impl<'a> ClosedLoop<'a> {
         &self,
         y: &[Dual<N>],
         warm: &mut [f64],
-    ) -> Result<Vec<Dual<N>>, StabilityError> {
+    ) -> Result<Vec<Dual<N>>, StabilityError>
+    where
+        Dual<N>: LawScalar,
+    {
         let ns = self.setup.ns;
         if y.len() != self.n_states() {
             return Err(StabilityError::Input(format!(

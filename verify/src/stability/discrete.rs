@@ -15,7 +15,9 @@
 
 use super::closed_loop::{seed, split, values, with_width, ClosedLoop};
 use super::StabilityError;
+use crate::control::LawScalar;
 use crate::scalar::Dual;
+use crate::sim::rk4::Rk4;
 use crate::scenario::Evaluation;
 use nalgebra::{DMatrix, DVector};
 
@@ -35,7 +37,10 @@ impl ClosedLoop<'_> {
         &self,
         y: &[Dual<N>],
         warm: &mut [f64],
-    ) -> Result<Vec<Dual<N>>, StabilityError> {
+    ) -> Result<Vec<Dual<N>>, StabilityError>
+    where
+        Dual<N>: LawScalar,
+    {
         let ns = self.setup.ns;
         let nz = self.law.n_states();
         let nm = self.law.n_memory();
@@ -49,39 +54,30 @@ impl ClosedLoop<'_> {
         let dt = self.setup.dt;
         let (x, rest) = y.split_at(ns);
         let (z, mem) = rest.split_at(nz);
-        let axpy = |a: &[Dual<N>], h: f64, k: &[Dual<N>]| -> Vec<Dual<N>> {
-            a.iter().zip(k).map(|(ai, ki)| *ai + *ki * h).collect()
-        };
         match self.evaluation {
             Evaluation::Zoh => {
                 let cmd = self.command(x, z, mem, false, warm)?;
-                let k1 = self.plant_rhs(x, &cmd.n);
-                let k2 = self.plant_rhs(&axpy(x, 0.5 * dt, &k1), &cmd.n);
-                let k3 = self.plant_rhs(&axpy(x, 0.5 * dt, &k2), &cmd.n);
-                let k4 = self.plant_rhs(&axpy(x, dt, &k3), &cmd.n);
-                let mut out: Vec<Dual<N>> = (0..ns)
-                    .map(|i| x[i] + (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * (dt / 6.0))
-                    .collect();
-                out.extend(axpy(z, dt, &cmd.zdot));
+                let mut out = x.to_vec();
+                Rk4::<Dual<N>>::new(ns).step(0.0, dt, &mut out, |_, _, xs, k| {
+                    k.copy_from_slice(&self.plant_rhs(xs, &cmd.n));
+                    Ok::<(), StabilityError>(())
+                })?;
+                out.extend(z.iter().zip(&cmd.zdot).map(|(zi, ki)| *zi + *ki * dt));
                 out.extend(cmd.plant_acc);
                 Ok(out)
             }
             Evaluation::PerStage => {
-                let mut stage =
-                    |yy: &[Dual<N>]| -> Result<(Vec<Dual<N>>, Vec<Dual<N>>), StabilityError> {
-                        let cmd = self.command(&yy[..ns], &yy[ns..], mem, false, warm)?;
-                        let mut k = self.plant_rhs(&yy[..ns], &cmd.n);
-                        k.extend(cmd.zdot);
-                        Ok((k, cmd.plant_acc))
-                    };
-                let y0 = &y[..ns + nz];
-                let (k1, _) = stage(y0)?;
-                let (k2, _) = stage(&axpy(y0, 0.5 * dt, &k1))?;
-                let (k3, _) = stage(&axpy(y0, 0.5 * dt, &k2))?;
-                let (k4, acc) = stage(&axpy(y0, dt, &k3))?;
-                let mut out: Vec<Dual<N>> = (0..ns + nz)
-                    .map(|i| y0[i] + (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * (dt / 6.0))
-                    .collect();
+                let mut out = y[..ns + nz].to_vec();
+                let mut acc = Vec::new();
+                Rk4::<Dual<N>>::new(ns + nz).step(0.0, dt, &mut out, |i, _, yy, k| {
+                    let cmd = self.command(&yy[..ns], &yy[ns..], mem, false, warm)?;
+                    k[..ns].copy_from_slice(&self.plant_rhs(&yy[..ns], &cmd.n));
+                    k[ns..].copy_from_slice(&cmd.zdot);
+                    if i == 3 {
+                        acc = cmd.plant_acc;
+                    }
+                    Ok(())
+                })?;
                 out.extend(acc);
                 Ok(out)
             }

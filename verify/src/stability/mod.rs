@@ -26,7 +26,6 @@ pub mod analysis;
 pub mod closed_loop;
 pub mod discrete;
 pub mod eigen;
-pub use crate::control::law;
 pub mod operating;
 pub mod params;
 pub mod report;
@@ -35,7 +34,6 @@ pub mod sweep;
 
 pub use analysis::{analyse, Analysis, Criteria};
 pub use closed_loop::{ClosedLoop, Trim};
-pub use law::Law;
 pub use operating::OperatingPoint;
 pub use spectrum::{Mode, ModeKind};
 

@@ -168,6 +168,7 @@ pub fn run_cases(
 ) -> Result<Vec<CaseResult>, StabilityError> {
     let setup =
         Setup::new(law_model, scenario).map_err(|e| StabilityError::Input(e.to_string()))?;
+    super::closed_loop::refuse_unlinearized(&setup)?;
     let results: Vec<Vec<CaseResult>> = cases
         .par_iter()
         .enumerate()
