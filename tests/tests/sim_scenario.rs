@@ -187,3 +187,41 @@ fn ramp_and_table_example_runs_and_tracks() {
         assert!(last[2].abs() < 0.02, "{}: θ = {}", l.controller, last[2]);
     }
 }
+
+/// Controller names become file names: only identifiers of at most 64 characters, refused
+/// with the name's own position.
+#[test]
+fn controller_names_must_be_identifiers() {
+    let long_ok = "a".repeat(64);
+    let long_bad = "a".repeat(65);
+    for bad in ["../escaped", "1abc", "", "a-b", "fl alpha", "é", long_bad.as_str()] {
+        let text = format!(
+            "{BASE}[[controller]]\nname = \"{bad}\"\ntype = \"fl\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n"
+        );
+        let e = err(&text);
+        assert_eq!(e.field, "controller[0].name", "{bad:?}: {e}");
+        assert_eq!((e.line, e.column), (5, 8), "{bad:?}: {e}");
+        assert!(e.message.contains("not an identifier"), "{bad:?}: {e}");
+    }
+    for good in ["_x", "fl_2", "ALPHA", long_ok.as_str()] {
+        let text = format!(
+            "{BASE}[[controller]]\nname = \"{good}\"\ntype = \"fl\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n"
+        );
+        let s = parse_str(&text, Path::new("ok.toml")).unwrap_or_else(|e| panic!("{good}: {e}"));
+        assert_eq!(s.controllers[0].name, good);
+    }
+}
+
+/// The unknown-type message lists exactly the registered controllers.
+#[test]
+fn unknown_controller_type_lists_the_registry() {
+    let text = format!("{BASE}[[controller]]\ntype = \"pid\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n");
+    let e = err(&text);
+    let names: Vec<&str> = verify::control::CONTROLLERS.iter().map(|(n, _)| *n).collect();
+    assert_eq!(names, ["fl", "alpha_ude"]);
+    assert!(
+        e.message
+            .contains("unknown controller type `pid` (expected \"fl\" or \"alpha_ude\")"),
+        "{e}"
+    );
+}

@@ -231,3 +231,25 @@ fn monte_carlo_and_sweep_write_a_pole_map() {
             < 1e-8
     );
 }
+
+/// Until the linearization learns the QP, a QP scenario is bad input (exit 2) with a message
+/// that names the reason and the fix, not a thrust-inversion failure at n = 0 — for the
+/// nominal analysis, the sweep and the Monte Carlo alike.
+#[test]
+fn qp_scenario_is_refused_with_exit_2_naming_the_reason() {
+    let limited = path("specs/testbed_auv_limited.toml");
+    let qp = path("scenarios/paper_qp.toml");
+    for extra in [&[][..], &["--sweep"][..], &["--monte-carlo", "3"][..]] {
+        let mut args = vec![limited.as_str(), qp.as_str()];
+        args.extend_from_slice(extra);
+        let o = fathom(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(
+            err.contains("QP allocation is not linearized yet"),
+            "{extra:?}: {err}"
+        );
+        assert!(err.contains("allocation = \"inverse\""), "{extra:?}: {err}");
+        assert!(!err.contains("n = 0 rev/s"), "{extra:?}: {err}");
+    }
+}

@@ -5,6 +5,7 @@ pub mod log;
 pub mod rk4;
 pub mod run;
 pub mod setup;
+pub mod step;
 
 pub use log::SimLog;
 pub use setup::Setup;

@@ -21,10 +21,10 @@
 
 use super::rk4::Rk4;
 use super::setup::Setup;
+use super::step::{step, Models, Qp, Sample, StepError, StepWork};
 use super::{SimError, SimLog};
-use crate::allocation::{model_limits, Allocation, Allocator, QpSettings};
-use crate::control::{Controller, LawInput, LawOutput, ModelTerms, MAX_DOF};
-use crate::inversion::invert_thrust;
+use crate::allocation::{Allocation, Allocator, QpSettings};
+use crate::control::{Controller, LawOutput, MAX_DOF};
 use crate::model::VehicleModel;
 use crate::scalar::solve_in_place;
 use crate::scenario::{Allocation as ScenarioAllocation, Evaluation};
@@ -34,42 +34,19 @@ struct Work {
     eta_d: Vec<f64>,
     eta_d_dot: Vec<f64>,
     eta_d_ddot: Vec<f64>,
-    xd0: Vec<f64>,
     zero_tau: Vec<f64>,
-    m_theta: Vec<f64>,
-    lambda: Vec<f64>,
-    tau_fixed: Vec<f64>,
-    va: Vec<f64>,
-    thrust: Vec<f64>,
-    n: Vec<f64>,
-    a_jac: Vec<f64>,
-    accel_p: Vec<f64>,
-    accel_p0: Vec<f64>,
     d: Vec<f64>,
     tau_actual: Vec<f64>,
-    plant_acc: Vec<f64>,
-    /// τ_C − τ_fix,C (nC) and the free thrusters' thrusts (n_free), N.
-    demand: Vec<f64>,
-    t_free: Vec<f64>,
-    /// QP allocation (`allocation = "qp"`): the allocator and its per-step inputs/outputs.
-    qp: Option<Qp>,
-}
-
-struct Qp {
-    allocator: Allocator,
-    tau_d: Vec<f64>,
-    limits: Vec<(f64, f64)>,
-    fixed: Vec<f64>,
-    out: Allocation,
+    /// Thrust-inversion warm starts (the previous speeds), rev/s.
+    warm: Vec<f64>,
+    /// The control step's buffers and results (speeds, thrusts, inflow, M_θ, plant η̈).
+    step: StepWork<f64>,
 }
 
 impl Work {
     fn new(model: &dyn VehicleModel, s: &Setup) -> Result<Self, SimError> {
-        let (nd, ns, nt) = (s.nd, s.ns, s.nt);
-        let mut n = vec![0.0; nt];
-        for k in 0..nt {
-            n[k] = s.fixed_speed[k].unwrap_or(0.0);
-        }
+        let (nd, nt) = (s.nd, s.nt);
+        let warm: Vec<f64> = (0..nt).map(|k| s.fixed_speed[k].unwrap_or(0.0)).collect();
         let qp = match s.allocation {
             ScenarioAllocation::Inverse => None,
             ScenarioAllocation::Qp => {
@@ -90,34 +67,24 @@ impl Work {
                 })
             }
         };
+        let mut step = StepWork::new(s, qp);
+        step.n.copy_from_slice(&warm);
         Ok(Work {
-            qp,
             eta_d: vec![0.0; nd],
             eta_d_dot: vec![0.0; nd],
             eta_d_ddot: vec![0.0; nd],
-            xd0: vec![0.0; ns],
             zero_tau: vec![0.0; nd],
-            m_theta: vec![0.0; nd * nd],
-            lambda: vec![0.0; nd],
-            tau_fixed: vec![0.0; nd],
-            va: vec![0.0; nt],
-            thrust: vec![0.0; nt],
-            n,
-            a_jac: vec![0.0; ns * ns],
-            accel_p: vec![0.0; nd * nd],
-            accel_p0: vec![0.0; nd],
             d: vec![0.0; nd],
             tau_actual: vec![0.0; nd],
-            plant_acc: vec![0.0; nd],
-            demand: vec![0.0; nd],
-            t_free: vec![0.0; s.free_thrusters.len()],
+            warm,
+            step,
         })
     }
 }
 
-/// One full controller evaluation at (t, x, z, mem): fills `w.n`, `w.thrust`, `w.va`,
-/// `w.tau_actual`, and (when the controller needs it) the plant acceleration map and
-/// `w.plant_acc`, the plant's η̈ under this command.
+/// One full controller evaluation at (t, x, z, mem) by the one control step of
+/// [`super::step`] (the plant is the controller's model here): fills `w.step` (speeds,
+/// thrusts, inflow, M_θ and, with a sampled memory, the plant's η̈) and `w.tau_actual`.
 #[allow(clippy::too_many_arguments)]
 fn command(
     model: &dyn VehicleModel,
@@ -131,136 +98,42 @@ fn command(
 ) -> Result<LawOutput<f64>, SimError> {
     let (nd, nt) = (s.nd, s.nt);
     s.reference_at(t, &mut w.eta_d, &mut w.eta_d_dot, &mut w.eta_d_ddot);
-    // η̇ = J ν (kinematic rows, independent of τ) and ν̇ at τ = 0.
-    model.xdot_tau(x, &w.zero_tau, &mut w.xd0);
-    model.fl_terms(x, &mut w.m_theta, &mut w.lambda);
-    model.inflow(x, &mut w.va);
-    for v in w.tau_fixed.iter_mut() {
-        *v = 0.0;
-    }
-    for k in 0..nt {
-        if let Some(n) = s.fixed_speed[k] {
-            let tk = model.thrust(k, n, w.va[k]);
-            w.n[k] = n;
-            w.thrust[k] = tk;
-            for i in 0..nd {
-                w.tau_fixed[i] += s.b[i * nt + k] * tk;
-            }
-        }
-    }
-    let need_map = ctrl.needs_accel_map();
-    if need_map {
+    if ctrl.needs_accel_map() || ctrl.n_memory() > 0 {
         s.disturbance_at(t, &mut w.d);
-        accel_map(model, s, x, w);
     }
-    let inp = LawInput {
-        eta: &x[..nd],
-        eta_dot: &w.xd0[..nd],
+    let models = Models {
+        law: model,
+        plant: model,
+        plant_b: &s.b,
+    };
+    let sample = Sample {
         eta_d: &w.eta_d,
         eta_d_dot: &w.eta_d_dot,
         eta_d_ddot: &w.eta_d_ddot,
-        terms: ModelTerms {
-            m_theta: &w.m_theta,
-            lambda: &w.lambda,
-            tau_fixed: &w.tau_fixed,
-        },
-        accel_p: if need_map { &w.accel_p } else { &[] },
-        accel_p0: if need_map { &w.accel_p0 } else { &[] },
+        d: &w.d,
     };
-    let out = ctrl
-        .evaluate_f64(&inp, z, mem, false)
-        .map_err(|source| SimError::Control { t, source })?;
-    // Allocation of the controlled rows, then thrust inversion.
-    let st = ctrl.structure();
-    let nc = st.n_controlled();
-    if let Some(qp) = w.qp.as_mut() {
-        // Demand: τ_C on the controlled rows, τ_fix on the others.
-        qp.tau_d.copy_from_slice(&w.tau_fixed);
-        for (i, &c) in st.controlled.iter().enumerate() {
-            qp.tau_d[c] = out.tau_c[i];
-        }
-        for k in 0..nt {
-            qp.fixed[k] = if s.fixed_speed[k].is_some() {
-                w.thrust[k]
-            } else {
-                0.0
-            };
-        }
-        model_limits(model, &w.va, &mut qp.limits);
-        qp.allocator
-            .solve_into(&qp.tau_d, &qp.limits, &qp.fixed, &mut qp.out)
-            .map_err(|e| SimError::Setup(format!("QP allocation at t = {t} s: {e}")))?;
-    }
-    if let Some(qp) = w.qp.as_ref() {
-        for (j, &k) in s.free_thrusters.iter().enumerate() {
-            w.t_free[j] = qp.out.thrusts[k];
-        }
-    } else if let Some(inv) = s.inverse.as_ref() {
-        for (i, &c) in st.controlled.iter().enumerate() {
-            w.demand[i] = out.tau_c[i] - w.tau_fixed[c];
-        }
-        inv.free_thrusts(&w.demand[..nc], &mut w.t_free);
-    } else {
-        return Err(SimError::Setup(
-            "no allocation: the scenario resolved neither the inverse nor the QP".into(),
-        ));
-    }
-    for (j, &k) in s.free_thrusters.iter().enumerate() {
-        let n = invert_thrust(model, k, w.t_free[j], w.va[k], w.n[k])
-            .map_err(|source| SimError::Inversion { t, source })?;
-        w.n[k] = n;
-        w.thrust[k] = model.thrust(k, n, w.va[k]);
-    }
+    let out = step(
+        models,
+        s,
+        ctrl,
+        &sample,
+        x,
+        z,
+        mem,
+        false,
+        &mut w.warm,
+        &mut w.step,
+    )
+    .map_err(|e| match e {
+        StepError::Control(source) => SimError::Control { t, source },
+        StepError::Inversion(source) => SimError::Inversion { t, source },
+        StepError::Allocation(m) => SimError::Setup(format!("QP allocation at t = {t} s: {m}")),
+        StepError::Undefined(m) => SimError::Setup(format!("at t = {t} s: {m}")),
+    })?;
     for i in 0..nd {
-        w.tau_actual[i] = (0..nt).map(|k| s.b[i * nt + k] * w.thrust[k]).sum();
-    }
-    if need_map {
-        for i in 0..nd {
-            let mut v = w.accel_p0[i];
-            for j in 0..nd {
-                v += w.accel_p[i * nd + j] * w.tau_actual[j];
-            }
-            w.plant_acc[i] = v;
-        }
+        w.tau_actual[i] = (0..nt).map(|k| s.b[i * nt + k] * w.step.thrust[k]).sum();
     }
     Ok(out)
-}
-
-/// The plant acceleration map η̈ = P τ + p0 including the disturbance in `w.d`
-/// (p0 += P d). From [`VehicleModel::accel_map`]; for a model that does not provide it (NaN),
-/// from the kinematic rows of ∂f_τ/∂x: J = ∂(Jν)/∂ν, J̇ν = ∂(Jν)/∂η · η̇, P = J M⁻¹,
-/// p0 = J̇ν + J ν̇|_{τ=0}.
-fn accel_map(model: &dyn VehicleModel, s: &Setup, x: &[f64], w: &mut Work) {
-    let (nd, ns) = (s.nd, s.ns);
-    model.accel_map(x, &mut w.accel_p, &mut w.accel_p0);
-    if w.accel_p
-        .iter()
-        .chain(w.accel_p0.iter())
-        .any(|v| !v.is_finite())
-    {
-        model.dftau_dx(x, &w.zero_tau, &mut w.a_jac);
-        for i in 0..nd {
-            let mut p0 = 0.0;
-            for j in 0..nd {
-                p0 += w.a_jac[i * ns + j] * w.xd0[j] + w.a_jac[i * ns + nd + j] * w.xd0[nd + j];
-            }
-            w.accel_p0[i] = p0;
-            for j in 0..nd {
-                let mut v = 0.0;
-                for l in 0..nd {
-                    v += w.a_jac[i * ns + nd + l] * s.m_inv[l * nd + j];
-                }
-                w.accel_p[i * nd + j] = v;
-            }
-        }
-    }
-    for i in 0..nd {
-        let mut v = 0.0;
-        for j in 0..nd {
-            v += w.accel_p[i * nd + j] * w.d[j];
-        }
-        w.accel_p0[i] += v;
-    }
 }
 
 /// ẋ = f(x, n) + [0; M⁻¹ d(t)].
@@ -346,11 +219,11 @@ fn push_sample(
     log.x.push(x.to_vec());
     log.reference.push(w.eta_d.clone());
     log.tau.push(w.tau_actual.clone());
-    log.thrust.push(w.thrust.clone());
-    log.speed.push(w.n.clone());
+    log.thrust.push(w.step.thrust.clone());
+    log.speed.push(w.step.n.clone());
     log.torque.push(
         (0..s.nt)
-            .map(|k| model.torque(k, w.n[k], w.va[k]))
+            .map(|k| model.torque(k, w.step.n[k], w.step.va[k]))
             .collect(),
     );
     let mut acc = vec![0.0; nd];
@@ -358,7 +231,7 @@ fn push_sample(
         acc[c] = out.d_hat[i];
     }
     let mut force = vec![0.0; nd];
-    d_hat_force(s, ctrl, &w.m_theta, &out.d_hat, &mut force);
+    d_hat_force(s, ctrl, &w.step.m_theta, &out.d_hat, &mut force);
     log.d_hat.push(force);
     log.d_hat_acc.push(acc);
     s.disturbance_at(t, &mut w.d);
@@ -444,7 +317,7 @@ pub fn run(
         }
         match evaluation {
             Evaluation::Zoh => {
-                n_held.copy_from_slice(&w.n);
+                n_held.copy_from_slice(&w.step.n);
                 rk4.step(t, dt, &mut y[..ns], |_, ts, xs, k| {
                     plant(model, s, ts, xs, &n_held, &mut dbuf, k);
                     Ok::<(), SimError>(())
@@ -461,7 +334,7 @@ pub fn run(
                     } else {
                         command(model, s, ctrl, ts, &ys[..ns], &ys[ns..], &mem, &mut w)?
                     };
-                    n_held.copy_from_slice(&w.n);
+                    n_held.copy_from_slice(&w.step.n);
                     plant(model, s, ts, &ys[..ns], &n_held, &mut dbuf, &mut k[..ns]);
                     k[ns..].copy_from_slice(&o.zdot[..nz]);
                     Ok::<(), SimError>(())
@@ -469,7 +342,7 @@ pub fn run(
             }
         }
         if ctrl.n_memory() > 0 {
-            ctrl.update_memory(&w.plant_acc, &mut mem);
+            ctrl.update_memory(&w.step.plant_acc, &mut mem);
         }
         check_finite(s, t + dt, &y[..ns])?;
     }

@@ -1,32 +1,28 @@
 //! The closed loop Ẋ = F(X) at an operating point, its exact Jacobian and its trim.
 //!
-//! State X = [x (ns, plant: η; ν); z (controller continuous states)]. One evaluation of F:
-//!
-//! 1. Measurements and model terms of the law's model at x: η̇ = J(η)ν (kinematic rows of
-//!    f_τ), M_θ, Λ (`fl_terms`), inflow V_a (`inflow`), the fixed-speed thrusters' force
-//!    τ_fix = Σ_k B_{:,k} T_k(n_k, V_a,k), and — for the α-UDE's exact accelerometer — the
-//!    PLANT's acceleration map P, p₀ + P d₀ (an accelerometer measures the plant).
-//! 2. The law (generic over [`crate::scalar::Scalar`]) gives τ_C and ż.
-//! 3. Inverse allocation T_free = B[C,free]⁻¹ (τ_C − τ_fix,C) and thrust inversion
-//!    n_k = n(T_k, V_a,k) (law model; [`crate::inversion::invert_thrust`]).
-//! 4. Plant ẋ = f(x, n) + [0; M⁻¹ d₀] (plant model).
+//! State X = [x (ns, plant: η; ν); z (controller continuous states)]. One evaluation of F is
+//! the simulator's control step ([`crate::sim::step`]: model terms, the law, inverse
+//! allocation, thrust inversion) on dual numbers, followed by the plant
+//! ẋ = f(x, n) + [0; M⁻¹ d₀] (plant model, with its generated `dfdx`, `dfdn`).
 //!
 //! Every quantity is carried as a forward-mode dual number [`Dual<N>`] with one direction per
 //! closed-loop state: model terms g(x) with generated Jacobian G(x) are lifted as
 //! g + G·ẋ-seeds, and the implicit-function derivative of the inversion is
 //! ∂n = (∂T − (∂T/∂V_a) ∂V_a)/(∂T/∂n). The result's derivative part is A = ∂F/∂X, exact up to
-//! rounding (no finite differences). `Dual<0>` is the plain-value evaluation.
+//! rounding (no finite differences). `Dual<0>` is the plain-value evaluation. The QP
+//! allocation is not linearized yet: such scenarios are refused as bad input
+//! ([`refuse_unlinearized`]).
 //!
 //! The law's model and the plant may differ (Monte Carlo over parameter uncertainty: the
 //! controller keeps the nominal model); propeller data and geometry are the same in both.
 
 use super::operating::OperatingPoint;
 use super::StabilityError;
-use crate::control::{Controller, LawInput, LawScalar, ModelTerms};
-use crate::inversion::invert_thrust;
+use crate::control::{Controller, LawScalar};
 use crate::model::VehicleModel;
 use crate::scalar::Dual;
 use crate::scenario::{Allocation, ControllerSpec, Evaluation, Scenario};
+use crate::sim::step::{step, Models, Sample, StepWork};
 use crate::sim::Setup;
 use nalgebra::{DMatrix, DVector};
 
@@ -226,7 +222,9 @@ impl<'a> ClosedLoop<'a> {
         v
     }
 
-    /// Controller step 1–3 at (x, z, mem). `warm`: thrust-inversion warm starts (nt), updated.
+    /// The one control step of [`crate::sim::step`] at (x, z, mem) on dual numbers (law on
+    /// the controller's model, accelerometer and produced thrust on the plant). `warm`:
+    /// thrust-inversion warm starts (nt), updated.
     pub(crate) fn command<const N: usize>(
         &self,
         x: &[Dual<N>],
@@ -239,178 +237,49 @@ impl<'a> ClosedLoop<'a> {
         Dual<N>: LawScalar,
     {
         let s = &self.setup;
-        let (nd, ns, nt) = (s.nd, s.ns, s.nt);
-        let lm = self.law_model;
-        let xv = values(x);
-        let zero_tau = vec![0.0; nd];
-        // η̇ = J(η)ν: the kinematic rows of f_τ (independent of τ).
-        let mut f0 = vec![0.0; ns];
-        lm.xdot_tau(&xv, &zero_tau, &mut f0);
-        let mut j0 = vec![0.0; ns * ns];
-        lm.dftau_dx(&xv, &zero_tau, &mut j0);
-        let eta_dot: Vec<Dual<N>> = (0..nd)
-            .map(|i| lift(f0[i], &j0[i * ns..(i + 1) * ns], x))
-            .collect();
-        // M_θ, Λ.
-        let (mut mt, mut la) = (vec![0.0; nd * nd], vec![0.0; nd]);
-        lm.fl_terms(&xv, &mut mt, &mut la);
-        let (mut dmt, mut dla) = (vec![0.0; nd * nd * ns], vec![0.0; nd * ns]);
-        lm.fl_terms_jacobian(&xv, &mut dmt, &mut dla);
-        let m_theta: Vec<Dual<N>> = (0..nd * nd)
-            .map(|r| lift(mt[r], &dmt[r * ns..(r + 1) * ns], x))
-            .collect();
-        let lambda: Vec<Dual<N>> = (0..nd)
-            .map(|r| lift(la[r], &dla[r * ns..(r + 1) * ns], x))
-            .collect();
-        // Inflow.
-        let mut va_v = vec![0.0; nt];
-        lm.inflow(&xv, &mut va_v);
-        let mut dva = vec![0.0; nt * ns];
-        lm.dinflow_dx(&xv, &mut dva);
-        let va: Vec<Dual<N>> = (0..nt)
-            .map(|k| lift(va_v[k], &dva[k * ns..(k + 1) * ns], x))
-            .collect();
-        // Fixed-speed thrusters.
-        let mut tau_fixed = vec![Dual::<N>::constant(0.0); nd];
-        let mut n: Vec<Dual<N>> = vec![Dual::constant(0.0); nt];
-        for k in 0..nt {
-            if let Some(nk) = self.op.fixed_speed[k] {
-                let t = lm.thrust(k, nk, va[k].v);
-                let (_, dtdva) = lm.dthrust(k, nk, va[k].v);
-                let mut d = [0.0; N];
-                for (o, b) in d.iter_mut().zip(va[k].d.iter()) {
-                    *o = dtdva * b;
-                }
-                let tk = Dual { v: t, d };
-                for (i, tf) in tau_fixed.iter_mut().enumerate() {
-                    *tf += tk * s.b[i * nt + k];
-                }
-                n[k] = Dual::constant(nk);
-                warm[k] = nk;
-            }
-        }
-        // The plant's acceleration map with the disturbance (accelerometer).
-        let need_map = self.law.needs_accel_map() || self.law.n_memory() > 0;
-        let (mut accel_p, mut accel_p0) = (Vec::new(), Vec::new());
-        if need_map {
-            let (mut p, mut p0) = (vec![0.0; nd * nd], vec![0.0; nd]);
-            self.plant.accel_map(&xv, &mut p, &mut p0);
-            let (mut dp, mut dp0) = (vec![0.0; nd * nd * ns], vec![0.0; nd * ns]);
-            self.plant.accel_map_jacobian(&xv, &mut dp, &mut dp0);
-            if p.iter()
-                .chain(&p0)
-                .chain(&dp)
-                .chain(&dp0)
-                .any(|v| !v.is_finite())
-            {
-                return Err(StabilityError::Evaluation(
-                    "the plant model provides no (finite) acceleration map P, p0 for the exact accelerometer".into(),
-                ));
-            }
-            accel_p = (0..nd * nd)
-                .map(|r| lift(p[r], &dp[r * ns..(r + 1) * ns], x))
-                .collect();
-            for i in 0..nd {
-                let mut v = p0[i];
-                let mut g: Vec<f64> = dp0[i * ns..(i + 1) * ns].to_vec();
-                for j in 0..nd {
-                    v += p[i * nd + j] * self.op.d0[j];
-                    for (gc, dpc) in g
-                        .iter_mut()
-                        .zip(&dp[(i * nd + j) * ns..(i * nd + j + 1) * ns])
-                    {
-                        *gc += dpc * self.op.d0[j];
-                    }
-                }
-                accel_p0.push(lift(v, &g, x));
-            }
-        }
+        let nd = s.nd;
         let eta_d: Vec<Dual<N>> = self.op.eta_d.iter().map(|&v| Dual::constant(v)).collect();
         let zeros = vec![Dual::<N>::constant(0.0); nd];
-        let inp = LawInput {
-            eta: &x[..nd],
-            eta_dot: &eta_dot,
+        let sample = Sample {
             eta_d: &eta_d,
             eta_d_dot: &zeros,
             eta_d_ddot: &zeros,
-            terms: ModelTerms {
-                m_theta: &m_theta,
-                lambda: &lambda,
-                tau_fixed: &tau_fixed,
-            },
-            accel_p: if self.law.needs_accel_map() {
-                &accel_p
-            } else {
-                &[]
-            },
-            accel_p0: if self.law.needs_accel_map() {
-                &accel_p0
-            } else {
-                &[]
-            },
+            d: &self.op.d0,
         };
-        let out = <Dual<N> as LawScalar>::evaluate(self.law.as_ref(), &inp, z, mem, continuous)
-            .map_err(|e| StabilityError::Evaluation(e.to_string()))?;
-        // Inverse allocation and thrust inversion.
-        let st = self.law.structure();
-        let nc = st.n_controlled();
-        let inverse = s.inverse.as_ref().ok_or_else(qp_not_linearized)?;
-        let demand: Vec<Dual<N>> = (0..nc)
-            .map(|i| out.tau_c[i] - tau_fixed[st.controlled[i]])
-            .collect();
-        let mut t_free = vec![Dual::<N>::constant(0.0); s.free_thrusters.len()];
-        inverse.free_thrusts(&demand, &mut t_free);
-        for (j, &k) in s.free_thrusters.iter().enumerate() {
-            let tk = t_free[j];
-            let nk = invert_thrust(lm, k, tk.v, va[k].v, warm[k])
-                .map_err(|e| StabilityError::Evaluation(e.to_string()))?;
-            let (dtdn, dtdva) = lm.dthrust(k, nk, va[k].v);
-            if dtdn.abs() <= 1e-12 || !dtdn.is_finite() || !dtdva.is_finite() {
-                return Err(StabilityError::Evaluation(format!(
-                    "thruster `{}` runs at n = {nk} rev/s with inflow {} m/s where ∂T/∂n = {dtdn}: \
-                     the thrust inversion is not differentiable there (the linearization is undefined)",
-                    s.thruster_names[k], va[k].v
-                )));
-            }
-            // ∂n = (∂T − (∂T/∂V_a) ∂V_a) / (∂T/∂n).
-            let mut d = [0.0; N];
-            for (o, (a, b)) in d.iter_mut().zip(tk.d.iter().zip(va[k].d.iter())) {
-                *o = (a - dtdva * b) / dtdn;
-            }
-            n[k] = Dual { v: nk, d };
-            warm[k] = nk;
-        }
-        let zdot = out.zdot[..self.law.n_states()].to_vec();
-        let mut plant_acc = Vec::new();
-        if self.law.n_memory() > 0 {
-            // τ actually produced by the plant's thrusters, then η̈ = P τ + p₀ + P d₀.
-            let mut pva = vec![0.0; nt];
-            self.plant.inflow(&xv, &mut pva);
-            let mut pdva = vec![0.0; nt * ns];
-            self.plant.dinflow_dx(&xv, &mut pdva);
-            let mut tau = vec![Dual::<N>::constant(0.0); nd];
-            for k in 0..nt {
-                let vak = lift(pva[k], &pdva[k * ns..(k + 1) * ns], x);
-                let t = self.plant.thrust(k, n[k].v, vak.v);
-                let (dn, dv) = self.plant.dthrust(k, n[k].v, vak.v);
-                let mut d = [0.0; N];
-                for (o, (a, b)) in d.iter_mut().zip(n[k].d.iter().zip(vak.d.iter())) {
-                    *o = dn * a + dv * b;
-                }
-                let tk = Dual { v: t, d };
-                for (i, ti) in tau.iter_mut().enumerate() {
-                    *ti += tk * self.plant_b[i * nt + k];
-                }
-            }
-            for &c in &st.controlled {
-                let mut a = accel_p0[c];
-                for j in 0..nd {
-                    a += accel_p[c * nd + j] * tau[j];
-                }
-                plant_acc.push(a);
-            }
-        }
-        Ok(Command { n, zdot, plant_acc })
+        let models = Models {
+            law: self.law_model,
+            plant: self.plant,
+            plant_b: &self.plant_b,
+        };
+        let mut w = StepWork::<Dual<N>>::new(s, None);
+        let out = step(
+            models,
+            s,
+            self.law.as_ref(),
+            &sample,
+            x,
+            z,
+            mem,
+            continuous,
+            warm,
+            &mut w,
+        )
+        .map_err(|e| StabilityError::Evaluation(e.to_string()))?;
+        let plant_acc = if self.law.n_memory() > 0 {
+            self.law
+                .structure()
+                .controlled
+                .iter()
+                .map(|&c| w.plant_acc[c])
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Ok(Command {
+            n: w.n,
+            zdot: out.zdot[..self.law.n_states()].to_vec(),
+            plant_acc,
+        })
     }
 
     /// Plant ẋ = f(x, n) + [0; M⁻¹ d₀] with the derivative dfdx·dx + dfdn·dn.

@@ -1,0 +1,508 @@
+//! ONE control step, generic over the scalar type: reference sample → model terms → control
+//! law → allocation → thrust inversion → propeller speeds for the plant. The simulator runs
+//! it on `f64` ([`super::run`]); the closed-loop linearization of [`crate::stability`] runs
+//! the same code on dual numbers, so its Jacobian is the derivative of exactly what is
+//! simulated.
+//!
+//! At the plant state x (η; ν, body frame, SI) with controller state z and memory m:
+//!
+//! 1. Model terms of the controller's model at x: η̇ = J(η)ν (kinematic rows of f_τ at
+//!    τ = 0), M_θ, Λ (`fl_terms`), inflow V_a (m/s), and the fixed-speed thrusters' force
+//!    τ_fix = Σ_k B_{:,k} T_k(n_k, V_a,k) (N, N·m).
+//! 2. If the law reads an accelerometer: the PLANT's acceleration map η̈ = P τ + p₀ with the
+//!    disturbance, p₀ ← p₀ + P d (an accelerometer measures the plant).
+//! 3. The law ([`crate::control::LawScalar::evaluate`]) gives τ_C, ż and d̂.
+//! 4. Allocation: the inverse T_free = B[C,free]⁻¹ (τ_C − τ_fix,C)
+//!    ([`crate::allocation::InverseAllocator::free_thrusts`]) or, on `f64` only, the QP.
+//! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`invert_thrust`], warm-started).
+//! 6. With a sampled memory: the plant's η̈ = P τ_plant + p₀ under these speeds, τ_plant from
+//!    the plant's thrust at the plant's inflow.
+//!
+//! How a scalar carries a model term is the one thing that differs ([`StepScalar`]): `f64`
+//! takes the value and never calls a generated Jacobian; a dual number lifts g(x) with its
+//! generated Jacobian G(x) onto the seeds of x (chain rule), and the inversion by the implicit
+//! function ∂n = (∂T − (∂T/∂V_a) ∂V_a)/(∂T/∂n).
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
+
+use super::setup::Setup;
+use crate::allocation::{model_limits, Allocation, Allocator};
+use crate::control::{ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms};
+use crate::inversion::{invert_thrust, InversionError};
+use crate::model::VehicleModel;
+use crate::scalar::Dual;
+
+/// A scalar the control step runs on: how a model term enters it.
+pub trait StepScalar: LawScalar {
+    /// Does this scalar carry derivatives (then the generated Jacobians are evaluated and
+    /// non-differentiable points are errors)?
+    const DERIVATIVES: bool;
+    /// g(x) from its value `v` and gradient `grad` = ∂g/∂(independent variables) given as
+    /// scalars `x` (chain rule onto their seeds). `f64`: `v`.
+    fn lift(v: f64, grad: &[f64], x: &[Self]) -> Self;
+    /// v + Σ_i a_i · s_i (the derivative part of a linear combination of scalars with an
+    /// f64 value part `v`). `f64`: `v`.
+    fn combine(v: f64, terms: &[(f64, Self)]) -> Self;
+    /// The propeller speed `n` (rev/s) solving T(n, V_a) = `t` as a scalar: derivative by the
+    /// implicit function, ∂n = (∂T − (∂T/∂V_a) ∂V_a)/(∂T/∂n). `f64`: `n`.
+    fn inverted(n: f64, t: Self, va: Self, dtdn: f64, dtdva: f64) -> Self;
+}
+
+impl StepScalar for f64 {
+    const DERIVATIVES: bool = false;
+    #[inline]
+    fn lift(v: f64, _grad: &[f64], _x: &[Self]) -> Self {
+        v
+    }
+    #[inline]
+    fn combine(v: f64, _terms: &[(f64, Self)]) -> Self {
+        v
+    }
+    #[inline]
+    fn inverted(n: f64, _t: Self, _va: Self, _dtdn: f64, _dtdva: f64) -> Self {
+        n
+    }
+}
+
+impl<const N: usize> StepScalar for Dual<N>
+where
+    Dual<N>: LawScalar,
+{
+    const DERIVATIVES: bool = true;
+    #[inline]
+    fn lift(v: f64, grad: &[f64], x: &[Self]) -> Self {
+        let mut d = [0.0; N];
+        for (g, xi) in grad.iter().zip(x) {
+            if *g != 0.0 {
+                for (o, s) in d.iter_mut().zip(xi.d.iter()) {
+                    *o += g * s;
+                }
+            }
+        }
+        Dual { v, d }
+    }
+    #[inline]
+    fn combine(v: f64, terms: &[(f64, Self)]) -> Self {
+        let mut d = [0.0; N];
+        for (a, s) in terms {
+            for (o, b) in d.iter_mut().zip(s.d.iter()) {
+                *o += a * b;
+            }
+        }
+        Dual { v, d }
+    }
+    #[inline]
+    fn inverted(n: f64, t: Self, va: Self, dtdn: f64, dtdva: f64) -> Self {
+        let mut d = [0.0; N];
+        for (o, (a, b)) in d.iter_mut().zip(t.d.iter().zip(va.d.iter())) {
+            *o = (a - dtdva * b) / dtdn;
+        }
+        Dual { v: n, d }
+    }
+}
+
+/// Why a control step failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// The control law could not be evaluated.
+    #[error("{0}")]
+    Control(#[from] ControlError),
+    /// A demanded thrust could not be inverted.
+    #[error("{0}")]
+    Inversion(#[from] InversionError),
+    /// The QP allocation failed.
+    #[error("QP allocation: {0}")]
+    Allocation(String),
+    /// The step is not differentiable here or not available on this scalar.
+    #[error("{0}")]
+    Undefined(String),
+}
+
+/// The two models of a step: the one the controller believes in (terms, τ_fix, thrust
+/// inversion) and the vehicle that moves (accelerometer, the thrust it really makes). The
+/// simulator passes the same model twice.
+#[derive(Clone, Copy)]
+pub struct Models<'a> {
+    pub law: &'a dyn VehicleModel,
+    pub plant: &'a dyn VehicleModel,
+    /// The plant's configuration matrix B (nd×nt, row-major).
+    pub plant_b: &'a [f64],
+}
+
+/// The reference and disturbance at the step's time.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<'a, S> {
+    /// η_d, η̇_d, η̈_d (nd each; m, rad and their derivatives).
+    pub eta_d: &'a [S],
+    pub eta_d_dot: &'a [S],
+    pub eta_d_ddot: &'a [S],
+    /// Body-frame disturbance d (nd; N, N·m), seen by the accelerometer.
+    pub d: &'a [f64],
+}
+
+/// The QP allocator and its per-step buffers (`allocation = "qp"`, `f64` only).
+pub struct Qp {
+    pub allocator: Allocator,
+    pub tau_d: Vec<f64>,
+    pub limits: Vec<(f64, f64)>,
+    pub fixed: Vec<f64>,
+    pub out: Allocation,
+}
+
+/// Preallocated buffers of one step; after [`step`] the public fields hold its results.
+pub struct StepWork<S> {
+    xv: Vec<f64>,
+    zero_tau: Vec<f64>,
+    f0: Vec<f64>,
+    j0: Vec<f64>,
+    mt: Vec<f64>,
+    dmt: Vec<f64>,
+    la: Vec<f64>,
+    dla: Vec<f64>,
+    dva: Vec<f64>,
+    p: Vec<f64>,
+    p0: Vec<f64>,
+    dp: Vec<f64>,
+    dp0: Vec<f64>,
+    pd: Vec<f64>,
+    grad: Vec<f64>,
+    pva: Vec<f64>,
+    pdva: Vec<f64>,
+    eta_dot: Vec<S>,
+    lambda: Vec<S>,
+    va_s: Vec<S>,
+    tau_fixed: Vec<S>,
+    accel_p: Vec<S>,
+    accel_p0: Vec<S>,
+    demand: Vec<S>,
+    t_free: Vec<S>,
+    tau_plant: Vec<S>,
+    /// M_θ at x (nd×nd).
+    pub m_theta: Vec<S>,
+    /// Inflow of the controller's model at x (nt), m/s.
+    pub va: Vec<f64>,
+    /// Propeller speeds (nt), rev/s: the fixed ones and the inverted free ones.
+    pub n: Vec<S>,
+    /// Thrusts of the controller's model at (n, V_a) (nt), N.
+    pub thrust: Vec<f64>,
+    /// The plant's η̈ under the command (nd; only computed when the law has memory).
+    pub plant_acc: Vec<S>,
+    /// The QP allocator, if the scenario asks for it.
+    pub qp: Option<Qp>,
+}
+
+impl<S: StepScalar> StepWork<S> {
+    /// Buffers for `setup` (and its QP allocator when given).
+    pub fn new(setup: &Setup, qp: Option<Qp>) -> Self {
+        let (nd, ns, nt) = (setup.nd, setup.ns, setup.nt);
+        let z = |n: usize| vec![0.0; n];
+        let zs = |n: usize| vec![S::zero(); n];
+        StepWork {
+            xv: z(ns),
+            zero_tau: z(nd),
+            f0: z(ns),
+            j0: z(if S::DERIVATIVES { ns * ns } else { 0 }),
+            mt: z(nd * nd),
+            dmt: z(if S::DERIVATIVES { nd * nd * ns } else { 0 }),
+            la: z(nd),
+            dla: z(if S::DERIVATIVES { nd * ns } else { 0 }),
+            dva: z(if S::DERIVATIVES { nt * ns } else { 0 }),
+            p: z(nd * nd),
+            p0: z(nd),
+            dp: z(if S::DERIVATIVES { nd * nd * ns } else { ns * ns }),
+            dp0: z(if S::DERIVATIVES { nd * ns } else { 0 }),
+            pd: z(nd),
+            grad: z(ns),
+            pva: z(nt),
+            pdva: z(if S::DERIVATIVES { nt * ns } else { 0 }),
+            eta_dot: zs(nd),
+            lambda: zs(nd),
+            va_s: zs(nt),
+            tau_fixed: zs(nd),
+            accel_p: zs(nd * nd),
+            accel_p0: zs(nd),
+            demand: zs(nd),
+            t_free: zs(setup.free_thrusters.len()),
+            tau_plant: zs(nd),
+            m_theta: zs(nd * nd),
+            va: z(nt),
+            n: zs(nt),
+            thrust: z(nt),
+            plant_acc: zs(nd),
+            qp,
+        }
+    }
+}
+
+/// One control step at (x, z, mem) (module doc, steps 1–6). `warm`: thrust-inversion warm
+/// starts (nt, rev/s), updated to the speeds found. `continuous`: the continuous-time view
+/// of the law (see [`crate::control::ControlLaw::evaluate`]). Results are in `w`.
+#[allow(clippy::too_many_arguments)]
+pub fn step<S: StepScalar>(
+    models: Models<'_>,
+    s: &Setup,
+    ctrl: &dyn Controller,
+    sample: &Sample<'_, S>,
+    x: &[S],
+    z: &[S],
+    mem: &[S],
+    continuous: bool,
+    warm: &mut [f64],
+    w: &mut StepWork<S>,
+) -> Result<LawOutput<S>, StepError> {
+    let (nd, ns, nt) = (s.nd, s.ns, s.nt);
+    let lm = models.law;
+    for (o, xi) in w.xv.iter_mut().zip(x) {
+        *o = xi.value();
+    }
+    let xv = &w.xv;
+    // 1. η̇ = J(η)ν (kinematic rows of f_τ, independent of τ), M_θ, Λ, V_a.
+    lm.xdot_tau(xv, &w.zero_tau, &mut w.f0);
+    lm.fl_terms(xv, &mut w.mt, &mut w.la);
+    lm.inflow(xv, &mut w.va);
+    if S::DERIVATIVES {
+        lm.dftau_dx(xv, &w.zero_tau, &mut w.j0);
+        lm.fl_terms_jacobian(xv, &mut w.dmt, &mut w.dla);
+        lm.dinflow_dx(xv, &mut w.dva);
+    }
+    for i in 0..nd {
+        w.eta_dot[i] = S::lift(w.f0[i], row(&w.j0, i, ns), x);
+        w.lambda[i] = S::lift(w.la[i], row(&w.dla, i, ns), x);
+    }
+    for r in 0..nd * nd {
+        w.m_theta[r] = S::lift(w.mt[r], row(&w.dmt, r, ns), x);
+    }
+    for k in 0..nt {
+        w.va_s[k] = S::lift(w.va[k], row(&w.dva, k, ns), x);
+    }
+    // τ_fix of the fixed-speed thrusters at the current inflow.
+    for v in w.tau_fixed.iter_mut() {
+        *v = S::zero();
+    }
+    for k in 0..nt {
+        if let Some(nk) = s.fixed_speed[k] {
+            let t = lm.thrust(k, nk, w.va[k]);
+            let tk = if S::DERIVATIVES {
+                let (_, dtdva) = lm.dthrust(k, nk, w.va[k]);
+                S::combine(t, &[(dtdva, w.va_s[k])])
+            } else {
+                S::cst(t)
+            };
+            for i in 0..nd {
+                w.tau_fixed[i] += tk * s.b[i * nt + k];
+            }
+            w.n[k] = S::cst(nk);
+            w.thrust[k] = t;
+            warm[k] = nk;
+        }
+    }
+    // 2. The plant's acceleration map with the disturbance (accelerometer).
+    let need_map = ctrl.needs_accel_map() || ctrl.n_memory() > 0;
+    if need_map {
+        accel_map(models.plant, s, sample.d, x, w)?;
+    }
+    // 3. The law.
+    let map = ctrl.needs_accel_map();
+    let out = {
+        let inp = LawInput {
+            eta: &x[..nd],
+            eta_dot: &w.eta_dot,
+            eta_d: sample.eta_d,
+            eta_d_dot: sample.eta_d_dot,
+            eta_d_ddot: sample.eta_d_ddot,
+            terms: ModelTerms {
+                m_theta: &w.m_theta,
+                lambda: &w.lambda,
+                tau_fixed: &w.tau_fixed,
+            },
+            accel_p: if map { &w.accel_p } else { &[] },
+            accel_p0: if map { &w.accel_p0 } else { &[] },
+        };
+        S::evaluate(ctrl, &inp, z, mem, continuous)?
+    };
+    // 4. Allocation of the controlled rows.
+    let st = ctrl.structure();
+    let nc = st.n_controlled();
+    if let Some(qp) = w.qp.as_mut() {
+        if S::DERIVATIVES {
+            return Err(StepError::Undefined(
+                "QP allocation is not linearized yet (use allocation = \"inverse\")".into(),
+            ));
+        }
+        // Demand: τ_C on the controlled rows, τ_fix on the others.
+        for i in 0..nd {
+            qp.tau_d[i] = w.tau_fixed[i].value();
+        }
+        for (i, &c) in st.controlled.iter().enumerate() {
+            qp.tau_d[c] = out.tau_c[i].value();
+        }
+        for k in 0..nt {
+            qp.fixed[k] = if s.fixed_speed[k].is_some() {
+                w.thrust[k]
+            } else {
+                0.0
+            };
+        }
+        model_limits(lm, &w.va, &mut qp.limits);
+        qp.allocator
+            .solve_into(&qp.tau_d, &qp.limits, &qp.fixed, &mut qp.out)
+            .map_err(|e| StepError::Allocation(e.to_string()))?;
+        for (j, &k) in s.free_thrusters.iter().enumerate() {
+            w.t_free[j] = S::cst(qp.out.thrusts[k]);
+        }
+    } else if let Some(inv) = s.inverse.as_ref() {
+        for (i, &c) in st.controlled.iter().enumerate() {
+            w.demand[i] = out.tau_c[i] - w.tau_fixed[c];
+        }
+        inv.free_thrusts(&w.demand[..nc], &mut w.t_free);
+    } else {
+        return Err(StepError::Undefined(
+            "no allocation: the scenario resolved neither the inverse nor the QP".into(),
+        ));
+    }
+    // 5. Thrust inversion.
+    for (j, &k) in s.free_thrusters.iter().enumerate() {
+        let tk = w.t_free[j];
+        let nk = invert_thrust(lm, k, tk.value(), w.va[k], warm[k])?;
+        w.n[k] = if S::DERIVATIVES {
+            let (dtdn, dtdva) = lm.dthrust(k, nk, w.va[k]);
+            if dtdn.abs() <= 1e-12 || !dtdn.is_finite() || !dtdva.is_finite() {
+                return Err(StepError::Undefined(format!(
+                    "thruster `{}` runs at n = {nk} rev/s with inflow {} m/s where ∂T/∂n = {dtdn}: \
+                     the thrust inversion is not differentiable there (the linearization is undefined)",
+                    s.thruster_names[k], w.va[k]
+                )));
+            }
+            // ∂n = (∂T − (∂T/∂V_a) ∂V_a) / (∂T/∂n).
+            S::inverted(nk, tk, w.va_s[k], dtdn, dtdva)
+        } else {
+            S::cst(nk)
+        };
+        warm[k] = nk;
+        w.thrust[k] = lm.thrust(k, nk, w.va[k]);
+    }
+    // 6. The plant's η̈ under this command, for a sampled memory.
+    if ctrl.n_memory() > 0 {
+        plant_acceleration(models, s, x, w);
+    }
+    Ok(out)
+}
+
+/// Row `i` of a row-major matrix with `cols` columns, or `&[]` if it was not evaluated.
+#[inline]
+fn row(m: &[f64], i: usize, cols: usize) -> &[f64] {
+    m.get(i * cols..(i + 1) * cols).unwrap_or(&[])
+}
+
+/// P, p₀ + P d of the plant into `w.accel_p`, `w.accel_p0`. On `f64`, a model that does not
+/// provide the map (NaN) gets it from the kinematic rows of ∂f_τ/∂x: J = ∂(Jν)/∂ν,
+/// J̇ν = ∂(Jν)/∂η · η̇, P = J M⁻¹, p₀ = J̇ν + J ν̇|_{τ=0}; with derivatives it is an error.
+fn accel_map<S: StepScalar>(
+    plant: &dyn VehicleModel,
+    s: &Setup,
+    d: &[f64],
+    x: &[S],
+    w: &mut StepWork<S>,
+) -> Result<(), StepError> {
+    let (nd, ns) = (s.nd, s.ns);
+    let xv = &w.xv;
+    plant.accel_map(xv, &mut w.p, &mut w.p0);
+    if S::DERIVATIVES {
+        plant.accel_map_jacobian(xv, &mut w.dp, &mut w.dp0);
+        if w.p
+            .iter()
+            .chain(&w.p0)
+            .chain(&w.dp)
+            .chain(&w.dp0)
+            .any(|v| !v.is_finite())
+        {
+            return Err(StepError::Undefined(
+                "the plant model provides no (finite) acceleration map P, p0 for the exact accelerometer".into(),
+            ));
+        }
+    } else if w.p.iter().chain(w.p0.iter()).any(|v| !v.is_finite()) {
+        // Fallback from ∂f_τ/∂x (the plant is the law's model on this path: the simulator).
+        let a_jac = &mut w.dp;
+        plant.dftau_dx(xv, &w.zero_tau, a_jac);
+        plant.xdot_tau(xv, &w.zero_tau, &mut w.grad);
+        let xd0 = &w.grad;
+        for i in 0..nd {
+            let mut p0 = 0.0;
+            for j in 0..nd {
+                p0 += a_jac[i * ns + j] * xd0[j] + a_jac[i * ns + nd + j] * xd0[nd + j];
+            }
+            w.p0[i] = p0;
+            for j in 0..nd {
+                let mut v = 0.0;
+                for l in 0..nd {
+                    v += a_jac[i * ns + nd + l] * s.m_inv[l * nd + j];
+                }
+                w.p[i * nd + j] = v;
+            }
+        }
+    }
+    // p₀ + P d (and its gradient ∂p₀ + Σ_j ∂P_ij d_j).
+    for i in 0..nd {
+        let mut v = 0.0;
+        for j in 0..nd {
+            v += w.p[i * nd + j] * d[j];
+        }
+        w.pd[i] = w.p0[i] + v;
+    }
+    for r in 0..nd * nd {
+        w.accel_p[r] = S::lift(w.p[r], row(&w.dp, r, ns), x);
+    }
+    for i in 0..nd {
+        if S::DERIVATIVES {
+            for c in 0..ns {
+                let mut g = 0.0;
+                for j in 0..nd {
+                    g += w.dp[(i * nd + j) * ns + c] * d[j];
+                }
+                w.grad[c] = w.dp0[i * ns + c] + g;
+            }
+        }
+        w.accel_p0[i] = S::lift(w.pd[i], &w.grad, x);
+    }
+    Ok(())
+}
+
+/// η̈ = P τ_plant + p₀ + P d with τ_plant = B_plant T_plant(n, V_a,plant(x)) into
+/// `w.plant_acc` (all nd rows).
+fn plant_acceleration<S: StepScalar>(
+    models: Models<'_>,
+    s: &Setup,
+    x: &[S],
+    w: &mut StepWork<S>,
+) {
+    let (nd, ns, nt) = (s.nd, s.ns, s.nt);
+    let plant = models.plant;
+    plant.inflow(&w.xv, &mut w.pva);
+    if S::DERIVATIVES {
+        plant.dinflow_dx(&w.xv, &mut w.pdva);
+    }
+    for v in w.tau_plant.iter_mut() {
+        *v = S::zero();
+    }
+    for k in 0..nt {
+        let nk = w.n[k].value();
+        let t = plant.thrust(k, nk, w.pva[k]);
+        let tk = if S::DERIVATIVES {
+            let vak = S::lift(w.pva[k], row(&w.pdva, k, ns), x);
+            let (dn, dv) = plant.dthrust(k, nk, w.pva[k]);
+            S::combine(t, &[(dn, w.n[k]), (dv, vak)])
+        } else {
+            S::cst(t)
+        };
+        for i in 0..nd {
+            w.tau_plant[i] += tk * models.plant_b[i * nt + k];
+        }
+    }
+    for i in 0..nd {
+        let mut a = w.accel_p0[i];
+        for j in 0..nd {
+            a += w.accel_p[i * nd + j] * w.tau_plant[j];
+        }
+        w.plant_acc[i] = a;
+    }
+}
