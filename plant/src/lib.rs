@@ -201,6 +201,13 @@ pub trait Plant: Send + Sync {
     /// Inputs: `x`: ns. Outputs (row-major): `dp`: nd·nd×ns, `dp0`: nd×ns.
     fn accel_map_jacobian(&self, x: &[f64], dp: &mut [f64], dp0: &mut [f64]);
 
+    /// ẋ = f(x, n) and its exact Jacobians ∂f/∂x, ∂f/∂n in one pass.
+    ///
+    /// as `xdot`, `dfdx` and `dfdn`, from one CSE'd schedule (shared subexpressions computed once).
+    ///
+    /// Inputs: `x`: ns, `n`: nt. Outputs (row-major): `xdot`: ns, `dfdx`: ns×ns, `dfdn`: ns×nt.
+    fn xdot_and_jacobians(&self, x: &[f64], n: &[f64], xdot: &mut [f64], dfdx: &mut [f64], dfdn: &mut [f64]);
+
     /// Thrust T_k(n, V_a) of thruster `k`, N; NaN for `k ≥ nt`.
     ///
     /// T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D² (Eq. 10), β = atan2(V_a, 0.7πnD) (Eq. 9).
@@ -215,6 +222,12 @@ pub trait Plant: Send + Sync {
     ///
     /// exact partial derivatives of Eq. 10; at n = V_a = 0 the atan2 derivative is taken as 0.
     fn dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64);
+
+    /// (T_k in N, ∂T_k/∂n in N·s, ∂T_k/∂V_a in N·s/m) of thruster `k` in one pass; NaN for `k ≥
+    /// nt`.
+    ///
+    /// as `thrust` and `dthrust`, from one CSE'd schedule.
+    fn thrust_and_dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64, f64);
     // @generated end
 }
 
@@ -269,20 +282,28 @@ macro_rules! plant_functions_by_index {
         fn accel_map_jacobian(&self, x: &[f64], dp: &mut [f64], dp0: &mut [f64]) {
             self.$model(13, &[x], &mut [dp, dp0])
         }
-        fn thrust(&self, k: usize, n: f64, va: f64) -> f64 {
-            let mut o = [f64::NAN; 1];
-            self.$thruster(14, k, n, va, &mut o);
-            o[0]
+        fn xdot_and_jacobians(&self, x: &[f64], n: &[f64], xdot: &mut [f64], dfdx: &mut [f64], dfdn: &mut [f64]) {
+            self.$model(14, &[x, n], &mut [xdot, dfdx, dfdn])
         }
-        fn torque(&self, k: usize, n: f64, va: f64) -> f64 {
+        fn thrust(&self, k: usize, n: f64, va: f64) -> f64 {
             let mut o = [f64::NAN; 1];
             self.$thruster(15, k, n, va, &mut o);
             o[0]
         }
+        fn torque(&self, k: usize, n: f64, va: f64) -> f64 {
+            let mut o = [f64::NAN; 1];
+            self.$thruster(16, k, n, va, &mut o);
+            o[0]
+        }
         fn dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64) {
             let mut o = [f64::NAN; 2];
-            self.$thruster(16, k, n, va, &mut o);
+            self.$thruster(17, k, n, va, &mut o);
             (o[0], o[1])
+        }
+        fn thrust_and_dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64, f64) {
+            let mut o = [f64::NAN; 3];
+            self.$thruster(18, k, n, va, &mut o);
+            (o[0], o[1], o[2])
         }
     };
 }
