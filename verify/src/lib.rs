@@ -14,5 +14,7 @@ pub mod scenario;
 pub mod sim;
 pub mod output {
     pub mod csv;
+    pub mod fmt;
 }
 pub mod stability;
+pub mod verdict;

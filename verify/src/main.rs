@@ -1,8 +1,12 @@
 //! `fathom`: check, generate, evaluate, simulate and verify thruster-driven underwater vehicles.
+//!
+//! A thin layer: clap parses the command line, each subcommand's `run` returns a report, and
+//! [`verify::cli::finish`] renders it and sets the exit code (0 ok, 1 verdict failed, 2 bad
+//! input) the same way for every subcommand.
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-use verify::cli;
+use verify::cli::{self, Verbosity};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -11,6 +15,12 @@ use verify::cli;
     about = "Design and verify controllers for thruster-driven underwater vehicles"
 )]
 struct Cli {
+    /// Print only the verdict line and errors (JSON is still printed with --json).
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Also print details on standard error: the backend, timings, notes.
+    #[arg(short, long, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -34,8 +44,24 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
+    let started = std::time::Instant::now();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // clap's own rendering; a usage error is bad input (2), --help/--version are not.
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let verbosity = if cli.quiet {
+        Verbosity::Quiet
+    } else if cli.verbose {
+        Verbosity::Verbose
+    } else {
+        Verbosity::Normal
+    };
+    let result = match cli.command {
         Command::Check(a) => cli::check::run(a),
         Command::Generate(a) => cli::generate::run(a),
         Command::Eval(a) => cli::eval::run(a),
@@ -43,5 +69,6 @@ fn main() -> ExitCode {
         Command::Simulate(a) => cli::simulate::run(a),
         Command::Stability(a) => cli::stability::run(a),
         Command::Allocate(a) => cli::allocate::run(a),
-    }
+    };
+    cli::finish(result, verbosity, started).into()
 }

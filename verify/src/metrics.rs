@@ -39,6 +39,25 @@ impl Metrics {
     }
 }
 
+/// The unit of DOF `name`'s tracking index: `deg·s` for rotations (roll, pitch, yaw), `m·s`
+/// for translations.
+pub fn tracking_unit(name: &str) -> &'static str {
+    match Dof::from_name(name) {
+        Some(d) if d.is_rotational() => "deg·s",
+        _ => "m·s",
+    }
+}
+
+/// The display name of DOF `name`'s tracking index: `∫|e_<dof>| dt`, with the paper's symbol
+/// for heave (`J_z`) and pitch (`J_θ`).
+pub fn tracking_label(name: &str) -> String {
+    match name {
+        "heave" => "∫|e_heave| dt (J_z)".to_string(),
+        "pitch" => "∫|e_pitch| dt (J_θ)".to_string(),
+        _ => format!("∫|e_{name}| dt"),
+    }
+}
+
 /// Trapezoidal ∫ y dt over the samples.
 pub fn trapezoid(t: &[f64], y: impl Fn(usize) -> f64) -> f64 {
     let mut s = 0.0;
@@ -134,6 +153,16 @@ pub const PAPER_ALPHA_UDE: TableRow = TableRow {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn units_of_the_tracking_indices() {
+        assert_eq!(tracking_unit("yaw"), "deg·s");
+        assert_eq!(tracking_unit("pitch"), "deg·s");
+        assert_eq!(tracking_unit("heave"), "m·s");
+        assert_eq!(tracking_unit("sway"), "m·s");
+        assert_eq!(tracking_label("heave"), "∫|e_heave| dt (J_z)");
+        assert_eq!(tracking_label("yaw"), "∫|e_yaw| dt");
+    }
 
     #[test]
     fn trapezoid_is_exact_for_lines() {

@@ -349,3 +349,39 @@ pub fn condition_number(
     };
     Ok((kappa, lp.rows))
 }
+
+/// Everything `fathom allocate --attainable` reports about A, computed together.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AttainableSet {
+    /// [`dof_extents`], one per DOF.
+    pub extents: Vec<Extent>,
+    /// [`bounding_box`], (lo, hi) per DOF.
+    pub bounding_box: Vec<(f64, f64)>,
+    /// [`attainable_fraction`] over at most `max_points` grid points.
+    pub fraction: Option<Fraction>,
+    /// [`condition_number`] and the DOF indices it was computed on.
+    pub condition_number: f64,
+    pub condition_dofs: Vec<usize>,
+}
+
+impl AttainableSet {
+    /// Compute every part for B (`n_dof`×nt, row-major) and the thrusters' roles, limits
+    /// and fixed thrusts (as for [`dof_extents`]).
+    pub fn new(
+        b: &[f64],
+        n_dof: usize,
+        roles: &[ThrusterRole],
+        limits: &[(f64, f64)],
+        fixed: &[f64],
+        max_points: usize,
+    ) -> Result<Self, AllocError> {
+        let (condition_number, condition_dofs) = condition_number(b, n_dof, roles)?;
+        Ok(AttainableSet {
+            extents: dof_extents(b, n_dof, roles, limits, fixed)?,
+            bounding_box: bounding_box(b, n_dof, roles, limits, fixed)?,
+            fraction: attainable_fraction(b, n_dof, roles, limits, fixed, max_points)?,
+            condition_number,
+            condition_dofs,
+        })
+    }
+}

@@ -9,7 +9,10 @@
 //! - [`thrust_limits`] / [`limits_for_model`]: T_min(V_a), T_max(V_a) of a speed-limited
 //!   thruster at its current axial inflow.
 //! - [`attainable`]: per-DOF extents, the attainable fraction of a box and the condition
-//!   number of B (used by `fathom allocate --attainable`).
+//!   number of B (used by `fathom allocate --attainable`); [`attainable::AttainableSet`]
+//!   gathers them.
+//! - [`Problem`]: one allocation's inputs on a model (inflows, fixed-speed thrusters, limits);
+//!   [`Requirement`] / [`check_requirements`]: per-DOF attainability requirements as data.
 //!
 //! Both allocators return the same [`Allocation`] and take the same per-solve inputs, so a
 //! simulator can switch between them (`allocation = "qp" | "inverse"`).
@@ -18,9 +21,13 @@ pub mod attainable;
 mod common;
 mod inverse;
 mod limits;
+mod problem;
 mod qp;
+mod requirements;
 
 pub use common::{AllocError, AllocStatus, Allocation, Saturation, ThrusterRole};
 pub use inverse::InverseAllocator;
 pub use limits::{limits_for_model, model_limits, thrust_limits, LIMIT_SAMPLES};
 pub use qp::{Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
+pub use problem::Problem;
+pub use requirements::{check_requirements, Requirement, RequirementCheck};

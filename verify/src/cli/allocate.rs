@@ -25,9 +25,13 @@
 //! - `--attainable`: per-DOF extents (the largest/smallest force or moment in a DOF alone,
 //!   other DOFs at the fixed thrusters' value), the fraction of a ≤ 20 000-point grid over the
 //!   bounding box that is attainable, and the condition number of B_free
-//!   ([`crate::allocation::attainable`]). `--require heave=100,pitch=20`: each named DOF must
-//!   reach at least that magnitude in both directions (max ≥ value and min ≤ −value). JSON
-//!   infinities (unbounded thrusters) are written as `null`.
+//!   ([`crate::allocation::attainable::AttainableSet`]). `--require heave=100,pitch=20`: each
+//!   named DOF must reach at least that magnitude in both directions (max ≥ value and
+//!   min ≤ −value; [`crate::allocation::check_requirements`]), judged by a
+//!   [`crate::verdict::Verdict`] (`"verdict"` in the JSON).
+//! - JSON never holds `null`: infinities (unbounded thrusters) are the strings `"inf"` /
+//!   `"-inf"`, an extent with no attainable point is `"infeasible"`, and `fraction` is absent
+//!   when the bounding box is infinite. A thrust no propeller speed reaches is an error.
 //!
 //! Exit codes: 0 success, 1 a `--require` requirement is not met (named on stderr), 2 bad
 //! input (message on stderr).
@@ -35,18 +39,18 @@
 // Index loops over several parallel per-DOF / per-thruster arrays read clearer than zips.
 #![allow(clippy::needless_range_loop)]
 
-use crate::allocation::attainable::{
-    attainable_fraction, bounding_box, condition_number, dof_extents,
-};
+use super::{args, backend_name, bad, ensure_finite, CliError, Report};
+use crate::allocation::attainable::AttainableSet;
 use crate::allocation::{
-    model_limits, AllocStatus, Allocation, Allocator, InverseAllocator, QpSettings, Saturation,
-    ThrusterRole,
+    check_requirements, AllocStatus, Allocation, Allocator, InverseAllocator, Problem,
+    QpSettings, Requirement, Saturation,
 };
-use crate::backend::{load_model, Backend};
-use crate::inversion::invert_thrust;
+use crate::backend::Backend;
 use crate::model::VehicleModel;
+use crate::output::fmt;
+use crate::verdict::Verdict;
+use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 /// Largest number of grid points of `--attainable`.
 pub const MAX_GRID_POINTS: usize = 20_000;
@@ -102,144 +106,42 @@ impl std::str::FromStr for Method {
 }
 
 /// Run `fathom allocate`.
-pub fn run(args: AllocateArgs) -> ExitCode {
-    let r = if args.attainable {
-        attainable(&args)
+pub fn run(args: AllocateArgs) -> Result<Report, CliError> {
+    let spec = model_spec::load(&args.spec).map_err(bad)?;
+    let model = crate::backend::model_on(&spec, args.backend).map_err(bad)?;
+    let problem = problem(&args, model.as_ref())?;
+    let report = if args.attainable {
+        attainable(&args, model.as_ref(), &problem)?
     } else {
-        allocate(&args)
+        allocate(&args, model.as_ref(), &problem)?
     };
-    match r {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(super::EXIT_BAD_INPUT)
-        }
-    }
+    Ok(report.info(format!("backend: {}", backend_name(&spec, args.backend))))
 }
 
-/// Comma-separated finite numbers, exactly `len` of them.
-fn parse_numbers(what: &str, s: &str, len: usize) -> Result<Vec<f64>, String> {
-    let v = s
-        .split(',')
-        .map(|t| parse_number(what, t.trim()))
-        .collect::<Result<Vec<f64>, String>>()?;
-    if v.len() != len {
-        return Err(format!(
-            "--{what}: expected {len} comma-separated values, got {}",
-            v.len()
-        ));
-    }
-    Ok(v)
-}
-
-fn parse_number(what: &str, t: &str) -> Result<f64, String> {
-    match t.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => Err(format!("--{what}: `{t}` is not finite")),
-        Err(_) => Err(format!("--{what}: `{t}` is not a number")),
-    }
-}
-
-/// `name=value,...` pairs.
-fn parse_pairs(what: &str, s: &str) -> Result<Vec<(String, f64)>, String> {
-    s.split(',')
-        .map(|item| {
-            let (name, value) = item
-                .split_once('=')
-                .ok_or_else(|| format!("--{what}: `{item}` is not `name=value`"))?;
-            Ok((name.trim().to_string(), parse_number(what, value.trim())?))
-        })
-        .collect()
-}
-
-/// The common setup: model, inflows, fixed thrusters (mask and thrusts), limits.
-struct Setup {
-    model: Box<dyn VehicleModel>,
-    names: Vec<String>,
-    dofs: Vec<String>,
-    va: Vec<f64>,
-    fixed_mask: Vec<bool>,
-    fixed_speed: Vec<f64>,
-    fixed_thrust: Vec<f64>,
-    limits: Vec<(f64, f64)>,
-}
-
-fn setup(args: &AllocateArgs) -> Result<Setup, String> {
-    let model = load_model(&args.spec, args.backend).map_err(|e| e.to_string())?;
-    let nt = model.n_thrusters();
+/// `--va` and `--fixed` into the library's [`Problem`].
+fn problem(args: &AllocateArgs, model: &dyn VehicleModel) -> Result<Problem, CliError> {
     let names = model.thruster_names();
-    let dofs = model.dofs().iter().map(|d| d.name().to_string()).collect();
     let va = match &args.va {
-        Some(s) => parse_numbers("va", s, nt)?,
-        None => vec![0.0; nt],
+        Some(s) => args::numbers("--va", s, &names)?,
+        None => vec![0.0; names.len()],
     };
-    let mut fixed_mask = vec![false; nt];
-    let mut fixed_speed = vec![0.0; nt];
-    let mut fixed_thrust = vec![0.0; nt];
+    let mut p = Problem::new(model, &va).map_err(|e| CliError(format!("--va: {e}")))?;
     if let Some(s) = &args.fixed {
-        for (name, n) in parse_pairs("fixed", s)? {
-            let k = names.iter().position(|t| *t == name).ok_or_else(|| {
-                format!(
-                    "--fixed: no thruster `{name}` (thrusters: {})",
-                    names.join(", ")
-                )
-            })?;
-            if fixed_mask[k] {
-                return Err(format!("--fixed: thruster `{name}` given twice"));
-            }
-            if let Some(max) = model.max_speed(k) {
-                if n.abs() > max {
-                    return Err(format!(
-                        "--fixed: {name} = {n} rev/s exceeds its speed limit {max} rev/s"
-                    ));
-                }
-            }
-            fixed_mask[k] = true;
-            fixed_speed[k] = n;
-            fixed_thrust[k] = model.thrust(k, n, va[k]);
+        for (name, n) in args::assignments_in("--fixed", s, "thruster", &names)? {
+            let k = names.iter().position(|t| *t == name).unwrap_or(usize::MAX);
+            p.fix(model, k, n)
+                .map_err(|e| CliError(format!("--fixed: {e}")))?;
         }
     }
-    if fixed_mask.iter().all(|f| *f) {
-        return Err("--fixed: every thruster is fixed, nothing to allocate".into());
-    }
-    let mut limits = vec![(0.0, 0.0); nt];
-    model_limits(model.as_ref(), &va, &mut limits);
-    for k in 0..nt {
-        if fixed_mask[k] {
-            // Reported as the single thrust the fixed speed gives (the allocators ignore it).
-            limits[k] = (fixed_thrust[k], fixed_thrust[k]);
-        } else if limits[k].0.is_nan() || limits[k].1.is_nan() {
-            return Err(format!(
-                "thruster {}: thrust limits at V_a = {} m/s are not finite",
-                names[k], va[k]
-            ));
-        }
-    }
-    Ok(Setup {
-        model,
-        names,
-        dofs,
-        va,
-        fixed_mask,
-        fixed_speed,
-        fixed_thrust,
-        limits,
-    })
+    Ok(p)
 }
 
-fn roles_of(s: &Setup) -> Vec<ThrusterRole> {
-    (0..s.names.len())
-        .map(|k| {
-            if s.fixed_mask[k] {
-                ThrusterRole::Fixed
-            } else {
-                ThrusterRole::Free {
-                    weight: 1.0,
-                    bounded: s.model.max_speed(k).is_some(),
-                }
-            }
-        })
-        .collect()
+/// The unit of a generalized force in DOF `name`: N·m for rotations, N for translations.
+fn force_unit(name: &str) -> &'static str {
+    match model_spec::Dof::from_name(name) {
+        Some(d) if d.is_rotational() => "N·m",
+        _ => "N",
+    }
 }
 
 fn sat_name(s: Saturation) -> &'static str {
@@ -250,49 +152,54 @@ fn sat_name(s: Saturation) -> &'static str {
     }
 }
 
-/// A number for JSON: infinities become null.
+/// A number for JSON: a finite value as a number, ±∞ (unbounded thrust) as the strings
+/// `"inf"` / `"-inf"` (JSON has no infinity, and `null` would hide a NaN).
 fn json_num(v: f64) -> serde_json::Value {
     if v.is_finite() {
         serde_json::json!(v)
     } else {
-        serde_json::Value::Null
+        serde_json::json!(fmt::num(v))
     }
 }
 
-fn allocate(args: &AllocateArgs) -> Result<ExitCode, String> {
-    let s = setup(args)?;
-    let nd = s.model.n_dof();
-    let nt = s.names.len();
-    let tau = parse_numbers("tau", args.tau.as_deref().unwrap_or(""), nd)?;
+/// An extent end for JSON: `"infeasible"` when no attainable point exists.
+fn json_extent(v: Option<f64>) -> serde_json::Value {
+    v.map_or(serde_json::json!("infeasible"), json_num)
+}
+
+fn allocate(
+    args: &AllocateArgs,
+    model: &dyn VehicleModel,
+    s: &Problem,
+) -> Result<Report, CliError> {
+    let nd = model.n_dof();
+    let nt = s.thrusters.len();
+    let tau = args::numbers("--tau", args.tau.as_deref().unwrap_or(""), &s.dofs)?;
+    let mask = s.fixed_mask();
     let mut alloc = Allocation::new(nd, nt);
     match args.method {
-        Method::Qp => Allocator::for_model(s.model.as_ref(), &s.fixed_mask, QpSettings::default())
+        Method::Qp => Allocator::for_model(model, &mask, QpSettings::default())
             .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc)),
-        Method::Inverse => InverseAllocator::for_model(s.model.as_ref(), &s.fixed_mask)
+        Method::Inverse => InverseAllocator::for_model(model, &mask)
             .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc)),
     }
-    .map_err(|e| e.to_string())?;
+    .map_err(bad)?;
+    ensure_finite("allocated thrust of thruster", &s.thrusters, &alloc.thrusts)?;
+    ensure_finite("achieved τ in DOF", &s.dofs, &alloc.tau_achieved)?;
+    ensure_finite("slack in DOF", &s.dofs, &alloc.slack)?;
+    let speeds: Vec<f64> = s
+        .speeds(model, &alloc.thrusts)
+        .into_iter()
+        .collect::<Result<_, _>>()
+        .map_err(|e| CliError(format!("no propeller speed for the allocated thrust: {e}")))?;
 
     let mut notes = Vec::new();
-    let unbounded: Vec<bool> = (0..nt)
-        .map(|k| !s.fixed_mask[k] && s.model.max_speed(k).is_none())
-        .collect();
+    let unbounded: Vec<bool> = (0..nt).map(|k| s.is_unbounded(k)).collect();
     for k in (0..nt).filter(|&k| unbounded[k]) {
         notes.push(format!(
             "thruster {} has no speed limit: its thrust is unbounded in the allocation",
-            s.names[k]
+            s.thrusters[k]
         ));
-    }
-    let mut speeds: Vec<Option<f64>> = vec![None; nt];
-    for k in 0..nt {
-        if s.fixed_mask[k] {
-            speeds[k] = Some(s.fixed_speed[k]);
-            continue;
-        }
-        match invert_thrust(s.model.as_ref(), k, alloc.thrusts[k], s.va[k], 0.0) {
-            Ok(n) => speeds[k] = Some(n),
-            Err(e) => notes.push(format!("thruster {}: no speed: {e}", s.names[k])),
-        }
     }
     if alloc.status == AllocStatus::AlmostSolved {
         notes.push("clarabel reached only its reduced accuracy (AlmostSolved)".into());
@@ -305,199 +212,240 @@ fn allocate(args: &AllocateArgs) -> Result<ExitCode, String> {
         Method::Qp => "qp",
         Method::Inverse => "inverse",
     };
-    if args.json {
-        let v = serde_json::json!({
-            "method": method,
-            "status": status,
-            "dofs": s.dofs,
-            "thrusters": s.names,
-            "thrusts": alloc.thrusts,
-            "speeds": speeds,
-            "slack": alloc.slack,
-            "tau_achieved": alloc.tau_achieved,
-            "saturated": alloc.saturated.iter().map(|x| sat_name(*x)).collect::<Vec<_>>(),
-            "limits": s.limits.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
-            "unbounded": unbounded,
-            "notes": notes,
-        });
-        println!("{v}");
-    } else {
-        println!(
-            "vehicle {}: allocation by {method}, status {status}",
-            s.model.name()
-        );
-        println!(
-            "  {:<10} {:>6} {:>9} {:>11} {:>11} {:>11} {:>12} {:>9}",
-            "thruster",
-            "role",
-            "V_a m/s",
-            "T_min N",
-            "T_max N",
-            "thrust N",
-            "speed rev/s",
-            "saturated"
-        );
-        for k in 0..nt {
-            let role = if s.fixed_mask[k] { "fixed" } else { "free" };
-            let (lo, hi) = s.limits[k];
-            let sp = speeds[k].map_or("-".to_string(), |n| format!("{n:.4}"));
-            println!(
-                "  {:<10} {:>6} {:>9.3} {:>11.4} {:>11.4} {:>11.4} {:>12} {:>9}",
-                s.names[k],
-                role,
-                s.va[k],
-                lo,
-                hi,
-                alloc.thrusts[k],
-                sp,
-                sat_name(alloc.saturated[k])
+    Ok(Report::either(
+        args.json,
+        || {
+            let mut out = String::new();
+            let _ = writeln!(
+                out,
+                "vehicle {}: allocation by {method}, status {status}",
+                model.name()
             );
-        }
-        println!(
-            "  {:<10} {:>12} {:>12} {:>12}",
-            "DOF", "demanded", "achieved", "slack"
-        );
-        for i in 0..nd {
-            println!(
-                "  {:<10} {:>12.6} {:>12.6} {:>12.3e}",
-                s.dofs[i], tau[i], alloc.tau_achieved[i], alloc.slack[i]
+            let _ = writeln!(
+                out,
+                "  {:<10} {:>6} {:>9} {:>11} {:>11} {:>11} {:>12} {:>9}",
+                "thruster",
+                "role",
+                "V_a m/s",
+                "T_min N",
+                "T_max N",
+                "thrust N",
+                "speed rev/s",
+                "saturated"
             );
-        }
-        for n in &notes {
-            println!("note: {n}");
-        }
-    }
-    Ok(ExitCode::SUCCESS)
+            for k in 0..nt {
+                let role = if s.is_fixed(k) { "fixed" } else { "free" };
+                let (lo, hi) = s.limits[k];
+                let _ = writeln!(
+                    out,
+                    "  {:<10} {:>6} {:>9} {:>11} {:>11} {:>11} {:>12} {:>9}",
+                    s.thrusters[k],
+                    role,
+                    fmt::fixed(s.va[k], 3),
+                    fmt::fixed(lo, 4),
+                    fmt::fixed(hi, 4),
+                    fmt::fixed(alloc.thrusts[k], 4),
+                    fmt::fixed(speeds[k], 4),
+                    sat_name(alloc.saturated[k])
+                );
+            }
+            let _ = writeln!(
+                out,
+                "  {:<10} {:>12} {:>12} {:>12}  unit",
+                "DOF", "demanded", "achieved", "slack"
+            );
+            for i in 0..nd {
+                let _ = writeln!(
+                    out,
+                    "  {:<10} {:>12} {:>12} {:>12.3e}  {}",
+                    s.dofs[i],
+                    fmt::fixed(tau[i], 6),
+                    fmt::fixed(alloc.tau_achieved[i], 6),
+                    alloc.slack[i],
+                    force_unit(&s.dofs[i])
+                );
+            }
+            for n in &notes {
+                let _ = writeln!(out, "note: {n}");
+            }
+            out
+        },
+        || {
+            serde_json::json!({
+                "method": method,
+                "status": status,
+                "dofs": s.dofs,
+                "thrusters": s.thrusters,
+                "thrusts": alloc.thrusts,
+                "speeds": speeds,
+                "slack": alloc.slack,
+                "tau_achieved": alloc.tau_achieved,
+                "saturated": alloc.saturated.iter().map(|x| sat_name(*x)).collect::<Vec<_>>(),
+                "limits": s.limits.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
+                "unbounded": unbounded,
+                "notes": notes,
+            })
+        },
+    ))
 }
 
-fn attainable(args: &AllocateArgs) -> Result<ExitCode, String> {
-    let s = setup(args)?;
-    let nd = s.model.n_dof();
-    let nt = s.names.len();
-    let requirements = match &args.require {
-        Some(r) => parse_pairs("require", r)?
+fn attainable(
+    args: &AllocateArgs,
+    model: &dyn VehicleModel,
+    s: &Problem,
+) -> Result<Report, CliError> {
+    let nd = model.n_dof();
+    let nt = s.thrusters.len();
+    let requirements: Vec<Requirement> = match &args.require {
+        Some(r) => args::assignments_in("--require", r, "DOF", &s.dofs)?
             .into_iter()
-            .map(|(name, v)| {
-                let i = s.dofs.iter().position(|d| *d == name).ok_or_else(|| {
-                    format!(
-                        "--require: `{name}` is not a modelled DOF (DOFs: {})",
-                        s.dofs.join(", ")
-                    )
-                })?;
-                if v < 0.0 {
-                    return Err(format!("--require: {name} = {v} must be ≥ 0"));
-                }
-                Ok((i, v))
+            .map(|(name, magnitude)| Requirement {
+                dof: s.dofs.iter().position(|d| *d == name).unwrap_or(usize::MAX),
+                magnitude,
             })
-            .collect::<Result<Vec<_>, String>>()?,
+            .collect(),
         None => vec![],
     };
     let mut b = vec![0.0; nd * nt];
-    s.model.configuration_matrix(&mut b);
-    let roles = roles_of(&s);
-    let e = |x: crate::allocation::AllocError| x.to_string();
-    let extents = dof_extents(&b, nd, &roles, &s.limits, &s.fixed_thrust).map_err(e)?;
-    let bbox = bounding_box(&b, nd, &roles, &s.limits, &s.fixed_thrust).map_err(e)?;
-    let fraction = attainable_fraction(&b, nd, &roles, &s.limits, &s.fixed_thrust, MAX_GRID_POINTS)
-        .map_err(e)?;
-    let (kappa, rows) = condition_number(&b, nd, &roles).map_err(e)?;
+    model.configuration_matrix(&mut b);
+    let set = AttainableSet::new(
+        &b,
+        nd,
+        &s.roles(),
+        &s.limits,
+        &s.fixed_thrust,
+        MAX_GRID_POINTS,
+    )
+    .map_err(bad)?;
+    let checks = check_requirements(&set.extents, &requirements)
+        .map_err(|e| CliError(format!("--require: {e}")))?;
     let unbounded: Vec<String> = (0..nt)
-        .filter(|&k| !s.fixed_mask[k] && s.model.max_speed(k).is_none())
-        .map(|k| s.names[k].clone())
+        .filter(|&k| s.is_unbounded(k))
+        .map(|k| s.thrusters[k].clone())
         .collect();
-
-    let mut failures = Vec::new();
-    let mut req_json = Vec::new();
-    for &(i, v) in &requirements {
-        let (lo, hi) = (extents[i].min, extents[i].max);
-        let met = matches!((lo, hi), (Some(lo), Some(hi)) if hi >= v && lo <= -v);
-        if !met {
-            failures.push(format!(
-                "{} needs ±{v} but attains [{}, {}]",
-                s.dofs[i],
-                lo.map_or("none".into(), |x| format!("{x:.4}")),
-                hi.map_or("none".into(), |x| format!("{x:.4}"))
-            ));
-        }
-        req_json.push(serde_json::json!({
-            "dof": s.dofs[i], "value": v, "min": lo.map(json_num), "max": hi.map(json_num), "met": met,
-        }));
-    }
-
-    if args.json {
-        let v = serde_json::json!({
-            "dofs": s.dofs,
-            "thrusters": s.names,
-            "limits": s.limits.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
-            "unbounded_thrusters": unbounded,
-            "extents": extents.iter().enumerate().map(|(i, x)| serde_json::json!({
-                "dof": s.dofs[i], "min": x.min.map(json_num), "max": x.max.map(json_num),
-            })).collect::<Vec<_>>(),
-            "bounding_box": bbox.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
-            "fraction": fraction.as_ref().map(|f| serde_json::json!({
-                "points": f.points, "attained": f.attained, "undecided": f.undecided,
-                "points_per_dof": f.points_per_dof, "fraction": f.fraction(),
-            })),
-            "condition_number": json_num(kappa),
-            "condition_dofs": rows.iter().map(|&i| s.dofs[i].clone()).collect::<Vec<_>>(),
-            "requirements": req_json,
-            "ok": failures.is_empty(),
+    let ext = |v: Option<f64>| v.map_or("infeasible".to_string(), |x| fmt::fixed(x, 4));
+    let mut verdict = Verdict::new("the attainable set meets every --require");
+    for c in &checks {
+        let dof = &s.dofs[c.requirement.dof];
+        verdict.require(c.met, || {
+            format!(
+                "requirement not met: {dof} needs ±{} {} but attains [{}, {}]",
+                fmt::num(c.requirement.magnitude),
+                force_unit(dof),
+                ext(c.min),
+                ext(c.max)
+            )
         });
-        println!("{v}");
-    } else {
-        println!("vehicle {}: attainable generalized forces", s.model.name());
-        for k in 0..nt {
-            let (lo, hi) = s.limits[k];
-            let role = if s.fixed_mask[k] { "fixed" } else { "free" };
-            println!(
-                "  thruster {:<10} {role:<5} V_a {:>7.3} m/s  T ∈ [{lo:.4}, {hi:.4}] N",
-                s.names[k], s.va[k]
-            );
-        }
-        for u in &unbounded {
-            println!("  note: thruster {u} has no speed limit: unbounded thrust, every demand in its span is attainable");
-        }
-        println!(
-            "  {:<8} {:>14} {:>14}   (the DOF alone; others at the fixed thrusters' value)",
-            "DOF", "min", "max"
-        );
-        for (i, x) in extents.iter().enumerate() {
-            let f = |v: Option<f64>| v.map_or("infeasible".to_string(), |v| format!("{v:.4}"));
-            println!("  {:<8} {:>14} {:>14}", s.dofs[i], f(x.min), f(x.max));
-        }
-        match &fraction {
-            Some(f) => println!(
-                "  attainable fraction of the bounding box: {:.4} ({} of {} grid points, {:?} per DOF{})",
-                f.fraction(),
-                f.attained,
-                f.points,
-                f.points_per_dof,
-                if f.undecided > 0 { format!(", {} undecided", f.undecided) } else { String::new() }
-            ),
-            None => println!("  attainable fraction: not defined (unbounded thrust: the bounding box is infinite)"),
-        }
-        let rn: Vec<&str> = rows.iter().map(|&i| s.dofs[i].as_str()).collect();
-        println!(
-            "  condition number of B_free over [{}]: {kappa:.6}",
-            rn.join(", ")
-        );
-        for &(i, v) in &requirements {
-            let met = !failures
-                .iter()
-                .any(|f| f.starts_with(&format!("{} ", s.dofs[i])));
-            println!(
-                "  require {} ±{v}: {}",
-                s.dofs[i],
-                if met { "met" } else { "NOT met" }
-            );
-        }
     }
-    if failures.is_empty() {
-        Ok(ExitCode::SUCCESS)
+    let report = Report::either(
+        args.json,
+        || {
+            let mut out = String::new();
+            let _ = writeln!(
+                out,
+                "vehicle {}: attainable generalized forces",
+                model.name()
+            );
+            for k in 0..nt {
+                let (lo, hi) = s.limits[k];
+                let role = if s.is_fixed(k) { "fixed" } else { "free" };
+                let _ = writeln!(
+                    out,
+                    "  thruster {:<10} {role:<5} V_a {:>7} m/s  T ∈ [{}, {}] N",
+                    s.thrusters[k],
+                    fmt::fixed(s.va[k], 3),
+                    fmt::fixed(lo, 4),
+                    fmt::fixed(hi, 4)
+                );
+            }
+            for u in &unbounded {
+                let _ = writeln!(out, "  note: thruster {u} has no speed limit: unbounded thrust, every demand in its span is attainable");
+            }
+            let _ = writeln!(
+                out,
+                "  {:<8} {:>14} {:>14}  unit   (the DOF alone; others at the fixed thrusters' value)",
+                "DOF", "min", "max"
+            );
+            for (i, x) in set.extents.iter().enumerate() {
+                let _ = writeln!(
+                    out,
+                    "  {:<8} {:>14} {:>14}  {}",
+                    s.dofs[i],
+                    ext(x.min),
+                    ext(x.max),
+                    force_unit(&s.dofs[i])
+                );
+            }
+            match &set.fraction {
+                Some(f) => {
+                    let _ = writeln!(
+                        out,
+                        "  attainable fraction of the bounding box: {:.4} ({} of {} grid points, {:?} per DOF{})",
+                        f.fraction(),
+                        f.attained,
+                        f.points,
+                        f.points_per_dof,
+                        if f.undecided > 0 { format!(", {} undecided", f.undecided) } else { String::new() }
+                    );
+                }
+                None => {
+                    let _ = writeln!(out, "  attainable fraction: not defined (unbounded thrust: the bounding box is infinite)");
+                }
+            }
+            let rn: Vec<&str> = set.condition_dofs.iter().map(|&i| s.dofs[i].as_str()).collect();
+            let _ = writeln!(
+                out,
+                "  condition number of B_free over [{}]: {}",
+                rn.join(", "),
+                fmt::fixed(set.condition_number, 6)
+            );
+            for c in &checks {
+                let dof = &s.dofs[c.requirement.dof];
+                let _ = writeln!(
+                    out,
+                    "  require {dof} ±{} {}: {}",
+                    fmt::num(c.requirement.magnitude),
+                    force_unit(dof),
+                    if c.met { "met" } else { "NOT met" }
+                );
+            }
+            out
+        },
+        || {
+            let mut v = serde_json::json!({
+                "dofs": s.dofs,
+                "thrusters": s.thrusters,
+                "limits": s.limits.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
+                "unbounded_thrusters": unbounded,
+                "extents": set.extents.iter().enumerate().map(|(i, x)| serde_json::json!({
+                    "dof": s.dofs[i], "min": json_extent(x.min), "max": json_extent(x.max),
+                })).collect::<Vec<_>>(),
+                "bounding_box": set.bounding_box.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
+                "condition_number": json_num(set.condition_number),
+                "condition_dofs": set.condition_dofs.iter().map(|&i| s.dofs[i].clone()).collect::<Vec<_>>(),
+                "requirements": checks.iter().map(|c| serde_json::json!({
+                    "dof": s.dofs[c.requirement.dof], "value": c.requirement.magnitude,
+                    "min": json_extent(c.min), "max": json_extent(c.max), "met": c.met,
+                })).collect::<Vec<_>>(),
+                "ok": verdict.pass(),
+                "verdict": verdict.to_json(),
+            });
+            if let (Some(f), Some(o)) = (&set.fraction, v.as_object_mut()) {
+                o.insert(
+                    "fraction".into(),
+                    serde_json::json!({
+                        "points": f.points, "attained": f.attained, "undecided": f.undecided,
+                        "points_per_dof": f.points_per_dof, "fraction": f.fraction(),
+                    }),
+                );
+            }
+            v
+        },
+    );
+    // Without --require there is nothing to judge: no verdict line.
+    Ok(if requirements.is_empty() {
+        report
     } else {
-        for f in &failures {
-            eprintln!("requirement not met: {f}");
-        }
-        Ok(ExitCode::from(super::EXIT_FAIL))
-    }
+        report.with_verdict(verdict)
+    })
 }

@@ -5,14 +5,16 @@
 //! propeller, and the non-fatal warnings of [`model_spec::warnings`].
 //!
 //! Exit code 0 if the spec is valid, 2 if it is not (the error, `file:line:col: field `a.b`:
-//! message`, goes to standard error and nothing to standard output).
+//! message`, goes to standard error and nothing to standard output) or if a derived value
+//! (M⁻¹, K_T0, K_Q0, …) is not finite. `--json` adds `"verdict"` ([`Verdict::to_json`]).
 
 use model_spec::{CoriolisModel, Model};
 use serde::Serialize;
+use super::{backend_name, bad, ensure_finite, CliError, Report};
+use crate::output::fmt;
+use crate::verdict::Verdict;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 /// Arguments of `fathom check`.
 #[derive(clap::Args, Debug)]
@@ -33,7 +35,8 @@ pub struct PropellerSummary {
     pub source: Option<String>,
     /// D, m.
     pub diameter: f64,
-    /// |n| limit, rev/s.
+    /// |n| limit, rev/s (the key is absent without a limit).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub max_speed: Option<f64>,
     /// K_T0 = C_T*(0) · 0.49 π³ / 8 (T = K_T ρ n² D⁴ at bollard pull).
     pub kt0: f64,
@@ -146,8 +149,15 @@ fn matrix_text(
     m: &[Vec<f64>],
 ) {
     let _ = writeln!(out, "{title}");
-    let w0 = row_names.iter().map(|s| s.len()).max().unwrap_or(0);
-    let w = col_names.iter().map(|s| s.len()).max().unwrap_or(0).max(12);
+    // Column widths from the names, capped (a format width must stay small: a very long name
+    // is printed in full but does not widen the other columns).
+    let w0 = row_names.iter().map(|s| s.chars().count()).max().unwrap_or(0).min(40);
+    let w = col_names
+        .iter()
+        .map(|s| s.chars().count())
+        .max()
+        .unwrap_or(0)
+        .clamp(12, 40);
     let _ = write!(out, "  {:w0$}", "");
     for c in col_names {
         let _ = write!(out, " {c:>w$}");
@@ -156,7 +166,7 @@ fn matrix_text(
     for (name, row) in row_names.iter().zip(m) {
         let _ = write!(out, "  {name:w0$}");
         for x in row {
-            let _ = write!(out, " {:>w$}", format!("{x:.6}"));
+            let _ = write!(out, " {:>w$}", fmt::fixed(*x, 6));
         }
         let _ = writeln!(out);
     }
@@ -175,7 +185,9 @@ pub fn render_text(r: &CheckReport) -> String {
     let _ = writeln!(
         out,
         "  environment: water density {} kg/m³, g = {} m/s²; Coriolis model: {}",
-        r.water_density, r.gravity, r.coriolis
+        fmt::num(r.water_density),
+        fmt::num(r.gravity),
+        r.coriolis
     );
     let _ = writeln!(out);
     matrix_text(
@@ -188,7 +200,7 @@ pub fn render_text(r: &CheckReport) -> String {
     let eig: Vec<String> = r
         .mass_matrix_eigenvalues
         .iter()
-        .map(|x| format!("{x:.6}"))
+        .map(|x| fmt::fixed(*x, 6))
         .collect();
     let _ = writeln!(out, "  eigenvalues: [{}]", eig.join(", "));
     let _ = writeln!(out);
@@ -218,7 +230,7 @@ pub fn render_text(r: &CheckReport) -> String {
     for p in &r.propellers {
         let limit = p
             .max_speed
-            .map(|n| format!(", |n| ≤ {n} rev/s"))
+            .map(|n| format!(", |n| ≤ {} rev/s", fmt::num(n)))
             .unwrap_or_default();
         let from = p
             .source
@@ -227,8 +239,12 @@ pub fn render_text(r: &CheckReport) -> String {
             .unwrap_or_else(|| " (inline)".into());
         let _ = writeln!(
             out,
-            "  {}: {}{from}, D = {} m{limit}: K_T0 = {:.6}, K_Q0 = {:.6}",
-            p.thruster, p.propeller, p.diameter, p.kt0, p.kq0
+            "  {}: {}{from}, D = {} m{limit}: K_T0 = {}, K_Q0 = {}",
+            p.thruster,
+            p.propeller,
+            fmt::num(p.diameter),
+            fmt::fixed(p.kt0, 6),
+            fmt::fixed(p.kq0, 6)
         );
     }
     let _ = writeln!(out);
@@ -243,46 +259,50 @@ pub fn render_text(r: &CheckReport) -> String {
     out
 }
 
-/// Run `fathom check`.
-pub fn run(args: CheckArgs) -> ExitCode {
-    let model = match model_spec::load(&args.spec) {
-        Ok(m) => m,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(super::EXIT_BAD_INPUT);
+/// Refuse a report holding a non-finite derived value (it would print as `inf` or become
+/// JSON `null`), naming the quantity.
+fn ensure_finite_report(r: &CheckReport) -> Result<(), CliError> {
+    let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
+    ensure_finite("mass matrix M (row-major)", &[], &flat(&r.mass_matrix))?;
+    ensure_finite("inverse mass matrix M⁻¹ (row-major)", &[], &flat(&r.mass_matrix_inv))?;
+    ensure_finite("eigenvalues of M", &[], &r.mass_matrix_eigenvalues)?;
+    ensure_finite(
+        "configuration matrix B (row-major)",
+        &[],
+        &flat(&r.configuration_matrix),
+    )?;
+    ensure_finite("K_T0 of thruster", &r.thrusters, &r.kt0)?;
+    ensure_finite("K_Q0 of thruster", &r.thrusters, &r.kq0)?;
+    let d: Vec<f64> = r.propellers.iter().map(|p| p.diameter).collect();
+    ensure_finite("diameter of thruster", &r.thrusters, &d)
+}
+
+/// Run `fathom check`: the report, with a verdict that passes for every valid spec (the
+/// warnings are its notes).
+pub fn run(args: CheckArgs) -> Result<Report, CliError> {
+    let model = model_spec::load(&args.spec).map_err(bad)?;
+    let report = report(&model, &args.spec.display().to_string())
+        .map_err(|e| CliError(format!("{}: {e}", args.spec.display())))?;
+    ensure_finite_report(&report)?;
+    let mut verdict = Verdict::new(format!("vehicle spec `{}` is valid", report.name));
+    for w in &report.warnings {
+        verdict.note(w.clone());
+    }
+    let out = if args.json {
+        let mut v = serde_json::to_value(&report).map_err(bad)?;
+        if let Some(o) = v.as_object_mut() {
+            o.insert("verdict".into(), verdict.to_json());
         }
-    };
-    let report = match report(&model, &args.spec.display().to_string()) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {}: {e}", args.spec.display());
-            return ExitCode::from(super::EXIT_BAD_INPUT);
-        }
-    };
-    let text = if args.json {
-        match serde_json::to_string_pretty(&report) {
-            Ok(s) => s + "\n",
-            Err(e) => {
-                eprintln!("error: serializing the report: {e}");
-                return ExitCode::from(super::EXIT_BAD_INPUT);
-            }
+        Report {
+            json: Some(serde_json::to_string_pretty(&v).map_err(bad)?),
+            ..Report::default()
         }
     } else {
-        render_text(&report)
+        Report::text(render_text(&report))
     };
-    // A closed pipe (`fathom check … | head`) is not an error worth a panic.
-    let mut stdout = std::io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|_| stdout.flush())
-    {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: writing the report: {e}");
-            ExitCode::from(super::EXIT_BAD_INPUT)
-        }
-    }
+    Ok(out
+        .with_verdict(verdict)
+        .info(format!("backend: {}", backend_name(&model, None))))
 }
 
 #[cfg(test)]

@@ -1,9 +1,10 @@
 //! `fathom eval SPEC --x x,z,theta,u,w,q --n n_p,n_vf,n_va [--backend compiled|interpreter]
 //! [--json]`: the state derivative and its Jacobians at one state.
 
-use crate::backend::{load_model, Backend};
+use super::{args, backend_name, bad, ensure_finite, CliError, Report};
+use crate::backend::Backend;
+use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 /// Arguments of `fathom eval`.
 #[derive(clap::Args, Debug)]
@@ -24,92 +25,81 @@ pub struct EvalArgs {
     pub json: bool,
 }
 
-/// Parse a comma-separated list of `len` finite numbers.
-pub fn parse_list(what: &str, s: &str, len: usize) -> Result<Vec<f64>, String> {
-    let v: Result<Vec<f64>, String> = s
-        .split(',')
-        .map(|t| {
-            let t = t.trim();
-            match t.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                Ok(_) => Err(format!("--{what}: `{t}` is not finite")),
-                Err(_) => Err(format!("--{what}: `{t}` is not a number")),
-            }
-        })
-        .collect();
-    let v = v?;
-    if v.len() != len {
-        return Err(format!(
-            "--{what}: expected {len} comma-separated values, got {}",
-            v.len()
-        ));
-    }
-    Ok(v)
-}
-
 fn rows(flat: &[f64], cols: usize) -> Vec<Vec<f64>> {
     flat.chunks(cols).map(|r| r.to_vec()).collect()
 }
 
-/// Run `fathom eval`.
-pub fn run(args: EvalArgs) -> ExitCode {
-    match eval(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(super::EXIT_BAD_INPUT)
-        }
-    }
-}
-
-fn eval(args: &EvalArgs) -> Result<(), String> {
-    let model = load_model(&args.spec, args.backend).map_err(|e| e.to_string())?;
+/// Run `fathom eval`. A non-finite ẋ or Jacobian entry (from absurd but finite input, e.g. a
+/// speed of 1e155 m/s whose square overflows) is an error naming the entry (exit 2).
+pub fn run(args: EvalArgs) -> Result<Report, CliError> {
+    let spec = model_spec::load(&args.spec).map_err(bad)?;
+    let model = crate::backend::model_on(&spec, args.backend).map_err(bad)?;
     let ns = model.n_states();
     let nt = model.n_thrusters();
-    let x = parse_list("x", &args.x, ns)?;
-    let n = parse_list("n", &args.n, nt)?;
+    let states = model.state_names();
+    let inputs = model.thruster_names();
+    let x = args::numbers("--x", &args.x, &states)?;
+    let n = args::numbers("--n", &args.n, &inputs)?;
     let mut xdot = vec![0.0; ns];
     let mut dfdx = vec![0.0; ns * ns];
     let mut dfdn = vec![0.0; ns * nt];
     model.xdot(&x, &n, &mut xdot);
     model.dfdx(&x, &n, &mut dfdx);
     model.dfdn(&x, &n, &mut dfdn);
-    let states = model.state_names();
-    let inputs = model.thruster_names();
-    if args.json {
-        let v = serde_json::json!({
-            "states": states,
-            "inputs": inputs,
-            "xdot": xdot,
-            "dfdx": rows(&dfdx, ns),
-            "dfdn": rows(&dfdn, nt),
-        });
-        println!("{v}");
-    } else {
-        println!("vehicle {} ({} states, {} thrusters)", model.name(), ns, nt);
-        for (i, s) in states.iter().enumerate() {
-            println!("  d{s}/dt = {:>14.6e}", xdot[i]);
-        }
-        println!("df/dx (rows d(state)/dt, columns {}):", states.join(" "));
-        for r in rows(&dfdx, ns) {
-            println!(
-                "  {}",
+    let dnames: Vec<String> = states.iter().map(|s| format!("d{s}/dt")).collect();
+    let pairs = |cols: &[String]| -> Vec<String> {
+        dnames
+            .iter()
+            .flat_map(|r| cols.iter().map(move |c| format!("∂({r})/∂{c}")))
+            .collect()
+    };
+    ensure_finite("ẋ", &dnames, &xdot)?;
+    ensure_finite("∂f/∂x", &pairs(&states), &dfdx)?;
+    ensure_finite("∂f/∂n", &pairs(&inputs), &dfdn)?;
+    let backend = backend_name(&spec, args.backend);
+    let report = Report::either(
+        args.json,
+        || {
+            let mut out = String::new();
+            let _ = writeln!(
+                out,
+                "vehicle {} ({} states, {} thrusters)",
+                model.name(),
+                ns,
+                nt
+            );
+            for (i, s) in states.iter().enumerate() {
+                let _ = writeln!(out, "  d{s}/dt = {:>14.6e}", xdot[i]);
+            }
+            let _ = writeln!(
+                out,
+                "df/dx (rows d(state)/dt, columns {}):",
+                states.join(" ")
+            );
+            let line = |r: &[f64]| {
                 r.iter()
                     .map(|v| format!("{v:>11.4e}"))
                     .collect::<Vec<_>>()
                     .join(" ")
-            );
-        }
-        println!("df/dn (columns {}):", inputs.join(" "));
-        for r in rows(&dfdn, nt) {
-            println!(
-                "  {}",
-                r.iter()
-                    .map(|v| format!("{v:>11.4e}"))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            );
-        }
-    }
-    Ok(())
+            };
+            for r in rows(&dfdx, ns) {
+                let _ = writeln!(out, "  {}", line(&r));
+            }
+            let _ = writeln!(out, "df/dn (columns {}):", inputs.join(" "));
+            for r in rows(&dfdn, nt) {
+                let _ = writeln!(out, "  {}", line(&r));
+            }
+            out
+        },
+        || {
+            serde_json::json!({
+                "states": states,
+                "inputs": inputs,
+                "xdot": xdot,
+                "dfdx": rows(&dfdx, ns),
+                "dfdn": rows(&dfdn, nt),
+            })
+        },
+    );
+    Ok(report.info(format!("backend: {backend}")))
 }

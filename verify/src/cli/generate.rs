@@ -4,15 +4,18 @@
 use codegen::build::Builder;
 use codegen::emit::{emitted_counts, function_counts, ParamMode};
 use codegen::expr::OpCounts;
+use super::{bad, CliError, Report};
+use crate::output::fmt::count;
+use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 /// Arguments of `fathom generate`.
 #[derive(clap::Args, Debug)]
 pub struct GenerateArgs {
     /// Vehicle spec (TOML).
     pub spec: PathBuf,
-    /// Output file (default: standard output).
+    /// Output file for the generated source (default: standard output; with `--stats` the
+    /// source is written only when this is given).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Bake the parameters in as constants instead of a runtime `Params` struct.
@@ -23,11 +26,29 @@ pub struct GenerateArgs {
     pub stats: bool,
 }
 
-/// Run `fathom generate`.
-pub fn run(args: GenerateArgs) -> ExitCode {
+/// Run `fathom generate`: the source to `-o FILE` or standard output; with `--stats` the
+/// operation-count table on standard output (and the source into FILE when `-o` is given).
+pub fn run(args: GenerateArgs) -> Result<Report, CliError> {
+    let mut report = Report::default();
     if args.stats {
-        return stats(&args);
+        report.text = stats(&args)?;
     }
+    if !args.stats || args.output.is_some() {
+        let src = source(&args)?;
+        match &args.output {
+            Some(path) => {
+                std::fs::write(path, &src)
+                    .map_err(|e| CliError(format!("writing {}: {e}", path.display())))?;
+                report = report.info(format!("wrote {} ({} bytes)", path.display(), src.len()));
+            }
+            None => report.text = src,
+        }
+    }
+    Ok(report)
+}
+
+/// The generated Rust for the spec (runtime parameters, or baked under the file stem's name).
+fn source(args: &GenerateArgs) -> Result<String, CliError> {
     let builder = Builder::new().emit_rerun_if_changed(false);
     let builder = if args.baked {
         let name = args
@@ -39,65 +60,36 @@ pub fn run(args: GenerateArgs) -> ExitCode {
     } else {
         builder.spec(&args.spec)
     };
-    let src = match builder.generate() {
-        Ok((src, _)) => src,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(super::EXIT_BAD_INPUT);
-        }
-    };
-    match &args.output {
-        Some(path) => {
-            if let Err(e) = std::fs::write(path, src) {
-                eprintln!("error: writing {}: {e}", path.display());
-                return ExitCode::from(super::EXIT_BAD_INPUT);
-            }
-        }
-        None => print!("{src}"),
-    }
-    ExitCode::SUCCESS
+    builder.generate().map(|(src, _)| src).map_err(bad)
 }
 
-fn stats(args: &GenerateArgs) -> ExitCode {
-    let model = match model_spec::load(&args.spec) {
-        Ok(m) => m,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(super::EXIT_BAD_INPUT);
-        }
-    };
-    let mut sys = match codegen::vehicle::assemble(&model) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(super::EXIT_BAD_INPUT);
-        }
-    };
+fn stats(args: &GenerateArgs) -> Result<String, CliError> {
+    let model = model_spec::load(&args.spec).map_err(bad)?;
+    let mut sys = codegen::vehicle::assemble(&model).map_err(bad)?;
     let module = codegen::vehicle::module(&sys);
     let mode = if args.baked {
         ParamMode::Baked
     } else {
         ParamMode::Runtime
     };
-    let emitted = match emitted_counts(&mut sys.graph, &module, mode) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(super::EXIT_BAD_INPUT);
-        }
-    };
-    println!(
-        "operation counts of `{}` (add mul div transcendental other); transcendental = sqrt sin cos atan2",
+    let emitted = emitted_counts(&mut sys.graph, &module, mode).map_err(bad)?;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "operation counts of `{}` (add mul div transcendental other); transcendental = sqrt sin cos atan2; \
+         a count beyond u64 is shown as > 1.8e19",
         model.name
     );
-    println!(
+    let _ = writeln!(
+        out,
         "{:<22} {:>62} {:>34} {:>34}",
         "function", "before CSE (expression trees)", "after CSE (shared DAG)", "emitted, per call"
     );
     for (f, (name, per_call)) in module.functions.iter().zip(&emitted.functions) {
         let (before, after) = function_counts(&sys.graph, f);
         debug_assert_eq!(&f.name, name);
-        println!(
+        let _ = writeln!(
+            out,
             "{:<22} {:>62} {:>34} {:>34}",
             f.name,
             row(&before),
@@ -105,19 +97,24 @@ fn stats(args: &GenerateArgs) -> ExitCode {
             row(per_call)
         );
     }
-    println!(
+    let _ = writeln!(
+        out,
         "{:<22} {:>62} {:>34} {:>34}",
         "Model::new (once)",
         "",
         "",
         row(&emitted.model_new)
     );
-    ExitCode::SUCCESS
+    Ok(out)
 }
 
 fn row(c: &OpCounts) -> String {
     format!(
         "{:>12} {:>12} {:>11} {:>12} {:>11}",
-        c.add, c.mul, c.div, c.transcendental, c.other
+        count(c.add),
+        count(c.mul),
+        count(c.div),
+        count(c.transcendental),
+        count(c.other)
     )
 }

@@ -10,8 +10,9 @@
 use super::simulate::{final_state, load_and_run, metrics_json, write_outputs, Run};
 use crate::backend::Backend;
 use crate::metrics::{TableRow, PAPER_ALPHA_UDE, PAPER_FL};
+use super::{CliError, Report};
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 /// Arguments of `fathom paper`.
 #[derive(clap::Args, Debug)]
@@ -44,11 +45,14 @@ fn rel(ours: f64, paper: f64) -> f64 {
     (ours - paper) / paper
 }
 
-fn print_table(runs: &[Run]) {
-    println!("Table I (ours vs. the paper; rel = (ours - paper)/paper)");
-    println!(
+fn table_text(runs: &[Run]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,"Table I (ours vs. the paper; rel = (ours - paper)/paper)");
+    let _ = writeln!(
+        out,
         "{:<10} {:>24} {:>24} {:>24} {:>26}",
-        "", "J_theta (deg s)", "J_z (m s)", "J_E", "E_total (kW s)"
+        "", "J_theta (deg·s)", "J_z (m·s)", "J_E (sum)", "E_total (kW·s)"
     );
     for r in runs {
         let ours = TableRow::from_metrics(&r.metrics);
@@ -61,7 +65,8 @@ fn print_table(runs: &[Run]) {
             Some(p) => format!("{o:.3} / {p:.3} ({:+.1}%)", 100.0 * rel(o, p)),
             None => format!("{o:.3}"),
         };
-        println!(
+        let _ = writeln!(
+        out,
             "{:<10} {:>24} {:>24} {:>24} {:>26}",
             r.log.controller,
             cell(ours.j_theta, paper.map(|p| p.j_theta)),
@@ -71,54 +76,54 @@ fn print_table(runs: &[Run]) {
         );
     }
     for r in runs {
-        println!(
-            "{}: E_total with |2πnQ| = {:.3} kW s; final surge speed u = {:.4} m/s (paper: about 1 knot = 0.514 m/s)",
+        let _ = writeln!(
+        out,
+            "{}: E_total with |2πnQ| = {:.3} kW·s; final surge speed u = {:.4} m/s (paper: about 1 knot = 0.514 m/s)",
             r.log.controller,
             r.metrics.e_total_abs_kws,
             final_state(&r.log, "u").unwrap_or(f64::NAN)
         );
     }
-    println!(
+    let _ = writeln!(
+        out,
         "note: the propeller is a stand-in (Wageningen B4-70 for the paper's Ka 4-70 / nozzle 19A): \
          surge speed, propeller speeds, torques and energy differ from the paper's for that reason; \
          initial conditions (rest at the origin) and the estimator realisation are our choices (NOTES.md)."
     );
+    out
 }
 
 /// Run `fathom paper`.
-pub fn run(args: PaperArgs) -> ExitCode {
+pub fn run(args: PaperArgs) -> Result<Report, CliError> {
     let root = args.root.clone().unwrap_or_else(default_root);
     let spec = root.join("specs/testbed_auv.toml");
     let scenario = root.join("scenarios/paper.toml");
-    let runs = match load_and_run(&spec, &scenario, args.backend) {
-        Ok((_, runs)) => runs,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(super::EXIT_BAD_INPUT);
-        }
-    };
-    let written = match write_outputs(&runs, &args.out) {
-        Ok(w) => w,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(super::EXIT_BAD_INPUT);
-        }
-    };
-    if args.json {
-        let mut obj = serde_json::Map::new();
-        for r in &runs {
-            obj.insert(r.log.controller.clone(), metrics_json(r));
-        }
-        obj.insert(
-            "paper".into(),
-            serde_json::json!({"fl": paper_row_json(&PAPER_FL), "alpha_ude": paper_row_json(&PAPER_ALPHA_UDE)}),
-        );
-        println!("{}", serde_json::Value::Object(obj));
-    } else {
-        print_table(&runs);
-        for p in &written {
-            println!("wrote {}", p.display());
-        }
-    }
-    ExitCode::SUCCESS
+    let t0 = std::time::Instant::now();
+    let (_, runs) = load_and_run(&spec, &scenario, args.backend)?;
+    let sim_time = t0.elapsed().as_secs_f64();
+    let written = write_outputs(&runs, &args.out)?;
+    let report = Report::either(
+        args.json,
+        || {
+            let mut text = table_text(&runs);
+            for p in &written {
+                let _ = writeln!(text, "wrote {}", p.display());
+            }
+            text
+        },
+        || {
+            let mut obj = serde_json::Map::new();
+            for r in &runs {
+                obj.insert(r.log.controller.clone(), metrics_json(r));
+            }
+            obj.insert(
+                "paper".into(),
+                serde_json::json!({"fl": paper_row_json(&PAPER_FL), "alpha_ude": paper_row_json(&PAPER_ALPHA_UDE)}),
+            );
+            serde_json::Value::Object(obj)
+        },
+    );
+    Ok(report
+        .info(format!("simulation: {sim_time:.3} s"))
+        .info(format!("spec {}, scenario {}", spec.display(), scenario.display())))
 }

@@ -6,8 +6,10 @@ use crate::metrics::{self, Metrics};
 use crate::model::VehicleModel;
 use crate::scenario::Scenario;
 use crate::sim::SimLog;
+use super::{CliError, Report};
+use crate::output::fmt;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 /// Arguments of `fathom simulate`.
 #[derive(clap::Args, Debug)]
@@ -34,15 +36,50 @@ pub struct Run {
 }
 
 /// Simulate every controller of `scenario` on `model`.
+/// Every index is checked finite ([`check_finite`]): a non-finite index of a finite scenario
+/// (e.g. a 1e307 m reference) is an error naming the quantity.
 pub fn run_all(model: &dyn VehicleModel, scenario: &Scenario) -> Result<Vec<Run>, String> {
     let logs = crate::sim::simulate_all(model, scenario).map_err(|e| e.to_string())?;
-    Ok(logs
+    let runs: Vec<Run> = logs
         .into_iter()
         .map(|log| Run {
             metrics: metrics::compute(&log),
             log,
         })
-        .collect())
+        .collect();
+    for r in &runs {
+        check_finite(r)?;
+    }
+    Ok(runs)
+}
+
+/// Refuse a run whose indices (tracking integrals, J_E, E_total, the final surge speed, the
+/// peak speeds) are not all finite, naming the first such quantity and the controller.
+pub fn check_finite(r: &Run) -> Result<(), String> {
+    let m = &r.metrics;
+    let mut named: Vec<(String, f64)> = m
+        .tracking
+        .iter()
+        .map(|(dof, j)| (metrics::tracking_label(dof), *j))
+        .collect();
+    named.push(("J_E".into(), m.j_e));
+    named.push(("E_total (∫Σ 2πnQ dt)".into(), m.e_total_kws));
+    named.push(("E_total_abs (∫Σ |2πnQ| dt)".into(), m.e_total_abs_kws));
+    if let Some(u) = final_state(&r.log, "u") {
+        named.push(("final surge speed u".into(), u));
+    }
+    for (name, v) in peak_speeds(&r.log) {
+        named.push((format!("peak |n| of thruster `{name}`"), v));
+    }
+    match named.iter().find(|(_, v)| !v.is_finite()) {
+        None => Ok(()),
+        Some((q, v)) => Err(format!(
+            "controller `{}`: {q} is {} (not finite): the scenario's values are too large to \
+             integrate in double precision",
+            r.log.controller,
+            fmt::num(*v)
+        )),
+    }
 }
 
 /// Load spec and scenario and simulate.
@@ -57,8 +94,13 @@ pub fn load_and_run(
     Ok((sc, runs))
 }
 
-/// Write `<dir>/<controller>.csv` for every run (every 0.1 s); returns the paths.
+/// Write `<dir>/<controller>.csv` for every run (every 0.1 s); returns the paths. A
+/// controller name that is not a safe file stem (only `[A-Za-z0-9_-]`) is refused before any
+/// file is written, so no path leaves `dir`.
 pub fn write_csvs(runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, String> {
+    for r in runs {
+        super::safe_file_stem("controller", &r.log.controller).map_err(|e| e.0)?;
+    }
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let mut out = Vec::new();
     for r in runs {
@@ -125,56 +167,66 @@ pub fn final_state(log: &SimLog, name: &str) -> Option<f64> {
     log.x.last().map(|x| x[i])
 }
 
-/// Run `fathom simulate`.
-pub fn run(args: SimulateArgs) -> ExitCode {
-    let (_, runs) = match load_and_run(&args.spec, &args.scenario, args.backend) {
-        Ok(v) => v,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(super::EXIT_BAD_INPUT);
-        }
-    };
-    if let Some(dir) = &args.out {
-        match write_outputs(&runs, dir) {
-            Ok(paths) => {
-                if !args.json {
-                    for p in paths {
-                        println!("wrote {}", p.display());
-                    }
-                }
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::from(super::EXIT_BAD_INPUT);
-            }
-        }
-    }
-    if args.json {
-        let obj: serde_json::Map<String, serde_json::Value> = runs
-            .iter()
-            .map(|r| (r.log.controller.clone(), metrics_json(r)))
-            .collect();
-        println!("{}", serde_json::Value::Object(obj));
-    } else {
-        for r in &runs {
-            println!("{}:", r.log.controller);
-            for (dof, j) in &r.metrics.tracking {
-                println!("  ∫|e_{dof}| dt = {j:.3}");
-            }
-            println!("  J_E = {:.3}", r.metrics.j_e);
-            println!(
-                "  E_total = {:.3} kW·s (|power|: {:.3} kW·s)",
-                r.metrics.e_total_kws, r.metrics.e_total_abs_kws
+/// The text report of the runs: every index with its unit.
+pub fn render_text(runs: &[Run]) -> String {
+    let mut out = String::new();
+    for r in runs {
+        let _ = writeln!(out, "{}:", r.log.controller);
+        for (dof, j) in &r.metrics.tracking {
+            let _ = writeln!(
+                out,
+                "  {} = {} {}",
+                metrics::tracking_label(dof),
+                fmt::fixed(*j, 3),
+                metrics::tracking_unit(dof)
             );
-            if let Some(u) = final_state(&r.log, "u") {
-                println!("  final surge speed u = {u:.4} m/s");
-            }
-            let peaks: Vec<String> = peak_speeds(&r.log)
-                .iter()
-                .map(|(n, v)| format!("{n} {v:.1}"))
-                .collect();
-            println!("  peak |n| (rev/s): {}", peaks.join(", "));
+        }
+        let _ = writeln!(
+            out,
+            "  J_E = {} (the sum of the tracking indices above, m·s and deg·s as in Eq. 32)",
+            fmt::fixed(r.metrics.j_e, 3)
+        );
+        let _ = writeln!(
+            out,
+            "  E_total = {} kW·s (|power|: {} kW·s)",
+            fmt::fixed(r.metrics.e_total_kws, 3),
+            fmt::fixed(r.metrics.e_total_abs_kws, 3)
+        );
+        if let Some(u) = final_state(&r.log, "u") {
+            let _ = writeln!(out, "  final surge speed u = {} m/s", fmt::fixed(u, 4));
+        }
+        let peaks: Vec<String> = peak_speeds(&r.log)
+            .iter()
+            .map(|(n, v)| format!("{n} {}", fmt::fixed(*v, 1)))
+            .collect();
+        let _ = writeln!(out, "  peak |n| (rev/s): {}", peaks.join(", "));
+    }
+    out
+}
+
+/// Run `fathom simulate`.
+pub fn run(args: SimulateArgs) -> Result<Report, CliError> {
+    let t0 = std::time::Instant::now();
+    let (_, runs) = load_and_run(&args.spec, &args.scenario, args.backend)?;
+    let mut info = vec![format!("simulation: {:.3} s", t0.elapsed().as_secs_f64())];
+    let mut text = String::new();
+    if let Some(dir) = &args.out {
+        for p in write_outputs(&runs, dir)? {
+            let _ = writeln!(text, "wrote {}", p.display());
+            info.push(format!("wrote {}", p.display()));
         }
     }
-    ExitCode::SUCCESS
+    let mut report = Report::either(
+        args.json,
+        || text + &render_text(&runs),
+        || {
+            let obj: serde_json::Map<String, serde_json::Value> = runs
+                .iter()
+                .map(|r| (r.log.controller.clone(), metrics_json(r)))
+                .collect();
+            serde_json::Value::Object(obj)
+        },
+    );
+    report.info = info;
+    Ok(report)
 }

@@ -11,21 +11,27 @@
 //! `--sweep` / `--monte-carlo`: the grid of [`crate::stability::sweep::grid`] or N samples of
 //! plant parameters perturbed by ±PCT % (controller on the nominal model); exit 0 when every
 //! case is stable (Re λ < −M on the controlled modes; the design match is reported, not
-//! required, since a perturbed plant moves the poles), 1 otherwise.
+//! required, since a perturbed plant moves the poles), 1 otherwise. The two cannot be
+//! combined (bad input, exit 2): run them as two commands. N is at most [`MAX_MONTE_CARLO`].
 //!
 //! JSON (`--json`): one controller as `{"trim", "modes", "spectral_abscissa", "stable", …}`
 //! ([`crate::stability::report`]); several as an object keyed by controller name. Sweeps:
 //! `{"cases": n, "controllers": {name: {"worst_spectral_abscissa", "worst_case",
-//! "max_design_error", "n_stable", "n_errors", "first_error"}}}`.
+//! "max_design_error", "n_stable", "n_errors", "first_error"}}, "stable"}`. Every form also
+//! carries `"verdict"` ([`crate::verdict::Verdict::to_json`]), so a controller may not be
+//! named `verdict` when several are analysed.
 
+use super::{args, backend_name, bad, ensure_finite, CliError, Report};
 use crate::backend::Backend;
+use crate::output::fmt;
 use crate::stability::analysis::{analyse, Criteria};
-use crate::stability::operating::{parse_overrides, OperatingPoint};
+use crate::stability::operating::OperatingPoint;
 use crate::stability::report;
 use crate::stability::sweep::{self, Case};
 use crate::stability::ClosedLoop;
+use crate::verdict::Verdict;
+use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 /// Arguments of `fathom stability`.
 #[derive(clap::Args, Debug)]
@@ -57,7 +63,7 @@ pub struct StabilityArgs {
     #[arg(long)]
     pub backend: Option<Backend>,
     /// Sweep the operating-point grid (fixed speeds 5–20 rev/s, pitch ±0.1 rad, depth 1/5 m).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "monte_carlo")]
     pub sweep: bool,
     /// Monte Carlo over plant-parameter uncertainty with N samples.
     #[arg(long, value_name = "N")]
@@ -73,32 +79,35 @@ pub struct StabilityArgs {
     pub plot: Option<PathBuf>,
 }
 
-fn bad(msg: impl std::fmt::Display) -> ExitCode {
-    eprintln!("error: {msg}");
-    ExitCode::from(super::EXIT_BAD_INPUT)
+/// Largest `--monte-carlo N` accepted.
+pub const MAX_MONTE_CARLO: usize = 100_000;
+
+/// Refuse an analysis holding a non-finite trim or eigenvalue (it would print as NaN or become
+/// JSON `null`).
+fn ensure_finite_analysis(a: &crate::stability::analysis::Analysis) -> Result<(), CliError> {
+    let q = |what: &str| format!("controller `{}`: {what}", a.controller);
+    ensure_finite(&q("trim state"), &a.state_names, &a.trim.state)?;
+    ensure_finite(&q("trim speed"), &a.thruster_names, &a.trim.speeds)?;
+    ensure_finite(&q("trim thrust"), &a.thruster_names, &a.trim.thrusts)?;
+    ensure_finite(&q("trim derivative"), &a.state_names, &a.trim.derivative)?;
+    let re: Vec<f64> = a.modes.iter().flat_map(|m| [m.re, m.im]).collect();
+    ensure_finite(&q("eigenvalue (re, im)"), &[], &re)?;
+    ensure_finite(&q("spectral abscissa"), &[], &[a.spectral_abscissa])
 }
 
 /// Run `fathom stability`.
-pub fn run(args: StabilityArgs) -> ExitCode {
+pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
     if !args.margin.is_finite() || !args.tol.is_finite() || args.tol < 0.0 {
-        return bad("--margin and --tol must be finite (and --tol >= 0)");
+        return Err("--margin and --tol must be finite (and --tol >= 0)".into());
     }
     if !args.uncertainty.is_finite() || !(0.0..100.0).contains(&args.uncertainty) {
-        return bad("--uncertainty must be in [0, 100) percent");
+        return Err("--uncertainty must be in [0, 100) percent".into());
     }
-    let spec_model = match model_spec::load(&args.spec) {
-        Ok(m) => m,
-        Err(e) => return bad(e),
-    };
-    let model = match crate::backend::model_on(&spec_model, args.backend) {
-        Ok(m) => m,
-        Err(e) => return bad(e),
-    };
+    let t0 = std::time::Instant::now();
+    let spec_model = model_spec::load(&args.spec).map_err(bad)?;
+    let model = crate::backend::model_on(&spec_model, args.backend).map_err(bad)?;
     let compiled = args.backend != Some(Backend::Interpreter);
-    let scenario = match crate::scenario::load(&args.scenario) {
-        Ok(s) => s,
-        Err(e) => return bad(e),
-    };
+    let scenario = crate::scenario::load(&args.scenario).map_err(bad)?;
     let controllers: Vec<_> = match &args.controller {
         Some(name) => match scenario.controllers.iter().find(|c| &c.name == name) {
             Some(c) => vec![c.clone()],
@@ -108,45 +117,54 @@ pub fn run(args: StabilityArgs) -> ExitCode {
                     .iter()
                     .map(|c| c.name.as_str())
                     .collect();
-                return bad(format!(
-                    "no controller `{name}` in the scenario (controllers: {})",
+                return Err(CliError(format!(
+                    "--controller: no controller `{}` in the scenario (controllers: {})",
+                    args::echo(name),
                     names.join(", ")
-                ));
+                )));
             }
         },
         None => scenario.controllers.clone(),
     };
     if controllers.is_empty() {
-        return bad("the scenario defines no controller");
+        return Err("the scenario defines no controller".into());
     }
-    let at = match args.at.as_deref().map(parse_overrides).transpose() {
-        Ok(v) => v.unwrap_or_default(),
-        Err(e) => return bad(e),
+    if controllers.len() > 1 && controllers.iter().any(|c| c.name == "verdict") {
+        return Err(
+            "a controller named `verdict` clashes with the `verdict` key of the JSON report; \
+             rename it or pick one with --controller"
+                .into(),
+        );
+    }
+    let at = match &args.at {
+        Some(s) => args::assignments("--at", s)?,
+        None => Vec::new(),
     };
     let criteria = Criteria {
         margin: args.margin,
         tol: args.tol,
         discrete: args.discrete,
     };
-    let setup = match crate::sim::Setup::new(model.as_ref(), &scenario) {
-        Ok(s) => s,
-        Err(e) => return bad(e),
-    };
+    let setup = crate::sim::Setup::new(model.as_ref(), &scenario).map_err(bad)?;
     let mut op = OperatingPoint::at_start(&setup);
-    if let Err(e) = op.apply(&setup, &at) {
-        return bad(e);
-    }
+    op.apply(&setup, &at).map_err(|e| {
+        let m = e.to_string();
+        CliError(if m.contains("--at") { m } else { format!("--at: {m}") })
+    })?;
+    let info_backend = format!("backend: {}", backend_name(&spec_model, args.backend));
 
     if args.sweep || args.monte_carlo.is_some() {
         let cases: Vec<Case> = if let Some(n) = args.monte_carlo {
-            if n == 0 {
-                return bad("--monte-carlo needs N >= 1");
+            if n == 0 || n > MAX_MONTE_CARLO {
+                return Err(CliError(format!(
+                    "--monte-carlo: N = {n} is outside 1..={MAX_MONTE_CARLO}"
+                )));
             }
             sweep::monte_carlo(&spec_model, args.uncertainty, n, args.seed)
         } else {
             sweep::grid(&setup)
         };
-        let results = match sweep::run_cases(
+        let results = sweep::run_cases(
             &spec_model,
             model.as_ref(),
             compiled,
@@ -155,13 +173,12 @@ pub fn run(args: StabilityArgs) -> ExitCode {
             &at,
             &cases,
             &criteria,
-        ) {
-            Ok(r) => r,
-            Err(e) => return bad(e),
-        };
+        )
+        .map_err(bad)?;
         let worst = sweep::worst(&results, &cases, &controllers);
+        let pct = fmt::num(args.uncertainty);
         let what = if let Some(n) = args.monte_carlo {
-            format!("Monte Carlo: {n} plants with ±{}% parameters (seed {}), controller on the nominal model", args.uncertainty, args.seed)
+            format!("Monte Carlo: {n} plants with ±{pct}% parameters (seed {}), controller on the nominal model", args.seed)
         } else {
             format!("operating-point sweep: {} points", cases.len())
         };
@@ -169,8 +186,8 @@ pub fn run(args: StabilityArgs) -> ExitCode {
             // A title that fits the figure's width (the full description is printed above).
             let title = match args.monte_carlo {
                 Some(n) => format!(
-                    "Closed-loop poles: {n} plants, ±{}% parameters (seed {})",
-                    args.uncertainty, args.seed
+                    "Closed-loop poles: {n} plants, ±{pct}% parameters (seed {})",
+                    args.seed
                 ),
                 None => format!("Closed-loop poles: {} operating points", cases.len()),
             };
@@ -190,83 +207,98 @@ pub fn run(args: StabilityArgs) -> ExitCode {
                 .iter()
                 .map(|(n, p)| (n.as_str(), p.as_slice()))
                 .collect();
-            if let Err(e) = crate::plots::pole_map(path, &title, &refs) {
-                return bad(e);
-            }
+            crate::plots::pole_map(path, &title, &refs).map_err(bad)?;
         }
-        let ok = worst
-            .iter()
-            .all(|w| w.n_errors == 0 && w.n_stable == w.n_cases);
-        if args.json {
-            let m: serde_json::Map<String, serde_json::Value> = worst
-                .iter()
-                .map(|w| {
-                    (
-                        w.controller.clone(),
-                        serde_json::json!({
-                            "worst_spectral_abscissa": w.spectral_abscissa,
-                            "worst_case": w.label,
-                            "max_design_error": w.max_design_error,
-                            "n_cases": w.n_cases,
-                            "n_stable": w.n_stable,
-                            "n_errors": w.n_errors,
-                            "first_error": w.first_error,
-                        }),
-                    )
-                })
-                .collect();
-            println!(
-                "{}",
-                serde_json::json!({ "cases": cases.len(), "controllers": m, "stable": ok })
-            );
+        let mut verdict = Verdict::new(if args.monte_carlo.is_some() {
+            "every Monte Carlo plant stable"
         } else {
-            println!("{what}");
-            for w in &worst {
-                println!(
-                    "  {}: worst spectral abscissa {:.6} 1/s at {}; max |λ − λ_designed| {:.3e}; stable {}/{}; errors {}",
-                    w.controller, w.spectral_abscissa, w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_errors
-                );
-                let case = &cases[w.case];
-                if !case.params.is_empty() {
-                    let nominal = crate::stability::params::uncertain_parameters(&spec_model);
-                    let f: Vec<String> = case
-                        .params
-                        .iter()
-                        .zip(&nominal)
-                        .map(|((n, v), (_, v0))| format!("{n} ×{:.4}", v / v0))
-                        .collect();
-                    println!("    {} plant: {}", case.label, f.join(", "));
-                }
-                if let Some(e) = &w.first_error {
-                    println!("    first error: {e}");
-                }
-            }
-            println!(
-                "verdict: {}",
-                if ok {
-                    "PASS (every case stable)"
-                } else {
-                    "FAIL"
-                }
-            );
+            "every operating point stable"
+        });
+        for w in &worst {
+            verdict.require(w.n_errors == 0, || {
+                format!(
+                    "controller `{}`: {} of {} cases could not be analysed (first: {})",
+                    w.controller,
+                    w.n_errors,
+                    w.n_cases,
+                    w.first_error.as_deref().unwrap_or("-")
+                )
+            });
+            verdict.require(w.n_stable == w.n_cases, || {
+                format!(
+                    "controller `{}`: stable in {} of {} cases; worst spectral abscissa {} 1/s at {}",
+                    w.controller,
+                    w.n_stable,
+                    w.n_cases,
+                    fmt::fixed(w.spectral_abscissa, 6),
+                    w.label
+                )
+            });
         }
-        return if ok {
-            ExitCode::SUCCESS
-        } else {
-            ExitCode::from(super::EXIT_FAIL)
-        };
+        let ok = verdict.pass();
+        let report = Report::either(
+            args.json,
+            || {
+                let mut out = String::new();
+                let _ = writeln!(out, "{what}");
+                for w in &worst {
+                    let _ = writeln!(
+                        out,
+                        "  {}: worst spectral abscissa {} 1/s at {}; max |λ − λ_designed| {:.3e} 1/s; stable {}/{}; errors {}",
+                        w.controller, fmt::fixed(w.spectral_abscissa, 6), w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_errors
+                    );
+                    let case = &cases[w.case];
+                    if !case.params.is_empty() {
+                        let nominal = crate::stability::params::uncertain_parameters(&spec_model);
+                        let f: Vec<String> = case
+                            .params
+                            .iter()
+                            .zip(&nominal)
+                            .map(|((n, v), (_, v0))| format!("{n} ×{:.4}", v / v0))
+                            .collect();
+                        let _ = writeln!(out, "    {} plant: {}", case.label, f.join(", "));
+                    }
+                    if let Some(e) = &w.first_error {
+                        let _ = writeln!(out, "    first error: {e}");
+                    }
+                }
+                out
+            },
+            || {
+                let m: serde_json::Map<String, serde_json::Value> = worst
+                    .iter()
+                    .map(|w| {
+                        (
+                            w.controller.clone(),
+                            serde_json::json!({
+                                "worst_spectral_abscissa": w.spectral_abscissa,
+                                "worst_case": w.label,
+                                "max_design_error": w.max_design_error,
+                                "n_cases": w.n_cases,
+                                "n_stable": w.n_stable,
+                                "n_errors": w.n_errors,
+                                "first_error": w.first_error,
+                            }),
+                        )
+                    })
+                    .collect();
+                serde_json::json!({ "cases": cases.len(), "controllers": m, "stable": ok, "verdict": verdict.to_json() })
+            },
+        );
+        return Ok(report
+            .with_verdict(verdict)
+            .info(info_backend)
+            .info(format!("analysis: {:.3} s", t0.elapsed().as_secs_f64())));
     }
 
     let mut all = Vec::new();
     for c in &controllers {
-        let cl = match ClosedLoop::new(model.as_ref(), model.as_ref(), &scenario, c, op.clone()) {
-            Ok(cl) => cl,
-            Err(e) => return bad(e),
-        };
-        match analyse(&cl, &criteria) {
-            Ok(a) => all.push(a),
-            Err(e) => return bad(format!("controller `{}`: {e}", c.name)),
-        }
+        let cl = ClosedLoop::new(model.as_ref(), model.as_ref(), &scenario, c, op.clone())
+            .map_err(bad)?;
+        let a = analyse(&cl, &criteria)
+            .map_err(|e| CliError(format!("controller `{}`: {e}", c.name)))?;
+        ensure_finite_analysis(&a)?;
+        all.push(a);
     }
     if let Some(path) = &args.plot {
         let sets: Vec<(String, Vec<(f64, f64)>)> = all
@@ -277,29 +309,38 @@ pub fn run(args: StabilityArgs) -> ExitCode {
             .iter()
             .map(|(n, p)| (n.as_str(), p.as_slice()))
             .collect();
-        if let Err(e) = crate::plots::pole_map(path, "closed-loop poles at the trim", &refs) {
-            return bad(e);
+        crate::plots::pole_map(path, "closed-loop poles at the trim", &refs).map_err(bad)?;
+    }
+    let names: Vec<String> = all.iter().map(|a| format!("`{}`", a.controller)).collect();
+    let mut verdict = Verdict::new(format!(
+        "closed-loop stability and design match of {}",
+        names.join(", ")
+    ));
+    for a in &all {
+        for f in &a.failures {
+            verdict.fail(format!("controller `{}`: {f}", a.controller));
+        }
+        for w in &a.warnings {
+            verdict.note(format!("controller `{}`: {w}", a.controller));
+        }
+        // An analysis that does not pass must give a reason.
+        if !a.pass && a.failures.is_empty() {
+            verdict.fail(format!("controller `{}` fails", a.controller));
         }
     }
-    if args.json {
-        println!("{}", report::to_json_all(&all));
-    } else {
-        for a in &all {
-            print!("{}", report::to_text(a, args.discrete));
-        }
-    }
-    if all.iter().all(|a| a.pass) {
-        ExitCode::SUCCESS
-    } else {
-        if !args.json {
-            for a in all.iter().filter(|a| !a.pass) {
-                eprintln!(
-                    "controller `{}` fails: {}",
-                    a.controller,
-                    a.failures.join("; ")
-                );
+    let report = Report::either(
+        args.json,
+        || all.iter().map(|a| report::to_text(a, args.discrete)).collect(),
+        || {
+            let mut v = report::to_json_all(&all);
+            if let Some(o) = v.as_object_mut() {
+                o.insert("verdict".into(), verdict.to_json());
             }
-        }
-        ExitCode::from(super::EXIT_FAIL)
-    }
+            v
+        },
+    );
+    Ok(report
+        .with_verdict(verdict)
+        .info(info_backend)
+        .info(format!("analysis: {:.3} s", t0.elapsed().as_secs_f64())))
 }
