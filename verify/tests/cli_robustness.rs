@@ -142,14 +142,14 @@ fn eval_overflowing_state_is_an_error_naming_the_entry() {
     }
 }
 
-/// A scenario whose depth reference is 1e307 m with zero gains: the tracking integral of
-/// heave overflows (J_z = inf) although every input is finite.
+/// A scenario whose depth reference is 1e307 m with zero gains: over 20 s the tracking
+/// integral of heave, about 2e308 m·s, overflows (J_z = inf) although every input is finite.
 #[test]
 fn non_finite_metric_is_an_error_naming_it() {
     let dir = tmp("metric");
     let text = std::fs::read_to_string(paper())
         .unwrap()
-        .replace("duration = 120.0", "duration = 2.0")
+        .replace("duration = 120.0", "duration = 20.0")
         .replacen("value = 5.0", "value = 1e307", 1)
         .replace(
             "gains.heave = { k_p = 1.0, k_d = 2.5 }",

@@ -9,14 +9,14 @@
 //!   entries in order (e.g. the state names for `--x`).
 //! - Overrides ([`assignments`]) are `name=value`; a name given twice is refused; with a list
 //!   of valid names ([`assignments_in`]) an unknown name is refused with that list.
-//! - Every message starts with the flag (`--x: …`) and echoes at most 40 characters of the
+//! - Every message starts with the flag (`--x: …`) and echoes at most 24 characters of the
 //!   offending text.
 
 use crate::output::fmt;
 
 /// The first 40 characters of `s` (with `…` when cut), for echoing user text in messages.
 pub fn echo(s: &str) -> String {
-    const MAX: usize = 40;
+    const MAX: usize = 24;
     if s.chars().count() <= MAX {
         s.to_string()
     } else {
