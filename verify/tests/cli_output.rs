@@ -1,0 +1,184 @@
+//! The output conventions shared by every subcommand, against the built binary: units on
+//! every printed metric, the global `--quiet` / `--verbose` flags, the verdict line and the
+//! `"verdict"` JSON key, and exit codes 0 / 1 / 2.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fathom"))
+        .args(args)
+        .output()
+        .expect("fathom runs")
+}
+
+fn path(p: &str) -> String {
+    let p: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p);
+    p.display().to_string()
+}
+
+fn out(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn err(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The paper's scenario: every index printed with its unit, the README's Table I digits.
+#[test]
+fn simulate_prints_units_on_every_metric() {
+    let o = run(&[
+        "simulate",
+        &path("specs/testbed_auv.toml"),
+        &path("scenarios/paper.toml"),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let text = out(&o);
+    for needle in [
+        "∫|e_heave| dt (J_z) = 25.407 m·s",
+        "∫|e_pitch| dt (J_θ) = 430.414 deg·s",
+        "∫|e_heave| dt (J_z) = 23.471 m·s",
+        "∫|e_pitch| dt (J_θ) = 8.583 deg·s",
+        "E_total = 12.787 kW·s",
+        "E_total = 12.599 kW·s",
+        "final surge speed u = 0.4250 m/s",
+        "peak |n| (rev/s)",
+    ] {
+        assert!(text.contains(needle), "`{needle}` missing in:\n{text}");
+    }
+    // Every line with " = " and a number carries a unit (or is the J_E sum, which names them).
+    for line in text.lines().filter(|l| l.contains(" = ")) {
+        assert!(
+            ["m·s", "deg·s", "kW·s", "m/s"].iter().any(|u| line.contains(u)),
+            "no unit: {line}"
+        );
+    }
+}
+
+#[test]
+fn quiet_prints_only_the_verdict_line() {
+    let spec = path("specs/testbed_auv.toml");
+    let o = run(&["--quiet", "stability", &spec, &path("scenarios/paper.toml")]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let text = out(&o);
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert!(text.starts_with("verdict: PASS ("), "{text}");
+    assert!(err(&o).is_empty(), "{}", err(&o));
+    // The flag is global: after the subcommand too; a failing verdict: one FAIL line, the
+    // reasons on stderr, exit 1.
+    let o = run(&[
+        "stability",
+        &spec,
+        &path("scenarios/stability/destabilized_kp.toml"),
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let text = out(&o);
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert!(text.starts_with("verdict: FAIL ("), "{text}");
+    assert!(err(&o).contains("fail: controller `fl_negative_kp`: pitch designed mode"), "{}", err(&o));
+    // check: the verdict line only; a command without a verdict prints nothing.
+    let o = run(&["check", &spec, "-q"]);
+    assert_eq!(out(&o), "verdict: PASS (vehicle spec `testbed_auv` is valid)\n");
+    let o = run(&["-q", "eval", &spec, "--x", "0,0,0,0,0,0", "--n", "0,0,0"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(out(&o).is_empty(), "{}", out(&o));
+    // JSON is still printed when asked for.
+    let o = run(&["-q", "check", &spec, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["verdict"]["pass"], true);
+}
+
+#[test]
+fn verbose_adds_backend_and_timing_on_stderr() {
+    let spec = path("specs/testbed_auv.toml");
+    let o = run(&["--verbose", "eval", &spec, "--x", "0,0,0,1,0,0", "--n", "10,0,0", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    // stdout stays one JSON document.
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v.get("xdot").is_some());
+    let e = err(&o);
+    assert!(e.contains("info: backend: compiled"), "{e}");
+    assert!(e.contains("info: elapsed "), "{e}");
+    let o = run(&["eval", &spec, "--x", "0,0,0,1,0,0", "--n", "10,0,0", "-v", "--backend", "interpreter"]);
+    assert!(err(&o).contains("info: backend: interpreter"), "{}", err(&o));
+    // Without --verbose nothing goes to stderr.
+    let o = run(&["eval", &spec, "--x", "0,0,0,1,0,0", "--n", "10,0,0"]);
+    assert!(err(&o).is_empty());
+    // --quiet and --verbose exclude each other (bad input).
+    let o = run(&["-q", "-v", "check", &spec]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn verdicts_render_the_same_for_every_check_command() {
+    let spec = path("specs/testbed_auv.toml");
+    let paper = path("scenarios/paper.toml");
+    // Text: the verdict line is the last line of standard output.
+    for args in [
+        vec!["check", spec.as_str()],
+        vec!["stability", spec.as_str(), paper.as_str()],
+        vec!["stability", spec.as_str(), paper.as_str(), "--sweep"],
+        vec![
+            "allocate",
+            spec.as_str(),
+            "--attainable",
+            "--fixed",
+            "p=12.5",
+            "--require",
+            "heave=40",
+        ],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", err(&o));
+        let text = out(&o);
+        assert!(
+            text.lines().last().unwrap().starts_with("verdict: PASS ("),
+            "{args:?}: {text}"
+        );
+        // JSON: the same verdict under "verdict".
+        let mut a = args.clone();
+        a.push("--json");
+        let o = run(&a);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{a:?}: {e}: {}", out(&o)));
+        assert_eq!(v["verdict"]["pass"], true, "{a:?}");
+        assert!(v["verdict"]["failures"].as_array().unwrap().is_empty());
+        let t = out(&o);
+        assert!(!t.contains("null") || a[0] == "stability", "{a:?}: {t}");
+    }
+    // A failed verdict: exit 1 and the failure in the JSON and on stderr.
+    let o = run(&[
+        "stability",
+        &spec,
+        &path("scenarios/stability/destabilized_kp.toml"),
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["verdict"]["pass"], false);
+    let f = v["verdict"]["failures"][0].as_str().unwrap();
+    assert!(f.contains("pitch designed mode"), "{f}");
+    assert!(err(&o).contains(f), "{}", err(&o));
+}
+
+/// `allocate` JSON never holds null: unbounded limits are "inf" strings.
+#[test]
+fn allocate_json_writes_infinities_as_strings() {
+    let o = run(&[
+        "allocate",
+        &path("specs/testbed_auv.toml"),
+        "--attainable",
+        "--fixed",
+        "p=12.5",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let t = out(&o);
+    assert!(!t.contains("null"), "{t}");
+    let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+    assert_eq!(v["limits"][1], serde_json::json!(["-inf", "inf"]));
+    assert_eq!(v["extents"][1]["max"], "inf");
+    assert!(v.get("fraction").is_none(), "undefined for an infinite box");
+}
