@@ -50,7 +50,9 @@ fn simulate_prints_units_on_every_metric() {
     // Every line with " = " and a number carries a unit (or is the J_E sum, which names them).
     for line in text.lines().filter(|l| l.contains(" = ")) {
         assert!(
-            ["m·s", "deg·s", "kW·s", "m/s"].iter().any(|u| line.contains(u)),
+            ["m·s", "deg·s", "kW·s", "m/s"]
+                .iter()
+                .any(|u| line.contains(u)),
             "no unit: {line}"
         );
     }
@@ -77,10 +79,17 @@ fn quiet_prints_only_the_verdict_line() {
     let text = out(&o);
     assert_eq!(text.lines().count(), 1, "{text}");
     assert!(text.starts_with("verdict: FAIL ("), "{text}");
-    assert!(err(&o).contains("fail: controller `fl_negative_kp`: pitch designed mode"), "{}", err(&o));
+    assert!(
+        err(&o).contains("fail: controller `fl_negative_kp`: pitch designed mode"),
+        "{}",
+        err(&o)
+    );
     // check: the verdict line only; a command without a verdict prints nothing.
     let o = run(&["check", &spec, "-q"]);
-    assert_eq!(out(&o), "verdict: PASS (vehicle spec `testbed_auv` is valid)\n");
+    assert_eq!(
+        out(&o),
+        "verdict: PASS (vehicle spec `testbed_auv` is valid)\n"
+    );
     let o = run(&["-q", "eval", &spec, "--x", "0,0,0,0,0,0", "--n", "0,0,0"]);
     assert_eq!(o.status.code(), Some(0));
     assert!(out(&o).is_empty(), "{}", out(&o));
@@ -93,7 +102,16 @@ fn quiet_prints_only_the_verdict_line() {
 #[test]
 fn verbose_adds_backend_and_timing_on_stderr() {
     let spec = path("specs/testbed_auv.toml");
-    let o = run(&["--verbose", "eval", &spec, "--x", "0,0,0,1,0,0", "--n", "10,0,0", "--json"]);
+    let o = run(&[
+        "--verbose",
+        "eval",
+        &spec,
+        "--x",
+        "0,0,0,1,0,0",
+        "--n",
+        "10,0,0",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", err(&o));
     // stdout stays one JSON document.
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -101,8 +119,22 @@ fn verbose_adds_backend_and_timing_on_stderr() {
     let e = err(&o);
     assert!(e.contains("info: backend: compiled"), "{e}");
     assert!(e.contains("info: elapsed "), "{e}");
-    let o = run(&["eval", &spec, "--x", "0,0,0,1,0,0", "--n", "10,0,0", "-v", "--backend", "interpreter"]);
-    assert!(err(&o).contains("info: backend: interpreter"), "{}", err(&o));
+    let o = run(&[
+        "eval",
+        &spec,
+        "--x",
+        "0,0,0,1,0,0",
+        "--n",
+        "10,0,0",
+        "-v",
+        "--backend",
+        "interpreter",
+    ]);
+    assert!(
+        err(&o).contains("info: backend: interpreter"),
+        "{}",
+        err(&o)
+    );
     // Without --verbose nothing goes to stderr.
     let o = run(&["eval", &spec, "--x", "0,0,0,1,0,0", "--n", "10,0,0"]);
     assert!(err(&o).is_empty());
@@ -141,8 +173,8 @@ fn verdicts_render_the_same_for_every_check_command() {
         let mut a = args.clone();
         a.push("--json");
         let o = run(&a);
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout)
-            .unwrap_or_else(|e| panic!("{a:?}: {e}: {}", out(&o)));
+        let v: serde_json::Value =
+            serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{a:?}: {e}: {}", out(&o)));
         assert_eq!(v["verdict"]["pass"], true, "{a:?}");
         assert!(v["verdict"]["failures"].as_array().unwrap().is_empty());
         let t = out(&o);

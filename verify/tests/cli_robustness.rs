@@ -112,9 +112,21 @@ fn closed_stdout_ends_quietly_for_every_subcommand() {
 #[test]
 fn eval_overflowing_state_is_an_error_naming_the_entry() {
     let t = testbed();
-    let o = run(&["eval", &t, "--x", "0,0,0,1e155,0,0", "--n", "0,0,0", "--json"]);
+    let o = run(&[
+        "eval",
+        &t,
+        "--x",
+        "0,0,0,1e155,0,0",
+        "--n",
+        "0,0,0",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(o.stdout.is_empty(), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(
+        o.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     let err = stderr(&o);
     // u² = 1e310 overflows in the surge damping: du/dt is the first non-finite entry.
     assert!(
@@ -122,7 +134,15 @@ fn eval_overflowing_state_is_an_error_naming_the_entry() {
         "{err}"
     );
     // A finite state gives finite JSON without null, exit 0.
-    let o = run(&["eval", &t, "--x", "0,1,0.1,0.5,0,0", "--n", "10,1,-1", "--json"]);
+    let o = run(&[
+        "eval",
+        &t,
+        "--x",
+        "0,1,0.1,0.5,0,0",
+        "--n",
+        "10,1,-1",
+        "--json",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(!text.contains("null"), "{text}");
@@ -132,7 +152,10 @@ fn eval_overflowing_state_is_an_error_naming_the_entry() {
     for (x, needle) in [
         ("0,0,0,1e400,0,0", "not a finite number"),
         ("0,0,0,inf,0,0", "not a finite number"),
-        ("0,0,0,1,0", "expected 6 comma-separated values (x, z, theta, u, w, q)"),
+        (
+            "0,0,0,1,0",
+            "expected 6 comma-separated values (x, z, theta, u, w, q)",
+        ),
         ("0,0,,1,0,0", "is empty"),
     ] {
         let o = run(&["eval", &t, "--x", x, "--n", "0,0,0"]);
@@ -197,7 +220,10 @@ fn huge_numbers_in_messages_are_bounded() {
     let o = run(&["allocate", s, "--tau", "0,0,0", "--fixed", "p=1e300"]);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
-    assert!(err.contains("1e300") && err.contains("speed limit 50"), "{err}");
+    assert!(
+        err.contains("1e300") && err.contains("speed limit 50"),
+        "{err}"
+    );
     no_long_numbers(&err);
     let o = run(&["allocate", s, "--tau", "0,1e300,0"]);
     no_long_numbers(&String::from_utf8_lossy(&o.stdout));
@@ -206,7 +232,13 @@ fn huge_numbers_in_messages_are_bounded() {
     let o = run(&["allocate", s, "--tau", &format!("0,{long}x,0")]);
     assert_eq!(o.status.code(), Some(2));
     no_long_numbers(&stderr(&o));
-    let o = run(&["stability", &testbed(), &paper(), "--at", &format!("z={long}")]);
+    let o = run(&[
+        "stability",
+        &testbed(),
+        &paper(),
+        "--at",
+        &format!("z={long}"),
+    ]);
     no_long_numbers(&String::from_utf8_lossy(&o.stdout));
     no_long_numbers(&stderr(&o));
 }
@@ -225,7 +257,13 @@ fn duplicates_unknown_names_and_non_finite_values_are_refused_everywhere() {
             "--fixed: `p` given twice",
         ),
         (
-            vec!["allocate", &t, "--attainable", "--require", "heave=1,heave=2"],
+            vec![
+                "allocate",
+                &t,
+                "--attainable",
+                "--require",
+                "heave=1,heave=2",
+            ],
             "--require: `heave` given twice",
         ),
         (
@@ -278,9 +316,18 @@ fn sweep_and_monte_carlo_together_are_refused() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
-    assert!(err.contains("--sweep") && err.contains("--monte-carlo"), "{err}");
+    assert!(
+        err.contains("--sweep") && err.contains("--monte-carlo"),
+        "{err}"
+    );
     assert!(o.stdout.is_empty());
-    let o = run(&["stability", &testbed(), &paper(), "--monte-carlo", "1000000000"]);
+    let o = run(&[
+        "stability",
+        &testbed(),
+        &paper(),
+        "--monte-carlo",
+        "1000000000",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--monte-carlo"));
 }
@@ -289,10 +336,19 @@ fn sweep_and_monte_carlo_together_are_refused() {
 fn generate_stats_with_output_writes_the_file() {
     let dir = tmp("gen");
     let file = dir.join("testbed.rs");
-    let o = run(&["generate", &testbed(), "--stats", "-o", file.to_str().unwrap()]);
+    let o = run(&[
+        "generate",
+        &testbed(),
+        "--stats",
+        "-o",
+        file.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let stats = String::from_utf8(o.stdout).unwrap();
-    assert!(stats.contains("operation counts of `testbed_auv`"), "{stats}");
+    assert!(
+        stats.contains("operation counts of `testbed_auv`"),
+        "{stats}"
+    );
     assert!(stats.contains("xdot"));
     let written = std::fs::read_to_string(&file).expect("-o FILE written with --stats");
     let plain = run(&["generate", &testbed()]);
@@ -321,11 +377,7 @@ fn saturated_operation_counts_are_not_printed_as_u64_max() {
         coeffs(0.002),
         coeffs(-0.05).split_once(", ").unwrap().1,
     );
-    std::fs::write(
-        dir.join("propellers/wageningen-b4-70-pd1.0.toml"),
-        prop,
-    )
-    .unwrap();
+    std::fs::write(dir.join("propellers/wageningen-b4-70-pd1.0.toml"), prop).unwrap();
     let spec = dir.join("many.toml");
     std::fs::copy(testbed(), &spec).unwrap();
     let o = run(&["generate", spec.to_str().unwrap(), "--stats"]);

@@ -33,11 +33,7 @@ pub fn check_requirements(
     let mut out: Vec<RequirementCheck> = Vec::with_capacity(requirements.len());
     for &r in requirements {
         let e = extents.get(r.dof).ok_or_else(|| {
-            AllocError::InvalidInput(format!(
-                "requirement on DOF {} of {}",
-                r.dof,
-                extents.len()
-            ))
+            AllocError::InvalidInput(format!("requirement on DOF {} of {}", r.dof, extents.len()))
         })?;
         if !(r.magnitude.is_finite() && r.magnitude >= 0.0) {
             return Err(AllocError::InvalidInput(format!(
@@ -84,7 +80,10 @@ mod tests {
         ];
         let r = |dof, magnitude| Requirement { dof, magnitude };
         let c = check_requirements(&ext, &[r(0, 40.0), r(1, 0.0), r(2, 1e9)]).unwrap();
-        assert_eq!(c.iter().map(|c| c.met).collect::<Vec<_>>(), [true, false, true]);
+        assert_eq!(
+            c.iter().map(|c| c.met).collect::<Vec<_>>(),
+            [true, false, true]
+        );
         // 50.5 up but 64.8 down: ±60 fails on the upper side only.
         assert!(!check_requirements(&ext, &[r(0, 60.0)]).unwrap()[0].met);
         assert!(check_requirements(&ext, &[r(0, 50.5)]).unwrap()[0].met);

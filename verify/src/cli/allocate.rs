@@ -42,8 +42,8 @@
 use super::{args, backend_name, bad, ensure_finite, CliError, Report};
 use crate::allocation::attainable::AttainableSet;
 use crate::allocation::{
-    check_requirements, AllocStatus, Allocation, Allocator, InverseAllocator, Problem,
-    QpSettings, Requirement, Saturation,
+    check_requirements, AllocStatus, Allocation, Allocator, InverseAllocator, Problem, QpSettings,
+    Requirement, Saturation,
 };
 use crate::backend::Backend;
 use crate::model::VehicleModel;
@@ -392,7 +392,11 @@ fn attainable(
                     let _ = writeln!(out, "  attainable fraction: not defined (unbounded thrust: the bounding box is infinite)");
                 }
             }
-            let rn: Vec<&str> = set.condition_dofs.iter().map(|&i| s.dofs[i].as_str()).collect();
+            let rn: Vec<&str> = set
+                .condition_dofs
+                .iter()
+                .map(|&i| s.dofs[i].as_str())
+                .collect();
             let _ = writeln!(
                 out,
                 "  condition number of B_free over [{}]: {}",

@@ -131,10 +131,25 @@ mod tests {
     #[test]
     fn number_lists() {
         let n = names(&["a", "b", "c"]);
-        assert_eq!(numbers("--x", " 1, -2e0 ,3.5", &n).unwrap(), [1.0, -2.0, 3.5]);
+        assert_eq!(
+            numbers("--x", " 1, -2e0 ,3.5", &n).unwrap(),
+            [1.0, -2.0, 3.5]
+        );
         let e = numbers("--x", "1,2", &n).unwrap_err();
-        assert!(e.starts_with("--x: expected 3") && e.contains("a, b, c"), "{e}");
-        for bad in ["1,,2", "1,2,", "", " ", "1,x,3", "1,inf,3", "1,NaN,3", "1,1e400,3"] {
+        assert!(
+            e.starts_with("--x: expected 3") && e.contains("a, b, c"),
+            "{e}"
+        );
+        for bad in [
+            "1,,2",
+            "1,2,",
+            "",
+            " ",
+            "1,x,3",
+            "1,inf,3",
+            "1,NaN,3",
+            "1,1e400,3",
+        ] {
             let e = numbers("--tau", bad, &n).unwrap_err();
             assert!(e.starts_with("--tau: "), "{bad}: {e}");
         }

@@ -8,11 +8,11 @@
 //! message`, goes to standard error and nothing to standard output) or if a derived value
 //! (M⁻¹, K_T0, K_Q0, …) is not finite. `--json` adds `"verdict"` ([`Verdict::to_json`]).
 
-use model_spec::{CoriolisModel, Model};
-use serde::Serialize;
 use super::{backend_name, bad, ensure_finite, CliError, Report};
 use crate::output::fmt;
 use crate::verdict::Verdict;
+use model_spec::{CoriolisModel, Model};
+use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -151,7 +151,12 @@ fn matrix_text(
     let _ = writeln!(out, "{title}");
     // Column widths from the names, capped (a format width must stay small: a very long name
     // is printed in full but does not widen the other columns).
-    let w0 = row_names.iter().map(|s| s.chars().count()).max().unwrap_or(0).min(40);
+    let w0 = row_names
+        .iter()
+        .map(|s| s.chars().count())
+        .max()
+        .unwrap_or(0)
+        .min(40);
     let w = col_names
         .iter()
         .map(|s| s.chars().count())
@@ -264,7 +269,11 @@ pub fn render_text(r: &CheckReport) -> String {
 fn ensure_finite_report(r: &CheckReport) -> Result<(), CliError> {
     let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
     ensure_finite("mass matrix M (row-major)", &[], &flat(&r.mass_matrix))?;
-    ensure_finite("inverse mass matrix M⁻¹ (row-major)", &[], &flat(&r.mass_matrix_inv))?;
+    ensure_finite(
+        "inverse mass matrix M⁻¹ (row-major)",
+        &[],
+        &flat(&r.mass_matrix_inv),
+    )?;
     ensure_finite("eigenvalues of M", &[], &r.mass_matrix_eigenvalues)?;
     ensure_finite(
         "configuration matrix B (row-major)",

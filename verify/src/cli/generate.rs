@@ -1,11 +1,11 @@
 //! `fathom generate SPEC [-o FILE] [--baked] [--stats]`: the Rust the `generated` crate's
 //! build script would emit for SPEC, or per-function operation counts before and after CSE.
 
+use super::{bad, CliError, Report};
+use crate::output::fmt::count;
 use codegen::build::Builder;
 use codegen::emit::{emitted_counts, function_counts, ParamMode};
 use codegen::expr::OpCounts;
-use super::{bad, CliError, Report};
-use crate::output::fmt::count;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

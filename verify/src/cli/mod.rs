@@ -98,7 +98,11 @@ impl Report {
     }
 
     /// `text` or the JSON `v`, as `--json` asks.
-    pub fn either(json: bool, text: impl FnOnce() -> String, v: impl FnOnce() -> serde_json::Value) -> Self {
+    pub fn either(
+        json: bool,
+        text: impl FnOnce() -> String,
+        v: impl FnOnce() -> serde_json::Value,
+    ) -> Self {
         if json {
             Report::json(&v())
         } else {
@@ -152,7 +156,11 @@ pub fn write_stdout(s: &str) -> Result<bool, std::io::Error> {
 }
 
 /// Render a subcommand's outcome (module docs) and return its exit status.
-pub fn finish(result: Result<Report, CliError>, verbosity: Verbosity, started: std::time::Instant) -> Exit {
+pub fn finish(
+    result: Result<Report, CliError>,
+    verbosity: Verbosity,
+    started: std::time::Instant,
+) -> Exit {
     let r = match result {
         Ok(r) => r,
         Err(e) => {
@@ -204,7 +212,10 @@ pub fn finish(result: Result<Report, CliError>, verbosity: Verbosity, started: s
 }
 
 /// The name of the engine a loaded model runs on, for `--verbose`.
-pub fn backend_name(model: &model_spec::Model, requested: Option<crate::backend::Backend>) -> &'static str {
+pub fn backend_name(
+    model: &model_spec::Model,
+    requested: Option<crate::backend::Backend>,
+) -> &'static str {
     use crate::backend::Backend;
     match requested {
         Some(Backend::Interpreter) => "interpreter",

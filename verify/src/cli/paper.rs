@@ -8,9 +8,9 @@
 //! energy differ from the paper's for that reason alone.
 
 use super::simulate::{final_state, load_and_run, metrics_json, write_outputs, Run};
+use super::{CliError, Report};
 use crate::backend::Backend;
 use crate::metrics::{TableRow, PAPER_ALPHA_UDE, PAPER_FL};
-use super::{CliError, Report};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -48,7 +48,9 @@ fn rel(ours: f64, paper: f64) -> f64 {
 fn table_text(runs: &[Run]) -> String {
     let mut out = String::new();
     let _ = writeln!(
-        out,"Table I (ours vs. the paper; rel = (ours - paper)/paper)");
+        out,
+        "Table I (ours vs. the paper; rel = (ours - paper)/paper)"
+    );
     let _ = writeln!(
         out,
         "{:<10} {:>24} {:>24} {:>24} {:>26}",
@@ -66,7 +68,7 @@ fn table_text(runs: &[Run]) -> String {
             None => format!("{o:.3}"),
         };
         let _ = writeln!(
-        out,
+            out,
             "{:<10} {:>24} {:>24} {:>24} {:>26}",
             r.log.controller,
             cell(ours.j_theta, paper.map(|p| p.j_theta)),
@@ -125,5 +127,9 @@ pub fn run(args: PaperArgs) -> Result<Report, CliError> {
     );
     Ok(report
         .info(format!("simulation: {sim_time:.3} s"))
-        .info(format!("spec {}, scenario {}", spec.display(), scenario.display())))
+        .info(format!(
+            "spec {}, scenario {}",
+            spec.display(),
+            scenario.display()
+        )))
 }

@@ -1,13 +1,13 @@
 //! `fathom simulate SPEC SCENARIO [--out DIR] [--json] [--backend B]`: run every controller
 //! of a scenario on a vehicle and print the performance indices (Eq. 32–33).
 
+use super::{CliError, Report};
 use crate::backend::{load_model, Backend};
 use crate::metrics::{self, Metrics};
 use crate::model::VehicleModel;
+use crate::output::fmt;
 use crate::scenario::Scenario;
 use crate::sim::SimLog;
-use super::{CliError, Report};
-use crate::output::fmt;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

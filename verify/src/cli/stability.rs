@@ -149,7 +149,11 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
     let mut op = OperatingPoint::at_start(&setup);
     op.apply(&setup, &at).map_err(|e| {
         let m = e.to_string();
-        CliError(if m.contains("--at") { m } else { format!("--at: {m}") })
+        CliError(if m.contains("--at") {
+            m
+        } else {
+            format!("--at: {m}")
+        })
     })?;
     let info_backend = format!("backend: {}", backend_name(&spec_model, args.backend));
 
@@ -330,7 +334,11 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
     }
     let report = Report::either(
         args.json,
-        || all.iter().map(|a| report::to_text(a, args.discrete)).collect(),
+        || {
+            all.iter()
+                .map(|a| report::to_text(a, args.discrete))
+                .collect()
+        },
         || {
             let mut v = report::to_json_all(&all);
             if let Some(o) = v.as_object_mut() {
