@@ -15,7 +15,8 @@ use verify::cli::{self, Verbosity};
     about = "Design and verify controllers for thruster-driven underwater vehicles"
 )]
 struct Cli {
-    /// Print only the verdict line and errors (JSON is still printed with --json).
+    /// Print only the verdict line and errors (data asked for, JSON or generated source, is
+    /// still printed).
     #[arg(short, long, global = true, conflicts_with = "verbose")]
     quiet: bool,
     /// Also print details on standard error: the backend, timings, notes.

@@ -93,7 +93,9 @@ fn quiet_prints_only_the_verdict_line() {
     let o = run(&["-q", "eval", &spec, "--x", "0,0,0,0,0,0", "--n", "0,0,0"]);
     assert_eq!(o.status.code(), Some(0));
     assert!(out(&o).is_empty(), "{}", out(&o));
-    // JSON is still printed when asked for.
+    // Data asked for is still printed: the generated source, JSON.
+    let o = run(&["-q", "generate", &spec]);
+    assert!(out(&o).contains("pub mod testbed_auv"), "{}", out(&o));
     let o = run(&["-q", "check", &spec, "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["verdict"]["pass"], true);
@@ -213,4 +215,21 @@ fn allocate_json_writes_infinities_as_strings() {
     assert_eq!(v["limits"][1], serde_json::json!(["-inf", "inf"]));
     assert_eq!(v["extents"][1]["max"], "inf");
     assert!(v.get("fraction").is_none(), "undefined for an infinite box");
+}
+
+/// `simulate --json` on the paper's scenario: finite indices, no null.
+#[test]
+fn simulate_json_has_no_null() {
+    let o = run(&[
+        "simulate",
+        &path("specs/testbed_auv.toml"),
+        &path("scenarios/paper.toml"),
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let t = out(&o);
+    assert!(!t.contains("null"), "{t}");
+    let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+    assert!((v["fl"]["J_z"].as_f64().unwrap() - 25.407).abs() < 5e-4);
+    assert!((v["alpha_ude"]["u_final"].as_f64().unwrap() - 0.390).abs() < 5e-4);
 }

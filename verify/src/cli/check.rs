@@ -303,7 +303,7 @@ pub fn run(args: CheckArgs) -> Result<Report, CliError> {
             o.insert("verdict".into(), verdict.to_json());
         }
         Report {
-            json: Some(serde_json::to_string_pretty(&v).map_err(bad)?),
+            data: Some(serde_json::to_string_pretty(&v).map_err(bad)? + "\n"),
             ..Report::default()
         }
     } else {

@@ -41,7 +41,7 @@ pub fn run(args: GenerateArgs) -> Result<Report, CliError> {
                     .map_err(|e| CliError(format!("writing {}: {e}", path.display())))?;
                 report = report.info(format!("wrote {} ({} bytes)", path.display(), src.len()));
             }
-            None => report.text = src,
+            None => report.data = Some(src),
         }
     }
     Ok(report)

@@ -2,9 +2,10 @@
 //! ([`args`]), calls the library and returns a [`Report`] (or a [`CliError`] for bad input);
 //! [`finish`] renders it the same way for every subcommand:
 //!
-//! - standard output: the JSON (with `--json`), else the text, followed by the verdict line
-//!   when the command judges something ([`crate::verdict::Verdict::line`]). With `--quiet`
-//!   only the verdict line (JSON is still printed when asked for).
+//! - standard output: the data (the JSON with `--json`, the source of `generate`), else the
+//!   text followed by the verdict line when the command judges something
+//!   ([`crate::verdict::Verdict::line`]). With `--quiet` only the verdict line; data is still
+//!   printed, since it was asked for.
 //! - standard error: `error: …` for bad input; one `fail: …` line per failure reason;
 //!   with `--verbose` also `info: …` lines (backend, timings, notes).
 //! - exit code ([`crate::verdict::Exit`]): 0 ok, 1 verdict failed, 2 bad input.
@@ -72,8 +73,9 @@ pub fn bad(e: impl std::fmt::Display) -> CliError {
 pub struct Report {
     /// The human-readable report (ends with a newline, or is empty).
     pub text: String,
-    /// The JSON document, when `--json` was given (serialized, without the final newline).
-    pub json: Option<String>,
+    /// Machine-readable output printed verbatim, even with `--quiet`, instead of `text` and
+    /// the verdict line: the JSON document with `--json`, the generated source of `generate`.
+    pub data: Option<String>,
     /// The verdict, for commands that judge.
     pub verdict: Option<Verdict>,
     /// Details for `--verbose` (backend, timings).
@@ -92,7 +94,7 @@ impl Report {
     /// A JSON report (compact).
     pub fn json(v: &serde_json::Value) -> Self {
         Report {
-            json: Some(v.to_string()),
+            data: Some(v.to_string() + "\n"),
             ..Report::default()
         }
     }
@@ -169,9 +171,8 @@ pub fn finish(
         }
     };
     let mut out = String::new();
-    if let Some(j) = &r.json {
-        out.push_str(j);
-        out.push('\n');
+    if let Some(d) = &r.data {
+        out.push_str(d);
     } else {
         if verbosity != Verbosity::Quiet {
             out.push_str(&r.text);

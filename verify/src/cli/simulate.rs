@@ -140,7 +140,8 @@ pub fn peak_speeds(log: &SimLog) -> Vec<(String, f64)> {
 
 /// JSON of one run's indices: `J_theta`, `J_z` (heave/pitch, 0 if not controlled), `J_E`,
 /// `E_total_kWs`, `E_total_abs_kWs`, plus `tracking` per controlled DOF and the final surge
-/// speed `u_final` (m/s, if surge is modelled).
+/// speed `u_final` (m/s; the key is absent if surge is not modelled). No value is `null`:
+/// [`run_all`] refuses non-finite indices.
 pub fn metrics_json(r: &Run) -> serde_json::Value {
     let row = metrics::TableRow::from_metrics(&r.metrics);
     let tracking: serde_json::Map<String, serde_json::Value> = r
@@ -149,16 +150,20 @@ pub fn metrics_json(r: &Run) -> serde_json::Value {
         .iter()
         .map(|(k, v)| (k.clone(), serde_json::json!(v)))
         .collect();
-    serde_json::json!({
+    let mut v = serde_json::json!({
         "J_theta": row.j_theta,
         "J_z": row.j_z,
         "J_E": row.j_e,
         "E_total_kWs": row.e_total_kws,
         "E_total_abs_kWs": row.e_total_abs_kws,
         "tracking": tracking,
-        "u_final": final_state(&r.log, "u"),
         "peak_speed": peak_speeds(&r.log).into_iter().map(|(n, v)| (n, serde_json::json!(v))).collect::<serde_json::Map<String, serde_json::Value>>(),
-    })
+    });
+    // Absent (not null) when the vehicle has no surge.
+    if let (Some(u), Some(o)) = (final_state(&r.log, "u"), v.as_object_mut()) {
+        o.insert("u_final".into(), serde_json::json!(u));
+    }
+    v
 }
 
 /// Last value of state `name`, if it exists.
