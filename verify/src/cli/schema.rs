@@ -11,9 +11,8 @@
 //!
 //! Exit code 0, or 2 if the output file cannot be written.
 
-use std::io::Write as _;
+use super::{CliError, Report};
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 /// The formats that have a schema. Adding one is one variant here and one arm in
 /// [`SchemaFormat::schema_json`].
@@ -46,28 +45,19 @@ pub struct SchemaArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Run `fathom schema`.
-pub fn run(args: SchemaArgs) -> ExitCode {
+/// Run `fathom schema`: the schema as data on standard output, or written to `--out`.
+pub fn run(args: SchemaArgs) -> Result<Report, CliError> {
     let text = args.format.schema_json();
     match &args.out {
         Some(path) => {
-            if let Err(e) = std::fs::write(path, &text) {
-                eprintln!("error: {}: cannot write the schema: {e}", path.display());
-                return ExitCode::from(super::EXIT_BAD_INPUT);
-            }
-            ExitCode::SUCCESS
+            std::fs::write(path, &text).map_err(|e| {
+                CliError(format!("{}: cannot write the schema: {e}", path.display()))
+            })?;
+            Ok(Report::text(format!("wrote {}\n", path.display())))
         }
-        None => {
-            let mut out = std::io::stdout().lock();
-            match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-                // A closed pipe (`fathom schema spec | head`) ends the program quietly.
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: writing the schema: {e}");
-                    ExitCode::from(super::EXIT_BAD_INPUT)
-                }
-            }
-        }
+        None => Ok(Report {
+            data: Some(text),
+            ..Report::default()
+        }),
     }
 }
