@@ -39,6 +39,7 @@
 // Index loops over several parallel per-DOF / per-thruster arrays read clearer than zips.
 #![allow(clippy::needless_range_loop)]
 
+use crate::model::PlantExt;
 use super::{args, backend_name, bad, ensure_finite, CliError, Report};
 use crate::allocation::attainable::AttainableSet;
 use crate::allocation::{
