@@ -191,7 +191,8 @@ impl Tape {
         self.outputs.len()
     }
 
-    /// Number of instructions (the operation count after CSE, `powi` as one).
+    /// Number of instructions (the operation count after CSE, `powi` as one, a `sin_cos`
+    /// pair as two slots).
     pub fn n_instructions(&self) -> usize {
         self.ops.len()
     }
