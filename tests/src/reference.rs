@@ -456,6 +456,22 @@ impl VehicleModel for ReferenceTestbed {
         out[2 * NS + 4] = -1.0;
         out[2 * NS + 5] = self.p.l_va;
     }
+    fn xdot_and_jacobians(
+        &self,
+        x: &[f64],
+        n: &[f64],
+        xdot: &mut [f64],
+        dfdx: &mut [f64],
+        dfdn: &mut [f64],
+    ) {
+        self.xdot(x, n, xdot);
+        self.dfdx(x, n, dfdx);
+        self.dfdn(x, n, dfdn);
+    }
+    fn thrust_and_dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64, f64) {
+        let (dn, dva) = self.dthrust(k, n, va);
+        (self.thrust(k, n, va), dn, dva)
+    }
     fn thrust(&self, _k: usize, n: f64, va: f64) -> f64 {
         let cn = self.c_speed() * n;
         let beta = va.atan2(cn);

@@ -4,8 +4,19 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use verify::cli::check::{run as check, CheckArgs};
-use verify::cli::schema::{run as schema, SchemaArgs, SchemaFormat};
+use verify::cli::check::CheckArgs;
+use verify::cli::schema::{SchemaArgs, SchemaFormat};
+use verify::cli::{finish, Verbosity};
+
+/// `fathom check` as the binary runs it: the report rendered, the exit code returned.
+fn check(a: CheckArgs) -> ExitCode {
+    finish(verify::cli::check::run(a), Verbosity::Quiet, std::time::Instant::now()).into()
+}
+
+/// `fathom schema` likewise.
+fn schema(a: SchemaArgs) -> ExitCode {
+    finish(verify::cli::schema::run(a), Verbosity::Quiet, std::time::Instant::now()).into()
+}
 
 fn scratch(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("fathom-spec-cli-{tag}-{}", std::process::id()));
