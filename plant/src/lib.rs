@@ -146,7 +146,7 @@ pub trait Plant: Send + Sync {
 
     /// Axial inflow of every thruster, m/s.
     ///
-    /// V_a,k = e_k·(v + ω × r_k) (Eq. 13, corrected per NOTES), body frame.
+    /// V_a,k = e_k·(v + ω × r_k) (Eq. 13, corrected: docs/guide/model.md), body frame.
     ///
     /// Inputs: `x`: ns. Outputs (row-major): `out`: nt.
     fn inflow(&self, x: &[f64], out: &mut [f64]);

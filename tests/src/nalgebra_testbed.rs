@@ -2,7 +2,7 @@
 //! Jacobians ∂f/∂x and ∂f/∂n: the baseline the generated code is timed against
 //! (`cargo bench -p fathom-tests --bench model`).
 //!
-//! The equations are those of [`crate::reference`] (the paper's Eqs. 1–13 with NOTES'
+//! The equations are those of [`crate::reference`] (the paper's Eqs. 1–13 with the
 //! corrections, 3 DOF surge/heave/pitch), written the way one would by hand with nalgebra's
 //! fixed-size types; the Jacobians are derived analytically (chain rule), not by finite
 //! differences. States x = [x, z, θ, u, w, q] (m, rad, m/s, rad/s; η inertial NED, ν body

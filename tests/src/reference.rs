@@ -1,28 +1,28 @@
 //! An independent hand implementation of the paper's testbed AUV in 3 DOF (surge, heave,
 //! pitch), written straight from the paper (Gurung et al., Eq. 1–13, Table II) with the
-//! corrections of `NOTES.md`. It implements [`verify::model::VehicleModel`] so that the
+//! corrections listed in `docs/guide/model.md`. It implements [`verify::model::VehicleModel`] so that the
 //! simulator and controllers can be tested before (and against) the generated code: it is
 //! the oracle the compiled model and the interpreter are compared with.
 //!
 //! States x = [x, z, θ, u, w, q] (η inertial, z down; ν body), thrusters [p, vf, va].
 //!
 //! - Kinematics (Eq. 1–2): ẋ = u cosθ + w sinθ, ż = −u sinθ + w cosθ, θ̇ = q.
-//! - M = M_RB + M_A (Eq. 4, NOTES): M_RB = [[m, 0, m z_g], [0, m, −m x_g], [m z_g, −m x_g, I_yy]],
+//! - M = M_RB + M_A (Eq. 4, docs/guide/model.md): M_RB = [[m, 0, m z_g], [0, m, −m x_g], [m z_g, −m x_g, I_yy]],
 //!   M_A = −[[X_u̇, 0, 0], [0, Z_ẇ, Z_q̇], [0, M_ẇ, M_q̇]].
 //! - C(ν)ν, Fossen's general form (rigid body + Kirchhoff added mass):
 //!   surge  m(w q − x_g q²) − Z_ẇ w q − Z_q̇ q²,
 //!   heave  −m(u q + z_g q²) + X_u̇ u q,
 //!   pitch  m(x_g u q + z_g w q) + (Z_ẇ − X_u̇) u w + Z_q̇ u q
-//!   (NOTES' skew matrix times ν, plus the Z_q̇ terms).
+//!   (the corrected skew matrix times ν, plus the Z_q̇ terms).
 //! - D(ν)ν = −[X_u u + X_|u|u |u|u; Z_w w + Z_|w|w |w|w + Z_q q + Z_|q|q |q|q;
-//!   M_w w + M_|w|w |w|w + M_q q + M_|q|q |q|q] (SNAME signs, NOTES).
+//!   M_w w + M_|w|w |w|w + M_q q + M_|q|q |q|q] (SNAME signs, docs/guide/model.md).
 //! - g(η) (Eq. 7): [(W − B) sinθ; −(W − B) cosθ; (z_g W − z_b B) sinθ + (x_g W − x_b B) cosθ].
 //! - Thrusters: p at the origin pushing +x, vf at x = +0.585 m and va at x = −0.585 m pushing
 //!   −z: τ = B T with B = [[1, 0, 0], [0, −1, −1], [0, 0.585, −0.585]] (Eq. 8), inflow
 //!   V_p = u, V_vf = −w + 0.585 q, V_va = −w − 0.585 q (Eq. 13 corrected).
 //! - Propeller (Eq. 9–12): β = atan2(V_a, 0.7 π n D), T = C_T*(β) π/8 ρ (V_a² + (0.7 π n D)²) D²,
 //!   Q = C_Q*(β) π/8 ρ (V_a² + (0.7 π n D)²) D³, with the Wageningen B4-70 stand-in
-//!   coefficients of `shared/data/wageningen-b4-70-pd1.0.toml` copied here, ρ = 1025 kg/m³.
+//!   coefficients of `specs/propellers/wageningen-b4-70-pd1.0.toml` copied here, ρ = 1025 kg/m³.
 //!
 //! Jacobians are central finite differences (this is a test double, not a fast path); the
 //! thrust derivative is analytic.
@@ -241,7 +241,7 @@ impl ReferenceTestbed {
         }
     }
 
-    /// M (Eq. 4 per NOTES), row-major 3×3.
+    /// M (Eq. 4 as corrected in docs/guide/model.md), row-major 3×3.
     pub fn m(&self) -> [[f64; 3]; 3] {
         let p = &self.p;
         [

@@ -221,6 +221,14 @@ fn exact_discrete_jacobian_equals_central_differences() {
     }
 }
 
+/// Is `p` one of a cluster of eigenvalues of `e` closer than 1e-6 to each other?
+fn repeated(e: &[(f64, f64)], p: &(f64, f64)) -> bool {
+    e.iter()
+        .filter(|q| (q.0 - p.0).hypot(q.1 - p.1) < 1e-6)
+        .count()
+        > 1
+}
+
 #[test]
 fn nalgebra_and_faer_eigenvalues_agree() {
     let model = testbed();
@@ -242,27 +250,27 @@ fn nalgebra_and_faer_eigenvalues_agree() {
                     .min_by(|a, b| a.1.total_cmp(&b.1))
                     .unwrap();
                 used[k] = true;
-                // Simple eigenvalues agree to 1e-9; the defective double pitch pole is only
-                // determined to O(√ε) by either library, so there the pair sum is compared.
-                let double = (p.0 + 1.0).abs() < 1e-6;
-                if !double {
+                // Simple eigenvalues agree to 1e-9. A repeated eigenvalue (the defective double
+                // pitch pole at −1; the α-UDE's two filter poles at −1/τ_d = −0.4, coupled
+                // through the vehicle) is only determined to O(√ε) by either library: there
+                // the cluster's sum, which is well conditioned, is compared instead.
+                if !repeated(&e1, p) {
                     assert!(d < 1e-9, "{name} at `{at}`: {p:?} vs {:?}", e2[k]);
                 }
             }
-            let s1: f64 = e1
-                .iter()
-                .filter(|p| (p.0 + 1.0).abs() < 1e-6)
-                .map(|p| p.0)
-                .sum();
-            let s2: f64 = e2
-                .iter()
-                .filter(|p| (p.0 + 1.0).abs() < 1e-6)
-                .map(|p| p.0)
-                .sum();
-            assert!(
-                (s1 - s2).abs() < 1e-9,
-                "{name}: double-pole sums {s1} vs {s2}"
-            );
+            for p in e1.iter().filter(|p| repeated(&e1, p)) {
+                let near = |e: &[(f64, f64)]| -> f64 {
+                    e.iter()
+                        .filter(|q| (q.0 - p.0).hypot(q.1 - p.1) < 1e-6)
+                        .map(|q| q.0)
+                        .sum()
+                };
+                let (s1, s2) = (near(&e1), near(&e2));
+                assert!(
+                    (s1 - s2).abs() < 1e-9,
+                    "{name} at `{at}`: repeated-eigenvalue cluster sums {s1} vs {s2}"
+                );
+            }
         }
     }
 }

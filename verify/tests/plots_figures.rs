@@ -347,7 +347,7 @@ fn bad_runs_give_clear_errors() {
 fn pole_map_draws_sets_and_imaginary_axis() {
     let dir = out_dir("poles");
     let path = dir.join("poles.svg");
-    // Designed error dynamics (NOTES, Eq. 25–26): roots of s² + 2.5 s + 1 and −1/τ_d.
+    // Designed error dynamics (docs/guide/model.md, Eq. 25–26): roots of s² + 2.5 s + 1 and −1/τ_d.
     let designed = [(-0.5, 0.0), (-2.0, 0.0), (-0.4, 0.0)];
     // s² + 2 s + 1 (double root −1) and a complex pair of a lightly damped mode.
     let linearized = [

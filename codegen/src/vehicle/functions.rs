@@ -350,11 +350,11 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         uses: &[X],
         outputs: &[out("out", Vector(Dim::Nt))],
         summary: "Axial inflow of every thruster, m/s.",
-        equation: "V_a,k = e_k·(v + ω × r_k) (Eq. 13, corrected per NOTES), body frame.",
+        equation: "V_a,k = e_k·(v + ω × r_k) (Eq. 13, corrected: docs/guide/model.md), body frame.",
         labels: Labels::Inflows,
         doc: |c| {
             format!(
-                "Axial inflow of every thruster (Eq. 13, corrected per NOTES): \
+                "Axial inflow of every thruster (Eq. 13, corrected: docs/guide/model.md): \
                  V_a,k = e_k·(v + ω × r_k), m/s, body frame.\n\n{}.\nOutput: [{}].",
                 c.io, c.thrusters
             )
@@ -429,7 +429,7 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         doc: |c| {
             format!(
                 "Feedback-linearization terms of Eq. 15: M_θ = M J⁻¹(η) and \
-                 Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (NOTES' correction), so that τ = Λ + M_θ a \
+                 Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (the corrected Eq. 15, docs/guide/model.md), so that τ = Λ + M_θ a \
                  gives η̈ = a for the nominal model.\n\n{}.\n\
                  Output: (M_θ, {nd}×{nd}; Λ, {nd}: [{}])",
                 c.io,

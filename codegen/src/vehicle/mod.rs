@@ -14,7 +14,7 @@
 //!
 //! Outputs: f(x, n), f_τ(x, τ), their Jacobians, per-thruster thrust and torque, M, M⁻¹ and
 //! the feedback-linearization terms M_θ = M J⁻¹ and Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (the
-//! NOTES' correction of Eq. 15: with τ = Λ + M_θ a the nominal model has η̈ = a).
+//! the correction of Eq. 15 in docs/guide/model.md: with τ = Λ + M_θ a the nominal model has η̈ = a).
 
 pub mod functions;
 pub mod kinematics;

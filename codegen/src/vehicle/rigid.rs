@@ -99,7 +99,7 @@ pub fn coriolis_force(
 
 /// D(ν)ν = −Σ_j (L_ij ν_j + Q_ij |ν_j| ν_j): the left-hand-side damping term of Eq. 3 with
 /// SNAME derivatives L (linear) and Q (quadratic), so that negative derivatives damp
-/// (NOTES: Eq. 6 taken literally has the wrong sign).
+/// (docs/guide/model.md: Eq. 6 taken literally has the wrong sign).
 pub fn damping_force(g: &mut Graph, d: &SymbolicData, nu: &[Id; 6]) -> [Id; 6] {
     let mut out = [nu[0]; 6];
     for i in 0..6 {

@@ -1,7 +1,7 @@
 //! Thrusters: axial inflow, the four-quadrant propeller model and the generalized thrust
 //! force.
 //!
-//! - Inflow (NOTES, Eq. 13 corrected): V_a = e·(v + ω × r), m/s, for a thruster at r pushing
+//! - Inflow (Eq. 13 corrected, docs/guide/model.md): V_a = e·(v + ω × r), m/s, for a thruster at r pushing
 //!   along the unit vector e (body frame).
 //! - Advance angle (Eq. 9): β = atan2(V_a, 0.7 π n D), n in rev/s, four quadrants.
 //! - Coefficients (Eq. 12): C*(β) = Σ_k A_k cos kβ + B_k sin kβ, with cos kβ and sin kβ from

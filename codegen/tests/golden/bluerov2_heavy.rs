@@ -19375,7 +19375,7 @@ pub mod bluerov2_heavy {
                 [0.0, 0.0, 0.0, 0.0, 0.0, self.pre[13]],
             ]
         }
-        /// Axial inflow of every thruster (Eq. 13, corrected per NOTES): V_a,k = e_k·(v + ω × r_k), m/s, body frame.
+        /// Axial inflow of every thruster (Eq. 13, corrected: docs/guide/model.md): V_a,k = e_k·(v + ω × r_k), m/s, body frame.
         ///
         /// Inputs: `x` = [x, y, z, phi, theta, psi, u, v, w, p, q, r] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame).
         /// Output: [t1_front_starboard, t2_front_port, t3_aft_starboard, t4_aft_port, t5_vert_front_starboard, t6_vert_front_port, t7_vert_aft_starboard, t8_vert_aft_port].
@@ -19534,7 +19534,7 @@ pub mod bluerov2_heavy {
                 [0.0, 0.0, 0.0, 0.0, 0.0, self.pre[13]],
             ]
         }
-        /// Feedback-linearization terms of Eq. 15: M_θ = M J⁻¹(η) and Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (NOTES' correction), so that τ = Λ + M_θ a gives η̈ = a for the nominal model.
+        /// Feedback-linearization terms of Eq. 15: M_θ = M J⁻¹(η) and Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (the corrected Eq. 15, docs/guide/model.md), so that τ = Λ + M_θ a gives η̈ = a for the nominal model.
         ///
         /// Inputs: `x` = [x, y, z, phi, theta, psi, u, v, w, p, q, r] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame).
         /// Output: (M_θ, 6×6; Λ, 6: [surge, sway, heave, roll, pitch, yaw])

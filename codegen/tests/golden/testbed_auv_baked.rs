@@ -5312,7 +5312,7 @@ pub mod testbed_auv_baked {
                 [-0.0007552139093329859, 4.498034400445726e-5, 0.031723886953943625],
             ]
         }
-        /// Axial inflow of every thruster (Eq. 13, corrected per NOTES): V_a,k = e_k·(v + ω × r_k), m/s, body frame.
+        /// Axial inflow of every thruster (Eq. 13, corrected: docs/guide/model.md): V_a,k = e_k·(v + ω × r_k), m/s, body frame.
         ///
         /// Inputs: `x` = [x, z, theta, u, w, q] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame).
         /// Output: [p, vf, va].
@@ -5360,7 +5360,7 @@ pub mod testbed_auv_baked {
                 [-0.0007552139093329859, 4.498034400445726e-5, 0.031723886953943625],
             ]
         }
-        /// Feedback-linearization terms of Eq. 15: M_θ = M J⁻¹(η) and Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (NOTES' correction), so that τ = Λ + M_θ a gives η̈ = a for the nominal model.
+        /// Feedback-linearization terms of Eq. 15: M_θ = M J⁻¹(η) and Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (the corrected Eq. 15, docs/guide/model.md), so that τ = Λ + M_θ a gives η̈ = a for the nominal model.
         ///
         /// Inputs: `x` = [x, z, theta, u, w, q] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame).
         /// Output: (M_θ, 3×3; Λ, 3: [surge, heave, pitch])

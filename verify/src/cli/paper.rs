@@ -4,7 +4,7 @@
 //! `out/paper`).
 //!
 //! Nothing is tuned toward Table I. The propeller is a stand-in (Wageningen B4-70 for the
-//! paper's Ka 4-70 in nozzle 19A, NOTES.md), so surge speed, propeller speeds, torques and the
+//! paper's Ka 4-70 in nozzle 19A, docs/guide/model.md), so surge speed, propeller speeds, torques and the
 //! energy differ from the paper's for that reason alone.
 
 use super::simulate::{final_state, load_and_run, metrics_json, write_outputs, Run};
@@ -90,7 +90,7 @@ fn table_text(runs: &[Run]) -> String {
         out,
         "note: the propeller is a stand-in (Wageningen B4-70 for the paper's Ka 4-70 / nozzle 19A): \
          surge speed, propeller speeds, torques and energy differ from the paper's for that reason; \
-         initial conditions (rest at the origin) and the estimator realisation are our choices (NOTES.md)."
+         initial conditions (rest at the origin) and the estimator realisation are our choices (docs/guide/model.md)."
     );
     out
 }

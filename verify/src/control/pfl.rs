@@ -4,7 +4,7 @@
 //! # Derivation
 //!
 //! With η̈ = J ν̇ + J̇ ν and Eq. 3, τ = Λ + M_θ a, M_θ = M J⁻¹, Λ = −M_θ J̇ ν + C(ν)ν + D(ν)ν + g(η)
-//! (NOTES) gives η̈ = a for the nominal model (and η̈ = a + J M⁻¹ d with a body-frame
+//! (docs/guide/model.md) gives η̈ = a for the nominal model (and η̈ = a + J M⁻¹ d with a body-frame
 //! disturbance d).
 //!
 //! Only the controlled DOFs C (heave, pitch) are commanded. The other DOFs F (surge) are not
