@@ -225,3 +225,30 @@ fn unknown_controller_type_lists_the_registry() {
         "{e}"
     );
 }
+
+#[test]
+fn scenario_files_that_are_not_regular_or_not_utf8_are_refused() {
+    // /dev/zero would be read for gigabytes and a FIFO would block forever: both are refused
+    // before reading, as spec files are (model_spec::read_input_file).
+    let e = verify::scenario::load(Path::new("/dev/zero")).unwrap_err();
+    assert!(e.message.contains("not a regular file"), "{e}");
+    let dir = std::env::temp_dir().join(format!("fathom-scenario-io-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("fifo.toml");
+    if std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false)
+    {
+        let e = verify::scenario::load(&fifo).unwrap_err();
+        assert!(e.message.contains("not a regular file"), "{e}");
+    }
+    // Invalid UTF-8 on line 3, column 8 (a scenario used to get no position for it).
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, b"name = \"x\"\nduration = 1.0\nstep = \xff0.01\n").unwrap();
+    let e = verify::scenario::load(&bad).unwrap_err();
+    assert_eq!((e.line, e.column), (3, 8), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

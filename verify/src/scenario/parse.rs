@@ -88,12 +88,14 @@ struct RawFilter {
 
 /// Read and validate the scenario file at `path`.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-        file: path.to_path_buf(),
-        line: 0,
-        column: 0,
-        field: String::new(),
-        message: format!("cannot read scenario: {e}"),
+    // The one reader of Fathom's input files: regular files up to 16 MiB (a FIFO would block
+    // forever, /dev/zero read gigabytes), invalid UTF-8 located at its line and column.
+    let text = model_spec::read_input_file(path, "scenario").map_err(|e| ScenarioError {
+        file: e.file,
+        line: e.line,
+        column: e.column,
+        field: e.field,
+        message: e.message,
     })?;
     parse_str(&text, path)
 }
