@@ -169,3 +169,67 @@ fn invalid_spec_exits_2_with_located_error() {
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn dof_set_not_closed_under_the_kinematics_exits_2_at_check() {
+    // Heave and pitch without surge: valid TOML, physically plausible, but ż = −u sin θ +
+    // w cos θ needs u, so no later command could build the equations. `check` used to pass it.
+    let dir = std::env::temp_dir().join(format!("fathom-check-dofs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let prop = specs().join("propellers/wageningen-b4-70-pd1.0.toml");
+    let spec = dir.join("heave_pitch.toml");
+    std::fs::write(
+        &spec,
+        format!(
+            r#"name = "heave_pitch"
+dofs = ["heave", "pitch"]
+[rigid_body]
+mass = 12.0
+inertia = {{ I_yy = 0.35 }}
+center_of_gravity = [0.0, 0.0, 0.03]
+center_of_buoyancy = [0.0, 0.0, 0.0]
+weight = 117.7
+buoyancy = 118.5
+[[thruster]]
+name = "fore"
+position = [0.2, 0.0, 0.0]
+direction = [0.0, 0.0, -1.0]
+diameter = 0.076
+propeller_file = "{p}"
+[[thruster]]
+name = "aft"
+position = [-0.2, 0.0, 0.0]
+direction = [0.0, 0.0, -1.0]
+diameter = 0.076
+propeller_file = "{p}"
+"#,
+            p = prop.display()
+        ),
+    )
+    .unwrap();
+    let out = fathom().arg("check").arg(&spec).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("field `dofs`") && err.contains("not closed"), "{err}");
+    // The same vehicle with surge modelled passes (the kinematics close).
+    let text = std::fs::read_to_string(&spec)
+        .unwrap()
+        .replace(r#"dofs = ["heave", "pitch"]"#, r#"dofs = ["surge", "heave", "pitch"]"#)
+        .replace(
+            "[[thruster]]\nname = \"fore\"",
+            &format!(
+                "[[thruster]]\nname = \"stern\"\nposition = [-0.3, 0.0, 0.0]\ndirection = [1.0, 0.0, 0.0]\ndiameter = 0.076\npropeller_file = \"{}\"\n[[thruster]]\nname = \"fore\"",
+                prop.display()
+            ),
+        );
+    std::fs::write(&spec, text).unwrap();
+    let out = fathom().arg("check").arg(&spec).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

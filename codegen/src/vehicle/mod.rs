@@ -286,6 +286,31 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
     })
 }
 
+/// Check, without assembling the equations, that the modelled DOFs are closed under the
+/// kinematics: the restriction of J⁻¹(η) inverts the restriction of J(η) (see
+/// [`VehicleError::DofSetNotClosed`]). Heave and pitch without surge are not: ż = −u sin θ +
+/// w cos θ needs u. Cheap (no thrusters, no dynamics), so `fathom check` runs it on every spec.
+///
+/// # Errors
+/// [`VehicleError::DofSetNotClosed`] naming the DOFs and the entry of J·J⁻¹ that differs.
+pub fn check_dofs(model: &Model) -> Result<(), VehicleError> {
+    let mut g = Graph::new();
+    let idx: Vec<usize> = model.dofs.iter().map(|d| d.index()).collect();
+    let zero = g.constant(0.0);
+    let mut eta6 = [zero; 6];
+    let mut eta = Vec::with_capacity(idx.len());
+    for d in &model.dofs {
+        let s = g.symbol(d.position_name());
+        eta6[d.index()] = s;
+        eta.push(s);
+    }
+    let j6 = kinematics::j_full(&mut g, &eta6);
+    let jinv6 = kinematics::j_inv_full(&mut g, &eta6);
+    let j = kinematics::restrict(&j6, &idx);
+    let jinv = kinematics::restrict(&jinv6, &idx);
+    check_closed(&mut g, model, &j, &jinv, &eta)
+}
+
 /// ẋ = [J(η)ν; M⁻¹(τ − C(ν)ν − D(ν)ν − g(η))].
 fn dynamics(
     g: &mut Graph,
