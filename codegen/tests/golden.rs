@@ -92,9 +92,12 @@ fn plant_trait_matches_the_table() {
     let src = std::fs::read_to_string(&path).expect("plant/src/lib.rs");
     let with_trait = plant_source::splice(&src, TRAIT_MARKERS, &plant_source::trait_methods())
         .expect("trait markers present in plant/src/lib.rs");
-    let regenerated =
-        plant_source::splice(&with_trait, DISPATCH_MARKERS, &plant_source::dispatch_macro())
-            .expect("dispatch markers present in plant/src/lib.rs");
+    let regenerated = plant_source::splice(
+        &with_trait,
+        DISPATCH_MARKERS,
+        &plant_source::dispatch_macro(),
+    )
+    .expect("dispatch markers present in plant/src/lib.rs");
     check(&path, &regenerated);
 }
 

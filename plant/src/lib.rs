@@ -206,7 +206,14 @@ pub trait Plant: Send + Sync {
     /// as `xdot`, `dfdx` and `dfdn`, from one CSE'd schedule (shared subexpressions computed once).
     ///
     /// Inputs: `x`: ns, `n`: nt. Outputs (row-major): `xdot`: ns, `dfdx`: ns×ns, `dfdn`: ns×nt.
-    fn xdot_and_jacobians(&self, x: &[f64], n: &[f64], xdot: &mut [f64], dfdx: &mut [f64], dfdn: &mut [f64]);
+    fn xdot_and_jacobians(
+        &self,
+        x: &[f64],
+        n: &[f64],
+        xdot: &mut [f64],
+        dfdx: &mut [f64],
+        dfdn: &mut [f64],
+    );
 
     /// Thrust T_k(n, V_a) of thruster `k`, N; NaN for `k ≥ nt`.
     ///
@@ -282,7 +289,14 @@ macro_rules! plant_functions_by_index {
         fn accel_map_jacobian(&self, x: &[f64], dp: &mut [f64], dp0: &mut [f64]) {
             self.$model(13, &[x], &mut [dp, dp0])
         }
-        fn xdot_and_jacobians(&self, x: &[f64], n: &[f64], xdot: &mut [f64], dfdx: &mut [f64], dfdn: &mut [f64]) {
+        fn xdot_and_jacobians(
+            &self,
+            x: &[f64],
+            n: &[f64],
+            xdot: &mut [f64],
+            dfdx: &mut [f64],
+            dfdn: &mut [f64],
+        ) {
             self.$model(14, &[x, n], &mut [xdot, dfdx, dfdn])
         }
         fn thrust(&self, k: usize, n: f64, va: f64) -> f64 {

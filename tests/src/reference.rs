@@ -388,7 +388,10 @@ impl VehicleModel for ReferenceTestbed {
         self.dofs.get(i).map_or("", |d| d.name())
     }
     fn state_name(&self, i: usize) -> &str {
-        match (self.dofs.get(i), i.checked_sub(ND).and_then(|j| self.dofs.get(j))) {
+        match (
+            self.dofs.get(i),
+            i.checked_sub(ND).and_then(|j| self.dofs.get(j)),
+        ) {
             (Some(d), _) => d.position_name(),
             (None, Some(d)) => d.velocity_name(),
             (None, None) => "",

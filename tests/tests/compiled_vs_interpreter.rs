@@ -1,8 +1,8 @@
 //! The compiled (generated) code against the interpreter over the same graph, for every
 //! function of the model API, at random states, inputs and forces, for every shipped spec.
 
-use std::path::PathBuf;
 use codegen::interp::Interpreter;
+use std::path::PathBuf;
 use verify::backend::compiled_for;
 use verify::model::{PlantExt, VehicleModel};
 

@@ -39,7 +39,12 @@ fn compiled_and_interpreted_metadata_agree() {
         assert_eq!(c.param_names(), i.param_names());
         assert!(c.n_params() > 0);
         for k in 0..c.n_params() {
-            assert_eq!(c.param(k).to_bits(), i.param(k).to_bits(), "{}", c.param_name(k));
+            assert_eq!(
+                c.param(k).to_bits(),
+                i.param(k).to_bits(),
+                "{}",
+                c.param_name(k)
+            );
         }
         for k in 0..c.n_thrusters() {
             assert_eq!(c.max_speed(k), model.thrusters[k].max_speed);
@@ -130,19 +135,37 @@ fn parameters_by_name_agree_across_backends() {
 fn parameter_errors() {
     let model = spec("testbed_auv.toml");
     let mut c = compiled_for(&model).unwrap();
-    assert_eq!(c.set_param_by_name("Y_v", 1.0), Err(PlantError::UnknownParameter));
-    assert_eq!(c.set_param_by_name("W", f64::NAN), Err(PlantError::NotFinite));
+    assert_eq!(
+        c.set_param_by_name("Y_v", 1.0),
+        Err(PlantError::UnknownParameter)
+    );
+    assert_eq!(
+        c.set_param_by_name("W", f64::NAN),
+        Err(PlantError::NotFinite)
+    );
     assert_eq!(c.set_param(999, 1.0), Err(PlantError::UnknownParameter));
     // Checked before any is set: the model is unchanged.
     let w = c.param(c.param_index("W").unwrap());
     assert!(c.set_params_by_name(&[("W", 1.0), ("nope", 2.0)]).is_err());
     assert_eq!(c.param(c.param_index("W").unwrap()), w);
     let mut i = Interpreter::new(&model).unwrap();
-    assert_eq!(i.set_param_by_name("Y_v", 1.0), Err(PlantError::UnknownParameter));
-    assert_eq!(i.set_param_by_name("W", f64::INFINITY), Err(PlantError::NotFinite));
+    assert_eq!(
+        i.set_param_by_name("Y_v", 1.0),
+        Err(PlantError::UnknownParameter)
+    );
+    assert_eq!(
+        i.set_param_by_name("W", f64::INFINITY),
+        Err(PlantError::NotFinite)
+    );
     let mut baked = generated::testbed_auv_baked::Model::nominal();
-    assert_eq!(baked.set_param_by_name("W", 700.0), Err(PlantError::ParametersBaked));
-    assert_eq!(baked.set_param_by_name("Y_v", 700.0), Err(PlantError::UnknownParameter));
+    assert_eq!(
+        baked.set_param_by_name("W", 700.0),
+        Err(PlantError::ParametersBaked)
+    );
+    assert_eq!(
+        baked.set_param_by_name("Y_v", 700.0),
+        Err(PlantError::UnknownParameter)
+    );
     assert_eq!(
         baked.param(baked.param_index("W").unwrap()),
         generated::testbed_auv::Params::NOMINAL.W

@@ -194,7 +194,15 @@ fn ramp_and_table_example_runs_and_tracks() {
 fn controller_names_must_be_identifiers() {
     let long_ok = "a".repeat(64);
     let long_bad = "a".repeat(65);
-    for bad in ["../escaped", "1abc", "", "a-b", "fl alpha", "é", long_bad.as_str()] {
+    for bad in [
+        "../escaped",
+        "1abc",
+        "",
+        "a-b",
+        "fl alpha",
+        "é",
+        long_bad.as_str(),
+    ] {
         let text = format!(
             "{BASE}[[controller]]\nname = \"{bad}\"\ntype = \"fl\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n"
         );
@@ -217,7 +225,10 @@ fn controller_names_must_be_identifiers() {
 fn unknown_controller_type_lists_the_registry() {
     let text = format!("{BASE}[[controller]]\ntype = \"pid\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n");
     let e = err(&text);
-    let names: Vec<&str> = verify::control::CONTROLLERS.iter().map(|(n, _)| *n).collect();
+    let names: Vec<&str> = verify::control::CONTROLLERS
+        .iter()
+        .map(|(n, _)| *n)
+        .collect();
     assert_eq!(names, ["fl", "alpha_ude"]);
     assert!(
         e.message

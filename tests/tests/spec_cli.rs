@@ -10,12 +10,22 @@ use verify::cli::{finish, Verbosity};
 
 /// `fathom check` as the binary runs it: the report rendered, the exit code returned.
 fn check(a: CheckArgs) -> ExitCode {
-    finish(verify::cli::check::run(a), Verbosity::Quiet, std::time::Instant::now()).into()
+    finish(
+        verify::cli::check::run(a),
+        Verbosity::Quiet,
+        std::time::Instant::now(),
+    )
+    .into()
 }
 
 /// `fathom schema` likewise.
 fn schema(a: SchemaArgs) -> ExitCode {
-    finish(verify::cli::schema::run(a), Verbosity::Quiet, std::time::Instant::now()).into()
+    finish(
+        verify::cli::schema::run(a),
+        Verbosity::Quiet,
+        std::time::Instant::now(),
+    )
+    .into()
 }
 
 fn scratch(tag: &str) -> PathBuf {

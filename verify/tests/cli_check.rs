@@ -211,7 +211,10 @@ propeller_file = "{p}"
     let out = fathom().arg("check").arg(&spec).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("field `dofs`") && err.contains("not closed"), "{err}");
+    assert!(
+        err.contains("field `dofs`") && err.contains("not closed"),
+        "{err}"
+    );
     // The same vehicle with surge modelled passes (the kinematics close).
     let text = std::fs::read_to_string(&spec)
         .unwrap()

@@ -468,7 +468,10 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         kind: Kind::Model,
         inputs: &[X],
         uses: &[X],
-        outputs: &[out("p", Matrix(Dim::Nd, Dim::Nd)), out("p0", Vector(Dim::Nd))],
+        outputs: &[
+            out("p", Matrix(Dim::Nd, Dim::Nd)),
+            out("p0", Vector(Dim::Nd)),
+        ],
         summary: "Plant acceleration map η̈ = P(x) τ + p₀(x), affine in the generalized force.",
         equation: "P = J(η) M⁻¹, p₀ = η̈ at τ = 0 = J̇ν − J M⁻¹(C(ν)ν + D(ν)ν + g(η)); a \
                    body-frame disturbance d adds P d.",

@@ -179,7 +179,12 @@ fn constants(sys: &VehicleSystem) -> Vec<TokenStream> {
             .map(|t| t.name.clone())
             .collect::<Vec<_>>(),
     );
-    let params = str_array(&sys.params.iter().map(|p| p.name.clone()).collect::<Vec<_>>());
+    let params = str_array(
+        &sys.params
+            .iter()
+            .map(|p| p.name.clone())
+            .collect::<Vec<_>>(),
+    );
     let b = m.configuration_matrix();
     let rows = (0..nd).map(|i| {
         let cols = (0..nt).map(|k| f64_lit(b[(i, k)]));
@@ -429,8 +434,16 @@ fn plant_method(f: &GeneratedFn, nd: usize, nt: usize) -> TokenStream {
             }
         };
     }
-    let ins: Vec<_> = f.inputs.iter().map(|i| format_ident!("{}", i.name())).collect();
-    let outs: Vec<_> = f.outputs.iter().map(|o| format_ident!("{}", o.name)).collect();
+    let ins: Vec<_> = f
+        .inputs
+        .iter()
+        .map(|i| format_ident!("{}", i.name()))
+        .collect();
+    let outs: Vec<_> = f
+        .outputs
+        .iter()
+        .map(|o| format_ident!("{}", o.name))
+        .collect();
     let arrays: Vec<_> = f
         .inputs
         .iter()
@@ -440,19 +453,30 @@ fn plant_method(f: &GeneratedFn, nd: usize, nt: usize) -> TokenStream {
             quote!(::fathom_plant::adapt::array::<#n>(#a))
         })
         .collect();
-    let used: Vec<_> = f.uses.iter().map(|i| format_ident!("{}", i.name())).collect();
+    let used: Vec<_> = f
+        .uses
+        .iter()
+        .map(|i| format_ident!("{}", i.name()))
+        .collect();
     let ignored: Vec<_> = f
         .inputs
         .iter()
         .filter(|i| !f.uses.contains(i))
         .map(|i| format_ident!("{}", i.name()))
         .collect();
-    let results: Vec<_> = (0..f.outputs.len()).map(|k| format_ident!("r{}", k)).collect();
-    let puts = f.outputs.iter().zip(&results).zip(&outs).map(|((o, r), d)| match o.shape {
-        OutShape::Matrix(..) => quote!(::fathom_plant::adapt::put_matrix(&#r, #d);),
-        OutShape::Vector(_) => quote!(::fathom_plant::adapt::put(&#r, #d);),
-        OutShape::Scalar => quote!(::fathom_plant::adapt::put(&[#r], #d);),
-    });
+    let results: Vec<_> = (0..f.outputs.len())
+        .map(|k| format_ident!("r{}", k))
+        .collect();
+    let puts = f
+        .outputs
+        .iter()
+        .zip(&results)
+        .zip(&outs)
+        .map(|((o, r), d)| match o.shape {
+            OutShape::Matrix(..) => quote!(::fathom_plant::adapt::put_matrix(&#r, #d);),
+            OutShape::Vector(_) => quote!(::fathom_plant::adapt::put(&#r, #d);),
+            OutShape::Scalar => quote!(::fathom_plant::adapt::put(&[#r], #d);),
+        });
     let pattern = if results.len() == 1 {
         let r = &results[0];
         quote!(#r)

@@ -42,16 +42,27 @@ fn shape_text(s: OutShape) -> String {
     }
 }
 
-fn signature(f: &GeneratedFn) -> String {
-    match f.kind {
+/// The method's signature at `indent`, followed by `tail` (`;` or ` {`), laid out as rustfmt
+/// does (max width 100): on one line when it fits, else one parameter per line.
+fn signature(f: &GeneratedFn, indent: &str, tail: &str) -> String {
+    let mut args = vec!["&self".to_string()];
+    let ret = match f.kind {
         Kind::Model => {
-            let mut args = vec!["&self".to_string()];
             args.extend(f.inputs.iter().map(|i| format!("{}: &[f64]", i.name())));
             args.extend(f.outputs.iter().map(|o| format!("{}: &mut [f64]", o.name)));
-            format!("fn {}({})", f.name, args.join(", "))
+            String::new()
         }
-        Kind::PerThruster => format!("fn {}(&self, k: usize, n: f64, va: f64) -> {}", f.name, ret(f)),
+        Kind::PerThruster => {
+            args.extend(["k: usize", "n: f64", "va: f64"].map(String::from));
+            format!(" -> {}", ret(f))
+        }
+    };
+    let one_line = format!("{indent}fn {}({}){ret}{tail}", f.name, args.join(", "));
+    if one_line.chars().count() <= 100 {
+        return one_line;
     }
+    let params: String = args.iter().map(|a| format!("{indent}    {a},\n")).collect();
+    format!("{indent}fn {}(\n{params}{indent}){ret}{tail}", f.name)
 }
 
 fn ret(f: &GeneratedFn) -> String {
@@ -95,7 +106,8 @@ pub fn trait_methods() -> String {
                 &format!("Inputs: {ins}. Outputs (row-major): {}.", outs.join(", ")),
             );
         }
-        out.push_str(&format!("    {};\n", signature(f)));
+        out.push_str(&signature(f, "    ", ";"));
+        out.push('\n');
     }
     out
 }
@@ -113,7 +125,8 @@ pub fn dispatch_macro() -> String {
          ($model:ident, $thruster:ident) => {\n",
     );
     for (i, f) in FUNCTIONS.iter().enumerate() {
-        out.push_str(&format!("        {} {{\n", signature(f)));
+        out.push_str(&signature(f, "        ", " {"));
+        out.push('\n');
         match f.kind {
             Kind::Model => {
                 let ins: Vec<&str> = f.inputs.iter().map(|i| i.name()).collect();
@@ -141,7 +154,8 @@ pub fn dispatch_macro() -> String {
         out.push_str("        }\n");
     }
     out.push_str("    };\n}\n");
-    out.replace("${model}", "$model").replace("${thruster}", "$thruster")
+    out.replace("${model}", "$model")
+        .replace("${thruster}", "$thruster")
 }
 
 /// `source` with the text between `markers` replaced by `body` (`None` if the markers are

@@ -85,7 +85,9 @@ impl InverseAllocator {
                 )
             }));
         }
-        let bf = DMatrix::from_fn(nr, nf, |i, j| layout.b[rows[i] * layout.nt + layout.free[j]]);
+        let bf = DMatrix::from_fn(nr, nf, |i, j| {
+            layout.b[rows[i] * layout.nt + layout.free[j]]
+        });
         let sv = bf.singular_values();
         let smax = sv.max();
         let smin = sv.min();

@@ -28,6 +28,6 @@ mod requirements;
 pub use common::{AllocError, AllocStatus, Allocation, Saturation, ThrusterRole};
 pub use inverse::InverseAllocator;
 pub use limits::{limits_for_model, model_limits, thrust_limits, LIMIT_SAMPLES};
-pub use qp::{Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
 pub use problem::Problem;
+pub use qp::{Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
 pub use requirements::{check_requirements, Requirement, RequirementCheck};

@@ -4,10 +4,10 @@
 //! [`VehicleModel`], then handed to [`super::Allocator`], [`super::InverseAllocator`] or the
 //! [`super::attainable`] functions through [`Problem::roles`], `limits` and `fixed_thrust`.
 
-use crate::model::PlantExt;
 use super::common::{AllocError, ThrusterRole};
 use super::limits::model_limits;
 use crate::inversion::{invert_thrust, InversionError};
+use crate::model::PlantExt;
 use crate::model::VehicleModel;
 
 /// One allocation's per-thruster inputs (all vectors in the spec's thruster order).

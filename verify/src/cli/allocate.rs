@@ -39,7 +39,6 @@
 // Index loops over several parallel per-DOF / per-thruster arrays read clearer than zips.
 #![allow(clippy::needless_range_loop)]
 
-use crate::model::PlantExt;
 use super::{args, backend_name, bad, ensure_finite, CliError, Report};
 use crate::allocation::attainable::AttainableSet;
 use crate::allocation::{
@@ -47,6 +46,7 @@ use crate::allocation::{
     Requirement, Saturation,
 };
 use crate::backend::Backend;
+use crate::model::PlantExt;
 use crate::model::VehicleModel;
 use crate::output::fmt;
 use crate::verdict::Verdict;

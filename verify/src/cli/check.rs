@@ -292,9 +292,8 @@ pub fn run(args: CheckArgs) -> Result<Report, CliError> {
     let model = model_spec::load(&args.spec).map_err(bad)?;
     // A DOF set the kinematics do not close (heave and pitch without surge) is valid TOML and
     // physically plausible, but no later command can build its equations: refuse it here.
-    codegen::vehicle::check_dofs(&model).map_err(|e| {
-        CliError(format!("{}: field `dofs`: {e}", args.spec.display()))
-    })?;
+    codegen::vehicle::check_dofs(&model)
+        .map_err(|e| CliError(format!("{}: field `dofs`: {e}", args.spec.display())))?;
     let report = report(&model, &args.spec.display().to_string())
         .map_err(|e| CliError(format!("{}: {e}", args.spec.display())))?;
     ensure_finite_report(&report)?;

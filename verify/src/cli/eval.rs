@@ -1,9 +1,9 @@
 //! `fathom eval SPEC --x x,z,theta,u,w,q --n n_p,n_vf,n_va [--backend compiled|interpreter]
 //! [--json]`: the state derivative and its Jacobians at one state.
 
-use crate::model::PlantExt;
 use super::{args, backend_name, bad, ensure_finite, CliError, Report};
 use crate::backend::Backend;
+use crate::model::PlantExt;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

@@ -6,9 +6,9 @@
 
 use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
 use super::{ControlError, ControlLaw, Controller, LawInput, LawOutput};
+use crate::scalar::Scalar;
 use crate::scenario::ControllerSpec;
 use crate::stability::spectrum::{pd_roots, DesignedPole, ModeKind};
-use crate::scalar::Scalar;
 
 /// The FL controller.
 #[derive(Clone, Debug)]

@@ -152,17 +152,53 @@ pub trait Controller: Send + Sync + std::fmt::Debug {
     /// See [`ControlLaw::designed_poles`].
     fn designed_poles(&self, dof_names: &[String]) -> Vec<DesignedPole>;
     /// The law on `f64` (the simulator).
-    fn evaluate_f64(&self, inp: &LawInput<'_, f64>, z: &[f64], mem: &[f64], continuous: bool) -> LawResult<f64>;
+    fn evaluate_f64(
+        &self,
+        inp: &LawInput<'_, f64>,
+        z: &[f64],
+        mem: &[f64],
+        continuous: bool,
+    ) -> LawResult<f64>;
     /// The law on `Dual<0>` (plain values inside the linearization).
-    fn evaluate_d0(&self, inp: &LawInput<'_, Dual<0>>, z: &[Dual<0>], mem: &[Dual<0>], continuous: bool) -> LawResult<Dual<0>>;
+    fn evaluate_d0(
+        &self,
+        inp: &LawInput<'_, Dual<0>>,
+        z: &[Dual<0>],
+        mem: &[Dual<0>],
+        continuous: bool,
+    ) -> LawResult<Dual<0>>;
     /// The law on `Dual<8>`.
-    fn evaluate_d8(&self, inp: &LawInput<'_, Dual<8>>, z: &[Dual<8>], mem: &[Dual<8>], continuous: bool) -> LawResult<Dual<8>>;
+    fn evaluate_d8(
+        &self,
+        inp: &LawInput<'_, Dual<8>>,
+        z: &[Dual<8>],
+        mem: &[Dual<8>],
+        continuous: bool,
+    ) -> LawResult<Dual<8>>;
     /// The law on `Dual<16>`.
-    fn evaluate_d16(&self, inp: &LawInput<'_, Dual<16>>, z: &[Dual<16>], mem: &[Dual<16>], continuous: bool) -> LawResult<Dual<16>>;
+    fn evaluate_d16(
+        &self,
+        inp: &LawInput<'_, Dual<16>>,
+        z: &[Dual<16>],
+        mem: &[Dual<16>],
+        continuous: bool,
+    ) -> LawResult<Dual<16>>;
     /// The law on `Dual<32>`.
-    fn evaluate_d32(&self, inp: &LawInput<'_, Dual<32>>, z: &[Dual<32>], mem: &[Dual<32>], continuous: bool) -> LawResult<Dual<32>>;
+    fn evaluate_d32(
+        &self,
+        inp: &LawInput<'_, Dual<32>>,
+        z: &[Dual<32>],
+        mem: &[Dual<32>],
+        continuous: bool,
+    ) -> LawResult<Dual<32>>;
     /// The law on `Dual<64>`.
-    fn evaluate_d64(&self, inp: &LawInput<'_, Dual<64>>, z: &[Dual<64>], mem: &[Dual<64>], continuous: bool) -> LawResult<Dual<64>>;
+    fn evaluate_d64(
+        &self,
+        inp: &LawInput<'_, Dual<64>>,
+        z: &[Dual<64>],
+        mem: &[Dual<64>],
+        continuous: bool,
+    ) -> LawResult<Dual<64>>;
 }
 
 /// What a law evaluation returns.
@@ -196,22 +232,58 @@ impl<T: ControlLaw> Controller for T {
     fn designed_poles(&self, dof_names: &[String]) -> Vec<DesignedPole> {
         ControlLaw::designed_poles(self, dof_names)
     }
-    fn evaluate_f64(&self, inp: &LawInput<'_, f64>, z: &[f64], mem: &[f64], continuous: bool) -> LawResult<f64> {
+    fn evaluate_f64(
+        &self,
+        inp: &LawInput<'_, f64>,
+        z: &[f64],
+        mem: &[f64],
+        continuous: bool,
+    ) -> LawResult<f64> {
         ControlLaw::evaluate(self, inp, z, mem, continuous)
     }
-    fn evaluate_d0(&self, inp: &LawInput<'_, Dual<0>>, z: &[Dual<0>], mem: &[Dual<0>], continuous: bool) -> LawResult<Dual<0>> {
+    fn evaluate_d0(
+        &self,
+        inp: &LawInput<'_, Dual<0>>,
+        z: &[Dual<0>],
+        mem: &[Dual<0>],
+        continuous: bool,
+    ) -> LawResult<Dual<0>> {
         ControlLaw::evaluate(self, inp, z, mem, continuous)
     }
-    fn evaluate_d8(&self, inp: &LawInput<'_, Dual<8>>, z: &[Dual<8>], mem: &[Dual<8>], continuous: bool) -> LawResult<Dual<8>> {
+    fn evaluate_d8(
+        &self,
+        inp: &LawInput<'_, Dual<8>>,
+        z: &[Dual<8>],
+        mem: &[Dual<8>],
+        continuous: bool,
+    ) -> LawResult<Dual<8>> {
         ControlLaw::evaluate(self, inp, z, mem, continuous)
     }
-    fn evaluate_d16(&self, inp: &LawInput<'_, Dual<16>>, z: &[Dual<16>], mem: &[Dual<16>], continuous: bool) -> LawResult<Dual<16>> {
+    fn evaluate_d16(
+        &self,
+        inp: &LawInput<'_, Dual<16>>,
+        z: &[Dual<16>],
+        mem: &[Dual<16>],
+        continuous: bool,
+    ) -> LawResult<Dual<16>> {
         ControlLaw::evaluate(self, inp, z, mem, continuous)
     }
-    fn evaluate_d32(&self, inp: &LawInput<'_, Dual<32>>, z: &[Dual<32>], mem: &[Dual<32>], continuous: bool) -> LawResult<Dual<32>> {
+    fn evaluate_d32(
+        &self,
+        inp: &LawInput<'_, Dual<32>>,
+        z: &[Dual<32>],
+        mem: &[Dual<32>],
+        continuous: bool,
+    ) -> LawResult<Dual<32>> {
         ControlLaw::evaluate(self, inp, z, mem, continuous)
     }
-    fn evaluate_d64(&self, inp: &LawInput<'_, Dual<64>>, z: &[Dual<64>], mem: &[Dual<64>], continuous: bool) -> LawResult<Dual<64>> {
+    fn evaluate_d64(
+        &self,
+        inp: &LawInput<'_, Dual<64>>,
+        z: &[Dual<64>],
+        mem: &[Dual<64>],
+        continuous: bool,
+    ) -> LawResult<Dual<64>> {
         ControlLaw::evaluate(self, inp, z, mem, continuous)
     }
 }

@@ -36,10 +36,10 @@
 
 use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
 use super::{controlled_state_names, ControlError, ControlLaw, Controller, LawInput, LawOutput};
-use crate::scenario::ControllerSpec;
-use crate::stability::spectrum::{assign, filtered_axis_poles, pd_roots, DesignedPole, ModeKind};
 use crate::scalar::{solve_in_place, Scalar};
 use crate::scenario::AccelRealization;
+use crate::scenario::ControllerSpec;
+use crate::stability::spectrum::{assign, filtered_axis_poles, pd_roots, DesignedPole, ModeKind};
 
 /// The α-UDE controller.
 #[derive(Clone, Debug)]

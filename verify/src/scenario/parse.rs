@@ -445,7 +445,10 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
             return Err(cx.err(
                 &rc.kind,
                 &format!("{base}.type"),
-                format!("unknown controller type `{kind}` (expected {})", or_list(&known)),
+                format!(
+                    "unknown controller type `{kind}` (expected {})",
+                    or_list(&known)
+                ),
             ));
         }
         let name = rc

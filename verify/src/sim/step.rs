@@ -209,7 +209,11 @@ impl<S: StepScalar> StepWork<S> {
             dva: z(if S::DERIVATIVES { nt * ns } else { 0 }),
             p: z(nd * nd),
             p0: z(nd),
-            dp: z(if S::DERIVATIVES { nd * nd * ns } else { ns * ns }),
+            dp: z(if S::DERIVATIVES {
+                nd * nd * ns
+            } else {
+                ns * ns
+            }),
             dp0: z(if S::DERIVATIVES { nd * ns } else { 0 }),
             pd: z(nd),
             grad: z(ns),
@@ -469,12 +473,7 @@ fn accel_map<S: StepScalar>(
 
 /// η̈ = P τ_plant + p₀ + P d with τ_plant = B_plant T_plant(n, V_a,plant(x)) into
 /// `w.plant_acc` (all nd rows).
-fn plant_acceleration<S: StepScalar>(
-    models: Models<'_>,
-    s: &Setup,
-    x: &[S],
-    w: &mut StepWork<S>,
-) {
+fn plant_acceleration<S: StepScalar>(models: Models<'_>, s: &Setup, x: &[S], w: &mut StepWork<S>) {
     let (nd, ns, nt) = (s.nd, s.ns, s.nt);
     let plant = models.plant;
     plant.inflow(&w.xv, &mut w.pva);

@@ -17,8 +17,8 @@ use super::closed_loop::{seed, split, values, with_width, ClosedLoop};
 use super::StabilityError;
 use crate::control::LawScalar;
 use crate::scalar::Dual;
-use crate::sim::rk4::Rk4;
 use crate::scenario::Evaluation;
+use crate::sim::rk4::Rk4;
 use nalgebra::{DMatrix, DVector};
 
 impl ClosedLoop<'_> {

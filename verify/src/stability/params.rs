@@ -89,8 +89,14 @@ pub fn perturbed_plant(
 }
 
 /// The error of setting `values` on `plant`, naming the offending parameter.
-fn parameter_error(plant: &dyn VehicleModel, values: &[(&str, f64)], e: PlantError) -> StabilityError {
-    let culprit = values.iter().find(|(n, v)| plant.param_index(n).is_none() || !v.is_finite());
+fn parameter_error(
+    plant: &dyn VehicleModel,
+    values: &[(&str, f64)],
+    e: PlantError,
+) -> StabilityError {
+    let culprit = values
+        .iter()
+        .find(|(n, v)| plant.param_index(n).is_none() || !v.is_finite());
     match culprit {
         Some((name, v)) if plant.param_index(name).is_some() => StabilityError::Input(format!(
             "parameter `{name}` of `{}` is not finite ({v})",
@@ -123,10 +129,15 @@ mod tests {
 
     #[test]
     fn testbed_params_by_name() {
-        let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/testbed_auv.toml");
+        let spec =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/testbed_auv.toml");
         let model = model_spec::load(&spec).unwrap();
-        let p = perturbed_plant(&model, true, &[("Z_wdot".into(), -90.0), ("W".into(), 700.0)])
-            .unwrap();
+        let p = perturbed_plant(
+            &model,
+            true,
+            &[("Z_wdot".into(), -90.0), ("W".into(), 700.0)],
+        )
+        .unwrap();
         let get = |name: &str| p.param(p.param_index(name).unwrap());
         assert_eq!(get("Z_wdot"), -90.0);
         assert_eq!(get("W"), 700.0);
