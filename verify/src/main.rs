@@ -38,6 +38,8 @@ enum Command {
     Paper(cli::paper::PaperArgs),
     /// Simulate any spec with any scenario.
     Simulate(cli::simulate::SimulateArgs),
+    /// Join the `--json` reports of the shards of a Monte Carlo simulation.
+    Merge(cli::merge::MergeArgs),
     /// Linearize the closed loop and check its eigenvalues against the design.
     Stability(cli::stability::StabilityArgs),
     /// Solve QP thrust allocation, or report the attainable set.
@@ -70,6 +72,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => cli::eval::run(a),
         Command::Paper(a) => cli::paper::run(a),
         Command::Simulate(a) => cli::simulate::run(a),
+        Command::Merge(a) => cli::merge::run(a),
         Command::Stability(a) => cli::stability::run(a),
         Command::Allocate(a) => cli::allocate::run(a),
         Command::Schema(a) => cli::schema::run(a),

@@ -17,6 +17,8 @@ pub mod args;
 pub mod check;
 pub mod eval;
 pub mod generate;
+pub mod merge;
+pub mod monte_carlo;
 pub mod paper;
 pub mod schema;
 pub mod simulate;

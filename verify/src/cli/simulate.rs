@@ -1,5 +1,9 @@
 //! `fathom simulate SPEC SCENARIO [--out DIR] [--json] [--backend B]`: run every controller
 //! of a scenario on a vehicle and print the performance indices (Eq. 32–33).
+//!
+//! With `--monte-carlo N [--uncertainty PCT] [--seed S] [--shard K/M]` it runs N closed-loop
+//! simulations on perturbed plants instead ([`super::monte_carlo`]); with `--sample I` (and the
+//! same N, PCT, S) only sample I, reported as one ordinary run (CSV and figures with `--out`).
 
 use super::{CliError, Report};
 use crate::backend::{load_model_on, Backend};
@@ -27,6 +31,23 @@ pub struct SimulateArgs {
     /// `compiled` (default for a compiled-in spec) or `interpreter`.
     #[arg(long)]
     pub backend: Option<Backend>,
+    /// Monte Carlo: N simulations on plants with perturbed parameters (controllers on the
+    /// nominal model).
+    #[arg(long, value_name = "N")]
+    pub monte_carlo: Option<usize>,
+    /// Uncertainty of the Monte Carlo, ± percent (uniform).
+    #[arg(long, value_name = "PCT", default_value_t = 10.0, requires = "monte_carlo")]
+    pub uncertainty: f64,
+    /// Seed of the Monte Carlo.
+    #[arg(long, default_value_t = 1, requires = "monte_carlo")]
+    pub seed: u64,
+    /// Run only the K-th of M equal sample ranges (1-based; merge the `--json` outputs with
+    /// `fathom merge`).
+    #[arg(long, value_name = "K/M", requires = "monte_carlo", conflicts_with = "sample")]
+    pub shard: Option<String>,
+    /// Run only sample I of the Monte Carlo, as one ordinary simulation (to look at a case).
+    #[arg(long, value_name = "I", requires = "monte_carlo")]
+    pub sample: Option<usize>,
 }
 
 /// One controller's run and its indices.
@@ -220,8 +241,14 @@ pub fn render_text(runs: &[Run]) -> String {
 
 /// Run `fathom simulate`.
 pub fn run(args: SimulateArgs) -> Result<Report, CliError> {
+    if args.monte_carlo.is_some() && args.sample.is_none() {
+        return super::monte_carlo::run(&args);
+    }
     let t0 = std::time::Instant::now();
-    let (_, runs, backend) = load_and_run_on(&args.spec, &args.scenario, args.backend)?;
+    let (_, runs, backend) = match (args.monte_carlo, args.sample) {
+        (Some(n), Some(i)) => super::monte_carlo::run_sample(&args, n, i)?,
+        _ => load_and_run_on(&args.spec, &args.scenario, args.backend)?,
+    };
     let backend = backend.as_str();
     let mut info = vec![
         format!("backend: {backend}"),

@@ -1,5 +1,6 @@
 //! Figures as SVG (plotters): the paper's Figs. 4–7 from simulation logs
-//! ([`paper_figures`]) and eigenvalue maps for stability checks ([`pole_map`]).
+//! ([`paper_figures`]), eigenvalue maps for stability checks ([`pole_map`]) and histograms of
+//! Monte Carlo studies ([`histogram`]).
 //!
 //! Every drawing is rendered in memory and written in one piece; plotters' failures and I/O
 //! errors come back as [`PlotError`], never as panics. Non-finite samples are skipped and
@@ -7,11 +8,13 @@
 
 pub mod data;
 mod error;
+mod histogram;
 pub mod panel;
 mod paper;
 mod poles;
 mod render;
 
 pub use error::PlotError;
+pub use histogram::histogram;
 pub use paper::paper_figures;
 pub use poles::pole_map;

@@ -2,6 +2,7 @@
 //! controller of a [`Scenario`] (see [`run`] for the timing conventions).
 
 pub mod log;
+pub mod monte_carlo;
 pub mod rk4;
 pub mod run;
 pub mod setup;

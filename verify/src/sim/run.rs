@@ -89,6 +89,7 @@ impl Work {
 fn command(
     model: &dyn VehicleModel,
     s: &Setup,
+    plant: Plant<'_>,
     ctrl: &dyn Controller,
     t: f64,
     x: &[f64],
@@ -103,8 +104,8 @@ fn command(
     }
     let models = Models {
         law: model,
-        plant: model,
-        plant_b: &s.b,
+        plant: plant.model,
+        plant_b: &plant.setup.b,
     };
     let sample = Sample {
         eta_d: &w.eta_d,
@@ -136,8 +137,16 @@ fn command(
     Ok(out)
 }
 
-/// ẋ = f(x, n) + [0; M⁻¹ d(t)].
-fn plant(
+/// The vehicle that moves, with its set-up (B and M⁻¹ of its own parameters). The simulator
+/// of a nominal run passes the controller's model; a Monte Carlo sample a perturbed one.
+#[derive(Clone, Copy)]
+pub struct Plant<'a> {
+    pub model: &'a dyn VehicleModel,
+    pub setup: &'a Setup,
+}
+
+/// ẋ = f(x, n) + [0; M⁻¹ d(t)] of the plant.
+fn plant_xdot(
     model: &dyn VehicleModel,
     s: &Setup,
     t: f64,
@@ -205,7 +214,7 @@ fn d_hat_force(
 #[allow(clippy::too_many_arguments)]
 fn push_sample(
     log: &mut SimLog,
-    model: &dyn VehicleModel,
+    plant: &dyn VehicleModel,
     s: &Setup,
     ctrl: &dyn Controller,
     t: f64,
@@ -223,7 +232,7 @@ fn push_sample(
     log.speed.push(w.step.n.clone());
     log.torque.push(
         (0..s.nt)
-            .map(|k| model.torque(k, w.step.n[k], w.step.va[k]))
+            .map(|k| plant.torque(k, w.step.n[k], w.step.va[k]))
             .collect(),
     );
     let mut acc = vec![0.0; nd];
@@ -249,13 +258,27 @@ fn check_finite(s: &Setup, t: f64, x: &[f64]) -> Result<(), SimError> {
     Ok(())
 }
 
-/// Run one controller on a resolved scenario.
+/// Run one controller on a resolved scenario (the plant is the controller's model).
 pub fn run(
     model: &dyn VehicleModel,
     s: &Setup,
     ctrl: &dyn Controller,
     evaluation: Evaluation,
 ) -> Result<SimLog, SimError> {
+    run_on_plant(model, s, Plant { model, setup: s }, ctrl, evaluation)
+}
+
+/// Run one controller designed on `model` (its terms, τ_fix and thrust inversion) against
+/// another `plant` (its dynamics, thrust, torque and the disturbance's M⁻¹): the Monte Carlo
+/// of [`super::monte_carlo`]. `plant.setup` must come from the same scenario.
+pub fn run_on_plant(
+    model: &dyn VehicleModel,
+    s: &Setup,
+    plant: Plant<'_>,
+    ctrl: &dyn Controller,
+    evaluation: Evaluation,
+) -> Result<SimLog, SimError> {
+    let ps = plant.setup;
     let (nd, ns) = (s.nd, s.ns);
     let nz = ctrl.n_states();
     let ny = ns + nz;
@@ -266,7 +289,7 @@ pub fn run(
     let mut mem = vec![0.0; ctrl.n_memory()];
     {
         let mut xd = vec![0.0; ns];
-        model.xdot_tau(&s.x0, &w.zero_tau, &mut xd);
+        plant.model.xdot_tau(&s.x0, &w.zero_tau, &mut xd);
         let (_, z) = y.split_at_mut(ns);
         ctrl.init(&xd[..nd], z, &mut mem);
     }
@@ -310,8 +333,8 @@ pub fn run(
     for step in 0..=s.n_steps {
         let t = step as f64 * dt;
         let (x, z) = y.split_at(ns);
-        let out = command(model, s, ctrl, t, x, z, &mem, &mut w)?;
-        push_sample(&mut log, model, s, ctrl, t, x, &out, &mut w);
+        let out = command(model, s, plant, ctrl, t, x, z, &mem, &mut w)?;
+        push_sample(&mut log, plant.model, s, ctrl, t, x, &out, &mut w);
         if step == s.n_steps {
             break;
         }
@@ -319,7 +342,7 @@ pub fn run(
             Evaluation::Zoh => {
                 n_held.copy_from_slice(&w.step.n);
                 rk4.step(t, dt, &mut y[..ns], |_, ts, xs, k| {
-                    plant(model, s, ts, xs, &n_held, &mut dbuf, k);
+                    plant_xdot(plant.model, ps, ts, xs, &n_held, &mut dbuf, k);
                     Ok::<(), SimError>(())
                 })?;
                 for j in 0..nz {
@@ -332,10 +355,10 @@ pub fn run(
                     let o = if i == 0 {
                         out
                     } else {
-                        command(model, s, ctrl, ts, &ys[..ns], &ys[ns..], &mem, &mut w)?
+                        command(model, s, plant, ctrl, ts, &ys[..ns], &ys[ns..], &mem, &mut w)?
                     };
                     n_held.copy_from_slice(&w.step.n);
-                    plant(model, s, ts, &ys[..ns], &n_held, &mut dbuf, &mut k[..ns]);
+                    plant_xdot(plant.model, ps, ts, &ys[..ns], &n_held, &mut dbuf, &mut k[..ns]);
                     k[ns..].copy_from_slice(&o.zdot[..nz]);
                     Ok::<(), SimError>(())
                 })?;

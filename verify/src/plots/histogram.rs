@@ -1,0 +1,152 @@
+//! Histograms of Monte Carlo results: one outline per named set over shared bins, so the
+//! controllers' distributions of one index can be compared on one axis.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::data::{extent, padded};
+use super::error::PlotError;
+use super::panel::{draw_mesh, legend_size_px, place_legend, FONT};
+use super::render::write_svg;
+
+/// Outline colours of sets 0, 1, …, cycling (as the pole maps').
+const SET_COLORS: [RGBColor; 5] = [
+    RGBColor(213, 62, 0),
+    RGBColor(0, 90, 181),
+    RGBColor(0, 140, 80),
+    RGBColor(128, 60, 170),
+    RGBColor(230, 159, 0),
+];
+
+/// Number of bins for `n` values: ⌈√n⌉ clamped to [5, 60].
+pub fn bin_count(n: usize) -> usize {
+    ((n as f64).sqrt().ceil() as usize).clamp(5, 60)
+}
+
+/// Counts of `values` in `bins` equal bins over [lo, hi] (the last bin closed); non-finite
+/// values are skipped.
+pub fn bin(values: &[f64], lo: f64, hi: f64, bins: usize) -> Vec<usize> {
+    let mut counts = vec![0; bins];
+    let width = (hi - lo) / bins as f64;
+    for &v in values.iter().filter(|v| v.is_finite()) {
+        let k = if width > 0.0 {
+            (((v - lo) / width).floor() as isize).clamp(0, bins as isize - 1) as usize
+        } else {
+            0
+        };
+        counts[k] += 1;
+    }
+    counts
+}
+
+/// Writes an SVG histogram to `path` (parent directory created if missing): each named set of
+/// values binned over the shared range of all sets ([`bin_count`] bins of the largest set) and
+/// drawn as a step outline with a light fill; x axis `x_label`, y axis the sample count.
+///
+/// # Errors
+/// [`PlotError::NoData`] if no set holds a finite value; I/O and drawing failures.
+pub fn histogram(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    sets: &[(&str, &[f64])],
+) -> Result<(), PlotError> {
+    let all = || {
+        sets.iter()
+            .flat_map(|(_, v)| v.iter().copied().filter(|v| v.is_finite()))
+    };
+    let Some((lo, hi)) = extent(all()) else {
+        return Err(PlotError::NoData {
+            figure: format!("histogram `{title}`"),
+        });
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    // A degenerate range (every value equal) gets a unit-relative width.
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else {
+        let w = lo.abs().max(1.0) * 1e-3;
+        (lo - w, hi + w)
+    };
+    let bins = bin_count(sets.iter().map(|(_, v)| v.len()).max().unwrap_or(0));
+    let width = (hi - lo) / bins as f64;
+    let outlines: Vec<Vec<(f64, f64)>> = sets
+        .iter()
+        .map(|(_, v)| {
+            let counts = bin(v, lo, hi, bins);
+            let mut pts = vec![(lo, 0.0)];
+            for (k, c) in counts.iter().enumerate() {
+                let x0 = lo + k as f64 * width;
+                pts.push((x0, *c as f64));
+                pts.push((x0 + width, *c as f64));
+            }
+            pts.push((hi, 0.0));
+            pts
+        })
+        .collect();
+    let top = outlines
+        .iter()
+        .flat_map(|o| o.iter().map(|p| p.1))
+        .fold(1.0, f64::max);
+    let xr = padded(Some((lo, hi)), 0.03);
+    let (lw, lh) = legend_size_px(sets.iter().map(|(n, _)| *n));
+    let (plot_w, plot_h) = (900.0 - 70.0 - 30.0, 600.0 - 45.0 - 30.0 - 35.0);
+    let (corner, yr) = place_legend(
+        outlines.iter().map(|o| o.as_slice()),
+        xr,
+        (0.0, top * 1.05),
+        ((lw + 20.0) / plot_w, (lh + 20.0) / plot_h),
+    );
+    write_svg(path, (900, 600), title, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+            .map_err(|e| e.to_string())?;
+        draw_mesh(&mut chart, x_label, "samples", 1.0, 1.0)?;
+        for (k, ((name, _), pts)) in sets.iter().zip(&outlines).enumerate() {
+            let color = SET_COLORS[k % SET_COLORS.len()];
+            chart
+                .draw_series(std::iter::once(Polygon::new(pts.clone(), color.mix(0.12))))
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(*name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(corner)
+            .margin(8)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(|e| e.to_string())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binning_by_hand() {
+        // [0, 4] in 4 bins: 0 → 0, 0.99 → 0, 1 → 1, 3.5 → 3, 4 (closed end) → 3.
+        assert_eq!(bin(&[0.0, 0.99, 1.0, 3.5, 4.0, f64::NAN], 0.0, 4.0, 4), vec![2, 1, 0, 2]);
+        assert_eq!(bin_count(4), 5);
+        assert_eq!(bin_count(10_000), 60);
+        assert_eq!(bin_count(200), 15);
+    }
+}

@@ -1,0 +1,495 @@
+//! Monte Carlo simulation: N full closed-loop runs of a scenario on perturbed plants, with the
+//! controllers designed on the nominal model (as the stability Monte Carlo does), summarised
+//! per controller as the distribution of every index of [`crate::metrics`].
+//!
+//! **Samples.** Sample i (0-based) has its own seed s_i, the i-th output of SplitMix64 seeded
+//! with the user's seed ([`sample_seed`]), and draws its parameter factors 1 + (PCT/100)·u,
+//! u uniform on [−1, 1], from SplitMix64(s_i), one per uncertain parameter in the order of
+//! [`crate::stability::params::uncertain_parameters`]. A sample therefore depends only on
+//! (seed, i): any subset of samples can be run anywhere, in any order.
+//!
+//! **Shards.** [`Shard`] K/M runs the K-th (1-based) of M contiguous index ranges,
+//! [⌊(K−1)N/M⌋, ⌊KN/M⌋). [`merge`] joins the [`Study`] reports of all M shards into the report
+//! of the unsharded run: the samples are the same values, and the summary is recomputed from
+//! them in index order, so the merged report equals the unsharded one bit for bit (the
+//! `timing` field aside).
+//!
+//! **Summary.** Per controller and index: min, the 5th, 25th, 50th, 75th and 95th percentiles
+//! (linear interpolation between order statistics, Hyndman & Fan type 7), max and mean (summed
+//! in index order), over the samples whose run completed; the failed samples are counted and
+//! the first one's error kept. The worst sample is the one with the largest J_E.
+
+use super::run::{run_on_plant, Plant};
+use super::setup::Setup;
+use crate::metrics;
+use crate::model::VehicleModel;
+use crate::scenario::Scenario;
+use crate::stability::params::{perturbed_plant, uncertain_parameters, SplitMix64};
+use model_spec::Model;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Largest number of samples of one study (the memory of the per-sample records, about
+/// 0.5 kB each, stays below 100 MB).
+pub const MAX_SAMPLES: usize = 100_000;
+
+/// SplitMix64's increment (the golden-ratio constant).
+const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// The seed of sample `i`: the i-th output (0-based) of SplitMix64 seeded with `seed`, computed
+/// directly (SplitMix64's k-th output is its mix function at seed + (k+1)·γ).
+pub fn sample_seed(seed: u64, i: usize) -> u64 {
+    SplitMix64::new(seed.wrapping_add((i as u64).wrapping_mul(GAMMA))).next_u64()
+}
+
+/// The parameter factors of the sample with seed `s`: 1 + (pct/100)·u per parameter.
+pub fn sample_factors(s: u64, n_params: usize, pct: f64) -> Vec<f64> {
+    let mut rng = SplitMix64::new(s);
+    (0..n_params)
+        .map(|_| 1.0 + pct / 100.0 * rng.uniform_pm1())
+        .collect()
+}
+
+/// The K-th of M contiguous sample ranges (1 ≤ K ≤ M).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// K, 1-based.
+    pub index: usize,
+    /// M.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole study.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Parse `K/M` (1 ≤ K ≤ M ≤ [`MAX_SAMPLES`]).
+    pub fn parse(s: &str) -> Result<Shard, String> {
+        let bad = || format!("--shard `{s}`: expected K/M with integers 1 <= K <= M (e.g. 3/8)");
+        let (k, m) = s.split_once('/').ok_or_else(bad)?;
+        let k: usize = k.trim().parse().map_err(|_| bad())?;
+        let m: usize = m.trim().parse().map_err(|_| bad())?;
+        if k == 0 || k > m || m > MAX_SAMPLES {
+            return Err(bad());
+        }
+        Ok(Shard { index: k, count: m })
+    }
+
+    /// The sample indices [start, end) of this shard of `n` samples.
+    pub fn range(&self, n: usize) -> (usize, usize) {
+        let at = |k: usize| ((k as u128 * n as u128) / self.count as u128) as usize;
+        (at(self.index - 1), at(self.index))
+    }
+}
+
+/// What a study is: everything that determines its samples. Two shards merge only when their
+/// studies are equal.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StudyKey {
+    /// The vehicle's name and its spec fingerprint (`codegen::fingerprint`).
+    pub vehicle: String,
+    pub fingerprint: String,
+    /// The scenario's name.
+    pub scenario: String,
+    /// N, the number of samples of the whole study.
+    pub samples: usize,
+    /// ± percent (uniform).
+    pub uncertainty_pct: f64,
+    pub seed: u64,
+    /// The uncertain parameters (SNAME names) and their nominal values.
+    pub parameters: Vec<(String, f64)>,
+    /// Controllers, in scenario order.
+    pub controllers: Vec<String>,
+    /// Index names, in the order of [`Outcome::Ok`]'s values: the tracking indices
+    /// (`J_z` heave, `J_theta` pitch, `J_<dof>` otherwise), `J_E`, `E_total_kWs`.
+    pub metrics: Vec<String>,
+}
+
+/// One controller's run of one sample.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Outcome {
+    /// The run completed; the indices in the order of [`StudyKey::metrics`].
+    Ok { values: Vec<f64> },
+    /// The run stopped (diverged, thrust not reachable, …) or an index was not finite.
+    Failed { error: String },
+}
+
+/// One perturbed plant and every controller's run on it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SampleRecord {
+    /// i, 0-based.
+    pub index: usize,
+    /// s_i ([`sample_seed`]).
+    pub seed: u64,
+    /// The parameter factors, in the order of [`StudyKey::parameters`].
+    pub factors: Vec<f64>,
+    /// Per controller, in the order of [`StudyKey::controllers`].
+    pub outcomes: Vec<Outcome>,
+}
+
+/// Order statistics of one index over the completed samples.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    pub min: f64,
+    pub p05: f64,
+    pub p25: f64,
+    pub p50: f64,
+    pub p75: f64,
+    pub p95: f64,
+    pub max: f64,
+    pub mean: f64,
+}
+
+/// The worst sample of a controller (largest J_E).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Worst {
+    pub index: usize,
+    pub seed: u64,
+    pub j_e: f64,
+    /// (parameter, factor) of the sample.
+    pub factors: Vec<(String, f64)>,
+}
+
+/// The summary of one controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControllerSummary {
+    pub controller: String,
+    pub n_ok: usize,
+    pub n_failed: usize,
+    /// The first failed sample's index and error.
+    pub first_failure: Option<(usize, String)>,
+    /// (index name, statistics), in the order of [`StudyKey::metrics`]; empty if no run
+    /// completed.
+    pub stats: Vec<(String, Stats)>,
+    pub worst: Option<Worst>,
+}
+
+/// A study's report: its key, the sample range it covers, every sample, the summary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Study {
+    pub study: StudyKey,
+    /// [start, end) of the sample indices held; [0, N) for a whole (or merged) study.
+    pub range: (usize, usize),
+    pub summary: Vec<ControllerSummary>,
+    pub samples: Vec<SampleRecord>,
+}
+
+/// The index names of a scenario's controlled DOFs (see [`StudyKey::metrics`]).
+pub fn metric_names(scenario: &Scenario) -> Vec<String> {
+    let mut names: Vec<String> = scenario
+        .controlled
+        .iter()
+        .map(|d| match d.value.name() {
+            "heave" => "J_z".to_string(),
+            "pitch" => "J_theta".to_string(),
+            other => format!("J_{other}"),
+        })
+        .collect();
+    names.push("J_E".into());
+    names.push("E_total_kWs".into());
+    names
+}
+
+/// The key of a study of `scenario` on `model` with `n` samples.
+pub fn study_key(model: &Model, scenario: &Scenario, n: usize, pct: f64, seed: u64) -> StudyKey {
+    StudyKey {
+        vehicle: model.name.clone(),
+        fingerprint: codegen::fingerprint::fingerprint(model),
+        scenario: scenario.name.clone(),
+        samples: n,
+        uncertainty_pct: pct,
+        seed,
+        parameters: uncertain_parameters(model),
+        controllers: scenario.controllers.iter().map(|c| c.name.clone()).collect(),
+        metrics: metric_names(scenario),
+    }
+}
+
+/// Run the samples of `shard` of the study `key` (in parallel; `progress` is called once per
+/// finished sample, from any thread). `nominal` is the controllers' model; `compiled` picks
+/// the compiled model for the perturbed plants when the spec is compiled in.
+///
+/// # Errors
+/// Set-up errors that hold for every sample (the scenario does not fit the model, a
+/// parameter cannot be set). A run that fails is recorded in its sample, not returned.
+pub fn run_study(
+    model: &Model,
+    nominal: &dyn VehicleModel,
+    scenario: &Scenario,
+    key: StudyKey,
+    shard: Shard,
+    compiled: bool,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Study, String> {
+    if key.samples > MAX_SAMPLES {
+        return Err(format!(
+            "--monte-carlo {}: at most {MAX_SAMPLES} samples per study (split a larger study \
+             into several seeds)",
+            key.samples
+        ));
+    }
+    let setup = Setup::new(nominal, scenario).map_err(|e| e.to_string())?;
+    let controllers = scenario
+        .controllers
+        .iter()
+        .map(|c| super::build_controller(c, &setup))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| e.to_string())?;
+    let (start, end) = shard.range(key.samples);
+    let samples: Vec<SampleRecord> = (start..end)
+        .into_par_iter()
+        .map(|i| {
+            let seed = sample_seed(key.seed, i);
+            let factors = sample_factors(seed, key.parameters.len(), key.uncertainty_pct);
+            let overrides: Vec<(String, f64)> = key
+                .parameters
+                .iter()
+                .zip(&factors)
+                .map(|((n, v), f)| (n.clone(), v * f))
+                .collect();
+            let plant = perturbed_plant(model, compiled, &overrides).map_err(|e| e.to_string());
+            let outcomes = match plant.and_then(|p| {
+                Setup::new(p.as_ref(), scenario)
+                    .map(|ps| (p, ps))
+                    .map_err(|e| e.to_string())
+            }) {
+                Err(e) => vec![Outcome::Failed { error: e }; controllers.len()],
+                Ok((p, ps)) => controllers
+                    .iter()
+                    .map(|ctrl| {
+                        let plant = Plant {
+                            model: p.as_ref(),
+                            setup: &ps,
+                        };
+                        outcome(
+                            run_on_plant(nominal, &setup, plant, ctrl.as_ref(), scenario.evaluation)
+                                .map_err(|e| e.to_string()),
+                        )
+                    })
+                    .collect(),
+            };
+            progress();
+            SampleRecord {
+                index: i,
+                seed,
+                factors,
+                outcomes,
+            }
+        })
+        .collect();
+    let summary = summarize(&key, &samples);
+    Ok(Study {
+        study: key,
+        range: (start, end),
+        summary,
+        samples,
+    })
+}
+
+/// The indices of one run, or why there are none.
+fn outcome(log: Result<super::SimLog, String>) -> Outcome {
+    let log = match log {
+        Ok(l) => l,
+        Err(error) => return Outcome::Failed { error },
+    };
+    let m = metrics::compute(&log);
+    let mut values: Vec<f64> = m.tracking.iter().map(|(_, v)| *v).collect();
+    values.push(m.j_e);
+    values.push(m.e_total_kws);
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(_) => Outcome::Failed {
+            error: "an index is not finite".into(),
+        },
+        None => Outcome::Ok { values },
+    }
+}
+
+/// The type-7 quantile q ∈ [0, 1] of sorted, non-empty `v`.
+pub fn quantile(v: &[f64], q: f64) -> f64 {
+    let h = (v.len() - 1) as f64 * q;
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(v.len() - 1);
+    v[lo] + (h - lo as f64) * (v[hi] - v[lo])
+}
+
+/// Statistics of `values` (non-empty, any order; the mean summed in the given order).
+pub fn stats(values: &[f64]) -> Stats {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    Stats {
+        min: v[0],
+        p05: quantile(&v, 0.05),
+        p25: quantile(&v, 0.25),
+        p50: quantile(&v, 0.50),
+        p75: quantile(&v, 0.75),
+        p95: quantile(&v, 0.95),
+        max: v[v.len() - 1],
+        mean: values.iter().sum::<f64>() / values.len() as f64,
+    }
+}
+
+/// The per-controller summary of `samples` (in index order).
+pub fn summarize(key: &StudyKey, samples: &[SampleRecord]) -> Vec<ControllerSummary> {
+    let j_e_at = key.metrics.iter().position(|m| m == "J_E");
+    key.controllers
+        .iter()
+        .enumerate()
+        .map(|(c, name)| {
+            let mut columns: Vec<Vec<f64>> = vec![Vec::new(); key.metrics.len()];
+            let (mut n_failed, mut first_failure, mut worst) = (0, None, None::<(f64, usize)>);
+            for (k, s) in samples.iter().enumerate() {
+                match s.outcomes.get(c) {
+                    Some(Outcome::Ok { values }) => {
+                        for (col, v) in columns.iter_mut().zip(values) {
+                            col.push(*v);
+                        }
+                        if let Some(j) = j_e_at.and_then(|j| values.get(j)) {
+                            if worst.map_or(true, |(w, _)| *j > w) {
+                                worst = Some((*j, k));
+                            }
+                        }
+                    }
+                    Some(Outcome::Failed { error }) => {
+                        n_failed += 1;
+                        if first_failure.is_none() {
+                            first_failure = Some((s.index, error.clone()));
+                        }
+                    }
+                    None => {}
+                }
+            }
+            let n_ok = columns.first().map_or(0, Vec::len);
+            let stats = if n_ok == 0 {
+                Vec::new()
+            } else {
+                key.metrics
+                    .iter()
+                    .zip(&columns)
+                    .map(|(m, col)| (m.clone(), stats(col)))
+                    .collect()
+            };
+            let worst = worst.map(|(j_e, k)| {
+                let s = &samples[k];
+                Worst {
+                    index: s.index,
+                    seed: s.seed,
+                    j_e,
+                    factors: key
+                        .parameters
+                        .iter()
+                        .zip(&s.factors)
+                        .map(|((n, _), f)| (n.clone(), *f))
+                        .collect(),
+                }
+            });
+            ControllerSummary {
+                controller: name.clone(),
+                n_ok,
+                n_failed,
+                first_failure,
+                stats,
+                worst,
+            }
+        })
+        .collect()
+}
+
+/// Join the reports of the M shards of one study (any order) into the whole study's report.
+///
+/// # Errors
+/// Reports of different studies (spec, scenario, N, uncertainty, seed, parameters), ranges
+/// that overlap or leave a gap, or that do not reach [0, N).
+pub fn merge(mut parts: Vec<Study>) -> Result<Study, String> {
+    let Some(first) = parts.first() else {
+        return Err("fathom merge: no shard reports given".into());
+    };
+    let key = first.study.clone();
+    if let Some((i, _)) = parts.iter().enumerate().find(|(_, p)| p.study != key) {
+        return Err(format!(
+            "shard report {} belongs to another study than the first (vehicle, spec \
+             fingerprint, scenario, sample count, uncertainty, seed, parameters or \
+             controllers differ)",
+            i + 1
+        ));
+    }
+    parts.sort_by_key(|p| p.range);
+    let mut at = 0;
+    for p in &parts {
+        let (start, end) = p.range;
+        if start != at {
+            return Err(if start < at {
+                format!("shard reports overlap: samples [{start}, {at}) appear twice")
+            } else {
+                format!("shard reports leave a gap: samples [{at}, {start}) are missing")
+            });
+        }
+        let indices_ok = p.samples.len() == end - start
+            && p.samples.iter().zip(start..end).all(|(s, i)| s.index == i);
+        if !indices_ok {
+            return Err(format!(
+                "shard report of samples [{start}, {end}) does not hold exactly those samples"
+            ));
+        }
+        at = end;
+    }
+    if at != key.samples {
+        return Err(format!(
+            "shard reports cover samples [0, {at}) of {}: samples [{at}, {}) are missing",
+            key.samples, key.samples
+        ));
+    }
+    let samples: Vec<SampleRecord> = parts.into_iter().flat_map(|p| p.samples).collect();
+    let summary = summarize(&key, &samples);
+    Ok(Study {
+        study: key,
+        range: (0, at),
+        summary,
+        samples,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_seeds_are_the_splitmix_stream() {
+        let mut r = SplitMix64::new(42);
+        for i in 0..100 {
+            assert_eq!(sample_seed(42, i), r.next_u64());
+        }
+    }
+
+    #[test]
+    fn shards_partition_the_samples() {
+        for n in [0, 1, 7, 100, 10_001] {
+            for m in 1..=9 {
+                let mut at = 0;
+                for k in 1..=m {
+                    let (s, e) = Shard { index: k, count: m }.range(n);
+                    assert_eq!(s, at);
+                    assert!(e >= s);
+                    at = e;
+                }
+                assert_eq!(at, n);
+            }
+        }
+        assert!(Shard::parse("0/3").is_err());
+        assert!(Shard::parse("4/3").is_err());
+        assert!(Shard::parse("x").is_err());
+        assert_eq!(Shard::parse("2/3"), Ok(Shard { index: 2, count: 3 }));
+    }
+
+    #[test]
+    fn quantiles_by_hand() {
+        // Type 7 on 1..=5: h = 4q.
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile(&v, 0.0), 1.0);
+        assert_eq!(quantile(&v, 0.5), 3.0);
+        assert_eq!(quantile(&v, 0.95), 4.8);
+        assert_eq!(quantile(&v, 1.0), 5.0);
+        let s = stats(&[5.0, 1.0, 4.0, 2.0, 3.0]);
+        assert_eq!((s.min, s.p25, s.p75, s.max, s.mean), (1.0, 2.0, 4.0, 5.0, 3.0));
+    }
+}

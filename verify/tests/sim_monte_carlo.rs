@@ -1,0 +1,219 @@
+//! Monte Carlo simulation (`fathom simulate --monte-carlo`): at 0 % every sample is the
+//! nominal run bit for bit; shards merged equal the unsharded study bit for bit; a sample
+//! rerun alone (`--sample I`) gives the study's numbers; a sample's perturbed plant is the one
+//! its seed says; bad shards and mismatched studies are refused.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use verify::sim::monte_carlo::{
+    merge, run_study, sample_factors, sample_seed, study_key, Outcome, Shard, Study,
+};
+
+fn root(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
+}
+
+/// The paper's scenario shortened to its first 20 s (keeps the test fast; the depth step and
+/// the pitch transient are inside).
+fn short_paper_scenario() -> PathBuf {
+    let text = std::fs::read_to_string(root("scenarios/paper.toml")).unwrap();
+    assert!(text.contains("duration = 120.0"));
+    let text = text.replace("duration = 120.0", "duration = 20.0");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_monte_carlo");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("paper_20s.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn study(n: usize, pct: f64, seed: u64, shard: Shard) -> Study {
+    let model = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
+    let scenario = verify::scenario::load(&short_paper_scenario()).unwrap();
+    let (nominal, _) = verify::backend::resolve(&model, None).unwrap();
+    let key = study_key(&model, &scenario, n, pct, seed);
+    run_study(&model, nominal.as_ref(), &scenario, key, shard, true, &|| {}).unwrap()
+}
+
+fn values(s: &Study, sample: usize, controller: usize) -> Vec<f64> {
+    match &s.samples[sample].outcomes[controller] {
+        Outcome::Ok { values } => values.clone(),
+        Outcome::Failed { error } => panic!("sample {sample} failed: {error}"),
+    }
+}
+
+#[test]
+fn zero_uncertainty_samples_are_the_nominal_run() {
+    let s = study(3, 0.0, 7, Shard::ALL);
+    let model = verify::backend::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
+    let scenario = verify::scenario::load(&short_paper_scenario()).unwrap();
+    let runs = verify::cli::simulate::run_all(model.as_ref(), &scenario).unwrap();
+    for (c, r) in runs.iter().enumerate() {
+        let mut nominal: Vec<f64> = r.metrics.tracking.iter().map(|t| t.1).collect();
+        nominal.push(r.metrics.j_e);
+        nominal.push(r.metrics.e_total_kws);
+        for i in 0..3 {
+            assert_eq!(values(&s, i, c), nominal, "controller {c}, sample {i}");
+        }
+        let st = &s.summary[c].stats;
+        assert_eq!(st.iter().map(|x| x.0.as_str()).collect::<Vec<_>>(), [
+            "J_z",
+            "J_theta",
+            "J_E",
+            "E_total_kWs"
+        ]);
+        // Three equal values: every order statistic is that value, the mean (a+a+a)/3 is
+        // within rounding of it.
+        for (k, (_, x)) in st.iter().enumerate() {
+            for v in [x.min, x.p05, x.p50, x.p95, x.max] {
+                assert_eq!(v, nominal[k]);
+            }
+            assert!((x.mean - nominal[k]).abs() <= 4.0 * f64::EPSILON * nominal[k].abs());
+        }
+    }
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_study_bit_for_bit() {
+    let whole = study(7, 10.0, 3, Shard::ALL);
+    let parts: Vec<Study> = [3, 1, 2]
+        .iter()
+        .map(|&k| study(7, 10.0, 3, Shard { index: k, count: 3 }))
+        .collect();
+    let merged = merge(parts.clone()).unwrap();
+    assert_eq!(merged, whole);
+    // Through JSON, as `fathom merge` reads the files.
+    let round: Vec<Study> = parts
+        .iter()
+        .map(|p| serde_json::from_str(&serde_json::to_string(p).unwrap()).unwrap())
+        .collect();
+    assert_eq!(merge(round).unwrap(), whole);
+    // Missing or repeated shards, another study: refused.
+    assert!(merge(parts[..2].to_vec()).unwrap_err().contains("missing"));
+    let mut twice = parts.clone();
+    twice.push(parts[0].clone());
+    assert!(merge(twice).unwrap_err().contains("overlap"));
+    let other = study(7, 10.0, 4, Shard { index: 1, count: 3 });
+    let mut mixed = parts[1..].to_vec();
+    mixed.push(other);
+    assert!(merge(mixed).unwrap_err().contains("another study"));
+}
+
+#[test]
+fn samples_are_their_seeds_perturbation() {
+    let s = study(4, 10.0, 11, Shard::ALL);
+    let model = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
+    let params = verify::stability::params::uncertain_parameters(&model);
+    for (i, rec) in s.samples.iter().enumerate() {
+        assert_eq!(rec.index, i);
+        assert_eq!(rec.seed, sample_seed(11, i));
+        assert_eq!(rec.factors, sample_factors(rec.seed, params.len(), 10.0));
+        assert!(rec.factors.iter().all(|f| (0.9..=1.1).contains(f)));
+    }
+    // A perturbed plant moves the indices.
+    assert_ne!(values(&s, 0, 0), values(&s, 1, 0));
+    // The worst sample (largest J_E) is found.
+    for (c, sum) in s.summary.iter().enumerate() {
+        let j_e: Vec<f64> = (0..4).map(|i| values(&s, i, c)[2]).collect();
+        let max = j_e.iter().cloned().fold(f64::MIN, f64::max);
+        let w = sum.worst.as_ref().unwrap();
+        assert_eq!(w.j_e, max);
+        assert_eq!(j_e[w.index], max);
+    }
+}
+
+fn fathom(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_fathom"))
+        .args(args)
+        .output()
+        .expect("run fathom")
+}
+
+#[test]
+fn cli_shards_merge_and_rerun_one_sample() {
+    let spec = root("specs/testbed_auv.toml");
+    let sc = short_paper_scenario();
+    let (spec, sc) = (spec.to_str().unwrap(), sc.to_str().unwrap());
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_monte_carlo_cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mc = ["simulate", spec, sc, "--monte-carlo", "4", "--seed", "5", "--json"];
+    let whole = fathom(&mc);
+    assert!(whole.status.success(), "{}", String::from_utf8_lossy(&whole.stderr));
+    let mut files = Vec::new();
+    for k in ["1/2", "2/2"] {
+        let mut a = mc.to_vec();
+        a.extend(["--shard", k]);
+        let o = fathom(&a);
+        assert!(o.status.success());
+        let f = dir.join(format!("shard{}.json", &k[..1]));
+        std::fs::write(&f, &o.stdout).unwrap();
+        files.push(f.to_str().unwrap().to_string());
+    }
+    let merged = fathom(&["merge", &files[1], &files[0], "--json"]);
+    assert!(merged.status.success(), "{}", String::from_utf8_lossy(&merged.stderr));
+    let strip = |b: &[u8]| {
+        let mut v: serde_json::Value = serde_json::from_slice(b).unwrap();
+        v.as_object_mut().unwrap().remove("timing");
+        v
+    };
+    assert_eq!(strip(&merged.stdout), strip(&whole.stdout));
+    assert_eq!(strip(&whole.stdout)["backend"], "compiled");
+
+    // `--sample 2` reruns sample 2 as an ordinary simulation with the same indices.
+    let w = strip(&whole.stdout);
+    let one = fathom(&[
+        "simulate", spec, sc, "--monte-carlo", "4", "--seed", "5", "--sample", "2", "--json",
+    ]);
+    assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+    let one: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+    let vals = &w["samples"][2]["outcomes"][1]["values"];
+    assert_eq!(one["alpha_ude"]["J_E"], vals[2]);
+    assert_eq!(one["alpha_ude"]["E_total_kWs"], vals[3]);
+
+    // Bad input: exit 2 with a message.
+    for bad in [
+        vec!["--shard", "3/2"],
+        vec!["--shard", "0/2"],
+        vec!["--sample", "4"],
+        vec!["--uncertainty", "150"],
+    ] {
+        let mut a = mc.to_vec();
+        a.extend(bad.iter().copied());
+        let o = fathom(&a);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+        assert!(!o.stderr.is_empty());
+    }
+    let o = fathom(&["simulate", spec, sc, "--monte-carlo", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = fathom(&["simulate", spec, sc, "--monte-carlo", "100001"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = fathom(&["merge", &files[0]]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
+    let o = fathom(&["merge", spec]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn histograms_are_written() {
+    let spec = root("specs/testbed_auv.toml");
+    let sc = short_paper_scenario();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_monte_carlo_plots");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = fathom(&[
+        "simulate",
+        spec.to_str().unwrap(),
+        sc.to_str().unwrap(),
+        "--monte-carlo",
+        "3",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for m in ["J_z", "J_theta", "J_E", "E_total_kWs"] {
+        let svg = std::fs::read_to_string(dir.join(format!("monte_carlo_{m}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg"), "{m}");
+        // Both controllers in the legend.
+        let label = |l: &str| svg.lines().any(|line| line.trim() == l);
+        assert!(label("fl") && label("alpha_ude"), "{m}");
+    }
+}
