@@ -31,7 +31,16 @@ fn study(n: usize, pct: f64, seed: u64, shard: Shard) -> Study {
     let scenario = verify::scenario::load(&short_paper_scenario()).unwrap();
     let (nominal, _) = verify::backend::resolve(&model, None).unwrap();
     let key = study_key(&model, &scenario, n, pct, seed);
-    run_study(&model, nominal.as_ref(), &scenario, key, shard, true, &|| {}).unwrap()
+    run_study(
+        &model,
+        nominal.as_ref(),
+        &scenario,
+        key,
+        shard,
+        true,
+        &|| {},
+    )
+    .unwrap()
 }
 
 fn values(s: &Study, sample: usize, controller: usize) -> Vec<f64> {
@@ -55,12 +64,10 @@ fn zero_uncertainty_samples_are_the_nominal_run() {
             assert_eq!(values(&s, i, c), nominal, "controller {c}, sample {i}");
         }
         let st = &s.summary[c].stats;
-        assert_eq!(st.iter().map(|x| x.0.as_str()).collect::<Vec<_>>(), [
-            "J_z",
-            "J_theta",
-            "J_E",
-            "E_total_kWs"
-        ]);
+        assert_eq!(
+            st.iter().map(|x| x.0.as_str()).collect::<Vec<_>>(),
+            ["J_z", "J_theta", "J_E", "E_total_kWs"]
+        );
         // Three equal values: every order statistic is that value, the mean (a+a+a)/3 is
         // within rounding of it.
         for (k, (_, x)) in st.iter().enumerate() {
@@ -135,9 +142,22 @@ fn cli_shards_merge_and_rerun_one_sample() {
     let (spec, sc) = (spec.to_str().unwrap(), sc.to_str().unwrap());
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_monte_carlo_cli");
     std::fs::create_dir_all(&dir).unwrap();
-    let mc = ["simulate", spec, sc, "--monte-carlo", "4", "--seed", "5", "--json"];
+    let mc = [
+        "simulate",
+        spec,
+        sc,
+        "--monte-carlo",
+        "4",
+        "--seed",
+        "5",
+        "--json",
+    ];
     let whole = fathom(&mc);
-    assert!(whole.status.success(), "{}", String::from_utf8_lossy(&whole.stderr));
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
     let mut files = Vec::new();
     for k in ["1/2", "2/2"] {
         let mut a = mc.to_vec();
@@ -149,7 +169,11 @@ fn cli_shards_merge_and_rerun_one_sample() {
         files.push(f.to_str().unwrap().to_string());
     }
     let merged = fathom(&["merge", &files[1], &files[0], "--json"]);
-    assert!(merged.status.success(), "{}", String::from_utf8_lossy(&merged.stderr));
+    assert!(
+        merged.status.success(),
+        "{}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
     let strip = |b: &[u8]| {
         let mut v: serde_json::Value = serde_json::from_slice(b).unwrap();
         v.as_object_mut().unwrap().remove("timing");
@@ -161,9 +185,22 @@ fn cli_shards_merge_and_rerun_one_sample() {
     // `--sample 2` reruns sample 2 as an ordinary simulation with the same indices.
     let w = strip(&whole.stdout);
     let one = fathom(&[
-        "simulate", spec, sc, "--monte-carlo", "4", "--seed", "5", "--sample", "2", "--json",
+        "simulate",
+        spec,
+        sc,
+        "--monte-carlo",
+        "4",
+        "--seed",
+        "5",
+        "--sample",
+        "2",
+        "--json",
     ]);
-    assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
     let one: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
     let vals = &w["samples"][2]["outcomes"][1]["values"];
     assert_eq!(one["alpha_ude"]["J_E"], vals[2]);

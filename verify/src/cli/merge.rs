@@ -42,13 +42,8 @@ fn read(path: &PathBuf) -> Result<(Study, String), CliError> {
         )));
     }
     let text = std::fs::read_to_string(path).map_err(|e| CliError(format!("{name}: {e}")))?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-        CliError(format!(
-            "{name}:{}:{}: not JSON: {e}",
-            e.line(),
-            e.column()
-        ))
-    })?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| CliError(format!("{name}:{}:{}: not JSON: {e}", e.line(), e.column())))?;
     let backend = v
         .get("backend")
         .and_then(|b| b.as_str())

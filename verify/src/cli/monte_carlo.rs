@@ -88,8 +88,14 @@ pub fn run_sample(
             model: plant.as_ref(),
             setup: &plant_setup,
         };
-        let log = run_on_plant(nominal.as_ref(), &setup, p, ctrl.as_ref(), scenario.evaluation)
-            .map_err(bad)?;
+        let log = run_on_plant(
+            nominal.as_ref(),
+            &setup,
+            p,
+            ctrl.as_ref(),
+            scenario.evaluation,
+        )
+        .map_err(bad)?;
         let r = Run {
             metrics: metrics::compute(&log),
             log,

@@ -36,14 +36,24 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "N")]
     pub monte_carlo: Option<usize>,
     /// Uncertainty of the Monte Carlo, ± percent (uniform).
-    #[arg(long, value_name = "PCT", default_value_t = 10.0, requires = "monte_carlo")]
+    #[arg(
+        long,
+        value_name = "PCT",
+        default_value_t = 10.0,
+        requires = "monte_carlo"
+    )]
     pub uncertainty: f64,
     /// Seed of the Monte Carlo.
     #[arg(long, default_value_t = 1, requires = "monte_carlo")]
     pub seed: u64,
     /// Run only the K-th of M equal sample ranges (1-based; merge the `--json` outputs with
     /// `fathom merge`).
-    #[arg(long, value_name = "K/M", requires = "monte_carlo", conflicts_with = "sample")]
+    #[arg(
+        long,
+        value_name = "K/M",
+        requires = "monte_carlo",
+        conflicts_with = "sample"
+    )]
     pub shard: Option<String>,
     /// Run only sample I of the Monte Carlo, as one ordinary simulation (to look at a case).
     #[arg(long, value_name = "I", requires = "monte_carlo")]

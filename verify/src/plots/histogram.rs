@@ -144,7 +144,10 @@ mod tests {
     #[test]
     fn binning_by_hand() {
         // [0, 4] in 4 bins: 0 → 0, 0.99 → 0, 1 → 1, 3.5 → 3, 4 (closed end) → 3.
-        assert_eq!(bin(&[0.0, 0.99, 1.0, 3.5, 4.0, f64::NAN], 0.0, 4.0, 4), vec![2, 1, 0, 2]);
+        assert_eq!(
+            bin(&[0.0, 0.99, 1.0, 3.5, 4.0, f64::NAN], 0.0, 4.0, 4),
+            vec![2, 1, 0, 2]
+        );
         assert_eq!(bin_count(4), 5);
         assert_eq!(bin_count(10_000), 60);
         assert_eq!(bin_count(200), 15);

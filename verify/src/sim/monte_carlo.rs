@@ -201,7 +201,11 @@ pub fn study_key(model: &Model, scenario: &Scenario, n: usize, pct: f64, seed: u
         uncertainty_pct: pct,
         seed,
         parameters: uncertain_parameters(model),
-        controllers: scenario.controllers.iter().map(|c| c.name.clone()).collect(),
+        controllers: scenario
+            .controllers
+            .iter()
+            .map(|c| c.name.clone())
+            .collect(),
         metrics: metric_names(scenario),
     }
 }
@@ -263,8 +267,14 @@ pub fn run_study(
                             setup: &ps,
                         };
                         outcome(
-                            run_on_plant(nominal, &setup, plant, ctrl.as_ref(), scenario.evaluation)
-                                .map_err(|e| e.to_string()),
+                            run_on_plant(
+                                nominal,
+                                &setup,
+                                plant,
+                                ctrl.as_ref(),
+                                scenario.evaluation,
+                            )
+                            .map_err(|e| e.to_string()),
                         )
                     })
                     .collect(),
@@ -490,6 +500,9 @@ mod tests {
         assert_eq!(quantile(&v, 0.95), 4.8);
         assert_eq!(quantile(&v, 1.0), 5.0);
         let s = stats(&[5.0, 1.0, 4.0, 2.0, 3.0]);
-        assert_eq!((s.min, s.p25, s.p75, s.max, s.mean), (1.0, 2.0, 4.0, 5.0, 3.0));
+        assert_eq!(
+            (s.min, s.p25, s.p75, s.max, s.mean),
+            (1.0, 2.0, 4.0, 5.0, 3.0)
+        );
     }
 }

@@ -355,10 +355,28 @@ pub fn run_on_plant(
                     let o = if i == 0 {
                         out
                     } else {
-                        command(model, s, plant, ctrl, ts, &ys[..ns], &ys[ns..], &mem, &mut w)?
+                        command(
+                            model,
+                            s,
+                            plant,
+                            ctrl,
+                            ts,
+                            &ys[..ns],
+                            &ys[ns..],
+                            &mem,
+                            &mut w,
+                        )?
                     };
                     n_held.copy_from_slice(&w.step.n);
-                    plant_xdot(plant.model, ps, ts, &ys[..ns], &n_held, &mut dbuf, &mut k[..ns]);
+                    plant_xdot(
+                        plant.model,
+                        ps,
+                        ts,
+                        &ys[..ns],
+                        &n_held,
+                        &mut dbuf,
+                        &mut k[..ns],
+                    );
                     k[ns..].copy_from_slice(&o.zdot[..nz]);
                     Ok::<(), SimError>(())
                 })?;
