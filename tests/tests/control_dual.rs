@@ -2,10 +2,12 @@
 //! that match central finite differences (what closed-loop linearization will rely on).
 
 use fathom_tests::reference::ReferenceTestbed;
-use verify::control::{AlphaUde, FeedbackLinearization, LawInput, ModelTerms, Structure};
+use verify::control::{
+    AccelRealization, AlphaUde, FeedbackLinearization, LawInput, ModelTerms, Structure,
+};
 use verify::model::VehicleModel;
 use verify::scalar::{Dual, Scalar};
-use verify::scenario::{AccelRealization, Uncontrolled};
+use verify::scenario::Uncontrolled;
 
 const N: usize = 8; // seeds: η (3), η̇ (3), ξ (2)
 

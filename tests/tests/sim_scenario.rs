@@ -1,7 +1,8 @@
 //! Scenario parsing: the paper's numbers, and refusal of bad scenarios with positions.
 
 use std::path::Path;
-use verify::scenario::{parse_str, AccelRealization, Allocation, Evaluation, Uncontrolled};
+use verify::control::{AccelRealization, FlConfig, UdeConfig};
+use verify::scenario::{parse_str, Allocation, Evaluation, Uncontrolled};
 
 fn paper() -> verify::scenario::Scenario {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.toml");
@@ -48,8 +49,11 @@ fn paper_toml_has_eq_27_to_31() {
             .collect::<Vec<_>>(),
         ["heave", "pitch"]
     );
-    let fl = &s.controllers[0];
-    assert_eq!((fl.name.as_str(), fl.kind.as_str()), ("fl", "fl"));
+    let fl_spec = &s.controllers[0];
+    assert_eq!((fl_spec.name.as_str(), fl_spec.kind.as_str()), ("fl", "fl"));
+    let fl = fl_spec
+        .config_as::<FlConfig>()
+        .expect("an FL configuration");
     assert_eq!(
         (
             fl.gains[0].k_p,
@@ -59,11 +63,15 @@ fn paper_toml_has_eq_27_to_31() {
         ),
         (1.0, 2.5, 1.0, 2.0)
     );
-    let ude = &s.controllers[1];
+    let ude_spec = &s.controllers[1];
     assert_eq!(
-        (ude.name.as_str(), ude.kind.as_str(), ude.acceleration),
-        ("alpha_ude", "alpha_ude", AccelRealization::Exact)
+        (ude_spec.name.as_str(), ude_spec.kind.as_str()),
+        ("alpha_ude", "alpha_ude")
     );
+    let ude = ude_spec
+        .config_as::<UdeConfig>()
+        .expect("an α-UDE configuration");
+    assert_eq!(ude.acceleration, AccelRealization::Exact);
     assert_eq!(
         (
             ude.gains[0].k_p,
@@ -121,6 +129,14 @@ fn bad_scenarios_are_refused() {
         (format!("{BASE}[[controller]]\ntype = \"pid\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\n"), "controller[0].type", 5),
         (format!("{BASE}{CTRL}[[controller]]\ntype = \"fl\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n"), "controller[1].name", 8),
         (format!("{BASE}controller_evaluation = \"sometimes\"\n{CTRL}"), "controller_evaluation", 4),
+        // Each controller reads its own table: keys of another controller type are unknown
+        // here, refused at the key.
+        (format!("{BASE}{CTRL}filter.heave = {{ tau_d = 2.5, alpha = 0.9 }}\n"), "controller[0].filter", 8),
+        (format!("{BASE}[[controller]]\ntype = \"fl\"\nacceleration = \"exact\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n"), "controller[0].acceleration", 6),
+        (format!("{BASE}[[controller]]\ntype = \"alpha_ude\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n"), "controller[0].filter", 4),
+        (format!("{BASE}[[controller]]\ntype = \"alpha_ude\"\nacceleration = \"filtered\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\nfilter.heave = {{ tau_d = 2.5, alpha = 0.9 }}\nfilter.pitch = {{ tau_d = 2.5, alpha = 0.0 }}\n"), "controller[0].filter.pitch.alpha", 10),
+        (format!("{BASE}[[controller]]\ntype = \"fl\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5, k_i = 0.1 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n"), "controller[0].k_i", 6),
+        (format!("{BASE}[[controller]]\ntype = 3\n"), "controller[0].type", 5),
     ];
     for (text, field, line) in cases {
         let e = err(&text);
@@ -134,7 +150,8 @@ fn bad_scenarios_are_refused() {
 fn negative_gains_are_accepted() {
     let text = format!("{BASE}[[controller]]\ntype = \"fl\"\ngains.heave = {{ k_p = -1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = -2.0 }}\n");
     let s = parse_str(&text, Path::new("ok.toml")).unwrap();
-    assert_eq!(s.controllers[0].gains[0].k_p, -1.0);
+    let fl = s.controllers[0].config_as::<FlConfig>().unwrap();
+    assert_eq!(fl.gains[0].k_p, -1.0);
 }
 
 #[test]

@@ -3,12 +3,52 @@
 //! dynamics are η̃̈ + k_d η̃̇ + k_p η̃ = 0 (Eq. 17); with a disturbance,
 //! η̃̈ + k_d η̃̇ + k_p η̃ = −d_acc, d_acc = (J M⁻¹ d)_C, hence the steady offset
 //! η̃_ss = −d_acc/k_p under a constant d.
+//!
+//! Scenario table (`type = "fl"`): `gains.<dof> = { k_p, k_d }` per controlled DOF, nothing
+//! else.
 
+use super::gains::{parse_gains, Gains, RawGains, RawPerDof};
 use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
-use super::{ControlError, ControlLaw, Controller, LawInput, LawOutput};
+use super::{
+    ControlError, ControlLaw, Controller, ControllerConfig, ControllerInfo, LawInput, LawOutput,
+};
 use crate::scalar::Scalar;
-use crate::scenario::ControllerSpec;
+use crate::scenario::{ControllerTable, ScenarioError};
 use crate::stability::spectrum::{pd_roots, DesignedPole, ModeKind};
+use serde::Deserialize;
+
+/// The FL controller's scenario configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlConfig {
+    /// Gains per controlled DOF, in the scenario's `controlled` order.
+    pub gains: Vec<Gains>,
+}
+
+/// The `[[controller]]` table of an FL controller as written.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFl {
+    gains: RawPerDof<RawGains>,
+}
+
+/// The registry's parser: `gains` per controlled DOF.
+pub fn parse(t: &ControllerTable<'_>) -> Result<Box<dyn ControllerConfig>, ScenarioError> {
+    let raw: RawFl = t.deserialize()?;
+    Ok(Box::new(FlConfig {
+        gains: parse_gains(t, &raw.gains)?,
+    }))
+}
+
+impl ControllerConfig for FlConfig {
+    fn build(&self, name: &str, structure: Structure) -> Box<dyn Controller> {
+        Box::new(FeedbackLinearization::new(
+            name.to_string(),
+            structure,
+            self.gains.iter().map(|g| g.k_p).collect(),
+            self.gains.iter().map(|g| g.k_d).collect(),
+        ))
+    }
+}
 
 /// The FL controller.
 #[derive(Clone, Debug)]
@@ -51,19 +91,7 @@ impl FeedbackLinearization {
     }
 }
 
-impl FeedbackLinearization {
-    /// The registry's constructor: gains per controlled DOF from the scenario.
-    pub fn from_spec(spec: &ControllerSpec, structure: Structure) -> Box<dyn Controller> {
-        Box::new(FeedbackLinearization::new(
-            spec.name.clone(),
-            structure,
-            spec.gains.iter().map(|g| g.k_p).collect(),
-            spec.gains.iter().map(|g| g.k_d).collect(),
-        ))
-    }
-}
-
-impl ControlLaw for FeedbackLinearization {
+impl ControllerInfo for FeedbackLinearization {
     fn name(&self) -> &str {
         &self.name
     }
@@ -99,6 +127,9 @@ impl ControlLaw for FeedbackLinearization {
         }
         out
     }
+}
+
+impl ControlLaw for FeedbackLinearization {
     fn evaluate<S: Scalar>(
         &self,
         inp: &LawInput<'_, S>,

@@ -2,15 +2,16 @@
 //! and the α-filter UDE (Eq. 18–24, [`ude`]), both on top of the exact partial feedback
 //! linearization of [`pfl`].
 //!
-//! A controller is one file that implements [`ControlLaw`]: its scenario configuration
-//! (built from its `[[controller]]` table by the function its [`registry`] line names), its
-//! continuous-state and memory counts and names, its law generic over
-//! [`crate::scalar::Scalar`], and its designed poles. The blanket impl turns every
-//! [`ControlLaw`] into the object-safe [`Controller`] the simulator and the linearization hold
-//! (`Box<dyn Controller>`); they call the law through [`LawScalar::evaluate`], which picks the
-//! instantiation for their scalar (`f64`, or the dual widths 0/8/16/32/64 of the
-//! linearization). Adding a controller is one new file plus one line in
-//! [`registry::CONTROLLERS`]. Nothing allocates per call.
+//! A controller is one file with: its typed scenario configuration ([`ControllerConfig`]) and
+//! the `parse` function that reads it from its own `[[controller]]` table (located errors,
+//! unknown keys refused; [`crate::scenario::ControllerTable`]); its metadata
+//! ([`ControllerInfo`]: label, structure, continuous-state and memory counts and names,
+//! designed poles); and its law generic over [`crate::scalar::Scalar`] ([`ControlLaw`]). The
+//! blanket impl turns every [`ControlLaw`] into the object-safe [`Controller`] the simulator and
+//! the linearization hold (`Box<dyn Controller>`), which adds only the scalar dispatch; they
+//! call the law through [`LawScalar::evaluate`], which picks the instantiation for their scalar
+//! (`f64`, or the dual widths 0/8/16/32/64 of the linearization). Adding a controller is one
+//! new file plus one line in [`registry::CONTROLLERS`]. Nothing allocates per call.
 //!
 //! A controller sees: positions η and inertial velocities η̇ = J(η)ν, the reference sample
 //! (η_d, η̇_d, η̈_d), the model terms M_θ, Λ and the fixed-speed thrusters' force τ_fix, and —
@@ -20,14 +21,16 @@
 //! estimate.
 
 pub mod fl;
+pub mod gains;
 pub mod pfl;
 pub mod registry;
 pub mod ude;
 
-pub use fl::FeedbackLinearization;
+pub use fl::{FeedbackLinearization, FlConfig};
+pub use gains::Gains;
 pub use pfl::{ModelTerms, Structure, MAX_DOF};
 pub use registry::{build, CONTROLLERS};
-pub use ude::AlphaUde;
+pub use ude::{AccelRealization, AlphaFilter, AlphaUde, UdeConfig};
 
 use crate::scalar::{Dual, Scalar};
 use crate::stability::spectrum::DesignedPole;
@@ -91,9 +94,30 @@ pub enum ControlError {
     SingularAccelerationLoop,
 }
 
-/// One controller: configuration, state layout, the law over any [`Scalar`], designed
-/// poles. Implement this (not [`Controller`], which every `ControlLaw` gets for free).
-pub trait ControlLaw: Send + Sync + std::fmt::Debug + 'static {
+/// `Any` for every type, so that a `dyn` [`ControllerConfig`] can be looked at as its own type
+/// ([`crate::scenario::ControllerSpec::config_as`]).
+pub trait AsAny: std::any::Any {
+    /// `self` as `dyn Any`.
+    fn as_any(&self) -> &dyn std::any::Any;
+}
+
+impl<T: std::any::Any> AsAny for T {
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
+
+/// A controller's typed scenario configuration, produced by its `parse` function (its
+/// [`registry`] line) from its `[[controller]]` table.
+pub trait ControllerConfig: AsAny + Send + Sync + std::fmt::Debug {
+    /// The controller, labelled `name`, on a model's PFL structure.
+    fn build(&self, name: &str, structure: Structure) -> Box<dyn Controller>;
+}
+
+/// What every controller tells about itself, whatever the scalar: label, structure, state
+/// layout, designed poles. Object-safe; the supertrait of both [`ControlLaw`] (implemented by
+/// each controller) and [`Controller`] (the face the simulator and the linearization hold).
+pub trait ControllerInfo: Send + Sync + std::fmt::Debug {
     /// Label (the scenario's `name`).
     fn name(&self) -> &str;
     /// The PFL structure.
@@ -101,10 +125,15 @@ pub trait ControlLaw: Send + Sync + std::fmt::Debug + 'static {
     /// Number of continuous controller states (integrated with the plant).
     fn n_states(&self) -> usize;
     /// Number of sampled memory entries (updated once per step by
-    /// [`ControlLaw::update_memory`]; only the discrete-time view has them).
+    /// [`ControllerInfo::update_memory`]; only the discrete-time view has them).
     fn n_memory(&self) -> usize;
     /// Does [`LawInput::accel_p`]/`accel_p0` have to be provided (at every evaluation)?
     fn needs_accel_map(&self) -> bool;
+    /// Does the law want the generalized force the thrusters actually achieve after
+    /// allocation, limits and thrust inversion ([`ControlLaw::achieved`])? Default: no.
+    fn uses_achieved_force(&self) -> bool {
+        false
+    }
     /// Names of the `n_states` controller states, e.g. `xi_heave`, `v_pitch`, given the
     /// model's DOF names.
     fn state_names(&self, dof_names: &[String]) -> Vec<String>;
@@ -114,10 +143,26 @@ pub trait ControlLaw: Send + Sync + std::fmt::Debug + 'static {
     /// nd, at the evaluation just used).
     fn update_memory(&self, plant_eta_ddot: &[f64], mem: &mut [f64]);
     /// The eigenvalues the design puts on the controlled DOFs (1/s): every
-    /// [`crate::stability::ModeKind::Designed`] pole (DOF by DOF, in `structure().controlled` order), then every
-    /// [`crate::stability::ModeKind::Filter`] pole, one per controller state beyond the plant's. `dof_names`:
-    /// the model's DOF names.
+    /// [`crate::stability::ModeKind::Designed`] pole (DOF by DOF, in `structure().controlled`
+    /// order), then every [`crate::stability::ModeKind::Filter`] pole, one per controller
+    /// state beyond the plant's. `dof_names`: the model's DOF names.
     fn designed_poles(&self, dof_names: &[String]) -> Vec<DesignedPole>;
+}
+
+/// What the control step knows after allocation and thrust inversion (slices in the model's
+/// DOF order): the generalized force the thrusters achieve, τ_ach = B T(n, V_a) (N, N·m,
+/// body frame; the controller's thrust model at the commanded speeds), and the model terms
+/// of the evaluation.
+#[derive(Clone, Copy, Debug)]
+pub struct Achieved<'a, S> {
+    /// τ_ach, nd.
+    pub tau: &'a [S],
+    pub terms: ModelTerms<'a, S>,
+}
+
+/// One controller: its law over any [`Scalar`] (the metadata is [`ControllerInfo`]).
+/// Implement this (not [`Controller`], which every `ControlLaw` gets for free).
+pub trait ControlLaw: ControllerInfo + 'static {
     /// Evaluate the law at (inputs, z, mem). `continuous`: the continuous-time view, in which
     /// a sampled realisation is replaced by its dt → 0 limit (memory ignored).
     fn evaluate<S: Scalar>(
@@ -127,169 +172,103 @@ pub trait ControlLaw: Send + Sync + std::fmt::Debug + 'static {
         mem: &[S],
         continuous: bool,
     ) -> Result<LawOutput<S>, ControlError>;
-}
-
-/// The object-safe face of a [`ControlLaw`] (blanket impl): the metadata, and the law
-/// instantiated for every scalar the workspace uses. Call the law through
-/// [`LawScalar::evaluate`] (generic code) rather than the `evaluate_*` methods.
-pub trait Controller: Send + Sync + std::fmt::Debug {
-    /// See [`ControlLaw::name`].
-    fn name(&self) -> &str;
-    /// See [`ControlLaw::structure`].
-    fn structure(&self) -> &Structure;
-    /// See [`ControlLaw::n_states`].
-    fn n_states(&self) -> usize;
-    /// See [`ControlLaw::n_memory`].
-    fn n_memory(&self) -> usize;
-    /// See [`ControlLaw::needs_accel_map`].
-    fn needs_accel_map(&self) -> bool;
-    /// See [`ControlLaw::state_names`].
-    fn state_names(&self, dof_names: &[String]) -> Vec<String>;
-    /// See [`ControlLaw::init`].
-    fn init(&self, eta_dot0: &[f64], z: &mut [f64], mem: &mut [f64]);
-    /// See [`ControlLaw::update_memory`].
-    fn update_memory(&self, plant_eta_ddot: &[f64], mem: &mut [f64]);
-    /// See [`ControlLaw::designed_poles`].
-    fn designed_poles(&self, dof_names: &[String]) -> Vec<DesignedPole>;
-    /// The law on `f64` (the simulator).
-    fn evaluate_f64(
+    /// After allocation and thrust inversion (only called when
+    /// [`ControllerInfo::uses_achieved_force`]): correct `out` (typically the derivative of
+    /// the controller states) for the force actually achieved. Default: nothing.
+    fn achieved<S: Scalar>(
         &self,
-        inp: &LawInput<'_, f64>,
-        z: &[f64],
-        mem: &[f64],
-        continuous: bool,
-    ) -> LawResult<f64>;
-    /// The law on `Dual<0>` (plain values inside the linearization).
-    fn evaluate_d0(
-        &self,
-        inp: &LawInput<'_, Dual<0>>,
-        z: &[Dual<0>],
-        mem: &[Dual<0>],
-        continuous: bool,
-    ) -> LawResult<Dual<0>>;
-    /// The law on `Dual<8>`.
-    fn evaluate_d8(
-        &self,
-        inp: &LawInput<'_, Dual<8>>,
-        z: &[Dual<8>],
-        mem: &[Dual<8>],
-        continuous: bool,
-    ) -> LawResult<Dual<8>>;
-    /// The law on `Dual<16>`.
-    fn evaluate_d16(
-        &self,
-        inp: &LawInput<'_, Dual<16>>,
-        z: &[Dual<16>],
-        mem: &[Dual<16>],
-        continuous: bool,
-    ) -> LawResult<Dual<16>>;
-    /// The law on `Dual<32>`.
-    fn evaluate_d32(
-        &self,
-        inp: &LawInput<'_, Dual<32>>,
-        z: &[Dual<32>],
-        mem: &[Dual<32>],
-        continuous: bool,
-    ) -> LawResult<Dual<32>>;
-    /// The law on `Dual<64>`.
-    fn evaluate_d64(
-        &self,
-        inp: &LawInput<'_, Dual<64>>,
-        z: &[Dual<64>],
-        mem: &[Dual<64>],
-        continuous: bool,
-    ) -> LawResult<Dual<64>>;
+        _achieved: &Achieved<'_, S>,
+        _out: &mut LawOutput<S>,
+    ) -> Result<(), ControlError> {
+        Ok(())
+    }
 }
 
 /// What a law evaluation returns.
 pub type LawResult<S> = Result<LawOutput<S>, ControlError>;
 
-impl<T: ControlLaw> Controller for T {
-    fn name(&self) -> &str {
-        ControlLaw::name(self)
-    }
-    fn structure(&self) -> &Structure {
-        ControlLaw::structure(self)
-    }
-    fn n_states(&self) -> usize {
-        ControlLaw::n_states(self)
-    }
-    fn n_memory(&self) -> usize {
-        ControlLaw::n_memory(self)
-    }
-    fn needs_accel_map(&self) -> bool {
-        ControlLaw::needs_accel_map(self)
-    }
-    fn state_names(&self, dof_names: &[String]) -> Vec<String> {
-        ControlLaw::state_names(self, dof_names)
-    }
-    fn init(&self, eta_dot0: &[f64], z: &mut [f64], mem: &mut [f64]) {
-        ControlLaw::init(self, eta_dot0, z, mem)
-    }
-    fn update_memory(&self, plant_eta_ddot: &[f64], mem: &mut [f64]) {
-        ControlLaw::update_memory(self, plant_eta_ddot, mem)
-    }
-    fn designed_poles(&self, dof_names: &[String]) -> Vec<DesignedPole> {
-        ControlLaw::designed_poles(self, dof_names)
-    }
-    fn evaluate_f64(
-        &self,
-        inp: &LawInput<'_, f64>,
-        z: &[f64],
-        mem: &[f64],
-        continuous: bool,
-    ) -> LawResult<f64> {
-        ControlLaw::evaluate(self, inp, z, mem, continuous)
-    }
-    fn evaluate_d0(
-        &self,
-        inp: &LawInput<'_, Dual<0>>,
-        z: &[Dual<0>],
-        mem: &[Dual<0>],
-        continuous: bool,
-    ) -> LawResult<Dual<0>> {
-        ControlLaw::evaluate(self, inp, z, mem, continuous)
-    }
-    fn evaluate_d8(
-        &self,
-        inp: &LawInput<'_, Dual<8>>,
-        z: &[Dual<8>],
-        mem: &[Dual<8>],
-        continuous: bool,
-    ) -> LawResult<Dual<8>> {
-        ControlLaw::evaluate(self, inp, z, mem, continuous)
-    }
-    fn evaluate_d16(
-        &self,
-        inp: &LawInput<'_, Dual<16>>,
-        z: &[Dual<16>],
-        mem: &[Dual<16>],
-        continuous: bool,
-    ) -> LawResult<Dual<16>> {
-        ControlLaw::evaluate(self, inp, z, mem, continuous)
-    }
-    fn evaluate_d32(
-        &self,
-        inp: &LawInput<'_, Dual<32>>,
-        z: &[Dual<32>],
-        mem: &[Dual<32>],
-        continuous: bool,
-    ) -> LawResult<Dual<32>> {
-        ControlLaw::evaluate(self, inp, z, mem, continuous)
-    }
-    fn evaluate_d64(
-        &self,
-        inp: &LawInput<'_, Dual<64>>,
-        z: &[Dual<64>],
-        mem: &[Dual<64>],
-        continuous: bool,
-    ) -> LawResult<Dual<64>> {
-        ControlLaw::evaluate(self, inp, z, mem, continuous)
-    }
+macro_rules! controller_face {
+    ($(($t:ty, $ev:ident, $ach:ident)),* $(,)?) => {
+        /// The object-safe face of a [`ControlLaw`] (blanket impl): the law and its
+        /// achieved-force correction instantiated for every scalar the workspace uses (`f64`,
+        /// the dual widths 0/8/16/32/64 of the linearization). Call them through
+        /// [`LawScalar`] (generic code) rather than by these names.
+        pub trait Controller: ControllerInfo {
+            $(
+                /// [`ControlLaw::evaluate`] on this scalar.
+                fn $ev(
+                    &self,
+                    inp: &LawInput<'_, $t>,
+                    z: &[$t],
+                    mem: &[$t],
+                    continuous: bool,
+                ) -> LawResult<$t>;
+                /// [`ControlLaw::achieved`] on this scalar.
+                fn $ach(
+                    &self,
+                    achieved: &Achieved<'_, $t>,
+                    out: &mut LawOutput<$t>,
+                ) -> Result<(), ControlError>;
+            )*
+        }
+
+        impl<T: ControlLaw> Controller for T {
+            $(
+                fn $ev(
+                    &self,
+                    inp: &LawInput<'_, $t>,
+                    z: &[$t],
+                    mem: &[$t],
+                    continuous: bool,
+                ) -> LawResult<$t> {
+                    ControlLaw::evaluate(self, inp, z, mem, continuous)
+                }
+                fn $ach(
+                    &self,
+                    achieved: &Achieved<'_, $t>,
+                    out: &mut LawOutput<$t>,
+                ) -> Result<(), ControlError> {
+                    ControlLaw::achieved(self, achieved, out)
+                }
+            )*
+        }
+
+        $(
+            impl LawScalar for $t {
+                #[inline]
+                fn evaluate(
+                    ctrl: &dyn Controller,
+                    inp: &LawInput<'_, Self>,
+                    z: &[Self],
+                    mem: &[Self],
+                    continuous: bool,
+                ) -> LawResult<Self> {
+                    ctrl.$ev(inp, z, mem, continuous)
+                }
+                #[inline]
+                fn achieved(
+                    ctrl: &dyn Controller,
+                    achieved: &Achieved<'_, Self>,
+                    out: &mut LawOutput<Self>,
+                ) -> Result<(), ControlError> {
+                    ctrl.$ach(achieved, out)
+                }
+            }
+        )*
+    };
 }
 
+controller_face!(
+    (f64, evaluate_f64, achieved_f64),
+    (Dual<0>, evaluate_d0, achieved_d0),
+    (Dual<8>, evaluate_d8, achieved_d8),
+    (Dual<16>, evaluate_d16, achieved_d16),
+    (Dual<32>, evaluate_d32, achieved_d32),
+    (Dual<64>, evaluate_d64, achieved_d64),
+);
+
 /// A scalar a `dyn Controller` can be evaluated on: dispatches to the matching
-/// instantiation of the generic law.
+/// instantiation of the generic law (impls generated with [`Controller`]).
 pub trait LawScalar: Scalar {
     /// `ctrl`'s law on this scalar type.
     fn evaluate(
@@ -299,30 +278,13 @@ pub trait LawScalar: Scalar {
         mem: &[Self],
         continuous: bool,
     ) -> LawResult<Self>;
+    /// `ctrl`'s achieved-force correction on this scalar type.
+    fn achieved(
+        ctrl: &dyn Controller,
+        achieved: &Achieved<'_, Self>,
+        out: &mut LawOutput<Self>,
+    ) -> Result<(), ControlError>;
 }
-
-macro_rules! law_scalar {
-    ($t:ty, $m:ident) => {
-        impl LawScalar for $t {
-            #[inline]
-            fn evaluate(
-                ctrl: &dyn Controller,
-                inp: &LawInput<'_, Self>,
-                z: &[Self],
-                mem: &[Self],
-                continuous: bool,
-            ) -> LawResult<Self> {
-                ctrl.$m(inp, z, mem, continuous)
-            }
-        }
-    };
-}
-law_scalar!(f64, evaluate_f64);
-law_scalar!(Dual<0>, evaluate_d0);
-law_scalar!(Dual<8>, evaluate_d8);
-law_scalar!(Dual<16>, evaluate_d16);
-law_scalar!(Dual<32>, evaluate_d32);
-law_scalar!(Dual<64>, evaluate_d64);
 
 /// Names `xi_<dof>` for the controlled DOFs (the integral-like states of the UDE family).
 pub fn controlled_state_names(prefix: &str, st: &Structure, dof_names: &[String]) -> Vec<String> {

@@ -1,18 +1,22 @@
-//! The controller registry: scenario `type` name → constructor. Adding a controller is one
-//! file implementing [`super::ControlLaw`] plus one line here.
+//! The controller registry: scenario `type` name → the controller's `parse` function, which
+//! reads and validates its own `[[controller]]` table into its typed
+//! [`super::ControllerConfig`] (which then builds the controller on a model's structure).
+//! Adding a controller is one file (config, `parse`, [`super::ControlLaw`]) plus one line
+//! here; see ARCHITECTURE.md and docs/guide/development.md for the recipe.
 
-use super::{AlphaUde, Controller, FeedbackLinearization, Structure};
-use crate::scenario::ControllerSpec;
+use super::{fl, ude, Controller, ControllerConfig, Structure};
+use crate::scenario::{ControllerSpec, ControllerTable, ScenarioError};
 
-/// Builds a controller from its validated scenario table on the scenario's PFL structure.
-pub type BuildFn = fn(&ControllerSpec, Structure) -> Box<dyn Controller>;
+/// Reads one `[[controller]]` table (without `name` and `type`) into the controller's
+/// configuration; errors are located (line, column, `controller[i].…` field).
+pub type ParseFn = fn(&ControllerTable<'_>) -> Result<Box<dyn ControllerConfig>, ScenarioError>;
 
-/// Every controller type a scenario can name, with its constructor.
-pub const CONTROLLERS: &[(&str, BuildFn)] = &[
+/// Every controller type a scenario can name, with its parser.
+pub const CONTROLLERS: &[(&str, ParseFn)] = &[
     // Feedback linearization, Eq. 15–16.
-    ("fl", FeedbackLinearization::from_spec),
+    ("fl", fl::parse),
     // α-filter UDE, Eq. 18–24.
-    ("alpha_ude", AlphaUde::from_spec),
+    ("alpha_ude", ude::parse),
 ];
 
 /// The registered type names, for error messages.
@@ -25,6 +29,6 @@ pub fn type_names() -> Vec<&'static str> {
 pub fn build(spec: &ControllerSpec, structure: Structure) -> Option<Box<dyn Controller>> {
     CONTROLLERS
         .iter()
-        .find(|(n, _)| *n == spec.kind)
-        .map(|(_, f)| f(spec, structure))
+        .any(|(n, _)| *n == spec.kind)
+        .then(|| spec.config.build(&spec.name, structure))
 }

@@ -31,15 +31,158 @@
 //!
 //! Controller state z = [ξ (nC); v (nC, `Filtered` only)]; memory = [η̈_C (nC,
 //! `PreviousStep` only)].
+//!
+//! # Scenario table (`type = "alpha_ude"`)
+//!
+//! `gains.<dof> = { k_p, k_d }` and `filter.<dof> = { tau_d, alpha }` per controlled DOF
+//! (τ_d > 0, α ≠ 0); `acceleration = "exact" | "previous_step" | "filtered"` (default
+//! `"exact"`), `tau_f` (> 0) with `"filtered"` only; `"previous_step"` needs
+//! `controller_evaluation = "zoh"`.
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
+use super::gains::{parse_gains, Gains, RawGains, RawPerDof};
 use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
-use super::{controlled_state_names, ControlError, ControlLaw, Controller, LawInput, LawOutput};
+use super::{
+    controlled_state_names, ControlError, ControlLaw, Controller, ControllerConfig, ControllerInfo,
+    LawInput, LawOutput,
+};
 use crate::scalar::{solve_in_place, Scalar};
-use crate::scenario::AccelRealization;
-use crate::scenario::ControllerSpec;
+use crate::scenario::{ControllerTable, Evaluation, ScenarioError};
 use crate::stability::spectrum::{assign, filtered_axis_poles, pd_roots, DesignedPole, ModeKind};
+use serde::Deserialize;
+use toml::Spanned;
+
+/// How the α-UDE obtains the inertial acceleration η̈.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AccelRealization {
+    /// An ideal accelerometer: the algebraic loop η̈ = plant(τ(η̈)) solved exactly. Default.
+    Exact,
+    /// The plant's η̈ at the previous controller evaluation (0 at the first).
+    PreviousStep,
+    /// Dirty derivative of η̇ with time constant `tau_f` (s): η̈ ≈ (η̇ − v)/τ_f, v̇ = (η̇ − v)/τ_f.
+    Filtered { tau_f: f64 },
+}
+
+/// α-filter parameters of one controlled DOF (Eq. 21, 31).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlphaFilter {
+    /// s, > 0.
+    pub tau_d: f64,
+    /// Non-zero (α = 1: classical first-order UDE).
+    pub alpha: f64,
+}
+
+/// The α-UDE's scenario configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UdeConfig {
+    /// Gains per controlled DOF, in the scenario's `controlled` order.
+    pub gains: Vec<Gains>,
+    /// α-filter per controlled DOF.
+    pub filter: Vec<AlphaFilter>,
+    pub acceleration: AccelRealization,
+}
+
+/// The `[[controller]]` table of an α-UDE as written.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawUde {
+    acceleration: Option<Spanned<String>>,
+    tau_f: Option<Spanned<f64>>,
+    gains: RawPerDof<RawGains>,
+    filter: Option<RawPerDof<RawFilter>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFilter {
+    tau_d: Spanned<f64>,
+    alpha: Spanned<f64>,
+}
+
+/// The registry's parser: gains, α-filter and acceleration realisation.
+pub fn parse(t: &ControllerTable<'_>) -> Result<Box<dyn ControllerConfig>, ScenarioError> {
+    let raw: RawUde = t.deserialize()?;
+    let gains = parse_gains(t, &raw.gains)?;
+    let Some(fl) = &raw.filter else {
+        return Err(t.err_here(
+            "filter",
+            "missing field `filter` (tau_d, alpha per controlled DOF)",
+        ));
+    };
+    let filter = t.per_dof(fl, "filter", |p, f| {
+        let tau_d = t.positive(&p.tau_d, &format!("{f}.tau_d"))?;
+        let alpha = t.finite(&p.alpha, &format!("{f}.alpha"))?;
+        if alpha == 0.0 {
+            return Err(t.err(
+                &p.alpha,
+                &format!("{f}.alpha"),
+                "alpha must be non-zero (the estimator divides by it)",
+            ));
+        }
+        Ok(AlphaFilter { tau_d, alpha })
+    })?;
+    let acceleration = match (&raw.acceleration, &raw.tau_f) {
+        (None, None) => AccelRealization::Exact,
+        (Some(a), tf) => match (a.get_ref().as_str(), tf) {
+            ("exact", None) => AccelRealization::Exact,
+            ("previous_step", None) => AccelRealization::PreviousStep,
+            ("filtered", Some(tf)) => AccelRealization::Filtered {
+                tau_f: t.positive(tf, "tau_f")?,
+            },
+            ("filtered", None) => {
+                return Err(t.err(a, "tau_f", "missing field `tau_f` for \"filtered\""))
+            }
+            ("exact" | "previous_step", Some(tf)) => {
+                return Err(t.err(
+                    tf,
+                    "tau_f",
+                    "`tau_f` applies to acceleration = \"filtered\" only",
+                ))
+            }
+            (o, _) => {
+                return Err(t.err(
+                    a,
+                    "acceleration",
+                    format!("unknown acceleration realisation `{o}` (expected \"exact\", \"previous_step\" or \"filtered\")"),
+                ))
+            }
+        },
+        (None, Some(tf)) => {
+            return Err(t.err(
+                tf,
+                "tau_f",
+                "`tau_f` applies to acceleration = \"filtered\" only",
+            ))
+        }
+    };
+    if t.evaluation == Evaluation::PerStage && acceleration == AccelRealization::PreviousStep {
+        let msg = "\"previous_step\" is a sampled realisation: use controller_evaluation = \"zoh\"";
+        return Err(match &raw.acceleration {
+            Some(a) => t.err(a, "acceleration", msg),
+            None => t.err_here("acceleration", msg),
+        });
+    }
+    Ok(Box::new(UdeConfig {
+        gains,
+        filter,
+        acceleration,
+    }))
+}
+
+impl ControllerConfig for UdeConfig {
+    fn build(&self, name: &str, structure: Structure) -> Box<dyn Controller> {
+        Box::new(AlphaUde::new(
+            name.to_string(),
+            structure,
+            self.gains.iter().map(|g| g.k_p).collect(),
+            self.gains.iter().map(|g| g.k_d).collect(),
+            self.filter.iter().map(|f| f.tau_d).collect(),
+            self.filter.iter().map(|f| f.alpha).collect(),
+            self.acceleration,
+        ))
+    }
+}
 
 /// The α-UDE controller.
 #[derive(Clone, Debug)]
@@ -186,23 +329,7 @@ impl AlphaUde {
     }
 }
 
-impl AlphaUde {
-    /// The registry's constructor: gains, α-filter and acceleration realisation from the
-    /// scenario.
-    pub fn from_spec(spec: &ControllerSpec, structure: Structure) -> Box<dyn Controller> {
-        Box::new(AlphaUde::new(
-            spec.name.clone(),
-            structure,
-            spec.gains.iter().map(|g| g.k_p).collect(),
-            spec.gains.iter().map(|g| g.k_d).collect(),
-            spec.filter.iter().map(|f| f.tau_d).collect(),
-            spec.filter.iter().map(|f| f.alpha).collect(),
-            spec.acceleration,
-        ))
-    }
-}
-
-impl ControlLaw for AlphaUde {
+impl ControllerInfo for AlphaUde {
     fn name(&self) -> &str {
         &self.name
     }
@@ -309,6 +436,9 @@ impl ControlLaw for AlphaUde {
         out.extend(filters);
         out
     }
+}
+
+impl ControlLaw for AlphaUde {
     /// In the continuous-time view the previous-step accelerometer is its dt → 0 limit, the
     /// exact one.
     fn evaluate<S: Scalar>(

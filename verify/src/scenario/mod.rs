@@ -41,7 +41,8 @@
 //! priority = { pitch = 100.0 }   # "qp" only: relative slack weights per DOF (default 1);
 //!                                # the DOF with the higher priority gives way last
 //!
-//! [[controller]]
+//! [[controller]]                 # read by the controller its `type` names (its own keys,
+//!                                # see `verify::control::fl`, `verify::control::ude`)
 //! name = "fl"                    # unique label (defaults to the type)
 //! type = "fl"                    # "fl" (Eq. 15–16) | "alpha_ude" (Eq. 18–24)
 //! gains.heave = { k_p = 1.0, k_d = 2.5 }   # Eq. 30, one per controlled DOF; any sign
@@ -71,13 +72,17 @@
 pub mod error;
 mod parse;
 pub mod signal;
+mod table;
 
 pub use error::{Pos, ScenarioError};
 pub use parse::{load, parse_str};
 pub use signal::{Disturbance, Reference, Segment};
+pub use table::ControllerTable;
 
+use crate::control::ControllerConfig;
 use model_spec::Dof;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// A value with the position and field path it was read from.
 #[derive(Clone, Debug, PartialEq)]
@@ -126,33 +131,6 @@ pub enum Allocation {
     Qp,
 }
 
-/// How the α-UDE obtains the inertial acceleration η̈.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum AccelRealization {
-    /// An ideal accelerometer: the algebraic loop η̈ = plant(τ(η̈)) solved exactly. Default.
-    Exact,
-    /// The plant's η̈ at the previous controller evaluation (0 at the first).
-    PreviousStep,
-    /// Dirty derivative of η̇ with time constant `tau_f` (s): η̈ ≈ (η̇ − v)/τ_f, v̇ = (η̇ − v)/τ_f.
-    Filtered { tau_f: f64 },
-}
-
-/// PD gains of one controlled DOF (Eq. 16, 30).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Gains {
-    pub k_p: f64,
-    pub k_d: f64,
-}
-
-/// α-filter parameters of one controlled DOF (Eq. 21, 31).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AlphaFilter {
-    /// s, > 0.
-    pub tau_d: f64,
-    /// Non-zero (α = 1: classical first-order UDE).
-    pub alpha: f64,
-}
-
 /// Longest accepted controller name.
 pub const MAX_CONTROLLER_NAME: usize = 64;
 
@@ -165,26 +143,33 @@ pub fn is_identifier(s: &str) -> bool {
         && s.len() <= MAX_CONTROLLER_NAME
 }
 
-/// One controller of a scenario.
-#[derive(Clone, Debug, PartialEq)]
+/// One controller of a scenario: its label and type, and the configuration its own
+/// `parse` function (its line in [`crate::control::CONTROLLERS`]) read from the
+/// `[[controller]]` table. The controller is built from it once the scenario is bound to a
+/// model (the PFL structure depends on the model): [`crate::control::build`].
+#[derive(Clone, Debug)]
 pub struct ControllerSpec {
     /// Unique label, an identifier (`[A-Za-z_][A-Za-z0-9_]*`, at most
     /// [`MAX_CONTROLLER_NAME`] characters: it names output files).
     pub name: String,
     /// The `type`: a name registered in [`crate::control::CONTROLLERS`].
     pub kind: String,
-    /// Gains per controlled DOF, in the order of [`Scenario::controlled`].
-    pub gains: Vec<Gains>,
-    /// α-filter per controlled DOF (α-UDE only; empty for FL).
-    pub filter: Vec<AlphaFilter>,
-    pub acceleration: AccelRealization,
+    /// The controller's own typed configuration (e.g. [`crate::control::fl::FlConfig`]).
+    pub config: Arc<dyn ControllerConfig>,
     /// Where the controller table starts.
     pub pos: Pos,
 }
 
+impl ControllerSpec {
+    /// The configuration as the controller's own type, if it is one.
+    pub fn config_as<T: ControllerConfig>(&self) -> Option<&T> {
+        self.config.as_any().downcast_ref::<T>()
+    }
+}
+
 /// A parsed, validated scenario (model-independent checks done; see
 /// [`Scenario::check_model`] for the model-dependent ones).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Scenario {
     pub file: PathBuf,
     pub name: String,

@@ -1,11 +1,14 @@
 //! TOML → [`Scenario`]: serde into span-carrying raw types, then validation.
 
-use super::error::{position, Pos, ScenarioError};
+use super::error::{Pos, ScenarioError};
 use super::signal::{Disturbance, Reference, Segment};
+use super::table::{ControllerTable, Ctx};
 use super::*;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
+use toml::de::DeValue;
 use toml::Spanned;
 
 type S<T> = Spanned<T>;
@@ -29,7 +32,8 @@ struct RawScenario {
     #[serde(default)]
     disturbance: BTreeMap<S<String>, S<RawDisturbance>>,
     thrusters: Option<S<RawThrusters>>,
-    controller: S<Vec<S<RawController>>>,
+    // `controller` is taken out of the document before this is deserialized: each
+    // `[[controller]]` table is read by its own controller (see `super::table`).
 }
 
 #[derive(Deserialize)]
@@ -60,32 +64,6 @@ struct RawThrusters {
     priority: BTreeMap<S<String>, S<f64>>,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawController {
-    name: Option<S<String>>,
-    #[serde(rename = "type")]
-    kind: S<String>,
-    acceleration: Option<S<String>>,
-    tau_f: Option<S<f64>>,
-    gains: S<BTreeMap<S<String>, S<RawGains>>>,
-    filter: Option<S<BTreeMap<S<String>, S<RawFilter>>>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawGains {
-    k_p: S<f64>,
-    k_d: S<f64>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawFilter {
-    tau_d: S<f64>,
-    alpha: S<f64>,
-}
-
 /// Read and validate the scenario file at `path`.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     // The one reader of Fathom's input files: regular files up to 16 MiB (a FIFO would block
@@ -100,88 +78,19 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     parse_str(&text, path)
 }
 
-struct Ctx<'a> {
-    text: &'a str,
-    file: &'a Path,
-}
-
-impl Ctx<'_> {
-    fn pos<T>(&self, s: &S<T>) -> Pos {
-        position(self.text, s.span().start)
-    }
-    fn err<T>(&self, at: &S<T>, field: &str, msg: impl Into<String>) -> ScenarioError {
-        let p = self.pos(at);
-        ScenarioError {
-            file: self.file.to_path_buf(),
-            line: p.line,
-            column: p.column,
-            field: field.to_string(),
-            message: msg.into(),
-        }
-    }
-    fn finite(&self, v: &S<f64>, field: &str) -> Result<f64, ScenarioError> {
-        let x = *v.get_ref();
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(v, field, format!("must be a finite number, got {x}")))
-        }
-    }
-    fn positive(&self, v: &S<f64>, field: &str) -> Result<f64, ScenarioError> {
-        let x = self.finite(v, field)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(self.err(v, field, format!("must be > 0, got {x}")))
-        }
-    }
-    fn located<T>(&self, at: &S<impl Sized>, field: String, value: T) -> Located<T> {
-        let p = position(self.text, at.span().start);
-        Located {
-            value,
-            pos: p,
-            field,
-        }
-    }
-    fn dof(&self, name: &S<String>, field: &str) -> Result<Dof, ScenarioError> {
-        Dof::from_name(name.get_ref()).ok_or_else(|| {
-            self.err(
-                name,
-                field,
-                format!(
-                    "unknown DOF `{}` (expected one of {})",
-                    name.get_ref(),
-                    model_spec::DOF_NAMES.join(", ")
-                ),
-            )
-        })
-    }
-}
-
 fn is_state_name(s: &str) -> bool {
     model_spec::POSITION_NAMES.contains(&s) || model_spec::VELOCITY_LETTERS.contains(&s)
 }
 
-/// Field name quoted in a serde message such as "missing field `duration`".
-fn quoted(msg: &str) -> String {
-    let mut it = msg.split('`');
-    it.next();
-    it.next().unwrap_or("").to_string()
-}
-
 /// Parse and validate scenario text; `file` is used in error messages.
 pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
-    let raw: RawScenario = toml::from_str(text).map_err(|e| {
-        let p = e.span().map_or(Pos::default(), |s| position(text, s.start));
-        ScenarioError {
-            file: file.to_path_buf(),
-            line: p.line,
-            column: p.column,
-            field: quoted(e.message()),
-            message: e.message().trim().to_string(),
-        }
-    })?;
     let cx = Ctx { text, file };
+    let doc = toml::de::DeTable::parse(text).map_err(|e| cx.serde_err(&e, ""))?;
+    let doc_span = doc.span();
+    let mut root = doc.into_inner();
+    let controller = root.remove("controller");
+    let raw = RawScenario::deserialize(toml::de::Deserializer::from(Spanned::new(doc_span, root)))
+        .map_err(|e| cx.serde_err(&e, ""))?;
 
     let duration = cx.positive(&raw.duration, "duration")?;
     let step = cx.positive(&raw.step, "step")?;
@@ -425,155 +334,7 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
         }
     }
 
-    let mut controllers: Vec<ControllerSpec> = Vec::new();
-    if raw.controller.get_ref().is_empty() {
-        return Err(cx.err(
-            &raw.controller,
-            "controller",
-            "at least one [[controller]] is needed",
-        ));
-    }
-    for (i, c) in raw.controller.get_ref().iter().enumerate() {
-        let base = format!("controller[{i}]");
-        let rc = c.get_ref();
-        let kind = rc.kind.get_ref().clone();
-        if !crate::control::CONTROLLERS.iter().any(|(n, _)| *n == kind) {
-            let known: Vec<String> = crate::control::registry::type_names()
-                .iter()
-                .map(|n| format!("\"{n}\""))
-                .collect();
-            return Err(cx.err(
-                &rc.kind,
-                &format!("{base}.type"),
-                format!(
-                    "unknown controller type `{kind}` (expected {})",
-                    or_list(&known)
-                ),
-            ));
-        }
-        let name = rc
-            .name
-            .as_ref()
-            .map_or_else(|| rc.kind.get_ref().clone(), |n| n.get_ref().clone());
-        if !is_identifier(&name) {
-            let at = rc.name.as_ref().map_or(cx.pos(&rc.kind), |n| cx.pos(n));
-            return Err(ScenarioError {
-                file: file.to_path_buf(),
-                line: at.line,
-                column: at.column,
-                field: format!("{base}.name"),
-                message: format!(
-                    "controller name `{name}` is not an identifier ([A-Za-z_][A-Za-z0-9_]*, at most {MAX_CONTROLLER_NAME} characters; it names output files)"
-                ),
-            });
-        }
-        if controllers.iter().any(|x| x.name == name) {
-            let at = rc.name.as_ref().map_or(cx.pos(c), |n| cx.pos(n));
-            return Err(ScenarioError {
-                file: file.to_path_buf(),
-                line: at.line,
-                column: at.column,
-                field: format!("{base}.name"),
-                message: format!("two controllers named `{name}`"),
-            });
-        }
-        let gains = per_dof(
-            &cx,
-            &rc.gains,
-            &format!("{base}.gains"),
-            &controlled,
-            |g, f| {
-                Ok(Gains {
-                    k_p: cx.finite(&g.k_p, &format!("{f}.k_p"))?,
-                    k_d: cx.finite(&g.k_d, &format!("{f}.k_d"))?,
-                })
-            },
-        )?;
-        let filter = match (kind.as_str(), &rc.filter) {
-            ("alpha_ude", Some(fl)) => {
-                per_dof(&cx, fl, &format!("{base}.filter"), &controlled, |p, f| {
-                    let tau_d = cx.positive(&p.tau_d, &format!("{f}.tau_d"))?;
-                    let alpha = cx.finite(&p.alpha, &format!("{f}.alpha"))?;
-                    if alpha == 0.0 {
-                        return Err(cx.err(
-                            &p.alpha,
-                            &format!("{f}.alpha"),
-                            "alpha must be non-zero (the estimator divides by it)",
-                        ));
-                    }
-                    Ok(AlphaFilter { tau_d, alpha })
-                })?
-            }
-            ("alpha_ude", None) => {
-                return Err(cx.err(
-                    c,
-                    &format!("{base}.filter"),
-                    "missing field `filter` (tau_d, alpha per controlled DOF)",
-                ))
-            }
-            (_, Some(fl)) => {
-                return Err(cx.err(
-                    fl,
-                    &format!("{base}.filter"),
-                    "an \"fl\" controller has no filter",
-                ))
-            }
-            (_, None) => Vec::new(),
-        };
-        let acceleration = match (&rc.acceleration, &rc.tau_f) {
-            (None, None) => AccelRealization::Exact,
-            (Some(a), tf) => {
-                if kind != "alpha_ude" {
-                    return Err(cx.err(
-                        a,
-                        &format!("{base}.acceleration"),
-                        "an \"fl\" controller does not use the acceleration",
-                    ));
-                }
-                match (a.get_ref().as_str(), tf) {
-                    ("exact", None) => AccelRealization::Exact,
-                    ("previous_step", None) => AccelRealization::PreviousStep,
-                    ("filtered", Some(t)) => AccelRealization::Filtered { tau_f: cx.positive(t, &format!("{base}.tau_f"))? },
-                    ("filtered", None) => return Err(cx.err(a, &format!("{base}.tau_f"), "missing field `tau_f` for \"filtered\"")),
-                    ("exact" | "previous_step", Some(t)) => {
-                        return Err(cx.err(t, &format!("{base}.tau_f"), "`tau_f` applies to acceleration = \"filtered\" only"))
-                    }
-                    (o, _) => {
-                        return Err(cx.err(
-                            a,
-                            &format!("{base}.acceleration"),
-                            format!("unknown acceleration realisation `{o}` (expected \"exact\", \"previous_step\" or \"filtered\")"),
-                        ))
-                    }
-                }
-            }
-            (None, Some(t)) => {
-                return Err(cx.err(
-                    t,
-                    &format!("{base}.tau_f"),
-                    "`tau_f` applies to acceleration = \"filtered\" only",
-                ))
-            }
-        };
-        if evaluation == Evaluation::PerStage && acceleration == AccelRealization::PreviousStep {
-            let a = rc.acceleration.as_ref().map_or(cx.pos(c), |a| cx.pos(a));
-            return Err(ScenarioError {
-                file: file.to_path_buf(),
-                line: a.line,
-                column: a.column,
-                field: format!("{base}.acceleration"),
-                message: "\"previous_step\" is a sampled realisation: use controller_evaluation = \"zoh\"".into(),
-            });
-        }
-        controllers.push(ControllerSpec {
-            name,
-            kind,
-            gains,
-            filter,
-            acceleration,
-            pos: cx.pos(c),
-        });
-    }
+    let controllers = controllers(&cx, controller, &controlled, evaluation)?;
 
     Ok(Scenario {
         file: file.to_path_buf(),
@@ -605,38 +366,112 @@ fn or_list(items: &[String]) -> String {
     }
 }
 
-/// One entry per controlled DOF (in `controlled` order) from a `{dof = {...}}` table: unknown
-/// or uncontrolled DOFs and missing ones are errors.
-fn per_dof<R, T>(
+/// The `[[controller]]` tables: `type` and `name` are read here, everything else by the
+/// registered controller's own `parse` (see [`crate::control::registry`]).
+fn controllers(
     cx: &Ctx<'_>,
-    table: &S<BTreeMap<S<String>, S<R>>>,
-    base: &str,
+    value: Option<Spanned<DeValue<'_>>>,
     controlled: &[Located<Dof>],
-    mut conv: impl FnMut(&R, &str) -> Result<T, ScenarioError>,
-) -> Result<Vec<T>, ScenarioError> {
-    for k in table.get_ref().keys() {
-        let f = format!("{base}.{}", k.get_ref());
-        let d = cx.dof(k, &f)?;
-        if !controlled.iter().any(|c| c.value == d) {
-            return Err(cx.err(k, &f, format!("DOF `{}` is not in `controlled`", d.name())));
-        }
+    evaluation: Evaluation,
+) -> Result<Vec<ControllerSpec>, ScenarioError> {
+    let start = Pos { line: 1, column: 1 };
+    let Some(value) = value else {
+        return Err(cx.err_at(start, "controller", "missing field `controller`"));
+    };
+    let DeValue::Array(items) = value.get_ref() else {
+        return Err(cx.err(
+            &value,
+            "controller",
+            "`controller` must be an array of tables ([[controller]])",
+        ));
+    };
+    if items.is_empty() {
+        return Err(cx.err(
+            &value,
+            "controller",
+            "at least one [[controller]] is needed",
+        ));
     }
-    let mut out = Vec::with_capacity(controlled.len());
-    for c in controlled {
-        let name = c.value.name();
-        let f = format!("{base}.{name}");
-        let (_, v) = table
-            .get_ref()
+    let mut out: Vec<ControllerSpec> = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let base = format!("controller[{i}]");
+        let DeValue::Table(table) = item.get_ref() else {
+            return Err(cx.err(item, &base, "each [[controller]] entry must be a table"));
+        };
+        let mut table = table.clone();
+        let string =
+            |v: &Spanned<DeValue<'_>>, key: &str| -> Result<Spanned<String>, ScenarioError> {
+                match v.get_ref() {
+                    DeValue::String(s) => Ok(Spanned::new(v.span(), s.to_string())),
+                    o => Err(cx.err(
+                        v,
+                        &format!("{base}.{key}"),
+                        format!("invalid type: {}, expected a string", o.type_str()),
+                    )),
+                }
+            };
+        let Some(kind_v) = table.remove("type") else {
+            return Err(cx.err(item, &format!("{base}.type"), "missing field `type`"));
+        };
+        let kind = string(&kind_v, "type")?;
+        let name_s = match table.remove("name") {
+            Some(v) => Some(string(&v, "name")?),
+            None => None,
+        };
+        let Some(&(_, parse)) = crate::control::CONTROLLERS
             .iter()
-            .find(|(k, _)| k.get_ref() == name)
-            .ok_or_else(|| {
-                cx.err(
-                    table,
-                    &f,
-                    format!("missing entry for controlled DOF `{name}`"),
-                )
-            })?;
-        out.push(conv(v.get_ref(), &f)?);
+            .find(|(n, _)| *n == kind.get_ref())
+        else {
+            let known: Vec<String> = crate::control::registry::type_names()
+                .iter()
+                .map(|n| format!("\"{n}\""))
+                .collect();
+            return Err(cx.err(
+                &kind,
+                &format!("{base}.type"),
+                format!(
+                    "unknown controller type `{}` (expected {})",
+                    kind.get_ref(),
+                    or_list(&known)
+                ),
+            ));
+        };
+        let name = name_s
+            .as_ref()
+            .map_or_else(|| kind.get_ref().clone(), |n| n.get_ref().clone());
+        if !is_identifier(&name) {
+            let at = name_s.as_ref().map_or(cx.pos(&kind), |n| cx.pos(n));
+            return Err(cx.err_at(
+                at,
+                &format!("{base}.name"),
+                format!(
+                    "controller name `{name}` is not an identifier ([A-Za-z_][A-Za-z0-9_]*, at most {MAX_CONTROLLER_NAME} characters; it names output files)"
+                ),
+            ));
+        }
+        if out.iter().any(|x| x.name == name) {
+            let at = name_s.as_ref().map_or(cx.pos(item), |n| cx.pos(n));
+            return Err(cx.err_at(
+                at,
+                &format!("{base}.name"),
+                format!("two controllers named `{name}`"),
+            ));
+        }
+        let own = ControllerTable {
+            value: Spanned::new(item.span(), DeValue::Table(table)),
+            cx,
+            base,
+            pos: cx.pos(item),
+            controlled,
+            evaluation,
+        };
+        let config = parse(&own)?;
+        out.push(ControllerSpec {
+            name,
+            kind: kind.into_inner(),
+            config: Arc::from(config),
+            pos: own.pos,
+        });
     }
     Ok(out)
 }

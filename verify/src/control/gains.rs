@@ -1,0 +1,41 @@
+//! PD gains per controlled DOF (Eq. 16, 30), as the PD-based controllers read them from their
+//! `[[controller]]` table: `gains.<dof> = { k_p = …, k_d = … }`, one entry per controlled DOF,
+//! finite, of either sign (stability is checked elsewhere).
+
+use crate::scenario::{ControllerTable, ScenarioError};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// A `{dof = {...}}` table as it is deserialized (spans kept for located errors).
+pub type RawPerDof<R> = Spanned<BTreeMap<Spanned<String>, Spanned<R>>>;
+
+/// PD gains of one controlled DOF (Eq. 16, 30).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gains {
+    /// k_p, 1/s².
+    pub k_p: f64,
+    /// k_d, 1/s.
+    pub k_d: f64,
+}
+
+/// `gains.<dof>` as written.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGains {
+    k_p: Spanned<f64>,
+    k_d: Spanned<f64>,
+}
+
+/// The gains per controlled DOF (scenario order) from `gains` (relative field `gains`).
+pub fn parse_gains(
+    t: &ControllerTable<'_>,
+    raw: &RawPerDof<RawGains>,
+) -> Result<Vec<Gains>, ScenarioError> {
+    t.per_dof(raw, "gains", |g, f| {
+        Ok(Gains {
+            k_p: t.finite(&g.k_p, &format!("{f}.k_p"))?,
+            k_d: t.finite(&g.k_d, &format!("{f}.k_d"))?,
+        })
+    })
+}
