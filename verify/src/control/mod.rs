@@ -30,7 +30,7 @@ pub use fl::{FeedbackLinearization, FlConfig};
 pub use gains::Gains;
 pub use pfl::{ModelTerms, Structure, MAX_DOF};
 pub use registry::{build, CONTROLLERS};
-pub use ude::{AccelRealization, AlphaFilter, AlphaUde, UdeConfig};
+pub use ude::{AccelRealization, AlphaFilter, AlphaUde, AntiWindup, UdeConfig};
 
 use crate::scalar::{Dual, Scalar};
 use crate::stability::spectrum::DesignedPole;
@@ -157,6 +157,9 @@ pub trait ControllerInfo: Send + Sync + std::fmt::Debug {
 pub struct Achieved<'a, S> {
     /// τ_ach, nd.
     pub tau: &'a [S],
+    /// The plant's η̈ under τ_ach and the disturbance (the accelerometer's reading, nd), when
+    /// the law reads an accelerometer ([`ControllerInfo::needs_accel_map`]); else empty.
+    pub eta_ddot: &'a [S],
     pub terms: ModelTerms<'a, S>,
 }
 

@@ -37,15 +37,16 @@
 //! `gains.<dof> = { k_p, k_d }` and `filter.<dof> = { tau_d, alpha }` per controlled DOF
 //! (τ_d > 0, α ≠ 0); `acceleration = "exact" | "previous_step" | "filtered"` (default
 //! `"exact"`), `tau_f` (> 0) with `"filtered"` only; `"previous_step"` needs
-//! `controller_evaluation = "zoh"`.
+//! `controller_evaluation = "zoh"`; `anti_windup = false | true | "achieved_force" |
+//! "conditional"` (default false; the exact accelerometer only, see [`AntiWindup`]).
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::gains::{parse_gains, Gains, RawGains, RawPerDof};
 use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
 use super::{
-    controlled_state_names, ControlError, ControlLaw, Controller, ControllerConfig, ControllerInfo,
-    LawInput, LawOutput,
+    controlled_state_names, Achieved, ControlError, ControlLaw, Controller, ControllerConfig,
+    ControllerInfo, LawInput, LawOutput,
 };
 use crate::scalar::{solve_in_place, Scalar};
 use crate::scenario::{ControllerTable, Evaluation, ScenarioError};
@@ -73,6 +74,29 @@ pub struct AlphaFilter {
     pub alpha: f64,
 }
 
+/// What the α-UDE's estimator is driven by when the thrusters cannot deliver the demand
+/// (scenario key `anti_windup`; docs/guide/saturation.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AntiWindup {
+    /// The demanded force (the paper's law): ξ̇ = U. `anti_windup = false` (default).
+    #[default]
+    Off,
+    /// The achieved force: ξ̇ = U + δ_C with δ = M_θ⁻¹ (τ_ach − τ_dem), the acceleration the
+    /// allocation, limits and thrust inversion took away (0 when the demand is met).
+    /// `anti_windup = true` or `"achieved_force"`.
+    AchievedForce,
+    /// Conditional integration: on an axis where the demand is not met (|δ_i| above
+    /// [`SATURATED`]) the estimator's integral part c₂(η̇ − ξ) is held (ξ̇_i = η̈_i, the
+    /// accelerometer under the achieved force); elsewhere ξ̇ = U. `anti_windup =
+    /// "conditional"`.
+    Conditional,
+}
+
+/// An axis counts as saturated for [`AntiWindup::Conditional`] when the acceleration the
+/// allocation failed to deliver exceeds this (m/s² or rad/s²; the thrust inversion's
+/// round-off is ~1e-12).
+pub const SATURATED: f64 = 1e-6;
+
 /// The α-UDE's scenario configuration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UdeConfig {
@@ -81,6 +105,7 @@ pub struct UdeConfig {
     /// α-filter per controlled DOF.
     pub filter: Vec<AlphaFilter>,
     pub acceleration: AccelRealization,
+    pub anti_windup: AntiWindup,
 }
 
 /// The `[[controller]]` table of an α-UDE as written.
@@ -91,6 +116,7 @@ struct RawUde {
     tau_f: Option<Spanned<f64>>,
     gains: RawPerDof<RawGains>,
     filter: Option<RawPerDof<RawFilter>>,
+    anti_windup: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Deserialize)]
@@ -163,24 +189,55 @@ pub fn parse(t: &ControllerTable<'_>) -> Result<Box<dyn ControllerConfig>, Scena
             None => t.err_here("acceleration", msg),
         });
     }
+    let anti_windup = match &raw.anti_windup {
+        None => AntiWindup::Off,
+        Some(v) => {
+            let aw = match v.get_ref() {
+                toml::Value::Boolean(false) => AntiWindup::Off,
+                toml::Value::Boolean(true) => AntiWindup::AchievedForce,
+                toml::Value::String(s) if s == "off" => AntiWindup::Off,
+                toml::Value::String(s) if s == "achieved_force" => AntiWindup::AchievedForce,
+                toml::Value::String(s) if s == "conditional" => AntiWindup::Conditional,
+                o => {
+                    return Err(t.err(
+                        v,
+                        "anti_windup",
+                        format!("unknown anti-windup `{o}` (expected true, false, \"achieved_force\", \"conditional\" or \"off\")"),
+                    ))
+                }
+            };
+            if aw != AntiWindup::Off && acceleration != AccelRealization::Exact {
+                return Err(t.err(
+                    v,
+                    "anti_windup",
+                    "anti-windup is implemented for acceleration = \"exact\" only",
+                ));
+            }
+            aw
+        }
+    };
     Ok(Box::new(UdeConfig {
         gains,
         filter,
         acceleration,
+        anti_windup,
     }))
 }
 
 impl ControllerConfig for UdeConfig {
     fn build(&self, name: &str, structure: Structure) -> Box<dyn Controller> {
-        Box::new(AlphaUde::new(
-            name.to_string(),
-            structure,
-            self.gains.iter().map(|g| g.k_p).collect(),
-            self.gains.iter().map(|g| g.k_d).collect(),
-            self.filter.iter().map(|f| f.tau_d).collect(),
-            self.filter.iter().map(|f| f.alpha).collect(),
-            self.acceleration,
-        ))
+        Box::new(
+            AlphaUde::new(
+                name.to_string(),
+                structure,
+                self.gains.iter().map(|g| g.k_p).collect(),
+                self.gains.iter().map(|g| g.k_d).collect(),
+                self.filter.iter().map(|f| f.tau_d).collect(),
+                self.filter.iter().map(|f| f.alpha).collect(),
+                self.acceleration,
+            )
+            .with_anti_windup(self.anti_windup),
+        )
     }
 }
 
@@ -196,9 +253,12 @@ pub struct AlphaUde {
     /// α per controlled DOF.
     pub alpha: Vec<f64>,
     pub acceleration: AccelRealization,
+    /// What drives the estimator under saturation ([`AntiWindup`]; `Off` by default).
+    pub anti_windup: AntiWindup,
 }
 
 impl AlphaUde {
+    /// The controller with `anti_windup` off (see [`AlphaUde::with_anti_windup`]).
     pub fn new(
         name: String,
         structure: Structure,
@@ -216,7 +276,14 @@ impl AlphaUde {
             tau_d,
             alpha,
             acceleration,
+            anti_windup: AntiWindup::Off,
         }
+    }
+
+    /// The same controller with the anti-windup `aw` (implemented for the exact accelerometer).
+    pub fn with_anti_windup(mut self, aw: AntiWindup) -> Self {
+        self.anti_windup = aw;
+        self
     }
 
     fn c1(&self, i: usize) -> f64 {
@@ -355,6 +422,9 @@ impl ControllerInfo for AlphaUde {
     fn needs_accel_map(&self) -> bool {
         !matches!(self.acceleration, AccelRealization::Filtered { .. })
     }
+    fn uses_achieved_force(&self) -> bool {
+        self.anti_windup != AntiWindup::Off
+    }
     fn state_names(&self, dof_names: &[String]) -> Vec<String> {
         let mut out = controlled_state_names("xi", &self.structure, dof_names);
         if let AccelRealization::Filtered { .. } = self.acceleration {
@@ -453,5 +523,45 @@ impl ControlLaw for AlphaUde {
             a => a,
         };
         self.evaluate_with(acceleration, inp, z, mem)
+    }
+    /// Anti-windup (docs/guide/saturation.md): δ = M_θ⁻¹ (τ_ach − τ_dem) is the acceleration
+    /// the allocation, limits and thrust inversion did not deliver (all nd rows, τ_dem the
+    /// force the law realised). With the exact accelerometer the law read η̈ under τ_dem, so
+    /// the estimator d̂ = G_f (η̈ − a) driven by the achieved a_ach = a + δ needs only the
+    /// integrator corrected: ξ̇_C = U + δ_C (achieved force), or ξ̇_i = η̈_i where |δ_i| >
+    /// [`SATURATED`] (conditional integration: c₂(η̇ − ξ) held).
+    fn achieved<S: Scalar>(
+        &self,
+        ach: &Achieved<'_, S>,
+        out: &mut LawOutput<S>,
+    ) -> Result<(), ControlError> {
+        if self.anti_windup == AntiWindup::Off {
+            return Ok(());
+        }
+        let st = &self.structure;
+        let nd = st.nd;
+        let mut m = [[S::zero(); MAX_DOF]; MAX_DOF];
+        let mut delta = [S::zero(); MAX_DOF];
+        for r in 0..nd {
+            for c in 0..nd {
+                m[r][c] = ach.terms.m_theta[r * nd + c];
+            }
+            delta[r] = ach.tau[r] - out.tau_total[r];
+        }
+        if !solve_in_place(nd, &mut m, &mut delta) {
+            return Err(ControlError::SingularUncontrolled);
+        }
+        for (i, &c) in st.controlled.iter().enumerate() {
+            match self.anti_windup {
+                AntiWindup::Off => {}
+                AntiWindup::AchievedForce => out.zdot[i] += delta[c],
+                AntiWindup::Conditional => {
+                    if delta[c].value().abs() > SATURATED {
+                        out.zdot[i] = ach.eta_ddot[c];
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 }

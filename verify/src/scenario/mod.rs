@@ -56,6 +56,9 @@
 //! gains.pitch = { k_p = 1.0, k_d = 2.0 }
 //! filter.heave = { tau_d = 2.5, alpha = 0.9 }   # Eq. 31, tau_d > 0, alpha != 0
 //! filter.pitch = { tau_d = 2.5, alpha = 0.85 }
+//! anti_windup = false            # true | "achieved_force": estimator driven by the achieved
+//!                                # force B·T; "conditional": its integral held while
+//!                                # saturated (exact accelerometer only)
 //! ```
 //!
 //! Reference values are SI (m, rad). A controlled DOF without a reference tracks 0.

@@ -17,6 +17,11 @@
 //! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`invert_thrust`], warm-started).
 //! 6. With a sampled memory: the plant's η̈ = P τ_plant + p₀ under these speeds, τ_plant from
 //!    the plant's thrust at the plant's inflow.
+//! 7. Anti-windup only ([`crate::control::ControllerInfo::uses_achieved_force`]): the force
+//!    the thrusters achieve, τ_ach = B T(n, V_a) (controller's model, commanded speeds), and
+//!    the accelerometer under it, P τ_ach + p₀, go back to the law
+//!    ([`crate::control::ControlLaw::achieved`]), which corrects its state derivative
+//!    ([`achieved_force`]). Simulator and linearization both pass here.
 //!
 //! How a scalar carries a model term is the one thing that differs ([`StepScalar`]): `f64`
 //! takes the value and never calls a generated Jacobian; a dual number lifts g(x) with its
@@ -27,7 +32,9 @@
 
 use super::setup::Setup;
 use crate::allocation::{model_limits, Allocation, Allocator};
-use crate::control::{ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms};
+use crate::control::{
+    Achieved, ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms,
+};
 use crate::inversion::{invert_thrust, InversionError};
 use crate::model::VehicleModel;
 use crate::scalar::Dual;
@@ -177,6 +184,8 @@ pub struct StepWork<S> {
     demand: Vec<S>,
     t_free: Vec<S>,
     tau_plant: Vec<S>,
+    tau_ach: Vec<S>,
+    acc_ach: Vec<S>,
     /// M_θ at x (nd×nd).
     pub m_theta: Vec<S>,
     /// Inflow of the controller's model at x (nt), m/s.
@@ -228,6 +237,8 @@ impl<S: StepScalar> StepWork<S> {
             demand: zs(nd),
             t_free: zs(setup.free_thrusters.len()),
             tau_plant: zs(nd),
+            tau_ach: zs(nd),
+            acc_ach: zs(nd),
             m_theta: zs(nd * nd),
             va: z(nt),
             n: zs(nt),
@@ -307,7 +318,7 @@ pub fn step<S: StepScalar>(
     }
     // 3. The law.
     let map = ctrl.needs_accel_map();
-    let out = {
+    let mut out = {
         let inp = LawInput {
             eta: &x[..nd],
             eta_dot: &w.eta_dot,
@@ -389,7 +400,59 @@ pub fn step<S: StepScalar>(
     if ctrl.n_memory() > 0 {
         plant_acceleration(models, s, x, w);
     }
+    // 7. The achieved force back to an anti-windup law.
+    if ctrl.uses_achieved_force() {
+        achieved_force(lm, s, ctrl, need_map, &mut out, w)?;
+    }
     Ok(out)
+}
+
+/// Step 7: τ_ach = B T_k(n_k, V_a,k) over all thrusters (controller's model; on duals T_k
+/// carries ∂T/∂n ∂n + ∂T/∂V_a ∂V_a), the accelerometer P τ_ach + p₀ (+ P d) when the map was
+/// built, then the law's [`crate::control::ControlLaw::achieved`] correction of `out`.
+fn achieved_force<S: StepScalar>(
+    lm: &dyn VehicleModel,
+    s: &Setup,
+    ctrl: &dyn Controller,
+    have_map: bool,
+    out: &mut LawOutput<S>,
+    w: &mut StepWork<S>,
+) -> Result<(), StepError> {
+    let (nd, nt) = (s.nd, s.nt);
+    for v in w.tau_ach.iter_mut() {
+        *v = S::zero();
+    }
+    for k in 0..nt {
+        let tk = if S::DERIVATIVES {
+            let (dtdn, dtdva) = lm.dthrust(k, w.n[k].value(), w.va[k]);
+            S::combine(w.thrust[k], &[(dtdn, w.n[k]), (dtdva, w.va_s[k])])
+        } else {
+            S::cst(w.thrust[k])
+        };
+        for i in 0..nd {
+            w.tau_ach[i] += tk * s.b[i * nt + k];
+        }
+    }
+    if have_map {
+        for i in 0..nd {
+            let mut a = w.accel_p0[i];
+            for j in 0..nd {
+                a += w.accel_p[i * nd + j] * w.tau_ach[j];
+            }
+            w.acc_ach[i] = a;
+        }
+    }
+    let ach = Achieved {
+        tau: &w.tau_ach,
+        eta_ddot: if have_map { &w.acc_ach } else { &[] },
+        terms: ModelTerms {
+            m_theta: &w.m_theta,
+            lambda: &w.lambda,
+            tau_fixed: &w.tau_fixed,
+        },
+    };
+    S::achieved(ctrl, &ach, out)?;
+    Ok(())
 }
 
 /// Row `i` of a row-major matrix with `cols` columns, or `&[]` if it was not evaluated.
