@@ -3,21 +3,29 @@
 //! --seed S] [--plot FILE.svg]`: linearize the closed loop at its trim and check the
 //! eigenvalues against the designed spectrum (see [`crate::stability`]).
 //!
-//! Exit 0 when every analysed controller passes (every controlled mode has Re λ < −M and is
-//! within T·(1 + |λ_d|) of its designed pole; with `--discrete` also |z| < exp(−M dt) for the
-//! sampled loop); 1 otherwise (the failing modes are named); 2 on bad input or when the trim
-//! or linearization cannot be computed.
+//! Exit 0 when every analysed controller passes: every eigenvalue except the proven free
+//! integrators is judged ([`crate::stability::judged`]); every controlled mode has Re λ < −M
+//! and is within T·(1 + |λ_d|) of its designed pole (a repeated root as a cluster: its mean
+//! within the tolerance, its spread within the m-th-root bound of
+//! [`crate::stability::cluster`]); every other mode has Re λ < −M_u (`--margin-uncontrolled`,
+//! default 0); with `--discrete` also |z| < exp(−M dt), exp(−M_u dt) for the sampled loop.
+//! 1 otherwise (the failing modes are named); 2 on bad input or when the trim or
+//! linearization cannot be computed.
 //!
 //! `--sweep` / `--monte-carlo`: the grid of [`crate::stability::sweep::grid`] or N samples of
 //! plant parameters perturbed by ±PCT % (controller on the nominal model); exit 0 when every
-//! case is stable (Re λ < −M on the controlled modes; the design match is reported, not
-//! required, since a perturbed plant moves the poles), 1 otherwise. The two cannot be
+//! case is stable (Re λ < −M on the controlled modes, Re λ < −M_u on every other judged mode;
+//! the design match is reported, not required, since a perturbed plant moves the poles), 1
+//! otherwise. The two cannot be
 //! combined (bad input, exit 2): run them as two commands. N is at most [`MAX_MONTE_CARLO`].
 //!
 //! JSON (`--json`): one controller as `{"trim", "modes", "spectral_abscissa", "stable", …}`
 //! ([`crate::stability::report`]); several as an object keyed by controller name. Sweeps:
 //! `{"cases": n, "controllers": {name: {"worst_spectral_abscissa", "worst_case",
-//! "max_design_error", "n_stable", "n_errors", "first_error"}}, "stable"}`. Every form also
+//! "worst_mode": {"kind", "dof"}, "worst_modes": [mode of the worst case, with its kind],
+//! "max_design_error", "n_stable", "n_errors", "first_error", "samples": [{"case",
+//! "spectral_abscissa", "controlled_abscissa", "stable"} or {"case", "error"}]}},
+//! "stable"}` (the spectral abscissae over every judged mode). Every form also
 //! carries `"verdict"` ([`crate::verdict::Verdict::to_json`]), so a controller may not be
 //! named `verdict` when several are analysed.
 
@@ -50,6 +58,10 @@ pub struct StabilityArgs {
     /// Stability margin M: controlled modes need Re λ < −M (1/s).
     #[arg(long, default_value_t = 0.0)]
     pub margin: f64,
+    /// Margin M_u of every other judged mode (uncontrolled): Re λ < −M_u (1/s). Default 0
+    /// (asymptotically stable); only proven free integrators are exempt.
+    #[arg(long, default_value_t = 0.0, value_name = "M_U")]
+    pub margin_uncontrolled: f64,
     /// Relative+absolute tolerance of the designed-pole match.
     #[arg(long, default_value_t = 1e-6)]
     pub tol: f64,
@@ -95,10 +107,56 @@ fn ensure_finite_analysis(a: &crate::stability::analysis::Analysis) -> Result<()
     ensure_finite(&q("spectral abscissa"), &[], &[a.spectral_abscissa])
 }
 
+/// The summary of a controller's worst case.
+fn worst_summary<'r>(
+    results: &'r [sweep::CaseResult],
+    w: &sweep::Worst,
+) -> Option<&'r sweep::CaseSummary> {
+    results
+        .iter()
+        .find(|r| r.case == w.case && r.controller == w.controller)
+        .and_then(|r| r.outcome.as_ref().ok())
+}
+
+/// " (uncontrolled surge)": the kind and DOF of the worst case's abscissa mode.
+fn worst_mode_text(results: &[sweep::CaseResult], w: &sweep::Worst) -> String {
+    worst_summary(results, w)
+        .and_then(|s| s.abscissa_mode.as_ref())
+        .map(|(k, d)| format!(" ({} {d})", k.as_str()))
+        .unwrap_or_default()
+}
+
+/// Each case's abscissa over every judged mode for one controller, in case order.
+fn samples_json(
+    results: &[sweep::CaseResult],
+    cases: &[Case],
+    controller: &str,
+) -> serde_json::Value {
+    results
+        .iter()
+        .filter(|r| r.controller == controller)
+        .map(|r| match &r.outcome {
+            Ok(s) => serde_json::json!({
+                "case": cases[r.case].label,
+                "spectral_abscissa": s.spectral_abscissa,
+                "controlled_abscissa": s.controlled_abscissa,
+                "stable": s.stable,
+            }),
+            Err(e) => serde_json::json!({ "case": cases[r.case].label, "error": e }),
+        })
+        .collect()
+}
+
 /// Run `fathom stability`.
 pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
-    if !args.margin.is_finite() || !args.tol.is_finite() || args.tol < 0.0 {
-        return Err("--margin and --tol must be finite (and --tol >= 0)".into());
+    if !args.margin.is_finite()
+        || !args.margin_uncontrolled.is_finite()
+        || !args.tol.is_finite()
+        || args.tol < 0.0
+    {
+        return Err(
+            "--margin, --margin-uncontrolled and --tol must be finite (and --tol >= 0)".into(),
+        );
     }
     if !args.uncertainty.is_finite() || !(0.0..100.0).contains(&args.uncertainty) {
         return Err("--uncertainty must be in [0, 100) percent".into());
@@ -142,6 +200,7 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
     };
     let criteria = Criteria {
         margin: args.margin,
+        margin_uncontrolled: args.margin_uncontrolled,
         tol: args.tol,
         discrete: args.discrete,
     };
@@ -231,11 +290,12 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
             });
             verdict.require(w.n_stable == w.n_cases, || {
                 format!(
-                    "controller `{}`: stable in {} of {} cases; worst spectral abscissa {} 1/s at {}",
+                    "controller `{}`: stable in {} of {} cases; worst spectral abscissa {} 1/s{} at {}",
                     w.controller,
                     w.n_stable,
                     w.n_cases,
                     fmt::fixed(w.spectral_abscissa, 6),
+                    worst_mode_text(&results, w),
                     w.label
                 )
             });
@@ -249,8 +309,8 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
                 for w in &worst {
                     let _ = writeln!(
                         out,
-                        "  {}: worst spectral abscissa {} 1/s at {}; max |λ − λ_designed| {:.3e} 1/s; stable {}/{}; errors {}",
-                        w.controller, fmt::fixed(w.spectral_abscissa, 6), w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_errors
+                        "  {}: worst spectral abscissa (every judged mode) {} 1/s{} at {}; max |λ − λ_designed| {:.3e} 1/s; stable {}/{}; errors {}",
+                        w.controller, fmt::fixed(w.spectral_abscissa, 6), worst_mode_text(&results, w), w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_errors
                     );
                     let case = &cases[w.case];
                     if !case.params.is_empty() {
@@ -278,6 +338,9 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
                             serde_json::json!({
                                 "worst_spectral_abscissa": w.spectral_abscissa,
                                 "worst_case": w.label,
+                                "worst_mode": worst_summary(&results, w).and_then(|s| s.abscissa_mode.as_ref()).map(|(k, d)| serde_json::json!({"kind": k, "dof": d})),
+                                "worst_modes": worst_summary(&results, w).map(|s| s.modes.clone()).unwrap_or_default(),
+                                "samples": samples_json(&results, &cases, &w.controller),
                                 "max_design_error": w.max_design_error,
                                 "n_cases": w.n_cases,
                                 "n_stable": w.n_stable,

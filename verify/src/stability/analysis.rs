@@ -2,8 +2,10 @@
 //! designed spectrum, verdict; and the sampled loop's discrete-time view.
 
 use super::closed_loop::{ClosedLoop, Trim};
+use super::cluster::{clusters, Cluster};
 use super::eigen::eigenvalues;
-use super::spectrum::{match_modes, DesignedPole, Mode, ModeKind};
+use super::judged;
+use super::spectrum::{match_modes, mode, DesignedPole, Mode, ModeKind};
 use super::StabilityError;
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -13,9 +15,13 @@ use serde::Serialize;
 pub struct Criteria {
     /// Every controlled mode must have Re λ < −margin (1/s). Default 0.
     pub margin: f64,
+    /// Every other judged mode (uncontrolled; everything but proven free integrators) must
+    /// have Re λ < −margin_uncontrolled (1/s). Default 0: asymptotically stable.
+    pub margin_uncontrolled: f64,
     /// … and |λ − λ_designed| ≤ tol·(1 + |λ_designed|). Default 1e-6.
     pub tol: f64,
-    /// Also require the sampled loop's controlled eigenvalues |z| < exp(−margin·dt).
+    /// Also require the sampled loop's judged eigenvalues |z| < exp(−margin·dt) (controlled)
+    /// and |z| < exp(−margin_uncontrolled·dt) (the others).
     pub discrete: bool,
 }
 
@@ -23,6 +29,7 @@ impl Default for Criteria {
     fn default() -> Self {
         Criteria {
             margin: 0.0,
+            margin_uncontrolled: 0.0,
             tol: 1e-6,
             discrete: false,
         }
@@ -51,9 +58,13 @@ pub struct DiscreteView {
     /// Step, s.
     pub dt: f64,
     pub modes: Vec<DiscreteMode>,
-    /// max |z| over the controlled modes.
+    /// max |z| over the judged modes (every eigenvalue of Φ except the proven free
+    /// integrators' 1, see [`super::judged`]).
     pub spectral_radius: f64,
-    /// Every controlled |z| < exp(−margin·dt).
+    /// max |z| over the controlled modes.
+    pub controlled_spectral_radius: f64,
+    /// Every controlled |z| < exp(−margin·dt) and every other judged |z| <
+    /// exp(−margin_uncontrolled·dt).
     pub stable: bool,
     /// The one-step map's Jacobian.
     pub jacobian: DMatrix<f64>,
@@ -69,15 +80,23 @@ pub struct Analysis {
     pub trim: Trim,
     /// A = ∂F/∂X at the trim.
     pub a: DMatrix<f64>,
-    /// Eigenvalues of A (sorted by real part).
+    /// Eigenvalues of A (sorted by real part): those of A without the proven free
+    /// integrators, and one exact 0 per free integrator ([`super::judged`]).
     pub eigenvalues: Vec<(f64, f64)>,
     /// Matched modes, in the order designed, filter, uncontrolled, free integrator.
     pub modes: Vec<Mode>,
-    /// max Re λ over the controlled (designed and filter) modes.
+    /// Repeated designed roots, judged as clusters ([`super::cluster`]).
+    pub clusters: Vec<Cluster>,
+    /// max Re λ over every judged mode (all but the proven free integrators).
     pub spectral_abscissa: f64,
+    /// The judged mode with the largest real part (kind and DOF), if any.
+    pub abscissa_mode: Option<(ModeKind, String)>,
+    /// max Re λ over the controlled (designed and filter) modes.
+    pub controlled_abscissa: f64,
     /// max Re λ over the uncontrolled modes (free integrators excluded), −∞ if none.
     pub uncontrolled_abscissa: f64,
-    /// Every controlled mode has Re λ < −margin.
+    /// Every controlled mode has Re λ < −margin and every other judged mode
+    /// Re λ < −margin_uncontrolled.
     pub stable: bool,
     /// Every controlled mode is within the tolerance of its designed pole.
     pub matches_design: bool,
@@ -87,7 +106,7 @@ pub struct Analysis {
     pub pass: bool,
     /// Why it does not pass (one line per failing mode).
     pub failures: Vec<String>,
-    /// Notes that do not fail the verdict (e.g. an unstable uncontrolled mode).
+    /// Notes that do not fail the verdict.
     pub warnings: Vec<String>,
 }
 
@@ -96,6 +115,7 @@ pub fn designed_poles(
     cl: &ClosedLoop<'_>,
     a: &DMatrix<f64>,
     trim: &Trim,
+    free_integrators: &[usize],
 ) -> Result<Vec<DesignedPole>, StabilityError> {
     let s = &cl.setup;
     let st = cl.law.structure();
@@ -134,7 +154,7 @@ pub fn designed_poles(
             .collect::<Vec<_>>()
             .join("+");
         let mut ev = eigenvalues(&block)?;
-        for _ in &trim.free_integrators {
+        for _ in free_integrators {
             let nearest = (0..ev.len())
                 .min_by(|&a, &b| ev[a].0.hypot(ev[a].1).total_cmp(&ev[b].0.hypot(ev[b].1)));
             if let Some(k) = nearest {
@@ -149,7 +169,7 @@ pub fn designed_poles(
                 dof: label.clone(),
             });
         }
-        for &p in &trim.free_integrators {
+        for &p in free_integrators {
             out.push(DesignedPole {
                 re: 0.0,
                 im: 0.0,
@@ -182,36 +202,80 @@ fn cexp(re: f64, im: f64, dt: f64) -> (f64, f64) {
 }
 
 /// Trim, linearize, compute eigenvalues, match and judge.
+///
+/// Judged: every eigenvalue of A except the proven free integrators ([`judged`]): the
+/// controlled modes (designed, filter) need Re λ < −margin and must match the design (simple
+/// roots one by one, repeated roots as clusters, [`super::cluster`]); every other mode needs
+/// Re λ < −margin_uncontrolled.
 pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, StabilityError> {
     let trim = cl.trim()?;
     let mut warm = trim.speeds.clone();
     let (_, a) = cl.jacobian(&trim.state, &mut warm)?;
-    let ev = eigenvalues(&a)?;
-    let designed = designed_poles(cl, &a, &trim)?;
-    let modes = match_modes(&ev, &designed);
+    // Free integrators proven at the trim (a subset of those the trim excluded).
+    let free = judged::free_integrators(&a, &trim.free_integrators);
+    let a_judged = judged::reduced(&a, &free);
+    let ev_judged = eigenvalues(&a_judged)?;
+    let designed = designed_poles(cl, &a, &trim, &free)?;
+    let judged_designed: Vec<DesignedPole> = designed
+        .iter()
+        .filter(|p| p.kind != ModeKind::FreeIntegrator)
+        .cloned()
+        .collect();
+    let mut modes = match_modes(&ev_judged, &judged_designed);
+    for p in designed
+        .iter()
+        .filter(|p| p.kind == ModeKind::FreeIntegrator)
+    {
+        modes.push(mode((0.0, 0.0), p));
+    }
+    let mut ev = ev_judged.clone();
+    ev.extend(free.iter().map(|_| (0.0, 0.0)));
+    ev.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let groups = clusters(&modes, criteria.tol, a_judged.nrows(), a_judged.norm());
+    let in_cluster = |i: usize| groups.iter().any(|c| c.members.contains(&i));
     let mut failures = Vec::new();
-    let mut warnings = Vec::new();
+    let warnings = Vec::new();
     let mut abscissa = f64::NEG_INFINITY;
+    let mut abscissa_mode = None;
+    let mut controlled = f64::NEG_INFINITY;
     let mut unc = f64::NEG_INFINITY;
     let (mut stable, mut matches) = (true, true);
-    for m in &modes {
+    for (i, m) in modes.iter().enumerate() {
+        if m.kind == ModeKind::FreeIntegrator {
+            continue;
+        }
         let name = format!(
             "{} {} mode (designed {})",
             m.dof,
             m.kind.as_str(),
             fmt_c(m.designed_re, m.designed_im)
         );
-        if m.kind.is_controlled() {
-            abscissa = abscissa.max(m.re);
-            if m.re >= -criteria.margin || m.re.is_nan() {
-                stable = false;
-                failures.push(format!(
-                    "{name}: Re λ = {:.6} is not below −M = {} (λ = {})",
-                    m.re,
-                    -criteria.margin + 0.0,
-                    fmt_c(m.re, m.im)
-                ));
-            }
+        if m.re > abscissa || m.re.is_nan() || abscissa_mode.is_none() {
+            abscissa = if m.re.is_nan() { f64::NAN } else { m.re };
+            abscissa_mode = Some((m.kind, m.dof.clone()));
+        }
+        let margin = if m.kind.is_controlled() {
+            controlled = controlled.max(m.re);
+            criteria.margin
+        } else {
+            unc = unc.max(m.re);
+            criteria.margin_uncontrolled
+        };
+        if m.re >= -margin || m.re.is_nan() {
+            stable = false;
+            let flag = if m.kind.is_controlled() {
+                "--margin"
+            } else {
+                "--margin-uncontrolled"
+            };
+            failures.push(format!(
+                "{name}: Re λ = {:.6} is not below −{} ({flag}; λ = {})",
+                m.re,
+                margin + 0.0,
+                fmt_c(m.re, m.im)
+            ));
+        }
+        if m.kind.is_controlled() && !in_cluster(i) {
             let lim = criteria.tol * (1.0 + m.designed_re.hypot(m.designed_im));
             if m.error > lim || m.error.is_nan() {
                 matches = false;
@@ -222,14 +286,35 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
                     lim
                 ));
             }
-        } else if m.kind == ModeKind::Uncontrolled {
-            unc = unc.max(m.re);
-            if m.re >= 0.0 {
-                warnings.push(format!(
-                    "{name}: the uncontrolled mode is not stable (λ = {})",
-                    fmt_c(m.re, m.im)
-                ));
-            }
+        }
+    }
+    for c in &groups {
+        let what = format!(
+            "{} root {} (×{}, {})",
+            if c.multiplicity == 2 {
+                "double"
+            } else {
+                "repeated"
+            },
+            fmt_c(c.designed_re, c.designed_im),
+            c.multiplicity,
+            c.dofs
+        );
+        if !(c.mean_error <= c.mean_limit) {
+            matches = false;
+            failures.push(format!(
+                "{what}: the mean of its eigenvalues {} differs by {:.3e} (> {:.1e})",
+                fmt_c(c.mean_re, c.mean_im),
+                c.mean_error,
+                c.mean_limit
+            ));
+        }
+        if !(c.spread <= c.spread_limit) {
+            matches = false;
+            failures.push(format!(
+                "{what}: its eigenvalues spread {:.3e} from it, more than the m-th-root bound {:.1e}",
+                c.spread, c.spread_limit
+            ));
         }
     }
     let discrete = discrete_view(cl, &trim, &designed, criteria).map_err(|e| e.to_string());
@@ -238,17 +323,17 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
         match &discrete {
             Ok(d) if !d.stable => {
                 pass = false;
-                for m in d.modes.iter().filter(|m| {
-                    m.kind.is_controlled()
-                        && (m.abs >= (-criteria.margin * d.dt).exp() || m.abs.is_nan())
-                }) {
-                    failures.push(format!(
-                        "sampled loop: {} {} mode |z| = {:.9} is not < {:.9}",
-                        m.dof,
-                        m.kind.as_str(),
-                        m.abs,
-                        (-criteria.margin * d.dt).exp()
-                    ));
+                for m in &d.modes {
+                    let lim = discrete_limit(m.kind, criteria, d.dt);
+                    if m.kind != ModeKind::FreeIntegrator && (m.abs >= lim || m.abs.is_nan()) {
+                        failures.push(format!(
+                            "sampled loop: {} {} mode |z| = {:.9} is not < {:.9}",
+                            m.dof,
+                            m.kind.as_str(),
+                            m.abs,
+                            lim
+                        ));
+                    }
                 }
             }
             Err(e) => {
@@ -266,7 +351,10 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
         a,
         eigenvalues: ev,
         modes,
+        clusters: groups,
         spectral_abscissa: abscissa,
+        abscissa_mode,
+        controlled_abscissa: controlled,
         uncontrolled_abscissa: unc,
         stable,
         matches_design: matches,
@@ -277,8 +365,20 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
     })
 }
 
+/// The bound on |z| of a judged mode of the sampled loop: exp(−margin·dt) for a controlled
+/// mode, exp(−margin_uncontrolled·dt) for the others.
+fn discrete_limit(kind: ModeKind, criteria: &Criteria, dt: f64) -> f64 {
+    let m = if kind.is_controlled() {
+        criteria.margin
+    } else {
+        criteria.margin_uncontrolled
+    };
+    (-m * dt).exp()
+}
+
 /// The one-step map's eigenvalues at the trim, matched to exp(λ_designed dt) (memory entries
-/// to 0, a one-step delay).
+/// to 0, a one-step delay). The free integrators (the eigenvalue 1) are proven from the
+/// columns of Φ − I ([`judged`]); every other eigenvalue is judged.
 pub fn discrete_view(
     cl: &ClosedLoop<'_>,
     trim: &Trim,
@@ -289,15 +389,30 @@ pub fn discrete_view(
     let y = cl.discrete_state(trim);
     let mut warm = trim.speeds.clone();
     let (_, phi) = cl.step_jacobian(&y, &mut warm)?;
-    let ev = eigenvalues(&phi)?;
+    let candidates: Vec<usize> = designed
+        .iter()
+        .filter(|p| p.kind == ModeKind::FreeIntegrator)
+        .filter_map(|p| cl.setup.state_names.iter().position(|n| *n == p.dof))
+        .collect();
+    let free = judged::free_integrators(&judged::minus_identity(&phi), &candidates);
+    let ev = eigenvalues(&judged::reduced(&phi, &free))?;
     let mut dd: Vec<DesignedPole> = designed
         .iter()
+        .filter(|p| {
+            p.kind != ModeKind::FreeIntegrator
+                || !free.iter().any(|&f| cl.setup.state_names[f] == p.dof)
+        })
         .map(|p| {
             let (re, im) = cexp(p.re, p.im, dt);
             DesignedPole {
                 re,
                 im,
-                kind: p.kind,
+                // A free position not proven free in Φ is judged as uncontrolled.
+                kind: if p.kind == ModeKind::FreeIntegrator {
+                    ModeKind::Uncontrolled
+                } else {
+                    p.kind
+                },
                 dof: p.dof.clone(),
             }
         })
@@ -312,7 +427,7 @@ pub fn discrete_view(
             });
         }
     }
-    let modes: Vec<DiscreteMode> = match_modes(&ev, &dd)
+    let mut modes: Vec<DiscreteMode> = match_modes(&ev, &dd)
         .into_iter()
         .map(|m| DiscreteMode {
             re: m.re,
@@ -325,20 +440,30 @@ pub fn discrete_view(
             error: m.error,
         })
         .collect();
-    let rho = modes
-        .iter()
+    for &f in &free {
+        modes.push(DiscreteMode {
+            re: 1.0,
+            im: 0.0,
+            abs: 1.0,
+            designed_re: 1.0,
+            designed_im: 0.0,
+            kind: ModeKind::FreeIntegrator,
+            dof: cl.setup.state_names[f].clone(),
+            error: 0.0,
+        });
+    }
+    let judged = || modes.iter().filter(|m| m.kind != ModeKind::FreeIntegrator);
+    let rho = judged().map(|m| m.abs).fold(0.0, f64::max);
+    let rho_c = judged()
         .filter(|m| m.kind.is_controlled())
         .map(|m| m.abs)
         .fold(0.0, f64::max);
-    let lim = (-criteria.margin * dt).exp();
-    let stable = modes
-        .iter()
-        .filter(|m| m.kind.is_controlled())
-        .all(|m| m.abs < lim);
+    let stable = judged().all(|m| m.abs < discrete_limit(m.kind, criteria, dt));
     Ok(DiscreteView {
         dt,
         modes,
         spectral_radius: rho,
+        controlled_spectral_radius: rho_c,
         stable,
         jacobian: phi,
     })

@@ -19,13 +19,16 @@
 //! (nalgebra's Schur form; [`eigen::eigenvalues_faer`] cross-checks) and matches them to the
 //! designed spectrum ([`spectrum`]: the roots of s² + k_d s + k_p per controlled DOF, Eq. 17/25;
 //! −1/τ_d per controlled DOF for the α-UDE, Eq. 26; the uncontrolled surge mode and the free x
-//! integrator). [`discrete`] is the sampled loop's one-step map; [`sweep`] the operating-point
+//! integrator). Every eigenvalue is judged except the free integrators proven from A's columns
+//! ([`judged`]); repeated designed roots are matched as clusters ([`cluster`]). [`discrete`] is the sampled loop's one-step map; [`sweep`] the operating-point
 //! grid and the Monte Carlo over plant-parameter uncertainty.
 
 pub mod analysis;
 pub mod closed_loop;
+pub mod cluster;
 pub mod discrete;
 pub mod eigen;
+pub mod judged;
 pub mod operating;
 pub mod params;
 pub mod report;

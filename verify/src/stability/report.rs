@@ -4,11 +4,15 @@
 //! `{"trim": {"state": {name: value}, "speeds": {thruster: rev/s}, "thrusts": {thruster: N},
 //!   "derivative": {name: value}, "free_integrators": [name], "iterations": k,
 //!   "residual": r}, "modes": [{"re", "im", "designed_re", "designed_im", "kind", "dof",
-//!   "damping", "natural_frequency", "error"}], "spectral_abscissa": a,
-//!   "uncontrolled_abscissa": b, "stable": bool, "matches_design": bool, "pass": bool,
-//!   "failures": [..], "warnings": [..], "discrete": {"dt", "spectral_radius", "stable",
-//!   "modes": [{"re", "im", "abs", "designed_re", "designed_im", "kind", "dof", "error"}]}
-//!   (or {"error": msg})}`.
+//!   "damping", "natural_frequency", "error"}], "clusters": [{"designed_re", "designed_im",
+//!   "multiplicity", "dofs", "mean_re", "mean_im", "mean_error", "mean_limit", "spread",
+//!   "spread_limit"}], "spectral_abscissa": a (every judged mode), "abscissa_mode": {"kind",
+//!   "dof"}, "controlled_abscissa": c, "uncontrolled_abscissa": b, "stable": bool,
+//!   "matches_design": bool, "pass": bool, "failures": [..], "warnings": [..],
+//!   "discrete": {"dt", "spectral_radius" (judged modes), "controlled_spectral_radius",
+//!   "stable", "modes": [{"re", "im", "abs", "designed_re", "designed_im", "kind", "dof",
+//!   "error"}]} (or {"error": msg})}`. `uncontrolled_abscissa` is null when there is no
+//!   uncontrolled mode, `abscissa_mode` when there is no judged mode.
 //! Several controllers: an object keyed by controller name, each of that form.
 
 use super::analysis::Analysis;
@@ -31,6 +35,7 @@ pub fn to_json(a: &Analysis) -> Value {
         Ok(d) => json!({
             "dt": d.dt,
             "spectral_radius": d.spectral_radius,
+            "controlled_spectral_radius": d.controlled_spectral_radius,
             "stable": d.stable,
             "modes": d.modes,
         }),
@@ -47,7 +52,10 @@ pub fn to_json(a: &Analysis) -> Value {
             "residual": a.trim.residual,
         },
         "modes": a.modes,
+        "clusters": a.clusters,
         "spectral_abscissa": a.spectral_abscissa,
+        "abscissa_mode": a.abscissa_mode.as_ref().map(|(k, d)| json!({"kind": k, "dof": d})),
+        "controlled_abscissa": a.controlled_abscissa,
         "uncontrolled_abscissa": if a.uncontrolled_abscissa.is_finite() { json!(a.uncontrolled_abscissa) } else { Value::Null },
         "stable": a.stable,
         "matches_design": a.matches_design,
@@ -124,10 +132,34 @@ pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
             m.dof
         );
     }
+    for c in &a.clusters {
+        let _ = writeln!(
+            s,
+            "  repeated root {:.6}{:+.6}i ×{} ({}): mean error {:.2e} (≤ {:.1e}), spread {:.2e} (≤ {:.1e}, m-th-root bound)",
+            c.designed_re,
+            c.designed_im,
+            c.multiplicity,
+            c.dofs,
+            c.mean_error,
+            c.mean_limit,
+            c.spread,
+            c.spread_limit
+        );
+    }
+    let at = a
+        .abscissa_mode
+        .as_ref()
+        .map(|(k, d)| format!(" ({} {d})", k.as_str()))
+        .unwrap_or_default();
     let _ = writeln!(
         s,
-        "  spectral abscissa (controlled modes): {:.6} 1/s",
+        "  spectral abscissa (every judged mode): {:.6} 1/s{at}",
         a.spectral_abscissa
+    );
+    let _ = writeln!(
+        s,
+        "  controlled modes: max Re λ = {:.6} 1/s",
+        a.controlled_abscissa
     );
     if a.uncontrolled_abscissa.is_finite() {
         let _ = writeln!(
@@ -140,9 +172,10 @@ pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
         Ok(d) => {
             let _ = writeln!(
                 s,
-                "  sampled loop (dt = {} s): spectral radius (controlled) {:.9}, {}",
+                "  sampled loop (dt = {} s): spectral radius {:.9} (controlled {:.9}), {}",
                 d.dt,
                 d.spectral_radius,
+                d.controlled_spectral_radius,
                 if d.stable { "stable" } else { "NOT stable" }
             );
             if show_discrete {
@@ -174,7 +207,10 @@ pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
         let _ = writeln!(s, "  warning: {w}");
     }
     if a.pass {
-        let _ = writeln!(s, "  verdict: PASS (stable, designed poles reproduced)");
+        let _ = writeln!(
+            s,
+            "  verdict: PASS (every judged mode stable, designed poles reproduced)"
+        );
     } else {
         let _ = writeln!(s, "  verdict: FAIL");
         for f in &a.failures {

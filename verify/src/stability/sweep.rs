@@ -4,8 +4,8 @@
 //! A [`Case`] is an operating point (`--at`-style overrides on top of the base point) and a
 //! set of plant-parameter overrides; the controller always keeps the nominal model, so under
 //! uncertainty the loop has two models. Each case is trimmed, linearized and judged per
-//! controller; the summary reports the worst spectral abscissa over the controlled modes and
-//! where it occurs.
+//! controller; the summary reports the worst spectral abscissa over every judged mode (all
+//! but the proven free integrators, [`super::judged`]) and where it occurs.
 
 use super::analysis::{analyse, Criteria};
 use super::closed_loop::ClosedLoop;
@@ -39,8 +39,12 @@ pub struct CaseResult {
 /// What a case's analysis gave.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseSummary {
-    /// max Re λ over the controlled modes.
+    /// max Re λ over every judged mode.
     pub spectral_abscissa: f64,
+    /// The kind and DOF of the mode at the abscissa.
+    pub abscissa_mode: Option<(super::ModeKind, String)>,
+    /// max Re λ over the controlled modes.
+    pub controlled_abscissa: f64,
     /// max Re λ over the uncontrolled modes (−∞ if none).
     pub uncontrolled_abscissa: f64,
     /// max |λ − λ_designed| over the controlled modes.
@@ -49,6 +53,8 @@ pub struct CaseSummary {
     pub pass: bool,
     /// All eigenvalues (re, im).
     pub poles: Vec<(f64, f64)>,
+    /// The matched modes (with their kinds).
+    pub modes: Vec<super::Mode>,
     /// The trim's state.
     pub trim: Vec<f64>,
 }
@@ -209,6 +215,8 @@ pub fn run_cases(
                         .and_then(|cl| analyse(&cl, criteria))
                         .map(|a| CaseSummary {
                             spectral_abscissa: a.spectral_abscissa,
+                            abscissa_mode: a.abscissa_mode.clone(),
+                            controlled_abscissa: a.controlled_abscissa,
                             uncontrolled_abscissa: a.uncontrolled_abscissa,
                             max_design_error: a
                                 .modes
@@ -219,6 +227,7 @@ pub fn run_cases(
                             stable: a.stable,
                             pass: a.pass,
                             poles: a.eigenvalues.clone(),
+                            modes: a.modes.clone(),
                             trim: a.trim.state.clone(),
                         })
                         .map_err(|e| e.to_string());
@@ -258,7 +267,10 @@ pub fn worst(results: &[CaseResult], cases: &[Case], controllers: &[ControllerSp
                         if s.stable {
                             w.n_stable += 1;
                         }
-                        if s.spectral_abscissa > w.spectral_abscissa || w.label.is_empty() {
+                        if s.spectral_abscissa > w.spectral_abscissa
+                            || s.spectral_abscissa.is_nan()
+                            || w.label.is_empty()
+                        {
                             w.spectral_abscissa = s.spectral_abscissa;
                             w.case = r.case;
                             w.label = cases[r.case].label.clone();
