@@ -115,6 +115,14 @@ pub(crate) struct Command<const N: usize> {
     pub plant_acc: Vec<Dual<N>>,
 }
 
+/// The trim's base tolerance on ‖F‖∞ (see [`ClosedLoop::trim_tolerance`]).
+pub const TRIM_TOL: f64 = 1e-10;
+/// A Newton step below this (relative to 1 + ‖X‖∞) at a failed line search means the trim
+/// is at F's rounding floor.
+pub const TRIM_STEP_TOL: f64 = 1e-9;
+/// … provided the residual is at most this.
+pub const TRIM_STAGNATION_RESIDUAL: f64 = 1e-6;
+
 /// The steady motion the loop is linearized about.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trim {
@@ -386,12 +394,39 @@ impl<'a> ClosedLoop<'a> {
             .collect()
     }
 
+    /// The residual ‖F‖∞ at which the trim is converged: [`TRIM_TOL`] plus the floor the
+    /// thrust inversion puts under F. The inversion stops once |T_k − T_k,d| ≤
+    /// [`crate::inversion::THRUST_TOL`] (N), so the plant's accelerations carry an error up to
+    /// THRUST_TOL · max_i Σ_k |(M⁻¹B)_ik| that no Newton step can remove (on a 1.2 kg vehicle
+    /// with I_yy = 6e-3 kg·m² that is ≈ 3e-8 rad/s², above 1e-10).
+    pub fn trim_tolerance(&self) -> f64 {
+        let (nd, nt) = (self.setup.nd, self.setup.nt);
+        let mut floor = 0.0_f64;
+        for i in 0..nd {
+            let mut row = 0.0;
+            for k in 0..nt {
+                let mut mb = 0.0;
+                for j in 0..nd {
+                    mb += self.plant_m_inv[i * nd + j] * self.plant_b[j * nt + k];
+                }
+                row += mb.abs();
+            }
+            floor = floor.max(row);
+        }
+        TRIM_TOL + 2.0 * crate::inversion::THRUST_TOL * floor
+    }
+
     /// The steady motion: damped Newton on F(X) = 0 over every component except the free
     /// positions whose column of A is identically zero (nothing depends on them — x of the
     /// testbed, whose row ẋ = u cos θ + w sin θ is non-zero in steady forward motion; those
     /// rows and unknowns are excluded, the trim is a steady motion). Converged when
-    /// ‖F‖∞ ≤ 1e-10 on the solved rows (then polished by up to two more steps); error otherwise
-    /// (after 100 iterations or a failed line search).
+    /// ‖F‖∞ ≤ [`Self::trim_tolerance`] on the solved rows (then polished by up to two more
+    /// steps; a polishing step whose line search fails keeps the converged point). Also
+    /// converged when the line search fails at a point where the Newton step itself is below
+    /// [`TRIM_STEP_TOL`]·(1 + ‖X‖∞) and ‖F‖∞ ≤ [`TRIM_STAGNATION_RESIDUAL`] (F is at its
+    /// rounding floor: Newton's step estimates the distance to the solution). Error otherwise
+    /// (after 100 iterations or a failed line search), with the residual, the Newton step and
+    /// the step lengths tried.
     pub fn trim(&self) -> Result<Trim, StabilityError> {
         let ny = self.n_states();
         let nd = self.setup.nd;
@@ -417,8 +452,9 @@ impl<'a> ClosedLoop<'a> {
         free_integrators.sort_unstable();
         let keep: Vec<usize> = (0..ny).filter(|i| !free_integrators.contains(i)).collect();
         let norm = |f: &DVector<f64>| keep.iter().map(|&i| f[i].abs()).fold(0.0, f64::max);
+        let tol = self.trim_tolerance();
         let mut iterations = 0;
-        let (mut polish, mut polish_failed) = (0, false);
+        let (mut polish, mut polish_failed, mut stagnated) = (0, false, false);
         loop {
             let (f, a) = self.jacobian(&y, &mut warm)?;
             let r = norm(&f);
@@ -427,8 +463,8 @@ impl<'a> ClosedLoop<'a> {
                     "non-finite residual after {iterations} iterations"
                 )));
             }
-            // Converged at 1e-10; up to two more Newton steps polish the result to rounding.
-            if r <= 1e-10 && (r <= 1e-14 || polish >= 2 || polish_failed) {
+            // Converged at `tol`; up to two more Newton steps polish the result to rounding.
+            if (r <= tol && (r <= 1e-14 || polish >= 2 || polish_failed)) || stagnated {
                 let (speeds, thrusts) = self.speeds(&y, &mut warm)?;
                 let memory = self.trim_memory(&y, &mut warm)?;
                 return Ok(Trim {
@@ -444,10 +480,11 @@ impl<'a> ClosedLoop<'a> {
             }
             if iterations >= 100 {
                 return Err(StabilityError::Trim(format!(
-                    "Newton did not converge in 100 iterations (residual {r:e})"
+                    "Newton did not converge in 100 iterations (residual ‖F‖∞ = {r:.3e}, \
+                     tolerance {tol:.1e})"
                 )));
             }
-            if r <= 1e-10 {
+            if r <= tol {
                 polish += 1;
             }
             iterations += 1;
@@ -468,7 +505,7 @@ impl<'a> ClosedLoop<'a> {
                 let mut wt = warm.clone();
                 if let Ok(ft) = self.residual(&yt, &mut wt) {
                     let rt = keep.iter().map(|&i| ft[i].abs()).fold(0.0, f64::max);
-                    if rt.is_finite() && (rt < r || (rt <= 1e-10 && r > 1e-10)) {
+                    if rt.is_finite() && (rt < r || (rt <= tol && r > tol)) {
                         y = yt;
                         warm = wt;
                         accepted = true;
@@ -477,11 +514,20 @@ impl<'a> ClosedLoop<'a> {
                 }
                 lam *= 0.5;
             }
-            if !accepted && r <= 1e-10 {
+            let step_norm = step.amax();
+            let y_norm = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            if !accepted && r <= tol {
                 polish_failed = true;
+            } else if !accepted
+                && step_norm <= TRIM_STEP_TOL * (1.0 + y_norm)
+                && r <= TRIM_STAGNATION_RESIDUAL
+            {
+                stagnated = true;
             } else if !accepted {
                 return Err(StabilityError::Trim(format!(
-                    "Newton line search failed at iteration {iterations} (residual {r:e})"
+                    "Newton line search failed at iteration {iterations}: residual ‖F‖∞ = \
+                     {r:.3e} (tolerance {tol:.1e}), Newton step ‖ΔX‖∞ = {step_norm:.3e}; tried \
+                     step lengths 1, 1/2, …, 1/1024 along it, none lowered the residual"
                 )));
             }
         }
