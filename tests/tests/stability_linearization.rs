@@ -114,7 +114,15 @@ fn fl_and_alpha_ude_linearize_to_the_designed_poles() {
             for (x, y) in d.iter().zip(&want) {
                 assert!((x - y).abs() < 1e-15, "{d:?}");
             }
-            assert!((a.spectral_abscissa - if name == "fl" { -0.5 } else { -0.4 }).abs() < 1e-8);
+            assert!((a.controlled_abscissa - if name == "fl" { -0.5 } else { -0.4 }).abs() < 1e-8);
+            // Every judged mode: the slowest is the uncontrolled surge mode.
+            let surge = a
+                .modes
+                .iter()
+                .find(|m| m.kind == ModeKind::Uncontrolled)
+                .unwrap()
+                .re;
+            assert_eq!(a.spectral_abscissa, surge);
             // One free integrator (x), one uncontrolled surge mode.
             let fi: Vec<_> = a
                 .modes

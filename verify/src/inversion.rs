@@ -49,6 +49,15 @@ pub enum InversionError {
     },
 }
 
+/// The index of the thruster an [`InversionError`] is about.
+pub fn thruster_of(e: &InversionError) -> Option<usize> {
+    match e {
+        InversionError::NonFinite { thruster, .. }
+        | InversionError::NoBracket { thruster, .. }
+        | InversionError::NoConvergence { thruster, .. } => Some(*thruster),
+    }
+}
+
 /// Propeller speed n (rev/s) with |T_k(n, V_a) − `thrust`| ≤ [`THRUST_TOL`], searched from
 /// `warm_start` (rev/s). See the module doc for the method.
 pub fn invert_thrust(
@@ -89,6 +98,25 @@ pub fn invert_thrust(
         max_speed,
     })?;
     newton_in_bracket(model, k, va, thrust, a, ra, b, rb, n0, r0)
+}
+
+/// The speed a saturated thruster runs at when no |n| ≤ `max_speed` gives `thrust`: the
+/// limit ±max_speed whose thrust T_k(±max_speed, V_a) is nearer the demand (the simulator
+/// clamps to it instead of stopping the run; the linearization refuses saturated points).
+pub fn saturated_speed(
+    model: &dyn VehicleModel,
+    k: usize,
+    thrust: f64,
+    va: f64,
+    max_speed: f64,
+) -> f64 {
+    let hi = (model.thrust(k, max_speed, va) - thrust).abs();
+    let lo = (model.thrust(k, -max_speed, va) - thrust).abs();
+    if lo < hi {
+        -max_speed
+    } else {
+        max_speed
+    }
 }
 
 /// Expand from n0 until r changes sign. Returns (a, r(a), b, r(b)) with a < b.

@@ -62,7 +62,13 @@ fn paper_passes_with_exit_0_and_json_keyed_by_controller() {
             }
         }
         let want = if name == "fl" { -0.5 } else { -0.4 };
-        assert!((c["spectral_abscissa"].as_f64().unwrap() - want).abs() < 1e-8);
+        assert!((c["controlled_abscissa"].as_f64().unwrap() - want).abs() < 1e-8);
+        // The abscissa over every judged mode is the uncontrolled surge mode's (paper.md:
+        // −0.108156 FL, −0.101504 α-UDE).
+        let surge = if name == "fl" { -0.108156 } else { -0.101504 };
+        assert!((c["spectral_abscissa"].as_f64().unwrap() - surge).abs() < 1e-6);
+        assert_eq!(c["abscissa_mode"]["kind"], "uncontrolled");
+        assert_eq!(c["abscissa_mode"]["dof"], "surge");
         assert!(c["trim"]["state"]["u"].as_f64().unwrap() > 0.1);
         assert_eq!(c["trim"]["speeds"]["p"], 12.5);
         assert!(c["discrete"]["spectral_radius"].as_f64().unwrap() < 1.0);
@@ -222,14 +228,21 @@ fn monte_carlo_and_sweep_write_a_pole_map() {
     assert_eq!(o.status.code(), Some(0));
     let v = json(&o);
     assert_eq!(v["cases"], 42);
-    assert!(
-        (v["controllers"]["fl"]["worst_spectral_abscissa"]
-            .as_f64()
-            .unwrap()
-            + 0.5)
-            .abs()
-            < 1e-8
-    );
+    // The worst case over every judged mode is the maximum of the per-case abscissae, and
+    // for FL it is the slow uncontrolled surge mode (above the −0.5 of the controlled ones).
+    let fl = &v["controllers"]["fl"];
+    let samples = fl["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 42);
+    let max = samples
+        .iter()
+        .map(|s| s["spectral_abscissa"].as_f64().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(fl["worst_spectral_abscissa"].as_f64().unwrap(), max);
+    assert!(max > -0.5 && max < 0.0, "{max}");
+    assert_eq!(fl["worst_mode"]["kind"], "uncontrolled");
+    for s in samples {
+        assert!((s["controlled_abscissa"].as_f64().unwrap() + 0.5).abs() < 1e-8);
+    }
 }
 
 /// Until the linearization learns the QP, a QP scenario is bad input (exit 2) with a message

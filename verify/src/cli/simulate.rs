@@ -148,7 +148,8 @@ pub fn peak_speeds(log: &SimLog) -> Vec<(String, f64)> {
 }
 
 /// JSON of one run's indices: `J_theta`, `J_z` (heave/pitch, 0 if not controlled), `J_E`,
-/// `E_total_kWs`, `E_total_abs_kWs`, plus `tracking` per controlled DOF and the final surge
+/// `E_total_kWs`, `E_total_abs_kWs`, plus `tracking` per controlled DOF, `peak_speed` and
+/// `saturated_time` (s clamped to the speed limit) per thruster name, and the final surge
 /// speed `u_final` (m/s; the key is absent if surge is not modelled). No value is `null`:
 /// [`run_all`] refuses non-finite indices.
 pub fn metrics_json(r: &Run) -> serde_json::Value {
@@ -167,6 +168,7 @@ pub fn metrics_json(r: &Run) -> serde_json::Value {
         "E_total_abs_kWs": row.e_total_abs_kws,
         "tracking": tracking,
         "peak_speed": peak_speeds(&r.log).into_iter().map(|(n, v)| (n, serde_json::json!(v))).collect::<serde_json::Map<String, serde_json::Value>>(),
+        "saturated_time": r.log.thruster_names.iter().zip(&r.log.saturated_time).map(|(n, v)| (n.clone(), serde_json::json!(v))).collect::<serde_json::Map<String, serde_json::Value>>(),
     });
     // Absent (not null) when the vehicle has no surge.
     if let (Some(u), Some(o)) = (final_state(&r.log, "u"), v.as_object_mut()) {
@@ -214,6 +216,22 @@ pub fn render_text(runs: &[Run]) -> String {
             .map(|(n, v)| format!("{n} {}", fmt::fixed(*v, 1)))
             .collect();
         let _ = writeln!(out, "  peak |n| (rev/s): {}", peaks.join(", "));
+        let log = &r.log;
+        for (k, name) in log.thruster_names.iter().enumerate() {
+            if let (Some(time), Some(Some(first))) =
+                (log.saturated_time.get(k), log.first_saturation.get(k))
+            {
+                let _ = writeln!(
+                    out,
+                    "  thruster `{name}` saturated for {} s (first at t = {} s: demand {} N, clamped to n = {} rev/s giving {} N)",
+                    fmt::fixed(*time, 3),
+                    fmt::fixed(first.t, 3),
+                    fmt::fixed(first.demand, 3),
+                    fmt::fixed(first.speed, 3),
+                    fmt::fixed(first.thrust, 3)
+                );
+            }
+        }
     }
     out
 }

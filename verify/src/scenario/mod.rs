@@ -6,7 +6,7 @@
 //! ```toml
 //! name = "paper"                 # optional label
 //! duration = 120.0               # s, > 0
-//! step = 0.01                    # s, > 0 (and <= duration)
+//! step = 0.01                    # s, > 0 (and <= duration; duration/step <= MAX_STEPS)
 //! integrator = "rk4"             # only "rk4" (default)
 //! controller_evaluation = "zoh"  # "zoh" (default): controller evaluated once per step and
 //!                                # held; "per_stage": re-evaluated at every RK4 stage
@@ -181,6 +181,12 @@ pub struct ControllerSpec {
     /// Where the controller table starts.
     pub pos: Pos,
 }
+
+/// The largest number of integration steps a scenario may ask for (duration / step). The
+/// simulation log keeps one row per step (state, references, thrusts, speeds, torques, forces
+/// and estimates: ≈ 0.6 kB for the 3-DOF testbed, ≈ 2 kB for a 6-DOF vehicle with 32
+/// thrusters), so 10⁶ steps bound the log to about 2 GB; a longer mission is a larger step.
+pub const MAX_STEPS: usize = 1_000_000;
 
 /// A parsed, validated scenario (model-independent checks done; see
 /// [`Scenario::check_model`] for the model-dependent ones).

@@ -192,6 +192,22 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
             format!("step {step} s exceeds duration {duration} s"),
         ));
     }
+    let n_steps = (duration / step).round();
+    if !(n_steps <= super::MAX_STEPS as f64) {
+        return Err(cx.err(
+            &raw.step,
+            "step",
+            format!(
+                "duration / step = {} s / {} s = {} steps exceeds the limit of {} steps \
+                 (the time series is kept in memory, one row per step); use a larger `step` or \
+                 a shorter `duration`",
+                crate::output::fmt::num(duration),
+                crate::output::fmt::num(step),
+                crate::output::fmt::num(n_steps),
+                super::MAX_STEPS
+            ),
+        ));
+    }
     let integrator = match &raw.integrator {
         None => Integrator::Rk4,
         Some(s) if s.get_ref() == "rk4" => Integrator::Rk4,

@@ -51,6 +51,25 @@ pub struct SimLog {
     pub d_hat_acc: Vec<Vec<f64>>,
     /// True disturbance, body-frame generalized force (nd; N, N·m), Eq. 29.
     pub d_true: Vec<Vec<f64>>,
+    /// Time each thruster spent clamped to its speed limit (nt; s): dt per step whose
+    /// command demanded a thrust no |n| ≤ max_speed gives (the speed is then the limit
+    /// nearer the demand).
+    pub saturated_time: Vec<f64>,
+    /// The first saturation of each thruster (nt), if any.
+    pub first_saturation: Vec<Option<Saturation>>,
+}
+
+/// A thruster's first clamp to its speed limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Saturation {
+    /// Time, s.
+    pub t: f64,
+    /// The demanded thrust, N.
+    pub demand: f64,
+    /// The speed it was clamped to, rev/s.
+    pub speed: f64,
+    /// The thrust produced there, N.
+    pub thrust: f64,
 }
 
 impl SimLog {

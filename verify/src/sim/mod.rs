@@ -28,8 +28,13 @@ pub enum SimError {
     #[error("state `{state}` became non-finite ({value}) at t = {t} s")]
     NonFinite { t: f64, state: String, value: f64 },
     /// A demanded thrust could not be inverted.
-    #[error("at t = {t} s: {source}")]
-    Inversion { t: f64, source: InversionError },
+    #[error("at t = {t} s, thruster `{thruster}`: {source}")]
+    Inversion {
+        t: f64,
+        /// The thruster's name (the source names it by index).
+        thruster: String,
+        source: InversionError,
+    },
     /// The control law could not be evaluated.
     #[error("at t = {t} s: {source}")]
     Control { t: f64, source: ControlError },

@@ -126,7 +126,13 @@ fn command(
     )
     .map_err(|e| match e {
         StepError::Control(source) => SimError::Control { t, source },
-        StepError::Inversion(source) => SimError::Inversion { t, source },
+        StepError::Inversion(source) => SimError::Inversion {
+            t,
+            thruster: crate::inversion::thruster_of(&source)
+                .and_then(|k| s.thruster_names.get(k).cloned())
+                .unwrap_or_default(),
+            source,
+        },
         StepError::Allocation(m) => SimError::Setup(format!("QP allocation at t = {t} s: {m}")),
         StepError::Undefined(m) => SimError::Setup(format!("at t = {t} s: {m}")),
     })?;
@@ -203,6 +209,23 @@ fn d_hat_force(
 }
 
 #[allow(clippy::too_many_arguments)]
+/// Add dt to the saturated time of every thruster clamped at this step; note the first.
+fn record_saturation(log: &mut SimLog, w: &StepWork<f64>, t: f64, dt: f64) {
+    for (k, &sat) in w.saturated.iter().enumerate() {
+        if sat {
+            log.saturated_time[k] += dt;
+            if log.first_saturation[k].is_none() {
+                log.first_saturation[k] = Some(super::log::Saturation {
+                    t,
+                    demand: w.demanded[k],
+                    speed: w.n[k],
+                    thrust: w.thrust[k],
+                });
+            }
+        }
+    }
+}
+
 fn push_sample(
     log: &mut SimLog,
     model: &dyn VehicleModel,
@@ -282,6 +305,8 @@ pub fn run(
             .map(|&c| s.dof_names[c].clone())
             .collect(),
         thruster_names: s.thruster_names.clone(),
+        saturated_time: vec![0.0; s.nt],
+        first_saturation: vec![None; s.nt],
         ..SimLog::default()
     };
     let cap = s.n_steps + 1;
@@ -315,6 +340,7 @@ pub fn run(
         if step == s.n_steps {
             break;
         }
+        record_saturation(&mut log, &w.step, t, dt);
         match evaluation {
             Evaluation::Zoh => {
                 n_held.copy_from_slice(&w.step.n);

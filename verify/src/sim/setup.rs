@@ -135,7 +135,17 @@ impl Setup {
             .iter()
             .map(|d| scenario.disturbance(*d).copied().unwrap_or_default())
             .collect();
-        let n_steps = (scenario.duration / scenario.step).round().max(1.0) as usize;
+        // A scenario from a file is checked at parsing; one built in code is checked here.
+        let steps = (scenario.duration / scenario.step).round().max(1.0);
+        if !(steps <= crate::scenario::MAX_STEPS as f64) {
+            return Err(SimError::Setup(format!(
+                "duration / step = {} steps exceeds the limit of {} steps (fields `duration`, \
+                 `step`)",
+                crate::output::fmt::num(steps),
+                crate::scenario::MAX_STEPS
+            )));
+        }
+        let n_steps = steps as usize;
         Ok(Setup {
             nd,
             ns,

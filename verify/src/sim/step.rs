@@ -28,7 +28,7 @@
 use super::setup::Setup;
 use crate::allocation::{model_limits, Allocation, Allocator};
 use crate::control::{ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms};
-use crate::inversion::{invert_thrust, InversionError};
+use crate::inversion::{invert_thrust, saturated_speed, InversionError};
 use crate::model::VehicleModel;
 use crate::scalar::Dual;
 
@@ -185,6 +185,11 @@ pub struct StepWork<S> {
     pub n: Vec<S>,
     /// Thrusts of the controller's model at (n, V_a) (nt), N.
     pub thrust: Vec<f64>,
+    /// Thrusters clamped to their speed limit at this step (the demand was unreachable;
+    /// simulation only).
+    pub saturated: Vec<bool>,
+    /// The thrust the allocation demanded of each free thruster at this step, N.
+    pub demanded: Vec<f64>,
     /// The plant's η̈ under the command (nd; only computed when the law has memory).
     pub plant_acc: Vec<S>,
     /// The QP allocator, if the scenario asks for it.
@@ -232,6 +237,8 @@ impl<S: StepScalar> StepWork<S> {
             va: z(nt),
             n: zs(nt),
             thrust: z(nt),
+            saturated: vec![false; nt],
+            demanded: z(nt),
             plant_acc: zs(nd),
             qp,
         }
@@ -364,10 +371,20 @@ pub fn step<S: StepScalar>(
             "no allocation: the scenario resolved neither the inverse nor the QP".into(),
         ));
     }
-    // 5. Thrust inversion.
+    // 5. Thrust inversion; on f64 (the simulator) a demand beyond the speed limit is clamped
+    //    to the limit and flagged in `w.saturated` (the linearization refuses it).
     for (j, &k) in s.free_thrusters.iter().enumerate() {
         let tk = w.t_free[j];
-        let nk = invert_thrust(lm, k, tk.value(), w.va[k], warm[k])?;
+        w.saturated[k] = false;
+        w.demanded[k] = tk.value();
+        let nk = match invert_thrust(lm, k, tk.value(), w.va[k], warm[k]) {
+            Ok(n) => n,
+            Err(InversionError::NoBracket { max_speed, .. }) if !S::DERIVATIVES => {
+                w.saturated[k] = true;
+                saturated_speed(lm, k, tk.value(), w.va[k], max_speed)
+            }
+            Err(e) => return Err(e.into()),
+        };
         w.n[k] = if S::DERIVATIVES {
             let (dtdn, dtdva) = lm.dthrust(k, nk, w.va[k]);
             if dtdn.abs() <= 1e-12 || !dtdn.is_finite() || !dtdva.is_finite() {

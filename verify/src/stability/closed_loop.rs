@@ -398,7 +398,7 @@ impl<'a> ClosedLoop<'a> {
     /// thrust inversion puts under F. The inversion stops once |T_k − T_k,d| ≤
     /// [`crate::inversion::THRUST_TOL`] (N), so the plant's accelerations carry an error up to
     /// THRUST_TOL · max_i Σ_k |(M⁻¹B)_ik| that no Newton step can remove (on a 1.2 kg vehicle
-    /// with I_yy = 6e-3 kg·m² that is ≈ 3e-8 rad/s², above 1e-10).
+    /// with I_yy − M_qdot = 6e-3 kg·m² it is ≈ 1.7e-7 rad/s², far above 1e-10).
     pub fn trim_tolerance(&self) -> f64 {
         let (nd, nt) = (self.setup.nd, self.setup.nt);
         let mut floor = 0.0_f64;
