@@ -270,8 +270,8 @@ fn trims_at_the_inversion_floor_converge() {
     // Rows of |M⁻¹B|: pitch |inv_θu|·1 + inv_θθ·0.2·2; surge inv_uu + |inv_uθ|·0.2·2;
     // heave 2/2.6.
     let det = 1.5 * 0.006 - 0.036 * 0.036;
-    let (inv_uu, inv_ut, inv_tt) = (0.006 / det, 0.036 / det, 1.5 / det);
-    let floor = (inv_ut + 0.4 * inv_tt)
+    let (inv_uu, inv_ut, inv_tt): (f64, f64, f64) = (0.006 / det, 0.036 / det, 1.5 / det);
+    let floor: f64 = (inv_ut + 0.4 * inv_tt)
         .max(inv_uu + 0.4 * inv_ut)
         .max(2.0 / 2.6);
     let want = 1e-10 + 2e-9 * floor;
