@@ -11,12 +11,15 @@
 //! - [`attainable`]: per-DOF extents, the attainable fraction of a box and the condition
 //!   number of B (used by `fathom allocate --attainable`); [`attainable::AttainableSet`]
 //!   gathers them.
+//! - [`active_set`]: the QP's solution map for a fixed active set (linear in τ_d, generic
+//!   over the scalar): what the closed-loop linearization differentiates.
 //! - [`Problem`]: one allocation's inputs on a model (inflows, fixed-speed thrusters, limits);
 //!   [`Requirement`] / [`check_requirements`]: per-DOF attainability requirements as data.
 //!
 //! Both allocators return the same [`Allocation`] and take the same per-solve inputs, so a
 //! simulator can switch between them (`allocation = "qp" | "inverse"`).
 
+pub mod active_set;
 pub mod attainable;
 mod common;
 mod inverse;
@@ -29,5 +32,6 @@ pub use common::{AllocError, AllocStatus, Allocation, Saturation, ThrusterRole};
 pub use inverse::InverseAllocator;
 pub use limits::{limits_for_model, model_limits, thrust_limits, LIMIT_SAMPLES};
 pub use problem::Problem;
-pub use qp::{Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
+pub use active_set::{ActiveSet, ActiveSetMap, Bound, QpConfig};
+pub use qp::{qp_config, Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
 pub use requirements::{check_requirements, Requirement, RequirementCheck};

@@ -42,6 +42,7 @@
 // Index loops over several parallel per-DOF / per-thruster arrays read clearer than zips.
 #![allow(clippy::needless_range_loop)]
 
+use super::active_set::QpConfig;
 use super::common::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
 use crate::model::VehicleModel;
 use clarabel::algebra::CscMatrix;
@@ -274,13 +275,8 @@ impl Allocator {
                 model.n_dof()
             )));
         }
-        let (b, roles) = model_configuration(model, fixed)?;
-        let pmax = priority.iter().cloned().fold(0.0, f64::max);
-        let q: Vec<f64> = priority
-            .iter()
-            .map(|p| DEFAULT_SLACK_WEIGHT_RATIO * p / pmax)
-            .collect();
-        Allocator::new(&b, model.n_dof(), &roles, &q, settings)
+        let c = qp_config(model, fixed, priority)?;
+        Allocator::new(&c.b, c.nd, &c.roles, &c.q, settings)
     }
 
     /// Number of DOFs.
@@ -373,6 +369,31 @@ fn map_status(status: SolverStatus, iterations: u32) -> Result<AllocStatus, Allo
             Err(AllocError::Numerical(msg()))
         }
     }
+}
+
+/// The QP's data for `model` with `fixed` thrusters and per-DOF `priority` (nd, positive,
+/// checked by the caller): B, roles (see [`model_configuration`]) and the slack weights
+/// Q_i = [`DEFAULT_SLACK_WEIGHT_RATIO`] · p_i / max_j p_j. The one definition of the QP's
+/// weights, shared by [`Allocator::for_model_with_priority`] and the linearization of the QP
+/// ([`super::active_set`]).
+pub fn qp_config(
+    model: &dyn VehicleModel,
+    fixed: &[bool],
+    priority: &[f64],
+) -> Result<QpConfig, AllocError> {
+    let (b, roles) = model_configuration(model, fixed)?;
+    let pmax = priority.iter().cloned().fold(0.0, f64::max);
+    let q: Vec<f64> = priority
+        .iter()
+        .map(|p| DEFAULT_SLACK_WEIGHT_RATIO * p / pmax)
+        .collect();
+    Ok(QpConfig {
+        nd: model.n_dof(),
+        nt: model.n_thrusters(),
+        b,
+        roles,
+        q,
+    })
 }
 
 /// B (row-major nd×nt) of `model` and roles: `fixed[k]` → Fixed, else Free with weight 1 and

@@ -21,6 +21,7 @@ pub mod paper;
 pub mod schema;
 pub mod simulate;
 pub mod stability;
+mod stability_extra;
 
 use crate::verdict::{Exit, Verdict};
 use std::io::Write;

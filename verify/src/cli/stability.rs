@@ -1,7 +1,14 @@
 //! `fathom stability SPEC SCENARIO [--controller NAME] [--at name=value,...] [--margin M]
 //! [--tol T] [--json] [--discrete] [--backend B] [--sweep] [--monte-carlo N --uncertainty PCT
-//! --seed S] [--plot FILE.svg]`: linearize the closed loop at its trim and check the
-//! eigenvalues against the designed spectrum (see [`crate::stability`]).
+//! --seed S] [--plot FILE.svg] [--require-margin DOF=MIN,...]`: linearize the closed loop at
+//! its trim and check the eigenvalues against the designed spectrum (see
+//! [`crate::stability`]); report the QP's active set (QP scenarios) and the saturation
+//! margins ([`crate::stability::margin`]).
+//!
+//! With QP allocation the design match tolerance is T widened by the slack bias
+//! ([`crate::stability::qp::design_tolerance`]). `--require-margin heave=20,pitch=5` fails the
+//! verdict (exit 1) when a listed DOF's disturbance margin (the smaller of the two signs) is
+//! below its minimum (N or N·m).
 //!
 //! Exit 0 when every analysed controller passes (every controlled mode has Re λ < −M and is
 //! within T·(1 + |λ_d|) of its designed pole; with `--discrete` also |z| < exp(−M dt) for the
@@ -77,6 +84,10 @@ pub struct StabilityArgs {
     /// Write a pole map (SVG).
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Require saturation margins: `heave=20,pitch=5` (per controlled DOF, N or N·m of extra
+    /// constant disturbance in both directions before a thruster reaches its limit).
+    #[arg(long, value_name = "DOF=MIN,...")]
+    pub require_margin: Option<String>,
 }
 
 /// Largest `--monte-carlo N` accepted.
@@ -296,13 +307,41 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
             .info(format!("analysis: {:.3} s", t0.elapsed().as_secs_f64())));
     }
 
+    let controlled: Vec<String> = setup
+        .structure
+        .controlled
+        .iter()
+        .map(|&c| setup.dof_names[c].clone())
+        .collect();
+    let required = match &args.require_margin {
+        Some(s) => {
+            let v = args::assignments_in("--require-margin", s, "controlled DOF", &controlled)?;
+            if let Some((n, m)) = v.iter().find(|(_, m)| *m < 0.0) {
+                return Err(CliError(format!(
+                    "--require-margin: `{n}={}` is negative",
+                    fmt::num(*m)
+                )));
+            }
+            v
+        }
+        None => Vec::new(),
+    };
     let mut all = Vec::new();
+    let mut extras = Vec::new();
     for c in &controllers {
         let cl = ClosedLoop::new(model.as_ref(), model.as_ref(), &scenario, c, op.clone())
-            .map_err(bad)?;
-        let a = analyse(&cl, &criteria)
+            .map_err(|e| CliError(format!("controller `{}`: {e}", c.name)))?;
+        // A QP loop's designed poles are judged within the slack bias (stability::qp).
+        let crit = Criteria {
+            tol: crate::stability::qp::design_tolerance(&cl, criteria.tol),
+            ..criteria
+        };
+        let a = analyse(&cl, &crit)
             .map_err(|e| CliError(format!("controller `{}`: {e}", c.name)))?;
         ensure_finite_analysis(&a)?;
+        let margin = crate::stability::margin::saturation_margins(&cl, &scenario, c)
+            .map_err(|e| CliError(format!("controller `{}`: saturation margins: {e}", c.name)))?;
+        extras.push(super::stability_extra::Extra::new(&cl, crit.tol, margin));
         all.push(a);
     }
     if let Some(path) = &args.plot {
@@ -333,15 +372,20 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
             verdict.fail(format!("controller `{}` fails", a.controller));
         }
     }
+    for (a, e) in all.iter().zip(&extras) {
+        e.judge(&a.controller, &required, &mut verdict);
+    }
     let report = Report::either(
         args.json,
         || {
             all.iter()
-                .map(|a| report::to_text(a, args.discrete))
+                .zip(&extras)
+                .map(|(a, e)| report::to_text(a, args.discrete) + &e.to_text())
                 .collect()
         },
         || {
             let mut v = report::to_json_all(&all);
+            super::stability_extra::insert_json(&mut v, &all, &extras);
             if let Some(o) = v.as_object_mut() {
                 o.insert("verdict".into(), verdict.to_json());
                 o.insert("backend".into(), backend.into());

@@ -13,7 +13,9 @@
 //!    disturbance, p₀ ← p₀ + P d (an accelerometer measures the plant).
 //! 3. The law ([`crate::control::LawScalar::evaluate`]) gives τ_C, ż and d̂.
 //! 4. Allocation: the inverse T_free = B[C,free]⁻¹ (τ_C − τ_fix,C)
-//!    ([`crate::allocation::InverseAllocator::free_thrusts`]) or, on `f64` only, the QP.
+//!    ([`crate::allocation::InverseAllocator::free_thrusts`]) or, on `f64` only, the QP, or
+//!    (the linearization of a QP scenario) the QP's map for a fixed active set
+//!    ([`crate::allocation::ActiveSetMap::free_thrusts`]).
 //! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`invert_thrust`], warm-started).
 //! 6. With a sampled memory: the plant's η̈ = P τ_plant + p₀ under these speeds, τ_plant from
 //!    the plant's thrust at the plant's inflow.
@@ -26,6 +28,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::setup::Setup;
+use crate::allocation::active_set::{pinned_thrust, ActiveSetMap, Bound};
 use crate::allocation::{model_limits, Allocation, Allocator};
 use crate::control::{ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms};
 use crate::inversion::{invert_thrust, InversionError};
@@ -175,7 +178,8 @@ pub struct StepWork<S> {
     accel_p: Vec<S>,
     accel_p0: Vec<S>,
     demand: Vec<S>,
-    t_free: Vec<S>,
+    /// Free thrusts from the allocation (one per free thruster), N.
+    pub t_free: Vec<S>,
     tau_plant: Vec<S>,
     /// M_θ at x (nd×nd).
     pub m_theta: Vec<S>,
@@ -189,6 +193,9 @@ pub struct StepWork<S> {
     pub plant_acc: Vec<S>,
     /// The QP allocator, if the scenario asks for it.
     pub qp: Option<Qp>,
+    /// The QP as the map of a fixed active set (the linearization of a QP scenario, any
+    /// scalar; [`crate::allocation::active_set`]). Set after [`StepWork::new`].
+    pub active_set: Option<ActiveSetMap>,
 }
 
 impl<S: StepScalar> StepWork<S> {
@@ -234,6 +241,7 @@ impl<S: StepScalar> StepWork<S> {
             thrust: z(nt),
             plant_acc: zs(nd),
             qp,
+            active_set: None,
         }
     }
 }
@@ -354,6 +362,22 @@ pub fn step<S: StepScalar>(
         for (j, &k) in s.free_thrusters.iter().enumerate() {
             w.t_free[j] = S::cst(qp.out.thrusts[k]);
         }
+    } else if let Some(map) = w.active_set.as_ref() {
+        // The QP's map for its active set at the trim: T_F = K (r − B_P T_P), T_P at its
+        // bound T_b(V_a) (derivative ∂T/∂V_a at the bound's speed).
+        for (i, &c) in st.controlled.iter().enumerate() {
+            w.demand[i] = out.tau_c[i] - w.tau_fixed[c];
+        }
+        let mut t_bound = vec![S::zero(); map.free().len()];
+        for (j, &k) in map.free().iter().enumerate() {
+            let b = map.set.bounds[j];
+            if b != Bound::Free {
+                let (t, dtdva) =
+                    pinned_thrust(lm, k, b, w.va[k]).map_err(StepError::Undefined)?;
+                t_bound[j] = S::combine(t, &[(dtdva, w.va_s[k])]);
+            }
+        }
+        map.free_thrusts(&st.controlled, &w.demand[..nc], &t_bound, &mut w.t_free);
     } else if let Some(inv) = s.inverse.as_ref() {
         for (i, &c) in st.controlled.iter().enumerate() {
             w.demand[i] = out.tau_c[i] - w.tau_fixed[c];

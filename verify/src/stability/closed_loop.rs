@@ -9,15 +9,17 @@
 //! closed-loop state: model terms g(x) with generated Jacobian G(x) are lifted as
 //! g + G·ẋ-seeds, and the implicit-function derivative of the inversion is
 //! ∂n = (∂T − (∂T/∂V_a) ∂V_a)/(∂T/∂n). The result's derivative part is A = ∂F/∂X, exact up to
-//! rounding (no finite differences). `Dual<0>` is the plain-value evaluation. The QP
-//! allocation is not linearized yet: such scenarios are refused as bad input
-//! ([`refuse_unlinearized`]).
+//! rounding (no finite differences). `Dual<0>` is the plain-value evaluation. With QP
+//! allocation the step allocates by the QP's map for its active set at the trim
+//! ([`super::qp`]: found when the loop is built, reported by [`ClosedLoop::qp_trim`]).
 //!
 //! The law's model and the plant may differ (Monte Carlo over parameter uncertainty: the
 //! controller keeps the nominal model); propeller data and geometry are the same in both.
 
 use super::operating::OperatingPoint;
+use super::qp::QpTrim;
 use super::StabilityError;
+use crate::allocation::ActiveSetMap;
 use crate::control::{Controller, LawScalar};
 use crate::model::VehicleModel;
 use crate::scalar::Dual;
@@ -95,11 +97,11 @@ fn qp_not_linearized() -> StabilityError {
 }
 
 /// Refuse a resolved scenario the linearization cannot represent (bad input, not a failed
-/// verdict): today the QP allocation (`allocation = "qp"`), whose active set makes the map
-/// τ_C ↦ T piecewise and which the linearization does not differentiate yet.
+/// verdict): an inverse allocation that did not resolve. The QP allocation is linearized by
+/// its active-set map ([`super::qp`]).
 pub fn refuse_unlinearized(setup: &Setup) -> Result<(), StabilityError> {
     match (setup.allocation, &setup.inverse) {
-        (Allocation::Inverse, Some(_)) => Ok(()),
+        (Allocation::Inverse, Some(_)) | (Allocation::Qp, _) => Ok(()),
         _ => Err(qp_not_linearized()),
     }
 }
@@ -113,6 +115,8 @@ pub(crate) struct Command<const N: usize> {
     /// The plant's η̈ on the controlled DOFs under this command (nC; empty unless the law has
     /// memory).
     pub plant_acc: Vec<Dual<N>>,
+    /// The allocated thrusts of the free thrusters (before inversion), N.
+    pub t_free: Vec<Dual<N>>,
 }
 
 /// The steady motion the loop is linearized about.
@@ -150,6 +154,10 @@ pub struct ClosedLoop<'a> {
     pub evaluation: Evaluation,
     plant_m_inv: Vec<f64>,
     plant_b: Vec<f64>,
+    /// With QP allocation: the map of the QP's active set the step allocates by.
+    active: Option<ActiveSetMap>,
+    /// With QP allocation: the active set at the trim ([`super::qp::fix_active_set`]).
+    qp: Option<QpTrim>,
 }
 
 impl<'a> ClosedLoop<'a> {
@@ -198,7 +206,7 @@ impl<'a> ClosedLoop<'a> {
         plant.mass_matrix_inv(&mut plant_m_inv);
         let mut plant_b = vec![0.0; setup.nd * setup.nt];
         plant.configuration_matrix(&mut plant_b);
-        Ok(ClosedLoop {
+        let mut cl = ClosedLoop {
             plant,
             law_model,
             setup,
@@ -207,7 +215,52 @@ impl<'a> ClosedLoop<'a> {
             evaluation: scenario.evaluation,
             plant_m_inv,
             plant_b,
+            active: None,
+            qp: None,
+        };
+        if cl.setup.allocation == Allocation::Qp {
+            cl.qp = Some(super::qp::fix_active_set(&mut cl)?);
+        }
+        Ok(cl)
+    }
+
+    /// The same loop at another operating point `op` (same fixed-speed thrusters), keeping
+    /// the QP's active set of this loop (no new active-set search).
+    pub fn at(&self, scenario: &Scenario, controller: &ControllerSpec, op: OperatingPoint) -> Result<Self, StabilityError> {
+        let setup = self.setup.clone();
+        let law = crate::control::build(controller, setup.structure.clone()).ok_or_else(|| {
+            StabilityError::Input(format!(
+                "controller `{}`: type `{}` is not registered",
+                controller.name, controller.kind
+            ))
+        })?;
+        if op.eta_d.len() != setup.nd || op.d0.len() != setup.nd {
+            return Err(StabilityError::Input(
+                "operating point does not fit the model".into(),
+            ));
+        }
+        Ok(ClosedLoop {
+            plant: self.plant,
+            law_model: self.law_model,
+            setup,
+            law,
+            op,
+            evaluation: scenario.evaluation,
+            plant_m_inv: self.plant_m_inv.clone(),
+            plant_b: self.plant_b.clone(),
+            active: self.active.clone(),
+            qp: self.qp.clone(),
         })
+    }
+
+    /// Allocate by the QP map `map` (a fixed active set) from now on.
+    pub(crate) fn set_active_set(&mut self, map: Option<ActiveSetMap>) {
+        self.active = map;
+    }
+
+    /// The QP's active set at the trim (`None` without QP allocation).
+    pub fn qp_trim(&self) -> Option<&QpTrim> {
+        self.qp.as_ref()
     }
 
     /// Number of continuous closed-loop states ns + nz.
@@ -236,12 +289,28 @@ impl<'a> ClosedLoop<'a> {
     where
         Dual<N>: LawScalar,
     {
+        let eta_d: Vec<Dual<N>> = self.op.eta_d.iter().map(|&v| Dual::constant(v)).collect();
+        self.command_at(&eta_d, x, z, mem, continuous, warm)
+    }
+
+    /// [`ClosedLoop::command`] with the reference η_d given as duals (for ∂/∂η_d).
+    pub(crate) fn command_at<const N: usize>(
+        &self,
+        eta_d: &[Dual<N>],
+        x: &[Dual<N>],
+        z: &[Dual<N>],
+        mem: &[Dual<N>],
+        continuous: bool,
+        warm: &mut [f64],
+    ) -> Result<Command<N>, StabilityError>
+    where
+        Dual<N>: LawScalar,
+    {
         let s = &self.setup;
         let nd = s.nd;
-        let eta_d: Vec<Dual<N>> = self.op.eta_d.iter().map(|&v| Dual::constant(v)).collect();
         let zeros = vec![Dual::<N>::constant(0.0); nd];
         let sample = Sample {
-            eta_d: &eta_d,
+            eta_d,
             eta_d_dot: &zeros,
             eta_d_ddot: &zeros,
             d: &self.op.d0,
@@ -252,6 +321,7 @@ impl<'a> ClosedLoop<'a> {
             plant_b: &self.plant_b,
         };
         let mut w = StepWork::<Dual<N>>::new(s, None);
+        w.active_set = self.active.clone();
         let out = step(
             models,
             s,
@@ -276,6 +346,7 @@ impl<'a> ClosedLoop<'a> {
             Vec::new()
         };
         Ok(Command {
+            t_free: w.t_free,
             n: w.n,
             zdot: out.zdot[..self.law.n_states()].to_vec(),
             plant_acc,
@@ -366,6 +437,33 @@ impl<'a> ClosedLoop<'a> {
             .map(|k| self.plant.thrust(k, n[k], va[k]))
             .collect();
         Ok((n, t))
+    }
+
+    /// The allocated thrusts of the free thrusters at X (continuous view), N.
+    pub fn free_thrusts(&self, y: &[f64], warm: &mut [f64]) -> Result<Vec<f64>, StabilityError> {
+        let ns = self.setup.ns;
+        let yd: Vec<Dual<0>> = y.iter().map(|&v| Dual::constant(v)).collect();
+        let cmd = self.command(&yd[..ns], &yd[ns..], &[], true, warm)?;
+        Ok(values(&cmd.t_free))
+    }
+
+    /// The free thrusts at X (N) and their derivatives with respect to the reference
+    /// ∂T_free/∂η_d at fixed X (n_free × nd, row-major): the initial demand of a reference
+    /// step, by dual numbers through the one control step.
+    pub fn demand_sensitivity(
+        &self,
+        y: &[f64],
+        warm: &mut [f64],
+    ) -> Result<(Vec<f64>, Vec<f64>), StabilityError> {
+        let (ns, nd) = (self.setup.ns, self.setup.nd);
+        with_width!(nd, W => {
+            let xs: Vec<Dual<W>> = y.iter().map(|&v| Dual::constant(v)).collect();
+            let eta_d = seed::<W>(&self.op.eta_d);
+            let cmd = self.command_at(&eta_d, &xs[..ns], &xs[ns..], &[], true, warm)?;
+            let v = values(&cmd.t_free);
+            let d = cmd.t_free.iter().flat_map(|t| t.d[..nd].to_vec()).collect();
+            Ok((v, d))
+        })
     }
 
     /// Initial guess of the trim: controlled positions at η_d, everything else 0.

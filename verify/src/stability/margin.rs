@@ -1,0 +1,231 @@
+//! Saturation margins at an operating point: how much more constant disturbance and how large
+//! a reference step each controlled DOF can take, in both directions, before the first free
+//! thruster reaches its thrust limit.
+//!
+//! # Definitions
+//! Thrust limits are the generated ones, [T_min(V_a), T_max(V_a)] of every speed-limited free
+//! thruster at its inflow ([`crate::allocation::limits_for_model`]); thrusts are the allocated
+//! ones (the inverse allocation, or the QP's map of its active set at the trim,
+//! [`super::qp`]). The headroom of a thrust vector is h = min_k min(T_max,k − T_k,
+//! T_k − T_min,k) over those thrusters (N).
+//!
+//! - **Disturbance margin** of DOF c, sign σ: the largest δ ≥ 0 (N or N·m) such that the
+//!   steady state of the closed loop with the constant body-frame disturbance d₀ + σ δ e_c
+//!   (the trim of [`super::ClosedLoop::trim`] at that operating point: the thrust that holds
+//!   it, including the state offset a law without integral action settles at) has h ≥ 0.
+//!   Found by bracketing and bisection on δ (relative accuracy [`REL_TOL`]).
+//! - **Reference-step margin** of DOF c, sign σ: the largest Δ ≥ 0 (m or rad) of an ideal
+//!   step η_d ← η_d* + σ Δ e_c (η̇_d = η̈_d = 0) taken at the trim such that both
+//!   (i) the initial demand — the control step at the trim state X* with the stepped
+//!   reference, T(Δ) = T* + σΔ ∂T/∂η_d,c (exact for laws affine in η_d at a fixed state, as
+//!   FL and the α-UDE are; ∂T/∂η_d by dual numbers through the one control step) — and
+//!   (ii) the new steady state (the trim at η_d* + σΔe_c) have h ≥ 0. For a PD-type law the
+//!   error is largest and the velocity zero right after the step, so the demand peaks there;
+//!   an overshooting transient can exceed both, which this definition does not cover.
+//!
+//! A margin is `None` (unbounded) when no thruster approaches a limit up to [`MAX_SEARCH`].
+//! A thruster already at a bound at the trim (a QP active set that is not empty) makes every
+//! margin 0.
+
+use super::closed_loop::ClosedLoop;
+use super::StabilityError;
+use crate::allocation::limits_for_model;
+use crate::scenario::{ControllerSpec, Scenario};
+use serde::Serialize;
+
+/// Relative accuracy of the bisection on δ and Δ.
+pub const REL_TOL: f64 = 1e-6;
+/// Largest disturbance (N, N·m) and reference step (m, rad) searched.
+pub const MAX_SEARCH: f64 = 1e6;
+
+/// One direction's margin and the thruster that limits it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Directed {
+    /// The margin (N or N·m for disturbances, m or rad for steps), `None` if unbounded.
+    pub margin: Option<f64>,
+    /// The thruster that reaches its limit first.
+    pub thruster: Option<String>,
+    /// `initial` or `steady` (what reaches the limit; steps only), or `steady`.
+    pub at: Option<String>,
+}
+
+/// The margins of one controlled DOF.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DofMargin {
+    pub dof: String,
+    /// Unit of the disturbance margin (`N` or `N·m`).
+    pub disturbance_unit: String,
+    pub disturbance_plus: Directed,
+    pub disturbance_minus: Directed,
+    /// Unit of the step margin (`m` or `rad`).
+    pub step_unit: String,
+    pub step_plus: Directed,
+    pub step_minus: Directed,
+}
+
+impl DofMargin {
+    /// min over the two signs of the disturbance margin (∞ if both unbounded).
+    pub fn disturbance(&self) -> f64 {
+        let f = |d: &Directed| d.margin.unwrap_or(f64::INFINITY);
+        f(&self.disturbance_plus).min(f(&self.disturbance_minus))
+    }
+}
+
+/// The saturation margins of one loop at its trim.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SaturationMargin {
+    /// Headroom at the trim, N, and the thruster that has the least.
+    pub headroom: f64,
+    pub tightest: Option<String>,
+    pub dofs: Vec<DofMargin>,
+}
+
+/// Headroom h of `thrusts` (per free thruster, in `cl.setup.free_thrusters` order) at the
+/// state `x` (inflow), and the thruster index that attains it.
+fn headroom(cl: &ClosedLoop<'_>, x: &[f64], thrusts: &[f64]) -> (f64, Option<usize>) {
+    let mut va = vec![0.0; cl.setup.nt];
+    cl.law_model.inflow(&x[..cl.setup.ns], &mut va);
+    let mut best = (f64::INFINITY, None);
+    for (j, &k) in cl.setup.free_thrusters.iter().enumerate() {
+        if let Some((lo, hi)) = limits_for_model(cl.law_model, k, va[k]) {
+            let h = (hi - thrusts[j]).min(thrusts[j] - lo);
+            if h < best.0 || h.is_nan() {
+                best = (h, Some(k));
+            }
+        }
+    }
+    best
+}
+
+/// The steady state at `op` with this loop's active set: its headroom (−∞ if there is no
+/// trim) and limiting thruster.
+fn steady_headroom(
+    cl: &ClosedLoop<'_>,
+    scenario: &Scenario,
+    c: &ControllerSpec,
+    op: super::OperatingPoint,
+) -> (f64, Option<usize>) {
+    let Ok(l2) = cl.at(scenario, c, op) else {
+        return (f64::NEG_INFINITY, None);
+    };
+    let Ok(t) = l2.trim() else {
+        return (f64::NEG_INFINITY, None);
+    };
+    let mut warm = t.speeds.clone();
+    match l2.free_thrusts(&t.state, &mut warm) {
+        Ok(tf) => headroom(&l2, &t.state, &tf),
+        Err(_) => (f64::NEG_INFINITY, None),
+    }
+}
+
+/// The largest s ∈ [0, MAX_SEARCH] with h(s) ≥ 0, given h(0) > 0 (bracket by doubling from
+/// `s0`, then bisection); `None` if h stays ≥ 0 up to MAX_SEARCH.
+fn search(s0: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<f64> {
+    let mut lo = 0.0;
+    let mut hi = s0.max(1e-9);
+    loop {
+        if h(hi) < 0.0 {
+            break;
+        }
+        lo = hi;
+        if hi >= MAX_SEARCH {
+            return None;
+        }
+        hi = (hi * 2.0).min(MAX_SEARCH);
+    }
+    while hi - lo > REL_TOL * hi {
+        let mid = 0.5 * (lo + hi);
+        if h(mid) >= 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(lo)
+}
+
+/// The saturation margins of `cl` (built from `scenario` and `controller`) at its trim.
+pub fn saturation_margins(
+    cl: &ClosedLoop<'_>,
+    scenario: &Scenario,
+    controller: &ControllerSpec,
+) -> Result<SaturationMargin, StabilityError> {
+    let trim = cl.trim()?;
+    let s = &cl.setup;
+    let mut warm = trim.speeds.clone();
+    let (t0, dt_deta) = cl.demand_sensitivity(&trim.state, &mut warm)?;
+    let (h0, tight) = headroom(cl, &trim.state, &t0);
+    let pinned = cl
+        .qp_trim()
+        .is_some_and(|q| q.identified.map.pinned().next().is_some());
+    let name = |k: Option<usize>| k.map(|k| s.thruster_names[k].clone());
+    let mut dofs = Vec::new();
+    for &c in &s.structure.controlled {
+        let rot = s.state_names[c] != "x"
+            && s.state_names[c] != "y"
+            && s.state_names[c] != "z";
+        let dir = |sigma: f64, step: bool| -> Directed {
+            if pinned || !(h0 > 0.0) {
+                return Directed {
+                    margin: Some(0.0),
+                    thruster: name(tight),
+                    at: Some("trim".into()),
+                };
+            }
+            let mut which = (None, None::<&'static str>);
+            let mut h = |m: f64| -> f64 {
+                let mut op = cl.op.clone();
+                let (mut hi, mut ki, mut at) = (f64::INFINITY, None, "steady");
+                if step {
+                    op.eta_d[c] += sigma * m;
+                    let tf: Vec<f64> = (0..t0.len())
+                        .map(|j| t0[j] + sigma * m * dt_deta[j * s.nd + c])
+                        .collect();
+                    let (h1, k1) = headroom(cl, &trim.state, &tf);
+                    if h1 < hi {
+                        (hi, ki, at) = (h1, k1, "initial");
+                    }
+                } else {
+                    op.d0[c] += sigma * m;
+                }
+                let (h2, k2) = steady_headroom(cl, scenario, controller, op);
+                if h2 < hi {
+                    (hi, ki, at) = (h2, k2, "steady");
+                }
+                if hi < 0.0 {
+                    which = (ki, Some(at));
+                }
+                hi
+            };
+            let s0 = if step { 0.1 } else { 1.0 };
+            let margin = search(s0, &mut h);
+            // The limiting thruster: the one that crossed just above the margin.
+            if let Some(m) = margin {
+                h(m * (1.0 + 4.0 * REL_TOL) + 1e-12);
+            }
+            Directed {
+                margin,
+                thruster: name(which.0),
+                at: which.1.map(str::to_string),
+            }
+        };
+        let dp = dir(1.0, false);
+        let dm = dir(-1.0, false);
+        let sp = dir(1.0, true);
+        let sm = dir(-1.0, true);
+        dofs.push(DofMargin {
+            dof: s.dof_names[c].clone(),
+            disturbance_unit: if rot { "N·m" } else { "N" }.into(),
+            disturbance_plus: dp,
+            disturbance_minus: dm,
+            step_unit: if rot { "rad" } else { "m" }.into(),
+            step_plus: sp,
+            step_minus: sm,
+        });
+    }
+    Ok(SaturationMargin {
+        headroom: h0,
+        tightest: name(tight),
+        dofs,
+    })
+}
