@@ -66,6 +66,14 @@ jobs:
           fathom stability "$SPEC" "$SCENARIO" --monte-carlo 200 --uncertainty 10 --seed 1
           --margin 0.3 --plot fathom-out/poles.svg --json > fathom-out/monte_carlo.json
 
+      # 4b. Saturation margins at the trim: the extra constant disturbance (N, N·m, both
+      #     signs) each controlled DOF takes before a thruster reaches its limit. Edit the
+      #     requirement to your vehicle's controlled DOFs.
+      - name: fathom stability (saturation margin)
+        run: >
+          fathom stability "$SPEC" "$SCENARIO" --require-margin heave=20,pitch=5
+          --json > fathom-out/margin.json
+
       # 5. The thrusters can deliver what the mission needs (attainable generalized forces
       #    within the speed limits). Edit the requirement to your vehicle's DOFs.
       - name: fathom allocate (attainable set)

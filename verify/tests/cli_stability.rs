@@ -232,24 +232,59 @@ fn monte_carlo_and_sweep_write_a_pole_map() {
     );
 }
 
-/// Until the linearization learns the QP, a QP scenario is bad input (exit 2) with a message
-/// that names the reason and the fix, not a thrust-inversion failure at n = 0 — for the
-/// nominal analysis, the sweep and the Monte Carlo alike.
+/// A QP scenario is linearized through the QP's active set at the trim: exit 0 with the
+/// designed poles, the active set and the saturation margins in the JSON; `--require-margin`
+/// fails the verdict (exit 1) with a named reason when a margin is below, and a malformed or
+/// unknown requirement is bad input (exit 2).
 #[test]
-fn qp_scenario_is_refused_with_exit_2_naming_the_reason() {
+fn qp_scenario_reports_active_set_and_margins() {
     let limited = path("specs/testbed_auv_limited.toml");
     let qp = path("scenarios/paper_qp.toml");
-    for extra in [&[][..], &["--sweep"][..], &["--monte-carlo", "3"][..]] {
-        let mut args = vec![limited.as_str(), qp.as_str()];
-        args.extend_from_slice(extra);
-        let o = fathom(&args);
+    let o = fathom(&[&limited, &qp, "--controller", "fl", "--json"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["active_set"]["thrusters"]["vf"], "free");
+    assert_eq!(v["active_set"]["thrusters"]["va"], "free");
+    assert_eq!(v["active_set"]["thrusters"]["p"], "fixed");
+    assert_eq!(v["active_set"]["slack_used"], false);
+    let heave = &v["saturation_margin"]["dofs"]["heave"]["disturbance"];
+    let (plus, minus) = (
+        heave["plus"].as_f64().unwrap(),
+        heave["minus"].as_f64().unwrap(),
+    );
+    assert!(plus > 10.0 && minus > 10.0, "{heave}");
+    // A requirement above the margin fails with the DOF named; below it passes.
+    let req = format!("heave={}", (plus.min(minus) * 1.5).round());
+    let o = fathom(&[
+        &limited,
+        &qp,
+        "--controller",
+        "fl",
+        "--require-margin",
+        &req,
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(text.contains("saturation margin of heave"), "{text}");
+    let o = fathom(&[
+        &limited,
+        &qp,
+        "--controller",
+        "fl",
+        "--require-margin",
+        "heave=1,pitch=1",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    for bad in ["surge=1", "heave=x", "heave=-1", "heave"] {
+        let o = fathom(&[&limited, &qp, "--controller", "fl", "--require-margin", bad]);
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
-        assert!(
-            err.contains("QP allocation is not linearized yet"),
-            "{extra:?}: {err}"
-        );
-        assert!(err.contains("allocation = \"inverse\""), "{extra:?}: {err}");
-        assert!(!err.contains("n = 0 rev/s"), "{extra:?}: {err}");
+        assert_eq!(o.status.code(), Some(2), "{bad}: {err}");
+        assert!(err.contains("--require-margin"), "{bad}: {err}");
     }
 }

@@ -208,13 +208,7 @@ impl ActiveSetMap {
     /// simulator asks the QP for τ_fix there), and the thrusts `t_bound` of the thrusters
     /// (indexed like `out`; only the pinned entries are read): T_F = K (r − B_P T_P), T_P =
     /// t_bound. Over any scalar (f64, dual numbers); no allocation.
-    pub fn free_thrusts<S: Scalar>(
-        &self,
-        rows: &[usize],
-        r: &[S],
-        t_bound: &[S],
-        out: &mut [S],
-    ) {
+    pub fn free_thrusts<S: Scalar>(&self, rows: &[usize], r: &[S], t_bound: &[S], out: &mut [S]) {
         let nd = self.config.nd;
         let np = self.pinned.len();
         for &j in &self.pinned {
@@ -443,7 +437,9 @@ pub fn pinned_thrust(
         })?;
     let (_, dtdva) = model.dthrust(k, n_star, va);
     if !(t.is_finite() && dtdva.is_finite()) {
-        return Err(format!("thruster {k}: the bound thrust at V_a = {va} m/s is not finite"));
+        return Err(format!(
+            "thruster {k}: the bound thrust at V_a = {va} m/s is not finite"
+        ));
     }
     Ok((t, dtdva))
 }

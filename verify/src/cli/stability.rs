@@ -336,8 +336,8 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
             tol: crate::stability::qp::design_tolerance(&cl, criteria.tol),
             ..criteria
         };
-        let a = analyse(&cl, &crit)
-            .map_err(|e| CliError(format!("controller `{}`: {e}", c.name)))?;
+        let a =
+            analyse(&cl, &crit).map_err(|e| CliError(format!("controller `{}`: {e}", c.name)))?;
         ensure_finite_analysis(&a)?;
         let margin = crate::stability::margin::saturation_margins(&cl, &scenario, c)
             .map_err(|e| CliError(format!("controller `{}`: saturation margins: {e}", c.name)))?;

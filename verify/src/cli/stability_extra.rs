@@ -35,12 +35,7 @@ impl Extra {
                     .thruster_names
                     .iter()
                     .zip(&bounds)
-                    .map(|(n, b)| {
-                        (
-                            n.clone(),
-                            json!(b.map_or("fixed", |b| b.as_str())),
-                        )
-                    })
+                    .map(|(n, b)| (n.clone(), json!(b.map_or("fixed", |b| b.as_str()))))
                     .collect();
                 let slack: Map<String, Value> = s
                     .dof_names
@@ -102,7 +97,10 @@ impl Extra {
                 fmt::fixed(v, 4),
                 x.thruster
                     .as_ref()
-                    .map(|n| format!(" ({n}{})", x.at.as_ref().map(|a| format!(", {a}")).unwrap_or_default()))
+                    .map(|n| format!(
+                        " ({n}{})",
+                        x.at.as_ref().map(|a| format!(", {a}")).unwrap_or_default()
+                    ))
                     .unwrap_or_default()
             ),
             None => "unbounded".into(),

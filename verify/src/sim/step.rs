@@ -372,8 +372,7 @@ pub fn step<S: StepScalar>(
         for (j, &k) in map.free().iter().enumerate() {
             let b = map.set.bounds[j];
             if b != Bound::Free {
-                let (t, dtdva) =
-                    pinned_thrust(lm, k, b, w.va[k]).map_err(StepError::Undefined)?;
+                let (t, dtdva) = pinned_thrust(lm, k, b, w.va[k]).map_err(StepError::Undefined)?;
                 t_bound[j] = S::combine(t, &[(dtdva, w.va_s[k])]);
             }
         }

@@ -226,7 +226,12 @@ impl<'a> ClosedLoop<'a> {
 
     /// The same loop at another operating point `op` (same fixed-speed thrusters), keeping
     /// the QP's active set of this loop (no new active-set search).
-    pub fn at(&self, scenario: &Scenario, controller: &ControllerSpec, op: OperatingPoint) -> Result<Self, StabilityError> {
+    pub fn at(
+        &self,
+        scenario: &Scenario,
+        controller: &ControllerSpec,
+        op: OperatingPoint,
+    ) -> Result<Self, StabilityError> {
         let setup = self.setup.clone();
         let law = crate::control::build(controller, setup.structure.clone()).ok_or_else(|| {
             StabilityError::Input(format!(

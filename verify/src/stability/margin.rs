@@ -24,6 +24,8 @@
 //!   an overshooting transient can exceed both, which this definition does not cover.
 //!
 //! A margin is `None` (unbounded) when no thruster approaches a limit up to [`MAX_SEARCH`].
+//! Where no steady state can be found (the trim's Newton fails) the search stops there and
+//! the margin is reported with `at = "no trim"`: a lower bound, not a thruster limit.
 //! A thruster already at a bound at the trim (a QP active set that is not empty) makes every
 //! margin 0.
 
@@ -45,7 +47,9 @@ pub struct Directed {
     pub margin: Option<f64>,
     /// The thruster that reaches its limit first.
     pub thruster: Option<String>,
-    /// `initial` or `steady` (what reaches the limit; steps only), or `steady`.
+    /// What reaches the limit: `initial` (the step's initial demand) or `steady`; `no trim`
+    /// when the search stopped where no steady state was found; `trim` when a thruster is
+    /// already at a bound.
     pub at: Option<String>,
 }
 
@@ -161,9 +165,7 @@ pub fn saturation_margins(
     let name = |k: Option<usize>| k.map(|k| s.thruster_names[k].clone());
     let mut dofs = Vec::new();
     for &c in &s.structure.controlled {
-        let rot = s.state_names[c] != "x"
-            && s.state_names[c] != "y"
-            && s.state_names[c] != "z";
+        let rot = s.state_names[c] != "x" && s.state_names[c] != "y" && s.state_names[c] != "z";
         let dir = |sigma: f64, step: bool| -> Directed {
             if pinned || !(h0 > 0.0) {
                 return Directed {
@@ -190,7 +192,15 @@ pub fn saturation_margins(
                 }
                 let (h2, k2) = steady_headroom(cl, scenario, controller, op);
                 if h2 < hi {
-                    (hi, ki, at) = (h2, k2, "steady");
+                    (hi, ki, at) = (
+                        h2,
+                        k2,
+                        if h2 == f64::NEG_INFINITY {
+                            "no trim"
+                        } else {
+                            "steady"
+                        },
+                    );
                 }
                 if hi < 0.0 {
                     which = (ki, Some(at));

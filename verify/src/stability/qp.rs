@@ -19,7 +19,9 @@
 //! moves by ε|λ|²/|λ₁ − λ₂|, a double root (k_d² = 4 k_p, critically damped) by |λ|√ε.
 //! [`design_tolerance`] therefore computes, for every designed pair, the roots of
 //! s² + (1 ± ε)(k_d s + k_p) exactly, takes the largest displacement δ relative to
-//! 1 + |λ_d|, and widens the match tolerance by [`BIAS_SAFETY`]·δ (filter poles: δ = ε|λ|).
+//! 1 + |λ_d|, and widens the match tolerance by [`BIAS_SAFETY`]·δ. Other controlled poles
+//! (the α-UDE's filter poles −1/τ_d) move by ε|λ| when simple and by up to |λ|√ε when the
+//! design repeats them (equal filter poles of two DOFs couple through E's off-diagonal).
 
 use super::closed_loop::{ClosedLoop, Trim};
 use super::spectrum::ModeKind;
@@ -71,9 +73,13 @@ pub fn qp_at(
     let s = &cl.setup;
     let (nd, nt, ns) = (s.nd, s.nt, s.ns);
     let fixed: Vec<bool> = s.fixed_speed.iter().map(Option::is_some).collect();
-    let allocator =
-        Allocator::for_model_with_priority(cl.law_model, &fixed, &s.priority, QpSettings::default())
-            .map_err(|e| StabilityError::Input(format!("QP allocation: {e}")))?;
+    let allocator = Allocator::for_model_with_priority(
+        cl.law_model,
+        &fixed,
+        &s.priority,
+        QpSettings::default(),
+    )
+    .map_err(|e| StabilityError::Input(format!("QP allocation: {e}")))?;
     let qp = Qp {
         allocator,
         tau_d: vec![0.0; nd],
@@ -184,9 +190,17 @@ pub fn design_tolerance(cl: &ClosedLoop<'_>, tol: f64) -> f64 {
             }
         }
     }
-    for p in poles.iter().filter(|p| p.kind == ModeKind::Filter) {
+    let controlled: Vec<_> = poles.iter().filter(|p| p.kind.is_controlled()).collect();
+    for (i, p) in controlled.iter().enumerate() {
         let m = p.re.hypot(p.im);
-        worst = worst.max(eps * m / (1.0 + m));
+        // A simple pole moves by O(ε|λ|); a pole that the design repeats (equal poles of
+        // two DOFs, coupled through E's off-diagonal terms) by up to |λ|√ε.
+        let repeated = controlled
+            .iter()
+            .enumerate()
+            .any(|(j, o)| j != i && (o.re - p.re).hypot(o.im - p.im) <= 1e-9 * (1.0 + m));
+        let d = if repeated { m * eps.sqrt() } else { eps * m };
+        worst = worst.max(d / (1.0 + m));
     }
     tol + BIAS_SAFETY * worst
 }
