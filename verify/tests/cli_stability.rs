@@ -264,7 +264,7 @@ fn qp_scenario_reports_active_set_and_margins() {
         "--require-margin",
         &req,
     ]);
-    let text = String::from_utf8_lossy(&o.stdout);
+    let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{text}");
     assert!(text.contains("saturation margin of heave"), "{text}");
     let o = fathom(&[

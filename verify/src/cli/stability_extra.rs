@@ -92,17 +92,15 @@ impl Extra {
             m.tightest.as_deref().unwrap_or("no limited thruster")
         );
         let d = |x: &Directed| match x.margin {
-            Some(v) => format!(
-                "{}{}",
-                fmt::fixed(v, 4),
-                x.thruster
-                    .as_ref()
-                    .map(|n| format!(
-                        " ({n}{})",
-                        x.at.as_ref().map(|a| format!(", {a}")).unwrap_or_default()
-                    ))
-                    .unwrap_or_default()
-            ),
+            Some(v) => {
+                let why = match (&x.thruster, &x.at) {
+                    (Some(n), Some(a)) => format!(" ({n}, {a})"),
+                    (Some(n), None) => format!(" ({n})"),
+                    (None, Some(a)) => format!(" ({a})"),
+                    (None, None) => String::new(),
+                };
+                format!("{}{why}", fmt::fixed(v, 4))
+            }
             None => "unbounded".into(),
         };
         for dm in &m.dofs {

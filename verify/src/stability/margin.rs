@@ -174,7 +174,7 @@ pub fn saturation_margins(
                     at: Some("trim".into()),
                 };
             }
-            let mut which = (None, None::<&'static str>);
+            let mut last = (0.0, None, "steady");
             let mut h = |m: f64| -> f64 {
                 let mut op = cl.op.clone();
                 let (mut hi, mut ki, mut at) = (f64::INFINITY, None, "steady");
@@ -192,27 +192,28 @@ pub fn saturation_margins(
                 }
                 let (h2, k2) = steady_headroom(cl, scenario, controller, op);
                 if h2 < hi {
-                    (hi, ki, at) = (
-                        h2,
-                        k2,
-                        if h2 == f64::NEG_INFINITY {
-                            "no trim"
-                        } else {
-                            "steady"
-                        },
-                    );
+                    (hi, ki, at) = (h2, k2, "steady");
                 }
-                if hi < 0.0 {
-                    which = (ki, Some(at));
-                }
+                last = (hi, ki, at);
                 hi
             };
             let s0 = if step { 0.1 } else { 1.0 };
             let margin = search(s0, &mut h);
-            // The limiting thruster: the one that crossed just above the margin.
-            if let Some(m) = margin {
-                h(m * (1.0 + 4.0 * REL_TOL) + 1e-12);
-            }
+            // What limits it: the thruster with the least headroom at the margin, if that
+            // headroom has (nearly) run out; else the search stopped where the trim fails
+            // (beyond a thruster's reach the thrust inversion has no solution, so the trim
+            // fails exactly at the limit too, and is then attributed to that thruster).
+            let which = match margin {
+                Some(m) => {
+                    h(m);
+                    if last.0 <= 1e-3 * (1.0 + h0) {
+                        (last.1, Some(last.2))
+                    } else {
+                        (None, Some("no trim"))
+                    }
+                }
+                None => (None, None),
+            };
             Directed {
                 margin,
                 thruster: name(which.0),
