@@ -122,7 +122,7 @@ impl Builder {
             let model = model_spec::load(&e.path)?;
             read.push(e.path.clone());
             for t in &model.thrusters {
-                if let Some(src) = &t.propeller.source {
+                if let Some(src) = t.four_quadrant().and_then(|f| f.propeller.source.as_ref()) {
                     if !read.contains(src) {
                         read.push(src.clone());
                     }

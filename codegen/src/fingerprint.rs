@@ -8,7 +8,9 @@ pub fn fingerprint(model: &Model) -> String {
     let mut m = model.clone();
     m.source = None;
     for t in &mut m.thrusters {
-        t.propeller.source = None;
+        if let model_spec::ThrustModel::FourQuadrant(f) = &mut t.model {
+            f.propeller.source = None;
+        }
     }
     let text = format!("{m:?}");
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

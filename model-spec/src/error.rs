@@ -61,6 +61,10 @@ pub enum ErrorKind {
     /// the mass matrix, the configuration matrix or the restoring forces, a bollard-pull
     /// coefficient K_T0 / K_Q0, a propeller's coefficient sum, or ρ D⁵.
     NonFiniteDerived,
+    /// A thrust table whose `speed` or `thrust` row is not strictly increasing.
+    NotMonotone,
+    /// A quantity that must be ≥ 0 is negative (torque coefficients, electrical power).
+    Negative,
 }
 
 /// An invalid or unreadable spec.

@@ -28,6 +28,7 @@ mod names;
 mod parse;
 mod propeller;
 mod raw;
+pub mod thrust;
 pub mod schema;
 mod validate;
 mod warnings;

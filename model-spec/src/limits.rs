@@ -11,3 +11,7 @@ pub const MAX_LABEL_LEN: usize = 256;
 pub const MAX_THRUSTERS: usize = 32;
 /// Most Fourier coefficients per propeller array (`AT`, `BT`, `AQ`, `BQ`; k = 0 … N−1).
 pub const MAX_FOURIER_COEFFICIENTS: usize = 64;
+/// Most polynomial coefficients of an open-water K_T or K_Q curve.
+pub const MAX_POLYNOMIAL_COEFFICIENTS: usize = 16;
+/// Most points of a thrust table row.
+pub const MAX_TABLE_POINTS: usize = 256;

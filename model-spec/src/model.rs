@@ -5,6 +5,9 @@
 //! verification). It is produced only by [`crate::load`] / [`crate::parse_str`], which
 //! guarantee the invariants listed on each field.
 
+pub use crate::thrust::{
+    FourQuadrant, OpenWater, Pchip, Quadratic, TableShaft, ThrustModel, ThrustTable,
+};
 use std::path::PathBuf;
 
 /// One rigid-body degree of freedom, in Fossen's order.
@@ -157,7 +160,7 @@ fn fourier(a: &[f64], b: &[f64], beta: f64) -> f64 {
 }
 
 /// One thruster.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct Thruster {
     /// Unique name (a Rust identifier: `[a-z_][a-z0-9_]*`).
     pub name: String,
@@ -165,11 +168,44 @@ pub struct Thruster {
     pub position: [f64; 3],
     /// Unit vector e: direction of the force on the vehicle for positive thrust, body frame.
     pub direction: [f64; 3],
-    /// Propeller diameter D, m (> 0).
-    pub diameter: f64,
-    pub propeller: Propeller,
-    /// Optional speed limit |n| ≤ max_speed, rev/s (> 0).
+    /// How thrust and torque follow from the propeller speed and the inflow.
+    pub model: ThrustModel,
+    /// Optional speed limit |n| ≤ max_speed, rev/s (> 0). A table thruster without one gets
+    /// the larger end of its tabulated speeds (the table holds its end values beyond).
     pub max_speed: Option<f64>,
+}
+
+impl Thruster {
+    /// The four-quadrant model's diameter and propeller, if that is the model.
+    pub fn four_quadrant(&self) -> Option<&FourQuadrant> {
+        match &self.model {
+            ThrustModel::FourQuadrant(f) => Some(f),
+            _ => None,
+        }
+    }
+}
+
+/// The `Debug` form is the input of `codegen::fingerprint`: a four-quadrant thruster prints
+/// the fields it had before thrust models were an extension point (`diameter`, `propeller`),
+/// so the fingerprints of existing specs, and the generated code that embeds them, are
+/// unchanged; other models print `model`.
+impl std::fmt::Debug for Thruster {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut s = f.debug_struct("Thruster");
+        s.field("name", &self.name)
+            .field("position", &self.position)
+            .field("direction", &self.direction);
+        match &self.model {
+            ThrustModel::FourQuadrant(fq) => {
+                s.field("diameter", &fq.diameter)
+                    .field("propeller", &fq.propeller);
+            }
+            other => {
+                s.field("model", other);
+            }
+        }
+        s.field("max_speed", &self.max_speed).finish()
+    }
 }
 
 /// A validated vehicle model.

@@ -10,7 +10,6 @@ use crate::fields::{finite, positive, square, vec3};
 use crate::limits::{MAX_NAME_LEN, MAX_THRUSTERS};
 use crate::model::*;
 use crate::names::check_identifier;
-use crate::propeller;
 use crate::raw::*;
 use std::collections::HashMap;
 use std::ops::Range;
@@ -416,12 +415,8 @@ fn thrusters(
                 format!("the thrust direction must be a unit vector (|e| = 1 ± {UNIT_VECTOR_TOLERANCE:e}), its norm is {norm}{hint}"),
             ));
         }
-        let diameter = positive(
-            src,
-            &r.diameter,
-            &format!("{prefix}.diameter"),
-            "the propeller diameter D (m)",
-        )?;
+        let (model, default_max) =
+            crate::thrust::validate::thrust_model(src, r, t.span(), &prefix, base_dir)?;
         let max_speed = match &r.max_speed {
             Some(s) => Some(positive(
                 src,
@@ -429,34 +424,13 @@ fn thrusters(
                 &format!("{prefix}.max_speed"),
                 "the speed limit (rev/s)",
             )?),
-            None => None,
-        };
-        let propeller = match (&r.propeller_file, &r.propeller) {
-            (Some(_), Some(p)) => {
-                return Err(src.error(
-                    ErrorKind::Conflict,
-                    p.span(),
-                    format!("{prefix}.propeller"),
-                    "give either `propeller_file` or an inline `propeller` table, not both",
-                ))
-            }
-            (None, None) => {
-                return Err(src.error(
-                    ErrorKind::MissingField,
-                    t.span(),
-                    format!("{prefix}.propeller_file"),
-                    format!("thruster `{name}` has no propeller: give `propeller_file = \"…\"` or `propeller = {{ name = …, AT = […], BT = […], AQ = […], BQ = […] }}`"),
-                ))
-            }
-            (Some(f), None) => propeller::load_referenced(src, base_dir, f, &format!("{prefix}.propeller_file"))?,
-            (None, Some(p)) => propeller::from_raw(src, p.get_ref(), &format!("{prefix}.propeller"), None)?,
+            None => default_max,
         };
         out.push(Thruster {
             name: name.clone(),
             position,
             direction,
-            diameter,
-            propeller,
+            model,
             max_speed,
         });
     }

@@ -200,7 +200,10 @@ fn thrusters_on_unmodelled_dofs(model: &Model, out: &mut Vec<String>) {
 /// in both.
 fn propellers(model: &Model, out: &mut Vec<String>) {
     for t in &model.thrusters {
-        let p = &t.propeller;
+        let Some(fq) = t.four_quadrant() else {
+            continue;
+        };
+        let p = &fq.propeller;
         let (fwd, rev) = (p.ct(0.0), p.ct(std::f64::consts::PI));
         let scale = p.at.iter().chain(&p.bt).fold(0.0f64, |a, x| a.max(x.abs()));
         let zero = |x: f64| x.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE);

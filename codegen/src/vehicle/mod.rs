@@ -22,7 +22,7 @@ mod module;
 pub mod params;
 pub mod plant_source;
 pub mod rigid;
-pub mod thrusters;
+pub mod thrust;
 
 pub use module::{compiled_module, module, plant_items};
 
@@ -185,13 +185,13 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
     let inflow: Vec<Id> = model
         .thrusters
         .iter()
-        .map(|t| thrusters::inflow(&mut g, t, &nu6))
+        .map(|t| thrust::inflow(&mut g, t, &nu6))
         .collect();
     let mut thrust_force = vec![zero; nd];
     // Column k of the configuration: [e_k; r_k × e_k] (model-spec computes it for Eq. 8 too).
     let unit_forces = model.configuration_matrix_full();
     for (k, t) in model.thrusters.iter().enumerate() {
-        let (tk, _) = thrusters::thrust_torque(&mut g, model, t, speeds[k], inflow[k]);
+        let (tk, _) = thrust::thrust_torque(&mut g, model, t, speeds[k], inflow[k]);
         let unit = unit_forces[k];
         for (r, &i) in idx.iter().enumerate() {
             if unit[i] != 0.0 {
@@ -209,7 +209,7 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
         .thrusters
         .iter()
         .map(|t| {
-            let (thrust, torque) = thrusters::thrust_torque(&mut g, model, t, n_scalar, va_scalar);
+            let (thrust, torque) = thrust::thrust_torque(&mut g, model, t, n_scalar, va_scalar);
             let dthrust_dn = g.diff(thrust, n_scalar);
             let dthrust_dva = g.diff(thrust, va_scalar);
             ThrusterOutputs {

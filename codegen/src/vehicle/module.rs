@@ -77,13 +77,9 @@ pub fn module(sys: &VehicleSystem) -> Module {
         });
     }
     for (k, t) in m.thrusters.iter().enumerate() {
-        let p = &t.propeller;
         ctx.what = format!(
-            "thruster `{}` (D = {} m, {} harmonics of `{}`), at n rev/s and inflow va m/s",
-            t.name,
-            t.diameter,
-            p.at.len(),
-            p.name
+            "{}, at n rev/s and inflow va m/s",
+            super::thrust::describe(t)
         );
         for f in FUNCTIONS.iter().filter(|f| f.kind == Kind::PerThruster) {
             functions.push(Function {

@@ -1,45 +1,19 @@
-//! Thrusters: axial inflow, the four-quadrant propeller model and the generalized thrust
-//! force.
+//! The four-quadrant propeller (Eqs. 9–12).
 //!
-//! - Inflow (Eq. 13 corrected, docs/guide/model.md): V_a = e·(v + ω × r), m/s, for a thruster at r pushing
-//!   along the unit vector e (body frame).
 //! - Advance angle (Eq. 9): β = atan2(V_a, 0.7 π n D), n in rev/s, four quadrants.
 //! - Coefficients (Eq. 12): C*(β) = Σ_k A_k cos kβ + B_k sin kβ, with cos kβ and sin kβ from
 //!   the angle-addition recurrence c_{k+1} = c_k c₁ − s_k s₁, s_{k+1} = s_k c₁ + c_k s₁ (one
 //!   sin and one cos in all).
 //! - Thrust and torque (Eqs. 10–11): T = C_T*(β) π/8 ρ (V_a² + (0.7 π n D)²) D², N;
 //!   Q = C_Q*(β) π/8 ρ (V_a² + (0.7 π n D)²) D³, N·m.
-//! - Generalized force: τ = Σ_k [e_k T_k; r_k × e_k T_k].
 
 use crate::expr::{Graph, Id};
-use model_spec::{Model, Thruster};
+use model_spec::FourQuadrant;
 use std::f64::consts::PI;
 
-/// V_a = e·(v + ω × r) for body velocity ν = [v; ω] (6 nodes).
-pub fn inflow(g: &mut Graph, t: &Thruster, nu: &[Id; 6]) -> Id {
-    let r = t.position;
-    let e = t.direction;
-    // ω × r with constant r.
-    let w = [nu[3], nu[4], nu[5]];
-    let mut terms = Vec::new();
-    for i in 0..3 {
-        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-        // (ω × r)_i = ω_j r_k − ω_k r_j
-        let cj = g.constant(r[k]);
-        let ck = g.constant(-r[j]);
-        let a = g.mul(w[j], cj);
-        let b = g.mul(w[k], ck);
-        let vi = g.add(nu[i], a);
-        let vi = g.add(vi, b);
-        let ei = g.constant(e[i]);
-        terms.push(g.mul(ei, vi));
-    }
-    g.sum(&terms)
-}
-
-/// Thrust and torque of thruster `t` at propeller speed `n` (rev/s) and inflow `va` (m/s):
-/// returns (T, Q).
-pub fn thrust_torque(g: &mut Graph, model: &Model, t: &Thruster, n: Id, va: Id) -> (Id, Id) {
+/// (T, Q) of propeller `t` in water of density `rho` (kg/m³) at speed `n` (rev/s) and
+/// inflow `va` (m/s).
+pub fn thrust_torque(g: &mut Graph, rho: f64, t: &FourQuadrant, n: Id, va: Id) -> (Id, Id) {
     let d = t.diameter;
     let k = g.constant(0.7 * PI * d);
     let vr = g.mul(k, n); // 0.7 π n D
@@ -78,7 +52,6 @@ pub fn thrust_torque(g: &mut Graph, model: &Model, t: &Thruster, n: Id, va: Id) 
     let va2 = g.powi(va, 2);
     let vr2 = g.powi(vr, 2);
     let v2 = g.add(va2, vr2);
-    let rho = model.environment.water_density;
     let kt = g.constant(PI / 8.0 * rho * d * d);
     let kq = g.constant(PI / 8.0 * rho * d * d * d);
     let ct_v2 = g.mul(ct, v2);
