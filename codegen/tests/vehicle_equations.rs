@@ -278,7 +278,7 @@ fn inflow_matches_eq13_corrected() {
 fn bollard_thrust_matches_kt0() {
     let m = testbed();
     let it = Interpreter::new(&m).unwrap();
-    let kt0 = m.thrusters[1].propeller.kt0();
+    let kt0 = m.thrusters[1].four_quadrant().unwrap().propeller.kt0();
     for n in [5.0, 12.5, 40.0] {
         let [t, _, dtdn, _] = it.thruster(1, n, 0.0);
         let want = kt0 * 1025.0 * n * n * 0.073f64.powi(4);

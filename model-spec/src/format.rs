@@ -51,10 +51,26 @@
 //! | `name` | unique Rust identifier |
 //! | `position` | r, m, body frame |
 //! | `direction` | unit vector e (norm 1 ± 1e-6): the force on the vehicle for positive thrust. The thruster's column of B is [e; r × e]. |
-//! | `diameter` | D, m, > 0 |
-//! | `propeller_file` | path of a propeller file, relative to the spec's directory, **or** |
-//! | `propeller` | an inline table `{ name = "...", AT = [...], BT = [...], AQ = [...], BQ = [...] }` (exactly one of the two) |
-//! | `max_speed` | optional limit on the propeller speed magnitude, rev/s, > 0 |
+//! | `diameter` | D, m, > 0: required by the `four_quadrant` and `open_water` models; not used by `quadratic` and `table` |
+//! | `model` | the thrust model, an inline table `{ type = "…", … }` (below), **or** |
+//! | `propeller_file` | path of a propeller file, relative to the spec's directory (the four-quadrant model), **or** |
+//! | `propeller` | an inline table `{ name = "...", AT = [...], BT = [...], AQ = [...], BQ = [...] }` (the four-quadrant model; exactly one of `model` / `propeller_file` / `propeller`) |
+//! | `max_speed` | optional limit on the propeller speed magnitude, rev/s, > 0 (a `table` model defaults to the larger end of its speeds) |
+//!
+//! ## Thrust models (`model = { type = …, … }`)
+//! n is the propeller speed in rev/s, signed (n > 0 pushes along `direction`); V_a the axial
+//! inflow in m/s along `direction`; ρ the water density. Each model's keys are exactly those
+//! listed; a key of another model is an error naming the model.
+//!
+//! | `type` | keys | thrust T (N) and torque Q (N·m) |
+//! |---|---|---|
+//! | `four_quadrant` | `propeller_file` or `propeller` (as above); needs `diameter` | T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D², β = atan2(V_a, 0.7πnD); Q likewise with C_Q* and D³ (Eqs. 9–12). The default: `propeller_file = …` on the thruster means this model. |
+//! | `quadratic` | `k_forward`, `k_reverse` (N/(rev/s)², > 0), `kq_forward`, `kq_reverse` (N·m/(rev/s)², ≥ 0), optional `k_inflow` (N/((rev/s)·(m/s))), `kq_inflow` (N·m/((rev/s)·(m/s))), default 0 | T = k n\|n\| − k_inflow \|n\| V_a with k = k_forward for n > 0 and k_reverse for n ≤ 0 (reverse thrust −k_reverse n²); Q = kq n\|n\| − kq_inflow \|n\| V_a likewise |
+//! | `open_water` | `kt`, `kq` (polynomial coefficients in J, constant term first, 1 to 16; kt[0] > 0), `valid_j = [J_min, J_max]` (J_min < J_max, containing 0); needs `diameter` | T = ρ D⁴ K_T(J) n\|n\|, Q = ρ D⁵ K_Q(J) n\|n\|, J = V_a/(nD). **Outside `valid_j`** K_T, K_Q continue linearly with their slope at the nearer end (T stays C¹; far out this is T = ρD⁴[(K_T(j_b) − K_T′(j_b) j_b) n\|n\| + K_T′(j_b) \|n\| V_a/D]). **n < 0**: the same curves in the signed J (odd symmetry, T(−n, −V_a) = −T(n, V_a)). **n = 0**: J is undefined; T = Q = 0 (the limit of the extended form, \|J\| → ∞), derivative 0 there. |
+//! | `table` | `speed` (rev/s, strictly increasing; reverse rows negative, forward positive, in one array), `thrust` (N, strictly increasing), and exactly one of `torque` (N·m) or `power` (electrical W, ≥ 0); equal lengths, 2 to 256 points | Monotone PCHIP (Fritsch–Carlson, slopes by Fritsch–Butland's weighted harmonic mean, as MATLAB `pchip`): C¹, every tabulated point reproduced exactly, monotone between. Beyond the first/last speed the end values are held. Bollard data: no V_a dependence. With `power`, the torque output is 0 and energy is ∫ P dt. |
+//!
+//! Energy (`fathom simulate`): E = ∫ Σ 2π n Q dt for models with a torque, ∫ Σ P dt for a
+//! `power` table; the report says which.
 //!
 //! ## Propeller files
 //! A TOML document with exactly `name` (string) and `AT`, `BT`, `AQ`, `BQ`: non-empty
@@ -75,6 +91,8 @@
 //! | a propeller's `name` | 256 characters ([`crate::limits::MAX_LABEL_LEN`]) |
 //! | `[[thruster]]` tables | 32 ([`crate::limits::MAX_THRUSTERS`]) |
 //! | `AT`, `BT`, `AQ`, `BQ` | 64 coefficients each ([`crate::limits::MAX_FOURIER_COEFFICIENTS`]) |
+//! | open-water `kt`, `kq` | 16 coefficients each ([`crate::limits::MAX_POLYNOMIAL_COEFFICIENTS`]) |
+//! | table rows | 256 points each ([`crate::limits::MAX_TABLE_POINTS`]) |
 //!
 //! Code generation time and memory grow about linearly in the thruster count (measured on a
 //! loaded 2-core machine: 10 thrusters 6.5 s / 86 MB, 30 thrusters 22 s / 230 MB for
@@ -94,7 +112,7 @@
 //! Syntax, unknown keys, missing fields, wrong types, non-finite numbers, non-positive
 //! m / W / B / D / ρ / g / max_speed / modelled moments of inertia, inertia matrix not
 //! symmetric or not positive definite, directions that are not unit vectors, empty or
-//! unequal-length coefficient arrays, M = M_RB + M_A of the modelled DOFs not symmetric
+//! unequal-length coefficient arrays or table rows, a thrust table whose `speed` or `thrust` is not strictly increasing, negative torque coefficients or power, a `valid_j` that is not an interval containing 0, a thrust-model key that belongs to another model, M = M_RB + M_A of the modelled DOFs not symmetric
 //! (relative tolerance 1e-9) or not positive definite, a modelled DOF on which no thruster
 //! acts, a missing propeller file, duplicate or non-identifier names, empty `dofs` or no
 //! thrusters, mutually exclusive alternatives given together (or neither), sizes beyond the

@@ -28,8 +28,8 @@ mod names;
 mod parse;
 mod propeller;
 mod raw;
-pub mod thrust;
 pub mod schema;
+pub mod thrust;
 mod validate;
 mod warnings;
 

@@ -38,7 +38,7 @@ fn parse(text: &str) -> Result<model_spec::Model, model_spec::SpecError> {
 fn minimal_spec_and_inline_propeller() {
     let m = parse(&base()).unwrap();
     assert_eq!(m.dofs, [Dof::Surge]);
-    let p = &m.thrusters[0].propeller;
+    let p = &m.thrusters[0].four_quadrant().unwrap().propeller;
     assert_eq!((p.name.as_str(), p.source.as_ref()), ("toy", None));
     // K_T0 = (0.5 + 0.1) · 0.49 π³ / 8.
     assert!((p.kt0() - 0.6 * 0.49 * std::f64::consts::PI.powi(3) / 8.0).abs() < 1e-15);
@@ -122,7 +122,10 @@ fn propeller_ref_resolves_relative_to_the_spec_directory() {
         "propeller_file = \"propellers/wageningen-b4-70-pd1.0.toml\"",
     );
     let m = parse_str(&text, &specs.join("virtual.toml")).unwrap();
-    assert_eq!(m.thrusters[0].propeller.at.len(), 21);
+    assert_eq!(
+        m.thrusters[0].four_quadrant().unwrap().propeller.at.len(),
+        21
+    );
     // From another directory the same reference is missing.
     let e = parse_str(&text, Path::new("/tmp/elsewhere/virtual.toml")).unwrap_err();
     assert_eq!(e.kind, ErrorKind::PropellerFileMissing);

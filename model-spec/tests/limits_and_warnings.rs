@@ -132,7 +132,10 @@ fn fourier_coefficients_are_limited() {
         )
     };
     let m = parse(&base().replace(PROP, &prop(MAX_FOURIER_COEFFICIENTS))).unwrap();
-    assert_eq!(m.thrusters[0].propeller.at.len(), MAX_FOURIER_COEFFICIENTS);
+    assert_eq!(
+        m.thrusters[0].four_quadrant().unwrap().propeller.at.len(),
+        MAX_FOURIER_COEFFICIENTS
+    );
     let text = base().replace(PROP, &prop(10_000));
     let e = parse(&text).unwrap_err();
     assert_eq!(

@@ -47,9 +47,9 @@ fn limited_testbed() -> PathBuf {
 fn thrust_from_spec(m: &Model, k: usize) -> impl Fn(f64, f64) -> f64 + '_ {
     move |n: f64, va: f64| {
         let t = &m.thrusters[k];
-        let d = t.diameter;
+        let d = t.four_quadrant().unwrap().diameter;
         let vr = 0.7 * PI * n * d;
-        t.propeller.ct(va.atan2(vr)) * PI / 8.0
+        t.four_quadrant().unwrap().propeller.ct(va.atan2(vr)) * PI / 8.0
             * m.environment.water_density
             * (va * va + vr * vr)
             * d

@@ -149,10 +149,16 @@ fn testbed_fields_are_table_ii() {
         .count();
     assert_eq!((nonzero_lin, nonzero_quad, nonzero_am), (5, 5, 5));
     for t in &model.thrusters {
-        assert_eq!(t.diameter, 0.073);
+        assert_eq!(t.four_quadrant().unwrap().diameter, 0.073);
         assert_eq!(t.max_speed, None);
-        assert_eq!(t.propeller.at.len(), 21);
-        let src = t.propeller.source.as_ref().expect("from a file");
+        assert_eq!(t.four_quadrant().unwrap().propeller.at.len(), 21);
+        let src = t
+            .four_quadrant()
+            .unwrap()
+            .propeller
+            .source
+            .as_ref()
+            .expect("from a file");
         assert!(
             src.ends_with("propellers/wageningen-b4-70-pd1.0.toml"),
             "{}",
@@ -160,9 +166,9 @@ fn testbed_fields_are_table_ii() {
         );
         // The propeller file's own stated check: K_T0 = 0.445.
         assert!(
-            (t.propeller.kt0() - 0.445).abs() < 5e-4,
+            (t.four_quadrant().unwrap().propeller.kt0() - 0.445).abs() < 5e-4,
             "{}",
-            t.propeller.kt0()
+            t.four_quadrant().unwrap().propeller.kt0()
         );
     }
     assert_eq!(
@@ -217,14 +223,26 @@ fn inline_propeller_equals_propeller_file() {
     let a = parse_str(&edited, &dir.join("testbed_auv.toml")).unwrap();
     let b = testbed();
     for (ta, tb) in a.thrusters.iter().zip(&b.thrusters) {
-        assert_eq!(ta.propeller.source, None);
+        assert_eq!(ta.four_quadrant().unwrap().propeller.source, None);
         assert_eq!(
-            (&ta.propeller.at, &ta.propeller.bt),
-            (&tb.propeller.at, &tb.propeller.bt)
+            (
+                &ta.four_quadrant().unwrap().propeller.at,
+                &ta.four_quadrant().unwrap().propeller.bt
+            ),
+            (
+                &tb.four_quadrant().unwrap().propeller.at,
+                &tb.four_quadrant().unwrap().propeller.bt
+            )
         );
         assert_eq!(
-            (&ta.propeller.aq, &ta.propeller.bq),
-            (&tb.propeller.aq, &tb.propeller.bq)
+            (
+                &ta.four_quadrant().unwrap().propeller.aq,
+                &ta.four_quadrant().unwrap().propeller.bq
+            ),
+            (
+                &tb.four_quadrant().unwrap().propeller.aq,
+                &tb.four_quadrant().unwrap().propeller.bq
+            )
         );
     }
 }
@@ -291,7 +309,10 @@ fn bluerov2_heavy_is_valid_6dof_8_thrusters() {
     let s = std::f64::consts::FRAC_1_SQRT_2;
     assert!((b[(5, 0)] - (0.156 * -s - 0.111 * s)).abs() < 1e-12);
     for t in &model.thrusters {
-        assert_eq!((t.diameter, t.max_speed), (0.076, Some(58.0)));
+        assert_eq!(
+            (t.four_quadrant().unwrap().diameter, t.max_speed),
+            (0.076, Some(58.0))
+        );
     }
     let w = warnings(&model);
     assert!(w.iter().any(|s| s.contains("negatively buoyant")), "{w:?}");

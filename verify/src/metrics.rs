@@ -4,10 +4,12 @@
 //! - Tracking, per controlled DOF i: J_i = ∫ |η_d,i − η_i| dt, in m·s for translations and in
 //!   deg·s for rotations (Eq. 32 integrates the pitch error in degrees: J_θ = ∫ (180/π)|θ_d − θ| dt).
 //!   J_E = Σ_i J_i (= J_z + J_θ for the paper).
-//! - Energy (Eq. 33): E = ∫ Σ_k 2π n_k Q_k dt over ALL thrusters (the fixed-speed main one
-//!   included), n in rev/s, Q in N·m; reported in kW·s both signed (as Eq. 33 reads) and with
-//!   |2π n_k Q_k| (power can be negative in some quadrants; the paper does not say which it
-//!   integrates).
+//! - Energy (Eq. 33): E = ∫ Σ_k P_k dt over ALL thrusters (the fixed-speed main one
+//!   included), reported in kW·s both signed (as Eq. 33 reads) and with |P_k| (power can be
+//!   negative in some quadrants; the paper does not say which it integrates). P_k is the
+//!   shaft power 2π n_k Q_k (n in rev/s, Q in N·m) for every thrust model with a torque, and
+//!   the tabulated electrical power P_k(n_k) (W) for a `table` thruster given with a `power`
+//!   row ([`EnergySource`]); [`Metrics::energy_basis`] says which.
 //!
 //! The samples are those logged at the start of each step (speeds held over the step); the
 //! trapezoidal rule is second order in dt for the tracking integrals; the |·| kinks at sign
@@ -27,6 +29,55 @@ pub struct Metrics {
     pub e_total_kws: f64,
     /// ∫ Σ |2π n Q| dt, kW·s.
     pub e_total_abs_kws: f64,
+    /// What the energy integrates: `"shaft power 2πnQ"`, `"electrical power P(n)"`, or
+    /// both (`"shaft power 2πnQ + electrical power P(n)"`) when the thrusters differ.
+    pub energy_basis: String,
+}
+
+/// Per thruster, where its power comes from: the electrical power table P(n) (W) of a
+/// `table` thruster with a `power` row, else (`None`) the shaft power 2π n Q.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EnergySource {
+    pub electric: Vec<Option<model_spec::Pchip>>,
+}
+
+impl EnergySource {
+    /// The sources of `model`'s thrusters, in spec order.
+    pub fn of(model: &model_spec::Model) -> Self {
+        EnergySource {
+            electric: model
+                .thrusters
+                .iter()
+                .map(|t| match &t.model {
+                    model_spec::ThrustModel::Table(model_spec::ThrustTable {
+                        shaft: model_spec::TableShaft::Power(p),
+                        ..
+                    }) => Some(p.clone()),
+                    _ => None,
+                })
+                .collect(),
+        }
+    }
+
+    /// Power of thruster `k` at speed `n` (rev/s) and torque `q` (N·m), W.
+    pub fn power(&self, k: usize, n: f64, q: f64) -> f64 {
+        match self.electric.get(k) {
+            Some(Some(p)) => p.eval(n),
+            _ => 2.0 * std::f64::consts::PI * n * q,
+        }
+    }
+
+    /// The [`Metrics::energy_basis`] of `nt` thrusters.
+    pub fn basis(&self, nt: usize) -> String {
+        let electric = (0..nt)
+            .filter(|&k| matches!(self.electric.get(k), Some(Some(_))))
+            .count();
+        match electric {
+            0 => "shaft power 2πnQ".into(),
+            e if e == nt => "electrical power P(n)".into(),
+            _ => "shaft power 2πnQ + electrical power P(n)".into(),
+        }
+    }
 }
 
 impl Metrics {
@@ -70,8 +121,13 @@ pub fn trapezoid(t: &[f64], y: impl Fn(usize) -> f64) -> f64 {
     s
 }
 
-/// Compute the indices of a run.
+/// Compute the indices of a run, every thruster's power being the shaft power 2π n Q.
 pub fn compute(log: &SimLog) -> Metrics {
+    compute_with(log, &EnergySource::default())
+}
+
+/// Compute the indices of a run with the power of each thruster from `energy`.
+pub fn compute_with(log: &SimLog, energy: &EnergySource) -> Metrics {
     let mut tracking = Vec::new();
     for name in &log.controlled {
         let Some(i) = log.dof_index(name) else {
@@ -91,8 +147,9 @@ pub fn compute(log: &SimLog) -> Metrics {
         log.speed[k]
             .iter()
             .zip(&log.torque[k])
-            .map(|(n, q)| {
-                let p = 2.0 * std::f64::consts::PI * n * q;
+            .enumerate()
+            .map(|(j, (n, q))| {
+                let p = energy.power(j, *n, *q);
                 if abs {
                     p.abs()
                 } else {
@@ -106,6 +163,7 @@ pub fn compute(log: &SimLog) -> Metrics {
         j_e,
         e_total_kws: trapezoid(&log.t, |k| power(k, false)) / 1000.0,
         e_total_abs_kws: trapezoid(&log.t, |k| power(k, true)) / 1000.0,
+        energy_basis: energy.basis(log.thruster_names.len()),
     }
 }
 

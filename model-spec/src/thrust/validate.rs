@@ -82,7 +82,10 @@ pub(crate) fn thrust_model(
             ErrorKind::InvalidValue,
             raw.kind.span(),
             format!("{at}.type"),
-            format!("unknown thrust model `{kind}`: expected one of {}", names.join(", ")),
+            format!(
+                "unknown thrust model `{kind}`: expected one of {}",
+                names.join(", ")
+            ),
         ));
     };
     for (key, span) in present_keys(raw) {
@@ -132,7 +135,9 @@ pub(crate) fn thrust_model(
             }
             let k_forward = positive(
                 src,
-                req(&raw.k_forward, || missing("k_forward", "T = k_forward n² for n > 0, N/(rev/s)²"))?,
+                req(&raw.k_forward, || {
+                    missing("k_forward", "T = k_forward n² for n > 0, N/(rev/s)²")
+                })?,
                 &format!("{at}.k_forward"),
                 "the forward thrust coefficient k_forward (N/(rev/s)²)",
             )?;
@@ -144,13 +149,17 @@ pub(crate) fn thrust_model(
             )?;
             let kq_forward = non_negative(
                 src,
-                req(&raw.kq_forward, || missing("kq_forward", "Q = kq_forward n² for n > 0, N·m/(rev/s)²"))?,
+                req(&raw.kq_forward, || {
+                    missing("kq_forward", "Q = kq_forward n² for n > 0, N·m/(rev/s)²")
+                })?,
                 &format!("{at}.kq_forward"),
                 "the forward torque coefficient kq_forward (N·m/(rev/s)²)",
             )?;
             let kq_reverse = non_negative(
                 src,
-                req(&raw.kq_reverse, || missing("kq_reverse", "Q = −kq_reverse n² for n < 0, N·m/(rev/s)²"))?,
+                req(&raw.kq_reverse, || {
+                    missing("kq_reverse", "Q = −kq_reverse n² for n < 0, N·m/(rev/s)²")
+                })?,
                 &format!("{at}.kq_reverse"),
                 "the reverse torque coefficient kq_reverse (N·m/(rev/s)², a magnitude)",
             )?;
@@ -170,13 +179,22 @@ pub(crate) fn thrust_model(
         "open_water" => {
             let diameter = diameter(src, r, whole.clone(), prefix, kind)?;
             let kt_raw = raw.kt.as_ref().ok_or_else(|| {
-                missing("kt", "the K_T(J) polynomial coefficients, constant term first")
+                missing(
+                    "kt",
+                    "the K_T(J) polynomial coefficients, constant term first",
+                )
             })?;
             let kq_raw = raw.kq.as_ref().ok_or_else(|| {
-                missing("kq", "the K_Q(J) polynomial coefficients, constant term first")
+                missing(
+                    "kq",
+                    "the K_Q(J) polynomial coefficients, constant term first",
+                )
             })?;
             let vj_raw = raw.valid_j.as_ref().ok_or_else(|| {
-                missing("valid_j", "[J_min, J_max], the advance ratios the curves are valid for")
+                missing(
+                    "valid_j",
+                    "[J_min, J_max], the advance ratios the curves are valid for",
+                )
             })?;
             let kt = polynomial(src, kt_raw, &format!("{at}.kt"))?;
             let kq = polynomial(src, kq_raw, &format!("{at}.kq"))?;
@@ -194,7 +212,10 @@ pub(crate) fn thrust_model(
                     ErrorKind::InvalidValue,
                     vj_raw.span(),
                     format!("{at}.valid_j"),
-                    format!("expected two advance ratios [J_min, J_max], got {}", vj.len()),
+                    format!(
+                        "expected two advance ratios [J_min, J_max], got {}",
+                        vj.len()
+                    ),
                 ));
             }
             if !(vj[0] < vj[1]) || vj[0] > 0.0 || vj[1] < 0.0 {
@@ -218,7 +239,10 @@ pub(crate) fn thrust_model(
         _ => {
             // "table"
             let speed_raw = raw.speed.as_ref().ok_or_else(|| {
-                missing("speed", "the propeller speeds n, rev/s, strictly increasing")
+                missing(
+                    "speed",
+                    "the propeller speeds n, rev/s, strictly increasing",
+                )
             })?;
             let thrust_raw = raw
                 .thrust

@@ -11,7 +11,7 @@
 use super::{backend_name, bad, ensure_finite, CliError, Report};
 use crate::output::fmt;
 use crate::verdict::Verdict;
-use model_spec::{CoriolisModel, Model};
+use model_spec::{CoriolisModel, Model, ThrustModel};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -26,22 +26,32 @@ pub struct CheckArgs {
     pub json: bool,
 }
 
-/// One propeller as the check reports it (per thruster, in spec order).
+/// One thruster's propeller and thrust model as the check reports it (in spec order).
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct PropellerSummary {
     pub thruster: String,
+    /// The thrust model's `type` (`four_quadrant`, `quadratic`, `open_water`, `table`).
+    pub model: String,
+    /// The four-quadrant propeller's name, or a description of the other models.
     pub propeller: String,
     /// Propeller file, if not inline.
     pub source: Option<String>,
-    /// D, m.
-    pub diameter: f64,
+    /// D, m (`null` for the models without a diameter).
+    pub diameter: Option<f64>,
     /// |n| limit, rev/s (the key is absent without a limit).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_speed: Option<f64>,
-    /// K_T0 = C_T*(0) · 0.49 π³ / 8 (T = K_T ρ n² D⁴ at bollard pull).
-    pub kt0: f64,
-    /// K_Q0 = C_Q*(0) · 0.49 π³ / 8 (Q = K_Q ρ n² D⁵ at bollard pull).
-    pub kq0: f64,
+    /// Bollard-pull K_T0 (T = K_T0 ρ n² D⁴ at n > 0): C_T*(0) · 0.49 π³ / 8 for the
+    /// four-quadrant model, kt[0] for open water; `null` for quadratic and table.
+    pub kt0: Option<f64>,
+    /// Bollard-pull K_Q0 (Q = K_Q0 ρ n² D⁵) likewise.
+    pub kq0: Option<f64>,
+    /// Bollard thrust T(+max_speed, 0) and T(−max_speed, 0), N (absent without a limit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bollard_thrust: Option<[f64; 2]>,
+    /// Where the energy comes from: `"shaft"` (∫ 2π n Q dt) or `"electric"` (∫ P dt, a power
+    /// table).
+    pub energy: String,
 }
 
 /// Everything `fathom check` reports; serialized as is by `--json`.
@@ -70,10 +80,10 @@ pub struct CheckReport {
     pub configuration_matrix: Vec<Vec<f64>>,
     /// Numerical rank of B (tolerance 1e-9 · max |B|).
     pub configuration_rank: usize,
-    /// K_T0 of each thruster's propeller, in thruster order.
-    pub kt0: Vec<f64>,
-    /// K_Q0 of each thruster's propeller, in thruster order.
-    pub kq0: Vec<f64>,
+    /// K_T0 of each thruster's propeller, in thruster order (`null` where the model has none).
+    pub kt0: Vec<Option<f64>>,
+    /// K_Q0 of each thruster's propeller, in thruster order (`null` where the model has none).
+    pub kq0: Vec<Option<f64>>,
     pub propellers: Vec<PropellerSummary>,
     pub warnings: Vec<String>,
 }
@@ -107,14 +117,70 @@ pub fn report(model: &Model, spec: &str) -> Result<CheckReport, String> {
     let propellers: Vec<PropellerSummary> = model
         .thrusters
         .iter()
-        .map(|t| PropellerSummary {
-            thruster: t.name.clone(),
-            propeller: t.propeller.name.clone(),
-            source: t.propeller.source.as_ref().map(|p| p.display().to_string()),
-            diameter: t.diameter,
-            max_speed: t.max_speed,
-            kt0: t.propeller.kt0(),
-            kq0: t.propeller.kq0(),
+        .map(|t| {
+            let rho = model.environment.water_density;
+            let (propeller, source, kt0, kq0) = match &t.model {
+                ThrustModel::FourQuadrant(f) => (
+                    f.propeller.name.clone(),
+                    f.propeller.source.as_ref().map(|p| p.display().to_string()),
+                    Some(f.propeller.kt0()),
+                    Some(f.propeller.kq0()),
+                ),
+                ThrustModel::Quadratic(q) => (
+                    format!(
+                        "T = k n|n|, k = {} / {} N/(rev/s)² forward / reverse",
+                        fmt::num(q.k_forward),
+                        fmt::num(q.k_reverse)
+                    ),
+                    None,
+                    None,
+                    None,
+                ),
+                ThrustModel::OpenWater(o) => (
+                    format!(
+                        "K_T(J), K_Q(J) of degree {} and {}, J in [{}, {}]",
+                        o.kt.len() - 1,
+                        o.kq.len() - 1,
+                        fmt::num(o.valid_j[0]),
+                        fmt::num(o.valid_j[1])
+                    ),
+                    None,
+                    Some(o.kt[0]),
+                    Some(o.kq[0]),
+                ),
+                ThrustModel::Table(tb) => (
+                    format!(
+                        "bollard table of {} speeds in [{}, {}] rev/s, PCHIP",
+                        tb.thrust.x.len(),
+                        fmt::num(tb.thrust.x[0]),
+                        fmt::num(tb.thrust.x[tb.thrust.x.len() - 1])
+                    ),
+                    None,
+                    None,
+                    None,
+                ),
+            };
+            PropellerSummary {
+                thruster: t.name.clone(),
+                model: t.model.type_name().to_string(),
+                propeller,
+                source,
+                diameter: t.model.diameter(),
+                max_speed: t.max_speed,
+                kt0,
+                kq0,
+                bollard_thrust: t.max_speed.map(|n| {
+                    [
+                        t.model.bollard_thrust(n, rho),
+                        t.model.bollard_thrust(-n, rho),
+                    ]
+                }),
+                energy: if t.model.electric_power(0.0).is_some() {
+                    "electric".into()
+                } else {
+                    "shaft".into()
+                },
+            }
         })
         .collect();
     Ok(CheckReport {
@@ -242,15 +308,36 @@ pub fn render_text(r: &CheckReport) -> String {
             .as_deref()
             .map(|s| format!(" from {s}"))
             .unwrap_or_else(|| " (inline)".into());
-        let _ = writeln!(
-            out,
-            "  {}: {}{from}, D = {} m{limit}: K_T0 = {}, K_Q0 = {}",
-            p.thruster,
-            p.propeller,
-            fmt::num(p.diameter),
-            fmt::fixed(p.kt0, 6),
-            fmt::fixed(p.kq0, 6)
-        );
+        if p.model == "four_quadrant" {
+            let _ = writeln!(
+                out,
+                "  {}: {}{from}, D = {} m{limit}: K_T0 = {}, K_Q0 = {}",
+                p.thruster,
+                p.propeller,
+                p.diameter.map(fmt::num).unwrap_or_default(),
+                p.kt0.map(|k| fmt::fixed(k, 6)).unwrap_or_default(),
+                p.kq0.map(|k| fmt::fixed(k, 6)).unwrap_or_default()
+            );
+        } else {
+            let d = p
+                .diameter
+                .map(|d| format!(", D = {} m", fmt::num(d)))
+                .unwrap_or_default();
+            let _ = writeln!(
+                out,
+                "  {}: {} ({}){d}{limit}",
+                p.thruster, p.model, p.propeller
+            );
+        }
+        if let Some([fwd, rev]) = p.bollard_thrust {
+            let _ = writeln!(
+                out,
+                "    bollard thrust at ±max_speed: {} N forward, {} N reverse; energy from {} power",
+                fmt::fixed(fwd, 3),
+                fmt::fixed(rev, 3),
+                p.energy
+            );
+        }
     }
     let _ = writeln!(out);
     if r.warnings.is_empty() {
@@ -280,9 +367,20 @@ fn ensure_finite_report(r: &CheckReport) -> Result<(), CliError> {
         &[],
         &flat(&r.configuration_matrix),
     )?;
-    ensure_finite("K_T0 of thruster", &r.thrusters, &r.kt0)?;
-    ensure_finite("K_Q0 of thruster", &r.thrusters, &r.kq0)?;
-    let d: Vec<f64> = r.propellers.iter().map(|p| p.diameter).collect();
+    let some = |v: &[Option<f64>]| v.iter().map(|x| x.unwrap_or(0.0)).collect::<Vec<f64>>();
+    ensure_finite("K_T0 of thruster", &r.thrusters, &some(&r.kt0))?;
+    ensure_finite("K_Q0 of thruster", &r.thrusters, &some(&r.kq0))?;
+    let bollard: Vec<f64> = r
+        .propellers
+        .iter()
+        .map(|p| p.bollard_thrust.map_or(0.0, |[a, b]| a + b))
+        .collect();
+    ensure_finite("bollard thrust of thruster", &r.thrusters, &bollard)?;
+    let d: Vec<f64> = r
+        .propellers
+        .iter()
+        .map(|p| p.diameter.unwrap_or(1.0))
+        .collect();
     ensure_finite("diameter of thruster", &r.thrusters, &d)
 }
 

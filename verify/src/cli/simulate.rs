@@ -2,7 +2,7 @@
 //! of a scenario on a vehicle and print the performance indices (Eq. 32–33).
 
 use super::{CliError, Report};
-use crate::backend::{load_model_on, Backend};
+use crate::backend::Backend;
 use crate::metrics::{self, Metrics};
 use crate::model::VehicleModel;
 use crate::output::fmt;
@@ -38,12 +38,17 @@ pub struct Run {
 /// Simulate every controller of `scenario` on `model`.
 /// Every index is checked finite ([`check_finite`]): a non-finite index of a finite scenario
 /// (e.g. a 1e307 m reference) is an error naming the quantity.
-pub fn run_all(model: &dyn VehicleModel, scenario: &Scenario) -> Result<Vec<Run>, String> {
+/// `energy` says where each thruster's power comes from (shaft 2πnQ or a power table).
+pub fn run_all(
+    model: &dyn VehicleModel,
+    scenario: &Scenario,
+    energy: &metrics::EnergySource,
+) -> Result<Vec<Run>, String> {
     let logs = crate::sim::simulate_all(model, scenario).map_err(|e| e.to_string())?;
     let runs: Vec<Run> = logs
         .into_iter()
         .map(|log| Run {
-            metrics: metrics::compute(&log),
+            metrics: metrics::compute_with(&log, energy),
             log,
         })
         .collect();
@@ -63,8 +68,11 @@ pub fn check_finite(r: &Run) -> Result<(), String> {
         .map(|(dof, j)| (metrics::tracking_label(dof), *j))
         .collect();
     named.push(("J_E".into(), m.j_e));
-    named.push(("E_total (∫Σ 2πnQ dt)".into(), m.e_total_kws));
-    named.push(("E_total_abs (∫Σ |2πnQ| dt)".into(), m.e_total_abs_kws));
+    named.push((format!("E_total (∫ {} dt)", m.energy_basis), m.e_total_kws));
+    named.push((
+        format!("E_total_abs (∫ |{}| dt)", m.energy_basis),
+        m.e_total_abs_kws,
+    ));
     if let Some(u) = final_state(&r.log, "u") {
         named.push(("final surge speed u".into(), u));
     }
@@ -97,9 +105,12 @@ pub fn load_and_run_on(
     scenario: &Path,
     backend: Option<Backend>,
 ) -> Result<(Scenario, Vec<Run>, Backend), String> {
-    let (model, backend) = load_model_on(spec, backend).map_err(|e| e.to_string())?;
+    let spec_model = model_spec::load(spec).map_err(|e| e.to_string())?;
+    let (model, backend) =
+        crate::backend::resolve(&spec_model, backend).map_err(|e| e.to_string())?;
     let sc = crate::scenario::load(scenario).map_err(|e| e.to_string())?;
-    let runs = run_all(model.as_ref(), &sc)?;
+    let energy = metrics::EnergySource::of(&spec_model);
+    let runs = run_all(model.as_ref(), &sc, &energy)?;
     Ok((sc, runs, backend))
 }
 
@@ -165,6 +176,7 @@ pub fn metrics_json(r: &Run) -> serde_json::Value {
         "J_E": row.j_e,
         "E_total_kWs": row.e_total_kws,
         "E_total_abs_kWs": row.e_total_abs_kws,
+        "energy_basis": r.metrics.energy_basis,
         "tracking": tracking,
         "peak_speed": peak_speeds(&r.log).into_iter().map(|(n, v)| (n, serde_json::json!(v))).collect::<serde_json::Map<String, serde_json::Value>>(),
     });
@@ -202,9 +214,10 @@ pub fn render_text(runs: &[Run]) -> String {
         );
         let _ = writeln!(
             out,
-            "  E_total = {} kW·s (|power|: {} kW·s)",
+            "  E_total = {} kW·s (|power|: {} kW·s), ∫ {} dt",
             fmt::fixed(r.metrics.e_total_kws, 3),
-            fmt::fixed(r.metrics.e_total_abs_kws, 3)
+            fmt::fixed(r.metrics.e_total_abs_kws, 3),
+            r.metrics.energy_basis
         );
         if let Some(u) = final_state(&r.log, "u") {
             let _ = writeln!(out, "  final surge speed u = {} m/s", fmt::fixed(u, 4));
