@@ -29,6 +29,7 @@ mod parse;
 mod propeller;
 mod raw;
 pub mod schema;
+pub mod thrust;
 mod validate;
 mod warnings;
 
