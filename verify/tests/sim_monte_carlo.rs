@@ -55,7 +55,9 @@ fn zero_uncertainty_samples_are_the_nominal_run() {
     let s = study(3, 0.0, 7, Shard::ALL);
     let model = verify::backend::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
     let scenario = verify::scenario::load(&short_paper_scenario()).unwrap();
-    let runs = verify::cli::simulate::run_all(model.as_ref(), &scenario).unwrap();
+    let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
+    let energy = verify::metrics::EnergySource::of(&spec);
+    let runs = verify::cli::simulate::run_all(model.as_ref(), &scenario, &energy).unwrap();
     for (c, r) in runs.iter().enumerate() {
         let mut nominal: Vec<f64> = r.metrics.tracking.iter().map(|t| t.1).collect();
         nominal.push(r.metrics.j_e);

@@ -97,7 +97,7 @@ pub fn run_sample(
         )
         .map_err(bad)?;
         let r = Run {
-            metrics: metrics::compute(&log),
+            metrics: metrics::compute_with(&log, &metrics::EnergySource::of(&model)),
             log,
         };
         super::simulate::check_finite(&r)?;

@@ -240,6 +240,7 @@ pub fn run_study(
         .map(|c| super::build_controller(c, &setup))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| e.to_string())?;
+    let energy = metrics::EnergySource::of(model);
     let (start, end) = shard.range(key.samples);
     let samples: Vec<SampleRecord> = (start..end)
         .into_par_iter()
@@ -275,6 +276,7 @@ pub fn run_study(
                                 scenario.evaluation,
                             )
                             .map_err(|e| e.to_string()),
+                            &energy,
                         )
                     })
                     .collect(),
@@ -298,12 +300,12 @@ pub fn run_study(
 }
 
 /// The indices of one run, or why there are none.
-fn outcome(log: Result<super::SimLog, String>) -> Outcome {
+fn outcome(log: Result<super::SimLog, String>, energy: &metrics::EnergySource) -> Outcome {
     let log = match log {
         Ok(l) => l,
         Err(error) => return Outcome::Failed { error },
     };
-    let m = metrics::compute(&log);
+    let m = metrics::compute_with(&log, energy);
     let mut values: Vec<f64> = m.tracking.iter().map(|(_, v)| *v).collect();
     values.push(m.j_e);
     values.push(m.e_total_kws);
