@@ -6,8 +6,9 @@
 //! disturbance d₀, the fixed-speed thrusters' speeds):
 //!
 //! controller (the generic law of [`crate::control`]) → τ_C → inverse allocation
-//! T_free = B[C,free]⁻¹ (τ_C − τ_fix,C) → thrust inversion n_k = n(T_k, V_a,k(x)) →
-//! plant ẋ = f(x, n) + [0; M⁻¹ d₀].
+//! T_free = B[C,free]⁻¹ (τ_C − τ_fix,C) (or the QP's map for its active set at the trim,
+//! [`qp`]) → thrust inversion n_k = n(T_k, V_a,k(x)) → plant ẋ = f(x, n) + [0; M⁻¹ d₀].
+//! [`margin`]: the saturation margins at the trim.
 //!
 //! Its Jacobian A = ∂F/∂X is exact ([`ClosedLoop::jacobian`]): the plant's generated
 //! Jacobians (`dfdx`, `dfdn`), the model terms the law reads (M_θ, Λ, τ_fix, the acceleration
