@@ -167,6 +167,14 @@ pub fn saturation_margins(
     for &c in &s.structure.controlled {
         let rot = s.state_names[c] != "x" && s.state_names[c] != "y" && s.state_names[c] != "z";
         let dir = |sigma: f64, step: bool| -> Directed {
+            if h0 == f64::INFINITY {
+                // No speed-limited free thruster: nothing can reach a limit.
+                return Directed {
+                    margin: None,
+                    thruster: None,
+                    at: None,
+                };
+            }
             if pinned || !(h0 > 0.0) {
                 return Directed {
                     margin: Some(0.0),
@@ -206,7 +214,7 @@ pub fn saturation_margins(
             let which = match margin {
                 Some(m) => {
                     h(m);
-                    if last.0 <= 1e-3 * (1.0 + h0) {
+                    if last.1.is_some() && last.0 <= 1e-3 * (1.0 + h0) {
                         (last.1, Some(last.2))
                     } else {
                         (None, Some("no trim"))
