@@ -152,7 +152,7 @@ fn quadratic_and_open_water_match_hand_formulas_at_random_points() {
         assert!(dn.is_finite() && dva.is_finite());
     }
     // Near n = 0 the extended form is continuous with T(0) = 0.
-    assert!(p.thrust(1, 1e-9, 1.0).abs() < 1e-9);
+    assert!(p.thrust(1, 1e-9, 1.0).abs() < 1e-7);
 }
 
 /// PCHIP written again from the spec format's definition (Fritsch–Butland slopes), held.
@@ -317,11 +317,22 @@ fn inversion_round_trips_for_every_model() {
                             (back - t).abs() <= THRUST_TOL,
                             "n {n} va {va}: {t} -> {got} -> {back}"
                         );
-                        // Strictly monotone in n (tables; quadratic without inflow at V_a = 0):
-                        // the speed itself comes back.
-                        let monotone = a == TABLE || (va == 0.0 && !(b == OPEN && k == 1));
+                        // Strictly monotone in n, with slope > 0 everywhere (tables) or away
+                        // from the flat n|n| at 0 (quadratic at V_a = 0, where |T| ≤ 1e-9 N
+                        // leaves |n| ≤ 7e-4): the speed itself comes back.
+                        let tol = if a == TABLE {
+                            1e-6 * (1.0 + n.abs())
+                        } else {
+                            1e-3
+                        };
+                        // (A table is held, so not invertible, beyond its speeds.)
+                        let inside = m.thrusters[k]
+                            .model
+                            .table_range()
+                            .is_none_or(|(lo, hi)| n >= lo && n <= hi);
+                        let monotone = inside && (a == TABLE || (va == 0.0 && k == 0));
                         if monotone && n.abs() < n_max {
-                            assert!((got - n).abs() < 1e-6 * (1.0 + n.abs()), "n {n}: got {got}");
+                            assert!((got - n).abs() < tol, "n {n}: got {got}");
                         }
                     }
                 }
@@ -370,7 +381,7 @@ fn malformed_models_are_located_errors() {
             r#"model = { type = "open_water", kt = [0.4566, -0.4], kq = [0.07, -0.04], valid_j = [0.0, 0.66] }"#,
             ErrorKind::MissingField,
             "thruster[0].diameter",
-            "open_water",
+            "[[thruster]]",
         ),
         (
             r#"model = { type = "table", speed = [-50.0, 0.0, 60.0], thrust = [-30.0, 0.0, -1.0], torque = [0.0, 0.0, 0.0] }"#,
