@@ -45,7 +45,7 @@ fn study(n: usize, pct: f64, seed: u64, shard: Shard) -> Study {
 
 fn values(s: &Study, sample: usize, controller: usize) -> Vec<f64> {
     match &s.samples[sample].outcomes[controller] {
-        Outcome::Ok { values } => values.clone(),
+        Outcome::Ok { values, .. } => values.clone(),
         Outcome::Failed { error } => panic!("sample {sample} failed: {error}"),
     }
 }
@@ -255,4 +255,37 @@ fn histograms_are_written() {
         let label = |l: &str| svg.lines().any(|line| line.trim() == l);
         assert!(label("fl") && label("alpha_ude"), "{m}");
     }
+}
+
+#[test]
+fn saturated_samples_are_counted() {
+    // The shipped BlueROV2 hold saturates its vertical thrusters near t = 0.45 s (nominal
+    // plant); at 0 % every sample is that run, so every sample counts as saturated, for the
+    // time the nominal simulation logs.
+    let model = model_spec::load(&root("specs/bluerov2_heavy.toml")).unwrap();
+    let scenario = verify::scenario::load(&root("scenarios/stability/bluerov2_hold.toml")).unwrap();
+    let (nominal, _) = verify::backend::resolve(&model, None).unwrap();
+    let key = study_key(&model, &scenario, 2, 0.0, 1);
+    let s = run_study(
+        &model,
+        nominal.as_ref(),
+        &scenario,
+        key,
+        Shard::ALL,
+        true,
+        &|| {},
+    )
+    .unwrap();
+    let logs = verify::sim::simulate_all(nominal.as_ref(), &scenario).unwrap();
+    for (c, log) in logs.iter().enumerate() {
+        let longest = log.saturated_time.iter().copied().fold(0.0, f64::max);
+        let sum = &s.summary[c];
+        if longest > 0.0 {
+            assert_eq!(sum.n_saturated, 2, "{}", sum.controller);
+        } else {
+            assert_eq!(sum.n_saturated, 0, "{}", sum.controller);
+        }
+        assert_eq!(sum.max_saturated_s, longest, "{}", sum.controller);
+    }
+    assert!(s.summary.iter().any(|c| c.n_saturated == 2));
 }

@@ -183,7 +183,7 @@ pub fn write_histograms(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, CliEr
                     .samples
                     .iter()
                     .filter_map(|s| match s.outcomes.get(c) {
-                        Some(Outcome::Ok { values }) => values.get(m).copied(),
+                        Some(Outcome::Ok { values, .. }) => values.get(m).copied(),
                         _ => None,
                     })
                     .collect()
@@ -250,6 +250,14 @@ pub fn render_text(study: &Study) -> String {
             "{}: {} completed, {} failed",
             s.controller, s.n_ok, s.n_failed
         );
+        if s.n_saturated > 0 {
+            let _ = writeln!(
+                out,
+                "  {} of them reached a thruster's speed limit (clamped there; longest {} s)",
+                s.n_saturated,
+                fmt::fixed(s.max_saturated_s, 2)
+            );
+        }
         if let Some((i, e)) = &s.first_failure {
             let _ = writeln!(out, "  first failure: sample {i}: {e}");
         }

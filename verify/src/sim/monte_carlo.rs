@@ -109,8 +109,9 @@ pub struct StudyKey {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
 pub enum Outcome {
-    /// The run completed; the indices in the order of [`StudyKey::metrics`].
-    Ok { values: Vec<f64> },
+    /// The run completed; the indices in the order of [`StudyKey::metrics`], and the longest
+    /// time any thruster spent clamped at its speed limit (s; 0 when none saturated).
+    Ok { values: Vec<f64>, saturated_s: f64 },
     /// The run stopped (diverged, thrust not reachable, …) or an index was not finite.
     Failed { error: String },
 }
@@ -157,6 +158,10 @@ pub struct ControllerSummary {
     pub controller: String,
     pub n_ok: usize,
     pub n_failed: usize,
+    /// Completed samples in which some thruster reached its speed limit (the simulator clamps
+    /// it there), and the longest such time over the samples, s.
+    pub n_saturated: usize,
+    pub max_saturated_s: f64,
     /// The first failed sample's index and error.
     pub first_failure: Option<(usize, String)>,
     /// (index name, statistics), in the order of [`StudyKey::metrics`]; empty if no run
@@ -313,7 +318,10 @@ fn outcome(log: Result<super::SimLog, String>, energy: &metrics::EnergySource) -
         Some(_) => Outcome::Failed {
             error: "an index is not finite".into(),
         },
-        None => Outcome::Ok { values },
+        None => Outcome::Ok {
+            values,
+            saturated_s: log.saturated_time.iter().copied().fold(0.0, f64::max),
+        },
     }
 }
 
@@ -350,9 +358,17 @@ pub fn summarize(key: &StudyKey, samples: &[SampleRecord]) -> Vec<ControllerSumm
         .map(|(c, name)| {
             let mut columns: Vec<Vec<f64>> = vec![Vec::new(); key.metrics.len()];
             let (mut n_failed, mut first_failure, mut worst) = (0, None, None::<(f64, usize)>);
+            let (mut n_saturated, mut max_saturated_s) = (0, 0.0f64);
             for (k, s) in samples.iter().enumerate() {
                 match s.outcomes.get(c) {
-                    Some(Outcome::Ok { values }) => {
+                    Some(Outcome::Ok {
+                        values,
+                        saturated_s,
+                    }) => {
+                        if *saturated_s > 0.0 {
+                            n_saturated += 1;
+                            max_saturated_s = max_saturated_s.max(*saturated_s);
+                        }
                         for (col, v) in columns.iter_mut().zip(values) {
                             col.push(*v);
                         }
@@ -399,6 +415,8 @@ pub fn summarize(key: &StudyKey, samples: &[SampleRecord]) -> Vec<ControllerSumm
                 controller: name.clone(),
                 n_ok,
                 n_failed,
+                n_saturated,
+                max_saturated_s,
                 first_failure,
                 stats,
                 worst,
