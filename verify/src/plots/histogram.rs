@@ -7,17 +7,10 @@ use plotters::prelude::*;
 
 use super::data::{extent, padded};
 use super::error::PlotError;
-use super::panel::{draw_mesh, legend_size_px, place_legend, FONT};
+use super::panel::{
+    draw_legend, draw_mesh, legend_size_px, place_legend, single_chart, SET_COLORS,
+};
 use super::render::write_svg;
-
-/// Outline colours of sets 0, 1, …, cycling (as the pole maps').
-const SET_COLORS: [RGBColor; 5] = [
-    RGBColor(213, 62, 0),
-    RGBColor(0, 90, 181),
-    RGBColor(0, 140, 80),
-    RGBColor(128, 60, 170),
-    RGBColor(230, 159, 0),
-];
 
 /// Number of bins for `n` values: ⌈√n⌉ clamped to [5, 60].
 pub fn bin_count(n: usize) -> usize {
@@ -104,13 +97,7 @@ pub fn histogram(
         ((lw + 20.0) / plot_w, (lh + 20.0) / plot_h),
     );
     write_svg(path, (900, 600), title, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(|e| e.to_string())?;
+        let mut chart = single_chart(root, title, xr, yr)?;
         draw_mesh(&mut chart, x_label, "samples", 1.0, 1.0)?;
         for (k, ((name, _), pts)) in sets.iter().zip(&outlines).enumerate() {
             let color = SET_COLORS[k % SET_COLORS.len()];
@@ -125,15 +112,7 @@ pub fn histogram(
                     PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(corner)
-            .margin(8)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(|e| e.to_string())
+        draw_legend(&mut chart, corner, 14)
     })
 }
 

@@ -244,17 +244,53 @@ pub fn draw_panel<DB: DrawingBackend>(
         }
     }
     if labelled {
-        chart
-            .configure_series_labels()
-            .position(corner)
-            .margin(8)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut chart, corner, 13)?;
     }
     Ok(())
+}
+
+/// Colours of the named sets 0, 1, … of a pole map or histogram (cycling).
+pub const SET_COLORS: [RGBColor; 5] = [
+    RGBColor(213, 62, 0),
+    RGBColor(0, 90, 181),
+    RGBColor(0, 140, 80),
+    RGBColor(128, 60, 170),
+    RGBColor(230, 159, 0),
+];
+
+/// The series legend of `chart` at `corner` in the figures' common style (label font `size`
+/// px, translucent white box, grey border).
+pub fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    corner: SeriesLabelPosition,
+    size: u32,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(corner)
+        .margin(8)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font((FONT, size))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// A single-chart figure's axes on `root` in the common style: `title` as caption, room for
+/// the tick labels, x range `xr` and y range `yr`.
+pub fn single_chart<'a, DB: DrawingBackend + 'a>(
+    root: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    ChartBuilder::on(root)
+        .caption(title, (FONT, 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

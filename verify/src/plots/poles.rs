@@ -7,17 +7,10 @@ use plotters::prelude::*;
 
 use super::data::{extent, padded};
 use super::error::PlotError;
-use super::panel::{draw_mesh, legend_size_px, place_legend, FONT};
+use super::panel::{
+    draw_legend, draw_mesh, legend_size_px, place_legend, single_chart, SET_COLORS,
+};
 use super::render::write_svg;
-
-/// Marker colours of sets 0, 1, …, cycling.
-const SET_COLORS: [RGBColor; 5] = [
-    RGBColor(213, 62, 0),
-    RGBColor(0, 90, 181),
-    RGBColor(0, 140, 80),
-    RGBColor(128, 60, 170),
-    RGBColor(230, 159, 0),
-];
 
 /// Writes an SVG pole map to `path` (parent directory created if missing): every finite
 /// eigenvalue `(re, im)` of each named set as a marker (× for the first set, ○ for the second,
@@ -61,13 +54,7 @@ pub fn pole_map(path: &Path, title: &str, sets: &[(&str, &[(f64, f64)])]) -> Res
         ((lw + 20.0) / plot_w, (lh + 20.0) / plot_h),
     );
     write_svg(path, (900, 700), title, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(|e| e.to_string())?;
+        let mut chart = single_chart(root, title, xr, yr)?;
         draw_mesh(&mut chart, "Re λ (1/s)", "Im λ (rad/s)", 1.0, 1.0)?;
         chart
             .draw_series(LineSeries::new([(xr.0, 0.0), (xr.1, 0.0)], BLACK.mix(0.35)))
@@ -107,14 +94,6 @@ pub fn pole_map(path: &Path, title: &str, sets: &[(&str, &[(f64, f64)])]) -> Res
                     }
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(corner)
-            .margin(8)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(|e| e.to_string())
+        draw_legend(&mut chart, corner, 14)
     })
 }
