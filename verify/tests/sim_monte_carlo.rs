@@ -16,14 +16,20 @@ fn root(p: &str) -> PathBuf {
 /// The paper's scenario shortened to its first 20 s (keeps the test fast; the depth step and
 /// the pitch transient are inside).
 fn short_paper_scenario() -> PathBuf {
-    let text = std::fs::read_to_string(root("scenarios/paper.toml")).unwrap();
-    assert!(text.contains("duration = 120.0"));
-    let text = text.replace("duration = 120.0", "duration = 20.0");
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_monte_carlo");
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("paper_20s.toml");
-    std::fs::write(&p, text).unwrap();
-    p
+    // Written once per test process: the tests run in parallel and read it (some through a
+    // child `fathom`), so it must never be rewritten while another test reads it.
+    static PATH: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PATH.get_or_init(|| {
+        let text = std::fs::read_to_string(root("scenarios/paper.toml")).unwrap();
+        assert!(text.contains("duration = 120.0"));
+        let text = text.replace("duration = 120.0", "duration = 20.0");
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_monte_carlo");
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(format!("paper_20s_{}.toml", std::process::id()));
+        std::fs::write(&p, text).unwrap();
+        p
+    })
+    .clone()
 }
 
 fn study(n: usize, pct: f64, seed: u64, shard: Shard) -> Study {
