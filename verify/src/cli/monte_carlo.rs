@@ -71,12 +71,7 @@ pub fn run_sample(
         key.parameters.len(),
         args.uncertainty,
     );
-    let overrides: Vec<(String, f64)> = key
-        .parameters
-        .iter()
-        .zip(&factors)
-        .map(|((p, v), f)| (p.clone(), v * f))
-        .collect();
+    let overrides = key.overrides(&factors);
     let compiled = backend == Backend::Compiled;
     let plant = perturbed_plant(&model, compiled, &overrides).map_err(bad)?;
     let setup = Setup::new(nominal.as_ref(), &scenario).map_err(bad)?;

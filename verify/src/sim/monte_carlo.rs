@@ -105,6 +105,17 @@ pub struct StudyKey {
     pub metrics: Vec<String>,
 }
 
+impl StudyKey {
+    /// The perturbed parameter values (name, nominal × factor) of a sample's `factors`.
+    pub fn overrides(&self, factors: &[f64]) -> Vec<(String, f64)> {
+        self.parameters
+            .iter()
+            .zip(factors)
+            .map(|((n, v), f)| (n.clone(), v * f))
+            .collect()
+    }
+}
+
 /// One controller's run of one sample.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
@@ -252,12 +263,7 @@ pub fn run_study(
         .map(|i| {
             let seed = sample_seed(key.seed, i);
             let factors = sample_factors(seed, key.parameters.len(), key.uncertainty_pct);
-            let overrides: Vec<(String, f64)> = key
-                .parameters
-                .iter()
-                .zip(&factors)
-                .map(|((n, v), f)| (n.clone(), v * f))
-                .collect();
+            let overrides = key.overrides(&factors);
             let plant = perturbed_plant(model, compiled, &overrides).map_err(|e| e.to_string());
             let outcomes = match plant.and_then(|p| {
                 Setup::new(p.as_ref(), scenario)
