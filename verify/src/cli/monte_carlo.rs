@@ -16,7 +16,6 @@ use crate::output::fmt;
 use crate::sim::monte_carlo::{self, Outcome, Shard, Study, MAX_SAMPLES};
 use crate::sim::run::{run_on_plant, Plant};
 use crate::sim::Setup;
-use crate::stability::params::perturbed_plant;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -71,11 +70,14 @@ pub fn run_sample(
         key.parameters.len(),
         args.uncertainty,
     );
-    let overrides = key.overrides(&factors);
-    let compiled = backend == Backend::Compiled;
-    let plant = perturbed_plant(&model, compiled, &overrides).map_err(bad)?;
+    let (plant, plant_setup) = monte_carlo::sample_plant(
+        &model,
+        &scenario,
+        &key,
+        &factors,
+        backend == Backend::Compiled,
+    )?;
     let setup = Setup::new(nominal.as_ref(), &scenario).map_err(bad)?;
-    let plant_setup = Setup::new(plant.as_ref(), &scenario).map_err(bad)?;
     let mut runs = Vec::new();
     for c in &scenario.controllers {
         let ctrl = crate::sim::build_controller(c, &setup).map_err(bad)?;

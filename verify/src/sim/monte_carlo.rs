@@ -263,13 +263,7 @@ pub fn run_study(
         .map(|i| {
             let seed = sample_seed(key.seed, i);
             let factors = sample_factors(seed, key.parameters.len(), key.uncertainty_pct);
-            let overrides = key.overrides(&factors);
-            let plant = perturbed_plant(model, compiled, &overrides).map_err(|e| e.to_string());
-            let outcomes = match plant.and_then(|p| {
-                Setup::new(p.as_ref(), scenario)
-                    .map(|ps| (p, ps))
-                    .map_err(|e| e.to_string())
-            }) {
+            let outcomes = match sample_plant(model, scenario, &key, &factors, compiled) {
                 Err(e) => vec![Outcome::Failed { error: e }; controllers.len()],
                 Ok((p, ps)) => controllers
                     .iter()
@@ -308,6 +302,22 @@ pub fn run_study(
         summary,
         samples,
     })
+}
+
+/// The perturbed plant of a sample with `factors` ([`sample_factors`]) and its set-up for
+/// `scenario` (B and M⁻¹ of the perturbed parameters): compiled when `compiled` and the spec
+/// is compiled in, else interpreted.
+pub fn sample_plant(
+    model: &Model,
+    scenario: &Scenario,
+    key: &StudyKey,
+    factors: &[f64],
+    compiled: bool,
+) -> Result<(Box<dyn VehicleModel>, Setup), String> {
+    let plant =
+        perturbed_plant(model, compiled, &key.overrides(factors)).map_err(|e| e.to_string())?;
+    let setup = Setup::new(plant.as_ref(), scenario).map_err(|e| e.to_string())?;
+    Ok((plant, setup))
 }
 
 /// The indices of one run, or why there are none.
