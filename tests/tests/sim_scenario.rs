@@ -244,7 +244,7 @@ fn unknown_controller_type_lists_the_registry() {
     let e = err(&text);
     let names: Vec<&str> = verify::control::CONTROLLERS
         .iter()
-        .map(|(n, _)| *n)
+        .map(|(n, _, _)| *n)
         .collect();
     assert_eq!(names, ["fl", "alpha_ude"]);
     assert!(

@@ -1,5 +1,5 @@
 //! The committed JSON Schemas (`docs/schema/`) are what `fathom schema` prints, and every
-//! shipped spec and propeller file validates against them (the TOML converted to a JSON
+//! shipped spec, propeller file and scenario validates against them (the TOML converted to a JSON
 //! value, validated with the pure-Rust `boon` validator). Bless after a format change:
 //! `cargo run --release -p verify -- schema spec -o docs/schema/spec.schema.json` and
 //! `cargo run --release -p verify -- schema propeller -o docs/schema/propeller.schema.json`.
@@ -45,6 +45,7 @@ fn committed_schemas_are_what_fathom_schema_prints() {
     for (format, file) in [
         (SchemaFormat::Spec, "spec.schema.json"),
         (SchemaFormat::Propeller, "propeller.schema.json"),
+        (SchemaFormat::Scenario, "scenario.schema.json"),
     ] {
         assert!(
             committed(file) == format.schema_json(),
@@ -152,4 +153,90 @@ fn sname_keys_carry_meaning_and_units() {
     assert!(desc("Damping", "M_qq").contains("|q| q") && desc("Damping", "M_qq").contains("kg·m²"));
     assert!(desc("Damping", "X_u").contains("kg/s"));
     assert!(desc("RawRigidBody", "mass").contains("kg"));
+}
+
+#[test]
+fn every_shipped_scenario_validates_and_names_its_schema() {
+    let (schemas, index) = compile("scenario.schema.json");
+    let dirs = [
+        (
+            root().join("scenarios"),
+            "#:schema ../docs/schema/scenario.schema.json",
+        ),
+        (
+            root().join("scenarios/stability"),
+            "#:schema ../../docs/schema/scenario.schema.json",
+        ),
+        (
+            root().join("examples/getting-started"),
+            "#:schema ../../docs/schema/scenario.schema.json",
+        ),
+    ];
+    let mut n = 0;
+    for (dir, directive) in dirs {
+        for path in tomls(&dir) {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let value = toml_value(&text);
+            // examples/getting-started also holds a spec; scenarios have `controller`.
+            if value.get("controller").is_none() {
+                continue;
+            }
+            assert_eq!(text.lines().next(), Some(directive), "{}", path.display());
+            let rel = directive.trim_start_matches("#:schema ");
+            assert!(dir.join(rel).is_file(), "{}", path.display());
+            if let Err(e) = schemas.validate(&value, index) {
+                panic!("{} does not validate: {e:#}", path.display());
+            }
+            // And Fathom itself accepts it.
+            verify::scenario::load(&path).unwrap();
+            n += 1;
+        }
+    }
+    assert!(n >= 13, "{n} scenarios");
+}
+
+/// Edits of the paper scenario that the parser refuses for their structure: the schema
+/// refuses them too (and accepts the original), so the schema is neither looser nor stricter
+/// than the parser on these.
+#[test]
+fn the_scenario_schema_rejects_what_the_parser_rejects_structurally() {
+    let (schemas, index) = compile("scenario.schema.json");
+    let path = root().join("scenarios/paper.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(schemas.validate(&toml_value(&text), index).is_ok());
+    let edits = [
+        ("duration = 120.0", "duration = -120.0"), // exclusiveMinimum 0
+        ("step = 0.01", "step = 0.01\nsteps = 1"), // unknown top-level key
+        ("integrator = \"rk4\"", "integrator = \"euler\""),
+        (
+            "controlled = [\"heave\", \"pitch\"]",
+            "controlled = [\"heave\", \"heave\"]",
+        ),
+        (
+            "controlled = [\"heave\", \"pitch\"]",
+            "controlled = [\"depth\"]",
+        ),
+        ("type = \"fl\"", "type = \"pid\""), // not a registered controller
+        ("type = \"alpha_ude\"", "type = \"alpha_ude\"\nk_i = 1.0"), // not an α-UDE key
+        ("[initial]\n", "[initial]\nzz = 1.0\n"), // not a state
+        ("name = \"fl\"", "name = \"../escaped\""), // not an identifier
+    ];
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from}");
+        let edited = text.replacen(from, to, 1);
+        let bad = toml_value(&edited);
+        assert!(schemas.validate(&bad, index).is_err(), "{to} was accepted");
+        assert!(
+            verify::scenario::parse_str(&edited, &path).is_err(),
+            "the parser accepted {to}"
+        );
+    }
+    // Controller keys are checked per type: FL has no filter.
+    let fl_filter = text.replacen(
+        "type = \"fl\"",
+        "type = \"fl\"\nfilter.heave = { tau_d = 2.5, alpha = 0.9 }",
+        1,
+    );
+    assert!(schemas.validate(&toml_value(&fl_filter), index).is_err());
+    assert!(verify::scenario::parse_str(&fl_filter, &path).is_err());
 }

@@ -1,12 +1,14 @@
 //! `fathom schema FORMAT [-o FILE]`: print the JSON Schema (draft-07) of one of Fathom's
 //! input formats, derived from the parser's own types so that it cannot drift from what is
 //! accepted. `spec` is the vehicle spec format ([`model_spec::spec_schema`]), `propeller` a
-//! propeller file ([`model_spec::propeller_schema`]).
+//! propeller file ([`model_spec::propeller_schema`]), `scenario` a scenario
+//! ([`crate::scenario::scenario_schema`], one entry per registered controller).
 //!
 //! The committed copies live in `docs/schema/` and are referenced from the shipped TOML
 //! files with taplo's `#:schema ../docs/schema/spec.schema.json` first line. After a format
 //! change, bless them with `cargo run --release -p verify -- schema spec -o
-//! docs/schema/spec.schema.json` and `… schema propeller -o docs/schema/propeller.schema.json`
+//! docs/schema/spec.schema.json`, `… schema propeller -o docs/schema/propeller.schema.json` and
+//! `… schema scenario -o docs/schema/scenario.schema.json`
 //! (a test compares the committed files with this output).
 //!
 //! Exit code 0, or 2 if the output file cannot be written.
@@ -22,6 +24,9 @@ pub enum SchemaFormat {
     Spec,
     /// A propeller file (TOML), `docs/schema/propeller.schema.json`.
     Propeller,
+    /// A scenario (TOML), `docs/schema/scenario.schema.json`, with one entry per registered
+    /// controller type.
+    Scenario,
 }
 
 impl SchemaFormat {
@@ -30,6 +35,7 @@ impl SchemaFormat {
         match self {
             SchemaFormat::Spec => model_spec::spec_schema_json(),
             SchemaFormat::Propeller => model_spec::propeller_schema_json(),
+            SchemaFormat::Scenario => crate::scenario::scenario_schema_json(),
         }
     }
 }

@@ -13,8 +13,10 @@ use super::{
     ControlError, ControlLaw, Controller, ControllerConfig, ControllerInfo, LawInput, LawOutput,
 };
 use crate::scalar::Scalar;
+use crate::scenario::PerDof;
 use crate::scenario::{ControllerTable, ScenarioError};
 use crate::stability::spectrum::{pd_roots, DesignedPole, ModeKind};
+use schemars::JsonSchema;
 use serde::Deserialize;
 
 /// The FL controller's scenario configuration.
@@ -25,9 +27,14 @@ pub struct FlConfig {
 }
 
 /// The `[[controller]]` table of an FL controller as written.
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
-struct RawFl {
+#[schemars(
+    description = "Feedback linearization (Eq. 15–16): τ = Λ + M_θ a, designed error dynamics η̃̈ + k_d η̃̇ + k_p η̃ = 0."
+)]
+pub(super) struct RawFl {
+    /// PD gains per controlled DOF (Eq. 30), one entry for each DOF in `controlled`.
+    #[schemars(with = "PerDof<RawGains>")]
     gains: RawPerDof<RawGains>,
 }
 

@@ -3,6 +3,7 @@
 //! finite, of either sign (stability is checked elsewhere).
 
 use crate::scenario::{ControllerTable, ScenarioError};
+use schemars::JsonSchema;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use toml::Spanned;
@@ -19,11 +20,16 @@ pub struct Gains {
     pub k_d: f64,
 }
 
-/// `gains.<dof>` as written.
-#[derive(Deserialize)]
+/// `gains.<dof>` as written: the error dynamics η̃̈ + k_d η̃̇ + k_p η̃ = 0 (Eq. 17).
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(rename = "Gains")]
 pub struct RawGains {
+    /// Proportional gain k_p, 1/s² (any sign; stability is checked by `fathom stability`).
+    #[schemars(with = "f64")]
     k_p: Spanned<f64>,
+    /// Derivative gain k_d, 1/s (any sign).
+    #[schemars(with = "f64")]
     k_d: Spanned<f64>,
 }
 

@@ -5,23 +5,27 @@
 //! here; see ARCHITECTURE.md and docs/guide/development.md for the recipe.
 
 use super::{fl, ude, Controller, ControllerConfig, Structure};
-use crate::scenario::{ControllerSpec, ControllerTable, ScenarioError};
+use crate::scenario::{
+    schema_of, ControllerSchemaFn, ControllerSpec, ControllerTable, ScenarioError,
+};
 
 /// Reads one `[[controller]]` table (without `name` and `type`) into the controller's
 /// configuration; errors are located (line, column, `controller[i].…` field).
 pub type ParseFn = fn(&ControllerTable<'_>) -> Result<Box<dyn ControllerConfig>, ScenarioError>;
 
-/// Every controller type a scenario can name, with its parser.
-pub const CONTROLLERS: &[(&str, ParseFn)] = &[
+/// Every controller type a scenario can name: its `type` name, its parser, and the JSON
+/// Schema of its own keys (derived from the raw table type the parser deserializes, so that
+/// `fathom schema scenario` cannot drift from it).
+pub const CONTROLLERS: &[(&str, ParseFn, ControllerSchemaFn)] = &[
     // Feedback linearization, Eq. 15–16.
-    ("fl", fl::parse),
+    ("fl", fl::parse, schema_of::<fl::RawFl>),
     // α-filter UDE, Eq. 18–24.
-    ("alpha_ude", ude::parse),
+    ("alpha_ude", ude::parse, schema_of::<ude::RawUde>),
 ];
 
 /// The registered type names, for error messages.
 pub fn type_names() -> Vec<&'static str> {
-    CONTROLLERS.iter().map(|(n, _)| *n).collect()
+    CONTROLLERS.iter().map(|(n, _, _)| *n).collect()
 }
 
 /// Build the controller a scenario describes on a given structure. `None` for a type that
@@ -29,6 +33,6 @@ pub fn type_names() -> Vec<&'static str> {
 pub fn build(spec: &ControllerSpec, structure: Structure) -> Option<Box<dyn Controller>> {
     CONTROLLERS
         .iter()
-        .any(|(n, _)| *n == spec.kind)
+        .any(|(n, _, _)| *n == spec.kind)
         .then(|| spec.config.build(&spec.name, structure))
 }

@@ -50,7 +50,9 @@ use super::{
 };
 use crate::scalar::{solve_in_place, Scalar};
 use crate::scenario::{ControllerTable, Evaluation, ScenarioError};
+use crate::scenario::{PerDof, Positive};
 use crate::stability::spectrum::{assign, filtered_axis_poles, pd_roots, DesignedPole, ModeKind};
+use schemars::JsonSchema;
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -109,21 +111,81 @@ pub struct UdeConfig {
 }
 
 /// The `[[controller]]` table of an α-UDE as written.
-#[derive(Deserialize)]
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
-struct RawUde {
+#[schemars(
+    description = "α-filter uncertainty and disturbance estimator (Eq. 18–24): FL plus the estimate of the lumped uncertainty through the filter G_f(s) = 1/(τ_d s + 1), weighted by α."
+)]
+pub(super) struct RawUde {
+    /// How η̈ is realised in the estimator: "exact" (default, the model's acceleration),
+    /// "previous_step" (a sampled difference; needs controller_evaluation = "zoh") or
+    /// "filtered" (dirty derivative with time constant `tau_f`).
+    #[schemars(with = "Option<AccelerationName>")]
     acceleration: Option<Spanned<String>>,
+    /// Time constant of the dirty derivative, s, > 0 (acceleration = "filtered" only).
+    #[schemars(with = "Option<Positive>")]
     tau_f: Option<Spanned<f64>>,
+    /// PD gains per controlled DOF (Eq. 30), one entry for each DOF in `controlled`.
+    #[schemars(with = "PerDof<RawGains>")]
     gains: RawPerDof<RawGains>,
+    /// The α-filter per controlled DOF (Eq. 31), one entry for each DOF in `controlled`.
+    #[schemars(with = "PerDof<RawFilter>")]
     filter: Option<RawPerDof<RawFilter>>,
+    /// Anti-windup: false / "off" (default, the paper's estimator), true /
+    /// "achieved_force" (the estimator is driven by the achieved force B·T), "conditional"
+    /// (its integral is held while a thruster saturates). Exact accelerometer only.
+    #[schemars(with = "Option<AntiWindupSetting>")]
     anti_windup: Option<Spanned<toml::Value>>,
 }
 
-#[derive(Deserialize)]
+/// The α-filter of one DOF (Eq. 31).
+#[derive(Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(rename = "AlphaFilter")]
 struct RawFilter {
+    /// Filter time constant τ_d, s, > 0.
+    #[schemars(with = "Positive")]
     tau_d: Spanned<f64>,
+    /// Weight α of the estimate, dimensionless, ≠ 0.
+    #[schemars(with = "f64")]
     alpha: Spanned<f64>,
+}
+
+/// `acceleration`: one of these names.
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[allow(dead_code)]
+enum AccelerationName {
+    /// The model's acceleration at the current state and thrust.
+    Exact,
+    /// (ν_k − ν_{k−1})/h, the previous step's difference.
+    PreviousStep,
+    /// A dirty derivative s/(τ_f s + 1) of ν.
+    Filtered,
+}
+
+/// `anti_windup`: a switch or a named variant.
+#[derive(JsonSchema)]
+#[serde(untagged)]
+#[allow(dead_code)]
+enum AntiWindupSetting {
+    /// false = off, true = "achieved_force".
+    Switch(bool),
+    /// The variant by name.
+    Mode(AntiWindupName),
+}
+
+/// The anti-windup variants by name.
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[allow(dead_code)]
+enum AntiWindupName {
+    /// The paper's estimator.
+    Off,
+    /// Driven by the achieved force B·T_achieved.
+    AchievedForce,
+    /// Integral held while saturated.
+    Conditional,
 }
 
 /// The registry's parser: gains, α-filter and acceleration realisation.

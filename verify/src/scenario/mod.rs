@@ -74,8 +74,13 @@
 
 pub mod error;
 mod parse;
+mod schema;
 pub mod signal;
 mod table;
+
+pub use schema::{
+    scenario_schema, scenario_schema_json, schema_of, ControllerSchemaFn, PerDof, Positive,
+};
 
 pub use error::{Pos, ScenarioError};
 pub use parse::{load, parse_str};
