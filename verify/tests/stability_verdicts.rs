@@ -290,3 +290,76 @@ fn trims_at_the_inversion_floor_converge() {
     let got = cl.trim_tolerance();
     assert!((got - want).abs() < 1e-3 * want, "{got} vs {want}");
 }
+
+/// A constant body-fixed yaw moment N_d makes FL's designed roll and pitch poles wrong, and
+/// the verdict says so. FL cancels the model in Euler coordinates, so the closed loop is
+/// η̈ = U + T(Θ) ω̇_d with ω̇_d = (0, 0, ṙ_d), ṙ_d = N_d / (I_zz − N_ṙ) (rotational inertia
+/// diagonal, CG at CO). Linearized at φ = θ = 0: δφ̈ = ṙ_d δθ, δθ̈ = −ṙ_d δφ, so
+/// z = e_φ + i e_θ obeys s² + k_d s + k_p = −i ṙ_d: with k_p = 1, k_d = 2,
+/// λ = −1 ± √(ṙ_d/2)(1 − i) and conjugates. FL's steady yaw offset is ψ = ṙ_d / k_p.
+/// (A hand derivation, independent of the dual-number linearization it checks.)
+#[test]
+fn body_fixed_yaw_moment_couples_fl_roll_and_pitch_as_derived() {
+    let n_d = 3.0; // N·m
+    let text =
+        std::fs::read_to_string(root("scenarios/stability/bluerov2_t200_hold.toml")).unwrap();
+    let fl_only = &text[..text.find("[[controller]]\nname = \"alpha_ude\"").unwrap()];
+    let scenario = fl_only.replacen(
+        "[thrusters]",
+        &format!("[disturbance.yaw]\nconstant = {n_d:?}\n\n[thrusters]"),
+        1,
+    );
+    for g in [
+        "gains.roll = { k_p = 1.0, k_d = 2.0 }",
+        "gains.pitch = { k_p = 1.0, k_d = 2.0 }",
+        "gains.yaw = { k_p = 1.0, k_d = 2.0 }",
+    ] {
+        assert!(scenario.contains(g), "{g}");
+    }
+    let dir = std::env::temp_dir().join(format!("fathom-yaw-moment-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("t200_yaw_moment.toml");
+    std::fs::write(&path, scenario).unwrap();
+    let o = stability(&[
+        &s("specs/bluerov2_heavy_t200.toml"),
+        path.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v = json(&o);
+    assert_eq!(v["stable"], false);
+
+    // ṙ_d from the spec: I_zz = 0.37 kg·m², N_ṙ = −0.2215 kg·m².
+    let spec = model_spec::load(&root("specs/bluerov2_heavy_t200.toml")).unwrap();
+    let i_zz = spec.rigid_body.inertia[2][2];
+    let n_rdot = spec.added_mass[5][5];
+    assert_eq!((i_zz, n_rdot), (0.37, -0.2215));
+    let r_dot = n_d / (i_zz - n_rdot);
+    let psi = v["trim"]["state"]["psi"].as_f64().unwrap();
+    assert!((psi - r_dot).abs() < 1e-9, "{psi} vs {r_dot}");
+
+    let a = (r_dot / 2.0).sqrt();
+    let predicted = [(-1.0 + a, a), (-1.0 + a, -a), (-1.0 - a, a), (-1.0 - a, -a)];
+    let modes = v["modes"].as_array().unwrap();
+    for (re, im) in predicted {
+        let hit = modes.iter().any(|m| {
+            (m["re"].as_f64().unwrap() - re).abs() < 1e-6
+                && (m["im"].as_f64().unwrap() - im).abs() < 1e-6
+        });
+        assert!(hit, "no mode at {re} {im:+}i: {modes:?}");
+    }
+    // The other two designed −1 roots (yaw) stay.
+    let at_minus_one = modes
+        .iter()
+        .filter(|m| {
+            (m["re"].as_f64().unwrap() + 1.0).abs() < 1e-6 && m["im"].as_f64().unwrap().abs() < 1e-6
+        })
+        .count();
+    assert_eq!(at_minus_one, 2);
+    std::fs::remove_dir_all(&dir).ok();
+}

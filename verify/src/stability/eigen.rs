@@ -5,7 +5,8 @@ use super::StabilityError;
 use nalgebra::DMatrix;
 
 /// Eigenvalues (re, im) of `a` from nalgebra's real Schur decomposition (Francis QR),
-/// sorted by real part, then imaginary part. Error if the iteration does not converge.
+/// sorted by real part, then imaginary part; from faer's solver when nalgebra's iteration
+/// does not converge. Error for a non-square or non-finite matrix, or if both fail.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, StabilityError> {
     if !a.is_square() {
         return Err(StabilityError::Eigen(format!(
@@ -22,8 +23,18 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, StabilityError> 
     if a.nrows() == 0 {
         return Ok(Vec::new());
     }
-    let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 100_000)
-        .ok_or_else(|| StabilityError::Eigen("the Schur iteration did not converge".into()))?;
+    // nalgebra's deflation test compares a subdiagonal entry with eps·(|h_ii| + |h_jj|): on a
+    // block whose diagonal is exactly zero (e.g. an estimator state that is a pure integrator
+    // of a zero signal at the trim) it can never deflate, and the iteration runs out. faer's
+    // solver (LAPACK-style, an independent implementation) handles those; its values are
+    // then the reported ones.
+    let Some(schur) = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 100_000) else {
+        return eigenvalues_faer(a).map_err(|e| {
+            StabilityError::Eigen(format!(
+                "nalgebra's Schur iteration did not converge, and faer failed too ({e})"
+            ))
+        });
+    };
     let mut out: Vec<(f64, f64)> = schur
         .complex_eigenvalues()
         .iter()
@@ -41,6 +52,14 @@ pub fn eigenvalues_faer(a: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, StabilityEr
             a.nrows(),
             a.ncols()
         )));
+    }
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(StabilityError::Eigen(
+            "the matrix has non-finite entries".into(),
+        ));
+    }
+    if a.nrows() == 0 {
+        return Ok(Vec::new());
     }
     let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
     let ev = m
