@@ -303,8 +303,7 @@ fn body_fixed_yaw_moment_couples_fl_roll_and_pitch_as_derived() {
     let n_d = 3.0; // N·m
     let text =
         std::fs::read_to_string(root("scenarios/stability/bluerov2_t200_hold.toml")).unwrap();
-    let fl_only = &text[..text.find("[[controller]]\nname = \"alpha_ude\"").unwrap()];
-    let scenario = fl_only.replacen(
+    let scenario = text.replacen(
         "[thrusters]",
         &format!("[disturbance.yaw]\nconstant = {n_d:?}\n\n[thrusters]"),
         1,
@@ -331,7 +330,13 @@ fn body_fixed_yaw_moment_couples_fl_roll_and_pitch_as_derived() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let v = json(&o);
+    let all = json(&o);
+    // α-UDE's Jacobian here is one on which nalgebra's Schur iteration does not converge
+    // (before the fallback this command failed with exit 2): the eigenvalues come from faer
+    // instead, and the verdict is a verdict (exit 1), not an error.
+    assert_eq!(all["alpha_ude"]["stable"], false, "{}", all["alpha_ude"]);
+    assert_eq!(all["alpha_ude"]["modes"].as_array().unwrap().len(), 18);
+    let v = &all["fl"];
     assert_eq!(v["stable"], false);
 
     // ṙ_d from the spec: I_zz = 0.37 kg·m², N_ṙ = −0.2215 kg·m².
