@@ -281,11 +281,12 @@ fn nan_samples_are_skipped_and_missing_signals_drop_panels() {
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
         .collect();
-    // No trajectory (x missing), no disturbance figure (FL does not estimate).
+    // No trajectory (x missing), no disturbance figure (FL does not estimate); Fig. 4(b) is
+    // named after what it draws (the pitch panel is left out, see below).
     assert_eq!(
         names,
         [
-            "fig4b_depth_pitch.svg",
+            "fig4b_depth.svg",
             "fig5_velocities.svg",
             "fig6_forces.svg"
         ]
@@ -385,4 +386,29 @@ fn pole_map_draws_sets_and_imaginary_axis() {
         ),
         Err(PlotError::NoData { .. })
     ));
+}
+
+/// Fig. 4(b)'s file is named after the DOFs it draws: a run that controls heave, roll, pitch
+/// and yaw gets `fig4b_depth_roll_pitch_yaw.svg` (and the paper's heave + pitch keeps
+/// `fig4b_depth_pitch.svg`, checked above); a run without pitch does not get "pitch".
+#[test]
+fn fig4b_file_is_named_after_the_controlled_dofs() {
+    let mut run = synthetic("fl", false, 0.0);
+    // Re-label the layout: heave and yaw controlled (pitch data kept but not controlled).
+    run.dof_names = ["surge", "heave", "yaw"].map(String::from).to_vec();
+    run.state_names = ["x", "z", "psi", "u", "w", "r"].map(String::from).to_vec();
+    run.controlled = ["heave", "yaw"].map(String::from).to_vec();
+    let dir = out_dir("fig4b_names");
+    let files = paper_figures(&[&run], &dir).expect("figures");
+    let names: Vec<String> = files
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.contains(&"fig4b_depth_yaw.svg".to_string()),
+        "{names:?}"
+    );
+    assert!(!names.iter().any(|n| n.contains("pitch")), "{names:?}");
+    let svg = read(&dir.join("fig4b_depth_yaw.svg"));
+    assert!(svg.contains("ψ"), "yaw panel labelled with ψ");
 }

@@ -186,9 +186,13 @@ pub fn write_histograms(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, CliEr
                     .collect()
             })
             .collect();
-        let sets: Vec<(&str, &[f64])> = study
+        let legend: Vec<String> = study
             .study
             .controllers
+            .iter()
+            .map(|c| crate::plots::display_name(c))
+            .collect();
+        let sets: Vec<(&str, &[f64])> = legend
             .iter()
             .map(String::as_str)
             .zip(columns.iter().map(Vec::as_slice))

@@ -275,7 +275,7 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
                         .filter_map(|r| r.outcome.as_ref().ok())
                         .flat_map(|s| s.poles.iter().copied())
                         .collect();
-                    (c.name.clone(), pts)
+                    (crate::plots::display_name(&c.name), pts)
                 })
                 .collect();
             let refs: Vec<(&str, &[(f64, f64)])> = sets
@@ -410,7 +410,12 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
     if let Some(path) = &args.plot {
         let sets: Vec<(String, Vec<(f64, f64)>)> = all
             .iter()
-            .map(|a| (a.controller.clone(), a.eigenvalues.clone()))
+            .map(|a| {
+                (
+                    crate::plots::display_name(&a.controller),
+                    a.eigenvalues.clone(),
+                )
+            })
             .collect();
         let refs: Vec<(&str, &[(f64, f64)])> = sets
             .iter()

@@ -16,5 +16,5 @@ mod render;
 
 pub use error::PlotError;
 pub use histogram::histogram;
-pub use paper::paper_figures;
+pub use paper::{display_name, paper_figures};
 pub use poles::pole_map;

@@ -33,7 +33,7 @@ const RUN_COLORS: [RGBColor; 6] = [
 
 /// A figure ready to render.
 struct Figure {
-    file: &'static str,
+    file: String,
     caption: String,
     groups: Vec<Vec<Panel>>,
     ncols: usize,
@@ -44,8 +44,9 @@ struct Figure {
 /// if missing) and returns the written paths, in this order when present:
 ///
 /// - `fig4a_trajectory.svg`: x–z trajectory of every run, depth axis pointing down;
-/// - `fig4b_depth_pitch.svg`: position of each controlled DOF (depth z in m, pitch θ in deg)
-///   against its reference;
+/// - `fig4b_<dofs>.svg`: position of each controlled DOF (depth z in m, angles in deg)
+///   against its reference, the file named after the DOFs drawn (`fig4b_depth_pitch.svg` for
+///   the paper, `fig4b_depth_roll_pitch_yaw.svg` for a vehicle holding those);
 /// - `fig5_velocities.svg`: body velocities u, w (m/s), q (deg/s) of every run;
 /// - `fig6_forces.svg`: panels (a)… : τ of each controlled DOF (N, N·m), thrust (N) and
 ///   propeller speed (rev/s) of each thruster whose speed varies (constant-speed thrusters,
@@ -75,8 +76,8 @@ pub fn paper_figures(runs: &[&SimLog], out_dir: &Path) -> Result<Vec<PathBuf>, P
     let figures = [fig4a(runs), fig4b(runs), fig5(runs), fig6(runs), fig7(runs)];
     let mut written = Vec::new();
     for fig in figures.into_iter().flatten() {
-        let path = out_dir.join(fig.file);
-        write_svg(&path, fig.size, fig.file, |root| {
+        let path = out_dir.join(&fig.file);
+        write_svg(&path, fig.size, &fig.file, |root| {
             draw_grid(root, &fig.caption, &fig.groups, fig.ncols)
         })?;
         written.push(path);
@@ -116,8 +117,9 @@ fn validate(run: &SimLog) -> Result<(), PlotError> {
     Ok(())
 }
 
-/// Legend name of a controller: the paper's spelling for the known ones.
-fn display_name(controller: &str) -> String {
+/// Legend name of a controller in every figure: the paper's spelling for the known ones
+/// (`fl` → FL, `alpha_ude` → α-UDE), otherwise the scenario's name.
+pub fn display_name(controller: &str) -> String {
     match controller {
         "fl" | "FL" => "FL".to_string(),
         "alpha_ude" | "alpha-ude" | "ude" => "α-UDE".to_string(),
@@ -207,6 +209,20 @@ fn position_of(dof: &str) -> Option<(&'static str, f64, &'static str)> {
     })
 }
 
+/// The word for a DOF's position in a file name: `depth` for heave, `x`/`y` for surge and
+/// sway positions, the DOF name for the rotations.
+fn file_word(dof: &str) -> &'static str {
+    match Dof::from_name(dof) {
+        Some(Dof::Surge) => "x",
+        Some(Dof::Sway) => "y",
+        Some(Dof::Heave) => "depth",
+        Some(Dof::Roll) => "roll",
+        Some(Dof::Pitch) => "pitch",
+        Some(Dof::Yaw) => "yaw",
+        None => "position",
+    }
+}
+
 /// Generalized-force unit of a DOF name.
 fn force_unit(dof: &str) -> &'static str {
     match Dof::from_name(dof) {
@@ -232,12 +248,7 @@ fn position_title(dof: &str, state: &str) -> String {
     }
 }
 
-fn single(
-    file: &'static str,
-    caption: String,
-    panels: Vec<Panel>,
-    size: (u32, u32),
-) -> Option<Figure> {
+fn single(file: String, caption: String, panels: Vec<Panel>, size: (u32, u32)) -> Option<Figure> {
     if panels.is_empty() {
         return None;
     }
@@ -279,7 +290,7 @@ fn fig4a(runs: &[&SimLog]) -> Option<Figure> {
         vec![]
     };
     single(
-        "fig4a_trajectory.svg",
+        "fig4a_trajectory.svg".into(),
         "Fig. 4(a) Trajectory of the AUV in the X–Z plane".into(),
         panels,
         (1000, 600),
@@ -289,6 +300,8 @@ fn fig4a(runs: &[&SimLog]) -> Option<Figure> {
 /// Fig. 4(b): each controlled DOF's position against its reference.
 fn fig4b(runs: &[&SimLog]) -> Option<Figure> {
     let mut panels = Vec::new();
+    // The DOFs drawn, named as the file says them: `fig4b_depth_pitch.svg` for the paper.
+    let mut shown: Vec<&'static str> = Vec::new();
     for dof in controlled_dofs(runs) {
         let Some((name, scale, unit)) = position_of(&dof) else {
             continue;
@@ -333,13 +346,15 @@ fn fig4b(runs: &[&SimLog]) -> Option<Figure> {
         };
         if panel.has_data() {
             panels.push(panel);
+            shown.push(file_word(&dof));
         }
     }
     let h = 120 + 330 * panels.len() as u32;
+    let file = format!("fig4b_{}.svg", shown.join("_"));
     let what: Vec<String> = panels.iter().map(|p| p.title.to_lowercase()).collect();
     let who: Vec<String> = runs.iter().map(|r| display_name(&r.controller)).collect();
     single(
-        "fig4b_depth_pitch.svg",
+        file,
         format!(
             "Fig. 4(b) Tracking of {}: {}",
             what.join(" and "),
@@ -391,7 +406,7 @@ fn fig5(runs: &[&SimLog]) -> Option<Figure> {
     }
     let h = 100 + 270 * panels.len() as u32;
     single(
-        "fig5_velocities.svg",
+        "fig5_velocities.svg".into(),
         "Fig. 5 Linear and angular velocity responses".into(),
         panels,
         (1000, h.max(700)),
@@ -513,7 +528,7 @@ fn fig6(runs: &[&SimLog]) -> Option<Figure> {
     let ncols = groups.iter().map(Vec::len).max().unwrap_or(1).clamp(1, 3);
     let rows = grid_rows(&groups, ncols) as u32;
     Some(Figure {
-        file: "fig6_forces.svg",
+        file: "fig6_forces.svg".into(),
         caption: "Fig. 6 Control inputs, thrust forces and propeller speeds".into(),
         groups,
         ncols,
@@ -581,7 +596,7 @@ fn fig7(runs: &[&SimLog]) -> Option<Figure> {
     }
     let h = 120 + 330 * panels.len() as u32;
     single(
-        "fig7_disturbance.svg",
+        "fig7_disturbance.svg".into(),
         "Fig. 7 Disturbance estimate (α-filter) vs true disturbance".into(),
         panels,
         (1000, h.max(700)),
