@@ -6,8 +6,8 @@ use model_spec::Model;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use verify::allocation::{
-    limits_for_model, model_limits, thrust_limits, Allocator, InverseAllocator, QpSettings,
-    Saturation,
+    limits_for_model, model_limits, thrust_limits, Allocator, InverseAllocator, LimitTable,
+    QpSettings, Saturation, TABLE_STEP,
 };
 use verify::backend::{load_model, Backend};
 use verify::inversion::invert_thrust;
@@ -78,6 +78,62 @@ fn model_limits_match_the_spec_propeller() {
     let mut l = [(0.0, 0.0); 3];
     model_limits(free.as_ref(), &[0.0; 3], &mut l);
     assert!(l.iter().all(|x| *x == (f64::NEG_INFINITY, f64::INFINITY)));
+}
+
+/// The O(1) limit table against the exact search, on the shipped limited testbed (compiled)
+/// over inflows off the table's grid, in an order that revisits cells: equal to 1e-9 N,
+/// never outside the exact interval (a limit the thruster reaches), and within the stated
+/// bound 2 L_V h. Inflows up to ±15 m/s include cells whose extremes are interior (the
+/// reverse-flow quadrants), so the refinement path is exercised, not only ±n_max.
+#[test]
+fn limit_table_matches_the_exact_search() {
+    let model = load_model(&specs().join("testbed_auv_limited.toml"), None).unwrap();
+    let mut table = LimitTable::new(model.as_ref());
+    let (mut interior, mut queries) = (0, 0);
+    for pass in 0..2 {
+        for i in 0..3001 {
+            let va = -15.0 + 0.01 * i as f64 + 0.0037 * pass as f64;
+            for k in 1..3 {
+                let exact = limits_for_model(model.as_ref(), k, va).unwrap();
+                let got = table.limits(model.as_ref(), k, va).unwrap();
+                // L_V = max |∂T/∂V_a| at this inflow over the speed range, sampled.
+                let l_v = (0..=100)
+                    .map(|j| model.dthrust(k, -50.0 + j as f64, va).1.abs())
+                    .fold(0.0, f64::max);
+                let bound = 2.0 * 1.5 * l_v * TABLE_STEP;
+                for (g, e, sign) in [(got.0, exact.0, 1.0), (got.1, exact.1, -1.0)] {
+                    assert!(
+                        (g - e).abs() <= 1e-9,
+                        "k {k} va {va}: {got:?} vs exact {exact:?}"
+                    );
+                    assert!(
+                        (g - e) * sign >= -1e-12,
+                        "outside the exact interval at {va}"
+                    );
+                    assert!((g - e).abs() <= bound);
+                }
+                let ends = [model.thrust(k, 50.0, va), model.thrust(k, -50.0, va)];
+                if exact.1 > ends[0].max(ends[1]) + 1e-9 || exact.0 < ends[0].min(ends[1]) - 1e-9 {
+                    interior += 1;
+                }
+                queries += 1;
+            }
+        }
+    }
+    assert!(
+        interior > 100,
+        "{interior} of {queries} queries had an interior extreme"
+    );
+    // No limit: unbounded, as model_limits.
+    let free = load_model(&specs().join("testbed_auv.toml"), None).unwrap();
+    let mut t = LimitTable::new(free.as_ref());
+    assert_eq!(t.limits(free.as_ref(), 1, 0.3), None);
+    // Non-finite inflow: NaN, as the exact search.
+    assert!(table
+        .limits(model.as_ref(), 1, f64::NAN)
+        .unwrap()
+        .0
+        .is_nan());
 }
 
 #[test]

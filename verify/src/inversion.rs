@@ -2,7 +2,15 @@
 //! thrust T_d at axial inflow V_a, i.e. the root of T_k(n, V_a) − T_d = 0 with T_k from the
 //! four-quadrant model (Eq. 9–12).
 //!
-//! Method: safeguarded Newton. A bracket [a, b] with a sign change of
+//! Method: first plain Newton from the warm start with the fused T, ∂T/∂n
+//! ([`fathom_plant::Plant::thrust_and_dthrust`]; one generated call per iterate), accepted only
+//! while every step moves the way the bracket search below would look first, stays within the
+//! speed limit, keeps the sign of ∂T/∂n and at least halves |r|: then T is monotone between the
+//! warm start and the root and the root is the one the bracketed search finds (the nearest
+//! sign change in that direction). In the simulator, where the warm start is the previous
+//! step's speed, this converges in one to three steps. Otherwise (or after
+//! [`FAST_NEWTON_STEPS`] steps) the safeguarded search runs from the warm start as if the fast
+//! path had not been tried. A bracket [a, b] with a sign change of
 //! r(n) = T(n, V_a) − T_d is found by expanding from the warm start (normally the previous
 //! step's speed) in the direction in which r should cross zero (T grows with n near the
 //! bollard and ahead quadrants), then in the other direction, up to the thruster's speed limit
@@ -18,6 +26,8 @@ pub const THRUST_TOL: f64 = 1e-9;
 /// Speed bound searched when the spec gives no `max_speed`, rev/s.
 pub const DEFAULT_MAX_SPEED: f64 = 1000.0;
 const MAX_ITER: usize = 200;
+/// Newton steps tried from the warm start before the bracketed search.
+pub const FAST_NEWTON_STEPS: usize = 6;
 
 /// Why a thrust could not be inverted.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -91,6 +101,9 @@ pub fn invert_thrust(
     if r0.abs() <= THRUST_TOL {
         return Ok(n0);
     }
+    if let Some(n) = fast_newton(model, k, thrust, va, n0, r0, max_speed) {
+        return Ok(n);
+    }
     let (a, ra, b, rb) = bracket(&r, n0, r0, max_speed).ok_or(InversionError::NoBracket {
         thruster: k,
         thrust,
@@ -98,6 +111,56 @@ pub fn invert_thrust(
         max_speed,
     })?;
     newton_in_bracket(model, k, va, thrust, a, ra, b, rb, n0, r0)
+}
+
+/// Plain Newton from (n0, r0 = T(n0) − T_d), |r0| > tolerance. Every step must stay in
+/// |n| ≤ `max_speed`, keep the sign of ∂T/∂n and at least halve |r|; while r keeps its sign
+/// the steps must go the bracket search's preferred way (up when r0 < 0). A step across the
+/// root (r changes sign) gives a bracket, finished by the safeguarded Newton. `None` as soon as
+/// a condition fails or that finish does not converge (the caller then searches from scratch).
+fn fast_newton(
+    model: &dyn VehicleModel,
+    k: usize,
+    thrust: f64,
+    va: f64,
+    n0: f64,
+    r0: f64,
+    max_speed: f64,
+) -> Option<f64> {
+    let dir = if r0 < 0.0 { 1.0 } else { -1.0 };
+    let (mut n, mut r) = (n0, r0);
+    let (_, d0, _) = model.thrust_and_dthrust(k, n0, va);
+    let mut dn = d0;
+    for _ in 0..FAST_NEWTON_STEPS {
+        if !(dn.is_finite() && dn * d0 > 0.0) {
+            return None;
+        }
+        let next = n - r / dn;
+        if !(next.is_finite() && next.abs() <= max_speed && (next - n) * dir > 0.0) {
+            return None;
+        }
+        let (t, d, _) = model.thrust_and_dthrust(k, next, va);
+        let rnext = t - thrust;
+        if !(rnext.is_finite() && rnext.abs() <= 0.5 * r.abs()) {
+            return None;
+        }
+        if rnext.abs() <= THRUST_TOL {
+            return Some(next);
+        }
+        if rnext.signum() != r.signum() {
+            // Overshoot: the root lies between n and next.
+            let (a, ra, b, rb) = if n < next {
+                (n, r, next, rnext)
+            } else {
+                (next, rnext, n, r)
+            };
+            return newton_in_bracket(model, k, va, thrust, a, ra, b, rb, next, rnext).ok();
+        }
+        n = next;
+        r = rnext;
+        dn = d;
+    }
+    None
 }
 
 /// The speed a saturated thruster runs at when no |n| ≤ `max_speed` gives `thrust`: the

@@ -27,16 +27,43 @@ const GOLDEN_ITERS: usize = 60;
 /// `thrust(n, va)`. `n_max` is used as |n_max|. Non-finite inputs or thrusts give
 /// (NaN, NaN), which the allocators reject as invalid input.
 pub fn thrust_limits(thrust: &dyn Fn(f64, f64) -> f64, n_max: f64, va: f64) -> (f64, f64) {
+    let e = search(thrust, n_max, va);
+    (e.t_lo, e.t_hi)
+}
+
+/// The extremes of T(·, V_a) on [−n_max, n_max] and the speeds where they were found.
+#[derive(Clone, Copy, Debug)]
+struct Extremes {
+    t_lo: f64,
+    n_lo: f64,
+    t_hi: f64,
+    n_hi: f64,
+}
+
+const NAN_EXTREMES: Extremes = Extremes {
+    t_lo: f64::NAN,
+    n_lo: f64::NAN,
+    t_hi: f64::NAN,
+    n_hi: f64::NAN,
+};
+
+/// The exact search of the module doc (dense samples, golden refinement of the best ones).
+fn search(thrust: &dyn Fn(f64, f64) -> f64, n_max: f64, va: f64) -> Extremes {
     let n_max = n_max.abs();
     if !(n_max.is_finite() && va.is_finite()) {
-        return (f64::NAN, f64::NAN);
+        return NAN_EXTREMES;
     }
     if n_max == 0.0 {
         let t = thrust(0.0, va);
         return if t.is_finite() {
-            (t, t)
+            Extremes {
+                t_lo: t,
+                n_lo: 0.0,
+                t_hi: t,
+                n_hi: 0.0,
+            }
         } else {
-            (f64::NAN, f64::NAN)
+            NAN_EXTREMES
         };
     }
     let step = 2.0 * n_max / (LIMIT_SAMPLES - 1) as f64;
@@ -52,7 +79,7 @@ pub fn thrust_limits(thrust: &dyn Fn(f64, f64) -> f64, n_max: f64, va: f64) -> (
     for i in 0..LIMIT_SAMPLES {
         let t = thrust(speed(i), va);
         if !t.is_finite() {
-            return (f64::NAN, f64::NAN);
+            return NAN_EXTREMES;
         }
         if t < t_lo {
             t_lo = t;
@@ -63,6 +90,7 @@ pub fn thrust_limits(thrust: &dyn Fn(f64, f64) -> f64, n_max: f64, va: f64) -> (
             i_hi = i;
         }
     }
+    let (mut n_lo, mut n_hi) = (speed(i_lo), speed(i_hi));
     let bracket = |i: usize| {
         (
             speed(i.saturating_sub(1)),
@@ -70,23 +98,31 @@ pub fn thrust_limits(thrust: &dyn Fn(f64, f64) -> f64, n_max: f64, va: f64) -> (
         )
     };
     let (a, b) = bracket(i_lo);
-    let r = golden_min(&|n| thrust(n, va), a, b);
+    let (r, at) = golden_min(&|n| thrust(n, va), a, b);
     if r < t_lo {
         t_lo = r;
+        n_lo = at;
     }
     let (a, b) = bracket(i_hi);
-    let r = -golden_min(&|n| -thrust(n, va), a, b);
-    if r > t_hi {
-        t_hi = r;
+    let (r, at) = golden_min(&|n| -thrust(n, va), a, b);
+    if -r > t_hi {
+        t_hi = -r;
+        n_hi = at;
     }
-    (t_lo, t_hi)
+    Extremes {
+        t_lo,
+        n_lo,
+        t_hi,
+        n_hi,
+    }
 }
 
 /// min of f on [a, b] by golden-section search (f assumed unimodal on the bracket); returns
-/// the smallest value evaluated, including at a and b.
-fn golden_min(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+/// the smallest value evaluated, including at a and b, and where it was evaluated.
+fn golden_min(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
     let g = (5f64.sqrt() - 1.0) / 2.0;
-    let mut best = f(a).min(f(b));
+    let (fa, fb) = (f(a), f(b));
+    let (mut best, mut at) = if fb < fa { (fb, b) } else { (fa, a) };
     let mut c = b - g * (b - a);
     let mut d = a + g * (b - a);
     let (mut fc, mut fd) = (f(c), f(d));
@@ -105,12 +141,13 @@ fn golden_min(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
             fd = f(d);
         }
     }
-    for v in [fc, fd] {
+    for (v, n) in [(fc, c), (fd, d)] {
         if v < best {
             best = v;
+            at = n;
         }
     }
-    best
+    (best, at)
 }
 
 /// (T_min, T_max) of thruster `k` of `model` at inflow `va` (m/s), from `model.thrust(k, n,
@@ -127,4 +164,130 @@ pub fn model_limits(model: &dyn VehicleModel, va: &[f64], out: &mut [(f64, f64)]
     for (k, (o, v)) in out.iter_mut().zip(va).enumerate() {
         *o = limits_for_model(model, k, *v).unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
     }
+}
+
+/// Spacing of the [`LimitTable`]'s inflow grid, m/s (2⁻⁶, so the nodes i·h are exact).
+pub const TABLE_STEP: f64 = 1.0 / 64.0;
+
+/// Beyond this |V_a| (m/s) the [`LimitTable`] runs the exact search directly.
+const TABLE_MAX_INFLOW: f64 = 1.0e6;
+
+/// Thrust limits at O(1) cost per query: a table on the inflow grid V_i = i·[`TABLE_STEP`]
+/// of where the exact search ([`thrust_limits`]) finds the extremes of each speed-limited
+/// thruster, filled node by node when first needed (so the same nodes, hence the same
+/// results, whatever the order of the queries: runs stay deterministic).
+///
+/// At inflow V_a in [V_i, V_{i+1}] the candidates for the maximizer are the two limits ±n_max
+/// and the maximizers n*_i, n*_{i+1} of the two nodes; T(·, V_a) is evaluated at each
+/// candidate, and an interior one is refined by golden-section search on the bracket
+/// spanning n*_i and n*_{i+1} widened by one sample spacing (2 n_max/400) each side; the
+/// largest value is T̃_max(V_a) (the minimum likewise). That is about 70 thrust evaluations
+/// with an interior extremum and 2 (T at ±n_max) without, against ≈ 530 for the exact search.
+///
+/// Error bound: T̃_max(V_a) is a thrust the thruster produces at V_a (a value of T(n, V_a)
+/// with |n| ≤ n_max), so it never overstates the limit, and
+/// 0 ≤ T_max(V_a) − T̃_max(V_a) ≤ L_V |V_a − V_i| ≤ L_V · [`TABLE_STEP`] · 2 with
+/// L_V = max |∂T/∂V_a| over the cell (T(n*_i, V_a) ≥ T(n*_i, V_i) − L_V |V_a − V_i| =
+/// T_max(V_i) − L_V |V_a − V_i| ≥ T_max(V_a) − 2 L_V |V_a − V_i|, T_max being L_V-Lipschitz).
+/// When the global maximizer at V_a is a speed limit (the shipped specs at every inflow
+/// they meet) the value is exactly the exact search's; in the interior the refinement
+/// finds it to the golden section's tolerance (tested against [`thrust_limits`] in
+/// `verify/tests/allocation_limits.rs`).
+#[derive(Clone, Debug, Default)]
+pub struct LimitTable {
+    /// Per thruster: its speed limit and the nodes computed so far.
+    thrusters: Vec<Option<ThrusterTable>>,
+}
+
+#[derive(Clone, Debug)]
+struct ThrusterTable {
+    n_max: f64,
+    nodes: std::collections::HashMap<i64, Extremes>,
+}
+
+impl LimitTable {
+    /// An empty table for the thrusters of `model`.
+    pub fn new(model: &dyn VehicleModel) -> Self {
+        LimitTable {
+            thrusters: (0..model.n_thrusters())
+                .map(|k| {
+                    model.max_speed(k).map(|n_max| ThrusterTable {
+                        n_max: n_max.abs(),
+                        nodes: Default::default(),
+                    })
+                })
+                .collect(),
+        }
+    }
+
+    /// [`model_limits`] through the table: the limits of every thruster of `model` (the
+    /// model the table was made for) at inflows `va` into `out`.
+    pub fn model_limits(&mut self, model: &dyn VehicleModel, va: &[f64], out: &mut [(f64, f64)]) {
+        for (k, (o, v)) in out.iter_mut().zip(va).enumerate() {
+            *o = self
+                .limits(model, k, *v)
+                .unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        }
+    }
+
+    /// (T̃_min, T̃_max) of thruster `k` at inflow `va` (see the type's doc); `None` without a
+    /// speed limit.
+    pub fn limits(&mut self, model: &dyn VehicleModel, k: usize, va: f64) -> Option<(f64, f64)> {
+        let Some(Some(tab)) = self.thrusters.get_mut(k) else {
+            return limits_for_model(model, k, va);
+        };
+        let n_max = tab.n_max;
+        let thrust = |n: f64, v: f64| model.thrust(k, n, v);
+        if !(va.is_finite() && va.abs() <= TABLE_MAX_INFLOW) || n_max == 0.0 || !n_max.is_finite() {
+            return Some(thrust_limits(&thrust, n_max, va));
+        }
+        let i = (va / TABLE_STEP).floor() as i64;
+        let mut node = |i: i64| {
+            *tab.nodes
+                .entry(i)
+                .or_insert_with(|| search(&thrust, n_max, i as f64 * TABLE_STEP))
+        };
+        let (a, b) = (node(i), node(i + 1));
+        if [a.n_lo, a.n_hi, b.n_lo, b.n_hi]
+            .iter()
+            .any(|n| !n.is_finite())
+        {
+            return Some(thrust_limits(&thrust, n_max, va));
+        }
+        let width = 2.0 * n_max / (LIMIT_SAMPLES - 1) as f64;
+        let t_hi = extreme(&|n| -thrust(n, va), n_max, width, a.n_hi, b.n_hi);
+        let t_lo = extreme(&|n| thrust(n, va), n_max, width, a.n_lo, b.n_lo);
+        if t_lo.is_finite() && t_hi.is_finite() {
+            Some((t_lo, -t_hi))
+        } else {
+            Some(thrust_limits(&thrust, n_max, va))
+        }
+    }
+}
+
+/// min of f over the candidates ±n_max, n1, n2 and, when n1 or n2 is interior, the golden
+/// section's best by golden
+/// on [min(n1, n2) − width, max(n1, n2) + width] ∩ [−n_max, n_max]; NaN if any value is.
+fn extreme(f: &dyn Fn(f64) -> f64, n_max: f64, width: f64, n1: f64, n2: f64) -> f64 {
+    // NaN-propagating min: a non-finite thrust sends the caller to the exact search.
+    let min = |a: f64, b: f64| {
+        if a.is_nan() || b.is_nan() {
+            f64::NAN
+        } else {
+            a.min(b)
+        }
+    };
+    let mut best = min(f(n_max), f(-n_max));
+    let interior = |n: f64| n.abs() < n_max;
+    if interior(n1) || interior(n2) {
+        for n in [n1, n2] {
+            if interior(n) {
+                best = min(best, f(n));
+            }
+        }
+        let a = (n1.min(n2) - width).max(-n_max);
+        let b = (n1.max(n2) + width).min(n_max);
+        best = min(best, golden_min(f, a, b).0);
+    }
+    best
 }

@@ -31,7 +31,9 @@ mod requirements;
 pub use active_set::{ActiveSet, ActiveSetMap, Bound, QpConfig};
 pub use common::{AllocError, AllocStatus, Allocation, Saturation, ThrusterRole};
 pub use inverse::InverseAllocator;
-pub use limits::{limits_for_model, model_limits, thrust_limits, LIMIT_SAMPLES};
+pub use limits::{
+    limits_for_model, model_limits, thrust_limits, LimitTable, LIMIT_SAMPLES, TABLE_STEP,
+};
 pub use problem::Problem;
 pub use qp::{qp_config, Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
 pub use requirements::{check_requirements, Requirement, RequirementCheck};

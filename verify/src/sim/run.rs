@@ -23,7 +23,7 @@ use super::rk4::Rk4;
 use super::setup::Setup;
 use super::step::{step, Models, Qp, Sample, StepError, StepWork};
 use super::{SimError, SimLog};
-use crate::allocation::{Allocation, Allocator, QpSettings};
+use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
 use crate::control::{Controller, LawOutput, MAX_DOF};
 use crate::model::VehicleModel;
 use crate::scalar::solve_in_place;
@@ -64,6 +64,7 @@ impl Work {
                     limits: vec![(f64::NEG_INFINITY, f64::INFINITY); nt],
                     fixed: vec![0.0; nt],
                     out: Allocation::new(nd, nt),
+                    limit_table: Some(LimitTable::new(model)),
                 })
             }
         };

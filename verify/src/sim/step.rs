@@ -34,7 +34,7 @@
 
 use super::setup::Setup;
 use crate::allocation::active_set::{pinned_thrust, ActiveSetMap, Bound};
-use crate::allocation::{model_limits, Allocation, Allocator};
+use crate::allocation::{model_limits, Allocation, Allocator, LimitTable};
 use crate::control::{
     Achieved, ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms,
 };
@@ -157,6 +157,9 @@ pub struct Qp {
     pub limits: Vec<(f64, f64)>,
     pub fixed: Vec<f64>,
     pub out: Allocation,
+    /// The thrust limits through a [`LimitTable`] (O(1) per step, the simulator), or, when
+    /// `None`, by the exact search [`model_limits`] (the linearization's trim).
+    pub limit_table: Option<LimitTable>,
 }
 
 /// Preallocated buffers of one step; after [`step`] the public fields hold its results.
@@ -373,7 +376,10 @@ pub fn step<S: StepScalar>(
                 0.0
             };
         }
-        model_limits(lm, &w.va, &mut qp.limits);
+        match qp.limit_table.as_mut() {
+            Some(table) => table.model_limits(lm, &w.va, &mut qp.limits),
+            None => model_limits(lm, &w.va, &mut qp.limits),
+        }
         qp.allocator
             .solve_into(&qp.tau_d, &qp.limits, &qp.fixed, &mut qp.out)
             .map_err(|e| StepError::Allocation(e.to_string()))?;

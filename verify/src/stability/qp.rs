@@ -86,6 +86,7 @@ pub fn qp_at(
         limits: vec![(f64::NEG_INFINITY, f64::INFINITY); nt],
         fixed: vec![0.0; nt],
         out: Allocation::new(nd, nt),
+        limit_table: None,
     };
     let mut w = StepWork::<f64>::new(s, Some(qp));
     let zeros = vec![0.0; nd];
