@@ -7,6 +7,8 @@ fn main() {
         .spec(format!("{specs}/testbed_auv.toml"))
         .spec_baked(format!("{specs}/testbed_auv.toml"), "testbed_auv_baked")
         .spec(format!("{specs}/bluerov2_heavy.toml"))
+        .spec(format!("{specs}/testbed_auv_limited.toml"))
+        .spec(format!("{specs}/bluerov2_heavy_t200.toml"))
         .registry()
         .compile();
     if let Err(e) = result {
