@@ -463,3 +463,54 @@ fn t200_spec_peaks_are_the_datasheet_values() {
     assert!((pq.thrust(0, n, 0.0) / 51.4362 - 1.0).abs() < 0.01);
     assert!((pq.thrust(0, -n, 0.0) / -39.9079 - 1.0).abs() < 0.025);
 }
+
+/// The table model's emitted code: the compiled T200 spec (in `generated`, found by
+/// fingerprint) against the interpreter of the same spec, for T, Q, ∂T/∂n, ∂T/∂V_a (the
+/// fused `thrust_and_dthrust` too) across and beyond the table's speeds (where it holds its end
+/// values), and for ẋ and ∂f/∂n at random states and speeds.
+#[test]
+fn t200_compiled_table_model_equals_the_interpreter() {
+    let specs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let m = model_spec::load(&specs.join("bluerov2_heavy_t200.toml")).unwrap();
+    let c = verify::backend::compiled_for(&m).expect("bluerov2_heavy_t200 is compiled in");
+    let p = Interpreter::new(&m).unwrap();
+    let eq = |a: f64, b: f64, what: &str| {
+        assert!(
+            (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs())) || (a.is_nan() && b.is_nan()),
+            "{what}: compiled {a} vs interpreter {b}"
+        );
+    };
+    for k in 0..8 {
+        for i in 0..=400 {
+            let n = -65.0 + 130.0 * i as f64 / 400.0 + 0.013;
+            for va in [-0.7, 0.0, 0.4] {
+                eq(c.thrust(k, n, va), p.thrust(k, n, va), "T");
+                eq(c.torque(k, n, va), p.torque(k, n, va), "Q");
+                let (a, b) = (c.dthrust(k, n, va), p.dthrust(k, n, va));
+                eq(a.0, b.0, "dT/dn");
+                eq(a.1, b.1, "dT/dVa");
+                let (a, b) = (
+                    c.thrust_and_dthrust(k, n, va),
+                    p.thrust_and_dthrust(k, n, va),
+                );
+                eq(a.0, b.0, "fused T");
+                eq(a.1, b.1, "fused dT/dn");
+                eq(a.2, b.2, "fused dT/dVa");
+            }
+        }
+    }
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let (ns, nt) = (p.n_states(), p.n_thrusters());
+    for _ in 0..50 {
+        let x: Vec<f64> = (0..ns).map(|_| rng.next(-0.8, 0.8)).collect();
+        let n: Vec<f64> = (0..nt).map(|_| rng.next(-60.0, 60.0)).collect();
+        let (mut a, mut b) = (vec![0.0; ns], vec![0.0; ns]);
+        c.xdot(&x, &n, &mut a);
+        p.xdot(&x, &n, &mut b);
+        a.iter().zip(&b).for_each(|(a, b)| eq(*a, *b, "xdot"));
+        let (mut a, mut b) = (vec![0.0; ns * nt], vec![0.0; ns * nt]);
+        c.dfdn(&x, &n, &mut a);
+        p.dfdn(&x, &n, &mut b);
+        a.iter().zip(&b).for_each(|(a, b)| eq(*a, *b, "dfdn"));
+    }
+}

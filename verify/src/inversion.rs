@@ -77,6 +77,27 @@ pub fn invert_thrust(
     va: f64,
     warm_start: f64,
 ) -> Result<f64, InversionError> {
+    invert(model, k, thrust, va, warm_start).map(|i| i.speed)
+}
+
+/// A thrust inversion's result: the speed and the thrust T_k(n, V_a) produced there (the
+/// generated function's value at the returned speed, so callers need not evaluate it again).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inverted {
+    /// n, rev/s.
+    pub speed: f64,
+    /// T_k(n, V_a), N (within [`THRUST_TOL`] of the demand).
+    pub thrust: f64,
+}
+
+/// [`invert_thrust`] with the thrust at the speed found.
+pub fn invert(
+    model: &dyn VehicleModel,
+    k: usize,
+    thrust: f64,
+    va: f64,
+    warm_start: f64,
+) -> Result<Inverted, InversionError> {
     if !thrust.is_finite() || !va.is_finite() || !warm_start.is_finite() {
         return Err(InversionError::NonFinite {
             thruster: k,
@@ -88,7 +109,8 @@ pub fn invert_thrust(
     let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
     let r = |n: f64| model.thrust(k, n, va) - thrust;
     let n0 = warm_start.clamp(-max_speed, max_speed);
-    let r0 = r(n0);
+    let (t0, d0, _) = model.thrust_and_dthrust(k, n0, va);
+    let r0 = t0 - thrust;
     if !r0.is_finite() {
         return Err(InversionError::NoConvergence {
             thruster: k,
@@ -99,10 +121,13 @@ pub fn invert_thrust(
         });
     }
     if r0.abs() <= THRUST_TOL {
-        return Ok(n0);
+        return Ok(Inverted {
+            speed: n0,
+            thrust: t0,
+        });
     }
-    if let Some(n) = fast_newton(model, k, thrust, va, n0, r0, max_speed) {
-        return Ok(n);
+    if let Some(found) = fast_newton(model, k, thrust, va, n0, r0, d0, max_speed) {
+        return Ok(found);
     }
     let (a, ra, b, rb) = bracket(&r, n0, r0, max_speed).ok_or(InversionError::NoBracket {
         thruster: k,
@@ -118,6 +143,7 @@ pub fn invert_thrust(
 /// the steps must go the bracket search's preferred way (up when r0 < 0). A step across the
 /// root (r changes sign) gives a bracket, finished by the safeguarded Newton. `None` as soon as
 /// a condition fails or that finish does not converge (the caller then searches from scratch).
+#[allow(clippy::too_many_arguments)]
 fn fast_newton(
     model: &dyn VehicleModel,
     k: usize,
@@ -125,11 +151,11 @@ fn fast_newton(
     va: f64,
     n0: f64,
     r0: f64,
+    d0: f64,
     max_speed: f64,
-) -> Option<f64> {
+) -> Option<Inverted> {
     let dir = if r0 < 0.0 { 1.0 } else { -1.0 };
     let (mut n, mut r) = (n0, r0);
-    let (_, d0, _) = model.thrust_and_dthrust(k, n0, va);
     let mut dn = d0;
     for _ in 0..FAST_NEWTON_STEPS {
         if !(dn.is_finite() && dn * d0 > 0.0) {
@@ -145,7 +171,10 @@ fn fast_newton(
             return None;
         }
         if rnext.abs() <= THRUST_TOL {
-            return Some(next);
+            return Some(Inverted {
+                speed: next,
+                thrust: t,
+            });
         }
         if rnext.signum() != r.signum() {
             // Overshoot: the root lies between n and next.
@@ -227,12 +256,17 @@ fn newton_in_bracket(
     mut rb: f64,
     n0: f64,
     r0: f64,
-) -> Result<f64, InversionError> {
+) -> Result<Inverted, InversionError> {
+    // The thrust at a speed whose residual is r: r + T_d up to rounding, so evaluate it.
+    let at = |n: f64| Inverted {
+        speed: n,
+        thrust: model.thrust(k, n, va),
+    };
     if ra.abs() <= THRUST_TOL {
-        return Ok(a);
+        return Ok(at(a));
     }
     if rb.abs() <= THRUST_TOL {
-        return Ok(b);
+        return Ok(at(b));
     }
     // Start from the warm start if it is inside the bracket, else from the better end.
     let (mut n, mut rn) = if n0 > a && n0 < b {
@@ -272,7 +306,7 @@ fn newton_in_bracket(
             best_r = rn;
         }
         if rn.abs() <= THRUST_TOL {
-            return Ok(n);
+            return Ok(at(n));
         }
         if rn.signum() == ra.signum() {
             a = n;

@@ -169,8 +169,9 @@ pub fn model_limits(model: &dyn VehicleModel, va: &[f64], out: &mut [(f64, f64)]
 /// Spacing of the [`LimitTable`]'s inflow grid, m/s (2⁻⁶, so the nodes i·h are exact).
 pub const TABLE_STEP: f64 = 1.0 / 64.0;
 
-/// Beyond this |V_a| (m/s) the [`LimitTable`] runs the exact search directly.
-const TABLE_MAX_INFLOW: f64 = 1.0e6;
+/// Beyond this |V_a| (m/s) the [`LimitTable`] runs the exact search directly (the table's
+/// nodes are a dense array over the inflows met, at most 2·256·64 per thruster).
+const TABLE_MAX_INFLOW: f64 = 256.0;
 
 /// Thrust limits at O(1) cost per query: a table on the inflow grid V_i = i·[`TABLE_STEP`]
 /// of where the exact search ([`thrust_limits`]) finds the extremes of each speed-limited
@@ -202,7 +203,29 @@ pub struct LimitTable {
 #[derive(Clone, Debug)]
 struct ThrusterTable {
     n_max: f64,
-    nodes: std::collections::HashMap<i64, Extremes>,
+    /// Node `base + j` is `nodes[j]`, once computed.
+    base: i64,
+    nodes: Vec<Option<Extremes>>,
+}
+
+impl ThrusterTable {
+    /// Node i (V_i = i·h), computed by the exact search on first use.
+    fn node(&mut self, i: i64, thrust: &dyn Fn(f64, f64) -> f64) -> Extremes {
+        if self.nodes.is_empty() {
+            self.base = i;
+        }
+        if i < self.base {
+            let grow = (self.base - i) as usize;
+            self.nodes.splice(0..0, std::iter::repeat_n(None, grow));
+            self.base = i;
+        }
+        let j = (i - self.base) as usize;
+        if j >= self.nodes.len() {
+            self.nodes.resize(j + 1, None);
+        }
+        let n_max = self.n_max;
+        *self.nodes[j].get_or_insert_with(|| search(thrust, n_max, i as f64 * TABLE_STEP))
+    }
 }
 
 impl LimitTable {
@@ -213,7 +236,8 @@ impl LimitTable {
                 .map(|k| {
                     model.max_speed(k).map(|n_max| ThrusterTable {
                         n_max: n_max.abs(),
-                        nodes: Default::default(),
+                        base: 0,
+                        nodes: Vec::new(),
                     })
                 })
                 .collect(),
@@ -242,12 +266,7 @@ impl LimitTable {
             return Some(thrust_limits(&thrust, n_max, va));
         }
         let i = (va / TABLE_STEP).floor() as i64;
-        let mut node = |i: i64| {
-            *tab.nodes
-                .entry(i)
-                .or_insert_with(|| search(&thrust, n_max, i as f64 * TABLE_STEP))
-        };
-        let (a, b) = (node(i), node(i + 1));
+        let (a, b) = (tab.node(i, &thrust), tab.node(i + 1, &thrust));
         if [a.n_lo, a.n_hi, b.n_lo, b.n_hi]
             .iter()
             .any(|n| !n.is_finite())

@@ -16,7 +16,8 @@
 //!    ([`crate::allocation::InverseAllocator::free_thrusts`]) or, on `f64` only, the QP, or
 //!    (the linearization of a QP scenario) the QP's map for a fixed active set
 //!    ([`crate::allocation::ActiveSetMap::free_thrusts`]).
-//! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`invert_thrust`], warm-started).
+//! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`invert`], warm-started; it also gives
+//!    T_k(n_k, V_a,k)).
 //! 6. With a sampled memory: the plant's η̈ = P τ_plant + p₀ under these speeds, τ_plant from
 //!    the plant's thrust at the plant's inflow.
 //! 7. Anti-windup only ([`crate::control::ControllerInfo::uses_achieved_force`]): the force
@@ -38,7 +39,7 @@ use crate::allocation::{model_limits, Allocation, Allocator, LimitTable};
 use crate::control::{
     Achieved, ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms,
 };
-use crate::inversion::{invert_thrust, saturated_speed, InversionError};
+use crate::inversion::{invert, saturated_speed, InversionError};
 use crate::model::VehicleModel;
 use crate::scalar::Dual;
 
@@ -417,11 +418,12 @@ pub fn step<S: StepScalar>(
         let tk = w.t_free[j];
         w.saturated[k] = false;
         w.demanded[k] = tk.value();
-        let nk = match invert_thrust(lm, k, tk.value(), w.va[k], warm[k]) {
-            Ok(n) => n,
+        let (nk, thrust_k) = match invert(lm, k, tk.value(), w.va[k], warm[k]) {
+            Ok(found) => (found.speed, found.thrust),
             Err(InversionError::NoBracket { max_speed, .. }) if !S::DERIVATIVES => {
                 w.saturated[k] = true;
-                saturated_speed(lm, k, tk.value(), w.va[k], max_speed)
+                let n = saturated_speed(lm, k, tk.value(), w.va[k], max_speed);
+                (n, lm.thrust(k, n, w.va[k]))
             }
             Err(e) => return Err(e.into()),
         };
@@ -440,7 +442,7 @@ pub fn step<S: StepScalar>(
             S::cst(nk)
         };
         warm[k] = nk;
-        w.thrust[k] = lm.thrust(k, nk, w.va[k]);
+        w.thrust[k] = thrust_k;
     }
     // 6. The plant's η̈ under this command, for a sampled memory.
     if ctrl.n_memory() > 0 {
