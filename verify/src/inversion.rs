@@ -2,8 +2,9 @@
 //! thrust T_d at axial inflow V_a, i.e. the root of T_k(n, V_a) − T_d = 0 with T_k from the
 //! four-quadrant model (Eq. 9–12).
 //!
-//! Method: first plain Newton from the warm start with the fused T, ∂T/∂n
-//! ([`fathom_plant::Plant::thrust_and_dthrust`]; one generated call per iterate), accepted only
+//! Method: first a Newton step from the warm start with the fused T, ∂T/∂n
+//! ([`fathom_plant::Plant::thrust_and_dthrust`]), then secant steps (one thrust evaluation
+//! each), accepted only
 //! while every step moves the way the bracket search below would look first, stays within the
 //! speed limit, keeps the sign of ∂T/∂n and at least halves |r|: then T is monotone between the
 //! warm start and the root and the root is the one the bracketed search finds (the nearest
@@ -138,7 +139,8 @@ pub fn invert(
     newton_in_bracket(model, k, va, thrust, a, ra, b, rb, n0, r0)
 }
 
-/// Plain Newton from (n0, r0 = T(n0) − T_d), |r0| > tolerance. Every step must stay in
+/// Newton from (n0, r0 = T(n0) − T_d, d0 = ∂T/∂n(n0)), |r0| > tolerance, then secant steps.
+/// Every step must stay in
 /// |n| ≤ `max_speed`, keep the sign of ∂T/∂n and at least halve |r|; while r keeps its sign
 /// the steps must go the bracket search's preferred way (up when r0 < 0). A step across the
 /// root (r changes sign) gives a bracket, finished by the safeguarded Newton. `None` as soon as
@@ -156,16 +158,18 @@ fn fast_newton(
 ) -> Option<Inverted> {
     let dir = if r0 < 0.0 { 1.0 } else { -1.0 };
     let (mut n, mut r) = (n0, r0);
-    let mut dn = d0;
+    // The slope: ∂T/∂n at n0, then the secant through the last two iterates (one thrust
+    // evaluation per step; the fused derivative costs about two).
+    let mut slope = d0;
     for _ in 0..FAST_NEWTON_STEPS {
-        if !(dn.is_finite() && dn * d0 > 0.0) {
+        if !(slope.is_finite() && slope * d0 > 0.0) {
             return None;
         }
-        let next = n - r / dn;
+        let next = n - r / slope;
         if !(next.is_finite() && next.abs() <= max_speed && (next - n) * dir > 0.0) {
             return None;
         }
-        let (t, d, _) = model.thrust_and_dthrust(k, next, va);
+        let t = model.thrust(k, next, va);
         let rnext = t - thrust;
         if !(rnext.is_finite() && rnext.abs() <= 0.5 * r.abs()) {
             return None;
@@ -185,9 +189,9 @@ fn fast_newton(
             };
             return newton_in_bracket(model, k, va, thrust, a, ra, b, rb, next, rnext).ok();
         }
+        slope = (rnext - r) / (next - n);
         n = next;
         r = rnext;
-        dn = d;
     }
     None
 }
