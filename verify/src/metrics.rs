@@ -127,7 +127,29 @@ pub fn compute(log: &SimLog) -> Metrics {
 }
 
 /// Compute the indices of a run with the power of each thruster from `energy`.
+///
+/// A decimated log (`log_every > 1`, [`crate::sim::log`]) takes the tracking integrals and
+/// the shaft energy from the integrals accumulated at every step; only the electrical
+/// energy of a power-table thruster is then integrated over the logged rows.
 pub fn compute_with(log: &SimLog, energy: &EnergySource) -> Metrics {
+    if log.log_every > 1 {
+        let mut m = compute_rows(log, energy);
+        let n = log.controlled.len().min(log.integrals.tracking.len());
+        for (k, v) in log.integrals.tracking[..n].iter().enumerate() {
+            m.tracking[k].1 = *v;
+        }
+        m.j_e = m.tracking.iter().map(|(_, v)| v).sum();
+        if energy.electric.iter().all(Option::is_none) {
+            m.e_total_kws = log.integrals.shaft_energy / 1000.0;
+            m.e_total_abs_kws = log.integrals.shaft_energy_abs / 1000.0;
+        }
+        return m;
+    }
+    compute_rows(log, energy)
+}
+
+/// The indices by the trapezoidal rule over the logged rows.
+fn compute_rows(log: &SimLog, energy: &EnergySource) -> Metrics {
     let mut tracking = Vec::new();
     for name in &log.controlled {
         let Some(i) = log.dof_index(name) else {

@@ -120,6 +120,99 @@ pub fn assignments_in(
     Ok(v)
 }
 
+/// The Monte Carlo's [`Uncertainty`](crate::stability::params::Uncertainty) from
+/// `--uncertainty PCT`, `--uncertainty-group GROUP=PCT,...` (groups `added_mass`, `damping`,
+/// `restoring`, `mass_inertia`) and `--correlate-weight-buoyancy`; every range in [0, 100) %.
+pub fn uncertainty(
+    pct: f64,
+    groups: Option<&str>,
+    correlate_weight_buoyancy: bool,
+) -> Result<crate::stability::params::Uncertainty, String> {
+    use crate::stability::params::{Group, Uncertainty};
+    let valid: Vec<String> = Group::ALL.iter().map(|g| g.as_str().to_string()).collect();
+    let groups = match groups {
+        Some(s) => assignments_in("--uncertainty-group", s, "group", &valid)?
+            .into_iter()
+            .filter_map(|(n, p)| Group::from_name(&n).map(|g| (g, p)))
+            .collect(),
+        None => Vec::new(),
+    };
+    let u = Uncertainty {
+        pct,
+        groups,
+        correlate_weight_buoyancy,
+    };
+    u.validate()?;
+    Ok(u)
+}
+
+/// One `--sweep-var NAME=LO:HI:N`: N ≥ 1 equally spaced values from LO to HI (LO ≤ HI; N = 1
+/// needs LO = HI), N at most `max_points`.
+pub fn sweep_var(s: &str, max_points: usize) -> Result<(String, Vec<f64>), String> {
+    const FLAG: &str = "--sweep-var";
+    let (name, range) = s
+        .split_once('=')
+        .ok_or_else(|| format!("{FLAG}: `{}` is not `NAME=LO:HI:N`", echo(s)))?;
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(format!("{FLAG}: `{}` has no name", echo(s)));
+    }
+    let parts: Vec<&str> = range.split(':').collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "{FLAG}: `{}`: the range must be `LO:HI:N` (e.g. `z=1:5:3`)",
+            echo(s)
+        ));
+    }
+    let lo = number(FLAG, parts[0])?;
+    let hi = number(FLAG, parts[1])?;
+    let n: usize = parts[2].trim().parse().map_err(|_| {
+        format!(
+            "{FLAG}: `{name}`: the point count `{}` is not a whole number",
+            echo(parts[2].trim())
+        )
+    })?;
+    if n == 0 {
+        return Err(format!("{FLAG}: `{name}`: the range has no points (N = 0)"));
+    }
+    if n > max_points {
+        return Err(format!(
+            "{FLAG}: `{name}`: N = {n} points is more than the limit of {max_points}"
+        ));
+    }
+    if lo > hi {
+        return Err(format!(
+            "{FLAG}: `{name}`: the range {}:{} is inverted (LO > HI)",
+            fmt::num(lo),
+            fmt::num(hi)
+        ));
+    }
+    if n == 1 && lo != hi {
+        return Err(format!(
+            "{FLAG}: `{name}`: one point needs LO = HI (got {}:{}:1)",
+            fmt::num(lo),
+            fmt::num(hi)
+        ));
+    }
+    if n > 1 && lo == hi {
+        return Err(format!(
+            "{FLAG}: `{name}`: the range {}:{} is empty for N = {n} points",
+            fmt::num(lo),
+            fmt::num(hi)
+        ));
+    }
+    let values = (0..n)
+        .map(|i| {
+            if i + 1 == n {
+                hi
+            } else {
+                lo + (hi - lo) * (i as f64) / ((n - 1).max(1) as f64)
+            }
+        })
+        .collect();
+    Ok((name.to_string(), values))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -178,6 +271,46 @@ mod tests {
         let e = assignments_in("--fixed", "q=1", "thruster", &valid).unwrap_err();
         assert_eq!(e, "--fixed: no thruster `q` (thrusters: p, vf, va)");
         assert!(assignments_in("--fixed", "p=12.5", "thruster", &valid).is_ok());
+    }
+
+    #[test]
+    fn sweep_ranges() {
+        let (n, v) = sweep_var("n_p=5:20:7", 100).unwrap();
+        assert_eq!(n, "n_p");
+        assert_eq!(v, [5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0]);
+        assert_eq!(sweep_var("theta=-0.1:0.1:3", 100).unwrap().1, [-0.1, 0.0, 0.1]);
+        assert_eq!(sweep_var("z=2:2:1", 100).unwrap().1, [2.0]);
+        for (bad, what) in [
+            ("z", "not `NAME=LO:HI:N`"),
+            ("=1:2:3", "no name"),
+            ("z=1:2", "LO:HI:N"),
+            ("z=1:2:0", "no points"),
+            ("z=5:1:3", "inverted"),
+            ("z=1:2:1", "LO = HI"),
+            ("z=1:1:4", "empty"),
+            ("z=1:2:101", "limit of 100"),
+            ("z=1:2:x", "whole number"),
+            ("z=1:inf:2", "finite"),
+        ] {
+            let e = sweep_var(bad, 100).unwrap_err();
+            assert!(e.starts_with("--sweep-var: ") && e.contains(what), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn uncertainty_groups() {
+        use crate::stability::params::Group;
+        let u = uncertainty(10.0, Some("damping=30,mass_inertia=5"), true).unwrap();
+        assert_eq!(u.pct_of(Group::AddedMass), 10.0);
+        assert_eq!(u.pct_of(Group::Damping), 30.0);
+        assert_eq!(u.pct_of(Group::MassInertia), 5.0);
+        assert!(u.correlate_weight_buoyancy);
+        assert_eq!(uncertainty(10.0, None, false).unwrap().pct_of(Group::MassInertia), 0.0);
+        let e = uncertainty(10.0, Some("drag=3"), false).unwrap_err();
+        assert!(e.contains("no group `drag`") && e.contains("added_mass"), "{e}");
+        let e = uncertainty(10.0, Some("damping=150"), false).unwrap_err();
+        assert!(e.contains("damping=150"), "{e}");
+        assert!(uncertainty(100.0, None, false).is_err());
     }
 
     #[test]

@@ -16,19 +16,23 @@ use crate::output::fmt;
 use crate::sim::monte_carlo::{self, Outcome, Shard, Study, MAX_SAMPLES};
 use crate::sim::run::{run_on_plant, Plant};
 use crate::sim::Setup;
+use crate::stability::params::Uncertainty;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-fn check_args(args: &SimulateArgs, n: usize) -> Result<(), CliError> {
+/// Check N and read the uncertainty of `args` (`--uncertainty`, `--uncertainty-group`,
+/// `--correlate-weight-buoyancy`).
+fn check_args(args: &SimulateArgs, n: usize) -> Result<Uncertainty, CliError> {
     if n == 0 || n > MAX_SAMPLES {
         return Err(CliError(format!(
             "--monte-carlo {n}: the sample count must be in 1..={MAX_SAMPLES}"
         )));
     }
-    if !args.uncertainty.is_finite() || !(0.0..100.0).contains(&args.uncertainty) {
-        return Err("--uncertainty must be in [0, 100) percent".into());
-    }
-    Ok(())
+    Ok(super::args::uncertainty(
+        args.uncertainty,
+        args.uncertainty_group.as_deref(),
+        args.correlate_weight_buoyancy,
+    )?)
 }
 
 /// Load the spec (validated model and the controllers' model on the chosen backend) and the
@@ -56,7 +60,7 @@ pub fn run_sample(
     n: usize,
     i: usize,
 ) -> Result<(crate::scenario::Scenario, Vec<Run>, Backend), CliError> {
-    check_args(args, n)?;
+    let uncertainty = check_args(args, n)?;
     if i >= n {
         return Err(CliError(format!(
             "--sample {i}: the samples of --monte-carlo {n} are 0..={}",
@@ -64,12 +68,8 @@ pub fn run_sample(
         )));
     }
     let (model, nominal, backend, scenario) = load(args)?;
-    let key = monte_carlo::study_key(&model, &scenario, n, args.uncertainty, args.seed);
-    let factors = monte_carlo::sample_factors(
-        monte_carlo::sample_seed(args.seed, i),
-        key.parameters.len(),
-        args.uncertainty,
-    );
+    let key = monte_carlo::study_key(&model, &scenario, n, &uncertainty, args.seed);
+    let (_, factors) = key.sampler.sample(i);
     let (plant, plant_setup) = monte_carlo::sample_plant(
         &model,
         &scenario,
@@ -106,14 +106,14 @@ pub fn run_sample(
 /// Run the Monte Carlo study of `args`.
 pub fn run(args: &SimulateArgs) -> Result<Report, CliError> {
     let n = args.monte_carlo.unwrap_or(0);
-    check_args(args, n)?;
+    let uncertainty = check_args(args, n)?;
     let shard = match &args.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::ALL,
     };
     let t0 = std::time::Instant::now();
     let (model, nominal, backend, scenario) = load(args)?;
-    let key = monte_carlo::study_key(&model, &scenario, n, args.uncertainty, args.seed);
+    let key = monte_carlo::study_key(&model, &scenario, n, &uncertainty, args.seed);
     let (start, end) = shard.range(n);
     let bar = indicatif::ProgressBar::with_draw_target(
         Some((end - start) as u64),
@@ -198,12 +198,12 @@ pub fn write_histograms(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, CliEr
         }
         let path = dir.join(format!("monte_carlo_{name}.svg"));
         let title = format!(
-            "{}: {} over {} plants (±{} %, seed {})",
+            "{}: {} over {} plants ({}, seed {})",
             study.study.scenario,
             display_name(name),
             study.samples.len(),
-            study.study.uncertainty_pct,
-            study.study.seed
+            study.study.sampler.uncertainty.describe(),
+            study.study.sampler.seed
         );
         crate::plots::histogram(&path, &title, &display_name(name), &sets).map_err(bad)?;
         written.push(path);
@@ -231,15 +231,15 @@ pub fn render_text(study: &Study) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "monte carlo: {} of `{}` on `{}`, samples {}..{} of {} (±{} %, seed {})",
+        "monte carlo: {} of `{}` on `{}`, samples {}..{} of {} ({}, seed {})",
         k.controllers.join(", "),
         k.scenario,
         k.vehicle,
         study.range.0,
         study.range.1,
         k.samples,
-        k.uncertainty_pct,
-        k.seed
+        k.sampler.uncertainty.describe(),
+        k.sampler.seed
     );
     for s in &study.summary {
         let _ = writeln!(

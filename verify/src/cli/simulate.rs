@@ -1,7 +1,8 @@
 //! `fathom simulate SPEC SCENARIO [--out DIR] [--json] [--backend B]`: run every controller
 //! of a scenario on a vehicle and print the performance indices (Eq. 32–33).
 //!
-//! With `--monte-carlo N [--uncertainty PCT] [--seed S] [--shard K/M]` it runs N closed-loop
+//! With `--monte-carlo N [--uncertainty PCT] [--uncertainty-group GROUP=PCT,...]
+//! [--correlate-weight-buoyancy] [--seed S] [--shard K/M]` it runs N closed-loop
 //! simulations on perturbed plants instead ([`super::monte_carlo`]); with `--sample I` (and the
 //! same N, PCT, S) only sample I, reported as one ordinary run (CSV and figures with `--out`).
 
@@ -43,6 +44,14 @@ pub struct SimulateArgs {
         requires = "monte_carlo"
     )]
     pub uncertainty: f64,
+    /// Per-group ranges of the Monte Carlo, ± percent:
+    /// `added_mass=20,damping=30,restoring=5,mass_inertia=2` (mass and inertia are kept unless
+    /// listed; [`crate::stability::params`]).
+    #[arg(long, value_name = "GROUP=PCT,...", requires = "monte_carlo")]
+    pub uncertainty_group: Option<String>,
+    /// W and B share one factor in the Monte Carlo (the net buoyancy scales with them).
+    #[arg(long, requires = "monte_carlo")]
+    pub correlate_weight_buoyancy: bool,
     /// Seed of the Monte Carlo.
     #[arg(long, default_value_t = 1, requires = "monte_carlo")]
     pub seed: u64,

@@ -1,6 +1,8 @@
 //! `fathom stability SPEC SCENARIO [--controller NAME] [--at name=value,...] [--margin M]
-//! [--tol T] [--json] [--discrete] [--backend B] [--sweep] [--monte-carlo N --uncertainty PCT
-//! --seed S] [--plot FILE.svg] [--require-margin DOF=MIN,...]`: linearize the closed loop at
+//! [--tol T] [--json] [--discrete] [--backend B] [--sweep [--sweep-var NAME=LO:HI:N]...]
+//! [--monte-carlo N --uncertainty PCT [--uncertainty-group GROUP=PCT,...]
+//! [--correlate-weight-buoyancy] --seed S [--sample I]] [--plot FILE.svg]
+//! [--require-margin DOF=MIN,...]`: linearize the closed loop at
 //! its trim and check the eigenvalues against the designed spectrum (see
 //! [`crate::stability`]); report the QP's active set (QP scenarios) and the saturation
 //! margins ([`crate::stability::margin`]).
@@ -19,8 +21,13 @@
 //! 1 otherwise (the failing modes are named); 2 on bad input or when the trim or
 //! linearization cannot be computed.
 //!
-//! `--sweep` / `--monte-carlo`: the grid of [`crate::stability::sweep::grid`] or N samples of
-//! plant parameters perturbed by ±PCT % (controller on the nominal model); exit 0 when every
+//! `--sweep` / `--monte-carlo`: the grid of [`crate::stability::sweep::grid`] (the variables of
+//! `--sweep-var`, repeatable, which implies `--sweep`; default
+//! [`crate::stability::sweep::default_vars`]) or N samples of plant parameters perturbed by
+//! ±PCT % (per group with `--uncertainty-group`, W and B sharing one factor with
+//! `--correlate-weight-buoyancy`; [`crate::stability::params`]), controller on the nominal
+//! model. `--sample I` analyses Monte Carlo sample I alone, as the single-point analysis (its
+//! seed and factors are the study's). Exit 0 when every
 //! case is stable (Re λ < −M on the controlled modes, Re λ < −M_u on every other judged mode;
 //! the design match is reported, not required, since a perturbed plant moves the poles), 1
 //! otherwise. The two cannot be
@@ -31,8 +38,10 @@
 //! `{"cases": n, "controllers": {name: {"worst_spectral_abscissa", "worst_case",
 //! "worst_mode": {"kind", "dof"}, "worst_modes": [mode of the worst case, with its kind],
 //! "max_design_error", "n_stable", "n_errors", "first_error", "samples": [{"case",
-//! "spectral_abscissa", "controlled_abscissa", "stable"} or {"case", "error"}]}},
-//! "stable"}` (the spectral abscissae over every judged mode). Every form also
+//! "spectral_abscissa", "controlled_abscissa", "stable"} or {"case", "error"}, with "seed"
+//! for a Monte Carlo sample]}}, "stable"}` (the spectral abscissae over every judged mode),
+//! plus `"sweep": [{"name", "values"}]` or `"monte_carlo": {"seed", "uncertainty",
+//! "parameters"}`. Every form also
 //! carries `"verdict"` ([`crate::verdict::Verdict::to_json`]), so a controller may not be
 //! named `verdict` when several are analysed.
 
@@ -81,18 +90,33 @@ pub struct StabilityArgs {
     /// `compiled` (default for a compiled-in spec) or `interpreter`.
     #[arg(long)]
     pub backend: Option<Backend>,
-    /// Sweep the operating-point grid (fixed speeds 5–20 rev/s, pitch ±0.1 rad, depth 1/5 m).
+    /// Sweep the operating-point grid (default: fixed speeds 5–20 rev/s, the first controlled
+    /// rotation's reference at −0.1/0/0.1 rad, the first controlled translation's at 1/5 m).
     #[arg(long, conflicts_with = "monte_carlo")]
     pub sweep: bool,
+    /// A sweep variable and its range (repeatable; implies --sweep; replaces the default
+    /// grid): a controlled position (`z`, `theta`), `d_<dof>`, `n_<thruster>` or `n_fixed`.
+    #[arg(long, value_name = "NAME=LO:HI:N", conflicts_with = "monte_carlo")]
+    pub sweep_var: Vec<String>,
     /// Monte Carlo over plant-parameter uncertainty with N samples.
     #[arg(long, value_name = "N")]
     pub monte_carlo: Option<usize>,
-    /// Uncertainty of the Monte Carlo, ± percent (uniform).
+    /// Uncertainty of the Monte Carlo, ± percent (uniform): added mass, damping, restoring.
     #[arg(long, value_name = "PCT", default_value_t = 10.0)]
     pub uncertainty: f64,
+    /// Per-group ranges, ± percent: `added_mass=20,damping=30,restoring=5,mass_inertia=2`
+    /// (mass and inertia are kept unless listed).
+    #[arg(long, value_name = "GROUP=PCT,...")]
+    pub uncertainty_group: Option<String>,
+    /// W and B share one factor (the net buoyancy scales with them).
+    #[arg(long)]
+    pub correlate_weight_buoyancy: bool,
     /// Seed of the Monte Carlo.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Analyse only sample I of the Monte Carlo, as a single-point analysis.
+    #[arg(long, value_name = "I", requires = "monte_carlo")]
+    pub sample: Option<usize>,
     /// Write a pole map (SVG).
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
@@ -146,14 +170,20 @@ fn samples_json(
     results
         .iter()
         .filter(|r| r.controller == controller)
-        .map(|r| match &r.outcome {
-            Ok(s) => serde_json::json!({
-                "case": cases[r.case].label,
-                "spectral_abscissa": s.spectral_abscissa,
-                "controlled_abscissa": s.controlled_abscissa,
-                "stable": s.stable,
-            }),
-            Err(e) => serde_json::json!({ "case": cases[r.case].label, "error": e }),
+        .map(|r| {
+            let mut v = match &r.outcome {
+                Ok(s) => serde_json::json!({
+                    "case": cases[r.case].label,
+                    "spectral_abscissa": s.spectral_abscissa,
+                    "controlled_abscissa": s.controlled_abscissa,
+                    "stable": s.stable,
+                }),
+                Err(e) => serde_json::json!({ "case": cases[r.case].label, "error": e }),
+            };
+            if let (Some((seed, _)), Some(o)) = (&cases[r.case].sample, v.as_object_mut()) {
+                o.insert("seed".into(), (*seed).into());
+            }
+            v
         })
         .collect()
 }
@@ -169,9 +199,29 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
             "--margin, --margin-uncontrolled and --tol must be finite (and --tol >= 0)".into(),
         );
     }
-    if !args.uncertainty.is_finite() || !(0.0..100.0).contains(&args.uncertainty) {
-        return Err("--uncertainty must be in [0, 100) percent".into());
+    let uncertainty = args::uncertainty(
+        args.uncertainty,
+        args.uncertainty_group.as_deref(),
+        args.correlate_weight_buoyancy,
+    )?;
+    if let Some(n) = args.monte_carlo {
+        if n == 0 || n > MAX_MONTE_CARLO {
+            return Err(CliError(format!(
+                "--monte-carlo: N = {n} is outside 1..={MAX_MONTE_CARLO}"
+            )));
+        }
+        if let Some(i) = args.sample.filter(|&i| i >= n) {
+            return Err(CliError(format!(
+                "--sample {i}: the samples of --monte-carlo {n} are 0..={}",
+                n - 1
+            )));
+        }
     }
+    let sweep_ranges = args
+        .sweep_var
+        .iter()
+        .map(|s| args::sweep_var(s, sweep::MAX_SWEEP_POINTS))
+        .collect::<Result<Vec<_>, _>>()?;
     let t0 = std::time::Instant::now();
     let spec_model = model_spec::load(&args.spec).map_err(bad)?;
     let model = crate::backend::model_on(&spec_model, args.backend).map_err(bad)?;
@@ -228,16 +278,22 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
     let backend = backend_name(&spec_model, args.backend);
     let info_backend = format!("backend: {backend}");
 
-    if args.sweep || args.monte_carlo.is_some() {
-        let cases: Vec<Case> = if let Some(n) = args.monte_carlo {
-            if n == 0 || n > MAX_MONTE_CARLO {
-                return Err(CliError(format!(
-                    "--monte-carlo: N = {n} is outside 1..={MAX_MONTE_CARLO}"
-                )));
-            }
-            sweep::monte_carlo(&spec_model, args.uncertainty, n, args.seed)
+    let sampler =
+        crate::sim::monte_carlo::Sampler::new(&spec_model, &uncertainty, args.seed);
+    let sweep_on = args.sweep || !args.sweep_var.is_empty();
+    if (sweep_on || args.monte_carlo.is_some()) && args.sample.is_none() {
+        let vars = if sweep_ranges.is_empty() {
+            sweep::default_vars(&setup)
         } else {
-            sweep::grid(&setup)
+            sweep_ranges
+                .into_iter()
+                .map(|(name, values)| sweep::sweep_var(&setup, &name, values))
+                .collect::<Result<Vec<_>, _>>()?
+        };
+        let cases: Vec<Case> = if let Some(n) = args.monte_carlo {
+            (0..n).map(|k| sweep::sample_case(&sampler, k)).collect()
+        } else {
+            sweep::grid(&vars)?
         };
         let results = sweep::run_cases(
             &spec_model,
@@ -251,9 +307,9 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         )
         .map_err(bad)?;
         let worst = sweep::worst(&results, &cases, &controllers);
-        let pct = fmt::num(args.uncertainty);
+        let pct = uncertainty.describe();
         let what = if let Some(n) = args.monte_carlo {
-            format!("Monte Carlo: {n} plants with ±{pct}% parameters (seed {}), controller on the nominal model", args.seed)
+            format!("Monte Carlo: {n} plants with {pct} parameters (seed {}), controller on the nominal model", args.seed)
         } else {
             format!("operating-point sweep: {} points", cases.len())
         };
@@ -261,7 +317,8 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
             // A title that fits the figure's width (the full description is printed above).
             let title = match args.monte_carlo {
                 Some(n) => format!(
-                    "Closed-loop poles: {n} plants, ±{pct}% parameters (seed {})",
+                    "Closed-loop poles: {n} plants, ±{}% parameters (seed {})",
+                    fmt::num(args.uncertainty),
                     args.seed
                 ),
                 None => format!("Closed-loop poles: {} operating points", cases.len()),
@@ -324,15 +381,19 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
                         w.controller, fmt::fixed(w.spectral_abscissa, 6), worst_mode_text(&results, w), w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_errors
                     );
                     let case = &cases[w.case];
-                    if !case.params.is_empty() {
-                        let nominal = crate::stability::params::uncertain_parameters(&spec_model);
-                        let f: Vec<String> = case
-                            .params
+                    if let Some((seed, factors)) = &case.sample {
+                        let f: Vec<String> = sampler
+                            .named_factors(factors)
                             .iter()
-                            .zip(&nominal)
-                            .map(|((n, v), (_, v0))| format!("{n} ×{:.4}", v / v0))
+                            .map(|(n, f)| format!("{n} ×{f:.4}"))
                             .collect();
-                        let _ = writeln!(out, "    {} plant: {}", case.label, f.join(", "));
+                        let _ = writeln!(
+                            out,
+                            "    {} (seed {seed}; --sample {} reruns it) plant: {}",
+                            case.label,
+                            w.case,
+                            f.join(", ")
+                        );
                     }
                     if let Some(e) = &w.first_error {
                         let _ = writeln!(out, "    first error: {e}");
@@ -361,7 +422,19 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
                         )
                     })
                     .collect();
-                serde_json::json!({ "backend": backend, "cases": cases.len(), "controllers": m, "stable": ok, "verdict": verdict.to_json() })
+                let mut v = serde_json::json!({ "backend": backend, "cases": cases.len(), "controllers": m, "stable": ok, "verdict": verdict.to_json() });
+                if let Some(o) = v.as_object_mut() {
+                    if args.monte_carlo.is_some() {
+                        o.insert("monte_carlo".into(), serde_json::json!({
+                            "seed": args.seed,
+                            "uncertainty": sampler.uncertainty,
+                            "parameters": sampler.parameters,
+                        }));
+                    } else {
+                        o.insert("sweep".into(), vars.iter().map(|v| serde_json::json!({"name": v.name, "values": v.values})).collect());
+                    }
+                }
+                v
             },
         );
         return Ok(report
@@ -389,10 +462,20 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         }
         None => Vec::new(),
     };
+    // `--monte-carlo N --sample I`: sample I's perturbed plant, the controller nominal.
+    let sample = args.sample.map(|i| sweep::sample_case(&sampler, i));
+    let owned_plant = match &sample {
+        Some(case) => Some(
+            crate::stability::params::perturbed_plant(&spec_model, compiled, &case.params)
+                .map_err(bad)?,
+        ),
+        None => None,
+    };
+    let plant: &dyn crate::model::VehicleModel = owned_plant.as_deref().unwrap_or(model.as_ref());
     let mut all = Vec::new();
     let mut extras = Vec::new();
     for c in &controllers {
-        let cl = ClosedLoop::new(model.as_ref(), model.as_ref(), &scenario, c, op.clone())
+        let cl = ClosedLoop::new(plant, model.as_ref(), &scenario, c, op.clone())
             .map_err(|e| CliError(format!("controller `{}`: {e}", c.name)))?;
         // A QP loop's designed poles are judged within the slack bias (stability::qp).
         let crit = Criteria {
@@ -423,7 +506,37 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         "closed-loop stability and design match of {}",
         names.join(", ")
     ));
+    let sample_info = sample.as_ref().and_then(|case| {
+        let (seed, factors) = case.sample.as_ref()?;
+        Some((case.label.clone(), *seed, sampler.named_factors(factors)))
+    });
+    if let Some((label, seed, _)) = &sample_info {
+        verdict.note(format!(
+            "Monte Carlo {label} (seed {seed}, {} parameters): the perturbed plant differs \
+             from the controller's nominal model, so the design match is not expected",
+            uncertainty.describe()
+        ));
+    }
     for a in &all {
+        if sample_info.is_some() {
+            // A Monte Carlo sample is judged as the study judges it: stability, not the
+            // design match (the failures are reported as notes).
+            if !a.stable {
+                verdict.fail(format!(
+                    "controller `{}`: not stable: spectral abscissa {} 1/s{}",
+                    a.controller,
+                    fmt::fixed(a.spectral_abscissa, 6),
+                    a.abscissa_mode
+                        .as_ref()
+                        .map(|(k, d)| format!(" ({} {d})", k.as_str()))
+                        .unwrap_or_default()
+                ));
+            }
+            for f in &a.failures {
+                verdict.note(format!("controller `{}`: {f}", a.controller));
+            }
+            continue;
+        }
         for f in &a.failures {
             verdict.fail(format!("controller `{}`: {f}", a.controller));
         }
@@ -441,15 +554,32 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
     let report = Report::either(
         args.json,
         || {
-            all.iter()
+            let head = match &sample_info {
+                Some((label, seed, f)) => format!(
+                    "Monte Carlo {label} (seed {seed}) plant: {}\n",
+                    f.iter()
+                        .map(|(n, f)| format!("{n} ×{f:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                None => String::new(),
+            };
+            head + &all
+                .iter()
                 .zip(&extras)
                 .map(|(a, e)| report::to_text(a, args.discrete) + &e.to_text())
-                .collect()
+                .collect::<String>()
         },
         || {
             let mut v = report::to_json_all(&all);
             super::stability_extra::insert_json(&mut v, &all, &extras);
             if let Some(o) = v.as_object_mut() {
+                if let Some((label, seed, f)) = &sample_info {
+                    o.insert(
+                        "sample".into(),
+                        serde_json::json!({"case": label, "seed": seed, "factors": f}),
+                    );
+                }
                 o.insert("verdict".into(), verdict.to_json());
                 o.insert("backend".into(), backend.into());
             }

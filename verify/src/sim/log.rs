@@ -1,6 +1,13 @@
 //! [`SimLog`]: the time series a simulation run records, one sample per integration step
 //! (t = 0, dt, 2 dt, …, duration; the first sample is the initial state).
 //!
+//! **Decimation.** A log holds at most [`MAX_LOG_ROWS`] rows: a run of more than
+//! `MAX_LOG_ROWS − 1` steps logs every k-th step ([`decimation`]: k = ⌈steps / (MAX_LOG_ROWS −
+//! 1)⌉) and always the last one, so its memory is bounded whatever `duration / step` is. The
+//! performance indices are still integrated at every step ([`Integrals`], the same
+//! trapezoidal sums [`crate::metrics`] forms from an undecimated log, term by term in the
+//! same order), so J and the shaft energy of a decimated run equal the undecimated ones.
+//!
 //! Units: SI. Positions m / rad, velocities m/s / rad/s, generalized forces N / N·m (body
 //! frame), thrust N, propeller speed rev/s, torque N·m.
 
@@ -57,6 +64,55 @@ pub struct SimLog {
     pub saturated_time: Vec<f64>,
     /// The first saturation of each thruster (nt), if any.
     pub first_saturation: Vec<Option<Saturation>>,
+    /// Every how many steps a row is logged (1: every step; see the module doc).
+    pub log_every: usize,
+    /// The indices integrated at every step (used by [`crate::metrics`] when `log_every > 1`).
+    pub integrals: Integrals,
+}
+
+/// Most rows of one [`SimLog`] (the rows of a 6-DOF, 8-thruster vehicle take about 1 kB each,
+/// so a log stays near 100 MB).
+pub const MAX_LOG_ROWS: usize = 100_001;
+
+/// Every how many steps a run of `n_steps` steps logs a row: ⌈n_steps / (MAX_LOG_ROWS − 1)⌉,
+/// at least 1.
+pub fn decimation(n_steps: usize) -> usize {
+    n_steps.div_ceil(MAX_LOG_ROWS - 1).max(1)
+}
+
+/// Trapezoidal integrals of the performance indices, accumulated at every step:
+/// ∫ s_i |η_d,i − η_i| dt per controlled DOF (s_i = 180/π for rotations, else 1) and the
+/// shaft energy ∫ Σ_k 2π n_k Q_k dt (signed and with |·|), J and W·s.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Integrals {
+    /// Per controlled DOF, in the order of [`SimLog::controlled`].
+    pub tracking: Vec<f64>,
+    /// ∫ Σ_k 2π n_k Q_k dt, W·s.
+    pub shaft_energy: f64,
+    /// ∫ Σ_k |2π n_k Q_k| dt, W·s.
+    pub shaft_energy_abs: f64,
+    /// The previous step's time and integrands (tracking…, power, |power|).
+    prev: Option<(f64, Vec<f64>)>,
+}
+
+impl Integrals {
+    /// Add the step at time `t` with integrands `y` (tracking per controlled DOF, then the
+    /// signed and absolute power): the trapezoid from the previous step.
+    pub fn add(&mut self, t: f64, y: Vec<f64>) {
+        let nc = y.len().saturating_sub(2);
+        if self.tracking.len() != nc {
+            self.tracking = vec![0.0; nc];
+        }
+        if let Some((t0, y0)) = &self.prev {
+            let h = 0.5 * (t - t0);
+            for i in 0..nc {
+                self.tracking[i] += h * (y0[i] + y[i]);
+            }
+            self.shaft_energy += h * (y0[nc] + y[nc]);
+            self.shaft_energy_abs += h * (y0[nc + 1] + y[nc + 1]);
+        }
+        self.prev = Some((t, y));
+    }
 }
 
 /// A thruster's first clamp to its speed limit.
@@ -73,6 +129,10 @@ pub struct Saturation {
 }
 
 impl SimLog {
+    /// Is step `step` of `n_steps` logged (every [`SimLog::log_every`]-th and the last)?
+    pub fn keeps(&self, step: usize, n_steps: usize) -> bool {
+        step == n_steps || step % self.log_every.max(1) == 0
+    }
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()

@@ -2,11 +2,15 @@
 //! controllers designed on the nominal model (as the stability Monte Carlo does), summarised
 //! per controller as the distribution of every index of [`crate::metrics`].
 //!
-//! **Samples.** Sample i (0-based) has its own seed s_i, the i-th output of SplitMix64 seeded
-//! with the user's seed ([`sample_seed`]), and draws its parameter factors 1 + (PCT/100)·u,
-//! u uniform on [−1, 1], from SplitMix64(s_i), one per uncertain parameter in the order of
-//! [`crate::stability::params::uncertain_parameters`]. A sample therefore depends only on
-//! (seed, i): any subset of samples can be run anywhere, in any order.
+//! **Samples.** What is perturbed and by how much is an [`Uncertainty`] (groups with their own
+//! ranges, W and B optionally correlated; [`crate::stability::params`]), resolved into the
+//! study's [`UncertainParameter`]s, which take D draws per sample. Sample i (0-based) takes
+//! draws iD, …, iD + D − 1 of the SplitMix64 stream seeded with the user's seed: its own seed
+//! s_i = seed + iD·γ ([`sample_seed`]) starts SplitMix64 exactly there, and its factors are
+//! 1 + (P_j/100)·u_{draw_j} ([`sample_factors`]). A sample therefore depends only on (seed, i,
+//! D): any subset of samples can be run anywhere, in any order, and the samples are
+//! consecutive, non-overlapping pieces of one stream (so the stability Monte Carlo, which
+//! shares this sampler, draws what it drew when it read the stream sequentially).
 //!
 //! **Shards.** [`Shard`] K/M runs the K-th (1-based) of M contiguous index ranges,
 //! [⌊(K−1)N/M⌋, ⌊KN/M⌋). [`merge`] joins the [`Study`] reports of all M shards into the report
@@ -24,7 +28,9 @@ use super::setup::Setup;
 use crate::metrics;
 use crate::model::VehicleModel;
 use crate::scenario::Scenario;
-use crate::stability::params::{perturbed_plant, uncertain_parameters, SplitMix64};
+use crate::stability::params::{
+    draws, perturbed_plant, uncertain_parameters, SplitMix64, UncertainParameter, Uncertainty,
+};
 use model_spec::Model;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -36,18 +42,67 @@ pub const MAX_SAMPLES: usize = 100_000;
 /// SplitMix64's increment (the golden-ratio constant).
 const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
 
-/// The seed of sample `i`: the i-th output (0-based) of SplitMix64 seeded with `seed`, computed
-/// directly (SplitMix64's k-th output is its mix function at seed + (k+1)·γ).
-pub fn sample_seed(seed: u64, i: usize) -> u64 {
-    SplitMix64::new(seed.wrapping_add((i as u64).wrapping_mul(GAMMA))).next_u64()
+/// The seed of sample `i` of a study whose samples take `n_draws` draws each: the SplitMix64
+/// state after the i·n_draws draws of the earlier samples from the stream seeded with
+/// `seed`, i.e. seed + i·n_draws·γ (wrapping).
+pub fn sample_seed(seed: u64, i: usize, n_draws: usize) -> u64 {
+    seed.wrapping_add((i as u64).wrapping_mul(n_draws as u64).wrapping_mul(GAMMA))
 }
 
-/// The parameter factors of the sample with seed `s`: 1 + (pct/100)·u per parameter.
-pub fn sample_factors(s: u64, n_params: usize, pct: f64) -> Vec<f64> {
+/// The parameter factors of the sample with seed `s`: 1 + (P_j/100)·u_{draw_j} per parameter,
+/// u_0, u_1, … the uniform [−1, 1] draws of SplitMix64(s).
+pub fn sample_factors(s: u64, params: &[UncertainParameter]) -> Vec<f64> {
     let mut rng = SplitMix64::new(s);
-    (0..n_params)
-        .map(|_| 1.0 + pct / 100.0 * rng.uniform_pm1())
+    let u: Vec<f64> = (0..draws(params)).map(|_| rng.uniform_pm1()).collect();
+    params
+        .iter()
+        .map(|p| 1.0 + p.pct / 100.0 * u[p.draw])
         .collect()
+}
+
+/// The samples of one study: its seed, what is uncertain and the resolved parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sampler {
+    pub seed: u64,
+    pub uncertainty: Uncertainty,
+    /// The perturbed parameters (SNAME names, nominal values, group, range, draw).
+    pub parameters: Vec<UncertainParameter>,
+}
+
+impl Sampler {
+    /// The sampler of `model` under `uncertainty`, seeded with `seed`.
+    pub fn new(model: &Model, uncertainty: &Uncertainty, seed: u64) -> Self {
+        Sampler {
+            seed,
+            uncertainty: uncertainty.clone(),
+            parameters: uncertain_parameters(model, uncertainty),
+        }
+    }
+    /// Sample `i`'s seed s_i ([`sample_seed`]).
+    pub fn seed_of(&self, i: usize) -> u64 {
+        sample_seed(self.seed, i, draws(&self.parameters))
+    }
+    /// Sample `i`'s seed and factors.
+    pub fn sample(&self, i: usize) -> (u64, Vec<f64>) {
+        let s = self.seed_of(i);
+        (s, sample_factors(s, &self.parameters))
+    }
+    /// The perturbed parameter values (name, nominal × factor) of a sample's `factors`.
+    pub fn overrides(&self, factors: &[f64]) -> Vec<(String, f64)> {
+        self.parameters
+            .iter()
+            .zip(factors)
+            .map(|(p, f)| (p.name.clone(), p.nominal * f))
+            .collect()
+    }
+    /// (parameter, factor) of a sample's `factors`.
+    pub fn named_factors(&self, factors: &[f64]) -> Vec<(String, f64)> {
+        self.parameters
+            .iter()
+            .zip(factors)
+            .map(|(p, f)| (p.name.clone(), *f))
+            .collect()
+    }
 }
 
 /// The K-th of M contiguous sample ranges (1 ≤ K ≤ M).
@@ -93,27 +148,13 @@ pub struct StudyKey {
     pub scenario: String,
     /// N, the number of samples of the whole study.
     pub samples: usize,
-    /// ± percent (uniform).
-    pub uncertainty_pct: f64,
-    pub seed: u64,
-    /// The uncertain parameters (SNAME names) and their nominal values.
-    pub parameters: Vec<(String, f64)>,
+    /// Seed, uncertainty and the perturbed parameters.
+    pub sampler: Sampler,
     /// Controllers, in scenario order.
     pub controllers: Vec<String>,
     /// Index names, in the order of [`Outcome::Ok`]'s values: the tracking indices
     /// (`J_z` heave, `J_theta` pitch, `J_<dof>` otherwise), `J_E`, `E_total_kWs`.
     pub metrics: Vec<String>,
-}
-
-impl StudyKey {
-    /// The perturbed parameter values (name, nominal × factor) of a sample's `factors`.
-    pub fn overrides(&self, factors: &[f64]) -> Vec<(String, f64)> {
-        self.parameters
-            .iter()
-            .zip(factors)
-            .map(|((n, v), f)| (n.clone(), v * f))
-            .collect()
-    }
 }
 
 /// One controller's run of one sample.
@@ -134,7 +175,7 @@ pub struct SampleRecord {
     pub index: usize,
     /// s_i ([`sample_seed`]).
     pub seed: u64,
-    /// The parameter factors, in the order of [`StudyKey::parameters`].
+    /// The parameter factors, in the order of [`Sampler::parameters`].
     pub factors: Vec<f64>,
     /// Per controller, in the order of [`StudyKey::controllers`].
     pub outcomes: Vec<Outcome>,
@@ -207,16 +248,20 @@ pub fn metric_names(scenario: &Scenario) -> Vec<String> {
     names
 }
 
-/// The key of a study of `scenario` on `model` with `n` samples.
-pub fn study_key(model: &Model, scenario: &Scenario, n: usize, pct: f64, seed: u64) -> StudyKey {
+/// The key of a study of `scenario` on `model` with `n` samples under `uncertainty`.
+pub fn study_key(
+    model: &Model,
+    scenario: &Scenario,
+    n: usize,
+    uncertainty: &Uncertainty,
+    seed: u64,
+) -> StudyKey {
     StudyKey {
         vehicle: model.name.clone(),
         fingerprint: codegen::fingerprint::fingerprint(model),
         scenario: scenario.name.clone(),
         samples: n,
-        uncertainty_pct: pct,
-        seed,
-        parameters: uncertain_parameters(model),
+        sampler: Sampler::new(model, uncertainty, seed),
         controllers: scenario
             .controllers
             .iter()
@@ -261,8 +306,7 @@ pub fn run_study(
     let samples: Vec<SampleRecord> = (start..end)
         .into_par_iter()
         .map(|i| {
-            let seed = sample_seed(key.seed, i);
-            let factors = sample_factors(seed, key.parameters.len(), key.uncertainty_pct);
+            let (seed, factors) = key.sampler.sample(i);
             let outcomes = match sample_plant(model, scenario, &key, &factors, compiled) {
                 Err(e) => vec![Outcome::Failed { error: e }; controllers.len()],
                 Ok((p, ps)) => controllers
@@ -315,7 +359,8 @@ pub fn sample_plant(
     compiled: bool,
 ) -> Result<(Box<dyn VehicleModel>, Setup), String> {
     let plant =
-        perturbed_plant(model, compiled, &key.overrides(factors)).map_err(|e| e.to_string())?;
+        perturbed_plant(model, compiled, &key.sampler.overrides(factors))
+            .map_err(|e| e.to_string())?;
     let setup = Setup::new(plant.as_ref(), scenario).map_err(|e| e.to_string())?;
     Ok((plant, setup))
 }
@@ -419,12 +464,7 @@ pub fn summarize(key: &StudyKey, samples: &[SampleRecord]) -> Vec<ControllerSumm
                     index: s.index,
                     seed: s.seed,
                     j_e,
-                    factors: key
-                        .parameters
-                        .iter()
-                        .zip(&s.factors)
-                        .map(|((n, _), f)| (n.clone(), *f))
-                        .collect(),
+                    factors: key.sampler.named_factors(&s.factors),
                 }
             });
             ControllerSummary {
@@ -500,11 +540,30 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sample_seeds_are_the_splitmix_stream() {
+    fn samples_are_consecutive_pieces_of_one_stream() {
+        // Sample i's draws are draws 3i, 3i+1, 3i+2 of the stream seeded with 42.
         let mut r = SplitMix64::new(42);
+        let params: Vec<UncertainParameter> = (0..3)
+            .map(|j| UncertainParameter {
+                name: format!("p{j}"),
+                nominal: 1.0,
+                group: crate::stability::params::Group::Damping,
+                pct: 10.0,
+                draw: j,
+            })
+            .collect();
         for i in 0..100 {
-            assert_eq!(sample_seed(42, i), r.next_u64());
+            let f = sample_factors(sample_seed(42, i, 3), &params);
+            for fj in f {
+                assert_eq!(fj, 1.0 + 10.0 / 100.0 * r.uniform_pm1());
+            }
         }
+        // A shared draw gives the same factor; a wider range scales the same u.
+        let mut shared = params.clone();
+        shared[2].draw = 0;
+        shared[2].pct = 20.0;
+        let f = sample_factors(sample_seed(42, 5, 2), &shared);
+        assert!(((f[2] - 1.0) - 2.0 * (f[0] - 1.0)).abs() < 1e-15);
     }
 
     #[test]

@@ -270,6 +270,39 @@ fn push_sample(
     log.d_true.push(w.d.clone());
 }
 
+/// Add this step to the log's running index integrals ([`super::log::Integrals`]): the
+/// integrands are those [`crate::metrics`] forms from a logged row.
+fn integrate(log: &mut SimLog, plant: &dyn VehicleModel, s: &Setup, t: f64, x: &[f64], w: &Work) {
+    let mut y: Vec<f64> = log
+        .controlled
+        .iter()
+        .map(|name| {
+            let i = s.dof_names.iter().position(|d| d == name).unwrap_or(0);
+            let scale = match model_spec::Dof::from_name(name) {
+                Some(d) if d.is_rotational() => 180.0 / std::f64::consts::PI,
+                _ => 1.0,
+            };
+            scale * (w.eta_d[i] - x[i]).abs()
+        })
+        .collect();
+    let power = |abs: bool| -> f64 {
+        (0..s.nt)
+            .map(|k| {
+                let q = plant.torque(k, w.step.n[k], w.step.va[k]);
+                let p = 2.0 * std::f64::consts::PI * w.step.n[k] * q;
+                if abs {
+                    p.abs()
+                } else {
+                    p
+                }
+            })
+            .sum()
+    };
+    y.push(power(false));
+    y.push(power(true));
+    log.integrals.add(t, y);
+}
+
 fn check_finite(s: &Setup, t: f64, x: &[f64]) -> Result<(), SimError> {
     if let Some(i) = x.iter().position(|v| !v.is_finite()) {
         return Err(SimError::NonFinite {
@@ -330,9 +363,11 @@ pub fn run_on_plant(
         thruster_names: s.thruster_names.clone(),
         saturated_time: vec![0.0; s.nt],
         first_saturation: vec![None; s.nt],
+        log_every: super::log::decimation(s.n_steps),
         ..SimLog::default()
     };
-    let cap = s.n_steps + 1;
+    // At most MAX_LOG_ROWS rows (decimated above that, super::log).
+    let cap = s.n_steps / log.log_every + 2;
     for v in [
         &mut log.x,
         &mut log.reference,
@@ -359,7 +394,12 @@ pub fn run_on_plant(
         let t = step as f64 * dt;
         let (x, z) = y.split_at(ns);
         let out = command(model, s, plant, ctrl, t, x, z, &mem, &mut w)?;
-        push_sample(&mut log, plant.model, s, ctrl, t, x, &out, &mut w);
+        if log.log_every > 1 {
+            integrate(&mut log, plant.model, s, t, x, &w);
+        }
+        if log.keeps(step, s.n_steps) {
+            push_sample(&mut log, plant.model, s, ctrl, t, x, &out, &mut w);
+        }
         if step == s.n_steps {
             break;
         }

@@ -1,25 +1,196 @@
-//! Plant-parameter uncertainty: which parameters are perturbed, a seeded sampler, and the
-//! perturbed plant model.
+//! Plant-parameter uncertainty: which parameters are perturbed and by how much (groups with
+//! their own ranges, W and B optionally correlated), a seeded generator, and the perturbed
+//! plant model.
 //!
-//! Perturbed: the non-zero added-mass, linear and quadratic damping derivatives (SNAME names,
-//! `Z_wdot`, `M_q`, `Z_ww`, …) and the restoring terms W, B, r_g, r_b (`W`, `B`, `z_g`, …);
-//! mass and rigid-body inertia are kept. Each is multiplied by 1 + (PCT/100)·u, u uniform on
-//! [−1, 1] (SplitMix64 stream seeded by the user's seed; deterministic across platforms).
+//! **Groups** ([`Group`]) of the codegen's parameters (SNAME names): `added_mass` (`X_udot`,
+//! `Z_wdot`, `M_qdot`, … every name ending in `dot`), `damping` (linear and quadratic
+//! derivatives, `X_u`, `M_q`, `Z_ww`, …), `restoring` (W, B, r_g, r_b: `W`, `B`, `z_g`, …) and
+//! `mass_inertia` (`m`, `I_yy`, …). A parameter of a group with range P % is multiplied by
+//! 1 + (P/100)·u, u uniform on [−1, 1]. [`Uncertainty`]: one default range (`--uncertainty`)
+//! for added mass, damping and restoring, 0 % for mass and inertia (the default study keeps
+//! them), and per-group ranges (`--uncertainty-group damping=30`). A parameter whose range is
+//! 0 % is not perturbed and draws nothing. With `correlate_weight_buoyancy` W and B share one
+//! draw: B is multiplied by W's factor, so W − B scales by it instead of jumping by ±P % of W.
+//!
+//! The draws of one sample come in parameter order (codegen order: rigid body, restoring,
+//! added mass, damping) from the sample's SplitMix64 stream ([`crate::sim::monte_carlo`]).
 
 use super::StabilityError;
 use crate::model::{PlantError, VehicleModel};
 use codegen::interp::Interpreter;
 use model_spec::Model;
+use serde::{Deserialize, Serialize};
 
-/// (name, nominal) of the perturbed parameters of `model`, in the codegen's parameter order.
-pub fn uncertain_parameters(model: &Model) -> Vec<(String, f64)> {
+/// A group of plant parameters that share one uncertainty range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Group {
+    /// SNAME added-mass derivatives (`X_udot`, …).
+    AddedMass,
+    /// Linear and quadratic damping derivatives (`X_u`, `Z_ww`, …).
+    Damping,
+    /// Weight, buoyancy and the centres of gravity and buoyancy (`W`, `B`, `z_g`, …).
+    Restoring,
+    /// Mass and rigid-body inertia about the body origin (`m`, `I_yy`, …).
+    MassInertia,
+}
+
+impl Group {
+    /// Every group, in the order the messages list them.
+    pub const ALL: [Group; 4] = [
+        Group::AddedMass,
+        Group::Damping,
+        Group::Restoring,
+        Group::MassInertia,
+    ];
+
+    /// The group's name on the command line and in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Group::AddedMass => "added_mass",
+            Group::Damping => "damping",
+            Group::Restoring => "restoring",
+            Group::MassInertia => "mass_inertia",
+        }
+    }
+
+    /// The group named `s`.
+    pub fn from_name(s: &str) -> Option<Group> {
+        Group::ALL.into_iter().find(|g| g.as_str() == s)
+    }
+
+    /// The group of codegen parameter `name` (see the module doc).
+    pub fn of(name: &str) -> Group {
+        if name == "m" || name.starts_with("I_") {
+            Group::MassInertia
+        } else if matches!(name, "W" | "B") || name.ends_with("_g") || name.ends_with("_b") {
+            Group::Restoring
+        } else if name.ends_with("dot") {
+            Group::AddedMass
+        } else {
+            Group::Damping
+        }
+    }
+}
+
+/// What is uncertain, and by how much (± percent, uniform).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Uncertainty {
+    /// The range of added mass, damping and restoring unless `groups` says otherwise, %.
+    pub pct: f64,
+    /// Per-group ranges that replace the default (mass and inertia: 0 % unless listed), %.
+    pub groups: Vec<(Group, f64)>,
+    /// W and B share one factor.
+    pub correlate_weight_buoyancy: bool,
+}
+
+impl Uncertainty {
+    /// ±`pct` % on added mass, damping and restoring; W and B independent (the default study).
+    pub fn uniform(pct: f64) -> Self {
+        Uncertainty {
+            pct,
+            groups: Vec::new(),
+            correlate_weight_buoyancy: false,
+        }
+    }
+
+    /// The range of `group`, %.
+    pub fn pct_of(&self, group: Group) -> f64 {
+        match self.groups.iter().find(|(g, _)| *g == group) {
+            Some((_, p)) => *p,
+            None if group == Group::MassInertia => 0.0,
+            None => self.pct,
+        }
+    }
+
+    /// Every range must be in [0, 100) %: a factor stays positive.
+    pub fn validate(&self) -> Result<(), String> {
+        let bad = |p: f64| !p.is_finite() || !(0.0..100.0).contains(&p);
+        if bad(self.pct) {
+            return Err(format!(
+                "--uncertainty: {} is outside [0, 100) percent",
+                crate::output::fmt::num(self.pct)
+            ));
+        }
+        if let Some((g, p)) = self.groups.iter().find(|(_, p)| bad(*p)) {
+            return Err(format!(
+                "--uncertainty-group: {}={} is outside [0, 100) percent",
+                g.as_str(),
+                crate::output::fmt::num(*p)
+            ));
+        }
+        Ok(())
+    }
+
+    /// "±10 %" or "±10 % (damping ±30 %, W and B correlated)".
+    pub fn describe(&self) -> String {
+        let pct = crate::output::fmt::num;
+        let mut extra: Vec<String> = self
+            .groups
+            .iter()
+            .map(|(g, p)| format!("{} ±{}%", g.as_str(), pct(*p)))
+            .collect();
+        if self.correlate_weight_buoyancy {
+            extra.push("W and B correlated".into());
+        }
+        if extra.is_empty() {
+            format!("±{}%", pct(self.pct))
+        } else {
+            format!("±{}% ({})", pct(self.pct), extra.join(", "))
+        }
+    }
+}
+
+/// One perturbed parameter: its nominal value, group, range and which of the sample's draws
+/// its factor uses.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UncertainParameter {
+    /// SNAME name (`Z_wdot`, `W`, …).
+    pub name: String,
+    pub nominal: f64,
+    pub group: Group,
+    /// ± percent.
+    pub pct: f64,
+    /// Index of the sample's draw u this parameter's factor 1 + (pct/100)·u uses.
+    pub draw: usize,
+}
+
+/// The perturbed parameters of `model` under `u`, in the codegen's parameter order (the
+/// parameters with a 0 % range left out).
+pub fn uncertain_parameters(model: &Model, u: &Uncertainty) -> Vec<UncertainParameter> {
     let mut g = codegen::expr::Graph::new();
     let (_, ps) = codegen::vehicle::params::symbolic_data(&mut g, model);
-    ps.params
-        .into_iter()
-        .filter(|p| p.name != "m" && !p.name.starts_with("I_"))
-        .map(|p| (p.name, p.nominal))
-        .collect()
+    let mut out: Vec<UncertainParameter> = Vec::new();
+    let mut draws = 0;
+    for p in ps.params {
+        let group = Group::of(&p.name);
+        let pct = u.pct_of(group);
+        if pct == 0.0 {
+            continue;
+        }
+        let shared = if u.correlate_weight_buoyancy && p.name == "B" {
+            out.iter().find(|q| q.name == "W").map(|q| q.draw)
+        } else {
+            None
+        };
+        let draw = shared.unwrap_or_else(|| {
+            draws += 1;
+            draws - 1
+        });
+        out.push(UncertainParameter {
+            name: p.name,
+            nominal: p.nominal,
+            group,
+            pct,
+            draw,
+        });
+    }
+    out
+}
+
+/// The number of draws a sample of `params` takes.
+pub fn draws(params: &[UncertainParameter]) -> usize {
+    params.iter().map(|p| p.draw + 1).max().unwrap_or(0)
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a small, well-tested 64-bit generator.
@@ -42,25 +213,6 @@ impl SplitMix64 {
         let u = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
         2.0 * u - 1.0
     }
-}
-
-/// `n` samples of perturbed parameter values (±`pct` %), sample k drawn from the stream
-/// seeded with `seed` after the k−1 earlier ones.
-pub fn sample_parameters(
-    params: &[(String, f64)],
-    pct: f64,
-    n: usize,
-    seed: u64,
-) -> Vec<Vec<(String, f64)>> {
-    let mut rng = SplitMix64::new(seed);
-    (0..n)
-        .map(|_| {
-            params
-                .iter()
-                .map(|(name, v)| (name.clone(), v * (1.0 + pct / 100.0 * rng.uniform_pm1())))
-                .collect()
-        })
-        .collect()
 }
 
 /// The plant with `overrides` (SNAME names): the compiled model of the spec when `compiled`
@@ -124,6 +276,21 @@ mod tests {
         for _ in 0..1000 {
             let u = r.uniform_pm1();
             assert!((-1.0..1.0).contains(&u));
+        }
+    }
+
+    #[test]
+    fn groups_by_name() {
+        assert_eq!(Group::of("m"), Group::MassInertia);
+        assert_eq!(Group::of("I_yy"), Group::MassInertia);
+        assert_eq!(Group::of("W"), Group::Restoring);
+        assert_eq!(Group::of("z_g"), Group::Restoring);
+        assert_eq!(Group::of("x_b"), Group::Restoring);
+        assert_eq!(Group::of("Z_wdot"), Group::AddedMass);
+        assert_eq!(Group::of("M_q"), Group::Damping);
+        assert_eq!(Group::of("Z_ww"), Group::Damping);
+        for g in Group::ALL {
+            assert_eq!(Group::from_name(g.as_str()), Some(g));
         }
     }
 

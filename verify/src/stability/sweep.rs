@@ -1,6 +1,17 @@
 //! Operating-point sweeps and Monte Carlo over plant-parameter uncertainty, in parallel
 //! (rayon).
 //!
+//! **The sweep grid is data**: a list of [`SweepVar`]s (operating-point variables and their
+//! values), the grid their Cartesian product, the first variable outermost. A variable is a
+//! controlled DOF's position reference by state name (`z`, `theta`; m, rad), a constant
+//! disturbance `d_<dof>` (N, N·m), a fixed-speed thruster's speed `n_<thruster>` (rev/s), or
+//! `n_fixed`, every fixed-speed thruster at the same speed. [`default_vars`] derives the
+//! default grid from the scenario; at most [`MAX_SWEEP_POINTS`] points.
+//!
+//! Monte Carlo samples come from the one sampler of [`crate::sim::monte_carlo`] (per-sample
+//! seeds, [`crate::sim::monte_carlo::Sampler`]), so sample i of `--monte-carlo N` is
+//! reproducible alone (`--sample I`).
+//!
 //! A [`Case`] is an operating point (`--at`-style overrides on top of the base point) and a
 //! set of plant-parameter overrides; the controller always keeps the nominal model, so under
 //! uncertainty the loop has two models. Each case is trimmed, linearized and judged per
@@ -10,10 +21,11 @@
 use super::analysis::{analyse, Criteria};
 use super::closed_loop::ClosedLoop;
 use super::operating::OperatingPoint;
-use super::params::{perturbed_plant, sample_parameters, uncertain_parameters};
+use super::params::{perturbed_plant, Uncertainty};
 use super::StabilityError;
 use crate::model::VehicleModel;
 use crate::scenario::{ControllerSpec, Scenario};
+use crate::sim::monte_carlo::Sampler;
 use crate::sim::Setup;
 use model_spec::Model;
 use rayon::prelude::*;
@@ -26,6 +38,8 @@ pub struct Case {
     pub at: Vec<(String, f64)>,
     /// Plant-parameter overrides (empty: the nominal model).
     pub params: Vec<(String, f64)>,
+    /// A Monte Carlo sample's seed and parameter factors (in the sampler's parameter order).
+    pub sample: Option<(u64, Vec<f64>)>,
 }
 
 /// The outcome of one case for one controller.
@@ -76,86 +90,201 @@ pub struct Worst {
     pub first_error: Option<String>,
 }
 
-/// The grid: each fixed-speed thruster at 5, 7.5, …, 20 rev/s; the first controlled rotational
-/// DOF's reference at −0.1, 0, 0.1 rad; the first controlled translational DOF's at 1 and 5 m.
-pub fn grid(setup: &Setup) -> Vec<Case> {
-    let speeds: Vec<f64> = (0..7).map(|i| 5.0 + 2.5 * i as f64).collect();
-    let fixed: Vec<String> = setup
+/// Largest number of points of a sweep grid (each point is one trim and one
+/// linearization per controller).
+pub const MAX_SWEEP_POINTS: usize = 10_000;
+
+/// One operating-point variable of a sweep and its values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepVar {
+    /// As the user named it (`z`, `n_p`, `n_fixed`, `d_heave`).
+    pub name: String,
+    /// The operating-point overrides it sets ([`OperatingPoint::apply`] names; `n_fixed` is
+    /// every fixed-speed thruster).
+    pub targets: Vec<String>,
+    pub values: Vec<f64>,
+}
+
+/// The names a sweep variable may have on `setup` (see the module doc).
+pub fn sweep_names(setup: &Setup) -> Vec<String> {
+    let mut names: Vec<String> = setup
+        .structure
+        .controlled
+        .iter()
+        .map(|&c| setup.state_names[c].clone())
+        .collect();
+    names.extend(setup.dof_names.iter().map(|d| format!("d_{d}")));
+    let fixed = fixed_targets(setup);
+    if !fixed.is_empty() {
+        names.push("n_fixed".into());
+    }
+    names.extend(fixed);
+    names
+}
+
+/// `n_<thruster>` of every fixed-speed thruster.
+fn fixed_targets(setup: &Setup) -> Vec<String> {
+    setup
         .thruster_names
         .iter()
         .zip(&setup.fixed_speed)
         .filter(|(_, f)| f.is_some())
         .map(|(n, _)| format!("n_{n}"))
-        .collect();
-    let rot = setup
-        .structure
-        .controlled
-        .iter()
-        .copied()
-        .find(|&c| matches!(setup.dof_names[c].as_str(), "roll" | "pitch" | "yaw"));
-    let tr = setup
-        .structure
-        .controlled
-        .iter()
-        .copied()
-        .find(|&c| matches!(setup.dof_names[c].as_str(), "surge" | "sway" | "heave"));
-    let speed_axis: Vec<Option<f64>> = if fixed.is_empty() {
-        vec![None]
+        .collect()
+}
+
+/// The sweep variable `name` with `values` on `setup`, or why not (an unknown name is refused
+/// with the valid ones; a driven thruster's speed is not an operating-point variable).
+pub fn sweep_var(setup: &Setup, name: &str, values: Vec<f64>) -> Result<SweepVar, String> {
+    let targets = if name == "n_fixed" {
+        fixed_targets(setup)
     } else {
-        speeds.into_iter().map(Some).collect()
+        vec![name.to_string()]
     };
-    let rot_axis: Vec<Option<f64>> = if rot.is_some() {
-        vec![Some(-0.1), Some(0.0), Some(0.1)]
-    } else {
-        vec![None]
-    };
-    let tr_axis: Vec<Option<f64>> = if tr.is_some() {
-        vec![Some(1.0), Some(5.0)]
-    } else {
-        vec![None]
-    };
-    let mut out = Vec::new();
-    for s in &speed_axis {
-        for r in &rot_axis {
-            for t in &tr_axis {
-                let mut at = Vec::new();
-                if let Some(v) = s {
-                    at.extend(fixed.iter().map(|n| (n.clone(), *v)));
-                }
-                if let (Some(c), Some(v)) = (rot, r) {
-                    at.push((setup.state_names[c].clone(), *v));
-                }
-                if let (Some(c), Some(v)) = (tr, t) {
-                    at.push((setup.state_names[c].clone(), *v));
-                }
-                let label = at
-                    .iter()
-                    .map(|(k, v)| format!("{k}={v}"))
-                    .collect::<Vec<_>>()
-                    .join(",");
-                out.push(Case {
-                    label,
-                    at,
-                    params: Vec::new(),
-                });
+    let valid = sweep_names(setup);
+    if targets.is_empty() || !valid.iter().any(|n| n == name) {
+        let driven = name
+            .strip_prefix("n_")
+            .is_some_and(|t| setup.thruster_names.iter().any(|n| n == t));
+        let uncontrolled = setup.state_names[..setup.nd].iter().any(|n| n == name);
+        let why = if driven {
+            "a thruster the controller drives has no fixed speed to sweep"
+        } else if uncontrolled {
+            "the reference of an uncontrolled DOF does not enter the loop"
+        } else {
+            "unknown name"
+        };
+        return Err(format!(
+            "--sweep-var: `{}`: {why} (sweep variables: {})",
+            crate::cli::args::echo(name),
+            if valid.is_empty() {
+                "none".to_string()
+            } else {
+                valid.join(", ")
             }
-        }
+        ));
+    }
+    Ok(SweepVar {
+        name: name.to_string(),
+        targets,
+        values,
+    })
+}
+
+/// The default grid of `setup`: every fixed-speed thruster at 5, 7.5, …, 20 rev/s (together,
+/// `n_fixed`); the first controlled rotational DOF's reference at −0.1, 0, 0.1 rad; the first
+/// controlled translational DOF's at 1 and 5 m.
+pub fn default_vars(setup: &Setup) -> Vec<SweepVar> {
+    let mut out = Vec::new();
+    let fixed = fixed_targets(setup);
+    if !fixed.is_empty() {
+        out.push(SweepVar {
+            name: "n_fixed".into(),
+            targets: fixed,
+            values: (0..7).map(|i| 5.0 + 2.5 * i as f64).collect(),
+        });
+    }
+    let first = |names: [&str; 3]| {
+        setup
+            .structure
+            .controlled
+            .iter()
+            .copied()
+            .find(|&c| names.contains(&setup.dof_names[c].as_str()))
+    };
+    if let Some(c) = first(["roll", "pitch", "yaw"]) {
+        out.push(SweepVar {
+            name: setup.state_names[c].clone(),
+            targets: vec![setup.state_names[c].clone()],
+            values: vec![-0.1, 0.0, 0.1],
+        });
+    }
+    if let Some(c) = first(["surge", "sway", "heave"]) {
+        out.push(SweepVar {
+            name: setup.state_names[c].clone(),
+            targets: vec![setup.state_names[c].clone()],
+            values: vec![1.0, 5.0],
+        });
     }
     out
 }
 
-/// `n` Monte Carlo samples (±`pct` %, `seed`) at the base operating point.
-pub fn monte_carlo(model: &Model, pct: f64, n: usize, seed: u64) -> Vec<Case> {
-    let params = uncertain_parameters(model);
-    sample_parameters(&params, pct, n, seed)
-        .into_iter()
-        .enumerate()
-        .map(|(k, p)| Case {
-            label: format!("sample {k}"),
-            at: Vec::new(),
-            params: p,
-        })
-        .collect()
+/// The Cartesian product of `vars` (the first outermost), each case labelled by its
+/// overrides (`n_p=5,theta=-0.1,z=1`). Refused: a variable set twice (also through
+/// `n_fixed`), more than [`MAX_SWEEP_POINTS`] points.
+pub fn grid(vars: &[SweepVar]) -> Result<Vec<Case>, String> {
+    let mut seen: Vec<(&str, &str)> = Vec::new();
+    for v in vars {
+        for t in &v.targets {
+            if let Some((_, by)) = seen.iter().find(|(s, _)| s == t) {
+                return Err(format!(
+                    "--sweep-var: `{t}` is swept twice (by `{by}` and `{}`)",
+                    v.name
+                ));
+            }
+            seen.push((t, &v.name));
+        }
+    }
+    let mut n: usize = 1;
+    for v in vars {
+        n = n
+            .checked_mul(v.values.len())
+            .filter(|&n| n <= MAX_SWEEP_POINTS)
+            .ok_or_else(|| {
+                format!(
+                    "--sweep-var: the grid has more than {MAX_SWEEP_POINTS} points ({})",
+                    vars.iter()
+                        .map(|v| format!("{} × {}", v.name, v.values.len()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })?;
+    }
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        // Mixed radix, the last variable fastest.
+        let mut rest = k;
+        let mut idx = vec![0; vars.len()];
+        for (j, v) in vars.iter().enumerate().rev() {
+            idx[j] = rest % v.values.len();
+            rest /= v.values.len();
+        }
+        let at: Vec<(String, f64)> = vars
+            .iter()
+            .zip(&idx)
+            .flat_map(|(v, &i)| v.targets.iter().map(move |t| (t.clone(), v.values[i])))
+            .collect();
+        let label = at
+            .iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect::<Vec<_>>()
+            .join(",");
+        out.push(Case {
+            label,
+            at,
+            params: Vec::new(),
+            sample: None,
+        });
+    }
+    Ok(out)
+}
+
+/// `n` Monte Carlo samples of `uncertainty` (`seed`) at the base operating point, from the
+/// one sampler of [`crate::sim::monte_carlo`] (sample k's seed and factors in its case).
+pub fn monte_carlo(model: &Model, uncertainty: &Uncertainty, n: usize, seed: u64) -> Vec<Case> {
+    let sampler = Sampler::new(model, uncertainty, seed);
+    (0..n).map(|k| sample_case(&sampler, k)).collect()
+}
+
+/// Sample `k` of `sampler` as a case.
+pub fn sample_case(sampler: &Sampler, k: usize) -> Case {
+    let (s, factors) = sampler.sample(k);
+    Case {
+        label: format!("sample {k}"),
+        at: Vec::new(),
+        params: sampler.overrides(&factors),
+        sample: Some((s, factors)),
+    }
 }
 
 /// Analyse every case with every controller, in parallel. `law_model`: the controller's
