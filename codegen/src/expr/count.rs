@@ -170,6 +170,7 @@ pub fn schedule(g: &Graph, outputs: &[Id]) -> Vec<Id> {
 /// subtractions (`a + (−b)` and `a − b` are the same IEEE operation).
 pub(crate) fn absorbed_negations(g: &Graph, order: &[Id], keep: &[Id]) -> HashSet<Id> {
     let in_order: HashSet<Id> = order.iter().copied().collect();
+    let keep: HashSet<Id> = keep.iter().copied().collect();
     let mut candidates: HashSet<Id> = order
         .iter()
         .copied()

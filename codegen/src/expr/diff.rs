@@ -9,16 +9,27 @@ impl Graph {
     /// `x` is normally a symbol. If it is another node, every occurrence of that node is
     /// treated as an independent variable (the derivative with respect to that subexpression
     /// as an opaque leaf).
+    ///
+    /// For a symbol `x`, nodes that do not depend on `x` ([`Graph::depends_on_symbol`]) are not
+    /// visited: their derivative is the constant 0 (which is what differentiating them would
+    /// fold to), so the cost is the number of nodes that depend on `x`.
     pub fn diff(&mut self, f: Id, x: Id) -> Id {
         if let Some(&d) = self.diff_memo.get(&(f, x)) {
             return d;
         }
-        // Nodes reachable from f whose derivative is not memoized yet (stop at memoized ones).
+        let zero = self.constant(0.0);
+        let independent = |g: &Graph, id: Id| g.depends_on_symbol(id, x) == Some(false);
+        if independent(self, f) {
+            return zero;
+        }
+        // Nodes reachable from f that depend on x and whose derivative is not memoized yet
+        // (stop at memoized and independent ones).
         let mut todo = Vec::new();
         let mut seen = HashSet::new();
         let mut stack = vec![f];
         while let Some(id) = stack.pop() {
-            if !seen.insert(id) || self.diff_memo.contains_key(&(id, x)) {
+            if !seen.insert(id) || self.diff_memo.contains_key(&(id, x)) || independent(self, id)
+            {
                 continue;
             }
             todo.push(id);
@@ -29,18 +40,20 @@ impl Graph {
         // Operands have smaller ids than their users: ascending order is topological.
         todo.sort_unstable();
         for id in todo {
-            let d = self.diff_node(id, x);
+            let d = self.diff_node(id, x, zero);
             self.diff_memo.insert((id, x), d);
         }
         self.diff_memo[&(f, x)]
     }
 
     /// Derivative of one node, all operand derivatives already memoized.
-    fn diff_node(&mut self, id: Id, x: Id) -> Id {
+    /// An operand without a memoized derivative does not depend on `x`: its derivative is
+    /// `zero`.
+    fn diff_node(&mut self, id: Id, x: Id, zero: Id) -> Id {
         if id == x {
             return self.constant(1.0);
         }
-        let d = |g: &Graph, a: Id| g.diff_memo[&(a, x)];
+        let d = |g: &Graph, a: Id| g.diff_memo.get(&(a, x)).copied().unwrap_or(zero);
         match *self.node(id) {
             Node::Const(_) | Node::Sym(_) => self.constant(0.0),
             Node::Add(a, b) => {

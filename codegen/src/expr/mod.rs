@@ -210,6 +210,13 @@ pub struct Graph {
     symbol_names: Vec<String>,
     symbol_ids: HashMap<String, Id>,
     diff_memo: HashMap<(Id, Id), Id>,
+    /// The symbols each node depends on, as bit sets in one arena: node i's words are
+    /// `support_bits[support_start[i]..support_start[i + 1]]` (bit s of word s/64 for symbol
+    /// index s; a node's set has as many words as its widest operand's). Lets [`Graph::diff`]
+    /// skip every node that does not depend on the variable, so a Jacobian costs the nodes
+    /// that depend on each variable, not every node per variable.
+    support_start: Vec<u32>,
+    support_bits: Vec<u64>,
 }
 
 impl Graph {
@@ -243,9 +250,70 @@ impl Graph {
         }
         let idx = u32::try_from(self.nodes.len()).expect("expression graph exceeds 2^32 nodes");
         let id = Id(idx);
+        self.push_support(&node);
         self.nodes.push(node.clone());
         self.intern.insert(node, id);
         id
+    }
+
+    /// Append the support bit set of `node` (about to get the next id).
+    fn push_support(&mut self, node: &Node) {
+        if self.support_start.is_empty() {
+            self.support_start.push(0);
+        }
+        match *node {
+            Node::Sym(s) => {
+                let word = s as usize / 64;
+                let at = self.support_bits.len();
+                self.support_bits.resize(at + word + 1, 0);
+                self.support_bits[at + word] = 1u64 << (s % 64);
+            }
+            _ => {
+                let ops = node.operands();
+                let width = ops
+                    .as_slice()
+                    .iter()
+                    .map(|a| self.support_of(*a).len())
+                    .max()
+                    .unwrap_or(0);
+                let at = self.support_bits.len();
+                self.support_bits.resize(at + width, 0);
+                for a in ops {
+                    let (lo, hi) = self.support_range(a);
+                    for (k, w) in (lo..hi).enumerate() {
+                        self.support_bits[at + k] |= self.support_bits[w];
+                    }
+                }
+            }
+        }
+        let end = u32::try_from(self.support_bits.len()).expect("support arena exceeds 2^32");
+        self.support_start.push(end);
+    }
+
+    fn support_range(&self, id: Id) -> (usize, usize) {
+        let i = id.index();
+        (
+            self.support_start[i] as usize,
+            self.support_start[i + 1] as usize,
+        )
+    }
+
+    fn support_of(&self, id: Id) -> &[u64] {
+        let (lo, hi) = self.support_range(id);
+        &self.support_bits[lo..hi]
+    }
+
+    /// Does node `id` depend on the symbol `x` (is `x` reachable from it)? `None` when `x`
+    /// is not a symbol.
+    pub(crate) fn depends_on_symbol(&self, id: Id, x: Id) -> Option<bool> {
+        let Node::Sym(s) = *self.node(x) else {
+            return None;
+        };
+        let w = self.support_of(id);
+        Some(
+            w.get(s as usize / 64)
+                .is_some_and(|word| word & (1u64 << (s % 64)) != 0),
+        )
     }
 
     /// The constant `v` (`-0.0` is stored as `0.0`). Non-finite values are stored as given
