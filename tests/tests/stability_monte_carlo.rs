@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use verify::model::VehicleModel;
 use verify::stability::analysis::{analyse, Criteria};
-use verify::stability::params::{perturbed_plant, sample_parameters, uncertain_parameters};
+use verify::stability::params::{perturbed_plant, uncertain_parameters, Uncertainty};
 use verify::stability::sweep::{monte_carlo, run_cases, worst};
 use verify::stability::{ClosedLoop, OperatingPoint};
 
@@ -16,9 +16,9 @@ fn root(p: &str) -> PathBuf {
 #[test]
 fn perturbed_parameters_are_the_hydrodynamic_and_restoring_ones() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let names: Vec<String> = uncertain_parameters(&spec)
+    let names: Vec<String> = uncertain_parameters(&spec, &Uncertainty::uniform(10.0))
         .into_iter()
-        .map(|p| p.0)
+        .map(|p| p.name)
         .collect();
     for n in [
         "W", "B", "z_g", "X_udot", "Z_wdot", "Z_qdot", "M_wdot", "M_qdot", "X_u", "Z_w", "Z_q",
@@ -29,21 +29,28 @@ fn perturbed_parameters_are_the_hydrodynamic_and_restoring_ones() {
     assert!(!names.iter().any(|m| m == "m" || m == "I_yy"), "{names:?}");
     // x_g = x_b = z_b = 0 in Table II: not parameters.
     assert!(!names.iter().any(|m| m == "x_g" || m == "z_b"));
-    let params = uncertain_parameters(&spec);
-    let s = sample_parameters(&params, 10.0, 500, 42);
+    let u = Uncertainty::uniform(10.0);
+    let params = uncertain_parameters(&spec, &u);
+    let draw = |seed: u64| -> Vec<Vec<(String, f64)>> {
+        monte_carlo(&spec, &u, 500, seed)
+            .into_iter()
+            .map(|c| c.params)
+            .collect()
+    };
+    let s = draw(42);
     for sample in &s {
-        for ((n, v), (_, nom)) in sample.iter().zip(&params) {
-            let r = v / nom;
+        for ((n, v), p) in sample.iter().zip(&params) {
+            let r = v / p.nominal;
             assert!((0.9..=1.1).contains(&r), "{n}: {r}");
         }
     }
     // Seeded: the same seed gives the same samples, another seed others.
-    assert_eq!(s, sample_parameters(&params, 10.0, 500, 42));
-    assert_ne!(s, sample_parameters(&params, 10.0, 500, 43));
+    assert_eq!(s, draw(42));
+    assert_ne!(s, draw(43));
     // Roughly uniform: the mean factor is near 1 (±0.01 at 500×20 draws).
     let mean: f64 = s
         .iter()
-        .flat_map(|x| x.iter().zip(&params).map(|((_, v), (_, n))| v / n))
+        .flat_map(|x| x.iter().zip(&params).map(|((_, v), p)| v / p.nominal))
         .sum::<f64>()
         / (500.0 * params.len() as f64);
     assert!((mean - 1.0).abs() < 0.01, "{mean}");
@@ -54,7 +61,23 @@ fn zero_uncertainty_equals_nominal() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
     let model = verify::backend::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
-    let cases = monte_carlo(&spec, 0.0, 4, 9);
+    let cases = monte_carlo(&spec, &Uncertainty::uniform(0.0), 4, 9);
+    // At 0 % nothing is perturbed.
+    assert!(cases.iter().all(|c| c.params.is_empty()));
+    // Every parameter at an exact factor 1: the nominal values, as overrides.
+    let nominal: Vec<(String, f64)> =
+        verify::sim::monte_carlo::Sampler::new(&spec, &Uncertainty::uniform(10.0), 9)
+            .parameters
+            .iter()
+            .map(|p| (p.name.clone(), p.nominal))
+            .collect();
+    let cases: Vec<_> = cases
+        .into_iter()
+        .map(|mut c| {
+            c.params = nominal.clone();
+            c
+        })
+        .collect();
     assert!(cases.iter().all(|c| !c.params.is_empty()));
     let res = run_cases(
         &spec,
@@ -93,8 +116,7 @@ fn compiled_and_interpreted_perturbed_plants_agree() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
     let nominal = verify::backend::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
-    let params = uncertain_parameters(&spec);
-    let sample = &sample_parameters(&params, 15.0, 1, 5)[0];
+    let sample = &monte_carlo(&spec, &Uncertainty::uniform(15.0), 1, 5)[0].params;
     let compiled = perturbed_plant(&spec, true, sample).unwrap();
     let interp = perturbed_plant(&spec, false, sample).unwrap();
     let setup = verify::sim::Setup::new(nominal.as_ref(), &sc).unwrap();
@@ -140,7 +162,7 @@ fn monte_carlo_ten_percent_is_stable_and_reports_the_worst_case() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
     let model = verify::backend::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
-    let cases = monte_carlo(&spec, 10.0, 40, 1);
+    let cases = monte_carlo(&spec, &Uncertainty::uniform(10.0), 40, 1);
     let res = run_cases(
         &spec,
         model.as_ref(),

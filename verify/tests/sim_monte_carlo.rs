@@ -36,7 +36,8 @@ fn study(n: usize, pct: f64, seed: u64, shard: Shard) -> Study {
     let model = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
     let scenario = verify::scenario::load(&short_paper_scenario()).unwrap();
     let (nominal, _) = verify::backend::resolve(&model, None).unwrap();
-    let key = study_key(&model, &scenario, n, pct, seed);
+    let u = verify::stability::params::Uncertainty::uniform(pct);
+    let key = study_key(&model, &scenario, n, &u, seed);
     run_study(
         &model,
         nominal.as_ref(),
@@ -117,11 +118,13 @@ fn merged_shards_equal_the_unsharded_study_bit_for_bit() {
 fn samples_are_their_seeds_perturbation() {
     let s = study(4, 10.0, 11, Shard::ALL);
     let model = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let params = verify::stability::params::uncertain_parameters(&model);
+    let u = verify::stability::params::Uncertainty::uniform(10.0);
+    let params = verify::stability::params::uncertain_parameters(&model, &u);
     for (i, rec) in s.samples.iter().enumerate() {
         assert_eq!(rec.index, i);
-        assert_eq!(rec.seed, sample_seed(11, i));
-        assert_eq!(rec.factors, sample_factors(rec.seed, params.len(), 10.0));
+        // One draw per parameter: sample i starts at draw i·P of the stream seeded with 11.
+        assert_eq!(rec.seed, sample_seed(11, i, params.len()));
+        assert_eq!(rec.factors, sample_factors(rec.seed, &params));
         assert!(rec.factors.iter().all(|f| (0.9..=1.1).contains(f)));
     }
     // A perturbed plant moves the indices.
@@ -271,7 +274,8 @@ fn saturated_samples_are_counted() {
     let model = model_spec::load(&root("specs/bluerov2_heavy.toml")).unwrap();
     let scenario = verify::scenario::load(&root("scenarios/stability/bluerov2_hold.toml")).unwrap();
     let (nominal, _) = verify::backend::resolve(&model, None).unwrap();
-    let key = study_key(&model, &scenario, 2, 0.0, 1);
+    let u = verify::stability::params::Uncertainty::uniform(0.0);
+    let key = study_key(&model, &scenario, 2, &u, 1);
     let s = run_study(
         &model,
         nominal.as_ref(),

@@ -28,8 +28,7 @@ impl Graph {
         let mut seen = HashSet::new();
         let mut stack = vec![f];
         while let Some(id) = stack.pop() {
-            if !seen.insert(id) || self.diff_memo.contains_key(&(id, x)) || independent(self, id)
-            {
+            if !seen.insert(id) || self.diff_memo.contains_key(&(id, x)) || independent(self, id) {
                 continue;
             }
             todo.push(id);

@@ -278,7 +278,10 @@ mod tests {
         let (n, v) = sweep_var("n_p=5:20:7", 100).unwrap();
         assert_eq!(n, "n_p");
         assert_eq!(v, [5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0]);
-        assert_eq!(sweep_var("theta=-0.1:0.1:3", 100).unwrap().1, [-0.1, 0.0, 0.1]);
+        assert_eq!(
+            sweep_var("theta=-0.1:0.1:3", 100).unwrap().1,
+            [-0.1, 0.0, 0.1]
+        );
         assert_eq!(sweep_var("z=2:2:1", 100).unwrap().1, [2.0]);
         for (bad, what) in [
             ("z", "not `NAME=LO:HI:N`"),
@@ -293,7 +296,10 @@ mod tests {
             ("z=1:inf:2", "finite"),
         ] {
             let e = sweep_var(bad, 100).unwrap_err();
-            assert!(e.starts_with("--sweep-var: ") && e.contains(what), "{bad}: {e}");
+            assert!(
+                e.starts_with("--sweep-var: ") && e.contains(what),
+                "{bad}: {e}"
+            );
         }
     }
 
@@ -305,9 +311,17 @@ mod tests {
         assert_eq!(u.pct_of(Group::Damping), 30.0);
         assert_eq!(u.pct_of(Group::MassInertia), 5.0);
         assert!(u.correlate_weight_buoyancy);
-        assert_eq!(uncertainty(10.0, None, false).unwrap().pct_of(Group::MassInertia), 0.0);
+        assert_eq!(
+            uncertainty(10.0, None, false)
+                .unwrap()
+                .pct_of(Group::MassInertia),
+            0.0
+        );
         let e = uncertainty(10.0, Some("drag=3"), false).unwrap_err();
-        assert!(e.contains("no group `drag`") && e.contains("added_mass"), "{e}");
+        assert!(
+            e.contains("no group `drag`") && e.contains("added_mass"),
+            "{e}"
+        );
         let e = uncertainty(10.0, Some("damping=150"), false).unwrap_err();
         assert!(e.contains("damping=150"), "{e}");
         assert!(uncertainty(100.0, None, false).is_err());

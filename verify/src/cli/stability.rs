@@ -278,8 +278,7 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
     let backend = backend_name(&spec_model, args.backend);
     let info_backend = format!("backend: {backend}");
 
-    let sampler =
-        crate::sim::monte_carlo::Sampler::new(&spec_model, &uncertainty, args.seed);
+    let sampler = crate::sim::monte_carlo::Sampler::new(&spec_model, &uncertainty, args.seed);
     let sweep_on = args.sweep || !args.sweep_var.is_empty();
     if (sweep_on || args.monte_carlo.is_some()) && args.sample.is_none() {
         let vars = if sweep_ranges.is_empty() {
@@ -425,13 +424,21 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
                 let mut v = serde_json::json!({ "backend": backend, "cases": cases.len(), "controllers": m, "stable": ok, "verdict": verdict.to_json() });
                 if let Some(o) = v.as_object_mut() {
                     if args.monte_carlo.is_some() {
-                        o.insert("monte_carlo".into(), serde_json::json!({
-                            "seed": args.seed,
-                            "uncertainty": sampler.uncertainty,
-                            "parameters": sampler.parameters,
-                        }));
+                        o.insert(
+                            "monte_carlo".into(),
+                            serde_json::json!({
+                                "seed": args.seed,
+                                "uncertainty": sampler.uncertainty,
+                                "parameters": sampler.parameters,
+                            }),
+                        );
                     } else {
-                        o.insert("sweep".into(), vars.iter().map(|v| serde_json::json!({"name": v.name, "values": v.values})).collect());
+                        o.insert(
+                            "sweep".into(),
+                            vars.iter()
+                                .map(|v| serde_json::json!({"name": v.name, "values": v.values}))
+                                .collect(),
+                        );
                     }
                 }
                 v

@@ -358,9 +358,8 @@ pub fn sample_plant(
     factors: &[f64],
     compiled: bool,
 ) -> Result<(Box<dyn VehicleModel>, Setup), String> {
-    let plant =
-        perturbed_plant(model, compiled, &key.sampler.overrides(factors))
-            .map_err(|e| e.to_string())?;
+    let plant = perturbed_plant(model, compiled, &key.sampler.overrides(factors))
+        .map_err(|e| e.to_string())?;
     let setup = Setup::new(plant.as_ref(), scenario).map_err(|e| e.to_string())?;
     Ok((plant, setup))
 }

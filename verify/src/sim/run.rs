@@ -334,6 +334,20 @@ pub fn run_on_plant(
     ctrl: &dyn Controller,
     evaluation: Evaluation,
 ) -> Result<SimLog, SimError> {
+    let every = super::log::decimation(s.n_steps);
+    run_on_plant_every(model, s, plant, ctrl, evaluation, every)
+}
+
+/// [`run_on_plant`] logging a row every `log_every` steps (and the last step; at least 1),
+/// the indices still integrated at every step when `log_every > 1` ([`super::log`]).
+pub fn run_on_plant_every(
+    model: &dyn VehicleModel,
+    s: &Setup,
+    plant: Plant<'_>,
+    ctrl: &dyn Controller,
+    evaluation: Evaluation,
+    log_every: usize,
+) -> Result<SimLog, SimError> {
     let ps = plant.setup;
     let (nd, ns) = (s.nd, s.ns);
     let nz = ctrl.n_states();
@@ -363,7 +377,7 @@ pub fn run_on_plant(
         thruster_names: s.thruster_names.clone(),
         saturated_time: vec![0.0; s.nt],
         first_saturation: vec![None; s.nt],
-        log_every: super::log::decimation(s.n_steps),
+        log_every: log_every.max(1),
         ..SimLog::default()
     };
     // At most MAX_LOG_ROWS rows (decimated above that, super::log).
