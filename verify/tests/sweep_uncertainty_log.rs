@@ -97,9 +97,15 @@ fn cli_sweep_var_runs_and_refuses() {
         "d_heave=-10:10:2",
         "--json",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // A verdict either way (exit 0 or 1), not bad input.
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["cases"], 6);
+    assert_eq!(v["sweep"][1]["values"], serde_json::json!([-10.0, 10.0]));
     let samples = v["controllers"]["fl"]["samples"].as_array().unwrap();
     assert_eq!(samples[5]["case"], "z=3,d_heave=10");
     for bad in ["z=3:1:3", "z=1:2:0", "q=1:2:2", "z=1:2:20000"] {
