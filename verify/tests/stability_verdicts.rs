@@ -110,7 +110,12 @@ fn readme_monte_carlo_judges_the_surge_pole() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
     let nominal = verify::backend::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
-    let cases = monte_carlo(&spec, 10.0, 200, 1);
+    let cases = monte_carlo(
+        &spec,
+        &verify::stability::params::Uncertainty::uniform(10.0),
+        200,
+        1,
+    );
     let plant = perturbed_plant(&spec, true, &cases[k].params).unwrap();
     let setup = verify::sim::Setup::new(nominal.as_ref(), &sc).unwrap();
     let c = sc.controllers.iter().find(|c| c.name == "fl").unwrap();
