@@ -64,6 +64,7 @@ pub struct Interpreter {
     /// `evals[i][k]`: [`FUNCTIONS`]`[i]` (for thruster `k` when per thruster).
     evals: Vec<Vec<Eval>>,
     nd: usize,
+    ns: usize,
     nt: usize,
 }
 
@@ -104,6 +105,7 @@ impl Interpreter {
             thruster_names: model.thrusters.iter().map(|t| t.name.clone()).collect(),
             configuration,
             nd: sys.n_dof(),
+            ns: sys.n_states(),
             nt: sys.n_thrusters(),
             model: model.clone(),
             sys,
@@ -135,17 +137,17 @@ impl Interpreter {
     /// `inputs`, `outputs` in the order of its `outputs`; NaN for any wrong length.
     fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
         let f = &FUNCTIONS[idx];
-        let (nd, nt) = (self.nd, self.nt);
+        let (nd, ns, nt) = (self.nd, self.ns, self.nt);
         let ok = inputs.len() == f.inputs.len()
             && outputs.len() == f.outputs.len()
             && f.inputs
                 .iter()
                 .zip(inputs)
-                .all(|(i, s)| Some(s.len()) == i.dim().map(|d| d.size(nd, nt)))
+                .all(|(i, s)| Some(s.len()) == i.dim().map(|d| d.size(nd, ns, nt)))
             && f.outputs
                 .iter()
                 .zip(outputs.iter())
-                .all(|(o, s)| s.len() == o.shape.len(nd, nt));
+                .all(|(o, s)| s.len() == o.shape.len(nd, ns, nt));
         let eval = self.evals.get(idx).and_then(|e| e.first());
         let (true, Some(eval)) = (ok, eval) else {
             outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
@@ -163,7 +165,7 @@ impl Interpreter {
                     }
                 }
                 outs.clear();
-                outs.resize(f.output_len(nd, nt), 0.0);
+                outs.resize(f.output_len(nd, ns, nt), 0.0);
                 match t.try_eval(ins, outs, regs) {
                     Ok(()) => split(outs, outputs),
                     Err(_) => outputs.iter_mut().for_each(|o| o.fill(f64::NAN)),
@@ -261,6 +263,10 @@ impl Plant for Interpreter {
     }
     fn n_dof(&self) -> usize {
         self.nd
+    }
+    /// 2·nd plus one speed state per thruster with a motor lag.
+    fn n_states(&self) -> usize {
+        self.ns
     }
     fn n_thrusters(&self) -> usize {
         self.nt

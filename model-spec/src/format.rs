@@ -56,6 +56,7 @@
 //! | `propeller_file` | path of a propeller file, relative to the spec's directory (the four-quadrant model), **or** |
 //! | `propeller` | an inline table `{ name = "...", AT = [...], BT = [...], AQ = [...], BQ = [...] }` (the four-quadrant model; exactly one of `model` / `propeller_file` / `propeller`) |
 //! | `max_speed` | optional limit on the propeller speed magnitude, rev/s, > 0 (a `table` model defaults to the larger end of its speeds) |
+//! | `motor_time_constant` | optional first-order motor lag ṅ = (n_cmd − n)/T_m: the time constant T_m, s, finite and > 0. With it the propeller speed becomes a state of the model, named `n_<thruster>` (after the DOF states, in thruster order), the model's speed input for this thruster is the command n_cmd (rev/s), and thrust and torque follow the state speed. Without it n = n_cmd instantly (docs/guide/thrust-models.md) |
 //!
 //! ## Thrust models (`model = { type = …, … }`)
 //! n is the propeller speed in rev/s, signed (n > 0 pushes along `direction`); V_a the axial
@@ -110,7 +111,7 @@
 //!
 //! ## Validation (one [`crate::ErrorKind`] each)
 //! Syntax, unknown keys, missing fields, wrong types, non-finite numbers, non-positive
-//! m / W / B / D / ρ / g / max_speed / modelled moments of inertia, inertia matrix not
+//! m / W / B / D / ρ / g / max_speed / motor_time_constant / modelled moments of inertia, inertia matrix not
 //! symmetric or not positive definite, directions that are not unit vectors, empty or
 //! unequal-length coefficient arrays or table rows, a thrust table whose `speed` or `thrust` is not strictly increasing, negative torque coefficients or power, a `valid_j` that is not an interval containing 0, a thrust-model key that belongs to another model, M = M_RB + M_A of the modelled DOFs not symmetric
 //! (relative tolerance 1e-9) or not positive definite, a modelled DOF on which no thruster

@@ -173,6 +173,10 @@ pub struct Thruster {
     /// Optional speed limit |n| ≤ max_speed, rev/s (> 0). A table thruster without one gets
     /// the larger end of its tabulated speeds (the table holds its end values beyond).
     pub max_speed: Option<f64>,
+    /// Optional first-order motor lag ṅ = (n_cmd − n)/T_m: the time constant T_m, s (> 0).
+    /// With it the thruster's speed n is a state of the model (named `n_<name>`, after the
+    /// DOF states) and the model's speed input for this thruster is the command n_cmd.
+    pub motor_time_constant: Option<f64>,
 }
 
 impl Thruster {
@@ -204,7 +208,12 @@ impl std::fmt::Debug for Thruster {
                 s.field("model", other);
             }
         }
-        s.field("max_speed", &self.max_speed).finish()
+        s.field("max_speed", &self.max_speed);
+        // Printed only when given, so the fingerprints of specs without a lag are unchanged.
+        if let Some(tm) = &self.motor_time_constant {
+            s.field("motor_time_constant", tm);
+        }
+        s.finish()
     }
 }
 
@@ -234,6 +243,11 @@ pub struct Model {
     /// Thrusters, in spec order (non-empty, unique names).
     pub thrusters: Vec<Thruster>,
     pub options: Options,
+}
+
+/// Name of the speed state of a thruster with a motor lag: `n_<thruster>`.
+pub fn speed_state_name(thruster: &str) -> String {
+    format!("n_{thruster}")
 }
 
 /// SNAME name of an added-mass derivative: `added_mass_name(2, 4) == "Z_qdot"`.
@@ -330,12 +344,29 @@ impl Model {
         })
     }
 
-    /// Names of the state vector x = [η; ν] in order, e.g. `["x","z","theta","u","w","q"]`.
-    pub fn state_names(&self) -> Vec<&'static str> {
+    /// Names of the state vector x = [η; ν; n_lag] in order, e.g.
+    /// `["x","z","theta","u","w","q"]`; thrusters with a motor lag add `n_<thruster>` (spec
+    /// order) after the velocities.
+    pub fn state_names(&self) -> Vec<String> {
         self.dofs
             .iter()
-            .map(|d| d.position_name())
-            .chain(self.dofs.iter().map(|d| d.velocity_name()))
+            .map(|d| d.position_name().to_string())
+            .chain(self.dofs.iter().map(|d| d.velocity_name().to_string()))
+            .chain(self.lagged_thrusters().map(|k| speed_state_name(&self.thrusters[k].name)))
             .collect()
+    }
+
+    /// Number of states ns = 2·nd + (number of thrusters with a motor lag).
+    pub fn n_states(&self) -> usize {
+        2 * self.n_dof() + self.lagged_thrusters().count()
+    }
+
+    /// Indices of the thrusters with a motor lag (`motor_time_constant`), in spec order.
+    pub fn lagged_thrusters(&self) -> impl Iterator<Item = usize> + '_ {
+        self.thrusters
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.motor_time_constant.is_some())
+            .map(|(k, _)| k)
     }
 }

@@ -263,6 +263,11 @@ pub struct RawThruster {
     /// defaults to the larger end of its speeds).
     #[schemars(with = "Option<f64>", extend("exclusiveMinimum" = 0))]
     pub max_speed: Option<Spanned<f64>>,
+    /// Optional first-order motor lag ṅ = (n_cmd − n)/T_m: the time constant T_m, s, > 0.
+    /// With it the propeller speed is a state of the model (`n_<name>`) and the model's input
+    /// is the commanded speed n_cmd.
+    #[schemars(with = "Option<f64>", extend("exclusiveMinimum" = 0))]
+    pub motor_time_constant: Option<Spanned<f64>>,
 }
 
 /// `model = { type = …, … }` as written: every key of every model, checked against `type`

@@ -426,12 +426,22 @@ fn thrusters(
             )?),
             None => default_max,
         };
+        let motor_time_constant = match &r.motor_time_constant {
+            Some(s) => Some(positive(
+                src,
+                s,
+                &format!("{prefix}.motor_time_constant"),
+                "the motor time constant T_m (s)",
+            )?),
+            None => None,
+        };
         out.push(Thruster {
             name: name.clone(),
             position,
             direction,
             model,
             max_speed,
+            motor_time_constant,
         });
     }
     Ok(out)

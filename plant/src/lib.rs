@@ -6,9 +6,11 @@
 //!
 //! Conventions (SI units; body frame x forward, y starboard, z down):
 //! - `nd` modelled DOFs in Fossen's order (surge, sway, heave, roll, pitch, yaw restricted to
-//!   the spec's `dofs`), `ns = 2·nd` states x = [η; ν] (η inertial NED positions and zyx
-//!   Euler angles, ν body-frame velocities), `nt` thrusters in spec order, propeller speeds
-//!   n in rev/s, generalized force τ (N, N·m) on the modelled DOFs.
+//!   the spec's `dofs`), `ns = 2·nd + nl` states x = [η; ν; n_lag] (η inertial NED positions
+//!   and zyx Euler angles, ν body-frame velocities, then the propeller speeds `n_<thruster>`
+//!   in rev/s of the nl thrusters with a motor lag ṅ = (n_cmd − n)/T_m), `nt` thrusters in
+//!   spec order, propeller speeds n in rev/s (for a lagged thruster the input `n` is its
+//!   command n_cmd), generalized force τ (N, N·m) on the modelled DOFs.
 //! - Matrices are row-major slices: `out[i * cols + j]`.
 //! - A slice of the wrong length makes every output of that call NaN; nothing panics.
 //!
@@ -33,7 +35,8 @@ pub trait Plant: Send + Sync {
     fn fingerprint(&self) -> &str;
     /// Number of modelled DOFs `nd`.
     fn n_dof(&self) -> usize;
-    /// Number of states `ns = 2·nd`.
+    /// Number of states `ns = 2·nd + nl` (nl: thrusters with a motor lag; the default is
+    /// `2·nd`, a model with lagged thrusters overrides it).
     fn n_states(&self) -> usize {
         2 * self.n_dof()
     }

@@ -20,7 +20,7 @@ use crate::expr::Id;
 pub enum Dim {
     /// Modelled DOFs `nd`.
     Nd,
-    /// States `ns = 2·nd`.
+    /// States `ns = 2·nd + nl` (nl: thrusters with a motor lag).
     Ns,
     /// Thrusters `nt`.
     Nt,
@@ -29,11 +29,11 @@ pub enum Dim {
 }
 
 impl Dim {
-    /// The size for a model with `nd` DOFs and `nt` thrusters.
-    pub fn size(self, nd: usize, nt: usize) -> usize {
+    /// The size for a model with `nd` DOFs, `ns` states and `nt` thrusters.
+    pub fn size(self, nd: usize, ns: usize, nt: usize) -> usize {
         match self {
             Dim::Nd => nd,
-            Dim::Ns => 2 * nd,
+            Dim::Ns => ns,
             Dim::Nt => nt,
             Dim::NdNd => nd * nd,
         }
@@ -52,9 +52,9 @@ impl Dim {
 /// An input of a generated function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Input {
-    /// The state x = [η; ν] (ns).
+    /// The state x = [η; ν; n_lag] (ns).
     X,
-    /// Propeller speeds n, rev/s (nt).
+    /// Propeller speeds n, rev/s (nt): for a thruster with a motor lag, its command n_cmd.
     N,
     /// Generalized force τ, N and N·m (nd).
     Tau,
@@ -108,11 +108,11 @@ pub enum OutShape {
 
 impl OutShape {
     /// Number of scalars.
-    pub fn len(self, nd: usize, nt: usize) -> usize {
+    pub fn len(self, nd: usize, ns: usize, nt: usize) -> usize {
         match self {
             OutShape::Scalar => 1,
-            OutShape::Vector(d) => d.size(nd, nt),
-            OutShape::Matrix(r, c) => r.size(nd, nt) * c.size(nd, nt),
+            OutShape::Vector(d) => d.size(nd, ns, nt),
+            OutShape::Matrix(r, c) => r.size(nd, ns, nt) * c.size(nd, ns, nt),
         }
     }
 }
@@ -205,8 +205,8 @@ impl GeneratedFn {
         }
     }
     /// Total number of output scalars.
-    pub fn output_len(&self, nd: usize, nt: usize) -> usize {
-        self.outputs.iter().map(|o| o.shape.len(nd, nt)).sum()
+    pub fn output_len(&self, nd: usize, ns: usize, nt: usize) -> usize {
+        self.outputs.iter().map(|o| o.shape.len(nd, ns, nt)).sum()
     }
 }
 

@@ -19,6 +19,7 @@
 pub mod functions;
 pub mod kinematics;
 mod module;
+pub mod motor;
 pub mod params;
 pub mod plant_source;
 pub mod rigid;
@@ -59,9 +60,10 @@ pub struct VehicleSystem {
     pub model: Model,
     /// Fossen indices of the modelled DOFs.
     pub dof_index: Vec<usize>,
-    /// State symbols [η; ν] (ns).
+    /// State symbols [η; ν; n_lag] (ns; the speeds of thrusters with a motor lag last).
     pub states: Vec<Id>,
-    /// Propeller speed symbols n_k (nt).
+    /// Propeller speed input symbols (nt): n_k, or the command n_cmd,k of a thruster with a
+    /// motor lag ([`motor`]).
     pub speeds: Vec<Id>,
     /// Generalized force symbols τ_i (nd).
     pub forces: Vec<Id>,
@@ -69,9 +71,9 @@ pub struct VehicleSystem {
     pub n_scalar: Id,
     pub va_scalar: Id,
     pub params: Vec<Param>,
-    /// f(x, n).
+    /// f(x, n) (with motor lags: ṅ = (n_cmd − n)/T_m in the speed rows).
     pub xdot: Vec<Id>,
-    /// f_τ(x, τ).
+    /// f_τ(x, τ) (the speed rows of lagged thrusters are 0: the force is given directly).
     pub xdot_tau: Vec<Id>,
     pub dfdx: Vec<Vec<Id>>,
     pub dfdn: Vec<Vec<Id>>,
@@ -125,7 +127,7 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
     // States: symbols for the modelled DOFs, constant 0 for the others.
     let mut eta6 = [zero; 6];
     let mut nu6 = [zero; 6];
-    let mut states = Vec::with_capacity(2 * nd);
+    let mut states = Vec::with_capacity(model.n_states());
     for d in &model.dofs {
         let s = g.symbol(d.position_name());
         eta6[d.index()] = s;
@@ -138,6 +140,10 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
     }
     let eta: Vec<Id> = states[..nd].to_vec();
     let nu: Vec<Id> = states[nd..].to_vec();
+    // Propeller speeds: inputs, and the speed states of lagged thrusters after ν.
+    let motor = motor::speeds(&mut g, model);
+    states.extend_from_slice(&motor.states);
+    let held = vec![zero; motor.states.len()];
 
     let (data, pset) = params::symbolic_data(&mut g, model);
 
@@ -174,14 +180,11 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
         .iter()
         .map(|d| g.symbol(&format!("tau_{}", d.name())))
         .collect();
-    let xdot_tau = dynamics(&mut g, &eta_dot, &mass_inv, &forces, &nonlinear);
+    let mut xdot_tau = dynamics(&mut g, &eta_dot, &mass_inv, &forces, &nonlinear);
+    xdot_tau.extend_from_slice(&held);
 
     // Thrusters.
-    let speeds: Vec<Id> = model
-        .thrusters
-        .iter()
-        .map(|t| g.symbol(&format!("n_{}", t.name)))
-        .collect();
+    let speeds = motor.inputs.clone();
     let inflow: Vec<Id> = model
         .thrusters
         .iter()
@@ -191,7 +194,7 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
     // Column k of the configuration: [e_k; r_k × e_k] (model-spec computes it for Eq. 8 too).
     let unit_forces = model.configuration_matrix_full();
     for (k, t) in model.thrusters.iter().enumerate() {
-        let (tk, _) = thrust::thrust_torque(&mut g, model, t, speeds[k], inflow[k]);
+        let (tk, _) = thrust::thrust_torque(&mut g, model, t, motor.shaft[k], inflow[k]);
         let unit = unit_forces[k];
         for (r, &i) in idx.iter().enumerate() {
             if unit[i] != 0.0 {
@@ -201,7 +204,8 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
             }
         }
     }
-    let xdot = dynamics(&mut g, &eta_dot, &mass_inv, &thrust_force, &nonlinear);
+    let mut xdot = dynamics(&mut g, &eta_dot, &mass_inv, &thrust_force, &nonlinear);
+    xdot.extend_from_slice(&motor.rates);
 
     let n_scalar = g.symbol("n");
     let va_scalar = g.symbol("va");
@@ -234,7 +238,8 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
     // Plant acceleration map: η̈ = d/dt J(η)ν = (∂η̇/∂x) ẋ, affine in τ.
     let accel_p = matmul(&mut g, &j, &mass_inv);
     let zeros = vec![zero; nd];
-    let xdot_free = dynamics(&mut g, &eta_dot, &mass_inv, &zeros, &nonlinear);
+    let mut xdot_free = dynamics(&mut g, &eta_dot, &mass_inv, &zeros, &nonlinear);
+    xdot_free.extend_from_slice(&held);
     let deta_dot_dx = g.jacobian(&eta_dot, &states);
     let accel_p0: Vec<Id> = deta_dot_dx
         .iter()

@@ -18,11 +18,29 @@ fn docs(sys: &VehicleSystem) -> DocContext {
     let dofs: Vec<String> = m.dofs.iter().map(|d| d.name().to_string()).collect();
     let thr: Vec<String> = m.thrusters.iter().map(|t| t.name.clone()).collect();
     DocContext {
-        io: format!(
-            "Inputs: `x` = [{}] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame)",
-            list(&states)
-        ),
-        n_in: format!("`n` = [{}] propeller speeds, rev/s", list(&thr)),
+        io: if m.lagged_thrusters().next().is_none() {
+            format!(
+                "Inputs: `x` = [{}] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame)",
+                list(&states)
+            )
+        } else {
+            format!(
+                "Inputs: `x` = [{}] (m, rad, m/s, rad/s; positions inertial NED, velocities body \
+                 frame; the propeller speed states in rev/s)",
+                list(&states)
+            )
+        },
+        n_in: {
+            let lag = super::motor::describe(m);
+            if lag.is_empty() {
+                format!("`n` = [{}] propeller speeds, rev/s", list(&thr))
+            } else {
+                format!(
+                    "`n` = [{}] commanded propeller speeds, rev/s. {lag}",
+                    list(&thr)
+                )
+            }
+        },
         tau_in: format!(
             "`tau` = [{}] generalized force, N and N·m, body frame",
             list(&dofs)
@@ -370,7 +388,11 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
         }
     };
     items.push(params_access);
-    let methods: Vec<TokenStream> = FUNCTIONS.iter().map(|f| plant_method(f, nd, nt)).collect();
+    let ns = sys.n_states();
+    let methods: Vec<TokenStream> = FUNCTIONS
+        .iter()
+        .map(|f| plant_method(f, nd, ns, nt))
+        .collect();
     items.push(quote! {
         impl ::fathom_plant::Plant for Model {
             /// [`VEHICLE_NAME`].
@@ -418,7 +440,7 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
 
 /// One `Plant` method of the emitted impl: check the slice lengths, call the array-typed
 /// function, copy its outputs (NaN everywhere when a slice has the wrong length).
-fn plant_method(f: &GeneratedFn, nd: usize, nt: usize) -> TokenStream {
+fn plant_method(f: &GeneratedFn, nd: usize, ns: usize, nt: usize) -> TokenStream {
     let name = format_ident!("{}", f.name);
     if f.kind == Kind::PerThruster {
         let (ret, _) = scalar_return(f);
@@ -444,7 +466,7 @@ fn plant_method(f: &GeneratedFn, nd: usize, nt: usize) -> TokenStream {
         .inputs
         .iter()
         .map(|i| {
-            let n = Literal::usize_unsuffixed(i.dim().map_or(1, |d| d.size(nd, nt)));
+            let n = Literal::usize_unsuffixed(i.dim().map_or(1, |d| d.size(nd, ns, nt)));
             let a = format_ident!("{}", i.name());
             quote!(::fathom_plant::adapt::array::<#n>(#a))
         })
