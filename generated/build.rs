@@ -7,6 +7,7 @@ fn main() {
         .spec(format!("{specs}/testbed_auv.toml"))
         .spec_baked(format!("{specs}/testbed_auv.toml"), "testbed_auv_baked")
         .spec(format!("{specs}/bluerov2_heavy.toml"))
+        .spec(format!("{specs}/testbed_auv_lag.toml"))
         .registry()
         .compile();
     if let Err(e) = result {

@@ -319,6 +319,12 @@ impl Plant for Interpreter {
     fn max_speed(&self, k: usize) -> Option<f64> {
         self.model.thrusters.get(k).and_then(|t| t.max_speed)
     }
+    fn motor_time_constant(&self, k: usize) -> Option<f64> {
+        self.model
+            .thrusters
+            .get(k)
+            .and_then(|t| t.motor_time_constant)
+    }
 
     fathom_plant::plant_functions_by_index!(eval_model, eval_thruster);
 }

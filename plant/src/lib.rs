@@ -103,6 +103,13 @@ pub trait Plant: Send + Sync {
     fn configuration_matrix(&self, out: &mut [f64]);
     /// Speed limit of thruster `k`, rev/s, if the spec gives one (`None` also for `k ≥ nt`).
     fn max_speed(&self, k: usize) -> Option<f64>;
+    /// Motor time constant T_m of thruster `k`, s, if its speed lags its command
+    /// (ṅ = (n_cmd − n)/T_m; its speed is then the state `n_<thruster>`). `None` for an
+    /// instantaneous thruster and for `k ≥ nt`; the default is `None` for every thruster.
+    fn motor_time_constant(&self, k: usize) -> Option<f64> {
+        let _ = k;
+        None
+    }
 
     // @generated begin: generated functions (codegen::vehicle::functions::FUNCTIONS)
     /// State derivative ẋ = f(x, n).

@@ -119,6 +119,7 @@ fn compare(name: &str, seed: u64) {
             let (d1, d2) = (c.dthrust(k, nk, va), i.dthrust(k, nk, va));
             close("dthrust", &[d1.0, d1.1], &[d2.0, d2.1]);
             assert_eq!(c.max_speed(k), i.max_speed(k));
+            assert_eq!(c.motor_time_constant(k), i.motor_time_constant(k));
         }
     }
 }
@@ -131,6 +132,19 @@ fn testbed_compiled_matches_interpreter() {
 #[test]
 fn bluerov2_compiled_matches_interpreter() {
     compare("bluerov2_heavy.toml", 2);
+}
+
+/// The testbed with a 0.1 s motor lag on every thruster: nine states (the speeds n_p, n_vf,
+/// n_va after the DOF states), compiled and interpreted alike.
+#[test]
+fn motor_lag_compiled_matches_interpreter() {
+    compare("testbed_auv_lag.toml", 5);
+    let model = model_spec::load(&spec("testbed_auv_lag.toml")).unwrap();
+    let c = compiled_for(&model).expect("the lag spec is compiled in");
+    assert_eq!(c.n_states(), 9);
+    assert_eq!(&c.state_names()[6..], ["n_p", "n_vf", "n_va"]);
+    assert_eq!(c.motor_time_constant(1), Some(0.1));
+    assert_eq!(c.motor_time_constant(3), None);
 }
 
 /// Baked code and the interpreter evaluate the same folded graph in the same order: equal to

@@ -389,6 +389,29 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
     };
     items.push(params_access);
     let ns = sys.n_states();
+    // Only a model with a motor lag has (and overrides) the motor time constants, so the
+    // code of models without one is unchanged.
+    let motor = if sys.model.lagged_thrusters().next().is_some() {
+        let tms = sys.model.thrusters.iter().map(|t| match t.motor_time_constant {
+            Some(v) => {
+                let v = f64_lit(v);
+                quote! { Some(#v) }
+            }
+            None => quote! { None },
+        });
+        items.push(quote! {
+            /// Motor time constant T_m of each thruster, s (`None`: no lag): ṅ = (n_cmd − n)/T_m.
+            pub const MOTOR_TIME_CONSTANT: [Option<f64>; #nt] = [#(#tms),*];
+        });
+        quote! {
+            /// [`MOTOR_TIME_CONSTANT`]`[k]`.
+            fn motor_time_constant(&self, k: usize) -> Option<f64> {
+                match MOTOR_TIME_CONSTANT.get(k) { Some(v) => *v, None => None }
+            }
+        }
+    } else {
+        quote!()
+    };
     let methods: Vec<TokenStream> = FUNCTIONS
         .iter()
         .map(|f| plant_method(f, nd, ns, nt))
@@ -432,6 +455,7 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
             fn max_speed(&self, k: usize) -> Option<f64> {
                 match MAX_SPEED.get(k) { Some(v) => *v, None => None }
             }
+            #motor
             #(#methods)*
         }
     });

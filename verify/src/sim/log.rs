@@ -33,9 +33,12 @@ pub struct SimLog {
     /// rows this equals the commanded force (exact thrust inversion); the uncontrolled rows
     /// hold what the fixed-speed thrusters produce.
     pub tau: Vec<Vec<f64>>,
-    /// Thrust per thruster, N (nt).
+    /// Thrust per thruster, N (nt). With a motor lag: the thrust at the state speed (the
+    /// commanded thrust is reached only in steady state), and `tau` is B times it.
     pub thrust: Vec<Vec<f64>>,
-    /// Propeller speed per thruster, rev/s (nt).
+    /// Propeller speed per thruster, rev/s (nt). With a motor lag: the state speed
+    /// `n_<thruster>` (the command is the speed the inversion gave), so energy and torque
+    /// follow what the shaft turns at.
     pub speed: Vec<Vec<f64>>,
     /// Propeller torque per thruster, N·m (nt).
     pub torque: Vec<Vec<f64>>,

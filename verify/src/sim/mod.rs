@@ -1,6 +1,7 @@
 //! Closed-loop simulation: fixed-step RK4 over any [`crate::model::VehicleModel`], one run per
 //! controller of a [`Scenario`] (see [`run`] for the timing conventions).
 
+pub mod actuator;
 pub mod log;
 pub mod monte_carlo;
 pub mod rk4;

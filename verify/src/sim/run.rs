@@ -250,14 +250,35 @@ fn push_sample(
     log.t.push(t);
     log.x.push(x.to_vec());
     log.reference.push(w.eta_d.clone());
-    log.tau.push(w.tau_actual.clone());
-    log.thrust.push(w.step.thrust.clone());
-    log.speed.push(w.step.n.clone());
-    log.torque.push(
-        (0..s.nt)
-            .map(|k| plant.torque(k, w.step.n[k], w.step.va[k]))
-            .collect(),
-    );
+    if s.speed_state.iter().any(Option::is_some) {
+        // Motor lag: what the shafts turn at and produce (super::actuator).
+        let mut n = vec![0.0; s.nt];
+        super::actuator::shaft_speeds(&s.speed_state, x, &w.step.n, &mut n);
+        let thrust: Vec<f64> = (0..s.nt)
+            .map(|k| plant.thrust(k, n[k], w.step.va[k]))
+            .collect();
+        log.tau.push(
+            (0..nd)
+                .map(|i| (0..s.nt).map(|k| s.b[i * s.nt + k] * thrust[k]).sum())
+                .collect(),
+        );
+        log.torque.push(
+            (0..s.nt)
+                .map(|k| plant.torque(k, n[k], w.step.va[k]))
+                .collect(),
+        );
+        log.thrust.push(thrust);
+        log.speed.push(n);
+    } else {
+        log.tau.push(w.tau_actual.clone());
+        log.thrust.push(w.step.thrust.clone());
+        log.speed.push(w.step.n.clone());
+        log.torque.push(
+            (0..s.nt)
+                .map(|k| plant.torque(k, w.step.n[k], w.step.va[k]))
+                .collect(),
+        );
+    }
     let mut acc = vec![0.0; nd];
     for (i, &c) in st.controlled.iter().enumerate() {
         acc[c] = out.d_hat[i];

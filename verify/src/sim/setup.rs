@@ -21,6 +21,9 @@ pub struct Setup {
     pub thruster_names: Vec<String>,
     /// Fixed speed per thruster (rev/s), `None` for thrusters the controller drives.
     pub fixed_speed: Vec<Option<f64>>,
+    /// Plant-state index of each thruster's speed (`None`: no motor lag, n = n_cmd;
+    /// [`super::actuator`]).
+    pub speed_state: Vec<Option<usize>>,
     /// Indices of the free (driven) thrusters.
     pub free_thrusters: Vec<usize>,
     /// B, nd×nt row-major.
@@ -52,8 +55,16 @@ impl Setup {
     pub fn new(model: &dyn VehicleModel, scenario: &Scenario) -> Result<Setup, SimError> {
         let dofs = model.dofs().to_vec();
         let nd = dofs.len();
-        let ns = 2 * nd;
         let nt = model.n_thrusters();
+        let speed_state = super::actuator::speed_states(model);
+        let ns = 2 * nd + speed_state.iter().flatten().count();
+        if model.n_states() != ns {
+            return Err(SimError::Setup(format!(
+                "the model reports {} states, expected 2·{nd} DOF states plus {} motor speeds",
+                model.n_states(),
+                ns - 2 * nd
+            )));
+        }
         let state_names = model.state_names();
         let thruster_names = model.thruster_names();
         scenario.check_model(&dofs, &state_names, &thruster_names)?;
@@ -146,6 +157,7 @@ impl Setup {
             )));
         }
         let n_steps = steps as usize;
+        super::actuator::check_step(model, scenario.step)?;
         Ok(Setup {
             nd,
             ns,
@@ -154,6 +166,7 @@ impl Setup {
             state_names,
             thruster_names,
             fixed_speed,
+            speed_state,
             free_thrusters,
             b,
             inverse,

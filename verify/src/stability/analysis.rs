@@ -83,7 +83,7 @@ pub struct Analysis {
     /// Eigenvalues of A (sorted by real part): those of A without the proven free
     /// integrators, and one exact 0 per free integrator ([`super::judged`]).
     pub eigenvalues: Vec<(f64, f64)>,
-    /// Matched modes, in the order designed, filter, uncontrolled, free integrator.
+    /// Matched modes, in the order designed, filter, actuator, uncontrolled, free integrator.
     pub modes: Vec<Mode>,
     /// Repeated designed roots, judged as clusters ([`super::cluster`]).
     pub clusters: Vec<Cluster>,
@@ -121,6 +121,7 @@ pub fn designed_poles(
     let st = cl.law.structure();
     // The controller's own poles (designed, then filter), then the uncontrolled block.
     let mut out = cl.law.designed_poles(&s.dof_names);
+    out.extend(super::actuator::actuator_poles(cl.plant));
     // Uncontrolled block of Ã = T A T⁻¹, T = ∂(η, J(η)ν, z)/∂(η, ν, z).
     let (nd, ns) = (s.nd, s.ns);
     let ny = a.nrows();

@@ -3,7 +3,8 @@
 //! State X = [x (ns, plant: η; ν); z (controller continuous states)]. One evaluation of F is
 //! the simulator's control step ([`crate::sim::step`]: model terms, the law, inverse
 //! allocation, thrust inversion) on dual numbers, followed by the plant
-//! ẋ = f(x, n) + [0; M⁻¹ d₀] (plant model, with its generated `dfdx`, `dfdn`).
+//! ẋ = f(x, n) + [0; M⁻¹ d₀] (plant model, with its generated `dfdx`, `dfdn`). With motor
+//! lags x ends with the lagged speeds and n is their command ([`crate::sim::actuator`]).
 //!
 //! Every quantity is carried as a forward-mode dual number [`Dual<N>`] with one direction per
 //! closed-loop state: model terms g(x) with generated Jacobian G(x) are lifted as
@@ -380,7 +381,7 @@ impl<'a> ClosedLoop<'a> {
         (0..ns)
             .map(|i| {
                 let mut v = f[i];
-                if i >= nd {
+                if (nd..2 * nd).contains(&i) {
                     for j in 0..nd {
                         v += self.plant_m_inv[(i - nd) * nd + j] * self.op.d0[j];
                     }

@@ -20,10 +20,11 @@
 //! (nalgebra's Schur form; [`eigen::eigenvalues_faer`] cross-checks) and matches them to the
 //! designed spectrum ([`spectrum`]: the roots of s² + k_d s + k_p per controlled DOF, Eq. 17/25;
 //! −1/τ_d per controlled DOF for the α-UDE, Eq. 26; the uncontrolled surge mode and the free x
-//! integrator). Every eigenvalue is judged except the free integrators proven from A's columns
+//! integrator; −1/T_m per thruster with a motor lag, [`actuator`]). Every eigenvalue is judged except the free integrators proven from A's columns
 //! ([`judged`]); repeated designed roots are matched as clusters ([`cluster`]). [`discrete`] is the sampled loop's one-step map; [`sweep`] the operating-point
 //! grid and the Monte Carlo over plant-parameter uncertainty.
 
+pub mod actuator;
 pub mod analysis;
 pub mod closed_loop;
 pub mod cluster;

@@ -12,7 +12,8 @@
 //! linearization decouples the controlled DOFs; the block of the uncontrolled DOFs (positions
 //! and inertial velocities) gives their eigenvalues. A free position whose column of A is zero
 //! (x of the testbed) is an integrator (designed value 0, [`ModeKind::FreeIntegrator`]); the
-//! rest are [`ModeKind::Uncontrolled`] (the surge velocity mode at the trim).
+//! rest are [`ModeKind::Uncontrolled`] (the surge velocity mode at the trim). A thruster with
+//! a motor lag adds −1/T_m ([`ModeKind::Actuator`], [`super::actuator`]).
 //!
 //! Matching: greedy global nearest pairs (repeatedly the closest remaining computed/designed
 //! pair), which is optimal for well-separated sets like these.
@@ -27,6 +28,8 @@ pub enum ModeKind {
     Designed,
     /// The α-filter's −1/τ_d (or a filtered accelerometer's pole).
     Filter,
+    /// A thruster's motor lag, −1/T_m ([`super::actuator`]).
+    Actuator,
     /// A mode of the uncontrolled DOFs (e.g. the free surge velocity).
     Uncontrolled,
     /// A free position that nothing depends on (a zero eigenvalue; not an instability).
@@ -36,13 +39,17 @@ pub enum ModeKind {
 impl ModeKind {
     /// Is the mode one the controller is responsible for (judged by the verdict)?
     pub fn is_controlled(self) -> bool {
-        matches!(self, ModeKind::Designed | ModeKind::Filter)
+        matches!(
+            self,
+            ModeKind::Designed | ModeKind::Filter | ModeKind::Actuator
+        )
     }
     /// snake_case name.
     pub fn as_str(self) -> &'static str {
         match self {
             ModeKind::Designed => "designed",
             ModeKind::Filter => "filter",
+            ModeKind::Actuator => "actuator",
             ModeKind::Uncontrolled => "uncontrolled",
             ModeKind::FreeIntegrator => "free_integrator",
         }
