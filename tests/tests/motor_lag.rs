@@ -167,3 +167,32 @@ fn malformed_motor_time_constant_exits_2_with_its_line() {
         assert!(err.contains("motor_time_constant"), "{bad}: {err}");
     }
 }
+
+/// The closed-loop Jacobian with the speed states against central finite differences of F.
+#[test]
+fn closed_loop_jacobian_with_speed_states_matches_finite_differences() {
+    let m = lagged(0.1);
+    let sc = scenario("scenarios/paper_lag.toml", 120.0);
+    let setup = verify::sim::Setup::new(m.as_ref(), &sc).unwrap();
+    let op = OperatingPoint::at_start(&setup);
+    let cl = ClosedLoop::new(m.as_ref(), m.as_ref(), &sc, &sc.controllers[0], op).unwrap();
+    let y = vec![0.0, 4.9, 0.05, 0.4, 0.02, 0.01, 12.5, 15.0, 22.0];
+    let mut warm = vec![12.5, 15.0, 22.0];
+    let (_, a) = cl.jacobian(&y, &mut warm).unwrap();
+    for j in 0..9 {
+        let h = 1e-6 * (1.0 + y[j].abs());
+        let (mut yp, mut ym) = (y.clone(), y.clone());
+        yp[j] += h;
+        ym[j] -= h;
+        let fp = cl.residual(&yp, &mut warm.clone()).unwrap();
+        let fm = cl.residual(&ym, &mut warm.clone()).unwrap();
+        for i in 0..9 {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            assert!(
+                (fd - a[(i, j)]).abs() <= 1e-5 * (1.0 + fd.abs()),
+                "A[{i},{j}] = {} vs {fd}",
+                a[(i, j)]
+            );
+        }
+    }
+}

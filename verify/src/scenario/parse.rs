@@ -78,8 +78,12 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     parse_str(&text, path)
 }
 
+/// A DOF state, or `n_<thruster>`: the speed state of a thruster with a motor lag (whether
+/// the vehicle has it is checked against the model, `Scenario::check_model`).
 fn is_state_name(s: &str) -> bool {
-    model_spec::POSITION_NAMES.contains(&s) || model_spec::VELOCITY_LETTERS.contains(&s)
+    model_spec::POSITION_NAMES.contains(&s)
+        || model_spec::VELOCITY_LETTERS.contains(&s)
+        || s.strip_prefix("n_").is_some_and(is_identifier)
 }
 
 /// Parse and validate scenario text; `file` is used in error messages.

@@ -536,6 +536,7 @@ impl<'a> ClosedLoop<'a> {
         let nd = self.setup.nd;
         let mut y = self.initial_guess();
         let mut warm = self.initial_warm();
+        super::actuator::seed_speed_states(self, &mut y, &mut warm)?;
         let (_, a0) = self.jacobian(&y, &mut warm)?;
         // Free positions that nothing depends on, except rows already excluded (x and y of a
         // vehicle with free surge/sway; then a free yaw, on which only ẋ, ẏ depend).
