@@ -29,11 +29,13 @@ fn lagged() -> Interpreter {
 #[test]
 fn speeds_are_states_with_the_lag_rate() {
     let lag = lagged();
-    let plain =
-        Interpreter::new(&model_spec::load(&spec("testbed_auv.toml")).unwrap()).unwrap();
+    let plain = Interpreter::new(&model_spec::load(&spec("testbed_auv.toml")).unwrap()).unwrap();
     assert_eq!(lag.n_states(), 9);
     let names: Vec<&str> = (0..9).map(|i| lag.state_name(i)).collect();
-    assert_eq!(names, ["x", "z", "theta", "u", "w", "q", "n_p", "n_vf", "n_va"]);
+    assert_eq!(
+        names,
+        ["x", "z", "theta", "u", "w", "q", "n_p", "n_vf", "n_va"]
+    );
     assert_eq!(lag.motor_time_constant(2), Some(0.1));
     assert_eq!(plain.motor_time_constant(2), None);
     let mut rng = Rng(11);
@@ -91,7 +93,10 @@ fn jacobians_over_the_speed_states_match_finite_differences() {
             for i in 0..ns {
                 let fd = (fp[i] - fm[i]) / (2.0 * h);
                 let e = jx[i * ns + j];
-                assert!((fd - e).abs() <= 1e-5 * (1.0 + e.abs()), "∂f{i}/∂x{j}: {e} vs {fd}");
+                assert!(
+                    (fd - e).abs() <= 1e-5 * (1.0 + e.abs()),
+                    "∂f{i}/∂x{j}: {e} vs {fd}"
+                );
             }
         }
         for k in 0..nt {
@@ -105,7 +110,10 @@ fn jacobians_over_the_speed_states_match_finite_differences() {
             for i in 0..ns {
                 let fd = (fp[i] - fm[i]) / (2.0 * h);
                 let e = jn[i * nt + k];
-                assert!((fd - e).abs() <= 1e-5 * (1.0 + e.abs()), "∂f{i}/∂n{k}: {e} vs {fd}");
+                assert!(
+                    (fd - e).abs() <= 1e-5 * (1.0 + e.abs()),
+                    "∂f{i}/∂n{k}: {e} vs {fd}"
+                );
             }
         }
         // The speed block by hand: ∂ṅ/∂n = −1/T_m I, ∂ṅ/∂n_cmd = 1/T_m I, and the

@@ -352,7 +352,10 @@ impl Model {
             .iter()
             .map(|d| d.position_name().to_string())
             .chain(self.dofs.iter().map(|d| d.velocity_name().to_string()))
-            .chain(self.lagged_thrusters().map(|k| speed_state_name(&self.thrusters[k].name)))
+            .chain(
+                self.lagged_thrusters()
+                    .map(|k| speed_state_name(&self.thrusters[k].name)),
+            )
             .collect()
     }
 

@@ -18,7 +18,10 @@ fn root(p: &str) -> PathBuf {
 /// shipped 0.1 s, which is compiled in).
 fn lagged(tm: f64) -> Box<dyn VehicleModel> {
     let text = std::fs::read_to_string(root("specs/testbed_auv_lag.toml")).unwrap();
-    let text = text.replace("motor_time_constant = 0.1", &format!("motor_time_constant = {tm}"));
+    let text = text.replace(
+        "motor_time_constant = 0.1",
+        &format!("motor_time_constant = {tm}"),
+    );
     let model = model_spec::parse_str(&text, &root("specs/testbed_auv_lag.toml")).unwrap();
     verify::backend::model_on(&model, None).unwrap()
 }
@@ -36,7 +39,11 @@ fn scenario(name: &str, duration: f64) -> Scenario {
 fn analysis(model: &dyn VehicleModel, sc: &Scenario, controller: &str) -> Analysis {
     let setup = verify::sim::Setup::new(model, sc).unwrap();
     let op = OperatingPoint::at_start(&setup);
-    let c = sc.controllers.iter().find(|c| c.name == controller).unwrap();
+    let c = sc
+        .controllers
+        .iter()
+        .find(|c| c.name == controller)
+        .unwrap();
     let cl = ClosedLoop::new(model, model, sc, c, op).unwrap();
     analyse(&cl, &Criteria::default()).unwrap()
 }
@@ -73,7 +80,10 @@ fn linearized_actuator_poles_are_minus_one_over_tm() {
                 .fold(f64::INFINITY, f64::min);
             assert!(best <= 1e-9 * want.abs(), "{c} T_m = {tm}: {act:?}");
             for m in &act {
-                assert!((m.1 - want).abs() <= 0.25 * want.abs() && m.1 < 0.0, "{m:?}");
+                assert!(
+                    (m.1 - want).abs() <= 0.25 * want.abs() && m.1 < 0.0,
+                    "{m:?}"
+                );
             }
             // The trim speeds are the state speeds at the trim.
             for k in 0..3 {
@@ -148,7 +158,10 @@ fn check(text: &str) -> (Option<i32>, String) {
         .arg(&f)
         .output()
         .unwrap();
-    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -160,7 +173,11 @@ fn malformed_motor_time_constant_exits_2_with_its_line() {
         .unwrap()
         + 1;
     for bad in ["-0.1", "0.0", "nan", "\"fast\""] {
-        let t = text.replacen("motor_time_constant = 0.1", &format!("motor_time_constant = {bad}"), 1);
+        let t = text.replacen(
+            "motor_time_constant = 0.1",
+            &format!("motor_time_constant = {bad}"),
+            1,
+        );
         let (code, err) = check(&t);
         assert_eq!(code, Some(2), "{bad}: {err}");
         assert!(err.contains(&format!(":{line}:")), "{bad}: {err}");

@@ -392,13 +392,17 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
     // Only a model with a motor lag has (and overrides) the motor time constants, so the
     // code of models without one is unchanged.
     let motor = if sys.model.lagged_thrusters().next().is_some() {
-        let tms = sys.model.thrusters.iter().map(|t| match t.motor_time_constant {
-            Some(v) => {
-                let v = f64_lit(v);
-                quote! { Some(#v) }
-            }
-            None => quote! { None },
-        });
+        let tms = sys
+            .model
+            .thrusters
+            .iter()
+            .map(|t| match t.motor_time_constant {
+                Some(v) => {
+                    let v = f64_lit(v);
+                    quote! { Some(#v) }
+                }
+                None => quote! { None },
+            });
         items.push(quote! {
             /// Motor time constant T_m of each thruster, s (`None`: no lag): ṅ = (n_cmd − n)/T_m.
             pub const MOTOR_TIME_CONSTANT: [Option<f64>; #nt] = [#(#tms),*];

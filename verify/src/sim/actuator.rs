@@ -49,12 +49,7 @@ pub fn speed_states(model: &dyn VehicleModel) -> Vec<Option<usize>> {
 
 /// The shaft speeds at plant state `x` under the commands `commanded` (nt, rev/s): the state
 /// speed of a lagged thruster, the command otherwise.
-pub fn shaft_speeds(
-    speed_state: &[Option<usize>],
-    x: &[f64],
-    commanded: &[f64],
-    out: &mut [f64],
-) {
+pub fn shaft_speeds(speed_state: &[Option<usize>], x: &[f64], commanded: &[f64], out: &mut [f64]) {
     for (k, o) in out.iter_mut().enumerate() {
         *o = match speed_state[k] {
             Some(i) => x[i],
