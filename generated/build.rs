@@ -9,6 +9,7 @@ fn main() {
         .spec(format!("{specs}/bluerov2_heavy.toml"))
         .spec(format!("{specs}/testbed_auv_limited.toml"))
         .spec(format!("{specs}/bluerov2_heavy_t200.toml"))
+        .spec(format!("{specs}/testbed_auv_lag.toml"))
         .registry()
         .compile();
     if let Err(e) = result {

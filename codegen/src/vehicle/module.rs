@@ -18,11 +18,29 @@ fn docs(sys: &VehicleSystem) -> DocContext {
     let dofs: Vec<String> = m.dofs.iter().map(|d| d.name().to_string()).collect();
     let thr: Vec<String> = m.thrusters.iter().map(|t| t.name.clone()).collect();
     DocContext {
-        io: format!(
-            "Inputs: `x` = [{}] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame)",
-            list(&states)
-        ),
-        n_in: format!("`n` = [{}] propeller speeds, rev/s", list(&thr)),
+        io: if m.lagged_thrusters().next().is_none() {
+            format!(
+                "Inputs: `x` = [{}] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame)",
+                list(&states)
+            )
+        } else {
+            format!(
+                "Inputs: `x` = [{}] (m, rad, m/s, rad/s; positions inertial NED, velocities body \
+                 frame; the propeller speed states in rev/s)",
+                list(&states)
+            )
+        },
+        n_in: {
+            let lag = super::motor::describe(m);
+            if lag.is_empty() {
+                format!("`n` = [{}] propeller speeds, rev/s", list(&thr))
+            } else {
+                format!(
+                    "`n` = [{}] commanded propeller speeds, rev/s. {lag}",
+                    list(&thr)
+                )
+            }
+        },
         tau_in: format!(
             "`tau` = [{}] generalized force, N and N·m, body frame",
             list(&dofs)
@@ -370,7 +388,38 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
         }
     };
     items.push(params_access);
-    let methods: Vec<TokenStream> = FUNCTIONS.iter().map(|f| plant_method(f, nd, nt)).collect();
+    let ns = sys.n_states();
+    // Only a model with a motor lag has (and overrides) the motor time constants, so the
+    // code of models without one is unchanged.
+    let motor = if sys.model.lagged_thrusters().next().is_some() {
+        let tms = sys
+            .model
+            .thrusters
+            .iter()
+            .map(|t| match t.motor_time_constant {
+                Some(v) => {
+                    let v = f64_lit(v);
+                    quote! { Some(#v) }
+                }
+                None => quote! { None },
+            });
+        items.push(quote! {
+            /// Motor time constant T_m of each thruster, s (`None`: no lag): ṅ = (n_cmd − n)/T_m.
+            pub const MOTOR_TIME_CONSTANT: [Option<f64>; #nt] = [#(#tms),*];
+        });
+        quote! {
+            /// [`MOTOR_TIME_CONSTANT`]`[k]`.
+            fn motor_time_constant(&self, k: usize) -> Option<f64> {
+                match MOTOR_TIME_CONSTANT.get(k) { Some(v) => *v, None => None }
+            }
+        }
+    } else {
+        quote!()
+    };
+    let methods: Vec<TokenStream> = FUNCTIONS
+        .iter()
+        .map(|f| plant_method(f, nd, ns, nt))
+        .collect();
     items.push(quote! {
         impl ::fathom_plant::Plant for Model {
             /// [`VEHICLE_NAME`].
@@ -410,6 +459,7 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
             fn max_speed(&self, k: usize) -> Option<f64> {
                 match MAX_SPEED.get(k) { Some(v) => *v, None => None }
             }
+            #motor
             #(#methods)*
         }
     });
@@ -418,7 +468,7 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
 
 /// One `Plant` method of the emitted impl: check the slice lengths, call the array-typed
 /// function, copy its outputs (NaN everywhere when a slice has the wrong length).
-fn plant_method(f: &GeneratedFn, nd: usize, nt: usize) -> TokenStream {
+fn plant_method(f: &GeneratedFn, nd: usize, ns: usize, nt: usize) -> TokenStream {
     let name = format_ident!("{}", f.name);
     if f.kind == Kind::PerThruster {
         let (ret, _) = scalar_return(f);
@@ -444,7 +494,7 @@ fn plant_method(f: &GeneratedFn, nd: usize, nt: usize) -> TokenStream {
         .inputs
         .iter()
         .map(|i| {
-            let n = Literal::usize_unsuffixed(i.dim().map_or(1, |d| d.size(nd, nt)));
+            let n = Literal::usize_unsuffixed(i.dim().map_or(1, |d| d.size(nd, ns, nt)));
             let a = format_ident!("{}", i.name());
             quote!(::fathom_plant::adapt::array::<#n>(#a))
         })
