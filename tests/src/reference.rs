@@ -1,6 +1,6 @@
 //! An independent hand implementation of the paper's testbed AUV in 3 DOF (surge, heave,
 //! pitch), written straight from the paper (Gurung et al., Eq. 1–13, Table II) with the
-//! corrections listed in `docs/guide/model.md`. It implements [`verify::model::VehicleModel`] so that the
+//! corrections listed in `docs/guide/model.md`. It implements [`verify::VehicleModel`] so that the
 //! simulator and controllers can be tested before (and against) the generated code: it is
 //! the oracle the compiled model and the interpreter are compared with.
 //!
@@ -30,7 +30,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use model_spec::Dof;
-use verify::model::VehicleModel;
+use verify::VehicleModel;
 
 /// Table II of the paper (SI, SNAME signs) plus the thruster geometry.
 #[derive(Clone, Debug, PartialEq)]
@@ -413,8 +413,8 @@ impl VehicleModel for ReferenceTestbed {
     fn param(&self, _i: usize) -> f64 {
         f64::NAN
     }
-    fn set_param(&mut self, _i: usize, _v: f64) -> Result<(), verify::model::PlantError> {
-        Err(verify::model::PlantError::UnknownParameter)
+    fn set_param(&mut self, _i: usize, _v: f64) -> Result<(), verify::PlantError> {
+        Err(verify::PlantError::UnknownParameter)
     }
     fn xdot(&self, x: &[f64], n: &[f64], out: &mut [f64]) {
         let tau = self.tau_of(x, n);

@@ -9,8 +9,8 @@ use verify::allocation::{
     limits_for_model, model_limits, thrust_limits, Allocator, InverseAllocator, QpSettings,
     Saturation,
 };
-use verify::backend::{load_model, Backend};
-use verify::inversion::invert_thrust;
+use verify::invert_thrust;
+use verify::{load_model, Backend};
 
 fn specs() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs")

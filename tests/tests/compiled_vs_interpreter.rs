@@ -3,8 +3,8 @@
 
 use codegen::interp::Interpreter;
 use std::path::PathBuf;
-use verify::backend::compiled_for;
-use verify::model::{PlantExt, VehicleModel};
+use verify::compiled_for;
+use verify::{PlantExt, VehicleModel};
 
 fn spec(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

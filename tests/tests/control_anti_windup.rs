@@ -4,17 +4,17 @@
 
 use std::path::{Path, PathBuf};
 use verify::control::{AntiWindup, UdeConfig};
-use verify::model::VehicleModel;
 use verify::scenario::{parse_str, Scenario};
 use verify::sim::SimLog;
 use verify::stability::{ClosedLoop, OperatingPoint};
+use verify::VehicleModel;
 
 fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
 }
 
 fn model(spec: &str) -> Box<dyn VehicleModel> {
-    verify::backend::load_model(&root(spec), None).expect("spec loads")
+    verify::load_model(&root(spec), None).expect("spec loads")
 }
 
 /// `file` with `anti_windup = <aw>` added to (or, with `None`, left off) every α-UDE table.

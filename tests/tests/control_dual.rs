@@ -5,9 +5,9 @@ use fathom_tests::reference::ReferenceTestbed;
 use verify::control::{
     AccelRealization, AlphaUde, FeedbackLinearization, LawInput, ModelTerms, Structure,
 };
-use verify::model::VehicleModel;
-use verify::scalar::{Dual, Scalar};
 use verify::scenario::Uncontrolled;
+use verify::VehicleModel;
+use verify::{Dual, Scalar};
 
 const N: usize = 8; // seeds: η (3), η̇ (3), ξ (2)
 

@@ -1,8 +1,8 @@
 //! Thrust inversion round trip on the reference propeller.
 
 use fathom_tests::reference::ReferenceTestbed;
-use verify::inversion::{invert_thrust, InversionError, THRUST_TOL};
-use verify::model::VehicleModel;
+use verify::VehicleModel;
+use verify::{invert_thrust, InversionError, THRUST_TOL};
 
 #[test]
 fn round_trips_over_the_four_quadrants() {

@@ -5,9 +5,9 @@
 use codegen::interp::Interpreter;
 use fathom_plant::{Plant, PlantError};
 use std::path::PathBuf;
-use verify::backend::{compiled_for, resolve, Backend};
-use verify::model::PlantExt;
-use verify::stability::params::perturbed_plant;
+use verify::stability::perturbed_plant;
+use verify::PlantExt;
+use verify::{compiled_for, resolve_backend, Backend};
 
 fn spec(name: &str) -> model_spec::Model {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -183,9 +183,9 @@ fn registry_finds_every_compiled_spec_and_prefers_runtime_parameters() {
         let mut p = generated::compiled(&fp).unwrap();
         // The runtime-parameter module (the testbed is also compiled baked).
         assert_eq!(p.set_param(0, p.param(0)), Ok(()));
-        let (_, backend) = resolve(&model, None).unwrap();
+        let (_, backend) = resolve_backend(&model, None).unwrap();
         assert_eq!(backend, Backend::Compiled);
-        let (_, backend) = resolve(&model, Some(Backend::Interpreter)).unwrap();
+        let (_, backend) = resolve_backend(&model, Some(Backend::Interpreter)).unwrap();
         assert_eq!(backend, Backend::Interpreter);
     }
     assert!(generated::compiled("0000000000000000").is_none());

@@ -3,8 +3,8 @@
 
 use fathom_tests::reference::ReferenceTestbed;
 use std::path::Path;
-use verify::backend::{load_model, Backend};
 use verify::metrics;
+use verify::{load_model, Backend};
 
 #[test]
 fn compiled_and_interpreted_paper_runs_match_the_reference() {

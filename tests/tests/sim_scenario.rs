@@ -157,7 +157,7 @@ fn negative_gains_are_accepted() {
 #[test]
 fn model_dependent_names_are_checked_with_positions() {
     use fathom_tests::reference::ReferenceTestbed;
-    use verify::model::PlantExt;
+    use verify::PlantExt;
     let m = ReferenceTestbed::paper();
     let text = format!("{BASE}[disturbance.sway]\nconstant = 1.0\n{CTRL}");
     let s = parse_str(&text, Path::new("m.toml")).unwrap();

@@ -2,30 +2,32 @@
 //! `fathom check` with "Formatting argument out of range") and a FIFO spec path (which
 //! blocked forever) are bad input, exit 2; `fathom schema spec -o FILE` writes the schema.
 
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use verify::cli::check::CheckArgs;
-use verify::cli::schema::{SchemaArgs, SchemaFormat};
-use verify::cli::{finish, Verbosity};
 
-/// `fathom check` as the binary runs it: the report rendered, the exit code returned.
-fn check(a: CheckArgs) -> ExitCode {
-    finish(
-        verify::cli::check::run(a),
-        Verbosity::Quiet,
-        std::time::Instant::now(),
-    )
-    .into()
+/// `fathom --quiet check SPEC [--json]` as the binary runs it (through the library's one
+/// entry point): the report rendered, the exit code returned.
+fn check(spec: &Path, json: bool) -> ExitCode {
+    let mut args: Vec<OsString> = vec!["fathom".into(), "--quiet".into(), "check".into()];
+    args.push(spec.into());
+    if json {
+        args.push("--json".into());
+    }
+    verify::fathom(args).into()
 }
 
-/// `fathom schema` likewise.
-fn schema(a: SchemaArgs) -> ExitCode {
-    finish(
-        verify::cli::schema::run(a),
-        Verbosity::Quiet,
-        std::time::Instant::now(),
-    )
-    .into()
+/// `fathom --quiet schema spec -o OUT` likewise.
+fn schema_spec(out: &Path) -> ExitCode {
+    let args: Vec<OsString> = vec![
+        "fathom".into(),
+        "--quiet".into(),
+        "schema".into(),
+        "spec".into(),
+        "-o".into(),
+        out.into(),
+    ];
+    verify::fathom(args).into()
 }
 
 fn scratch(tag: &str) -> PathBuf {
@@ -59,15 +61,12 @@ fn long_thruster_name_is_bad_input_not_a_panic() {
     );
     assert_ne!(text, testbed());
     std::fs::write(&spec, text).unwrap();
-    let code = check(CheckArgs {
-        spec: spec.clone(),
-        json: false,
-    });
+    let code = check(&spec, false);
     assert!(same(code, ExitCode::from(2)), "{code:?}");
     // At the limit the report is printed (exit 0).
     let text = testbed().replacen("name = \"p\"", &format!("name = \"{}\"", "p".repeat(64)), 1);
     std::fs::write(&spec, text).unwrap();
-    let code = check(CheckArgs { spec, json: false });
+    let code = check(&spec, false);
     assert!(same(code, ExitCode::SUCCESS), "{code:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -78,16 +77,10 @@ fn fifo_spec_is_bad_input_not_a_hang() {
     let fifo = dir.join("spec.toml");
     let made = std::process::Command::new("mkfifo").arg(&fifo).status();
     if made.map(|s| s.success()).unwrap_or(false) {
-        let code = check(CheckArgs {
-            spec: fifo,
-            json: true,
-        });
+        let code = check(&fifo, true);
         assert!(same(code, ExitCode::from(2)), "{code:?}");
     }
-    let code = check(CheckArgs {
-        spec: PathBuf::from("/dev/zero"),
-        json: true,
-    });
+    let code = check(Path::new("/dev/zero"), true);
     assert!(same(code, ExitCode::from(2)), "{code:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -96,10 +89,7 @@ fn fifo_spec_is_bad_input_not_a_hang() {
 fn schema_subcommand_writes_the_file() {
     let dir = scratch("schema");
     let out = dir.join("spec.schema.json");
-    let code = schema(SchemaArgs {
-        format: SchemaFormat::Spec,
-        out: Some(out.clone()),
-    });
+    let code = schema_spec(&out);
     assert!(same(code, ExitCode::SUCCESS), "{code:?}");
     let written = std::fs::read_to_string(&out).unwrap();
     assert_eq!(written, model_spec::spec_schema_json());
@@ -107,10 +97,7 @@ fn schema_subcommand_writes_the_file() {
     assert_eq!(v["$schema"], "http://json-schema.org/draft-07/schema#");
     assert_eq!(v["title"], "Fathom vehicle spec");
     // An unwritable path is bad input.
-    let code = schema(SchemaArgs {
-        format: SchemaFormat::Spec,
-        out: Some(dir.join("no/such/dir/x.json")),
-    });
+    let code = schema_spec(&dir.join("no/such/dir/x.json"));
     assert!(same(code, ExitCode::from(2)), "{code:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -5,7 +5,6 @@
 //! `cargo run --release -p verify -- schema propeller -o docs/schema/propeller.schema.json`.
 
 use std::path::{Path, PathBuf};
-use verify::cli::schema::SchemaFormat;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -42,15 +41,22 @@ fn tomls(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn committed_schemas_are_what_fathom_schema_prints() {
+    let dir = std::env::temp_dir().join(format!("fathom-spec-schema-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
     for (format, file) in [
-        (SchemaFormat::Spec, "spec.schema.json"),
-        (SchemaFormat::Propeller, "propeller.schema.json"),
+        ("spec", "spec.schema.json"),
+        ("propeller", "propeller.schema.json"),
     ] {
+        let out = dir.join(file);
+        let args = ["fathom", "--quiet", "schema", format, "-o"].map(std::ffi::OsString::from);
+        let exit = verify::fathom(args.into_iter().chain([out.clone().into_os_string()]));
+        assert_eq!(exit, verify::Exit::Ok, "fathom schema {format}");
         assert!(
-            committed(file) == format.schema_json(),
-            "docs/schema/{file} is stale: bless it with `cargo run --release -p verify -- schema {format:?} -o docs/schema/{file}` (lower-case format)"
+            committed(file) == std::fs::read_to_string(&out).unwrap(),
+            "docs/schema/{file} is stale: bless it with `cargo run --release -p verify -- schema {format} -o docs/schema/{file}`"
         );
     }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

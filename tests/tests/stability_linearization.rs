@@ -6,30 +6,40 @@
 
 use fathom_tests::reference::ReferenceTestbed;
 use std::path::{Path, PathBuf};
-use verify::model::VehicleModel;
 use verify::scenario::Scenario;
-use verify::stability::analysis::{analyse, Analysis, Criteria};
-use verify::stability::eigen::{eigenvalues, eigenvalues_faer};
-use verify::stability::operating::parse_overrides;
+use verify::stability::{analyse, Analysis, Criteria};
+use verify::stability::{eigenvalues, eigenvalues_faer};
 use verify::stability::{ClosedLoop, ModeKind, OperatingPoint};
+use verify::VehicleModel;
 
 fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
 }
 
 fn testbed() -> Box<dyn VehicleModel> {
-    verify::backend::load_model(&root("specs/testbed_auv.toml"), None).expect("testbed loads")
+    verify::load_model(&root("specs/testbed_auv.toml"), None).expect("testbed loads")
 }
 
 fn paper() -> Scenario {
     verify::scenario::load(&root("scenarios/paper.toml")).expect("paper.toml parses")
 }
 
+/// The test's literal operating points, `"z=2,theta=0.05"` (the CLI's `--at` syntax; the
+/// CLI's own parser is tested in `verify/src/cli/args.rs`).
+fn overrides(at: &str) -> Vec<(String, f64)> {
+    at.split(',')
+        .filter(|i| !i.is_empty())
+        .map(|i| {
+            let (k, v) = i.split_once('=').expect("name=value");
+            (k.to_string(), v.parse().expect("a number"))
+        })
+        .collect()
+}
+
 fn op(model: &dyn VehicleModel, sc: &Scenario, at: &str) -> OperatingPoint {
     let setup = verify::sim::Setup::new(model, sc).expect("setup");
     let mut op = OperatingPoint::at_start(&setup);
-    op.apply(&setup, &parse_overrides(at).expect("overrides"))
-        .expect("apply");
+    op.apply(&setup, &overrides(at)).expect("apply");
     op
 }
 
@@ -455,7 +465,7 @@ fn per_stage_one_step_map_is_the_rk4_polynomial_of_a() {
 
 #[test]
 fn bluerov2_six_dof_loop_has_the_designed_poles_and_three_free_integrators() {
-    let model = verify::backend::load_model(&root("specs/bluerov2_heavy.toml"), None).unwrap();
+    let model = verify::load_model(&root("specs/bluerov2_heavy.toml"), None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/stability/bluerov2_hold.toml")).unwrap();
     for name in ["fl", "ude"] {
         let a = analyse_at(model.as_ref(), &sc, name, "");

@@ -3,11 +3,11 @@
 //! give the same perturbed loop; the parameter list and the sampler are as documented.
 
 use std::path::{Path, PathBuf};
-use verify::model::VehicleModel;
-use verify::stability::analysis::{analyse, Criteria};
-use verify::stability::params::{perturbed_plant, sample_parameters, uncertain_parameters};
-use verify::stability::sweep::{monte_carlo, run_cases, worst};
+use verify::stability::{analyse, Criteria};
+use verify::stability::{monte_carlo, run_cases, worst};
+use verify::stability::{perturbed_plant, sample_parameters, uncertain_parameters};
 use verify::stability::{ClosedLoop, OperatingPoint};
+use verify::VehicleModel;
 
 fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
@@ -52,7 +52,7 @@ fn perturbed_parameters_are_the_hydrodynamic_and_restoring_ones() {
 #[test]
 fn zero_uncertainty_equals_nominal() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let model = verify::backend::model_on(&spec, None).unwrap();
+    let model = verify::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
     let cases = monte_carlo(&spec, 0.0, 4, 9);
     assert!(cases.iter().all(|c| !c.params.is_empty()));
@@ -91,7 +91,7 @@ fn zero_uncertainty_equals_nominal() {
 #[test]
 fn compiled_and_interpreted_perturbed_plants_agree() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let nominal = verify::backend::model_on(&spec, None).unwrap();
+    let nominal = verify::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
     let params = uncertain_parameters(&spec);
     let sample = &sample_parameters(&params, 15.0, 1, 5)[0];
@@ -138,7 +138,7 @@ fn compiled_and_interpreted_perturbed_plants_agree() {
 #[test]
 fn monte_carlo_ten_percent_is_stable_and_reports_the_worst_case() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let model = verify::backend::model_on(&spec, None).unwrap();
+    let model = verify::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
     let cases = monte_carlo(&spec, 10.0, 40, 1);
     let res = run_cases(
@@ -178,5 +178,5 @@ fn monte_carlo_ten_percent_is_stable_and_reports_the_worst_case() {
     )
     .unwrap();
     let a = analyse(&cl, &Criteria::default()).unwrap();
-    eprint!("{}", verify::stability::report::to_text(&a, false));
+    eprint!("{}", verify::stability::to_text(&a, false));
 }

@@ -9,7 +9,7 @@ use codegen::interp::Interpreter;
 use fathom_plant::Plant;
 use model_spec::{parse_str, ErrorKind, Model};
 use std::path::Path;
-use verify::inversion::{invert_thrust, THRUST_TOL};
+use verify::{invert_thrust, THRUST_TOL};
 
 const RHO: f64 = 1025.0;
 

@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
-use verify::backend::{load_model, Backend};
+use verify::{load_model, Backend};
 
 fn paper(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");

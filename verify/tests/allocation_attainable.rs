@@ -1,9 +1,7 @@
 //! Attainable set of the testbed's vertical pair: extents, grid fraction, condition number.
 
-use verify::allocation::attainable::{
-    attainable_fraction, bounding_box, condition_number, dof_extents,
-};
 use verify::allocation::ThrusterRole;
+use verify::allocation::{attainable_fraction, bounding_box, condition_number, dof_extents};
 
 const B: [f64; 4] = [-1.0, -1.0, 0.585, -0.585];
 const FREE: ThrusterRole = ThrusterRole::Free {

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 use verify::allocation::{limits_for_model, Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
-use verify::backend::load_model;
+use verify::load_model;
 
 fn spec(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -22,8 +22,7 @@ fn speed_of(log: &SimLog, thruster: &str) -> Vec<f64> {
 #[test]
 fn paper_scenario_figures() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let model =
-        verify::backend::load_model(&root.join("specs/testbed_auv.toml"), None).expect("model");
+    let model = verify::load_model(&root.join("specs/testbed_auv.toml"), None).expect("model");
     let scenario = verify::scenario::load(&root.join("scenarios/paper.toml")).expect("scenario");
     let logs = verify::sim::simulate_all(model.as_ref(), &scenario).expect("simulation");
     let runs: Vec<&SimLog> = logs.iter().collect();

@@ -6,7 +6,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use std::path::{Path, PathBuf};
-use verify::allocation::active_set::{identify, ActiveSet, ActiveSetMap, Bound, QpConfig};
+use verify::allocation::{identify, ActiveSet, ActiveSetMap, Bound, QpConfig};
 use verify::allocation::{Allocator, QpSettings, ThrusterRole};
 use verify::stability::{analyse, ClosedLoop, Criteria, OperatingPoint};
 
@@ -184,7 +184,7 @@ fn active_bounds_reduced_map_matches_clarabel() {
 }
 
 fn closed_loop<'a>(
-    model: &'a dyn verify::model::VehicleModel,
+    model: &'a dyn verify::VehicleModel,
     scenario: &verify::scenario::Scenario,
     controller: &str,
 ) -> ClosedLoop<'a> {
@@ -203,8 +203,7 @@ fn closed_loop<'a>(
 /// bias: the trims and the Jacobians differ by O(ε), and not by more.
 #[test]
 fn qp_linearization_equals_inverse_on_testbed() {
-    let model =
-        verify::backend::load_model(&root().join("specs/testbed_auv_limited.toml"), None).unwrap();
+    let model = verify::load_model(&root().join("specs/testbed_auv_limited.toml"), None).unwrap();
     let inv = verify::scenario::load(&root().join("scenarios/paper.toml")).unwrap();
     let qp = verify::scenario::load(&root().join("scenarios/paper_qp.toml")).unwrap();
     for name in ["fl", "alpha_ude"] {
@@ -250,8 +249,7 @@ fn qp_linearization_equals_inverse_on_testbed() {
 /// that tolerance is what the bias model gives (2√ε·BIAS_SAFETY/2 for the double roots).
 #[test]
 fn bluerov2_qp_gives_designed_poles() {
-    let model =
-        verify::backend::load_model(&root().join("specs/bluerov2_heavy.toml"), None).unwrap();
+    let model = verify::load_model(&root().join("specs/bluerov2_heavy.toml"), None).unwrap();
     let sc =
         verify::scenario::load(&root().join("scenarios/stability/bluerov2_qp_hold.toml")).unwrap();
     for name in ["fl", "ude"] {
@@ -262,9 +260,9 @@ fn bluerov2_qp_gives_designed_poles() {
         // ε = 1/(1 + q σ_min²) on the pitch row: σ² = 4 · 0.12² (four thrusters at 0.12 m).
         let predicted = 1.0 / (1.0 + 1e6 * 4.0 * 0.12f64.powi(2));
         assert!((eps / predicted - 1.0).abs() < 1e-3, "{eps} vs {predicted}");
-        let tol = verify::stability::qp::design_tolerance(&cl, 1e-6);
+        let tol = verify::stability::design_tolerance(&cl, 1e-6);
         // The double roots at −1 (k_p = 1, k_d = 2) move by √ε: tolerance 1e-6 + 4·√ε/2.
-        let expect = 1e-6 + verify::stability::qp::BIAS_SAFETY * eps.sqrt() / 2.0;
+        let expect = 1e-6 + verify::stability::BIAS_SAFETY * eps.sqrt() / 2.0;
         assert!((tol / expect - 1.0).abs() < 1e-6, "{tol} vs {expect}");
         let a = analyse(
             &cl,

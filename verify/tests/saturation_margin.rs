@@ -5,10 +5,10 @@
 
 use std::path::{Path, PathBuf};
 use verify::allocation::limits_for_model;
-use verify::model::VehicleModel;
 use verify::sim::SimLog;
-use verify::stability::margin::saturation_margins;
+use verify::stability::saturation_margins;
 use verify::stability::{ClosedLoop, OperatingPoint};
+use verify::VehicleModel;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -104,8 +104,7 @@ const AT_LIMIT: f64 = 5e-3;
 
 #[test]
 fn margins_match_brute_force_simulation() {
-    let model =
-        verify::backend::load_model(&root().join("specs/testbed_auv_limited.toml"), None).unwrap();
+    let model = verify::load_model(&root().join("specs/testbed_auv_limited.toml"), None).unwrap();
     let m = model.as_ref();
     let (d_heave, d_pitch) = (15.0, 2.0);
     let base = parse(&scenario(1.0, d_heave, d_pitch, 5.0, &[0.0; 6]));

@@ -76,7 +76,7 @@ fn the_limit_itself_is_accepted() {
 
 #[test]
 fn a_scenario_built_in_code_is_checked_by_the_setup() {
-    let model = verify::backend::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
+    let model = verify::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
     let mut sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
     sc.duration = 1e12;
     let e = verify::sim::Setup::new(model.as_ref(), &sc)

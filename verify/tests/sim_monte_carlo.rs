@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use verify::sim::monte_carlo::{
+use verify::sim::{
     merge, run_study, sample_factors, sample_seed, study_key, Outcome, Shard, Study,
 };
 
@@ -35,7 +35,7 @@ fn short_paper_scenario() -> PathBuf {
 fn study(n: usize, pct: f64, seed: u64, shard: Shard) -> Study {
     let model = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
     let scenario = verify::scenario::load(&short_paper_scenario()).unwrap();
-    let (nominal, _) = verify::backend::resolve(&model, None).unwrap();
+    let (nominal, _) = verify::resolve_backend(&model, None).unwrap();
     let key = study_key(&model, &scenario, n, pct, seed);
     run_study(
         &model,
@@ -59,15 +59,16 @@ fn values(s: &Study, sample: usize, controller: usize) -> Vec<f64> {
 #[test]
 fn zero_uncertainty_samples_are_the_nominal_run() {
     let s = study(3, 0.0, 7, Shard::ALL);
-    let model = verify::backend::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
+    let model = verify::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
     let scenario = verify::scenario::load(&short_paper_scenario()).unwrap();
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
     let energy = verify::metrics::EnergySource::of(&spec);
-    let runs = verify::cli::simulate::run_all(model.as_ref(), &scenario, &energy).unwrap();
-    for (c, r) in runs.iter().enumerate() {
-        let mut nominal: Vec<f64> = r.metrics.tracking.iter().map(|t| t.1).collect();
-        nominal.push(r.metrics.j_e);
-        nominal.push(r.metrics.e_total_kws);
+    let logs = verify::sim::simulate_all(model.as_ref(), &scenario).unwrap();
+    for (c, log) in logs.iter().enumerate() {
+        let m = verify::metrics::compute_with(log, &energy);
+        let mut nominal: Vec<f64> = m.tracking.iter().map(|t| t.1).collect();
+        nominal.push(m.j_e);
+        nominal.push(m.e_total_kws);
         for i in 0..3 {
             assert_eq!(values(&s, i, c), nominal, "controller {c}, sample {i}");
         }
@@ -117,7 +118,7 @@ fn merged_shards_equal_the_unsharded_study_bit_for_bit() {
 fn samples_are_their_seeds_perturbation() {
     let s = study(4, 10.0, 11, Shard::ALL);
     let model = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let params = verify::stability::params::uncertain_parameters(&model);
+    let params = verify::stability::uncertain_parameters(&model);
     for (i, rec) in s.samples.iter().enumerate() {
         assert_eq!(rec.index, i);
         assert_eq!(rec.seed, sample_seed(11, i));
@@ -270,7 +271,7 @@ fn saturated_samples_are_counted() {
     // time the nominal simulation logs.
     let model = model_spec::load(&root("specs/bluerov2_heavy.toml")).unwrap();
     let scenario = verify::scenario::load(&root("scenarios/stability/bluerov2_hold.toml")).unwrap();
-    let (nominal, _) = verify::backend::resolve(&model, None).unwrap();
+    let (nominal, _) = verify::resolve_backend(&model, None).unwrap();
     let key = study_key(&model, &scenario, 2, 0.0, 1);
     let s = run_study(
         &model,

@@ -12,7 +12,7 @@ fn root(p: &str) -> PathBuf {
 
 #[test]
 fn bluerov2_hold_completes_with_saturated_time_per_thruster() {
-    let model = verify::backend::load_model(&root("specs/bluerov2_heavy.toml"), None).unwrap();
+    let model = verify::load_model(&root("specs/bluerov2_heavy.toml"), None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/stability/bluerov2_hold.toml")).unwrap();
     let mut any = false;
     for c in &sc.controllers {

@@ -5,11 +5,10 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use verify::stability::analysis::Criteria;
-use verify::stability::eigen::eigenvalues_faer;
-use verify::stability::judged;
-use verify::stability::params::perturbed_plant;
-use verify::stability::sweep::monte_carlo;
+use verify::stability::eigenvalues_faer;
+use verify::stability::monte_carlo;
+use verify::stability::perturbed_plant;
+use verify::stability::Criteria;
 use verify::stability::{ClosedLoop, OperatingPoint};
 
 fn root(p: &str) -> PathBuf {
@@ -108,7 +107,7 @@ fn readme_monte_carlo_judges_the_surge_pole() {
     let label = fl["worst_case"].as_str().unwrap();
     let k: usize = label.strip_prefix("sample ").unwrap().parse().unwrap();
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let nominal = verify::backend::model_on(&spec, None).unwrap();
+    let nominal = verify::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
     let cases = monte_carlo(&spec, 10.0, 200, 1);
     let plant = perturbed_plant(&spec, true, &cases[k].params).unwrap();
@@ -144,7 +143,7 @@ fn readme_monte_carlo_judges_the_surge_pole() {
 #[test]
 fn free_integrator_is_proven_from_the_jacobian() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let model = verify::backend::model_on(&spec, None).unwrap();
+    let model = verify::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
     let setup = verify::sim::Setup::new(model.as_ref(), &sc).unwrap();
     for c in &sc.controllers {
@@ -157,7 +156,7 @@ fn free_integrator_is_proven_from_the_jacobian() {
         )
         .unwrap();
         let a = verify::stability::analyse(&cl, &Criteria::default()).unwrap();
-        let free = judged::free_integrators(&a.a, &[0, 1, 2]);
+        let free = verify::stability::free_integrators(&a.a, &[0, 1, 2]);
         assert_eq!(free, vec![0], "only x (index 0) is free");
         let mut full = eigenvalues_faer(&a.a).unwrap();
         full.sort_by(|p, q| p.0.total_cmp(&q.0));
@@ -276,7 +275,7 @@ fn trims_at_the_inversion_floor_converge() {
         .max(2.0 / 2.6);
     let want = 1e-10 + 2e-9 * floor;
     let spec = model_spec::load(&root("tests/data/mini_hover.toml")).unwrap();
-    let model = verify::backend::model_on(&spec, None).unwrap();
+    let model = verify::model_on(&spec, None).unwrap();
     let sc = verify::scenario::load(&root("examples/getting-started/hold.toml")).unwrap();
     let setup = verify::sim::Setup::new(model.as_ref(), &sc).unwrap();
     let cl = ClosedLoop::new(

@@ -8,10 +8,10 @@
 //!   (the paper's Eq. 8 inverted for the testbed's vertical pair), clipped to the limits.
 //! - [`thrust_limits`] / [`limits_for_model`]: T_min(V_a), T_max(V_a) of a speed-limited
 //!   thruster at its current axial inflow.
-//! - [`attainable`]: per-DOF extents, the attainable fraction of a box and the condition
-//!   number of B (used by `fathom allocate --attainable`); [`attainable::AttainableSet`]
+//! - [`dof_extents`], [`attainable_fraction`], [`condition_number`]: per-DOF extents, the attainable fraction of a box and the condition
+//!   number of B (used by `fathom allocate --attainable`); [`AttainableSet`]
 //!   gathers them.
-//! - [`active_set`]: the QP's solution map for a fixed active set (linear in τ_d, generic
+//! - [`ActiveSetMap`]: the QP's solution map for a fixed active set (linear in τ_d, generic
 //!   over the scalar): what the closed-loop linearization differentiates.
 //! - [`Problem`]: one allocation's inputs on a model (inflows, fixed-speed thrusters, limits);
 //!   [`Requirement`] / [`check_requirements`]: per-DOF attainability requirements as data.
@@ -19,8 +19,8 @@
 //! Both allocators return the same [`Allocation`] and take the same per-solve inputs, so a
 //! simulator can switch between them (`allocation = "qp" | "inverse"`).
 
-pub mod active_set;
-pub mod attainable;
+pub(crate) mod active_set;
+pub(crate) mod attainable;
 mod common;
 mod inverse;
 mod limits;
@@ -28,7 +28,11 @@ mod problem;
 mod qp;
 mod requirements;
 
-pub use active_set::{ActiveSet, ActiveSetMap, Bound, QpConfig};
+pub use active_set::{identify, ActiveSet, ActiveSetMap, Bound, Identified, QpConfig};
+pub use attainable::{
+    attainable_fraction, bounding_box, condition_number, dof_extents, AttainableSet, Extent,
+    Fraction,
+};
 pub use common::{AllocError, AllocStatus, Allocation, Saturation, ThrusterRole};
 pub use inverse::InverseAllocator;
 pub use limits::{limits_for_model, model_limits, thrust_limits, LIMIT_SAMPLES};

@@ -15,6 +15,7 @@
 pub mod allocate;
 pub mod args;
 pub mod check;
+mod command;
 pub mod eval;
 pub mod generate;
 pub mod merge;
@@ -25,13 +26,10 @@ pub mod simulate;
 pub mod stability;
 mod stability_extra;
 
+pub use command::fathom;
+
 use crate::verdict::{Exit, Verdict};
 use std::io::Write;
-
-/// Exit code for a failed verification verdict.
-pub const EXIT_FAIL: u8 = 1;
-/// Exit code for bad input.
-pub const EXIT_BAD_INPUT: u8 = 2;
 
 /// How much a command prints (the global `--quiet` / `--verbose` flags).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

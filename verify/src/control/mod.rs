@@ -1,6 +1,6 @@
-//! Controllers behind one extension point: feedback linearization (FL, Eq. 15–16, [`fl`])
-//! and the α-filter UDE (Eq. 18–24, [`ude`]), both on top of the exact partial feedback
-//! linearization of [`pfl`].
+//! Controllers behind one extension point: feedback linearization (FL, Eq. 15–16, [`FeedbackLinearization`])
+//! and the α-filter UDE (Eq. 18–24, [`AlphaUde`]), both on top of the exact partial feedback
+//! linearization ([`Structure`], [`ModelTerms`]).
 //!
 //! A controller is one file with: its typed scenario configuration ([`ControllerConfig`]) and
 //! the `parse` function that reads it from its own `[[controller]]` table (located errors,
@@ -11,7 +11,7 @@
 //! the linearization hold (`Box<dyn Controller>`), which adds only the scalar dispatch; they
 //! call the law through [`LawScalar::evaluate`], which picks the instantiation for their scalar
 //! (`f64`, or the dual widths 0/8/16/32/64 of the linearization). Adding a controller is one
-//! new file plus one line in [`registry::CONTROLLERS`]. Nothing allocates per call.
+//! new file plus one line in [`CONTROLLERS`]. Nothing allocates per call.
 //!
 //! A controller sees: positions η and inertial velocities η̇ = J(η)ν, the reference sample
 //! (η_d, η̇_d, η̈_d), the model terms M_θ, Λ and the fixed-speed thrusters' force τ_fix, and —
@@ -20,11 +20,11 @@
 //! τ_C of the generalized force, the derivative of its continuous states and the disturbance
 //! estimate.
 
-pub mod fl;
-pub mod gains;
-pub mod pfl;
-pub mod registry;
-pub mod ude;
+pub(crate) mod fl;
+pub(crate) mod gains;
+pub(crate) mod pfl;
+pub(crate) mod registry;
+pub(crate) mod ude;
 
 pub use fl::{FeedbackLinearization, FlConfig};
 pub use gains::Gains;
@@ -58,7 +58,7 @@ pub struct LawInput<'a, S> {
 pub struct LawOutput<S> {
     /// Commanded generalized force on the controlled rows (nC, scenario order).
     pub tau_c: [S; MAX_DOF],
-    /// Force the thrusters will produce on every row (nd), see [`pfl::Realized`].
+    /// Force the thrusters will produce on every row (nd), τ = B T of the realised acceleration.
     pub tau_total: [S; MAX_DOF],
     /// Imposed acceleration a (nd).
     pub a: [S; MAX_DOF],
@@ -108,7 +108,7 @@ impl<T: std::any::Any> AsAny for T {
 }
 
 /// A controller's typed scenario configuration, produced by its `parse` function (its
-/// [`registry`] line) from its `[[controller]]` table.
+/// [`CONTROLLERS`] line) from its `[[controller]]` table.
 pub trait ControllerConfig: AsAny + Send + Sync + std::fmt::Debug {
     /// The controller, labelled `name`, on a model's PFL structure.
     fn build(&self, name: &str, structure: Structure) -> Box<dyn Controller>;

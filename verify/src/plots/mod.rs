@@ -4,12 +4,12 @@
 //!
 //! Every drawing is rendered in memory and written in one piece; plotters' failures and I/O
 //! errors come back as [`PlotError`], never as panics. Non-finite samples are skipped and
-//! long series decimated (min/max envelope, ≤ [`data::MAX_POINTS_PER_LINE`] points a line).
+//! long series decimated (min/max envelope, ≤ `MAX_POINTS_PER_LINE` = 2000 points a line).
 
-pub mod data;
+pub(crate) mod data;
 mod error;
 mod histogram;
-pub mod panel;
+pub(crate) mod panel;
 mod paper;
 mod poles;
 mod render;

@@ -62,7 +62,7 @@
 //! ```
 //!
 //! Reference values are SI (m, rad). A controlled DOF without a reference tracks 0.
-//! Derivatives of the reference are analytic (see [`signal::Reference`]): steps' impulses
+//! Derivatives of the reference are analytic (see [`Reference`]): steps' impulses
 //! are ignored.
 //!
 //! Invalid scenarios are refused with a [`ScenarioError`] naming file, line, column, field
@@ -72,9 +72,9 @@
 //! Names that are valid in general but not modelled by a particular vehicle are refused by
 //! [`Scenario::check_model`], still with their position.
 
-pub mod error;
+pub(crate) mod error;
 mod parse;
-pub mod signal;
+pub(crate) mod signal;
 mod table;
 
 pub use error::{Pos, ScenarioError};

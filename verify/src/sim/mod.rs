@@ -1,14 +1,19 @@
 //! Closed-loop simulation: fixed-step RK4 over any [`crate::model::VehicleModel`], one run per
-//! controller of a [`Scenario`] (see [`run`] for the timing conventions).
+//! controller of a [`Scenario`] (the timing: [`crate::scenario::Evaluation`]; under zero-order hold the controller runs once per step and the propeller speeds are held over it).
 
-pub mod log;
-pub mod monte_carlo;
+pub(crate) mod log;
+pub(crate) mod monte_carlo;
 pub mod rk4;
-pub mod run;
-pub mod setup;
-pub mod step;
+pub(crate) mod run;
+pub(crate) mod setup;
+pub(crate) mod step;
 
-pub use log::SimLog;
+pub use log::{Saturation, SimLog};
+pub use monte_carlo::{
+    merge, metric_names, run_study, sample_factors, sample_plant, sample_seed, study_key,
+    summarize, ControllerSummary, Outcome, SampleRecord, Shard, Stats, Study, StudyKey, Worst,
+    MAX_SAMPLES,
+};
 pub use setup::Setup;
 
 use crate::control::ControlError;

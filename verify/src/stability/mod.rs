@@ -7,8 +7,8 @@
 //!
 //! controller (the generic law of [`crate::control`]) → τ_C → inverse allocation
 //! T_free = B[C,free]⁻¹ (τ_C − τ_fix,C) (or the QP's map for its active set at the trim,
-//! [`qp`]) → thrust inversion n_k = n(T_k, V_a,k(x)) → plant ẋ = f(x, n) + [0; M⁻¹ d₀].
-//! [`margin`]: the saturation margins at the trim.
+//! `qp.rs`) → thrust inversion n_k = n(T_k, V_a,k(x)) → plant ẋ = f(x, n) + [0; M⁻¹ d₀].
+//! [`saturation_margins`]: the saturation margins at the trim.
 //!
 //! Its Jacobian A = ∂F/∂X is exact ([`ClosedLoop::jacobian`]): the plant's generated
 //! Jacobians (`dfdx`, `dfdn`), the model terms the law reads (M_θ, Λ, τ_fix, the acceleration
@@ -17,31 +17,40 @@
 //! thrust inversion ∂n/∂T = 1/(∂T/∂n), ∂n/∂V_a = −(∂T/∂V_a)/(∂T/∂n).
 //!
 //! [`ClosedLoop::trim`] finds the steady motion (Newton), [`analyse`] computes the eigenvalues
-//! (nalgebra's Schur form; [`eigen::eigenvalues_faer`] cross-checks) and matches them to the
-//! designed spectrum ([`spectrum`]: the roots of s² + k_d s + k_p per controlled DOF, Eq. 17/25;
+//! (nalgebra's Schur form; [`eigenvalues_faer`] cross-checks) and matches them to the
+//! designed spectrum ([`DesignedPole`]: the roots of s² + k_d s + k_p per controlled DOF, Eq. 17/25;
 //! −1/τ_d per controlled DOF for the α-UDE, Eq. 26; the uncontrolled surge mode and the free x
 //! integrator). Every eigenvalue is judged except the free integrators proven from A's columns
-//! ([`judged`]); repeated designed roots are matched as clusters ([`cluster`]). [`discrete`] is the sampled loop's one-step map; [`sweep`] the operating-point
-//! grid and the Monte Carlo over plant-parameter uncertainty.
+//! ([`free_integrators`]); repeated designed roots are matched as clusters ([`Cluster`]).
+//! [`DiscreteView`] is the sampled loop's one-step map; [`grid`] the operating-point grid and
+//! [`monte_carlo`] the samples of plant-parameter uncertainty.
 
-pub mod analysis;
-pub mod closed_loop;
-pub mod cluster;
-pub mod discrete;
-pub mod eigen;
-pub mod judged;
-pub mod margin;
-pub mod operating;
-pub mod params;
-pub mod qp;
-pub mod report;
-pub mod spectrum;
-pub mod sweep;
+pub(crate) mod analysis;
+pub(crate) mod closed_loop;
+pub(crate) mod cluster;
+pub(crate) mod discrete;
+pub(crate) mod eigen;
+pub(crate) mod judged;
+pub(crate) mod margin;
+pub(crate) mod operating;
+pub(crate) mod params;
+pub(crate) mod qp;
+pub(crate) mod report;
+pub(crate) mod spectrum;
+pub(crate) mod sweep;
 
-pub use analysis::{analyse, Analysis, Criteria};
+pub use analysis::{analyse, designed_poles, Analysis, Criteria, DiscreteMode, DiscreteView};
 pub use closed_loop::{ClosedLoop, Trim};
+pub use cluster::Cluster;
+pub use eigen::{eigenvalues, eigenvalues_faer};
+pub use judged::free_integrators;
+pub use margin::{saturation_margins, Directed, DofMargin, SaturationMargin};
 pub use operating::OperatingPoint;
-pub use spectrum::{Mode, ModeKind};
+pub use params::{perturbed_plant, sample_parameters, uncertain_parameters, SplitMix64};
+pub use qp::{design_tolerance, QpTrim, BIAS_SAFETY};
+pub use report::{to_json, to_json_all, to_text};
+pub use spectrum::{pd_roots, DesignedPole, Mode, ModeKind};
+pub use sweep::{grid, monte_carlo, run_cases, worst, Case, CaseResult, CaseSummary, Worst};
 
 /// Why a stability analysis could not be carried out (bad input or an undefined
 /// linearization; a failed verdict is not an error).
