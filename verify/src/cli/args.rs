@@ -9,6 +9,8 @@
 //!   entries in order (e.g. the state names for `--x`).
 //! - Overrides ([`assignments`]) are `name=value`; a name given twice is refused; with a list
 //!   of valid names ([`assignments_in`]) an unknown name is refused with that list.
+//! - `--uncertainty PCT` ([`uncertainty`]) is a percentage in [0, 100), for `stability` and
+//!   `simulate` alike.
 //! - Every message starts with the flag (`--x: …`) and echoes at most 24 characters of the
 //!   offending text.
 
@@ -99,6 +101,16 @@ pub fn assignments(flag: &str, s: &str) -> Result<Vec<(String, f64)>, String> {
     Ok(out)
 }
 
+/// Check `--uncertainty PCT`: the ± percentage of a Monte Carlo's uniform parameter factors
+/// 1 + (PCT/100)·u, u ∈ [−1, 1], finite and in [0, 100) (a factor must stay positive).
+pub fn uncertainty(pct: f64) -> Result<f64, String> {
+    if pct.is_finite() && (0.0..100.0).contains(&pct) {
+        Ok(pct)
+    } else {
+        Err("--uncertainty must be in [0, 100) percent".into())
+    }
+}
+
 /// [`assignments`] whose names must be among `valid` (`what` names the kind, e.g.
 /// "thruster"); an unknown name is refused with the valid ones.
 pub fn assignments_in(
@@ -178,6 +190,19 @@ mod tests {
         let e = assignments_in("--fixed", "q=1", "thruster", &valid).unwrap_err();
         assert_eq!(e, "--fixed: no thruster `q` (thrusters: p, vf, va)");
         assert!(assignments_in("--fixed", "p=12.5", "thruster", &valid).is_ok());
+    }
+
+    #[test]
+    fn uncertainty_is_a_percentage_below_100() {
+        for ok in [0.0, 10.0, 99.9] {
+            assert_eq!(uncertainty(ok), Ok(ok));
+        }
+        for bad in [-1e-9, 100.0, 150.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(
+                uncertainty(bad).unwrap_err(),
+                "--uncertainty must be in [0, 100) percent"
+            );
+        }
     }
 
     #[test]

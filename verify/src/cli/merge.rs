@@ -7,7 +7,6 @@
 use super::monte_carlo::{render_text, study_json, write_histograms};
 use super::{CliError, Report};
 use crate::sim::monte_carlo::{merge, Study};
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `fathom merge`.
@@ -79,16 +78,16 @@ pub fn run(args: MergeArgs) -> Result<Report, CliError> {
         }
     };
     let merged = merge(studies)?;
-    let mut text = String::new();
-    if let Some(dir) = &args.out {
-        for p in write_histograms(&merged, dir)? {
-            let _ = writeln!(text, "wrote {}", p.display());
-        }
-    }
+    let written = match &args.out {
+        Some(dir) => write_histograms(&merged, dir)?,
+        None => Vec::new(),
+    };
     let elapsed = t0.elapsed().as_secs_f64();
-    Ok(Report::either(
+    Ok(Report::written(
         args.json,
-        || text + &render_text(&merged),
+        &written,
+        Vec::new(),
+        || render_text(&merged),
         || study_json(&merged, &backend, elapsed),
     ))
 }

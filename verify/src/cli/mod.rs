@@ -114,6 +114,30 @@ impl Report {
         }
     }
 
+    /// [`Report::either`] for a command that wrote files (`--out DIR`): the text starts with
+    /// one `wrote PATH` line per file of `written`, and the `--verbose` details are `info`
+    /// followed by the same lines.
+    pub fn written(
+        json: bool,
+        written: &[std::path::PathBuf],
+        mut info: Vec<String>,
+        text: impl FnOnce() -> String,
+        v: impl FnOnce() -> serde_json::Value,
+    ) -> Self {
+        let wrote: Vec<String> = written
+            .iter()
+            .map(|p| format!("wrote {}", p.display()))
+            .collect();
+        let mut report = Report::either(
+            json,
+            || wrote.iter().map(|w| format!("{w}\n")).collect::<String>() + &text(),
+            v,
+        );
+        info.extend(wrote.iter().cloned());
+        report.info = info;
+        report
+    }
+
     /// Attach a verdict.
     pub fn with_verdict(mut self, v: Verdict) -> Self {
         self.verdict = Some(v);

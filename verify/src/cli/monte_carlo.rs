@@ -25,9 +25,7 @@ fn check_args(args: &SimulateArgs, n: usize) -> Result<(), CliError> {
             "--monte-carlo {n}: the sample count must be in 1..={MAX_SAMPLES}"
         )));
     }
-    if !args.uncertainty.is_finite() || !(0.0..100.0).contains(&args.uncertainty) {
-        return Err("--uncertainty must be in [0, 100) percent".into());
-    }
+    super::args::uncertainty(args.uncertainty)?;
     Ok(())
 }
 
@@ -136,24 +134,21 @@ pub fn run(args: &SimulateArgs) -> Result<Report, CliError> {
     )?;
     bar.finish_and_clear();
     let elapsed = t0.elapsed().as_secs_f64();
-    let mut info = vec![
+    let info = vec![
         format!("backend: {}", backend.as_str()),
         format!("monte carlo: {} samples in {elapsed:.3} s", end - start),
     ];
-    let mut text = String::new();
-    if let Some(dir) = &args.out {
-        for p in write_histograms(&study, dir)? {
-            let _ = writeln!(text, "wrote {}", p.display());
-            info.push(format!("wrote {}", p.display()));
-        }
-    }
-    let mut report = Report::either(
+    let written = match &args.out {
+        Some(dir) => write_histograms(&study, dir)?,
+        None => Vec::new(),
+    };
+    Ok(Report::written(
         args.json,
-        || text + &render_text(&study),
+        &written,
+        info,
+        || render_text(&study),
         || study_json(&study, backend.as_str(), elapsed),
-    );
-    report.info = info;
-    Ok(report)
+    ))
 }
 
 /// The `--json` document of a study: the [`Study`] plus `"backend"` and

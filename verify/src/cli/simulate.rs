@@ -291,20 +291,19 @@ pub fn run(args: SimulateArgs) -> Result<Report, CliError> {
         _ => load_and_run_on(&args.spec, &args.scenario, args.backend)?,
     };
     let backend = backend.as_str();
-    let mut info = vec![
+    let info = vec![
         format!("backend: {backend}"),
         format!("simulation: {:.3} s", t0.elapsed().as_secs_f64()),
     ];
-    let mut text = String::new();
-    if let Some(dir) = &args.out {
-        for p in write_outputs(&runs, dir)? {
-            let _ = writeln!(text, "wrote {}", p.display());
-            info.push(format!("wrote {}", p.display()));
-        }
-    }
-    let mut report = Report::either(
+    let written = match &args.out {
+        Some(dir) => write_outputs(&runs, dir)?,
+        None => Vec::new(),
+    };
+    Ok(Report::written(
         args.json,
-        || text + &render_text(&runs),
+        &written,
+        info,
+        || render_text(&runs),
         || {
             let mut obj: serde_json::Map<String, serde_json::Value> = runs
                 .iter()
@@ -313,7 +312,5 @@ pub fn run(args: SimulateArgs) -> Result<Report, CliError> {
             obj.insert("backend".into(), backend.into());
             serde_json::Value::Object(obj)
         },
-    );
-    report.info = info;
-    Ok(report)
+    ))
 }

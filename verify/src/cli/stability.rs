@@ -169,9 +169,7 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
             "--margin, --margin-uncontrolled and --tol must be finite (and --tol >= 0)".into(),
         );
     }
-    if !args.uncertainty.is_finite() || !(0.0..100.0).contains(&args.uncertainty) {
-        return Err("--uncertainty must be in [0, 100) percent".into());
-    }
+    args::uncertainty(args.uncertainty)?;
     let t0 = std::time::Instant::now();
     let spec_model = model_spec::load(&args.spec).map_err(bad)?;
     let model = crate::backend::model_on(&spec_model, args.backend).map_err(bad)?;

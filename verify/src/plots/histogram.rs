@@ -54,12 +54,6 @@ pub fn histogram(
             figure: format!("histogram `{title}`"),
         });
     };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-    }
     // A degenerate range (every value equal) gets a unit-relative width.
     let (lo, hi) = if hi > lo {
         (lo, hi)

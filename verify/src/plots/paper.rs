@@ -68,10 +68,6 @@ pub fn paper_figures(runs: &[&SimLog], out_dir: &Path) -> Result<Vec<PathBuf>, P
     for run in runs {
         validate(run)?;
     }
-    std::fs::create_dir_all(out_dir).map_err(|source| PlotError::CreateDir {
-        path: out_dir.to_path_buf(),
-        source,
-    })?;
     let figures = [fig4a(runs), fig4b(runs), fig5(runs), fig6(runs), fig7(runs)];
     let mut written = Vec::new();
     for fig in figures.into_iter().flatten() {

@@ -28,12 +28,6 @@ pub fn pole_map(path: &Path, title: &str, sets: &[(&str, &[(f64, f64)])]) -> Res
             figure: format!("pole map `{title}`"),
         });
     }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-    }
     // Both axes include the origin, so the imaginary axis is always in view.
     let xr = padded(extent(all().map(|p| p.0).chain([0.0])), 0.1);
     let yr = padded(extent(all().map(|p| p.1).chain([0.0])), 0.1);

@@ -9,8 +9,9 @@ use plotters::prelude::*;
 use super::error::PlotError;
 use super::panel::{draw_panel, Panel, FONT};
 
-/// Draws a `size` (px) SVG with `draw` and writes it to `path`. `figure` names the figure in
-/// errors.
+/// Draws a `size` (px) SVG with `draw` and writes it to `path`, creating the directories
+/// above `path` that do not exist yet (the one place figures create their output directory).
+/// `figure` names the figure in errors.
 pub fn write_svg<F>(path: &Path, size: (u32, u32), figure: &str, draw: F) -> Result<(), PlotError>
 where
     F: FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
@@ -25,6 +26,12 @@ where
         root.fill(&WHITE).map_err(|e| draw_err(e.to_string()))?;
         draw(&root).map_err(draw_err)?;
         root.present().map_err(|e| draw_err(e.to_string()))?;
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
+            path: dir.to_path_buf(),
+            source,
+        })?;
     }
     std::fs::write(path, buf).map_err(|source| PlotError::Write {
         path: path.to_path_buf(),
