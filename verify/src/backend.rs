@@ -53,10 +53,13 @@ impl std::str::FromStr for Backend {
 /// Errors loading a model.
 #[derive(Debug, thiserror::Error)]
 pub enum BackendError {
+    /// The spec could not be read or is invalid (located).
     #[error("{0}")]
     Spec(#[from] model_spec::SpecError),
+    /// The interpreter could not be built for the spec.
     #[error("{0}")]
     Interp(#[from] codegen::interp::InterpError),
+    /// Anything else (e.g. `--backend compiled` for a spec that is not compiled in).
     #[error("{0}")]
     Other(String),
 }

@@ -25,26 +25,39 @@ pub enum InversionError {
     /// Demanded thrust, inflow or warm start is NaN or infinite.
     #[error("thruster {thruster}: non-finite input (thrust {thrust}, inflow {va}, warm start {warm_start})")]
     NonFinite {
+        /// Thruster index in spec order.
         thruster: usize,
+        /// Demanded thrust T, N.
         thrust: f64,
+        /// Axial inflow V_a, m/s.
         va: f64,
+        /// Warm-start speed, rev/s.
         warm_start: f64,
     },
     /// No speed |n| ≤ max_speed gives the demanded thrust.
     #[error("thruster {thruster}: thrust {thrust} N at inflow {va} m/s is not reachable with |n| <= {max_speed} rev/s")]
     NoBracket {
+        /// Thruster index in spec order.
         thruster: usize,
+        /// Demanded thrust T, N.
         thrust: f64,
+        /// Axial inflow V_a, m/s.
         va: f64,
+        /// Speed limit, rev/s.
         max_speed: f64,
     },
     /// The iteration did not reach the tolerance.
     #[error("thruster {thruster}: thrust inversion did not converge (thrust {thrust} N, inflow {va} m/s, best residual {residual} N at n = {speed} rev/s)")]
     NoConvergence {
+        /// Thruster index in spec order.
         thruster: usize,
+        /// Demanded thrust T, N.
         thrust: f64,
+        /// Axial inflow V_a, m/s.
         va: f64,
+        /// Best speed found, rev/s.
         speed: f64,
+        /// |T(n, V_a) − T_demanded| there, N.
         residual: f64,
     },
 }

@@ -49,6 +49,8 @@
 //! # Command line
 //! [`fathom`]: the `fathom` tool, run on a command line (the binary is `fathom(args_os())`).
 
+#![warn(missing_docs)]
+
 pub mod allocation;
 mod backend;
 mod cli;

@@ -38,6 +38,8 @@ pub struct Metrics {
 /// `table` thruster with a `power` row, else (`None`) the shaft power 2π n Q.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct EnergySource {
+    /// Per thruster (spec order): its electrical power table P(n) in W over n in rev/s, or
+    /// `None` for the shaft power 2π n Q.
     pub electric: Vec<Option<model_spec::Pchip>>,
 }
 
@@ -170,9 +172,13 @@ pub fn compute_with(log: &SimLog, energy: &EnergySource) -> Metrics {
 /// The paper's Table I columns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TableRow {
+    /// J_θ = ∫ |θ_d − θ| dt, rad·s (Eq. 32).
     pub j_theta: f64,
+    /// J_z = ∫ |z_d − z| dt, m·s (Eq. 32).
     pub j_z: f64,
+    /// J_E = ∫ Σ_k n_k² dt, (rev/s)²·s (Eq. 33).
     pub j_e: f64,
+    /// E_total = ∫ Σ_k P_k dt in kW·s, signed (regeneration subtracts).
     pub e_total_kws: f64,
     /// Not in the paper (NaN for the paper's rows).
     pub e_total_abs_kws: f64,

@@ -54,6 +54,7 @@ pub enum Bound {
 }
 
 impl Bound {
+    /// `"free"`, `"lower"` or `"upper"` (the JSON spelling).
     pub fn as_str(self) -> &'static str {
         match self {
             Bound::Free => "free",
@@ -67,6 +68,7 @@ impl Bound {
 /// ascending thruster index).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ActiveSet {
+    /// One bound per free thruster, in ascending thruster order.
     pub bounds: Vec<Bound>,
 }
 
@@ -82,10 +84,15 @@ impl ActiveSet {
 /// The QP's configuration: B (nd×nt row-major), thruster roles and the slack weights Q (nd).
 #[derive(Clone, Debug, PartialEq)]
 pub struct QpConfig {
+    /// nd, the number of DOFs (rows of B).
     pub nd: usize,
+    /// nt, the number of thrusters (columns of B).
     pub nt: usize,
+    /// B, nd×nt row-major (τ = B T).
     pub b: Vec<f64>,
+    /// Each thruster's role (free with its weight W_kk, or fixed).
     pub roles: Vec<ThrusterRole>,
+    /// Slack weights Q_ii per DOF (nd).
     pub q: Vec<f64>,
 }
 
@@ -112,7 +119,9 @@ impl QpConfig {
 /// The allocation map of one active set (module doc).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ActiveSetMap {
+    /// The QP it is the map of.
     pub config: QpConfig,
+    /// The active set it is the map for.
     pub set: ActiveSet,
     /// Free thrusters (thruster indices, ascending).
     free: Vec<usize>,
@@ -291,6 +300,7 @@ impl ActiveSetMap {
 /// What [`identify`] found at one demand.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Identified {
+    /// The active set found at the demand and its map.
     pub map: ActiveSetMap,
     /// The map's free thrusts at the demand (free order), N.
     pub thrusts: Vec<f64>,

@@ -361,6 +361,7 @@ pub struct AttainableSet {
     pub fraction: Option<Fraction>,
     /// [`condition_number`] and the DOF indices it was computed on.
     pub condition_number: f64,
+    /// The DOF indices (rows of B) the condition number was computed on.
     pub condition_dofs: Vec<usize>,
 }
 

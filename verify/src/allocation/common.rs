@@ -9,7 +9,12 @@ pub enum ThrusterRole {
     /// A decision variable with thrust weight `weight` (W_kk > 0, 1/N²). `bounded`: the
     /// thruster has a speed limit, so T_min ≤ T ≤ T_max rows exist for it (decided once per
     /// configuration; an unbounded thruster has no bound rows at all).
-    Free { weight: f64, bounded: bool },
+    Free {
+        /// W_kk > 0, 1/N².
+        weight: f64,
+        /// Whether T_min ≤ T ≤ T_max rows exist for it.
+        bounded: bool,
+    },
     /// Held at a known thrust (e.g. the testbed's main thruster at a constant speed): not a
     /// variable; contributes τ_fixed = B_fixed T_fixed.
     Fixed,
@@ -39,6 +44,7 @@ pub enum Saturation {
 /// by `solve_into`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Allocation {
+    /// How the allocation was obtained.
     pub status: AllocStatus,
     /// Thrust of every thruster in spec order, N (fixed thrusters: the given thrust). Free
     /// bounded thrusts are clamped into [T_min, T_max] (the interior-point iterate can lie

@@ -8,6 +8,7 @@ use super::common::AllocError;
 /// DOF `dof` (index in the model's DOF order) must reach `magnitude` (≥ 0) in both directions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Requirement {
+    /// Index of the DOF in the model's DOF order.
     pub dof: usize,
     /// N or N·m, finite and ≥ 0.
     pub magnitude: f64,
@@ -16,9 +17,11 @@ pub struct Requirement {
 /// One requirement judged.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RequirementCheck {
+    /// The requirement judged.
     pub requirement: Requirement,
     /// The DOF's extent (`None`: no attainable point with the other DOFs at their reference).
     pub min: Option<f64>,
+    /// (Both N or N·m; max is the + extent, min the − extent.)
     pub max: Option<f64>,
     /// max ≥ magnitude and min ≤ −magnitude.
     pub met: bool,

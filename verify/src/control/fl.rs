@@ -53,14 +53,19 @@ impl ControllerConfig for FlConfig {
 /// The FL controller.
 #[derive(Clone, Debug)]
 pub struct FeedbackLinearization {
+    /// The scenario name of this controller.
     pub name: String,
+    /// The PFL structure it is designed on (controlled and free DOFs, coupling K).
     pub structure: Structure,
     /// k_p, k_d per controlled DOF (scenario order).
     pub k_p: Vec<f64>,
+    /// (k_p in 1/s², k_d in 1/s; closed loop s² + k_d s + k_p, Eq. 17.)
     pub k_d: Vec<f64>,
 }
 
 impl FeedbackLinearization {
+    /// FL with gains `k_p`, `k_d` per controlled DOF of `structure` (scenario order); the law
+    /// U = η̈_d + k_d (η̇_d − η̇) + k_p (η_d − η) per controlled DOF (Eq. 15–16).
     pub fn new(name: String, structure: Structure, k_p: Vec<f64>, k_d: Vec<f64>) -> Self {
         FeedbackLinearization {
             name,

@@ -44,12 +44,16 @@ pub struct LawInput<'a, S> {
     pub eta_dot: &'a [S],
     /// η_d, η̇_d, η̈_d, nd each (entries of uncontrolled DOFs are ignored).
     pub eta_d: &'a [S],
+    /// η̇_d, nd (see `eta_d`).
     pub eta_d_dot: &'a [S],
+    /// η̈_d, nd (see `eta_d`).
     pub eta_d_ddot: &'a [S],
+    /// The model terms the law is designed on (M_θ, Λ, τ_fix), at this state.
     pub terms: ModelTerms<'a, S>,
     /// Plant acceleration map η̈ = P τ_total + p0: P (nd×nd) and p0 (nd). Empty slices when the
     /// controller does not need it ([`Controller::needs_accel_map`]).
     pub accel_p: &'a [S],
+    /// p0 = J̇ν + J(ν̇|_{τ=0} + M⁻¹ d), nd (empty with `accel_p`).
     pub accel_p0: &'a [S],
 }
 
@@ -160,6 +164,7 @@ pub struct Achieved<'a, S> {
     /// The plant's η̈ under τ_ach and the disturbance (the accelerometer's reading, nd), when
     /// the law reads an accelerometer ([`ControllerInfo::needs_accel_map`]); else empty.
     pub eta_ddot: &'a [S],
+    /// The model terms at the same state (as in [`LawInput::terms`]).
     pub terms: ModelTerms<'a, S>,
 }
 

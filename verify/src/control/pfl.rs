@@ -43,6 +43,7 @@ pub struct Structure {
     pub controlled: Vec<usize>,
     /// Indices of the uncontrolled DOFs F, ascending.
     pub free: Vec<usize>,
+    /// What the uncontrolled DOFs F do (free motion, or held at zero acceleration).
     pub uncontrolled: Uncontrolled,
     /// K = B[F,free] B[C,free]⁻¹, row-major nF×nC (zeros when the allocation is not linear).
     pub coupling: Vec<f64>,

@@ -62,7 +62,10 @@ pub enum AccelRealization {
     /// The plant's η̈ at the previous controller evaluation (0 at the first).
     PreviousStep,
     /// Dirty derivative of η̇ with time constant `tau_f` (s): η̈ ≈ (η̇ − v)/τ_f, v̇ = (η̇ − v)/τ_f.
-    Filtered { tau_f: f64 },
+    Filtered {
+        /// The filter's time constant τ_f, s (> 0).
+        tau_f: f64,
+    },
 }
 
 /// α-filter parameters of one controlled DOF (Eq. 21, 31).
@@ -104,7 +107,9 @@ pub struct UdeConfig {
     pub gains: Vec<Gains>,
     /// α-filter per controlled DOF.
     pub filter: Vec<AlphaFilter>,
+    /// How the law obtains the plant acceleration the UDE estimator needs.
     pub acceleration: AccelRealization,
+    /// What drives the estimator under saturation (`Off` by default).
     pub anti_windup: AntiWindup,
 }
 
@@ -244,14 +249,19 @@ impl ControllerConfig for UdeConfig {
 /// The α-UDE controller.
 #[derive(Clone, Debug)]
 pub struct AlphaUde {
+    /// The scenario name of this controller.
     pub name: String,
+    /// The PFL structure it is designed on (controlled and free DOFs, coupling K).
     pub structure: Structure,
+    /// k_p per controlled DOF (scenario order), 1/s² (Eq. 25).
     pub k_p: Vec<f64>,
+    /// k_d per controlled DOF (scenario order), 1/s (Eq. 25).
     pub k_d: Vec<f64>,
     /// τ_d per controlled DOF, s.
     pub tau_d: Vec<f64>,
     /// α per controlled DOF.
     pub alpha: Vec<f64>,
+    /// How the plant acceleration is obtained.
     pub acceleration: AccelRealization,
     /// What drives the estimator under saturation ([`AntiWindup`]; `Off` by default).
     pub anti_windup: AntiWindup,

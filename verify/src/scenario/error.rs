@@ -8,10 +8,15 @@ use std::path::PathBuf;
 /// `controller[1].gains.pitch.k_d`) and the reason.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScenarioError {
+    /// The scenario file.
     pub file: PathBuf,
+    /// 1-based line (0 when unknown).
     pub line: usize,
+    /// 1-based column (0 when unknown).
     pub column: usize,
+    /// Dotted field path (empty when the error is not about one field).
     pub field: String,
+    /// The reason.
     pub message: String,
 }
 
@@ -34,7 +39,9 @@ impl std::error::Error for ScenarioError {}
 /// A source position: 1-based line and column (0, 0 = unknown).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Pos {
+    /// 1-based line (0 = unknown).
     pub line: usize,
+    /// 1-based column (0 = unknown).
     pub column: usize,
 }
 

@@ -90,8 +90,11 @@ use std::sync::Arc;
 /// A value with the position and field path it was read from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Located<T> {
+    /// The value read.
     pub value: T,
+    /// Where it was read (1-based line and column).
     pub pos: Pos,
+    /// Its dotted field path, e.g. `disturbance.heave.amplitude`.
     pub field: String,
 }
 
@@ -180,13 +183,17 @@ pub const MAX_STEPS: usize = 1_000_000;
 /// [`Scenario::check_model`] for the model-dependent ones).
 #[derive(Clone, Debug)]
 pub struct Scenario {
+    /// The file it was read from (for text given to [`parse_str`], the path given with it).
     pub file: PathBuf,
+    /// The scenario's `name`.
     pub name: String,
     /// s.
     pub duration: f64,
     /// s.
     pub step: f64,
+    /// The integrator (`rk4`).
     pub integrator: Integrator,
+    /// When the controller is evaluated (zero-order hold per step, or per RK4 stage).
     pub evaluation: Evaluation,
     /// Initial state values by state name (others 0).
     pub initial: Vec<Located<(String, f64)>>,
@@ -196,6 +203,7 @@ pub struct Scenario {
     pub disturbances: Vec<Located<(Dof, Disturbance)>>,
     /// Controlled DOFs, in the order given.
     pub controlled: Vec<Located<Dof>>,
+    /// What the uncontrolled DOFs do in the partial feedback linearization.
     pub uncontrolled: Uncontrolled,
     /// Fixed-speed thrusters by name, rev/s.
     pub fixed_speed: Vec<Located<(String, f64)>>,
@@ -203,7 +211,9 @@ pub struct Scenario {
     /// DOFs not listed 1). A DOF with a higher priority gives way last when the demand is not
     /// attainable.
     pub priority: Vec<Located<(Dof, f64)>>,
+    /// The allocation method (`inverse` or `qp`).
     pub allocation: Located<Allocation>,
+    /// The `[[controller]]` tables, in file order.
     pub controllers: Vec<ControllerSpec>,
 }
 

@@ -5,10 +5,22 @@
 #[derive(Clone, Debug, PartialEq)]
 pub enum Segment {
     /// η_d = value + rate·(t − from); rate 0 is a constant (a step at `from`).
-    Ramp { from: f64, value: f64, rate: f64 },
+    Ramp {
+        /// Start time, s.
+        from: f64,
+        /// η_d at `from` (m or rad).
+        value: f64,
+        /// dη_d/dt (m/s or rad/s).
+        rate: f64,
+    },
     /// Linear interpolation in the (t, value) points (absolute times, strictly increasing),
     /// held constant before the first and after the last point.
-    Table { from: f64, points: Vec<(f64, f64)> },
+    Table {
+        /// Start time, s.
+        from: f64,
+        /// (t in s, η_d in m or rad), t strictly increasing.
+        points: Vec<(f64, f64)>,
+    },
 }
 
 impl Segment {
@@ -50,6 +62,7 @@ impl Segment {
 /// ignored: a step in η_d is a step in the error η̃ that the feedback gains act on.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reference {
+    /// The segments, by increasing `from`.
     pub segments: Vec<Segment>,
 }
 
@@ -82,7 +95,9 @@ impl Reference {
 /// d(t) = constant + amplitude·cos(omega·t + phase).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Disturbance {
+    /// The constant part, N or N·m.
     pub constant: f64,
+    /// The amplitude of the cosine, N or N·m.
     pub amplitude: f64,
     /// rad/s.
     pub omega: f64,

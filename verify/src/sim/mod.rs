@@ -32,18 +32,32 @@ pub enum SimError {
     Setup(String),
     /// A state became NaN or infinite.
     #[error("state `{state}` became non-finite ({value}) at t = {t} s")]
-    NonFinite { t: f64, state: String, value: f64 },
+    NonFinite {
+        /// Time, s.
+        t: f64,
+        /// The state's name.
+        state: String,
+        /// Its value (NaN or ±∞).
+        value: f64,
+    },
     /// A demanded thrust could not be inverted.
     #[error("at t = {t} s, thruster `{thruster}`: {source}")]
     Inversion {
+        /// Time, s.
         t: f64,
         /// The thruster's name (the source names it by index).
         thruster: String,
+        /// Why the inversion failed.
         source: InversionError,
     },
     /// The control law could not be evaluated.
     #[error("at t = {t} s: {source}")]
-    Control { t: f64, source: ControlError },
+    Control {
+        /// Time, s.
+        t: f64,
+        /// Why the law failed.
+        source: ControlError,
+    },
 }
 
 /// Simulate `scenario` on `model` with one of its controllers.

@@ -88,6 +88,7 @@ impl Shard {
 pub struct StudyKey {
     /// The vehicle's name and its spec fingerprint (`codegen::fingerprint`).
     pub vehicle: String,
+    /// The spec fingerprint (`codegen::fingerprint`, hex).
     pub fingerprint: String,
     /// The scenario's name.
     pub scenario: String,
@@ -95,6 +96,7 @@ pub struct StudyKey {
     pub samples: usize,
     /// ± percent (uniform).
     pub uncertainty_pct: f64,
+    /// The user's seed, from which every sample's seed s_i derives ([`sample_seed`]).
     pub seed: u64,
     /// The uncertain parameters (SNAME names) and their nominal values.
     pub parameters: Vec<(String, f64)>,
@@ -122,9 +124,17 @@ impl StudyKey {
 pub enum Outcome {
     /// The run completed; the indices in the order of [`StudyKey::metrics`], and the longest
     /// time any thruster spent clamped at its speed limit (s; 0 when none saturated).
-    Ok { values: Vec<f64>, saturated_s: f64 },
+    Ok {
+        /// The indices, in the order of [`StudyKey::metrics`].
+        values: Vec<f64>,
+        /// The longest time any thruster was at its speed limit, s.
+        saturated_s: f64,
+    },
     /// The run stopped (diverged, thrust not reachable, …) or an index was not finite.
-    Failed { error: String },
+    Failed {
+        /// The error message.
+        error: String,
+    },
 }
 
 /// One perturbed plant and every controller's run on it.
@@ -143,21 +153,32 @@ pub struct SampleRecord {
 /// Order statistics of one index over the completed samples.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
+    /// Smallest value.
     pub min: f64,
+    /// 5th percentile (Hyndman & Fan type 7).
     pub p05: f64,
+    /// 25th percentile.
     pub p25: f64,
+    /// Median.
     pub p50: f64,
+    /// 75th percentile.
     pub p75: f64,
+    /// 95th percentile.
     pub p95: f64,
+    /// Largest value.
     pub max: f64,
+    /// Arithmetic mean, summed in sample-index order.
     pub mean: f64,
 }
 
 /// The worst sample of a controller (largest J_E).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Worst {
+    /// Sample index i (0-based).
     pub index: usize,
+    /// The sample's seed s_i.
     pub seed: u64,
+    /// Its J_E, (rev/s)²·s.
     pub j_e: f64,
     /// (parameter, factor) of the sample.
     pub factors: Vec<(String, f64)>,
@@ -166,27 +187,34 @@ pub struct Worst {
 /// The summary of one controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ControllerSummary {
+    /// The controller's scenario name.
     pub controller: String,
+    /// Samples whose run completed with finite indices.
     pub n_ok: usize,
+    /// Samples whose run failed.
     pub n_failed: usize,
     /// Completed samples in which some thruster reached its speed limit (the simulator clamps
     /// it there), and the longest such time over the samples, s.
     pub n_saturated: usize,
+    /// The longest time any thruster spent at its speed limit over the samples, s.
     pub max_saturated_s: f64,
     /// The first failed sample's index and error.
     pub first_failure: Option<(usize, String)>,
     /// (index name, statistics), in the order of [`StudyKey::metrics`]; empty if no run
     /// completed.
     pub stats: Vec<(String, Stats)>,
+    /// The sample with the largest J_E (`None` if no run completed).
     pub worst: Option<Worst>,
 }
 
 /// A study's report: its key, the sample range it covers, every sample, the summary.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Study {
+    /// What the study is (equal for all shards of one study).
     pub study: StudyKey,
     /// [start, end) of the sample indices held; [0, N) for a whole (or merged) study.
     pub range: (usize, usize),
+    /// Per controller, in scenario order.
     pub summary: Vec<ControllerSummary>,
     pub samples: Vec<SampleRecord>,
 }

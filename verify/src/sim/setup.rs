@@ -13,11 +13,17 @@ use nalgebra::DMatrix;
 /// A scenario resolved against a model (everything the step loop needs, precomputed).
 #[derive(Clone, Debug)]
 pub struct Setup {
+    /// nd, the number of modelled DOFs.
     pub nd: usize,
+    /// ns = 2 nd, the number of plant states x = [η; ν].
     pub ns: usize,
+    /// nt, the number of thrusters.
     pub nt: usize,
+    /// State names (length ns), e.g. `x, z, theta, u, w, q`.
     pub state_names: Vec<String>,
+    /// DOF names (length nd), e.g. `surge, heave, pitch`.
     pub dof_names: Vec<String>,
+    /// Thruster names in spec order (length nt).
     pub thruster_names: Vec<String>,
     /// Fixed speed per thruster (rev/s), `None` for thrusters the controller drives.
     pub fixed_speed: Vec<Option<f64>>,
@@ -44,6 +50,7 @@ pub struct Setup {
     pub priority: Vec<f64>,
     /// Number of steps: round(duration / step).
     pub n_steps: usize,
+    /// Control and integration step, s (the scenario's `step`).
     pub dt: f64,
 }
 

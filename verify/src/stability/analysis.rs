@@ -39,14 +39,19 @@ impl Default for Criteria {
 /// An eigenvalue z of the one-step map matched to exp(λ_designed dt).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DiscreteMode {
+    /// Re z (z an eigenvalue of the one-step map Φ).
     pub re: f64,
+    /// Im z.
     pub im: f64,
     /// |z|.
     pub abs: f64,
     /// exp(λ_designed dt) (0 for a memory entry: a one-step delay).
     pub designed_re: f64,
+    /// Im exp(λ_designed dt).
     pub designed_im: f64,
+    /// What the matched designed mode is.
     pub kind: ModeKind,
+    /// The DOF of the matched designed mode.
     pub dof: String,
     /// |z − exp(λ_designed dt)|.
     pub error: f64,
@@ -57,6 +62,7 @@ pub struct DiscreteMode {
 pub struct DiscreteView {
     /// Step, s.
     pub dt: f64,
+    /// Eigenvalues of Φ matched to exp(λ_designed dt).
     pub modes: Vec<DiscreteMode>,
     /// max |z| over the judged modes (every eigenvalue of Φ except the proven free
     /// integrators' 1, see [`super::judged`]).
@@ -73,10 +79,13 @@ pub struct DiscreteView {
 /// The result for one controller at one operating point.
 #[derive(Clone, Debug)]
 pub struct Analysis {
+    /// The controller's scenario name.
     pub controller: String,
     /// Closed-loop state names (ns + nz).
     pub state_names: Vec<String>,
+    /// Thruster names in spec order.
     pub thruster_names: Vec<String>,
+    /// The steady motion the loop is linearized at.
     pub trim: Trim,
     /// A = ∂F/∂X at the trim.
     pub a: DMatrix<f64>,

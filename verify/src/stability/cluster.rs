@@ -40,6 +40,7 @@ pub const BACKWARD_ERROR_FACTOR: f64 = 10.0;
 pub struct Cluster {
     /// The designed root λ_d (the mean of the clustered designed values).
     pub designed_re: f64,
+    /// Im λ_d, rad/s.
     pub designed_im: f64,
     /// Number of designed poles at it (m).
     pub multiplicity: usize,
@@ -47,12 +48,15 @@ pub struct Cluster {
     pub dofs: String,
     /// Mean of the matched eigenvalues.
     pub mean_re: f64,
+    /// Im of that mean, rad/s.
     pub mean_im: f64,
     /// |mean − λ_d| and its limit tol·(1 + |λ_d|).
     pub mean_error: f64,
+    /// tol·(1 + |λ_d|).
     pub mean_limit: f64,
     /// max |λ_i − λ_d| and its limit max(tol·(1 + |λ_d|), ρ_m).
     pub spread: f64,
+    /// max(tol·(1 + |λ_d|), ρ_m).
     pub spread_limit: f64,
     /// Indices of the member modes in the analysis' mode list.
     #[serde(skip)]

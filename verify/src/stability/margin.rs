@@ -56,14 +56,19 @@ pub struct Directed {
 /// The margins of one controlled DOF.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DofMargin {
+    /// The controlled DOF (`heave`, `pitch`, …).
     pub dof: String,
     /// Unit of the disturbance margin (`N` or `N·m`).
     pub disturbance_unit: String,
+    /// Largest extra constant body-frame disturbance in + direction before a thruster saturates.
     pub disturbance_plus: Directed,
+    /// The same in − direction.
     pub disturbance_minus: Directed,
     /// Unit of the step margin (`m` or `rad`).
     pub step_unit: String,
+    /// Largest reference step in + direction before a thruster saturates.
     pub step_plus: Directed,
+    /// The same in − direction.
     pub step_minus: Directed,
 }
 
@@ -80,7 +85,9 @@ impl DofMargin {
 pub struct SaturationMargin {
     /// Headroom at the trim, N, and the thruster that has the least.
     pub headroom: f64,
+    /// The thruster with the least headroom at the trim.
     pub tightest: Option<String>,
+    /// Per controlled DOF, in scenario order.
     pub dofs: Vec<DofMargin>,
 }
 

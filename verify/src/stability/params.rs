@@ -27,9 +27,11 @@ pub fn uncertain_parameters(model: &Model) -> Vec<(String, f64)> {
 pub struct SplitMix64(u64);
 
 impl SplitMix64 {
+    /// A generator whose state is `seed`.
     pub fn new(seed: u64) -> Self {
         SplitMix64(seed)
     }
+    /// The next output: state += γ (0x9E3779B97F4A7C15), then the mix function of the state.
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;

@@ -41,6 +41,7 @@ pub const BIAS_SAFETY: f64 = 4.0;
 /// The QP at the trim.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QpTrim {
+    /// The QP's configuration (B, roles, slack weights Q) on the scenario's model.
     pub config: QpConfig,
     /// The active set and the map's solution at the trim's demand.
     pub identified: Identified,

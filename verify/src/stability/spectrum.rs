@@ -52,8 +52,11 @@ impl ModeKind {
 /// A designed (expected) eigenvalue.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignedPole {
+    /// Re λ, 1/s.
     pub re: f64,
+    /// Im λ, rad/s.
     pub im: f64,
+    /// What the mode is (designed PD root, α-UDE filter, uncontrolled, free integrator).
     pub kind: ModeKind,
     /// The DOF it belongs to (`heave`, `pitch`, `surge`, …).
     pub dof: String,
@@ -62,11 +65,17 @@ pub struct DesignedPole {
 /// A computed eigenvalue matched to a designed one.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Mode {
+    /// Re λ of the computed eigenvalue, 1/s.
     pub re: f64,
+    /// Im λ, rad/s.
     pub im: f64,
+    /// Re of the designed eigenvalue it is matched to.
     pub designed_re: f64,
+    /// Im of the designed eigenvalue.
     pub designed_im: f64,
+    /// The designed mode's kind.
     pub kind: ModeKind,
+    /// The designed mode's DOF.
     pub dof: String,
     /// ζ = −Re λ/|λ| (None for λ = 0).
     pub damping: Option<f64>,

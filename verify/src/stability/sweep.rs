@@ -21,6 +21,7 @@ use rayon::prelude::*;
 /// One operating point / parameter sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Case {
+    /// How reports name the case (`nominal`, `z=2,theta=0.05`, `sample 17`).
     pub label: String,
     /// Operating-point overrides (see [`OperatingPoint::apply`]).
     pub at: Vec<(String, f64)>,
@@ -31,8 +32,11 @@ pub struct Case {
 /// The outcome of one case for one controller.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseResult {
+    /// Index into the cases.
     pub case: usize,
+    /// The controller's scenario name.
     pub controller: String,
+    /// The analysis' summary, or why the case could not be analysed.
     pub outcome: Result<CaseSummary, String>,
 }
 
@@ -49,7 +53,9 @@ pub struct CaseSummary {
     pub uncontrolled_abscissa: f64,
     /// max |λ − λ_designed| over the controlled modes.
     pub max_design_error: f64,
+    /// [`Analysis::stable`](super::Analysis::stable) at this case.
     pub stable: bool,
+    /// [`Analysis::pass`](super::Analysis::pass) at this case.
     pub pass: bool,
     /// All eigenvalues (re, im).
     pub poles: Vec<(f64, f64)>,
@@ -62,17 +68,23 @@ pub struct CaseSummary {
 /// Worst case of one controller over a set of cases.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Worst {
+    /// The controller's scenario name.
     pub controller: String,
     /// Largest spectral abscissa and the case where it occurs.
     pub spectral_abscissa: f64,
+    /// Index of that case.
     pub case: usize,
+    /// Label of that case.
     pub label: String,
     /// Largest design error and its case.
     pub max_design_error: f64,
+    /// Cases analysed.
     pub n_cases: usize,
+    /// Cases whose closed loop is stable.
     pub n_stable: usize,
     /// Cases without a result (trim failure, …) and the first message.
     pub n_errors: usize,
+    /// The first such case's message.
     pub first_error: Option<String>,
 }
 
