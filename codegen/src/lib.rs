@@ -4,6 +4,8 @@
 //! expression graph) → [`emit`] (formatted Rust) or [`interp`] (numeric evaluation of the
 //! same graph).
 
+#![warn(missing_docs)]
+
 pub mod build;
 pub mod emit;
 pub mod expr;

@@ -11,5 +11,6 @@
 //!
 //! `#![no_std]` with `default-features = false, features = ["libm"]`.
 #![cfg_attr(not(feature = "std"), no_std)]
+#![warn(missing_docs)]
 
 include!(concat!(env!("OUT_DIR"), "/fathom_models.rs"));

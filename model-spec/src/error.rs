@@ -76,11 +76,17 @@ pub enum ErrorKind {
 /// spec itself, or a propeller file referenced from it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SpecError {
+    /// What kind of error (I/O, syntax, missing field, invalid value, …).
     pub kind: ErrorKind,
+    /// The file the position refers to.
     pub file: PathBuf,
+    /// 1-based line (0 only for I/O errors).
     pub line: usize,
+    /// 1-based column in characters (0 only for I/O errors).
     pub column: usize,
+    /// Dotted key path, e.g. `rigid_body.mass` (may be empty).
     pub field: String,
+    /// The reason.
     pub message: String,
 }
 

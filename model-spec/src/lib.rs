@@ -15,6 +15,8 @@
 //! assert!((m[(0, 0)] - 84.118).abs() < 1e-9); // Eq. 4: m − X_udot
 //! ```
 
+#![warn(missing_docs)]
+
 mod coefficients;
 mod derived;
 mod error;

@@ -113,6 +113,7 @@ pub enum CoriolisModel {
 /// Model options.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Options {
+    /// How the added-mass Coriolis–centripetal matrix C_A(ν) is formed (full by default).
     pub coriolis: CoriolisModel,
 }
 
@@ -126,9 +127,13 @@ pub struct Propeller {
     pub name: String,
     /// File the coefficients were read from (`None` when given inline).
     pub source: Option<PathBuf>,
+    /// AT[k], the cosine coefficients of C_T*(β) (dimensionless).
     pub at: Vec<f64>,
+    /// BT[k], the sine coefficients of C_T*(β).
     pub bt: Vec<f64>,
+    /// AQ[k], the cosine coefficients of C_Q*(β).
     pub aq: Vec<f64>,
+    /// BQ[k], the sine coefficients of C_Q*(β).
     pub bq: Vec<f64>,
 }
 
@@ -217,7 +222,9 @@ pub struct Model {
     pub source: Option<PathBuf>,
     /// Modelled DOFs, sorted in Fossen's order, no duplicates, non-empty.
     pub dofs: Vec<Dof>,
+    /// Water density and gravity (SI).
     pub environment: Environment,
+    /// Mass, inertia about CO, r_g and r_b (body frame), weight W and buoyancy B (SI units).
     pub rigid_body: RigidBody,
     /// Added-mass hydrodynamic derivatives in SNAME notation, 6×6 in Fossen's order:
     /// `added_mass[i][j]` is the derivative of force i with respect to the acceleration of
@@ -233,6 +240,7 @@ pub struct Model {
     pub quadratic_damping: [[f64; 6]; 6],
     /// Thrusters, in spec order (non-empty, unique names).
     pub thrusters: Vec<Thruster>,
+    /// Modelling options.
     pub options: Options,
 }
 

@@ -55,7 +55,9 @@ pub struct ThrusterOutputs {
 /// The assembled equations: one graph, all outputs.
 #[derive(Clone)]
 pub struct VehicleSystem {
+    /// The expression graph holding every equation below (hash-consed, simplified).
     pub graph: Graph,
+    /// The validated model the equations were built from.
     pub model: Model,
     /// Fossen indices of the modelled DOFs.
     pub dof_index: Vec<usize>,
@@ -67,28 +69,41 @@ pub struct VehicleSystem {
     pub forces: Vec<Id>,
     /// Scalar symbols of the per-thruster functions.
     pub n_scalar: Id,
+    /// (`n_scalar`: n in rev/s; `va_scalar`: V_a in m/s.)
     pub va_scalar: Id,
+    /// The runtime parameters (SNAME names, nominal values, docs), in `Plant::param` order.
     pub params: Vec<Param>,
     /// f(x, n).
     pub xdot: Vec<Id>,
     /// f_τ(x, τ).
     pub xdot_tau: Vec<Id>,
+    /// ∂f/∂x (ns × ns), exact.
     pub dfdx: Vec<Vec<Id>>,
+    /// ∂f/∂n (ns × nt), exact.
     pub dfdn: Vec<Vec<Id>>,
+    /// ∂f_τ/∂x (ns × ns), exact.
     pub dftau_dx: Vec<Vec<Id>>,
+    /// ∂f_τ/∂τ (ns × nd), exact: [0; M⁻¹].
     pub dftau_dtau: Vec<Vec<Id>>,
     /// V_a,k(x) (nt).
     pub inflow: Vec<Id>,
+    /// ∂V_a,k/∂x (nt × ns).
     pub dinflow_dx: Vec<Vec<Id>>,
     /// τ_T(x, n) (nd).
     pub thrust_force: Vec<Id>,
+    /// Per thruster: T(n, V_a), Q(n, V_a) and their partial derivatives in the scalar symbols.
     pub thrusters: Vec<ThrusterOutputs>,
+    /// M = M_RB + M_A (nd × nd, Eq. 4), constant.
     pub mass: Vec<Vec<Id>>,
+    /// M⁻¹ (nd × nd), the symbolic SPD inverse.
     pub mass_inv: Vec<Vec<Id>>,
+    /// M_θ(x) = M J⁻¹(η) (nd × nd), Eq. 15.
     pub m_theta: Vec<Vec<Id>>,
+    /// Λ(x) = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (nd), so τ = Λ + M_θ a gives η̈ = a (Eq. 15).
     pub lambda: Vec<Id>,
     /// ∂(M_θ)_ij/∂x as rows i·nd + j (nd² × ns).
     pub dm_theta_dx: Vec<Vec<Id>>,
+    /// ∂Λ/∂x (nd × ns).
     pub dlambda_dx: Vec<Vec<Id>>,
     /// Plant acceleration map η̈ = P(x) τ + p₀(x): P = J M⁻¹ (nd×nd).
     pub accel_p: Vec<Vec<Id>>,

@@ -54,12 +54,17 @@ impl ParamSet {
 
 /// Symbolic model data: every entry is a graph node (a parameter symbol or a constant).
 pub struct SymbolicData {
+    /// Mass m, kg.
     pub mass: Id,
     /// Inertia about CO, 3×3.
     pub inertia: [[Id; 3]; 3],
+    /// Centre of gravity r_g in the body frame, m.
     pub r_g: [Id; 3],
+    /// Centre of buoyancy r_b in the body frame, m.
     pub r_b: [Id; 3],
+    /// Weight W, N.
     pub weight: Id,
+    /// Buoyancy B, N.
     pub buoyancy: Id,
     /// SNAME added-mass derivatives, 6×6 (M_A = −this).
     pub added_mass: [[Id; 6]; 6],

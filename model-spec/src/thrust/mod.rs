@@ -40,6 +40,7 @@ pub enum ThrustModel {
 pub struct FourQuadrant {
     /// Propeller diameter D, m (> 0).
     pub diameter: f64,
+    /// Its open-water characteristics C_T*(β), C_Q*(β).
     pub propeller: Propeller,
 }
 
