@@ -25,17 +25,34 @@ use std::path::{Path, PathBuf};
 /// Errors generating code.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
+    /// A spec could not be read or is invalid (located).
     #[error("{0}")]
     Spec(#[from] model_spec::SpecError),
+    /// The equations could not be built for the spec at `path`.
     #[error("{path}: {source}")]
-    Vehicle { path: PathBuf, source: VehicleError },
+    Vehicle {
+        /// The spec file.
+        path: PathBuf,
+        /// Why.
+        source: VehicleError,
+    },
+    /// The generated Rust could not be emitted (formatted) for the spec at `path`.
     #[error("emitting Rust for {path}: {message}")]
-    Emit { path: PathBuf, message: String },
+    Emit {
+        /// The spec file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// An output file could not be written.
     #[error("writing {path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// Called outside a build script without an explicit output directory.
     #[error(
         "OUT_DIR is not set and no out_dir was given (call from a build script, or use `out_dir`)"
     )]

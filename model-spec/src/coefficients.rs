@@ -13,9 +13,19 @@ use crate::model::{FORCE_LETTERS, VELOCITY_LETTERS};
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DampingKey {
     /// `linear_damping[force][vel]`.
-    Linear { force: usize, vel: usize },
-    /// `quadratic_damping[force][vel]`.
-    Quadratic { force: usize, vel: usize },
+    Linear {
+        /// Index (Fossen order) of the force or moment X, Y, Z, K, M, N.
+        force: usize,
+        /// Index (Fossen order) of the velocity u, v, w, p, q, r.
+        vel: usize,
+    },
+    /// `quadratic_damping[force][vel]` (coefficient of |ν_vel| ν_vel).
+    Quadratic {
+        /// Index (Fossen order) of the force or moment X, Y, Z, K, M, N.
+        force: usize,
+        /// Index (Fossen order) of the velocity u, v, w, p, q, r.
+        vel: usize,
+    },
 }
 
 const LETTERS_HELP: &str = "F one of X Y Z K M N (force/moment), v one of u v w p q r (velocity)";

@@ -13,11 +13,17 @@ use std::path::PathBuf;
 /// One rigid-body degree of freedom, in Fossen's order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Dof {
+    /// Translation along body x (forward); velocity u, m/s; force X, N.
     Surge,
+    /// Translation along body y (starboard); velocity v, m/s; force Y, N.
     Sway,
+    /// Translation along body z (down); velocity w, m/s; force Z, N; position z, m.
     Heave,
+    /// Rotation about body x; rate p, rad/s; moment K, N·m; angle φ, rad.
     Roll,
+    /// Rotation about body y; rate q, rad/s; moment M, N·m; angle θ, rad.
     Pitch,
+    /// Rotation about body z; rate r, rad/s; moment N, N·m; angle ψ, rad.
     Yaw,
 }
 

@@ -29,7 +29,9 @@ pub trait Scalar:
     fn cst(v: f64) -> Self;
     /// The value part.
     fn value(self) -> f64;
+    /// sin x (derivative cos x · ẋ).
     fn sin(self) -> Self;
+    /// cos x (derivative −sin x · ẋ).
     fn cos(self) -> Self;
     /// √x (derivative 1/(2√x); infinite at 0).
     fn sqrt(self) -> Self;

@@ -36,7 +36,12 @@ pub enum VehicleError {
     /// The modelled DOF set is not closed under the kinematics (J restricted is not invertible
     /// by the restriction of J⁻¹), e.g. surge and yaw without sway.
     #[error("the modelled DOFs {dofs:?} are not closed under the kinematics J(η): {reason}")]
-    DofSetNotClosed { dofs: Vec<String>, reason: String },
+    DofSetNotClosed {
+        /// The modelled DOFs.
+        dofs: Vec<String>,
+        /// Why the restriction is not closed.
+        reason: String,
+    },
 }
 
 /// Per-thruster outputs in terms of the scalar symbols `n` and `va`.

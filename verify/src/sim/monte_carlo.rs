@@ -216,6 +216,7 @@ pub struct Study {
     pub range: (usize, usize),
     /// Per controller, in scenario order.
     pub summary: Vec<ControllerSummary>,
+    /// The samples of `range`, in index order.
     pub samples: Vec<SampleRecord>,
 }
 

@@ -144,6 +144,7 @@ pub struct Trim {
     pub free_integrators: Vec<usize>,
     /// Newton iterations used and the final residual ‖F‖∞ over the solved rows.
     pub iterations: usize,
+    /// The final residual ‖F‖∞ over the solved rows.
     pub residual: f64,
 }
 
@@ -157,6 +158,7 @@ pub struct ClosedLoop<'a> {
     pub setup: Setup,
     /// The controller (any registered [`crate::control::ControlLaw`]).
     pub law: Box<dyn Controller>,
+    /// The operating point (η_d, d₀, fixed-thruster speeds) it is linearized at.
     pub op: OperatingPoint,
     /// ZOH or per-stage (for the discrete-time view).
     pub evaluation: Evaluation,
