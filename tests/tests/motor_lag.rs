@@ -3,11 +3,11 @@
 //! simulation), the logged speeds being the state speeds, and malformed keys located.
 
 use std::path::{Path, PathBuf};
-use verify::model::VehicleModel;
 use verify::scenario::Scenario;
 use verify::sim::SimLog;
-use verify::stability::analysis::{analyse, Analysis, Criteria};
+use verify::stability::{analyse, Analysis, Criteria};
 use verify::stability::{ClosedLoop, ModeKind, OperatingPoint};
+use verify::VehicleModel;
 
 fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
@@ -22,11 +22,11 @@ fn lagged(tm: f64) -> Box<dyn VehicleModel> {
         &format!("motor_time_constant = {tm}"),
     );
     let model = model_spec::parse_str(&text, &root("specs/testbed_auv_lag.toml")).unwrap();
-    verify::backend::model_on(&model, None).unwrap()
+    verify::model_on(&model, None).unwrap()
 }
 
 fn plain() -> Box<dyn VehicleModel> {
-    verify::backend::load_model(&root("specs/testbed_auv.toml"), None).unwrap()
+    verify::load_model(&root("specs/testbed_auv.toml"), None).unwrap()
 }
 
 fn scenario(name: &str, duration: f64) -> Scenario {

@@ -9,7 +9,7 @@ use codegen::interp::Interpreter;
 use fathom_plant::Plant;
 use model_spec::{parse_str, ErrorKind, Model};
 use std::path::Path;
-use verify::inversion::{invert_thrust, THRUST_TOL};
+use verify::{invert_thrust, THRUST_TOL};
 
 const RHO: f64 = 1025.0;
 
@@ -472,7 +472,7 @@ fn t200_spec_peaks_are_the_datasheet_values() {
 fn t200_compiled_table_model_equals_the_interpreter() {
     let specs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
     let m = model_spec::load(&specs.join("bluerov2_heavy_t200.toml")).unwrap();
-    let c = verify::backend::compiled_for(&m).expect("bluerov2_heavy_t200 is compiled in");
+    let c = verify::compiled_for(&m).expect("bluerov2_heavy_t200 is compiled in");
     let p = Interpreter::new(&m).unwrap();
     let eq = |a: f64, b: f64, what: &str| {
         assert!(

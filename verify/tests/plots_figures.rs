@@ -285,11 +285,7 @@ fn nan_samples_are_skipped_and_missing_signals_drop_panels() {
     // named after what it draws (the pitch panel is left out, see below).
     assert_eq!(
         names,
-        [
-            "fig4b_depth.svg",
-            "fig5_velocities.svg",
-            "fig6_forces.svg"
-        ]
+        ["fig4b_depth.svg", "fig5_velocities.svg", "fig6_forces.svg"]
     );
     let svg = read(&files[0]);
     assert!(!svg.contains("NaN") && !svg.contains("inf"));

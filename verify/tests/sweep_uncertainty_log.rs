@@ -6,9 +6,9 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use verify::sim::monte_carlo::{study_key, Sampler};
-use verify::stability::params::{uncertain_parameters, Group, SplitMix64, Uncertainty};
-use verify::stability::sweep::{self, default_vars, grid, sweep_var};
+use verify::sim::{study_key, Sampler};
+use verify::stability::{default_vars, grid, sweep_var};
+use verify::stability::{uncertain_parameters, Group, SplitMix64, Uncertainty};
 
 fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
@@ -22,8 +22,8 @@ fn fathom(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-fn paper_setup() -> (Box<dyn verify::model::VehicleModel>, verify::sim::Setup) {
-    let model = verify::backend::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
+fn paper_setup() -> (Box<dyn verify::VehicleModel>, verify::sim::Setup) {
+    let model = verify::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
     let sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
     let setup = verify::sim::Setup::new(model.as_ref(), &sc).unwrap();
     (model, setup)
@@ -126,7 +126,7 @@ fn default_sampler_draws_the_old_sequential_stream() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
     let u = Uncertainty::uniform(10.0);
     let params = uncertain_parameters(&spec, &u);
-    let cases = sweep::monte_carlo(&spec, &u, 60, 1);
+    let cases = verify::stability::monte_carlo(&spec, &u, 60, 1);
     // The sampler before issue 13: one SplitMix64 stream read sequentially, sample after
     // sample, parameter after parameter, v·(1 + 0.1·u).
     let mut rng = SplitMix64::new(1);
@@ -162,7 +162,7 @@ fn groups_and_correlated_weight_and_buoyancy() {
     );
     // B shares W's draw: one draw fewer than parameters.
     assert_eq!(
-        verify::stability::params::draws(&s.parameters),
+        verify::stability::draws(&s.parameters),
         s.parameters.len() - 1
     );
     let mut wide = false;
@@ -243,7 +243,7 @@ fn cli_monte_carlo_sample_and_groups() {
 #[test]
 fn decimated_log_keeps_the_indices() {
     let spec = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
-    let model = verify::backend::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
+    let model = verify::load_model(&root("specs/testbed_auv.toml"), None).unwrap();
     let text = std::fs::read_to_string(root("scenarios/paper.toml")).unwrap();
     let text = text.replace("duration = 120.0", "duration = 30.0");
     let sc = verify::scenario::parse_str(&text, Path::new("paper_30s.toml")).unwrap();
@@ -251,11 +251,11 @@ fn decimated_log_keeps_the_indices() {
     let energy = verify::metrics::EnergySource::of(&spec);
     for c in &sc.controllers {
         let ctrl = verify::sim::build_controller(c, &setup).unwrap();
-        let plant = verify::sim::run::Plant {
+        let plant = verify::sim::Plant {
             model: model.as_ref(),
             setup: &setup,
         };
-        let full = verify::sim::run::run_on_plant_every(
+        let full = verify::sim::run_on_plant_every(
             model.as_ref(),
             &setup,
             plant,
@@ -264,7 +264,7 @@ fn decimated_log_keeps_the_indices() {
             1,
         )
         .unwrap();
-        let dec = verify::sim::run::run_on_plant_every(
+        let dec = verify::sim::run_on_plant_every(
             model.as_ref(),
             &setup,
             plant,
@@ -296,7 +296,7 @@ fn decimated_log_keeps_the_indices() {
             a.j_e
         );
     }
-    assert_eq!(verify::sim::log::decimation(1_000_000), 10);
-    assert_eq!(verify::sim::log::decimation(100_000), 1);
-    assert_eq!(verify::sim::log::decimation(100_001), 2);
+    assert_eq!(verify::sim::decimation(1_000_000), 10);
+    assert_eq!(verify::sim::decimation(100_000), 1);
+    assert_eq!(verify::sim::decimation(100_001), 2);
 }

@@ -9,6 +9,8 @@
 //!   entries in order (e.g. the state names for `--x`).
 //! - Overrides ([`assignments`]) are `name=value`; a name given twice is refused; with a list
 //!   of valid names ([`assignments_in`]) an unknown name is refused with that list.
+//! - `--uncertainty PCT` ([`uncertainty`]) is a percentage in [0, 100), for `stability` and
+//!   `simulate` alike.
 //! - Every message starts with the flag (`--x: …`) and echoes at most 24 characters of the
 //!   offending text.
 

@@ -15,6 +15,7 @@
 pub mod allocate;
 pub mod args;
 pub mod check;
+mod command;
 pub mod eval;
 pub mod generate;
 pub mod merge;
@@ -25,13 +26,10 @@ pub mod simulate;
 pub mod stability;
 mod stability_extra;
 
+pub use command::fathom;
+
 use crate::verdict::{Exit, Verdict};
 use std::io::Write;
-
-/// Exit code for a failed verification verdict.
-pub const EXIT_FAIL: u8 = 1;
-/// Exit code for bad input.
-pub const EXIT_BAD_INPUT: u8 = 2;
 
 /// How much a command prints (the global `--quiet` / `--verbose` flags).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -114,6 +112,30 @@ impl Report {
         } else {
             Report::text(text())
         }
+    }
+
+    /// [`Report::either`] for a command that wrote files (`--out DIR`): the text starts with
+    /// one `wrote PATH` line per file of `written`, and the `--verbose` details are `info`
+    /// followed by the same lines.
+    pub fn written(
+        json: bool,
+        written: &[std::path::PathBuf],
+        mut info: Vec<String>,
+        text: impl FnOnce() -> String,
+        v: impl FnOnce() -> serde_json::Value,
+    ) -> Self {
+        let wrote: Vec<String> = written
+            .iter()
+            .map(|p| format!("wrote {}", p.display()))
+            .collect();
+        let mut report = Report::either(
+            json,
+            || wrote.iter().map(|w| format!("{w}\n")).collect::<String>() + &text(),
+            v,
+        );
+        info.extend(wrote.iter().cloned());
+        report.info = info;
+        report
     }
 
     /// Attach a verdict.

@@ -62,7 +62,7 @@
 //! ```
 //!
 //! Reference values are SI (m, rad). A controlled DOF without a reference tracks 0.
-//! Derivatives of the reference are analytic (see [`signal::Reference`]): steps' impulses
+//! Derivatives of the reference are analytic (see [`Reference`]): steps' impulses
 //! are ignored.
 //!
 //! Invalid scenarios are refused with a [`ScenarioError`] naming file, line, column, field
@@ -72,10 +72,10 @@
 //! Names that are valid in general but not modelled by a particular vehicle are refused by
 //! [`Scenario::check_model`], still with their position.
 
-pub mod error;
+pub(crate) mod error;
 mod parse;
 mod schema;
-pub mod signal;
+pub(crate) mod signal;
 mod table;
 
 pub use schema::{
@@ -95,8 +95,11 @@ use std::sync::Arc;
 /// A value with the position and field path it was read from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Located<T> {
+    /// The value read.
     pub value: T,
+    /// Where it was read (1-based line and column).
     pub pos: Pos,
+    /// Its dotted field path, e.g. `disturbance.heave.amplitude`.
     pub field: String,
 }
 
@@ -185,13 +188,17 @@ pub const MAX_STEPS: usize = 1_000_000;
 /// [`Scenario::check_model`] for the model-dependent ones).
 #[derive(Clone, Debug)]
 pub struct Scenario {
+    /// The file it was read from (for text given to [`parse_str`], the path given with it).
     pub file: PathBuf,
+    /// The scenario's `name`.
     pub name: String,
     /// s.
     pub duration: f64,
     /// s.
     pub step: f64,
+    /// The integrator (`rk4`).
     pub integrator: Integrator,
+    /// When the controller is evaluated (zero-order hold per step, or per RK4 stage).
     pub evaluation: Evaluation,
     /// Initial state values by state name (others 0).
     pub initial: Vec<Located<(String, f64)>>,
@@ -201,6 +208,7 @@ pub struct Scenario {
     pub disturbances: Vec<Located<(Dof, Disturbance)>>,
     /// Controlled DOFs, in the order given.
     pub controlled: Vec<Located<Dof>>,
+    /// What the uncontrolled DOFs do in the partial feedback linearization.
     pub uncontrolled: Uncontrolled,
     /// Fixed-speed thrusters by name, rev/s.
     pub fixed_speed: Vec<Located<(String, f64)>>,
@@ -208,7 +216,9 @@ pub struct Scenario {
     /// DOFs not listed 1). A DOF with a higher priority gives way last when the demand is not
     /// attainable.
     pub priority: Vec<Located<(Dof, f64)>>,
+    /// The allocation method (`inverse` or `qp`).
     pub allocation: Located<Allocation>,
+    /// The `[[controller]]` tables, in file order.
     pub controllers: Vec<ControllerSpec>,
 }
 

@@ -1,15 +1,22 @@
 //! Closed-loop simulation: fixed-step RK4 over any [`crate::model::VehicleModel`], one run per
-//! controller of a [`Scenario`] (see [`run`] for the timing conventions).
+//! controller of a [`Scenario`] (the timing: [`crate::scenario::Evaluation`]; under zero-order hold the controller runs once per step and the propeller speeds are held over it).
 
-pub mod actuator;
-pub mod log;
-pub mod monte_carlo;
+pub(crate) mod actuator;
+pub(crate) mod log;
+pub(crate) mod monte_carlo;
 pub mod rk4;
-pub mod run;
-pub mod setup;
-pub mod step;
+pub(crate) mod run;
+pub(crate) mod setup;
+pub(crate) mod step;
 
-pub use log::SimLog;
+pub use actuator::{check_step, shaft_speeds, speed_states, RK4_REAL_LIMIT};
+pub use log::{decimation, Integrals, Saturation, SimLog, MAX_LOG_ROWS};
+pub use monte_carlo::{
+    merge, metric_names, run_study, sample_factors, sample_plant, sample_seed, study_key,
+    summarize, ControllerSummary, Outcome, SampleRecord, Sampler, Shard, Stats, Study, StudyKey,
+    Worst, MAX_SAMPLES,
+};
+pub use run::{run_on_plant, run_on_plant_every, Plant};
 pub use setup::Setup;
 
 use crate::control::ControlError;
@@ -28,18 +35,32 @@ pub enum SimError {
     Setup(String),
     /// A state became NaN or infinite.
     #[error("state `{state}` became non-finite ({value}) at t = {t} s")]
-    NonFinite { t: f64, state: String, value: f64 },
+    NonFinite {
+        /// Time, s.
+        t: f64,
+        /// The state's name.
+        state: String,
+        /// Its value (NaN or ±∞).
+        value: f64,
+    },
     /// A demanded thrust could not be inverted.
     #[error("at t = {t} s, thruster `{thruster}`: {source}")]
     Inversion {
+        /// Time, s.
         t: f64,
         /// The thruster's name (the source names it by index).
         thruster: String,
+        /// Why the inversion failed.
         source: InversionError,
     },
     /// The control law could not be evaluated.
     #[error("at t = {t} s: {source}")]
-    Control { t: f64, source: ControlError },
+    Control {
+        /// Time, s.
+        t: f64,
+        /// Why the law failed.
+        source: ControlError,
+    },
 }
 
 /// Simulate `scenario` on `model` with one of its controllers.

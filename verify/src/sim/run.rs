@@ -148,7 +148,9 @@ fn command(
 /// of a nominal run passes the controller's model; a Monte Carlo sample a perturbed one.
 #[derive(Clone, Copy)]
 pub struct Plant<'a> {
+    /// The model whose dynamics are integrated (perturbed parameters in a Monte Carlo).
     pub model: &'a dyn VehicleModel,
+    /// Its set-up: B, M⁻¹ and the scenario's indices for this model.
     pub setup: &'a Setup,
 }
 

@@ -147,7 +147,9 @@ impl Uncertainty {
 pub struct UncertainParameter {
     /// SNAME name (`Z_wdot`, `W`, …).
     pub name: String,
+    /// Its nominal value in the spec, SI units of the parameter.
     pub nominal: f64,
+    /// The group whose range applies.
     pub group: Group,
     /// ± percent.
     pub pct: f64,
@@ -198,9 +200,11 @@ pub fn draws(params: &[UncertainParameter]) -> usize {
 pub struct SplitMix64(u64);
 
 impl SplitMix64 {
+    /// A generator whose state is `seed`.
     pub fn new(seed: u64) -> Self {
         SplitMix64(seed)
     }
+    /// The next output: state += γ (0x9E3779B97F4A7C15), then the mix function of the state.
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
