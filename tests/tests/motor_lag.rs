@@ -59,7 +59,6 @@ fn actuator_modes(a: &Analysis) -> Vec<(String, f64, f64)> {
 /// A is −1/T_m e_n: its eigenvalue is −1/T_m to rounding. The vertical thrusters' commands
 /// close the depth/pitch loop through the lag: their modes stay near −1/T_m, real and stable.
 #[test]
-#[ignore = "the trim of a lagged loop does not converge yet (Newton line search fails); see the wip-lag report"]
 fn linearized_actuator_poles_are_minus_one_over_tm() {
     let sc = scenario("scenarios/paper_lag.toml", 120.0);
     for tm in [0.1, 0.05] {
@@ -96,7 +95,6 @@ fn linearized_actuator_poles_are_minus_one_over_tm() {
 /// The designed poles of the lagged loop move by O(T_m): their largest mismatch shrinks about
 /// tenfold from T_m = 10 ms to 1 ms and is small at 1 ms.
 #[test]
-#[ignore = "the trim of a lagged loop does not converge yet (Newton line search fails); see the wip-lag report"]
 fn lagged_linearization_tends_to_the_design_as_tm_shrinks() {
     let sc = scenario("scenarios/paper_lag.toml", 120.0);
     let worst = |tm: f64| {
@@ -146,7 +144,6 @@ fn step_too_long_for_the_lag_is_an_error() {
 
 /// The closed-loop Jacobian with the speed states against central finite differences of F.
 #[test]
-#[ignore = "the trim of a lagged loop does not converge yet (Newton line search fails); see the wip-lag report"]
 fn closed_loop_jacobian_with_speed_states_matches_finite_differences() {
     let m = lagged(0.1);
     let sc = scenario("scenarios/paper_lag.toml", 120.0);

@@ -18,7 +18,9 @@ use crate::model::VehicleModel;
 
 /// Start the trim's speed states at the commands the loop gives at `y` (a few fixed-point
 /// passes, since the command depends on the thrust the speeds make): a speed state left at 0
-/// would make ∂T/∂n = 0 and the Newton system singular. No-op without motor lags.
+/// would make ∂T/∂n = 0 and the Newton system singular. The trim also projects every trial
+/// point of its line search with it (onto ṅ = 0, see [`ClosedLoop::trim`]). No-op without
+/// motor lags.
 pub fn seed_speed_states(
     cl: &ClosedLoop<'_>,
     y: &mut [f64],

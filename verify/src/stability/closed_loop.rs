@@ -531,6 +531,14 @@ impl<'a> ClosedLoop<'a> {
     /// rounding floor: Newton's step estimates the distance to the solution). Error otherwise
     /// (after 100 iterations or a failed line search), with the residual, the Newton step and
     /// the step lengths tried.
+    ///
+    /// With motor lags every trial point is projected onto ṅ = 0 (each speed state set to
+    /// its command, [`super::actuator::seed_speed_states`]), so Newton runs on the reduced
+    /// system F_x(x, n_cmd(x)) (its step is the full step's x part, by the Schur complement
+    /// of the speed block −I/T_m). Without it the speed states take the linearized step of
+    /// T(n), which is useless when a speed must change sign (∂T/∂n = 0 at n = 0): on the lag
+    /// spec the vertical speeds go from −15 to +15/+22 rev/s and the line search stalled at
+    /// ‖F‖∞ ≈ 0.08.
     pub fn trim(&self) -> Result<Trim, StabilityError> {
         let ny = self.n_states();
         let nd = self.setup.nd;
@@ -608,7 +616,9 @@ impl<'a> ClosedLoop<'a> {
                     yt[i] += lam * s;
                 }
                 let mut wt = warm.clone();
-                if let Ok(ft) = self.residual(&yt, &mut wt) {
+                // Motor lags: back onto ṅ = 0 (speeds = commands), see the doc above.
+                let projected = super::actuator::seed_speed_states(self, &mut yt, &mut wt);
+                if let Ok(ft) = projected.and_then(|()| self.residual(&yt, &mut wt)) {
                     let rt = keep.iter().map(|&i| ft[i].abs()).fold(0.0, f64::max);
                     if rt.is_finite() && (rt < r || (rt <= tol && r > tol)) {
                         y = yt;
