@@ -57,7 +57,10 @@ fn actuator_modes(a: &Analysis) -> Vec<(String, f64, f64)> {
 
 /// The fixed-speed main thruster's command does not depend on the state, so its speed row of
 /// A is −1/T_m e_n: its eigenvalue is −1/T_m to rounding. The vertical thrusters' commands
-/// close the depth/pitch loop through the lag: their modes stay near −1/T_m, real and stable.
+/// close the depth/pitch loop through the lag, which moves their modes by O(T_m·k_d): the
+/// cubic T_m s³ + s² + k_d s + k_p of a PD loop behind a lag puts them at −6.26 (heave) and
+/// −7.52 (pitch) for T_m = 0.1 s; the heave/pitch coupling of the testbed merges them into
+/// −7.25 ± 0.82i (FL). Bound: stable, within 5 T_m·|1/T_m| = 5 T_m relative (2 T_m·k_d).
 #[test]
 fn linearized_actuator_poles_are_minus_one_over_tm() {
     let sc = scenario("scenarios/paper_lag.toml", 120.0);
@@ -69,20 +72,15 @@ fn linearized_actuator_poles_are_minus_one_over_tm() {
             assert_eq!(act.len(), 3, "{act:?}");
             assert_eq!(a.state_names[6..9], ["n_p", "n_vf", "n_va"]);
             let want = -1.0 / tm;
-            let p = act.iter().filter(|m| m.0 == "n_p").count();
-            assert_eq!(p, 1);
-            // Three modes near −1/T_m; the best-matched one (the main thruster's, exact) to
-            // rounding, all three within 25 %.
-            let best = act
-                .iter()
-                .map(|m| (m.1 - want).hypot(m.2))
-                .fold(f64::INFINITY, f64::min);
-            assert!(best <= 1e-9 * want.abs(), "{c} T_m = {tm}: {act:?}");
+            let p: Vec<_> = act.iter().filter(|m| m.0 == "n_p").collect();
+            assert_eq!(p.len(), 1);
+            assert!(
+                (p[0].1 - want).hypot(p[0].2) <= 1e-9 * want.abs(),
+                "{c} T_m = {tm}: {act:?}"
+            );
             for m in &act {
-                assert!(
-                    (m.1 - want).abs() <= 0.25 * want.abs() && m.1 < 0.0,
-                    "{m:?}"
-                );
+                let rel = (m.1 - want).hypot(m.2) / want.abs();
+                assert!(m.1 < 0.0 && rel <= 5.0 * tm, "{c} T_m = {tm}: {m:?}");
             }
             // The trim speeds are the state speeds at the trim.
             for k in 0..3 {
@@ -92,11 +90,35 @@ fn linearized_actuator_poles_are_minus_one_over_tm() {
     }
 }
 
-/// The designed poles of the lagged loop move by O(T_m): their largest mismatch shrinks about
-/// tenfold from T_m = 10 ms to 1 ms and is small at 1 ms.
+/// Largest distance of a root of T s³ + s² + k_d s + k_p (a PD loop behind a first-order lag)
+/// from the nearest root of s² + k_d s + k_p, over the two slow roots: Newton from each
+/// design root (they are well separated from the fast root −1/T).
+fn cubic_shift(t: f64, k_p: f64, k_d: f64) -> f64 {
+    let [(a, _), (b, _)] = verify::stability::spectrum::pd_roots(k_p, k_d);
+    let mut worst = 0.0_f64;
+    // A double design root splits into ±√(…): start off it on each side.
+    for (start, side) in [(a, 1.0), (b, -1.0)] {
+        let mut s = start + side * (t * start.abs().powi(3) / k_d).sqrt().max(1e-3);
+        for _ in 0..100 {
+            let f = ((t * s + 1.0) * s + k_d) * s + k_p;
+            let df = (3.0 * t * s + 2.0) * s + k_d;
+            s -= f / df;
+        }
+        worst = worst.max((s - a).abs().min((s - b).abs()));
+    }
+    worst
+}
+
+/// The designed poles of the lagged loop move by the lag: the largest mismatch follows the
+/// cubic T_m s³ + s² + k_d s + k_p (pitch's double root at −1 splits by ≈ √T_m, so the
+/// mismatch shrinks like √T_m, not T_m): 0.110 at 10 ms and 0.031 at 1 ms, within 10 % of
+/// the cubic's 0.118 and 0.033 (the FL loop is not exactly that cubic: drag, restoring and
+/// the heave/pitch coupling go through the lag too).
 #[test]
 fn lagged_linearization_tends_to_the_design_as_tm_shrinks() {
-    let sc = scenario("scenarios/paper_lag.toml", 120.0);
+    // A step RK4 can take for T_m = 1 ms (the linearization itself does not depend on it).
+    let mut sc = scenario("scenarios/paper_lag.toml", 120.0);
+    sc.step = 1e-3;
     let worst = |tm: f64| {
         let a = analysis(lagged(tm).as_ref(), &sc, "fl");
         a.modes
@@ -105,8 +127,13 @@ fn lagged_linearization_tends_to_the_design_as_tm_shrinks() {
             .map(|m| m.error)
             .fold(0.0, f64::max)
     };
+    for tm in [0.01, 0.001] {
+        let e = worst(tm);
+        let c = cubic_shift(tm, 1.0, 2.5).max(cubic_shift(tm, 1.0, 2.0));
+        assert!((e - c).abs() <= 0.1 * c, "T_m = {tm}: {e} vs cubic {c}");
+    }
     let (e10, e1) = (worst(0.01), worst(0.001));
-    assert!(e1 < 0.02 && e10 > 4.0 * e1 && e10 < 20.0 * e1, "{e10} {e1}");
+    assert!(e1 < 0.05 && e10 / e1 > 2.5 && e10 / e1 < 5.0, "{e10} {e1}");
 }
 
 fn run(model: &dyn VehicleModel, sc: &Scenario) -> SimLog {
