@@ -117,9 +117,16 @@ pub struct PerDof<R> {
     yaw: Option<R>,
 }
 
-/// Initial values by state name: η in the NED frame, ν in the body frame.
+/// Initial values by state name: η in the NED frame, ν in the body frame, and the shaft speed
+/// `n_<thruster>` (rev/s) of a thruster with a motor lag.
 #[derive(JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(extend("patternProperties" = {
+    "^n_[A-Za-z_][A-Za-z0-9_]*$": {
+        "type": "number",
+        "description": "Initial shaft speed of a thruster with a motor lag (motor_time_constant), rev/s."
+    }
+}))]
 #[allow(dead_code)]
 pub struct StateValues {
     /// North position x, m.
