@@ -94,7 +94,7 @@ fn linearized_actuator_poles_are_minus_one_over_tm() {
 /// from the nearest root of s² + k_d s + k_p, over the two slow roots: Newton from each
 /// design root (they are well separated from the fast root −1/T).
 fn cubic_shift(t: f64, k_p: f64, k_d: f64) -> f64 {
-    let [(a, _), (b, _)] = verify::stability::spectrum::pd_roots(k_p, k_d);
+    let [(a, _), (b, _)] = verify::stability::pd_roots(k_p, k_d);
     let mut worst = 0.0_f64;
     // A double design root splits into ±√(…): start off it on each side.
     for (start, side) in [(a, 1.0), (b, -1.0)] {
