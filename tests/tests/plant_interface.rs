@@ -17,6 +17,14 @@ fn spec(name: &str) -> model_spec::Model {
 }
 
 const SHIPPED: [&str; 2] = ["testbed_auv.toml", "bluerov2_heavy.toml"];
+/// Every spec `generated/build.rs` compiles (the testbed twice: runtime and baked).
+const COMPILED_SPECS: [&str; 5] = [
+    "testbed_auv.toml",
+    "bluerov2_heavy.toml",
+    "testbed_auv_limited.toml",
+    "bluerov2_heavy_t200.toml",
+    "testbed_auv_lag.toml",
+];
 
 #[test]
 fn compiled_and_interpreted_metadata_agree() {
@@ -175,8 +183,8 @@ fn parameter_errors() {
 
 #[test]
 fn registry_finds_every_compiled_spec_and_prefers_runtime_parameters() {
-    assert_eq!(generated::COMPILED.len(), 3);
-    for name in SHIPPED {
+    assert_eq!(generated::COMPILED.len(), COMPILED_SPECS.len() + 1);
+    for name in COMPILED_SPECS {
         let model = spec(name);
         let fp = codegen::fingerprint::fingerprint(&model);
         assert!(generated::COMPILED.iter().any(|(_, f, rt)| *f == fp && *rt));
