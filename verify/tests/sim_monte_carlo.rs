@@ -261,9 +261,9 @@ fn histograms_are_written() {
     for m in ["J_z", "J_theta", "J_E", "E_total_kWs"] {
         let svg = std::fs::read_to_string(dir.join(format!("monte_carlo_{m}.svg"))).unwrap();
         assert!(svg.starts_with("<svg"), "{m}");
-        // Both controllers in the legend.
+        // Both controllers in the legend, by the figures' display names.
         let label = |l: &str| svg.lines().any(|line| line.trim() == l);
-        assert!(label("fl") && label("alpha_ude"), "{m}");
+        assert!(label("FL") && label("α-UDE"), "{m}");
     }
 }
 
