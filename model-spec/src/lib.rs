@@ -30,6 +30,9 @@ mod names;
 mod parse;
 mod propeller;
 mod raw;
+/// The DOF names of the formats (`dofs` here, `controlled` and per-DOF tables in a scenario),
+/// for their JSON Schemas.
+pub use raw::DofName;
 pub mod schema;
 pub mod thrust;
 mod validate;

@@ -60,7 +60,7 @@ pub struct RawSpec {
     pub thruster: Spanned<Vec<Spanned<RawThruster>>>,
 }
 
-/// A DOF name in `dofs` (schema only; the parser reads strings and reports unknown names).
+/// A DOF name (schema only; the parsers read strings and report unknown names).
 #[derive(JsonSchema)]
 #[serde(rename_all = "lowercase")]
 #[allow(dead_code)]

@@ -14,6 +14,7 @@
 //! spec ([`super::Scenario::check_model`]).
 
 use super::parse::{RawScenario, RawSegment};
+pub use model_spec::DofName;
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde_json::Value;
 
@@ -28,25 +29,6 @@ pub fn schema_of<T: JsonSchema>(generator: &mut SchemaGenerator) -> Schema {
 }
 
 // Schema-only types: the parser reads strings and reports unknown names with their position.
-/// A DOF name.
-#[derive(JsonSchema)]
-#[serde(rename_all = "lowercase")]
-#[allow(dead_code)]
-pub enum DofName {
-    /// Translation along body x (u, X).
-    Surge,
-    /// Translation along body y (v, Y).
-    Sway,
-    /// Translation along body z, down (w, Z).
-    Heave,
-    /// Rotation about body x (p, K; Euler angle φ).
-    Roll,
-    /// Rotation about body y (q, M; Euler angle θ).
-    Pitch,
-    /// Rotation about body z (r, N; Euler angle ψ).
-    Yaw,
-}
-
 /// `integrator`: one of these names.
 #[derive(JsonSchema)]
 #[serde(rename_all = "snake_case")]
