@@ -8,19 +8,7 @@ use nalgebra::DMatrix;
 /// sorted by real part, then imaginary part; from faer's solver when nalgebra's iteration
 /// does not converge. Error for a non-square or non-finite matrix, or if both fail.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, StabilityError> {
-    if !a.is_square() {
-        return Err(StabilityError::Eigen(format!(
-            "matrix is {}×{}, not square",
-            a.nrows(),
-            a.ncols()
-        )));
-    }
-    if a.iter().any(|v| !v.is_finite()) {
-        return Err(StabilityError::Eigen(
-            "the matrix has non-finite entries".into(),
-        ));
-    }
-    if a.nrows() == 0 {
+    if !checked(a)? {
         return Ok(Vec::new());
     }
     // nalgebra's deflation test compares a subdiagonal entry with eps·(|h_ii| + |h_jj|): on a
@@ -46,6 +34,21 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, StabilityError> 
 
 /// Eigenvalues (re, im) of `a` from faer (`Mat::eigenvalues`), sorted as [`eigenvalues`].
 pub fn eigenvalues_faer(a: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, StabilityError> {
+    if !checked(a)? {
+        return Ok(Vec::new());
+    }
+    let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
+    let ev = m
+        .eigenvalues()
+        .map_err(|e| StabilityError::Eigen(format!("faer: {e:?}")))?;
+    let mut out: Vec<(f64, f64)> = ev.iter().map(|c| (c.re, c.im)).collect();
+    sort(&mut out);
+    Ok(out)
+}
+
+/// The input checks both solvers share: an error for a non-square or non-finite matrix;
+/// `false` for an empty one (no eigenvalues), `true` otherwise.
+fn checked(a: &DMatrix<f64>) -> Result<bool, StabilityError> {
     if !a.is_square() {
         return Err(StabilityError::Eigen(format!(
             "matrix is {}×{}, not square",
@@ -58,16 +61,7 @@ pub fn eigenvalues_faer(a: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, StabilityEr
             "the matrix has non-finite entries".into(),
         ));
     }
-    if a.nrows() == 0 {
-        return Ok(Vec::new());
-    }
-    let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
-    let ev = m
-        .eigenvalues()
-        .map_err(|e| StabilityError::Eigen(format!("faer: {e:?}")))?;
-    let mut out: Vec<(f64, f64)> = ev.iter().map(|c| (c.re, c.im)).collect();
-    sort(&mut out);
-    Ok(out)
+    Ok(a.nrows() > 0)
 }
 
 fn sort(v: &mut [(f64, f64)]) {
