@@ -292,3 +292,58 @@ fn jacobian_shape_and_memo() {
     let _ = g.jacobian(&[f1, f2], &[x, y]);
     assert_eq!(g.len(), grown);
 }
+
+/// A declared chain rule replaces the structural derivative: f = sin(u)·sin(u) + cos(u)²
+/// with u = x·y is 1 for every (x, y); declared as ∂f = (2 cos u)·du (deliberately not the
+/// true derivative 0), the derivative is exactly that rule, not the structural one, for both
+/// symbols; with respect to a non-symbol node the structural rule still applies.
+#[test]
+fn declared_chain_rule_is_used_for_every_symbol() {
+    let mut g = Graph::new();
+    let (x, y) = (g.symbol("x"), g.symbol("y"));
+    let u = g.mul(x, y);
+    let su = g.sin(u);
+    let cu = g.cos(u);
+    let s2 = g.mul(su, su);
+    let c2 = g.powi(cu, 2);
+    let f = g.add(s2, c2);
+    let two = g.constant(2.0);
+    let partial = g.mul(two, cu);
+    g.set_chain_rule(f, &[(u, partial)]);
+    let syms = [x, y];
+    let p = [0.7, -1.3];
+    let dfx = g.diff(f, x);
+    let dfy = g.diff(f, y);
+    // 2 cos(xy)·y and 2 cos(xy)·x
+    assert_eq!(
+        eval_at(&g, dfx, &syms, &p),
+        2.0 * (0.7f64 * -1.3).cos() * -1.3
+    );
+    assert_eq!(
+        eval_at(&g, dfy, &syms, &p),
+        2.0 * (0.7f64 * -1.3).cos() * 0.7
+    );
+    // With respect to the node u itself (not a symbol): the structural derivative, 0.
+    let dfu = g.diff(f, u);
+    assert!(eval_at(&g, dfu, &syms, &p).abs() < 1e-15);
+    // A user of f differentiates through the rule.
+    let h = g.mul(f, x);
+    let dhx = g.diff(h, x);
+    let want = 1.0 + 2.0 * (0.7f64 * -1.3).cos() * -1.3 * 0.7;
+    assert!((eval_at(&g, dhx, &syms, &p) - want).abs() < 1e-14);
+}
+
+/// Declaring a rule for a node already differentiated drops the stale memo.
+#[test]
+fn chain_rule_declared_late_replaces_memoized_derivatives() {
+    let mut g = Graph::new();
+    let x = g.symbol("x");
+    let s = g.sin(x);
+    let f = g.mul(s, s);
+    let before = g.diff(f, x);
+    let three = g.constant(3.0);
+    g.set_chain_rule(f, &[(x, three)]);
+    let after = g.diff(f, x);
+    assert_ne!(before, after);
+    assert_eq!(g.as_const(after), Some(3.0));
+}

@@ -369,3 +369,25 @@ fn testbed_accel_map_is_the_time_derivative_of_eta_dot() {
 fn bluerov2_accel_map_is_the_time_derivative_of_eta_dot() {
     check_accel_map(&model_spec::load(&spec("bluerov2_heavy.toml")).unwrap(), 22);
 }
+
+/// The derivatives of the four-quadrant thrust reuse its harmonics (the declared chain rule
+/// through β): T, ∂T/∂n and ∂T/∂V_a together cost less than twice T alone after sharing
+/// (differentiating the angle-addition recurrence per variable cost more than four times),
+/// and xdot's Jacobian ∂f/∂x less than three times xdot.
+#[test]
+fn thrust_derivatives_share_the_harmonics() {
+    let sys = codegen::vehicle::assemble(&testbed()).unwrap();
+    let total = |ids: &[codegen::expr::Id]| {
+        let c = codegen::expr::dag_counts(&sys.graph, ids);
+        c.add + c.mul + c.div + c.transcendental + c.other
+    };
+    for t in &sys.thrusters {
+        let alone = total(&[t.thrust]);
+        let fused = total(&[t.thrust, t.dthrust_dn, t.dthrust_dva]);
+        assert!(fused < 2 * alone, "T {alone} ops, T with ∂T {fused} ops");
+    }
+    let xdot = total(&sys.xdot);
+    let dfdx: Vec<_> = sys.dfdx.iter().flatten().copied().collect();
+    let jac = total(&dfdx);
+    assert!(jac < 3 * xdot, "xdot {xdot} ops, dfdx {jac} ops");
+}

@@ -4,6 +4,49 @@ use super::{Graph, Id, Node};
 use std::collections::HashSet;
 
 impl Graph {
+    /// Declare the derivative of `f` through intermediate nodes: `∂f/∂x = Σ_i partial_i ·
+    /// ∂inner_i/∂x` for every symbol `x`, where `via = [(inner_i, partial_i)]`.
+    ///
+    /// For a function of a few intermediates built by a long computation (a Fourier series
+    /// C(β) = Σ A_k cos kβ + B_k sin kβ from harmonics by angle addition), [`Graph::diff`]
+    /// would otherwise differentiate that computation once per variable; with the rule, the
+    /// derivative is `C'(β)·∂β/∂x`, and `C'(β)` (built once, from the same harmonics) is
+    /// shared by every variable. The caller guarantees the rule is the exact derivative of
+    /// `f` (the rule replaces the structural one; operands of `f` are not differentiated).
+    /// `f`'s support must contain each `inner`'s (it depends on the same symbols), and each
+    /// `inner` must be older than `f` (a smaller id: [`Graph::diff`] visits ids in ascending,
+    /// topological, order).
+    ///
+    /// Used only for derivatives with respect to symbols (with respect to a non-symbol node,
+    /// see [`Graph::diff`], the structural rule applies). Declaring the same rule again is a
+    /// no-op; declaring one for a node already differentiated clears the derivative memo.
+    pub fn set_chain_rule(&mut self, f: Id, via: &[(Id, Id)]) {
+        debug_assert!(
+            via.iter().all(|&(u, _)| u < f),
+            "a chain rule's inner nodes are built before the node (ids are topological)"
+        );
+        if self
+            .chain_rules
+            .get(&f)
+            .is_some_and(|v| v.as_slice() == via)
+        {
+            return;
+        }
+        if self.diff_memo.keys().any(|&(a, _)| a == f) {
+            self.diff_memo.clear();
+        }
+        self.chain_rules.insert(f, via.to_vec());
+    }
+
+    /// The nodes `id`'s derivative is taken through with respect to `x`: the inner nodes of
+    /// its chain rule when `x` is a symbol and `id` has one, else its operands.
+    fn diff_inputs(&self, id: Id, x: Id) -> Vec<Id> {
+        match self.chain_rules.get(&id) {
+            Some(via) if self.is_symbol(x) => via.iter().map(|&(u, _)| u).collect(),
+            _ => self.node(id).operands().as_slice().to_vec(),
+        }
+    }
+
     /// Exact `∂f/∂x`, memoized per `(f, x)`.
     ///
     /// `x` is normally a symbol. If it is another node, every occurrence of that node is
@@ -33,7 +76,7 @@ impl Graph {
             }
             todo.push(id);
             if id != x {
-                stack.extend(self.node(id).operands());
+                stack.extend(self.diff_inputs(id, x));
             }
         }
         // Operands have smaller ids than their users: ascending order is topological.
@@ -53,6 +96,16 @@ impl Graph {
             return self.constant(1.0);
         }
         let d = |g: &Graph, a: Id| g.diff_memo.get(&(a, x)).copied().unwrap_or(zero);
+        if let Some(via) = self.chain_rules.get(&id).filter(|_| self.is_symbol(x)) {
+            // Σ (∂f/∂u)·(∂u/∂x), the rule's terms in order.
+            let terms: Vec<(Id, Id)> = via.iter().map(|&(u, p)| (p, d(self, u))).collect();
+            let mut acc = zero;
+            for (p, du) in terms {
+                let t = self.mul(p, du);
+                acc = self.add(acc, t);
+            }
+            return acc;
+        }
         match *self.node(id) {
             Node::Const(_) | Node::Sym(_) => self.constant(0.0),
             Node::Add(a, b) => {

@@ -47,6 +47,8 @@
 //! * Constant chains: `c₁·(c₂·x) = (c₁c₂)·x`, `c₁ + (c₂ + x) = (c₁ + c₂) + x`,
 //!   `c·(−x) = (−c)·x`, `(−a)·b = −(a·b)`, `(−a)/b = a/(−b) = −(a/b)`, and division by a
 //!   power-of-two constant becomes multiplication by its (exact) reciprocal.
+//! * [`Graph::sum`] and [`Graph::dot`] add their terms as a balanced tree (pairwise), so a
+//!   long sum is a dependency chain of depth ⌈log₂ n⌉ instead of n − 1.
 //! * Canonical operand order for commutative operations (`+ · min max`): sorted by [`Id`], so
 //!   `a + b` and `b + a` are the same node.
 //!
@@ -66,6 +68,11 @@
 //!   `select(x² + y², (x dy − y dx)/(x² + y²), 0)`, which evaluates to 0 there, not NaN (the
 //!   select is omitted when `x` or `y` is a nonzero constant);
 //! * `d powi(x, n) = n·powi(x, n−1)·dx`, `d(a/b) = (da − (a/b)·db)/b`.
+//!
+//! A node may carry a declared chain rule ([`Graph::set_chain_rule`]): its derivative with
+//! respect to a symbol is then `Σ (∂f/∂u)·du` over the declared intermediates `u`, and its
+//! operands are not differentiated. The four-quadrant propeller uses it so that every
+//! derivative of C(β) = Σ A_k cos kβ + B_k sin kβ is C'(β)·dβ with one shared C'(β).
 
 mod count;
 mod diff;
@@ -210,6 +217,9 @@ pub struct Graph {
     symbol_names: Vec<String>,
     symbol_ids: HashMap<String, Id>,
     diff_memo: HashMap<(Id, Id), Id>,
+    /// Declared chain rules ([`Graph::set_chain_rule`]): `f → [(u, ∂f/∂u)]`, so that
+    /// `∂f/∂x = Σ (∂f/∂u)·(∂u/∂x)` instead of differentiating `f`'s own operands.
+    chain_rules: HashMap<Id, Vec<(Id, Id)>>,
     /// The symbols each node depends on, as bit sets in one arena: node i's words are
     /// `support_bits[support_start[i]..support_start[i + 1]]` (bit s of word s/64 for symbol
     /// index s; a node's set has as many words as its widest operand's). Lets [`Graph::diff`]

@@ -401,27 +401,30 @@ impl Graph {
         self.intern(Node::Select(cond, a, b))
     }
 
-    /// `Σ terms`, left to right; `0` for no terms.
+    /// `Σ terms` as a balanced tree: the first ⌈n/2⌉ terms and the rest summed the same way,
+    /// then added (so `a + b + c` is `(a + b) + c`, four terms `(a + b) + (c + d)`); `0` for
+    /// no terms. The dependency chain is ⌈log₂ n⌉ additions deep, not n − 1.
     pub fn sum(&mut self, terms: &[Id]) -> Id {
-        let mut acc = self.constant(0.0);
-        for &t in terms {
-            acc = self.add(acc, t);
+        match terms.len() {
+            0 => self.constant(0.0),
+            1 => terms[0],
+            n => {
+                let (left, right) = terms.split_at(n.div_ceil(2));
+                let l = self.sum(left);
+                let r = self.sum(right);
+                self.add(l, r)
+            }
         }
-        acc
     }
 
-    /// `Σ a[i]·b[i]`.
+    /// `Σ a[i]·b[i]`, the products summed by [`Graph::sum`].
     ///
     /// # Panics
     /// If the lengths differ (a programming error).
     pub fn dot(&mut self, a: &[Id], b: &[Id]) -> Id {
         assert_eq!(a.len(), b.len(), "Graph::dot: operand lengths differ");
-        let mut acc = self.constant(0.0);
-        for (&x, &y) in a.iter().zip(b) {
-            let p = self.mul(x, y);
-            acc = self.add(acc, p);
-        }
-        acc
+        let products: Vec<Id> = a.iter().zip(b).map(|(&x, &y)| self.mul(x, y)).collect();
+        self.sum(&products)
     }
 }
 

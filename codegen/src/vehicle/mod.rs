@@ -210,7 +210,8 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
         .iter()
         .map(|t| thrust::inflow(&mut g, t, &nu6))
         .collect();
-    let mut thrust_force = vec![zero; nd];
+    // τ_r = Σ_k B_rk T_k, each row a balanced sum over the thrusters.
+    let mut thrust_terms: Vec<Vec<Id>> = vec![Vec::new(); nd];
     // Column k of the configuration: [e_k; r_k × e_k] (model-spec computes it for Eq. 8 too).
     let unit_forces = model.configuration_matrix_full();
     for (k, t) in model.thrusters.iter().enumerate() {
@@ -219,11 +220,11 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
         for (r, &i) in idx.iter().enumerate() {
             if unit[i] != 0.0 {
                 let c = g.constant(unit[i]);
-                let term = g.mul(c, tk);
-                thrust_force[r] = g.add(thrust_force[r], term);
+                thrust_terms[r].push(g.mul(c, tk));
             }
         }
     }
+    let thrust_force: Vec<Id> = thrust_terms.iter().map(|terms| g.sum(terms)).collect();
     let mut xdot = dynamics(&mut g, &eta_dot, &mass_inv, &thrust_force, &nonlinear);
     xdot.extend_from_slice(&motor.rates);
 
