@@ -304,13 +304,16 @@ fn newton_in_bracket(
         if !(next > a && next < b) {
             next = 0.5 * (a + b);
         }
-        let mut rnext = model.thrust(k, next, va) - thrust;
+        // T at the iterate, kept: the result's thrust is this value (no second call).
+        let mut tnext = model.thrust(k, next, va);
+        let mut rnext = tnext - thrust;
         if rnext.is_finite() && rnext.abs() > 0.5 * rn.abs() {
             // Newton is not making progress: bisect instead.
             let mid = 0.5 * (a + b);
             if mid != next {
                 next = mid;
-                rnext = model.thrust(k, next, va) - thrust;
+                tnext = model.thrust(k, next, va);
+                rnext = tnext - thrust;
             }
         }
         if !rnext.is_finite() {
@@ -323,7 +326,10 @@ fn newton_in_bracket(
             best_r = rn;
         }
         if rn.abs() <= THRUST_TOL {
-            return Ok(at(n));
+            return Ok(Inverted {
+                speed: n,
+                thrust: tnext,
+            });
         }
         if rn.signum() == ra.signum() {
             a = n;

@@ -15,7 +15,7 @@
 //! trapezoidal rule is second order in dt for the tracking integrals; the |·| kinks at sign
 //! changes of the error cost O(dt²) each.
 
-use crate::sim::SimLog;
+use crate::sim::{Integrals, SimLog};
 use model_spec::Dof;
 
 /// Indices of one run.
@@ -148,6 +148,32 @@ pub fn compute_with(log: &SimLog, energy: &EnergySource) -> Metrics {
         return m;
     }
     compute_rows(log, energy)
+}
+
+/// The indices from the integrals a run accumulated at every step
+/// ([`crate::sim::run_indices`]; `controlled`: the controlled DOFs' names in the order of
+/// `integrals.tracking`, `nt` thrusters). The integrals are the sums [`compute_rows`] forms
+/// from the rows, term by term, so the values equal those of [`compute_with`] on the log of
+/// the same run bit for bit.
+pub fn from_integrals(
+    controlled: &[String],
+    integrals: &Integrals,
+    energy: &EnergySource,
+    nt: usize,
+) -> Metrics {
+    let tracking: Vec<(String, f64)> = controlled
+        .iter()
+        .cloned()
+        .zip(integrals.tracking.iter().copied())
+        .collect();
+    let j_e = tracking.iter().map(|(_, v)| v).sum();
+    Metrics {
+        tracking,
+        j_e,
+        e_total_kws: integrals.shaft_energy / 1000.0,
+        e_total_abs_kws: integrals.shaft_energy_abs / 1000.0,
+        energy_basis: energy.basis(nt),
+    }
 }
 
 /// The indices by the trapezoidal rule over the logged rows.

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use verify::plots::{paper_figures, pole_map, PlotError};
-use verify::sim::SimLog;
+use verify::sim::{Rows, SimLog};
 
 const DT: f64 = 0.01;
 const DURATION: f64 = 120.0;
@@ -299,9 +299,13 @@ fn nan_samples_are_skipped_and_missing_signals_drop_panels() {
     assert!(long.len() >= 3, "{} long polylines", long.len());
     // Rows shorter than the name lists are treated as missing values, not a panic.
     let mut short = synthetic("fl", false, 3.0);
-    for row in &mut short.speed {
-        row.truncate(1);
-    }
+    short.speed = Rows::from(
+        short
+            .speed
+            .iter()
+            .map(|r| r[..1].to_vec())
+            .collect::<Vec<_>>(),
+    );
     paper_figures(&[&short], &out_dir("short")).expect("short rows skipped");
 }
 
@@ -319,7 +323,7 @@ fn bad_runs_give_clear_errors() {
         other => panic!("expected NoSamples, got {other:?}"),
     }
     let mut ragged = synthetic("fl", false, 3.0);
-    ragged.thrust.pop();
+    ragged.thrust.truncate(ragged.thrust.len() - 1);
     match paper_figures(&[&ragged], &dir) {
         Err(PlotError::LengthMismatch {
             field,

@@ -15,7 +15,7 @@ use super::data::{any_finite, any_nonzero, column, segments, MAX_POINTS_PER_LINE
 use super::error::PlotError;
 use super::panel::{Line, Panel, Stroke};
 use super::render::{draw_grid, grid_rows, write_svg};
-use crate::sim::SimLog;
+use crate::sim::{Rows, SimLog};
 
 /// Degrees per radian.
 const DEG: f64 = 180.0 / PI;
@@ -89,7 +89,7 @@ fn validate(run: &SimLog) -> Result<(), PlotError> {
             controller: run.controller.clone(),
         });
     }
-    let fields: [(&'static str, &[Vec<f64>]); 9] = [
+    let fields: [(&'static str, &Rows); 9] = [
         ("x", &run.x),
         ("reference", &run.reference),
         ("tau", &run.tau),
@@ -144,13 +144,13 @@ fn state(run: &SimLog, name: &str, scale: f64) -> Option<Vec<f64>> {
 }
 
 /// Column of DOF `dof` in a per-DOF table of `run`, scaled.
-fn dof_column(run: &SimLog, rows: &[Vec<f64>], dof: &str, scale: f64) -> Option<Vec<f64>> {
+fn dof_column(run: &SimLog, rows: &Rows, dof: &str, scale: f64) -> Option<Vec<f64>> {
     let i = run.dof_names.iter().position(|n| n == dof)?;
     Some(column(rows, i, scale))
 }
 
 /// Column of thruster `name` in a per-thruster table of `run`.
-fn thruster_column(run: &SimLog, rows: &[Vec<f64>], name: &str) -> Option<Vec<f64>> {
+fn thruster_column(run: &SimLog, rows: &Rows, name: &str) -> Option<Vec<f64>> {
     let i = run.thruster_names.iter().position(|n| n == name)?;
     Some(column(rows, i, 1.0))
 }

@@ -8,6 +8,10 @@
 //! trapezoidal sums [`crate::metrics`] forms from an undecimated log, term by term in the
 //! same order), so J and the shaft energy of a decimated run equal the undecimated ones.
 //!
+//! **Storage.** Every per-sample field is a [`Rows`]: one flat, row-major `Vec<f64>` of
+//! fixed row width, reserved for the whole run before the first step, so the step loop
+//! writes rows without allocating.
+//!
 //! Units: SI. Positions m / rad, velocities m/s / rad/s, generalized forces N / N·m (body
 //! frame), thrust N, propeller speed rev/s, torque N·m.
 
@@ -32,35 +36,35 @@ pub struct SimLog {
     /// Sample times, s.
     pub t: Vec<f64>,
     /// State x = [η; ν] per sample (ns).
-    pub x: Vec<Vec<f64>>,
+    pub x: Rows,
     /// Desired positions η_d per sample (nd; the current position for uncontrolled DOFs'
     /// entries is NOT substituted: an uncontrolled DOF without a reference logs 0).
-    pub reference: Vec<Vec<f64>>,
+    pub reference: Rows,
     /// Realised generalized force τ = B T of all thrusters, body frame (nd). For the controlled
     /// rows this equals the commanded force (exact thrust inversion); the uncontrolled rows
     /// hold what the fixed-speed thrusters produce.
-    pub tau: Vec<Vec<f64>>,
+    pub tau: Rows,
     /// Thrust per thruster, N (nt). With a motor lag: the thrust at the state speed (the
     /// commanded thrust is reached only in steady state), and `tau` is B times it.
-    pub thrust: Vec<Vec<f64>>,
+    pub thrust: Rows,
     /// Propeller speed per thruster, rev/s (nt). With a motor lag: the state speed
     /// `n_<thruster>` (the command is the speed the inversion gave), so energy and torque
     /// follow what the shaft turns at.
-    pub speed: Vec<Vec<f64>>,
+    pub speed: Rows,
     /// Propeller torque per thruster, N·m (nt).
-    pub torque: Vec<Vec<f64>>,
+    pub torque: Rows,
     /// Disturbance estimate as a body-frame generalized force (nd; N, N·m): for the
     /// controlled rows C it is S·d̂, with d̂ the acceleration-level estimate (`d_hat_acc`) and
     /// S = M_θ[C,C] − M_θ[C,F] M_θ[F,F]⁻¹ M_θ[F,C] the Schur complement, i.e. the force with
     /// zero uncontrolled components that produces the acceleration d̂ on the controlled axes.
     /// It converges to d_C when the true disturbance has no uncontrolled component.
     /// Zeros for uncontrolled rows and for controllers without an estimator (FL).
-    pub d_hat: Vec<Vec<f64>>,
+    pub d_hat: Rows,
     /// Disturbance estimate at acceleration level (inertial, m/s², rad/s²; nd; zeros for
     /// uncontrolled rows and FL): the d̂ of η̈ = U + d − d̂.
-    pub d_hat_acc: Vec<Vec<f64>>,
+    pub d_hat_acc: Rows,
     /// True disturbance, body-frame generalized force (nd; N, N·m), Eq. 29.
-    pub d_true: Vec<Vec<f64>>,
+    pub d_true: Rows,
     /// Time each thruster spent clamped to its speed limit (nt; s): dt per step whose
     /// command demanded a thrust no |n| ≤ max_speed gives (the speed is then the limit
     /// nearer the demand).
@@ -85,36 +89,58 @@ pub fn decimation(n_steps: usize) -> usize {
 
 /// Trapezoidal integrals of the performance indices, accumulated at every step:
 /// ∫ s_i |η_d,i − η_i| dt per controlled DOF (s_i = 180/π for rotations, else 1) and the
-/// shaft energy ∫ Σ_k 2π n_k Q_k dt (signed and with |·|), J and W·s.
+/// energy ∫ Σ_k P_k dt (signed and with |·|), J and W·s. P_k is the shaft power 2π n_k Q_k in a
+/// logged run; the indices-only run ([`super::run::run_indices`]) takes it from the run's
+/// [`crate::metrics::EnergySource`] (the electrical power P(n) of a power-table thruster).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Integrals {
     /// Per controlled DOF, in the order of [`SimLog::controlled`].
     pub tracking: Vec<f64>,
-    /// ∫ Σ_k 2π n_k Q_k dt, W·s.
+    /// ∫ Σ_k P_k dt, W·s.
     pub shaft_energy: f64,
-    /// ∫ Σ_k |2π n_k Q_k| dt, W·s.
+    /// ∫ Σ_k |P_k| dt, W·s.
     pub shaft_energy_abs: f64,
-    /// The previous step's time and integrands (tracking…, power, |power|).
-    prev: Option<(f64, Vec<f64>)>,
+    /// The previous step's time, if any.
+    prev_t: Option<f64>,
+    /// The previous step's integrands (tracking…, power, |power|).
+    prev: [f64; INTEGRANDS],
 }
 
+/// Most integrands of [`Integrals`]: a tracking index per DOF plus the signed and absolute
+/// power.
+pub const INTEGRANDS: usize = crate::control::MAX_DOF + 2;
+
 impl Integrals {
+    /// Zero integrals of `n_controlled` tracking indices (reserved here, so that
+    /// [`Integrals::add`] never allocates).
+    pub fn new(n_controlled: usize) -> Self {
+        Integrals {
+            tracking: vec![0.0; n_controlled],
+            ..Integrals::default()
+        }
+    }
+
     /// Add the step at time `t` with integrands `y` (tracking per controlled DOF, then the
-    /// signed and absolute power): the trapezoid from the previous step.
-    pub fn add(&mut self, t: f64, y: Vec<f64>) {
+    /// signed and absolute power; at most [`INTEGRANDS`]): the trapezoid
+    /// ½ (t − t_prev)(y_prev + y) from the previous step, term by term as
+    /// [`crate::metrics::trapezoid`] sums it.
+    pub fn add(&mut self, t: f64, y: &[f64]) {
+        let y = &y[..y.len().min(INTEGRANDS)];
         let nc = y.len().saturating_sub(2);
         if self.tracking.len() != nc {
             self.tracking = vec![0.0; nc];
         }
-        if let Some((t0, y0)) = &self.prev {
+        if let Some(t0) = self.prev_t {
             let h = 0.5 * (t - t0);
+            let y0 = &self.prev;
             for i in 0..nc {
                 self.tracking[i] += h * (y0[i] + y[i]);
             }
             self.shaft_energy += h * (y0[nc] + y[nc]);
             self.shaft_energy_abs += h * (y0[nc + 1] + y[nc + 1]);
         }
-        self.prev = Some((t, y));
+        self.prev_t = Some(t);
+        self.prev[..y.len()].copy_from_slice(y);
     }
 }
 
@@ -159,6 +185,214 @@ impl SimLog {
     /// The time series of state `name`, if it exists.
     pub fn state_series(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.state_index(name)?;
-        Some(self.x.iter().map(|r| r[i]).collect())
+        Some(self.x.column(i))
+    }
+}
+
+/// A table of equal-width rows stored flat and row-major (one `Vec<f64>`): a per-sample field
+/// of [`SimLog`]. `rows[k]` is row k as a slice; [`Rows::push`] appends a row without
+/// allocating while the reserved capacity lasts ([`Rows::with_capacity`]).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Rows {
+    width: usize,
+    rows: usize,
+    data: Vec<f64>,
+}
+
+impl Rows {
+    /// An empty table of rows `width` wide with room for `rows` rows.
+    pub fn with_capacity(width: usize, rows: usize) -> Self {
+        Rows {
+            width,
+            rows: 0,
+            data: Vec::with_capacity(width * rows),
+        }
+    }
+    /// The row width (0 before the first row of a [`Rows::default`]).
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows
+    }
+    /// No rows?
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+    /// Append a row. The first row of an empty table sets its width.
+    ///
+    /// # Panics
+    /// If the row's width differs from the table's (a programming error, not bad input).
+    pub fn push(&mut self, row: impl AsRef<[f64]>) {
+        let row = row.as_ref();
+        if self.rows == 0 && self.data.is_empty() {
+            self.width = row.len();
+        }
+        assert_eq!(
+            row.len(),
+            self.width,
+            "Rows::push: a row of {} values in a table {} wide",
+            row.len(),
+            self.width
+        );
+        self.data.extend_from_slice(row);
+        self.rows += 1;
+    }
+    /// Keep the first `rows` rows.
+    pub fn truncate(&mut self, rows: usize) {
+        if rows < self.rows {
+            self.rows = rows;
+            self.data.truncate(rows * self.width);
+        }
+    }
+    /// Row `k`, if it exists.
+    pub fn get(&self, k: usize) -> Option<&[f64]> {
+        (k < self.rows).then(|| &self.data[k * self.width..(k + 1) * self.width])
+    }
+    /// The first row.
+    pub fn first(&self) -> Option<&[f64]> {
+        self.get(0)
+    }
+    /// The last row.
+    pub fn last(&self) -> Option<&[f64]> {
+        self.rows.checked_sub(1).and_then(|k| self.get(k))
+    }
+    /// The rows in order.
+    pub fn iter(&self) -> RowIter<'_> {
+        RowIter {
+            rows: self,
+            front: 0,
+            back: self.rows,
+        }
+    }
+    /// The rows in order, mutable.
+    pub fn iter_mut(&mut self) -> std::slice::ChunksExactMut<'_, f64> {
+        let w = self.width.max(1);
+        self.data.chunks_exact_mut(w)
+    }
+    /// Column `i` of every row (NaN where a row is narrower).
+    pub fn column(&self, i: usize) -> Vec<f64> {
+        self.iter()
+            .map(|r| r.get(i).copied().unwrap_or(f64::NAN))
+            .collect()
+    }
+    /// All values, row after row.
+    pub fn as_flat(&self) -> &[f64] {
+        &self.data
+    }
+}
+
+impl From<Vec<Vec<f64>>> for Rows {
+    fn from(v: Vec<Vec<f64>>) -> Self {
+        let mut r = Rows::with_capacity(v.first().map_or(0, Vec::len), v.len());
+        for row in v {
+            r.push(row);
+        }
+        r
+    }
+}
+
+impl std::ops::Index<usize> for Rows {
+    type Output = [f64];
+    fn index(&self, k: usize) -> &[f64] {
+        assert!(k < self.rows, "row {k} of {} rows", self.rows);
+        &self.data[k * self.width..(k + 1) * self.width]
+    }
+}
+
+impl std::ops::IndexMut<usize> for Rows {
+    fn index_mut(&mut self, k: usize) -> &mut [f64] {
+        assert!(k < self.rows, "row {k} of {} rows", self.rows);
+        &mut self.data[k * self.width..(k + 1) * self.width]
+    }
+}
+
+/// The rows of a [`Rows`] in order ([`Rows::iter`]).
+#[derive(Clone, Debug)]
+pub struct RowIter<'a> {
+    rows: &'a Rows,
+    front: usize,
+    back: usize,
+}
+
+impl<'a> Iterator for RowIter<'a> {
+    type Item = &'a [f64];
+    fn next(&mut self) -> Option<&'a [f64]> {
+        if self.front >= self.back {
+            return None;
+        }
+        let k = self.front;
+        self.front += 1;
+        self.rows.get(k)
+    }
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = self.back - self.front;
+        (n, Some(n))
+    }
+}
+
+impl DoubleEndedIterator for RowIter<'_> {
+    fn next_back(&mut self) -> Option<Self::Item> {
+        if self.front >= self.back {
+            return None;
+        }
+        self.back -= 1;
+        self.rows.get(self.back)
+    }
+}
+
+impl ExactSizeIterator for RowIter<'_> {}
+
+impl<'a> IntoIterator for &'a Rows {
+    type Item = &'a [f64];
+    type IntoIter = RowIter<'a>;
+    fn into_iter(self) -> RowIter<'a> {
+        self.iter()
+    }
+}
+
+impl<'a> IntoIterator for &'a mut Rows {
+    type Item = &'a mut [f64];
+    type IntoIter = std::slice::ChunksExactMut<'a, f64>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter_mut()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_flat_and_push_within_capacity_does_not_reallocate() {
+        let mut r = Rows::with_capacity(3, 2);
+        let p = r.as_flat().as_ptr();
+        r.push([1.0, 2.0, 3.0]);
+        r.push(vec![4.0, 5.0, 6.0]);
+        assert_eq!(r.as_flat().as_ptr(), p);
+        assert_eq!((r.len(), r.width()), (2, 3));
+        assert_eq!(&r[1], &[4.0, 5.0, 6.0]);
+        assert_eq!(r.last(), Some(&[4.0, 5.0, 6.0][..]));
+        assert_eq!(r.column(1), vec![2.0, 5.0]);
+        assert_eq!(r.iter().rev().next(), Some(&[4.0, 5.0, 6.0][..]));
+        for row in &mut r {
+            row[0] = 0.0;
+        }
+        assert_eq!(r.column(0), vec![0.0, 0.0]);
+        assert_eq!(r.get(2), None);
+        assert_eq!(Rows::from(vec![vec![1.0], vec![2.0]]).column(0), vec![1.0, 2.0]);
+    }
+
+    #[test]
+    fn integrals_are_the_trapezoid() {
+        let mut i = Integrals::new(1);
+        for (t, e, p) in [(0.0, 1.0, 2.0), (0.5, 3.0, -2.0), (1.0, 5.0, 4.0)] {
+            i.add(t, &[e, p, f64::abs(p)]);
+        }
+        // ∫ e: 0.25·(1+3) + 0.25·(3+5) = 3; ∫ p: 0.25·0 + 0.25·2 = 0.5; ∫ |p|: 0.25·4 + 0.25·6.
+        assert_eq!(i.tracking, vec![3.0]);
+        assert_eq!(i.shaft_energy, 0.5);
+        assert_eq!(i.shaft_energy_abs, 2.5);
     }
 }

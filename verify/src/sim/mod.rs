@@ -10,13 +10,13 @@ pub(crate) mod setup;
 pub(crate) mod step;
 
 pub use actuator::{check_step, shaft_speeds, speed_states, RK4_REAL_LIMIT};
-pub use log::{decimation, Integrals, Saturation, SimLog, MAX_LOG_ROWS};
+pub use log::{decimation, Integrals, RowIter, Rows, Saturation, SimLog, INTEGRANDS, MAX_LOG_ROWS};
 pub use monte_carlo::{
     merge, metric_names, run_study, sample_factors, sample_plant, sample_seed, study_key,
     summarize, ControllerSummary, Outcome, SampleRecord, Sampler, Shard, Stats, Study, StudyKey,
     Worst, MAX_SAMPLES,
 };
-pub use run::{run_on_plant, run_on_plant_every, Plant};
+pub use run::{run_indices, run_on_plant, run_on_plant_every, Plant, RunIndices};
 pub use setup::Setup;
 
 use crate::control::ControlError;
@@ -88,6 +88,23 @@ pub fn simulate_all(
             run::run(model, &setup, ctrl.as_ref(), scenario.evaluation)
         })
         .collect()
+}
+
+/// The indices of `scenario` on `model` with one of its controllers, integrated in the step
+/// loop without keeping a log ([`run_indices`]; the power of each thruster from `energy`).
+pub fn simulate_indices(
+    model: &dyn VehicleModel,
+    scenario: &Scenario,
+    controller: &ControllerSpec,
+    energy: &crate::metrics::EnergySource,
+) -> Result<RunIndices, SimError> {
+    let setup = Setup::new(model, scenario)?;
+    let ctrl = build_controller(controller, &setup)?;
+    let plant = Plant {
+        model,
+        setup: &setup,
+    };
+    run_indices(model, &setup, plant, ctrl.as_ref(), scenario.evaluation, energy)
 }
 
 /// The registered controller `spec` names, on the scenario's structure.

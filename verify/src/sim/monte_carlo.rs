@@ -23,7 +23,7 @@
 //! in index order), over the samples whose run completed; the failed samples are counted and
 //! the first one's error kept. The worst sample is the one with the largest J_E.
 
-use super::run::{run_on_plant, Plant};
+use super::run::{run_indices, Plant, RunIndices};
 use super::setup::Setup;
 use crate::metrics;
 use crate::model::VehicleModel;
@@ -347,15 +347,15 @@ pub fn run_study(
                             setup: &ps,
                         };
                         outcome(
-                            run_on_plant(
+                            run_indices(
                                 nominal,
                                 &setup,
                                 plant,
                                 ctrl.as_ref(),
                                 scenario.evaluation,
+                                &energy,
                             )
                             .map_err(|e| e.to_string()),
-                            &energy,
                         )
                     })
                     .collect(),
@@ -394,13 +394,13 @@ pub fn sample_plant(
     Ok((plant, setup))
 }
 
-/// The indices of one run, or why there are none.
-fn outcome(log: Result<super::SimLog, String>, energy: &metrics::EnergySource) -> Outcome {
-    let log = match log {
-        Ok(l) => l,
+/// The indices of one run (integrated in its step loop, no log kept), or why there are none.
+fn outcome(run: Result<RunIndices, String>) -> Outcome {
+    let run = match run {
+        Ok(r) => r,
         Err(error) => return Outcome::Failed { error },
     };
-    let m = metrics::compute_with(&log, energy);
+    let m = &run.metrics;
     let mut values: Vec<f64> = m.tracking.iter().map(|(_, v)| *v).collect();
     values.push(m.j_e);
     values.push(m.e_total_kws);
@@ -410,7 +410,7 @@ fn outcome(log: Result<super::SimLog, String>, energy: &metrics::EnergySource) -
         },
         None => Outcome::Ok {
             values,
-            saturated_s: log.saturated_time.iter().copied().fold(0.0, f64::max),
+            saturated_s: run.saturated_time.iter().copied().fold(0.0, f64::max),
         },
     }
 }

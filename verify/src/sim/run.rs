@@ -22,29 +22,45 @@
 use super::rk4::Rk4;
 use super::setup::Setup;
 use super::step::{step, Models, Qp, Sample, StepError, StepWork};
+use super::log::{Integrals, Rows, INTEGRANDS};
 use super::{SimError, SimLog};
 use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
 use crate::control::{Controller, LawOutput, MAX_DOF};
+use crate::metrics::{self, EnergySource, Metrics};
 use crate::model::VehicleModel;
 use crate::scalar::solve_in_place;
 use crate::scenario::{Allocation as ScenarioAllocation, Evaluation};
 
-/// Preallocated buffers for one run.
+/// Preallocated buffers for one run: created once before the first step, so the step loop
+/// itself does not allocate (`verify/tests/sim_no_alloc.rs`).
 struct Work {
     eta_d: Vec<f64>,
     eta_d_dot: Vec<f64>,
     eta_d_ddot: Vec<f64>,
     zero_tau: Vec<f64>,
+    /// The disturbance d(t) at the time `dist_t` (cached: the RK4 stages and the control
+    /// step ask for it at the same times).
     d: Vec<f64>,
-    tau_actual: Vec<f64>,
+    dist_t: Option<f64>,
     /// Thrust-inversion warm starts (the previous speeds), rev/s.
     warm: Vec<f64>,
+    /// What a log row or the energy integral records of the thrusters: shaft speeds
+    /// (rev/s), thrust (N) and torque (N·m), nt each; generalized force, nd.
+    row_n: Vec<f64>,
+    row_thrust: Vec<f64>,
+    row_torque: Vec<f64>,
+    row_tau: Vec<f64>,
+    /// d̂ as a force and at acceleration level (nd each), for a log row.
+    row_d_hat: Vec<f64>,
+    row_d_hat_acc: Vec<f64>,
+    /// Per controlled DOF: its model DOF index and the tracking scale (180/π for rotations).
+    tracked: Vec<(usize, f64)>,
     /// The control step's buffers and results (speeds, thrusts, inflow, M_θ, plant η̈).
     step: StepWork<f64>,
 }
 
 impl Work {
-    fn new(model: &dyn VehicleModel, s: &Setup) -> Result<Self, SimError> {
+    fn new(model: &dyn VehicleModel, s: &Setup, ctrl: &dyn Controller) -> Result<Self, SimError> {
         let (nd, nt) = (s.nd, s.nt);
         let warm: Vec<f64> = (0..nt).map(|k| s.fixed_speed[k].unwrap_or(0.0)).collect();
         let qp = match s.allocation {
@@ -70,16 +86,43 @@ impl Work {
         };
         let mut step = StepWork::new(s, qp);
         step.n.copy_from_slice(&warm);
+        let tracked = ctrl
+            .structure()
+            .controlled
+            .iter()
+            .map(|&c| {
+                let scale = match model_spec::Dof::from_name(&s.dof_names[c]) {
+                    Some(d) if d.is_rotational() => 180.0 / std::f64::consts::PI,
+                    _ => 1.0,
+                };
+                (c, scale)
+            })
+            .collect();
         Ok(Work {
             eta_d: vec![0.0; nd],
             eta_d_dot: vec![0.0; nd],
             eta_d_ddot: vec![0.0; nd],
             zero_tau: vec![0.0; nd],
             d: vec![0.0; nd],
-            tau_actual: vec![0.0; nd],
+            dist_t: None,
             warm,
+            row_n: vec![0.0; nt],
+            row_thrust: vec![0.0; nt],
+            row_torque: vec![0.0; nt],
+            row_tau: vec![0.0; nd],
+            row_d_hat: vec![0.0; nd],
+            row_d_hat_acc: vec![0.0; nd],
+            tracked,
             step,
         })
+    }
+
+    /// d(t) into `self.d` (recomputed only when `t` differs from the last call's).
+    fn disturbance(&mut self, s: &Setup, t: f64) {
+        if self.dist_t != Some(t) {
+            s.disturbance_at(t, &mut self.d);
+            self.dist_t = Some(t);
+        }
     }
 }
 
@@ -98,10 +141,9 @@ fn command(
     mem: &[f64],
     w: &mut Work,
 ) -> Result<LawOutput<f64>, SimError> {
-    let (nd, nt) = (s.nd, s.nt);
     s.reference_at(t, &mut w.eta_d, &mut w.eta_d_dot, &mut w.eta_d_ddot);
     if ctrl.needs_accel_map() || ctrl.n_memory() > 0 {
-        s.disturbance_at(t, &mut w.d);
+        w.disturbance(s, t);
     }
     let models = Models {
         law: model,
@@ -138,9 +180,6 @@ fn command(
         StepError::Allocation(m) => SimError::Setup(format!("QP allocation at t = {t} s: {m}")),
         StepError::Undefined(m) => SimError::Setup(format!("at t = {t} s: {m}")),
     })?;
-    for i in 0..nd {
-        w.tau_actual[i] = (0..nt).map(|k| s.b[i * nt + k] * w.step.thrust[k]).sum();
-    }
     Ok(out)
 }
 
@@ -154,19 +193,10 @@ pub struct Plant<'a> {
     pub setup: &'a Setup,
 }
 
-/// ẋ = f(x, n) + [0; M⁻¹ d(t)] of the plant.
-fn plant_xdot(
-    model: &dyn VehicleModel,
-    s: &Setup,
-    t: f64,
-    x: &[f64],
-    n: &[f64],
-    d: &mut [f64],
-    out: &mut [f64],
-) {
+/// ẋ = f(x, n) + [0; M⁻¹ d(t)] of the plant (`d`: d(t), nd).
+fn plant_xdot(model: &dyn VehicleModel, s: &Setup, x: &[f64], n: &[f64], d: &[f64], out: &mut [f64]) {
     let nd = s.nd;
     model.xdot(x, n, out);
-    s.disturbance_at(t, d);
     for i in 0..nd {
         let mut v = 0.0;
         for j in 0..nd {
@@ -220,7 +250,6 @@ fn d_hat_force(
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 /// Add dt to the saturated time of every thruster clamped at this step; note the first.
 fn record_saturation(log: &mut SimLog, w: &StepWork<f64>, t: f64, dt: f64) {
     for (k, &sat) in w.saturated.iter().enumerate() {
@@ -238,9 +267,30 @@ fn record_saturation(log: &mut SimLog, w: &StepWork<f64>, t: f64, dt: f64) {
     }
 }
 
+/// The thrusters as a log row records them, into `w.row_n`, `w.row_torque` (and, with a
+/// motor lag, `w.row_thrust`): the commanded speeds, or with a motor lag the shaft speeds of
+/// the state ([`super::actuator`]) and the plant's thrust there; the plant's torque
+/// Q_k(n_k, V_a,k) at the inflow of the control step. Called once per step that is logged or
+/// integrated (the torque is needed nowhere else).
+fn thruster_row(plant: &dyn VehicleModel, s: &Setup, x: &[f64], w: &mut Work) {
+    let lag = s.speed_state.iter().any(Option::is_some);
+    if lag {
+        super::actuator::shaft_speeds(&s.speed_state, x, &w.step.n, &mut w.row_n);
+        for k in 0..s.nt {
+            w.row_thrust[k] = plant.thrust(k, w.row_n[k], w.step.va[k]);
+        }
+    } else {
+        w.row_n.copy_from_slice(&w.step.n);
+    }
+    for k in 0..s.nt {
+        w.row_torque[k] = plant.torque(k, w.row_n[k], w.step.va[k]);
+    }
+}
+
+/// Append the row of step time `t` to the log (after [`thruster_row`]).
+#[allow(clippy::too_many_arguments)]
 fn push_sample(
     log: &mut SimLog,
-    plant: &dyn VehicleModel,
     s: &Setup,
     ctrl: &dyn Controller,
     t: f64,
@@ -248,72 +298,50 @@ fn push_sample(
     out: &LawOutput<f64>,
     w: &mut Work,
 ) {
-    let nd = s.nd;
+    let (nd, nt) = (s.nd, s.nt);
     let st = ctrl.structure();
     log.t.push(t);
-    log.x.push(x.to_vec());
-    log.reference.push(w.eta_d.clone());
-    if s.speed_state.iter().any(Option::is_some) {
-        // Motor lag: what the shafts turn at and produce (super::actuator).
-        let mut n = vec![0.0; s.nt];
-        super::actuator::shaft_speeds(&s.speed_state, x, &w.step.n, &mut n);
-        let thrust: Vec<f64> = (0..s.nt)
-            .map(|k| plant.thrust(k, n[k], w.step.va[k]))
-            .collect();
-        log.tau.push(
-            (0..nd)
-                .map(|i| (0..s.nt).map(|k| s.b[i * s.nt + k] * thrust[k]).sum())
-                .collect(),
-        );
-        log.torque.push(
-            (0..s.nt)
-                .map(|k| plant.torque(k, n[k], w.step.va[k]))
-                .collect(),
-        );
-        log.thrust.push(thrust);
-        log.speed.push(n);
+    log.x.push(x);
+    log.reference.push(&w.eta_d);
+    // τ = B T of the thrust the row records (with a motor lag: at the shaft speeds).
+    let thrust: &[f64] = if s.speed_state.iter().any(Option::is_some) {
+        &w.row_thrust
     } else {
-        log.tau.push(w.tau_actual.clone());
-        log.thrust.push(w.step.thrust.clone());
-        log.speed.push(w.step.n.clone());
-        log.torque.push(
-            (0..s.nt)
-                .map(|k| plant.torque(k, w.step.n[k], w.step.va[k]))
-                .collect(),
-        );
+        &w.step.thrust
+    };
+    for i in 0..nd {
+        w.row_tau[i] = (0..nt).map(|k| s.b[i * nt + k] * thrust[k]).sum();
     }
-    let mut acc = vec![0.0; nd];
+    log.tau.push(&w.row_tau);
+    log.thrust.push(thrust);
+    log.speed.push(&w.row_n);
+    log.torque.push(&w.row_torque);
+    for v in w.row_d_hat_acc.iter_mut() {
+        *v = 0.0;
+    }
     for (i, &c) in st.controlled.iter().enumerate() {
-        acc[c] = out.d_hat[i];
+        w.row_d_hat_acc[c] = out.d_hat[i];
     }
-    let mut force = vec![0.0; nd];
-    d_hat_force(s, ctrl, &w.step.m_theta, &out.d_hat, &mut force);
-    log.d_hat.push(force);
-    log.d_hat_acc.push(acc);
-    s.disturbance_at(t, &mut w.d);
-    log.d_true.push(w.d.clone());
+    d_hat_force(s, ctrl, &w.step.m_theta, &out.d_hat, &mut w.row_d_hat);
+    log.d_hat.push(&w.row_d_hat);
+    log.d_hat_acc.push(&w.row_d_hat_acc);
+    w.disturbance(s, t);
+    log.d_true.push(&w.d);
 }
 
-/// Add this step to the log's running index integrals ([`super::log::Integrals`]): the
-/// integrands are those [`crate::metrics`] forms from a logged row.
-fn integrate(log: &mut SimLog, plant: &dyn VehicleModel, s: &Setup, t: f64, x: &[f64], w: &Work) {
-    let mut y: Vec<f64> = log
-        .controlled
-        .iter()
-        .map(|name| {
-            let i = s.dof_names.iter().position(|d| d == name).unwrap_or(0);
-            let scale = match model_spec::Dof::from_name(name) {
-                Some(d) if d.is_rotational() => 180.0 / std::f64::consts::PI,
-                _ => 1.0,
-            };
-            scale * (w.eta_d[i] - x[i]).abs()
-        })
-        .collect();
+/// Add this step to the log's running index integrals ([`super::log::Integrals`], after
+/// [`thruster_row`]): the integrands [`crate::metrics`] forms from a logged row, the power
+/// of each thruster from `energy`.
+fn integrate(log: &mut SimLog, energy: &EnergySource, s: &Setup, t: f64, x: &[f64], w: &Work) {
+    let mut y = [0.0; INTEGRANDS];
+    let nc = w.tracked.len();
+    for (j, &(i, scale)) in w.tracked.iter().enumerate() {
+        y[j] = scale * (w.eta_d[i] - x[i]).abs();
+    }
     let power = |abs: bool| -> f64 {
         (0..s.nt)
             .map(|k| {
-                let q = plant.torque(k, w.step.n[k], w.step.va[k]);
-                let p = 2.0 * std::f64::consts::PI * w.step.n[k] * q;
+                let p = energy.power(k, w.row_n[k], w.row_torque[k]);
                 if abs {
                     p.abs()
                 } else {
@@ -322,9 +350,9 @@ fn integrate(log: &mut SimLog, plant: &dyn VehicleModel, s: &Setup, t: f64, x: &
             })
             .sum()
     };
-    y.push(power(false));
-    y.push(power(true));
-    log.integrals.add(t, y);
+    y[nc] = power(false);
+    y[nc + 1] = power(true);
+    log.integrals.add(t, &y[..nc + 2]);
 }
 
 fn check_finite(s: &Setup, t: f64, x: &[f64]) -> Result<(), SimError> {
@@ -372,12 +400,75 @@ pub fn run_on_plant_every(
     evaluation: Evaluation,
     log_every: usize,
 ) -> Result<SimLog, SimError> {
+    let shaft = EnergySource::default();
+    run_loop(
+        model,
+        s,
+        plant,
+        ctrl,
+        evaluation,
+        Keep::Rows(log_every.max(1)),
+        &shaft,
+    )
+}
+
+/// The indices of one run without its log: what a Monte Carlo sample needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunIndices {
+    /// J per controlled DOF, J_E and the energy ([`crate::metrics::Metrics`]), equal bit for
+    /// bit to [`crate::metrics::compute_with`] on the log of the same run.
+    pub metrics: Metrics,
+    /// Time each thruster spent clamped to its speed limit (nt; s), as
+    /// [`SimLog::saturated_time`].
+    pub saturated_time: Vec<f64>,
+}
+
+/// [`run_on_plant`] keeping no rows: the indices of [`crate::metrics`] are integrated in the
+/// step loop (the same trapezoidal sums, term by term, as [`crate::metrics::compute_with`] forms
+/// from the logged rows, so the values are equal bit for bit) with each thruster's power from
+/// `energy`. The Monte Carlo of [`super::monte_carlo`] runs this.
+pub fn run_indices(
+    model: &dyn VehicleModel,
+    s: &Setup,
+    plant: Plant<'_>,
+    ctrl: &dyn Controller,
+    evaluation: Evaluation,
+    energy: &EnergySource,
+) -> Result<RunIndices, SimError> {
+    let log = run_loop(model, s, plant, ctrl, evaluation, Keep::Indices, energy)?;
+    Ok(RunIndices {
+        metrics: metrics::from_integrals(&log.controlled, &log.integrals, energy, s.nt),
+        saturated_time: log.saturated_time,
+    })
+}
+
+/// What the step loop keeps besides the saturation record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Keep {
+    /// A row every k-th step (k ≥ 1) and the last; the integrals too when k > 1.
+    Rows(usize),
+    /// Only the integrals of the indices, at every step.
+    Indices,
+}
+
+/// The step loop. Everything it writes is allocated before the first step (the rows reserved
+/// for every logged step, the buffers of [`Work`]); the loop itself allocates nothing on the
+/// inverse-allocation path (the QP path: clarabel's solve allocates internally).
+fn run_loop(
+    model: &dyn VehicleModel,
+    s: &Setup,
+    plant: Plant<'_>,
+    ctrl: &dyn Controller,
+    evaluation: Evaluation,
+    keep: Keep,
+    energy: &EnergySource,
+) -> Result<SimLog, SimError> {
     let ps = plant.setup;
-    let (nd, ns) = (s.nd, s.ns);
+    let (nd, ns, nt) = (s.nd, s.ns, s.nt);
     let nz = ctrl.n_states();
     let ny = ns + nz;
     let dt = s.dt;
-    let mut w = Work::new(model, s)?;
+    let mut w = Work::new(model, s, ctrl)?;
     let mut y = vec![0.0; ny];
     y[..ns].copy_from_slice(&s.x0);
     let mut mem = vec![0.0; ctrl.n_memory()];
@@ -388,6 +479,10 @@ pub fn run_on_plant_every(
         ctrl.init(&xd[..nd], z, &mut mem);
     }
     check_finite(s, 0.0, &y[..ns])?;
+    let (rows, log_every) = match keep {
+        Keep::Rows(k) => (true, k.max(1)),
+        Keep::Indices => (false, 1),
+    };
     let mut log = SimLog {
         controller: ctrl.name().to_string(),
         state_names: s.state_names.clone(),
@@ -399,44 +494,49 @@ pub fn run_on_plant_every(
             .map(|&c| s.dof_names[c].clone())
             .collect(),
         thruster_names: s.thruster_names.clone(),
-        saturated_time: vec![0.0; s.nt],
-        first_saturation: vec![None; s.nt],
-        log_every: log_every.max(1),
+        saturated_time: vec![0.0; nt],
+        first_saturation: vec![None; nt],
+        log_every,
+        integrals: Integrals::new(w.tracked.len()),
         ..SimLog::default()
     };
-    // At most MAX_LOG_ROWS rows (decimated above that, super::log).
-    let cap = s.n_steps / log.log_every + 2;
-    for v in [
-        &mut log.x,
-        &mut log.reference,
-        &mut log.tau,
-        &mut log.thrust,
-        &mut log.speed,
-        &mut log.torque,
-        &mut log.d_hat,
-        &mut log.d_hat_acc,
-        &mut log.d_true,
-    ] {
-        v.reserve(cap);
+    // Integrate the indices at every step unless every step is logged (then
+    // crate::metrics forms them from the rows).
+    let integrating = !rows || log_every > 1;
+    if rows {
+        // At most MAX_LOG_ROWS rows (decimated above that, super::log), reserved here.
+        let cap = s.n_steps / log_every + 2;
+        log.t.reserve(cap);
+        log.x = Rows::with_capacity(ns, cap);
+        log.reference = Rows::with_capacity(nd, cap);
+        log.tau = Rows::with_capacity(nd, cap);
+        log.thrust = Rows::with_capacity(nt, cap);
+        log.speed = Rows::with_capacity(nt, cap);
+        log.torque = Rows::with_capacity(nt, cap);
+        log.d_hat = Rows::with_capacity(nd, cap);
+        log.d_hat_acc = Rows::with_capacity(nd, cap);
+        log.d_true = Rows::with_capacity(nd, cap);
     }
-    log.t.reserve(cap);
     // One integrator over the plant state (ZOH) or over plant and controller (per stage).
     let mut rk4 = Rk4::<f64>::new(match evaluation {
         Evaluation::Zoh => ns,
         Evaluation::PerStage => ny,
     });
-    let mut dbuf = vec![0.0; nd];
-    let mut n_held = vec![0.0; s.nt];
+    let mut n_held = vec![0.0; nt];
 
     for step in 0..=s.n_steps {
         let t = step as f64 * dt;
         let (x, z) = y.split_at(ns);
         let out = command(model, s, plant, ctrl, t, x, z, &mem, &mut w)?;
-        if log.log_every > 1 {
-            integrate(&mut log, plant.model, s, t, x, &w);
+        let logged = rows && log.keeps(step, s.n_steps);
+        if integrating || logged {
+            thruster_row(plant.model, s, x, &mut w);
         }
-        if log.keeps(step, s.n_steps) {
-            push_sample(&mut log, plant.model, s, ctrl, t, x, &out, &mut w);
+        if integrating {
+            integrate(&mut log, energy, s, t, x, &w);
+        }
+        if logged {
+            push_sample(&mut log, s, ctrl, t, x, &out, &mut w);
         }
         if step == s.n_steps {
             break;
@@ -446,7 +546,8 @@ pub fn run_on_plant_every(
             Evaluation::Zoh => {
                 n_held.copy_from_slice(&w.step.n);
                 rk4.step(t, dt, &mut y[..ns], |_, ts, xs, k| {
-                    plant_xdot(plant.model, ps, ts, xs, &n_held, &mut dbuf, k);
+                    w.disturbance(s, ts);
+                    plant_xdot(plant.model, ps, xs, &n_held, &w.d, k);
                     Ok::<(), SimError>(())
                 })?;
                 for j in 0..nz {
@@ -472,15 +573,8 @@ pub fn run_on_plant_every(
                         )?
                     };
                     n_held.copy_from_slice(&w.step.n);
-                    plant_xdot(
-                        plant.model,
-                        ps,
-                        ts,
-                        &ys[..ns],
-                        &n_held,
-                        &mut dbuf,
-                        &mut k[..ns],
-                    );
+                    w.disturbance(s, ts);
+                    plant_xdot(plant.model, ps, &ys[..ns], &n_held, &w.d, &mut k[..ns]);
                     k[ns..].copy_from_slice(&o.zdot[..nz]);
                     Ok::<(), SimError>(())
                 })?;

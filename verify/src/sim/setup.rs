@@ -216,10 +216,14 @@ impl Setup {
         }
     }
 
-    /// Body-frame disturbance d(t) per DOF.
+    /// Body-frame disturbance d(t) per DOF (a constant one without evaluating its cosine).
     pub fn disturbance_at(&self, t: f64, d: &mut [f64]) {
         for (o, dist) in d.iter_mut().zip(&self.disturbances) {
-            *o = dist.at(t);
+            *o = if dist.amplitude == 0.0 {
+                dist.constant
+            } else {
+                dist.at(t)
+            };
         }
     }
 }
