@@ -47,7 +47,11 @@ fn check(spec: &str, file: &str, duration: Option<f64>) -> usize {
         let log = verify::sim::simulate(model.as_ref(), &sc, c).unwrap();
         let from_rows = compute_with(&log, &energy);
         let run = verify::sim::simulate_indices(model.as_ref(), &sc, c, &energy).unwrap();
-        assert_same(&run.metrics, &from_rows, &format!("{spec} {file} {}", c.name));
+        assert_same(
+            &run.metrics,
+            &from_rows,
+            &format!("{spec} {file} {}", c.name),
+        );
         assert_eq!(run.saturated_time, log.saturated_time, "{}", c.name);
     }
     sc.controllers.len()
@@ -87,7 +91,11 @@ fn qp_lag_and_power_table_indices_without_the_log_are_the_logged_ones() {
         "scenarios/paper_qp_anti_windup.toml",
         Some(20.0),
     );
-    check("specs/testbed_auv_lag.toml", "scenarios/paper_lag.toml", Some(30.0));
+    check(
+        "specs/testbed_auv_lag.toml",
+        "scenarios/paper_lag.toml",
+        Some(30.0),
+    );
     check(
         "specs/bluerov2_heavy_t200.toml",
         "scenarios/bluerov2_t200_hold.toml",

@@ -83,9 +83,8 @@ fn per_run(model: &dyn VehicleModel, file: &str, c: usize, steps: usize) -> (u64
     let (logged, log) = allocations(|| verify::sim::simulate(model, &sc, &sc.controllers[c]));
     let log = log.unwrap();
     assert_eq!(log.len(), steps + 1);
-    let (indices, run) = allocations(|| {
-        verify::sim::simulate_indices(model, &sc, &sc.controllers[c], &energy)
-    });
+    let (indices, run) =
+        allocations(|| verify::sim::simulate_indices(model, &sc, &sc.controllers[c], &energy));
     run.unwrap();
     (logged, indices)
 }

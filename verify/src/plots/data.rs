@@ -6,7 +6,11 @@ pub const MAX_POINTS_PER_LINE: usize = 2000;
 
 /// Column `i` of a row-per-sample table, `scale`d; a missing row or entry is NaN (and is
 /// therefore skipped when drawn).
-pub fn column<R: AsRef<[f64]>>(rows: impl IntoIterator<Item = R>, i: usize, scale: f64) -> Vec<f64> {
+pub fn column<R: AsRef<[f64]>>(
+    rows: impl IntoIterator<Item = R>,
+    i: usize,
+    scale: f64,
+) -> Vec<f64> {
     rows.into_iter()
         .map(|r| r.as_ref().get(i).map_or(f64::NAN, |v| v * scale))
         .collect()

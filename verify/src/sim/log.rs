@@ -381,7 +381,10 @@ mod tests {
         }
         assert_eq!(r.column(0), vec![0.0, 0.0]);
         assert_eq!(r.get(2), None);
-        assert_eq!(Rows::from(vec![vec![1.0], vec![2.0]]).column(0), vec![1.0, 2.0]);
+        assert_eq!(
+            Rows::from(vec![vec![1.0], vec![2.0]]).column(0),
+            vec![1.0, 2.0]
+        );
     }
 
     #[test]

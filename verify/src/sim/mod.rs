@@ -104,7 +104,14 @@ pub fn simulate_indices(
         model,
         setup: &setup,
     };
-    run_indices(model, &setup, plant, ctrl.as_ref(), scenario.evaluation, energy)
+    run_indices(
+        model,
+        &setup,
+        plant,
+        ctrl.as_ref(),
+        scenario.evaluation,
+        energy,
+    )
 }
 
 /// The registered controller `spec` names, on the scenario's structure.

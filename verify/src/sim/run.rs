@@ -19,10 +19,10 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
+use super::log::{Integrals, Rows, INTEGRANDS};
 use super::rk4::Rk4;
 use super::setup::Setup;
 use super::step::{step, Models, Qp, Sample, StepError, StepWork};
-use super::log::{Integrals, Rows, INTEGRANDS};
 use super::{SimError, SimLog};
 use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
 use crate::control::{Controller, LawOutput, MAX_DOF};
@@ -194,7 +194,14 @@ pub struct Plant<'a> {
 }
 
 /// ẋ = f(x, n) + [0; M⁻¹ d(t)] of the plant (`d`: d(t), nd).
-fn plant_xdot(model: &dyn VehicleModel, s: &Setup, x: &[f64], n: &[f64], d: &[f64], out: &mut [f64]) {
+fn plant_xdot(
+    model: &dyn VehicleModel,
+    s: &Setup,
+    x: &[f64],
+    n: &[f64],
+    d: &[f64],
+    out: &mut [f64],
+) {
     let nd = s.nd;
     model.xdot(x, n, out);
     for i in 0..nd {
