@@ -79,7 +79,7 @@ pub fn run(args: MergeArgs) -> Result<Report, CliError> {
     };
     let merged = merge(studies)?;
     let written = match &args.out {
-        Some(dir) => write_histograms(&merged, dir)?,
+        Some(dir) => write_histograms(&merged, None, dir)?,
         None => Vec::new(),
     };
     let elapsed = t0.elapsed().as_secs_f64();

@@ -59,7 +59,7 @@ pub fn run_sample(
     args: &SimulateArgs,
     n: usize,
     i: usize,
-) -> Result<(crate::scenario::Scenario, Vec<Run>, Backend), CliError> {
+) -> Result<super::simulate::Loaded, CliError> {
     let uncertainty = check_args(args, n)?;
     if i >= n {
         return Err(CliError(format!(
@@ -100,7 +100,12 @@ pub fn run_sample(
         super::simulate::check_finite(&r)?;
         runs.push(r);
     }
-    Ok((scenario, runs, backend))
+    Ok(super::simulate::Loaded {
+        scenario,
+        runs,
+        backend,
+        model: nominal,
+    })
 }
 
 /// Run the Monte Carlo study of `args`.
@@ -141,7 +146,7 @@ pub fn run(args: &SimulateArgs) -> Result<Report, CliError> {
         format!("monte carlo: {} samples in {elapsed:.3} s", end - start),
     ];
     let written = match &args.out {
-        Some(dir) => write_histograms(&study, dir)?,
+        Some(dir) => write_histograms(&study, Some(&scenario), dir)?,
         None => Vec::new(),
     };
     Ok(Report::written(
@@ -167,8 +172,14 @@ pub fn study_json(study: &Study, backend: &str, elapsed_s: f64) -> serde_json::V
     v
 }
 
-/// One histogram per index: `dir/monte_carlo_<index>.svg`.
-pub fn write_histograms(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
+/// One histogram per index: `dir/monte_carlo_<index>.svg`, each controller named by the
+/// scenario's display name when the scenario is at hand (else [`crate::plots::display_name`]:
+/// `fathom merge` has only the study).
+pub fn write_histograms(
+    study: &Study,
+    scenario: Option<&crate::scenario::Scenario>,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, CliError> {
     let mut written = Vec::new();
     for (m, name) in study.study.metrics.iter().enumerate() {
         let columns: Vec<Vec<f64>> = (0..study.study.controllers.len())
@@ -187,7 +198,11 @@ pub fn write_histograms(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, CliEr
             .study
             .controllers
             .iter()
-            .map(|c| crate::plots::display_name(c))
+            .map(|c| {
+                scenario
+                    .and_then(|s| s.controllers.iter().find(|x| &x.name == c))
+                    .map_or_else(|| crate::plots::display_name(c), |x| x.display_name())
+            })
             .collect();
         let sets: Vec<(&str, &[f64])> = legend
             .iter()

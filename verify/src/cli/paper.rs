@@ -7,7 +7,7 @@
 //! paper's Ka 4-70 in nozzle 19A, docs/guide/model.md), so surge speed, propeller speeds, torques and the
 //! energy differ from the paper's for that reason alone.
 
-use super::simulate::{final_state, load_and_run, metrics_json, write_outputs, Run};
+use super::simulate::{final_state, load_and_run, metrics_json, Run};
 use super::{CliError, Report};
 use crate::backend::Backend;
 use crate::metrics::{TableRow, PAPER_ALPHA_UDE, PAPER_FL};
@@ -101,13 +101,14 @@ pub fn run(args: PaperArgs) -> Result<Report, CliError> {
     let spec = root.join("specs/testbed_auv.toml");
     let scenario = root.join("scenarios/paper.toml");
     let t0 = std::time::Instant::now();
-    let (_, runs) = load_and_run(&spec, &scenario, args.backend)?;
+    let loaded = load_and_run(&spec, &scenario, args.backend)?;
     let sim_time = t0.elapsed().as_secs_f64();
-    let written = write_outputs(&runs, &args.out)?;
+    let written = loaded.write_outputs(&args.out)?;
+    let runs = &loaded.runs;
     let report = Report::either(
         args.json,
         || {
-            let mut text = table_text(&runs);
+            let mut text = table_text(runs);
             for p in &written {
                 let _ = writeln!(text, "wrote {}", p.display());
             }
@@ -115,7 +116,7 @@ pub fn run(args: PaperArgs) -> Result<Report, CliError> {
         },
         || {
             let mut obj = serde_json::Map::new();
-            for r in &runs {
+            for r in runs {
                 obj.insert(r.log.controller.clone(), metrics_json(r));
             }
             obj.insert(

@@ -135,23 +135,56 @@ pub fn load_and_run(
     spec: &Path,
     scenario: &Path,
     backend: Option<Backend>,
-) -> Result<(Scenario, Vec<Run>), String> {
-    load_and_run_on(spec, scenario, backend).map(|(sc, runs, _)| (sc, runs))
-}
-
-/// [`load_and_run`], also saying which backend ran.
-pub fn load_and_run_on(
-    spec: &Path,
-    scenario: &Path,
-    backend: Option<Backend>,
-) -> Result<(Scenario, Vec<Run>, Backend), String> {
+) -> Result<Loaded, String> {
     let spec_model = model_spec::load(spec).map_err(|e| e.to_string())?;
     let (model, backend) =
         crate::backend::resolve(&spec_model, backend).map_err(|e| e.to_string())?;
     let sc = crate::scenario::load(scenario).map_err(|e| e.to_string())?;
     let energy = metrics::EnergySource::of(&spec_model);
     let runs = run_all(model.as_ref(), &sc, &energy)?;
-    Ok((sc, runs, backend))
+    Ok(Loaded {
+        scenario: sc,
+        runs,
+        backend,
+        model,
+    })
+}
+
+/// The runs of one scenario on one vehicle and what their outputs need.
+pub struct Loaded {
+    /// The scenario (its controllers' display names label the figures).
+    pub scenario: Scenario,
+    /// One run per controller, in the scenario's order.
+    pub runs: Vec<Run>,
+    /// The backend that ran.
+    pub backend: Backend,
+    /// The controllers' model (the thrust limits of the figures are its).
+    pub model: Box<dyn VehicleModel>,
+}
+
+impl Loaded {
+    /// Write the CSVs and figures of the runs into `dir` ([`write_outputs`]).
+    pub fn write_outputs(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
+        let labels = self
+            .runs
+            .iter()
+            .map(|r| {
+                self.scenario
+                    .controllers
+                    .iter()
+                    .find(|c| c.name == r.log.controller)
+                    .map_or_else(
+                        || crate::plots::display_name(&r.log.controller),
+                        |c| c.display_name(),
+                    )
+            })
+            .collect();
+        let options = crate::plots::PaperOptions {
+            labels,
+            model: Some(self.model.as_ref()),
+        };
+        write_outputs(&self.runs, &options, dir)
+    }
 }
 
 /// Write `<dir>/<controller>.csv` for every run (every 0.1 s); returns the paths. A
@@ -174,10 +207,16 @@ pub fn write_csvs(runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, String> {
 
 /// Write the CSV series and the figures (Figs. 4–7 in the manner of the paper) of `runs`
 /// into `dir`; returns the paths written.
-pub fn write_outputs(runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, String> {
+/// `options` give the legend names and the model whose thrust limits Fig. 6 draws.
+pub fn write_outputs(
+    runs: &[Run],
+    options: &crate::plots::PaperOptions<'_>,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
     let mut written = write_csvs(runs, dir)?;
     let logs: Vec<&SimLog> = runs.iter().map(|r| &r.log).collect();
-    let figs = crate::plots::paper_figures(&logs, dir).map_err(|e| format!("figures: {e}"))?;
+    let figs = crate::plots::paper_figures_with(&logs, options, dir)
+        .map_err(|e| format!("figures: {e}"))?;
     written.extend(figs);
     Ok(written)
 }
@@ -295,24 +334,25 @@ pub fn run(args: SimulateArgs) -> Result<Report, CliError> {
         return super::monte_carlo::run(&args);
     }
     let t0 = std::time::Instant::now();
-    let (_, runs, backend) = match (args.monte_carlo, args.sample) {
+    let loaded = match (args.monte_carlo, args.sample) {
         (Some(n), Some(i)) => super::monte_carlo::run_sample(&args, n, i)?,
-        _ => load_and_run_on(&args.spec, &args.scenario, args.backend)?,
+        _ => load_and_run(&args.spec, &args.scenario, args.backend)?,
     };
-    let backend = backend.as_str();
+    let backend = loaded.backend.as_str();
     let info = vec![
         format!("backend: {backend}"),
         format!("simulation: {:.3} s", t0.elapsed().as_secs_f64()),
     ];
     let written = match &args.out {
-        Some(dir) => write_outputs(&runs, dir)?,
+        Some(dir) => loaded.write_outputs(dir)?,
         None => Vec::new(),
     };
+    let runs = &loaded.runs;
     Ok(Report::written(
         args.json,
         &written,
         info,
-        || render_text(&runs),
+        || render_text(runs),
         || {
             let mut obj: serde_json::Map<String, serde_json::Value> = runs
                 .iter()

@@ -331,7 +331,7 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
                         .filter_map(|r| r.outcome.as_ref().ok())
                         .flat_map(|s| s.poles.iter().copied())
                         .collect();
-                    (crate::plots::display_name(&c.name), pts)
+                    (c.display_name(), pts)
                 })
                 .collect();
             let refs: Vec<(&str, &[(f64, f64)])> = sets
@@ -501,10 +501,14 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         let sets: Vec<(String, Vec<(f64, f64)>)> = all
             .iter()
             .map(|a| {
-                (
-                    crate::plots::display_name(&a.controller),
-                    a.eigenvalues.clone(),
-                )
+                let label = controllers
+                    .iter()
+                    .find(|c| c.name == a.controller)
+                    .map_or_else(
+                        || crate::plots::display_name(&a.controller),
+                        |c| c.display_name(),
+                    );
+                (label, a.eigenvalues.clone())
             })
             .collect();
         let refs: Vec<(&str, &[(f64, f64)])> = sets

@@ -1,5 +1,72 @@
 //! Turning logged columns into drawable polylines: column extraction by index, splitting at
-//! non-finite samples, and extremes-preserving decimation.
+//! non-finite samples, and extremes-preserving decimation; and quantities recomputed from a
+//! log's states for drawing ([`thrust_limits`]).
+
+use crate::allocation::LimitTable;
+use crate::model::{PlantExt, VehicleModel};
+use crate::sim::SimLog;
+
+/// The thrust limits T_min(V_a(t_k)), T_max(V_a(t_k)) (N) of one speed-limited thruster at
+/// every logged sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitSeries {
+    /// Thruster name.
+    pub thruster: String,
+    /// T_min per sample, N.
+    pub lower: Vec<f64>,
+    /// T_max per sample, N.
+    pub upper: Vec<f64>,
+}
+
+/// The thrust limits the simulation worked with, recomputed from the log: at each logged
+/// state x_k the inflow V_a = `model.inflow(x_k)` (m/s, per thruster) and the limits of every
+/// thruster with a speed limit through a [`LimitTable`] on `model`, the table the simulator's
+/// QP allocation queries (same nodes whatever the query order, so the same values), O(1) per
+/// sample. The simulator evaluates the controller at x_k of the step that starts at t_k, which
+/// is the logged row, so these are the limits of each logged step. `model` is the
+/// controllers' model (in a Monte Carlo sample the nominal one, which the allocation used).
+///
+/// Empty when the log's states or thrusters are not the model's (a log of another vehicle)
+/// or no thruster has a speed limit; a row whose inflow is not finite gives NaN (skipped
+/// when drawn).
+pub fn thrust_limits(log: &SimLog, model: &dyn VehicleModel) -> Vec<LimitSeries> {
+    let nt = model.n_thrusters();
+    if log.state_names != model.state_names() || log.thruster_names != model.thruster_names() {
+        return Vec::new();
+    }
+    let limited: Vec<usize> = (0..nt).filter(|&k| model.max_speed(k).is_some()).collect();
+    if limited.is_empty() {
+        return Vec::new();
+    }
+    let mut table = LimitTable::new(model);
+    let mut va = vec![0.0; nt];
+    let mut out: Vec<LimitSeries> = limited
+        .iter()
+        .map(|&k| LimitSeries {
+            thruster: log.thruster_names[k].clone(),
+            lower: Vec::with_capacity(log.x.len()),
+            upper: Vec::with_capacity(log.x.len()),
+        })
+        .collect();
+    for x in &log.x {
+        let ok = x.len() == model.n_states() && x.iter().all(|v| v.is_finite());
+        if ok {
+            model.inflow(x, &mut va);
+        }
+        for (series, &k) in out.iter_mut().zip(&limited) {
+            let (lo, hi) = if ok && va[k].is_finite() {
+                table
+                    .limits(model, k, va[k])
+                    .unwrap_or((f64::NAN, f64::NAN))
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            series.lower.push(lo);
+            series.upper.push(hi);
+        }
+    }
+    out
+}
 
 /// Default cap on the points drawn per line (per figure line, summed over its segments).
 pub const MAX_POINTS_PER_LINE: usize = 2000;

@@ -7,10 +7,9 @@ use plotters::prelude::*;
 
 use super::data::{extent, padded};
 use super::error::PlotError;
-use super::panel::{
-    draw_legend, draw_mesh, legend_size_px, place_legend, single_chart, SET_COLORS,
-};
+use super::panel::{axes, AxesSpec, Entry, Key, Stroke, SET_COLORS};
 use super::render::write_svg;
+use super::style::{inch_px, pt_px, PrintWidth, LINE_PT};
 
 /// Number of bins for `n` values: ⌈√n⌉ clamped to [5, 60].
 pub fn bin_count(n: usize) -> usize {
@@ -82,31 +81,41 @@ pub fn histogram(
         .flat_map(|o| o.iter().map(|p| p.1))
         .fold(1.0, f64::max);
     let xr = padded(Some((lo, hi)), 0.03);
-    let (lw, lh) = legend_size_px(sets.iter().map(|(n, _)| *n));
-    let (plot_w, plot_h) = (900.0 - 70.0 - 30.0, 600.0 - 45.0 - 30.0 - 35.0);
-    let (corner, yr) = place_legend(
-        outlines.iter().map(|o| o.as_slice()),
-        xr,
-        (0.0, top * 1.05),
-        ((lw + 20.0) / plot_w, (lh + 20.0) / plot_h),
-    );
-    write_svg(path, (900, 600), title, |root| {
-        let mut chart = single_chart(root, title, xr, yr)?;
-        draw_mesh(&mut chart, x_label, "samples", 1.0, 1.0)?;
-        for (k, ((name, _), pts)) in sets.iter().zip(&outlines).enumerate() {
+    let legend: Vec<Entry> = sets
+        .iter()
+        .enumerate()
+        .map(|(k, (name, _))| Entry {
+            label: (*name).to_string(),
+            key: Key::Line(SET_COLORS[k % SET_COLORS.len()], Stroke::Solid, LINE_PT),
+        })
+        .collect();
+    let size = (PrintWidth::Single.px(), inch_px(2.6));
+    write_svg(path, size, title, |root| {
+        let mut chart = axes(
+            root,
+            &AxesSpec {
+                title,
+                x_desc: x_label,
+                y_desc: "samples",
+                xr,
+                yr: (0.0, top * 1.05),
+                y_sign: 1.0,
+                legend: &legend,
+            },
+        )?;
+        for (k, pts) in outlines.iter().enumerate() {
             let color = SET_COLORS[k % SET_COLORS.len()];
             chart
                 .draw_series(std::iter::once(Polygon::new(pts.clone(), color.mix(0.12))))
                 .map_err(|e| e.to_string())?;
             chart
-                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(*name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                });
+                .draw_series(LineSeries::new(
+                    pts.iter().copied(),
+                    color.stroke_width(pt_px(LINE_PT) as u32),
+                ))
+                .map_err(|e| e.to_string())?;
         }
-        draw_legend(&mut chart, corner, 14)
+        Ok(())
     })
 }
 

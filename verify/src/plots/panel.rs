@@ -1,25 +1,32 @@
-//! One time-series (or x–y) panel: a declarative description ([`Panel`], [`Line`]) and its
-//! drawing onto any plotters drawing area.
+//! One panel: a declarative time-series (or x–y) description ([`Panel`], [`Line`]), and the
+//! axes every figure kind draws on ([`axes`]): title, legend, tick labels and margins laid out
+//! from the estimated widths of their texts in the print convention of [`super::style`].
 
+use plotters::coord::ranged1d::{BoldPoints, Ranged};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::data::{extent, padded};
+use super::style::{
+    font, line_height, pt, pt_px, text_width, wrap, AXIS_PT, FRAME_PT, LEGEND_PT, TICK_PT, TITLE_PT,
+};
 
 /// How a line is stroked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stroke {
     /// Continuous line (simulation runs).
     Solid,
-    /// Dashed line (references, true values).
+    /// Dashed line (references, true values, limits).
     Dashed,
 }
 
-/// One labelled line of a panel, already split into finite, decimated segments.
+/// One line of a panel, already split into finite, decimated segments.
 #[derive(Clone, Debug)]
 pub struct Line {
-    /// Legend label.
+    /// Legend label; an empty label adds no legend entry (e.g. the second line of a pair
+    /// that shares one entry).
     pub label: String,
     /// Finite polyline segments (see [`super::data::segments`]).
     pub segments: Vec<Vec<(f64, f64)>>,
@@ -27,6 +34,8 @@ pub struct Line {
     pub color: RGBColor,
     /// Stroke.
     pub stroke: Stroke,
+    /// Line width, pt.
+    pub width_pt: f64,
 }
 
 /// A panel: title, axis labels (with units) and its lines.
@@ -59,194 +68,11 @@ impl Panel {
     }
 }
 
-/// Font family used throughout.
-pub const FONT: &str = "sans-serif";
-
 /// Tick label: at most 6 significant decimals, no trailing noise (`0.30000000000000004`).
 pub fn tick(v: f64) -> String {
     let r = (v * 1e6).round() / 1e6;
     let r = if r == 0.0 { 0.0 } else { r }; // no "-0"
     format!("{r}")
-}
-
-/// Does the segment p–q meet the axis-aligned box `[x0, x1] × [y0, y1]`? (Liang–Barsky.)
-fn segment_hits_box(p: (f64, f64), q: (f64, f64), (x0, x1, y0, y1): (f64, f64, f64, f64)) -> bool {
-    let (dx, dy) = (q.0 - p.0, q.1 - p.1);
-    let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
-    for (den, num) in [
-        (-dx, p.0 - x0),
-        (dx, x1 - p.0),
-        (-dy, p.1 - y0),
-        (dy, y1 - p.1),
-    ] {
-        if den == 0.0 {
-            if num < 0.0 {
-                return false;
-            }
-        } else {
-            let r = num / den;
-            if den < 0.0 {
-                lo = lo.max(r);
-            } else {
-                hi = hi.min(r);
-            }
-            if lo > hi {
-                return false;
-            }
-        }
-    }
-    true
-}
-
-/// Where the legend goes, and the y range that leaves room for it.
-///
-/// `polylines` are in data coordinates; `legend` is the legend box size as fractions of the
-/// plotting area (width, height). The first corner (upper right, upper left, lower right,
-/// lower left) whose box no line crosses is used; if every corner is crossed, the y range is
-/// extended upwards so the data stay below the box and the legend goes upper right.
-pub fn place_legend<'p>(
-    polylines: impl Iterator<Item = &'p [(f64, f64)]> + Clone,
-    (x0, x1): (f64, f64),
-    (y0, y1): (f64, f64),
-    (fw, fh): (f64, f64),
-) -> (SeriesLabelPosition, (f64, f64)) {
-    let (fw, fh) = (fw.clamp(0.0, 0.9), fh.clamp(0.0, 0.6));
-    let to_frac = |(x, y): (f64, f64)| ((x - x0) / (x1 - x0), (y - y0) / (y1 - y0));
-    let boxes = [
-        (
-            SeriesLabelPosition::UpperRight,
-            (1.0 - fw, 1.0, 1.0 - fh, 1.0),
-        ),
-        (SeriesLabelPosition::UpperLeft, (0.0, fw, 1.0 - fh, 1.0)),
-        (SeriesLabelPosition::LowerRight, (1.0 - fw, 1.0, 0.0, fh)),
-        (SeriesLabelPosition::LowerLeft, (0.0, fw, 0.0, fh)),
-    ];
-    for (pos, bx) in boxes {
-        let crossed = polylines.clone().any(|line| {
-            let first = line.first().map(|&p| to_frac(p));
-            first.is_some_and(|f| segment_hits_box(f, f, bx))
-                || line
-                    .windows(2)
-                    .any(|w| segment_hits_box(to_frac(w[0]), to_frac(w[1]), bx))
-        });
-        if !crossed {
-            return (pos, (y0, y1));
-        }
-    }
-    // Data top at fraction 1 − fh − 2 % of the new range.
-    let top = polylines
-        .flat_map(|l| l.iter().map(|p| p.1))
-        .fold(y0, f64::max);
-    let y1_new = y0 + (top - y0) / (1.0 - fh - 0.02);
-    (SeriesLabelPosition::UpperRight, (y0, y1_new.max(y1)))
-}
-
-/// Legend box size (px) for `labels` at the 13 px legend font: rows of ~18 px, a 24 px line
-/// sample, and the label text at ~6.5 px per character.
-pub fn legend_size_px<'l>(labels: impl Iterator<Item = &'l str>) -> (f64, f64) {
-    let (rows, chars) = labels.fold((0usize, 0usize), |(r, c), l| {
-        (r + 1, c.max(l.chars().count()))
-    });
-    (48.0 + 6.5 * chars as f64, 10.0 + 18.0 * rows as f64)
-}
-
-/// Grid, tick labels and axis descriptions in the figures' common style; tick values are
-/// shown multiplied by `x_sign` / `y_sign` (−1 for an axis drawn downward).
-pub fn draw_mesh<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    x_desc: &str,
-    y_desc: &str,
-    x_sign: f64,
-    y_sign: f64,
-) -> Result<(), String> {
-    let fmt_x = move |v: &f64| tick(x_sign * *v);
-    let fmt_y = move |v: &f64| tick(y_sign * *v);
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .x_label_formatter(&fmt_x)
-        .y_label_formatter(&fmt_y)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 15))
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .draw()
-        .map_err(|e| e.to_string())
-}
-
-/// Draws `panel` filling `area`. Errors are plotters' messages.
-pub fn draw_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    panel: &Panel,
-) -> Result<(), String> {
-    let sign = if panel.y_down { -1.0 } else { 1.0 };
-    let (x0, x1) = padded(extent(panel.points().map(|p| p.0)), 0.0);
-    let (y0, y1) = padded(extent(panel.points().map(|p| sign * p.1)), 0.06);
-    // Polylines in plotted coordinates (y negated for a downward axis).
-    let plotted: Vec<Vec<(f64, f64)>> = panel
-        .lines
-        .iter()
-        .flat_map(|l| l.segments.iter())
-        .map(|s| s.iter().map(|&(x, y)| (x, sign * y)).collect())
-        .collect();
-    let labels: Vec<&str> = panel
-        .lines
-        .iter()
-        .filter(|l| !l.label.is_empty() && l.segments.iter().any(|s| !s.is_empty()))
-        .map(|l| l.label.as_str())
-        .collect();
-    // Plotting area ≈ the cell minus label areas, margins and caption.
-    let (w, h) = area.dim_in_pixel();
-    let plot_w = (f64::from(w) - 70.0 - 20.0).max(50.0);
-    let plot_h = (f64::from(h) - 42.0 - 20.0 - 28.0).max(50.0);
-    let (lw, lh) = legend_size_px(labels.iter().copied());
-    let (corner, (y0, y1)) = place_legend(
-        plotted.iter().map(Vec::as_slice),
-        (x0, x1),
-        (y0, y1),
-        ((lw + 10.0) / plot_w, (lh + 10.0) / plot_h),
-    );
-
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, (FONT, 18))
-        .margin(10)
-        .x_label_area_size(42)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| e.to_string())?;
-
-    draw_mesh(&mut chart, &panel.x_label, &panel.y_label, 1.0, sign)?;
-
-    let mut labelled = false;
-    for line in &panel.lines {
-        let style = ShapeStyle::from(&line.color).stroke_width(2);
-        let mut first = true;
-        for seg in line.segments.iter().filter(|s| !s.is_empty()) {
-            let pts = seg.iter().map(move |&(x, y)| (x, sign * y));
-            let anno = match line.stroke {
-                Stroke::Solid => chart.draw_series(LineSeries::new(pts, style)),
-                Stroke::Dashed => chart.draw_series(DashedLineSeries::new(pts, 9, 6, style)),
-            }
-            .map_err(|e| e.to_string())?;
-            if first && !line.label.is_empty() {
-                let dashed = line.stroke == Stroke::Dashed;
-                anno.label(line.label.as_str()).legend(move |(x, y)| {
-                    // A 24 px sample: one stroke, or two dashes for a dashed line.
-                    let (a, b) = if dashed { (9, 15) } else { (24, 24) };
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (a, 0)], style)
-                        + PathElement::new(vec![(b, 0), (24, 0)], style)
-                });
-                labelled = true;
-            }
-            first = false;
-        }
-    }
-    if labelled {
-        draw_legend(&mut chart, corner, 13)?;
-    }
-    Ok(())
 }
 
 /// Colours of the named sets 0, 1, … of a pole map or histogram (cycling).
@@ -258,39 +84,367 @@ pub const SET_COLORS: [RGBColor; 5] = [
     RGBColor(230, 159, 0),
 ];
 
-/// The series legend of `chart` at `corner` in the figures' common style (label font `size`
-/// px, translucent white box, grey border).
-pub fn draw_legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    corner: SeriesLabelPosition,
-    size: u32,
-) -> Result<(), String> {
-    chart
-        .configure_series_labels()
-        .position(corner)
-        .margin(8)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font((FONT, size))
-        .draw()
-        .map_err(|e| e.to_string())
+/// Colour of the legend frame (one `<rect>` per legend, nothing else in a figure has it).
+pub const LEGEND_FRAME: RGBColor = RGBColor(110, 110, 110);
+
+/// A marker shape of a scatter legend entry and series.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Marker {
+    /// ×.
+    Cross,
+    /// ○.
+    Circle,
+    /// △.
+    Triangle,
 }
 
-/// A single-chart figure's axes on `root` in the common style: `title` as caption, room for
-/// the tick labels, x range `xr` and y range `yr`.
-pub fn single_chart<'a, DB: DrawingBackend + 'a>(
-    root: &'a DrawingArea<DB, Shift>,
-    title: &str,
-    xr: (f64, f64),
-    yr: (f64, f64),
-) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
-    ChartBuilder::on(root)
-        .caption(title, (FONT, 22))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-        .map_err(|e| e.to_string())
+/// The sample drawn before a legend label.
+#[derive(Clone, Copy, Debug)]
+pub enum Key {
+    /// A line sample (solid or dashed) of the line's colour and width.
+    Line(RGBColor, Stroke, f64),
+    /// A vertical line sample (an axis drawn across the panel).
+    Vertical(RGBColor, f64),
+    /// A marker.
+    Marker(Marker, RGBColor),
+}
+
+/// One legend entry.
+#[derive(Clone, Debug)]
+pub struct Entry {
+    /// The text.
+    pub label: String,
+    /// Its sample.
+    pub key: Key,
+}
+
+/// Length of a legend sample, pt.
+const KEY_PT: f64 = 14.0;
+/// Gap between a legend sample and its label, pt.
+const KEY_GAP_PT: f64 = 3.0;
+/// Gap between legend entries on one row, pt.
+const ENTRY_GAP_PT: f64 = 8.0;
+/// Padding inside the legend frame, pt.
+const LEGEND_PAD_PT: f64 = 2.5;
+/// Padding at the panel's edges, pt.
+const EDGE_PT: f64 = 3.0;
+/// Dash and gap of a dashed line, pt.
+pub const DASH_PT: (f64, f64) = (3.0, 2.0);
+/// Tick mark length, pt.
+const TICK_LEN_PT: f64 = 2.5;
+
+/// Legend entries arranged in rows no wider than `max_w` px: (rows of entry indices, the
+/// widest row's width).
+fn legend_rows(entries: &[Entry], max_w: f64) -> (Vec<Vec<usize>>, f64) {
+    let entry_w = |e: &Entry| pt(KEY_PT + KEY_GAP_PT) + text_width(&e.label, LEGEND_PT);
+    let inner = max_w - 2.0 * pt(LEGEND_PAD_PT);
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    let mut widths: Vec<f64> = Vec::new();
+    for (i, e) in entries.iter().enumerate() {
+        let w = entry_w(e);
+        match (rows.last_mut(), widths.last_mut()) {
+            (Some(row), Some(rw)) if *rw + pt(ENTRY_GAP_PT) + w <= inner => {
+                row.push(i);
+                *rw += pt(ENTRY_GAP_PT) + w;
+            }
+            _ => {
+                rows.push(vec![i]);
+                widths.push(w);
+            }
+        }
+    }
+    let widest = widths.iter().copied().fold(0.0, f64::max);
+    (rows, widest + 2.0 * pt(LEGEND_PAD_PT))
+}
+
+/// The tick values plotters' mesh draws for `n` labels on [lo, hi] (the same key points).
+fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    let r: RangedCoordf64 = (lo..hi).into();
+    r.key_points(BoldPoints(n))
+}
+
+/// The widest of the labels `fmt` gives the ticks of [lo, hi] with `n` labels, px.
+fn widest_tick(lo: f64, hi: f64, n: usize, fmt: &dyn Fn(f64) -> String) -> f64 {
+    ticks(lo, hi, n)
+        .into_iter()
+        .map(|v| text_width(&fmt(v), TICK_PT))
+        .fold(0.0, f64::max)
+}
+
+/// What [`axes`] lays out.
+pub struct AxesSpec<'s> {
+    /// Panel title (wrapped to the panel width).
+    pub title: &'s str,
+    /// x-axis description.
+    pub x_desc: &'s str,
+    /// y-axis description.
+    pub y_desc: &'s str,
+    /// x range (plotted coordinates).
+    pub xr: (f64, f64),
+    /// y range (plotted coordinates).
+    pub yr: (f64, f64),
+    /// Tick values are shown multiplied by this (−1 for a y axis drawn downward).
+    pub y_sign: f64,
+    /// The legend (none when empty).
+    pub legend: &'s [Entry],
+}
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Lays out and draws a panel's frame on `area`: the title on top (wrapped), the legend in
+/// one framed box between title and plot (entries wrapped into rows), then the plotting area
+/// with grid, ticks and axis descriptions. The left margin holds the widest y tick label
+/// and the rotated y description; the right margin half the last x tick label, so every
+/// tick label stays on the canvas. Returns the chart to draw the series on.
+pub fn axes<'a, DB: DrawingBackend + 'a>(
+    area: &'a DrawingArea<DB, Shift>,
+    spec: &AxesSpec<'_>,
+) -> Result<Chart<'a, DB>, String> {
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (f64::from(w), f64::from(h));
+    let edge = pt(EDGE_PT);
+    let (x0, x1) = spec.xr;
+    let (y0, y1) = spec.yr;
+    let ys = spec.y_sign;
+    let fmt_x = |v: f64| tick(v);
+    let fmt_y = move |v: f64| tick(ys * v);
+
+    let title_lines = wrap(spec.title, TITLE_PT, w - 2.0 * edge);
+    let title_h = title_lines.len() as f64 * line_height(TITLE_PT);
+    let tick_len = pt_px(TICK_LEN_PT);
+    let label_dist = f64::from(2 * tick_len);
+    let desc_h = line_height(AXIS_PT);
+    let x_area = label_dist + line_height(TICK_PT) + pt(1.5) + desc_h;
+
+    // Tick counts from the space they get: y labels ~3 font heights apart, x labels their
+    // own width plus 10 pt apart.
+    let plot_h_guess = (h - title_h - x_area - 3.0 * edge).max(pt(20.0));
+    let n_y = ((plot_h_guess / (3.0 * pt(TICK_PT))) as usize).clamp(2, 10);
+    let y_tick_w = widest_tick(y0, y1, n_y, &fmt_y);
+    let y_area = desc_h + pt(2.0) + y_tick_w + label_dist;
+    let plot_w_guess = (w - 2.0 * edge - y_area).max(pt(20.0));
+    let x_tick_w10 = widest_tick(x0, x1, 10, &fmt_x);
+    let n_x = ((plot_w_guess / (x_tick_w10 + pt(10.0))) as usize).clamp(2, 10);
+    let last_x = ticks(x0, x1, n_x)
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max);
+    // The last x label is centred on its tick: half of it may reach past the plot's right end.
+    let right = if last_x.is_finite() {
+        let frac = ((x1 - last_x) / (x1 - x0)).clamp(0.0, 1.0);
+        let overhang = 0.5 * text_width(&fmt_x(last_x), TICK_PT) - frac * plot_w_guess;
+        edge + overhang.max(0.0)
+    } else {
+        edge
+    };
+    // Where plotters puts the plotting area: the whole-pixel margin plus label area.
+    let plot_left = f64::from(edge as u32 + y_area.ceil() as u32);
+    let plot_w = (w - plot_left - right).max(pt(20.0));
+
+    let (rows, legend_w) = legend_rows(spec.legend, plot_w);
+    let legend_h = if spec.legend.is_empty() {
+        0.0
+    } else {
+        rows.len() as f64 * line_height(LEGEND_PT) + 2.0 * pt(LEGEND_PAD_PT)
+    };
+    let legend_top = edge + title_h + pt(2.0);
+    // Above the plot: half a tick label (the top y label is centred on its tick).
+    let top = legend_top + legend_h + pt(2.0) + 0.6 * pt(TICK_PT);
+
+    // Title, centred on the panel.
+    for (i, line) in title_lines.iter().enumerate() {
+        let y = edge + i as f64 * line_height(TITLE_PT);
+        area.draw(&Text::new(
+            line.clone(),
+            ((w / 2.0) as i32, y as i32),
+            font(TITLE_PT)
+                .into_text_style(area)
+                .pos(Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
+    // Legend: one frame, rows of sample + label, left-aligned with the plot.
+    if !spec.legend.is_empty() {
+        let lx = plot_left;
+        let frame = Rectangle::new(
+            [
+                (lx as i32, legend_top as i32),
+                ((lx + legend_w) as i32, (legend_top + legend_h) as i32),
+            ],
+            ShapeStyle::from(&LEGEND_FRAME).stroke_width(pt_px(FRAME_PT) as u32),
+        );
+        area.draw(&frame).map_err(|e| e.to_string())?;
+        for (r, row) in rows.iter().enumerate() {
+            let cy = legend_top + pt(LEGEND_PAD_PT) + (r as f64 + 0.5) * line_height(LEGEND_PT);
+            let mut x = lx + pt(LEGEND_PAD_PT);
+            for &i in row {
+                let e = &spec.legend[i];
+                draw_key(area, e.key, (x, cy))?;
+                area.draw(&Text::new(
+                    e.label.clone(),
+                    ((x + pt(KEY_PT + KEY_GAP_PT)) as i32, cy as i32),
+                    font(LEGEND_PT)
+                        .into_text_style(area)
+                        .pos(Pos::new(HPos::Left, VPos::Center)),
+                ))
+                .map_err(|e| e.to_string())?;
+                x += pt(KEY_PT + KEY_GAP_PT) + text_width(&e.label, LEGEND_PT) + pt(ENTRY_GAP_PT);
+            }
+        }
+    }
+
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(top as u32)
+        .margin_bottom(edge as u32)
+        .margin_left(edge as u32)
+        .margin_right(right.ceil() as u32)
+        .x_label_area_size(x_area.ceil() as u32)
+        .y_label_area_size(y_area.ceil() as u32)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    let fmt_xr = move |v: &f64| fmt_x(*v);
+    let fmt_yr = move |v: &f64| fmt_y(*v);
+    let frame_style = BLACK.stroke_width(pt_px(FRAME_PT) as u32);
+    chart
+        .configure_mesh()
+        .x_desc(spec.x_desc)
+        .y_desc(spec.y_desc)
+        .x_labels(n_x)
+        .y_labels(n_y)
+        .x_label_formatter(&fmt_xr)
+        .y_label_formatter(&fmt_yr)
+        .set_all_tick_mark_size(tick_len)
+        .label_style(font(TICK_PT))
+        .axis_desc_style(font(AXIS_PT))
+        .axis_style(frame_style)
+        .bold_line_style(BLACK.mix(0.12).stroke_width(1))
+        .light_line_style(BLACK.mix(0.04).stroke_width(1))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    // The frame around the plotting area (no fill: one `<rect>` per panel).
+    chart
+        .plotting_area()
+        .draw(&Rectangle::new([(x0, y0), (x1, y1)], frame_style))
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
+/// A legend sample centred vertically at `(x, cy)`, starting at `x`.
+fn draw_key<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    key: Key,
+    (x, cy): (f64, f64),
+) -> Result<(), String> {
+    let (x, cy) = (x as i32, cy as i32);
+    let len = pt_px(KEY_PT);
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    match key {
+        Key::Line(color, stroke, width) => {
+            let style = ShapeStyle::from(&color).stroke_width(pt_px(width) as u32);
+            match stroke {
+                Stroke::Solid => area
+                    .draw(&PathElement::new(vec![(x, cy), (x + len, cy)], style))
+                    .map_err(err),
+                Stroke::Dashed => {
+                    let (dash, gap) = (pt_px(DASH_PT.0), pt_px(DASH_PT.1));
+                    let mut a = x;
+                    while a < x + len {
+                        let b = (a + dash).min(x + len);
+                        area.draw(&PathElement::new(vec![(a, cy), (b, cy)], style))
+                            .map_err(err)?;
+                        a = b + gap;
+                    }
+                    Ok(())
+                }
+            }
+        }
+        Key::Vertical(color, width) => {
+            let style = ShapeStyle::from(&color).stroke_width(pt_px(width) as u32);
+            let half = pt_px(LEGEND_PT * 0.45);
+            area.draw(&PathElement::new(
+                vec![(x + len / 2, cy - half), (x + len / 2, cy + half)],
+                style,
+            ))
+            .map_err(err)
+        }
+        Key::Marker(shape, color) => {
+            let c = (x + len / 2, cy);
+            draw_marker(area, shape, color, c).map_err(err)
+        }
+    }
+}
+
+/// Marker size (radius), pt.
+pub const MARKER_PT: f64 = 2.2;
+
+/// One marker at pixel `c` of `area`.
+fn draw_marker<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    shape: Marker,
+    color: RGBColor,
+    c: (i32, i32),
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let style = marker_style(color);
+    let r = pt_px(MARKER_PT);
+    match shape {
+        Marker::Cross => area.draw(&Cross::new(c, r, style)),
+        Marker::Circle => area.draw(&Circle::new(c, r, style)),
+        Marker::Triangle => area.draw(&TriangleMarker::new(c, r + 2, style)),
+    }
+}
+
+/// The stroke of markers.
+pub fn marker_style(color: RGBColor) -> ShapeStyle {
+    ShapeStyle::from(&color).stroke_width(pt_px(0.6) as u32)
+}
+
+/// Draws `panel` filling `area`. Errors are plotters' messages.
+pub fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+) -> Result<(), String> {
+    let sign = if panel.y_down { -1.0 } else { 1.0 };
+    let xr = padded(extent(panel.points().map(|p| p.0)), 0.0);
+    let yr = padded(extent(panel.points().map(|p| sign * p.1)), 0.06);
+    let legend: Vec<Entry> = panel
+        .lines
+        .iter()
+        .filter(|l| !l.label.is_empty() && l.segments.iter().any(|s| !s.is_empty()))
+        .map(|l| Entry {
+            label: l.label.clone(),
+            key: Key::Line(l.color, l.stroke, l.width_pt),
+        })
+        .collect();
+    let mut chart = axes(
+        area,
+        &AxesSpec {
+            title: &panel.title,
+            x_desc: &panel.x_label,
+            y_desc: &panel.y_label,
+            xr,
+            yr,
+            y_sign: sign,
+            legend: &legend,
+        },
+    )?;
+    for line in &panel.lines {
+        let style = ShapeStyle::from(&line.color).stroke_width(pt_px(line.width_pt) as u32);
+        for seg in line.segments.iter().filter(|s| !s.is_empty()) {
+            let pts = seg.iter().map(move |&(x, y)| (x, sign * y));
+            match line.stroke {
+                Stroke::Solid => chart.draw_series(LineSeries::new(pts, style)).map(|_| ()),
+                Stroke::Dashed => chart
+                    .draw_series(DashedLineSeries::new(
+                        pts,
+                        pt_px(DASH_PT.0) as u32,
+                        pt_px(DASH_PT.1) as u32,
+                        style,
+                    ))
+                    .map(|_| ()),
+            }
+            .map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -298,54 +452,42 @@ mod tests {
     use super::*;
 
     #[test]
-    fn segment_box_intersection() {
-        let bx = (0.0, 1.0, 0.0, 1.0);
-        assert!(segment_hits_box((0.5, 0.5), (0.5, 0.5), bx)); // point inside
-        assert!(!segment_hits_box((1.5, 0.5), (1.5, 0.5), bx)); // point outside
-        assert!(segment_hits_box((-1.0, 0.5), (2.0, 0.5), bx)); // passes through
-        assert!(segment_hits_box((0.5, -1.0), (0.5, 2.0), bx)); // vertical step edge
-        assert!(!segment_hits_box((-1.0, 2.0), (2.0, 1.5), bx)); // above
-        assert!(!segment_hits_box((-1.0, 0.5), (0.5, 3.0), bx)); // misses the corner (0, 1)
-        assert!(segment_hits_box((-0.5, 0.0), (0.5, 1.0), bx)); // clips the corner (0, 0.5)
-    }
-
-    #[test]
-    fn legend_avoids_lines_or_makes_headroom() {
-        // A line hugging the top: upper corners are crossed, the lower right is free.
-        let top = [(0.0, 9.0), (10.0, 9.0)];
-        let (pos, yr) = place_legend([&top[..]].into_iter(), (0.0, 10.0), (0.0, 10.0), (0.3, 0.2));
-        assert!(matches!(pos, SeriesLabelPosition::LowerRight));
-        assert_eq!(yr, (0.0, 10.0));
-        // A vertical step crossing at x = 9.5 and a line along the bottom: every corner box
-        // is crossed except the upper left.
-        let step = [(0.0, 1.0), (9.5, 1.0), (9.5, 9.0), (10.0, 9.0)];
-        let (pos, _) = place_legend(
-            [&step[..]].into_iter(),
-            (0.0, 10.0),
-            (0.0, 10.0),
-            (0.3, 0.2),
-        );
-        assert!(matches!(pos, SeriesLabelPosition::UpperLeft));
-        // Lines through all four corners: y range grows so the data top (10) sits below the
-        // box: y1 = 10 / (1 - 0.2 - 0.02).
-        let a = [(0.0, 0.0), (10.0, 10.0)];
-        let b = [(0.0, 10.0), (10.0, 0.0)];
-        let (pos, (y0, y1)) = place_legend(
-            [&a[..], &b[..]].into_iter(),
-            (0.0, 10.0),
-            (0.0, 10.0),
-            (0.3, 0.2),
-        );
-        assert!(matches!(pos, SeriesLabelPosition::UpperRight));
-        assert_eq!(y0, 0.0);
-        assert!((y1 - 10.0 / 0.78).abs() < 1e-12, "{y1}");
-    }
-
-    #[test]
     fn ticks_are_clean() {
         assert_eq!(tick(0.1 + 0.2), "0.3");
         assert_eq!(tick(-0.0), "0");
         assert_eq!(tick(-1e-9), "0");
         assert_eq!(tick(120.0), "120");
+    }
+
+    #[test]
+    fn legend_rows_wrap_within_width() {
+        let e = |s: &str| Entry {
+            label: s.into(),
+            key: Key::Line(BLACK, Stroke::Solid, 1.0),
+        };
+        let entries = [
+            e("reference"),
+            e("FL"),
+            e("α-UDE"),
+            e("α-UDE (anti-windup)"),
+        ];
+        let one = pt(KEY_PT + KEY_GAP_PT) + text_width("α-UDE (anti-windup)", LEGEND_PT);
+        // Wide enough for everything: one row.
+        let (rows, _) = legend_rows(&entries, 10_000.0);
+        assert_eq!(rows, vec![vec![0, 1, 2, 3]]);
+        // Just the longest entry: every entry on its own row or paired when they fit.
+        let (rows, w) = legend_rows(&entries, one + 2.0 * pt(LEGEND_PAD_PT));
+        assert!(
+            rows.len() >= 2 && rows.iter().flatten().count() == 4,
+            "{rows:?}"
+        );
+        assert!(w <= one + 2.0 * pt(LEGEND_PAD_PT) + 1e-9);
+    }
+
+    #[test]
+    fn ticks_match_plotters_key_points() {
+        let t = ticks(0.0, 120.0, 7);
+        assert!(t.contains(&120.0) && t.contains(&0.0), "{t:?}");
+        assert!(t.len() <= 7);
     }
 }

@@ -11,10 +11,14 @@ use std::path::{Path, PathBuf};
 use model_spec::Dof;
 use plotters::style::{RGBColor, BLACK};
 
-use super::data::{any_finite, any_nonzero, column, segments, MAX_POINTS_PER_LINE};
+use super::data::{
+    any_finite, any_nonzero, column, segments, thrust_limits, LimitSeries, MAX_POINTS_PER_LINE,
+};
 use super::error::PlotError;
 use super::panel::{Line, Panel, Stroke};
-use super::render::{draw_grid, grid_rows, write_svg};
+use super::render::{caption_height, draw_grid, grid_rows, write_svg};
+use super::style::{inch_px, PrintWidth, LINE_PT, THIN_PT};
+use crate::model::VehicleModel;
 use crate::sim::SimLog;
 
 /// Degrees per radian.
@@ -37,7 +41,42 @@ struct Figure {
     caption: String,
     groups: Vec<Vec<Panel>>,
     ncols: usize,
-    size: (u32, u32),
+    width: PrintWidth,
+    /// Height of one row of panels, in.
+    row_in: f64,
+}
+
+impl Figure {
+    /// Canvas size, px: the print width's, and the caption plus the rows' height.
+    fn size(&self) -> (u32, u32) {
+        let w = self.width.px();
+        let rows = grid_rows(&self.groups, self.ncols) as f64;
+        (
+            w,
+            caption_height(&self.caption, w) + inch_px(self.row_in * rows),
+        )
+    }
+}
+
+/// Options of [`paper_figures_with`].
+#[derive(Clone, Default)]
+pub struct PaperOptions<'m> {
+    /// Legend name of each run, in the order of the runs (the scenario's display names,
+    /// [`crate::scenario::Scenario::display_name`]); a missing entry is [`display_name`] of
+    /// the run's controller.
+    pub labels: Vec<String>,
+    /// The controllers' model. With it, the thrust panels of Fig. 6 draw the thrust limits
+    /// T_min(V_a(t)), T_max(V_a(t)) of each speed-limited thruster, recomputed from each
+    /// run's logged states ([`super::data::thrust_limits`]).
+    pub model: Option<&'m dyn VehicleModel>,
+}
+
+/// What every figure function reads: the runs, their legend names and their thrust limits.
+struct Ctx<'a> {
+    runs: &'a [&'a SimLog],
+    labels: Vec<String>,
+    /// Per run, the limits of its speed-limited thrusters (empty without a model).
+    limits: Vec<Vec<LimitSeries>>,
 }
 
 /// Writes the paper's figures for `runs` (typically `[FL, α-UDE]`) into `out_dir` (created
@@ -63,17 +102,49 @@ struct Figure {
 /// `t`, [`PlotError::LengthMismatch`] when a non-empty per-sample field's row count differs
 /// from `t.len()`, and I/O or drawing failures.
 pub fn paper_figures(runs: &[&SimLog], out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    paper_figures_with(runs, &PaperOptions::default(), out_dir)
+}
+
+/// [`paper_figures`] with the scenario's display names and, given the model, the thrust
+/// limits on Fig. 6's thrust panels (dashed, in each run's colour, one legend entry
+/// "T_min, T_max").
+///
+/// # Errors
+/// As [`paper_figures`].
+pub fn paper_figures_with(
+    runs: &[&SimLog],
+    options: &PaperOptions<'_>,
+    out_dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
     if runs.is_empty() {
         return Err(PlotError::NoRuns);
     }
     for run in runs {
         validate(run)?;
     }
-    let figures = [fig4a(runs), fig4b(runs), fig5(runs), fig6(runs), fig7(runs)];
+    let cx = Ctx {
+        runs,
+        labels: runs
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                options
+                    .labels
+                    .get(i)
+                    .cloned()
+                    .unwrap_or_else(|| display_name(&r.controller))
+            })
+            .collect(),
+        limits: runs
+            .iter()
+            .map(|r| options.model.map_or_else(Vec::new, |m| thrust_limits(r, m)))
+            .collect(),
+    };
+    let figures = [fig4a(&cx), fig4b(&cx), fig5(&cx), fig6(&cx), fig7(&cx)];
     let mut written = Vec::new();
     for fig in figures.into_iter().flatten() {
         let path = out_dir.join(&fig.file);
-        write_svg(&path, fig.size, &fig.file, |root| {
+        write_svg(&path, fig.size(), &fig.file, |root| {
             draw_grid(root, &fig.caption, &fig.groups, fig.ncols)
         })?;
         written.push(path);
@@ -161,6 +232,7 @@ fn time_line(run: &SimLog, label: String, ys: &[f64], color: RGBColor, stroke: S
         segments: segments(&run.t, ys, MAX_POINTS_PER_LINE),
         color,
         stroke,
+        width_pt: LINE_PT,
     }
 }
 
@@ -244,32 +316,43 @@ fn position_title(dof: &str, state: &str) -> String {
     }
 }
 
-fn single(file: String, caption: String, panels: Vec<Panel>, size: (u32, u32)) -> Option<Figure> {
+/// A figure of stacked panels: one column at single-column width for up to three panels,
+/// two columns at double-column width for more (a page is about 9 in tall). Rows are `row_in`
+/// in tall.
+fn stacked(file: String, caption: String, panels: Vec<Panel>, row_in: f64) -> Option<Figure> {
     if panels.is_empty() {
         return None;
     }
+    let (ncols, width) = if panels.len() <= 3 {
+        (1, PrintWidth::Single)
+    } else {
+        (2, PrintWidth::Double)
+    };
     Some(Figure {
         file,
         caption,
         groups: vec![panels],
-        ncols: 1,
-        size,
+        ncols,
+        width,
+        row_in,
     })
 }
 
 /// Fig. 4(a): x–z trajectory, depth down.
-fn fig4a(runs: &[&SimLog]) -> Option<Figure> {
-    let lines: Vec<Line> = runs
+fn fig4a(cx: &Ctx<'_>) -> Option<Figure> {
+    let lines: Vec<Line> = cx
+        .runs
         .iter()
         .enumerate()
         .filter_map(|(i, r)| {
             let x = state(r, "x", 1.0)?;
             let z = state(r, "z", 1.0)?;
             Some(Line {
-                label: display_name(&r.controller),
+                label: cx.labels[i].clone(),
                 segments: segments(&x, &z, MAX_POINTS_PER_LINE),
                 color: run_color(i),
                 stroke: Stroke::Solid,
+                width_pt: LINE_PT,
             })
         })
         .collect();
@@ -285,16 +368,17 @@ fn fig4a(runs: &[&SimLog]) -> Option<Figure> {
     } else {
         vec![]
     };
-    single(
+    stacked(
         "fig4a_trajectory.svg".into(),
         "Fig. 4(a) Trajectory of the AUV in the X–Z plane".into(),
         panels,
-        (1000, 600),
+        2.6,
     )
 }
 
 /// Fig. 4(b): each controlled DOF's position against its reference.
-fn fig4b(runs: &[&SimLog]) -> Option<Figure> {
+fn fig4b(cx: &Ctx<'_>) -> Option<Figure> {
+    let runs = cx.runs;
     let mut panels = Vec::new();
     // The DOFs drawn, named as the file says them: `fig4b_depth_pitch.svg` for the paper.
     let mut shown: Vec<&'static str> = Vec::new();
@@ -321,7 +405,7 @@ fn fig4b(runs: &[&SimLog]) -> Option<Figure> {
             if let Some(y) = state(run, name, scale) {
                 lines.push(time_line(
                     run,
-                    display_name(&run.controller),
+                    cx.labels[i].clone(),
                     &y,
                     run_color(i),
                     Stroke::Solid,
@@ -345,11 +429,10 @@ fn fig4b(runs: &[&SimLog]) -> Option<Figure> {
             shown.push(file_word(&dof));
         }
     }
-    let h = 120 + 330 * panels.len() as u32;
     let file = format!("fig4b_{}.svg", shown.join("_"));
     let what: Vec<String> = panels.iter().map(|p| p.title.to_lowercase()).collect();
-    let who: Vec<String> = runs.iter().map(|r| display_name(&r.controller)).collect();
-    single(
+    let who = &cx.labels;
+    stacked(
         file,
         format!(
             "Fig. 4(b) Tracking of {}: {}",
@@ -357,12 +440,13 @@ fn fig4b(runs: &[&SimLog]) -> Option<Figure> {
             who.join(" vs ")
         ),
         panels,
-        (1000, h.max(700)),
+        2.4,
     )
 }
 
 /// Fig. 5: body velocities.
-fn fig5(runs: &[&SimLog]) -> Option<Figure> {
+fn fig5(cx: &Ctx<'_>) -> Option<Figure> {
+    let runs = cx.runs;
     let dofs = union(runs.iter().map(|r| r.dof_names.as_slice()));
     let mut panels = Vec::new();
     for dof in dofs {
@@ -382,7 +466,7 @@ fn fig5(runs: &[&SimLog]) -> Option<Figure> {
                 let y = state(run, name, scale)?;
                 Some(time_line(
                     run,
-                    display_name(&run.controller),
+                    cx.labels[i].clone(),
                     &y,
                     run_color(i),
                     Stroke::Solid,
@@ -400,12 +484,11 @@ fn fig5(runs: &[&SimLog]) -> Option<Figure> {
             panels.push(panel);
         }
     }
-    let h = 100 + 270 * panels.len() as u32;
-    single(
+    stacked(
         "fig5_velocities.svg".into(),
         "Fig. 5 Linear and angular velocity responses".into(),
         panels,
-        (1000, h.max(700)),
+        2.1,
     )
 }
 
@@ -433,8 +516,14 @@ fn fixed_speed(runs: &[&SimLog], name: &str) -> bool {
     seen
 }
 
-/// Panels of one quantity across runs, only those with data.
-fn run_panels<F>(runs: &[&SimLog], items: &[String], mut make: F) -> Vec<Panel>
+/// Panels of one quantity across runs, only those with data; `extra(item)` adds lines drawn
+/// over the runs' (the thrust limits).
+fn run_panels<F>(
+    cx: &Ctx<'_>,
+    items: &[String],
+    extra: &dyn Fn(&str) -> Vec<Line>,
+    mut make: F,
+) -> Vec<Panel>
 where
     F: FnMut(
         &str,
@@ -447,20 +536,27 @@ where
     let mut out = Vec::new();
     for item in items {
         let (title, y_label, get) = make(item);
-        let lines = runs
+        let mut lines: Vec<Line> = cx
+            .runs
             .iter()
             .enumerate()
             .filter_map(|(i, run)| {
                 let y = get(run)?;
                 Some(time_line(
                     run,
-                    display_name(&run.controller),
+                    cx.labels[i].clone(),
                     &y,
                     run_color(i),
                     Stroke::Solid,
                 ))
             })
             .collect();
+        if lines
+            .iter()
+            .any(|l| l.segments.iter().any(|s| !s.is_empty()))
+        {
+            lines.extend(extra(item));
+        }
         let panel = Panel {
             title,
             x_label: "t (s)".into(),
@@ -476,7 +572,35 @@ where
 }
 
 /// Fig. 6: control forces, thrusts and propeller speeds, panels lettered (a), (b), ….
-fn fig6(runs: &[&SimLog]) -> Option<Figure> {
+/// Legend label of the thrust-limit lines.
+pub const LIMITS_LABEL: &str = "limits T_min, T_max";
+
+/// The thrust-limit lines of `thruster` in every run that has them: T_max and T_min dashed in
+/// the run's colour, one legend entry ([`LIMITS_LABEL`]) for all of them.
+fn limit_lines(cx: &Ctx<'_>, thruster: &str) -> Vec<Line> {
+    let mut out = Vec::new();
+    for (i, (run, limits)) in cx.runs.iter().zip(&cx.limits).enumerate() {
+        let Some(l) = limits.iter().find(|l| l.thruster == thruster) else {
+            continue;
+        };
+        for ys in [&l.upper, &l.lower] {
+            let label = if out.is_empty() {
+                LIMITS_LABEL.to_string()
+            } else {
+                String::new()
+            };
+            let mut line = time_line(run, label, ys, run_color(i), Stroke::Dashed);
+            line.width_pt = THIN_PT;
+            if line.segments.iter().any(|s| !s.is_empty()) {
+                out.push(line);
+            }
+        }
+    }
+    out
+}
+
+fn fig6(cx: &Ctx<'_>) -> Option<Figure> {
+    let runs = cx.runs;
     let dofs = controlled_dofs(runs);
     let all = union(runs.iter().map(|r| r.thruster_names.as_slice()));
     let varying: Vec<String> = all
@@ -486,7 +610,8 @@ fn fig6(runs: &[&SimLog]) -> Option<Figure> {
         .collect();
     let thrusters = if varying.is_empty() { all } else { varying };
 
-    let tau = run_panels(runs, &dofs, |dof| {
+    let none = |_: &str| Vec::new();
+    let tau = run_panels(cx, &dofs, &none, |dof| {
         let dof = dof.to_string();
         let unit = force_unit(&dof);
         (
@@ -495,7 +620,8 @@ fn fig6(runs: &[&SimLog]) -> Option<Figure> {
             Box::new(move |r: &SimLog| dof_column(r, &r.tau, &dof, 1.0)),
         )
     });
-    let thrust = run_panels(runs, &thrusters, |name| {
+    let limits = |name: &str| limit_lines(cx, name);
+    let thrust = run_panels(cx, &thrusters, &limits, |name| {
         let name = name.to_string();
         (
             format!("Thrust T_{name}"),
@@ -503,7 +629,7 @@ fn fig6(runs: &[&SimLog]) -> Option<Figure> {
             Box::new(move |r: &SimLog| thruster_column(r, &r.thrust, &name)),
         )
     });
-    let speed = run_panels(runs, &thrusters, |name| {
+    let speed = run_panels(cx, &thrusters, &none, |name| {
         let name = name.to_string();
         (
             format!("Propeller speed n_{name}"),
@@ -522,13 +648,18 @@ fn fig6(runs: &[&SimLog]) -> Option<Figure> {
         p.title = format!("({}) {}", panel_letter(k), p.title);
     }
     let ncols = groups.iter().map(Vec::len).max().unwrap_or(1).clamp(1, 3);
-    let rows = grid_rows(&groups, ncols) as u32;
+    let width = if ncols == 1 {
+        PrintWidth::Single
+    } else {
+        PrintWidth::Double
+    };
     Some(Figure {
         file: "fig6_forces.svg".into(),
         caption: "Fig. 6 Control inputs, thrust forces and propeller speeds".into(),
         groups,
         ncols,
-        size: ((560 * ncols as u32).max(1000), (60 + 320 * rows).max(700)),
+        width,
+        row_in: 2.4,
     })
 }
 
@@ -543,7 +674,8 @@ fn panel_letter(k: usize) -> String {
 }
 
 /// Fig. 7: disturbance estimate against the true disturbance, per controlled DOF.
-fn fig7(runs: &[&SimLog]) -> Option<Figure> {
+fn fig7(cx: &Ctx<'_>) -> Option<Figure> {
+    let runs = cx.runs;
     let dofs = controlled_dofs(runs);
     let estimating: Vec<(usize, &SimLog)> = runs
         .iter()
@@ -575,7 +707,7 @@ fn fig7(runs: &[&SimLog]) -> Option<Figure> {
         }
         for &(i, run) in &estimating {
             if let Some(y) = dof_column(run, &run.d_hat, dof, 1.0) {
-                let label = format!("estimate d̂_{dof} ({})", display_name(&run.controller));
+                let label = format!("estimate d̂_{dof} ({})", cx.labels[i]);
                 lines.push(time_line(run, label, &y, run_color(i), Stroke::Solid));
             }
         }
@@ -590,11 +722,10 @@ fn fig7(runs: &[&SimLog]) -> Option<Figure> {
             panels.push(panel);
         }
     }
-    let h = 120 + 330 * panels.len() as u32;
-    single(
+    stacked(
         "fig7_disturbance.svg".into(),
         "Fig. 7 Disturbance estimate (α-filter) vs true disturbance".into(),
         panels,
-        (1000, h.max(700)),
+        2.3,
     )
 }

@@ -7,10 +7,9 @@ use plotters::prelude::*;
 
 use super::data::{extent, padded};
 use super::error::PlotError;
-use super::panel::{
-    draw_legend, draw_mesh, legend_size_px, place_legend, single_chart, SET_COLORS,
-};
+use super::panel::{axes, marker_style, AxesSpec, Entry, Key, Marker, MARKER_PT, SET_COLORS};
 use super::render::write_svg;
+use super::style::{inch_px, pt_px, PrintWidth, LINE_PT, THIN_PT};
 
 /// Writes an SVG pole map to `path` (parent directory created if missing): every finite
 /// eigenvalue `(re, im)` of each named set as a marker (× for the first set, ○ for the second,
@@ -31,63 +30,59 @@ pub fn pole_map(path: &Path, title: &str, sets: &[(&str, &[(f64, f64)])]) -> Res
     // Both axes include the origin, so the imaginary axis is always in view.
     let xr = padded(extent(all().map(|p| p.0).chain([0.0])), 0.1);
     let yr = padded(extent(all().map(|p| p.1).chain([0.0])), 0.1);
-    // Legend: the set names plus the imaginary axis entry, placed off the markers (each
-    // marker counted as a point; the box is padded by more than a marker radius).
-    let labels = sets.iter().map(|(n, _)| *n).chain(["imaginary axis"]);
-    let (lw, lh) = legend_size_px(labels);
-    let (plot_w, plot_h) = (900.0 - 70.0 - 30.0, 700.0 - 45.0 - 30.0 - 35.0);
-    let markers: Vec<(f64, f64)> = all().copied().collect();
-    let axes = [[(0.0, yr.0), (0.0, yr.1)], [(xr.0, 0.0), (xr.1, 0.0)]];
-    let (corner, yr) = place_legend(
-        markers
-            .iter()
-            .map(std::slice::from_ref)
-            .chain(axes.iter().map(|a| a.as_slice())),
-        xr,
-        yr,
-        ((lw + 20.0) / plot_w, (lh + 20.0) / plot_h),
-    );
-    write_svg(path, (900, 700), title, |root| {
-        let mut chart = single_chart(root, title, xr, yr)?;
-        draw_mesh(&mut chart, "Re λ (1/s)", "Im λ (rad/s)", 1.0, 1.0)?;
+    const SHAPES: [Marker; 3] = [Marker::Cross, Marker::Circle, Marker::Triangle];
+    let mut legend: Vec<Entry> = sets
+        .iter()
+        .enumerate()
+        .map(|(k, (name, _))| Entry {
+            label: (*name).to_string(),
+            key: Key::Marker(SHAPES[k % 3], SET_COLORS[k % SET_COLORS.len()]),
+        })
+        .collect();
+    legend.push(Entry {
+        label: "imaginary axis".into(),
+        key: Key::Vertical(BLACK, LINE_PT),
+    });
+    let size = (PrintWidth::Single.px(), inch_px(3.0));
+    write_svg(path, size, title, |root| {
+        let mut chart = axes(
+            root,
+            &AxesSpec {
+                title,
+                x_desc: "Re λ (1/s)",
+                y_desc: "Im λ (rad/s)",
+                xr,
+                yr,
+                y_sign: 1.0,
+                legend: &legend,
+            },
+        )?;
+        let err = |e: DrawingAreaErrorKind<_>| e.to_string();
         chart
-            .draw_series(LineSeries::new([(xr.0, 0.0), (xr.1, 0.0)], BLACK.mix(0.35)))
-            .map_err(|e| e.to_string())?;
+            .draw_series(LineSeries::new(
+                [(xr.0, 0.0), (xr.1, 0.0)],
+                BLACK.mix(0.35).stroke_width(pt_px(THIN_PT) as u32),
+            ))
+            .map_err(err)?;
         chart
             .draw_series(LineSeries::new(
                 [(0.0, yr.0), (0.0, yr.1)],
-                BLACK.stroke_width(2),
+                BLACK.stroke_width(pt_px(LINE_PT) as u32),
             ))
-            .map_err(|e| e.to_string())?
-            .label("imaginary axis")
-            .legend(|(x, y)| {
-                PathElement::new(
-                    vec![(x + 12, y - 7), (x + 12, y + 7)],
-                    BLACK.stroke_width(2),
-                )
-            });
-        for (k, (name, pts)) in sets.iter().enumerate() {
-            let style = ShapeStyle::from(&SET_COLORS[k % SET_COLORS.len()]).stroke_width(2);
+            .map_err(err)?;
+        let r = pt_px(MARKER_PT);
+        for (k, (_, pts)) in sets.iter().enumerate() {
+            let style = marker_style(SET_COLORS[k % SET_COLORS.len()]);
             let pts: Vec<(f64, f64)> = pts.iter().filter(finite).copied().collect();
-            if pts.is_empty() {
-                continue;
+            match SHAPES[k % 3] {
+                Marker::Cross => chart.draw_series(pts.iter().map(|&p| Cross::new(p, r, style))),
+                Marker::Circle => chart.draw_series(pts.iter().map(|&p| Circle::new(p, r, style))),
+                Marker::Triangle => {
+                    chart.draw_series(pts.iter().map(|&p| TriangleMarker::new(p, r + 2, style)))
+                }
             }
-            let anno = match k % 3 {
-                0 => chart.draw_series(pts.iter().map(|&p| Cross::new(p, 6, style))),
-                1 => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 6, style))),
-                _ => chart.draw_series(pts.iter().map(|&p| TriangleMarker::new(p, 7, style))),
-            }
-            .map_err(|e| e.to_string())?;
-            let shape = k % 3;
-            anno.label(*name)
-                .legend(move |(x, y)| -> DynElement<'static, _, _> {
-                    match shape {
-                        0 => Cross::new((x + 12, y), 6, style).into_dyn(),
-                        1 => Circle::new((x + 12, y), 6, style).into_dyn(),
-                        _ => TriangleMarker::new((x + 12, y), 7, style).into_dyn(),
-                    }
-                });
+            .map_err(err)?;
         }
-        draw_legend(&mut chart, corner, 14)
+        Ok(())
     })
 }

@@ -163,6 +163,9 @@ pub struct ControllerSpec {
     /// Unique label, an identifier (`[A-Za-z_][A-Za-z0-9_]*`, at most
     /// [`MAX_CONTROLLER_NAME`] characters: it names output files).
     pub name: String,
+    /// Display name in figures and legends (`label = "α-UDE (anti-windup)"`), if the scenario
+    /// gives one ([`ControllerSpec::display_name`]).
+    pub label: Option<String>,
     /// The `type`: a name registered in [`crate::control::CONTROLLERS`].
     pub kind: String,
     /// The controller's own typed configuration (e.g. [`crate::control::fl::FlConfig`]).
@@ -172,6 +175,15 @@ pub struct ControllerSpec {
 }
 
 impl ControllerSpec {
+    /// The name figures and legends show: the scenario's `label`, else the paper's spelling
+    /// of the known names ([`crate::plots::display_name`]: `fl` → FL, `alpha_ude` → α-UDE),
+    /// else the name.
+    pub fn display_name(&self) -> String {
+        self.label
+            .clone()
+            .unwrap_or_else(|| crate::plots::display_name(&self.name))
+    }
+
     /// The configuration as the controller's own type, if it is one.
     pub fn config_as<T: ControllerConfig>(&self) -> Option<&T> {
         self.config.as_any().downcast_ref::<T>()

@@ -510,6 +510,28 @@ fn controllers(
             Some(v) => Some(string(&v, "name")?),
             None => None,
         };
+        let label = match table.remove("label") {
+            Some(v) => {
+                let l = string(&v, "label")?;
+                let text = l.get_ref();
+                if text.trim().is_empty()
+                    || text.chars().count() > MAX_CONTROLLER_NAME
+                    || text.chars().any(char::is_control)
+                {
+                    return Err(cx.err(
+                        &l,
+                        &format!("{base}.label"),
+                        format!(
+                            "label `{}` must be 1 to {MAX_CONTROLLER_NAME} characters without \
+                             control characters",
+                            text.escape_debug()
+                        ),
+                    ));
+                }
+                Some(l.into_inner())
+            }
+            None => None,
+        };
         let Some(&(_, parse, _)) = crate::control::CONTROLLERS
             .iter()
             .find(|(n, _, _)| *n == kind.get_ref())
@@ -560,6 +582,7 @@ fn controllers(
         let config = parse(&own)?;
         out.push(ControllerSpec {
             name,
+            label,
             kind: kind.into_inner(),
             config: Arc::from(config),
             pos: own.pos,

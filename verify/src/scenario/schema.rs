@@ -177,6 +177,12 @@ pub fn scenario_schema() -> Value {
             "pattern": "^[A-Za-z_][A-Za-z0-9_]*$",
             "maxLength": super::MAX_CONTROLLER_NAME,
         });
+        let label = json_schema!({
+            "type": "string",
+            "description": "Display name of this controller in figures and legends, e.g. \"α-UDE (anti-windup)\" (default: FL for `fl`, α-UDE for `alpha_ude`, else the name). 1 to 64 characters, no control characters.",
+            "minLength": 1,
+            "maxLength": super::MAX_CONTROLLER_NAME,
+        });
         let ty = json_schema!({
             "description": "The controller type, which reads the rest of this table.",
             "const": kind,
@@ -188,6 +194,7 @@ pub fn scenario_schema() -> Value {
             if let Some(p) = props.as_object_mut() {
                 p.insert("type".into(), ty.to_value());
                 p.insert("name".into(), name.to_value());
+                p.insert("label".into(), label.to_value());
             }
             let required = o
                 .entry("required")
