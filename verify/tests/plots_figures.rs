@@ -151,10 +151,7 @@ fn all_paper_figures_with_labels_and_units() {
         ]
     );
     let expect: [(&str, &[&str]); 5] = [
-        (
-            "fig4a",
-            &["FL", "α-UDE", "x (m)", "depth z (m, positive down)"],
-        ),
+        ("fig4a", &["FL", "α-UDE", "x (m)", "depth z (m, down)"]),
         (
             "fig4b",
             &[
@@ -211,7 +208,8 @@ fn all_paper_figures_with_labels_and_units() {
             .and_then(|(_, rest)| rest.split_once('"'))
             .and_then(|(w, _)| w.parse().ok())
             .expect("width attribute");
-        assert!((1000..=1800).contains(&width), "{tag}: {width} px wide");
+        // Single column (3.5 in) or double column (7.16 in) at 288 px/in.
+        assert!([1008, 2062].contains(&width), "{tag}: {width} px wide");
         for label in labels {
             assert!(svg.contains(label), "{tag}: missing text `{label}`");
         }

@@ -133,10 +133,27 @@ pub const DASH_PT: (f64, f64) = (3.0, 2.0);
 /// Tick mark length, pt.
 const TICK_LEN_PT: f64 = 2.5;
 
-/// Legend entries arranged in rows no wider than `max_w` px: (rows of entry indices, the
-/// widest row's width).
+/// A legend entry's label lines: wrapped so that sample and label fit `max_w` px.
+fn entry_lines(e: &Entry, max_w: f64) -> Vec<String> {
+    let room = max_w - 2.0 * pt(LEGEND_PAD_PT) - pt(KEY_PT + KEY_GAP_PT);
+    let lines = wrap(&e.label, LEGEND_PT, room);
+    if lines.is_empty() {
+        vec![String::new()]
+    } else {
+        lines
+    }
+}
+
+/// Legend entries arranged in rows no wider than `max_w` px (a label too long for a row is
+/// wrapped onto lines of its own): (rows of entry indices, the widest row's width).
 fn legend_rows(entries: &[Entry], max_w: f64) -> (Vec<Vec<usize>>, f64) {
-    let entry_w = |e: &Entry| pt(KEY_PT + KEY_GAP_PT) + text_width(&e.label, LEGEND_PT);
+    let entry_w = |e: &Entry| {
+        pt(KEY_PT + KEY_GAP_PT)
+            + entry_lines(e, max_w)
+                .iter()
+                .map(|l| text_width(l, LEGEND_PT))
+                .fold(0.0, f64::max)
+    };
     let inner = max_w - 2.0 * pt(LEGEND_PAD_PT);
     let mut rows: Vec<Vec<usize>> = Vec::new();
     let mut widths: Vec<f64> = Vec::new();
@@ -221,7 +238,14 @@ pub fn axes<'a, DB: DrawingBackend + 'a>(
     let plot_h_guess = (h - title_h - x_area - 3.0 * edge).max(pt(20.0));
     let n_y = ((plot_h_guess / (3.0 * pt(TICK_PT))) as usize).clamp(2, 10);
     let y_tick_w = widest_tick(y0, y1, n_y, &fmt_y);
-    let y_area = desc_h + pt(2.0) + y_tick_w + label_dist;
+    // The y description, rotated, wrapped to the plot's height (less a tenth for the legend,
+    // which is not laid out yet).
+    let y_desc = wrap(
+        spec.y_desc,
+        AXIS_PT,
+        0.9 * (plot_h_guess - pt(24.0)).max(pt(20.0)),
+    );
+    let y_area = y_desc.len().max(1) as f64 * desc_h + pt(2.0) + y_tick_w + label_dist;
     let plot_w_guess = (w - 2.0 * edge - y_area).max(pt(20.0));
     let x_tick_w10 = widest_tick(x0, x1, 10, &fmt_x);
     let n_x = ((plot_w_guess / (x_tick_w10 + pt(10.0))) as usize).clamp(2, 10);
@@ -241,10 +265,20 @@ pub fn axes<'a, DB: DrawingBackend + 'a>(
     let plot_w = (w - plot_left - right).max(pt(20.0));
 
     let (rows, legend_w) = legend_rows(spec.legend, plot_w);
+    // Lines of each row: its tallest entry's.
+    let row_lines: Vec<usize> = rows
+        .iter()
+        .map(|r| {
+            r.iter()
+                .map(|&i| entry_lines(&spec.legend[i], plot_w).len())
+                .max()
+                .unwrap_or(1)
+        })
+        .collect();
     let legend_h = if spec.legend.is_empty() {
         0.0
     } else {
-        rows.len() as f64 * line_height(LEGEND_PT) + 2.0 * pt(LEGEND_PAD_PT)
+        row_lines.iter().sum::<usize>() as f64 * line_height(LEGEND_PT) + 2.0 * pt(LEGEND_PAD_PT)
     };
     let legend_top = edge + title_h + pt(2.0);
     // Above the plot: half a tick label (the top y label is centred on its tick).
@@ -273,22 +307,33 @@ pub fn axes<'a, DB: DrawingBackend + 'a>(
             ShapeStyle::from(&LEGEND_FRAME).stroke_width(pt_px(FRAME_PT) as u32),
         );
         area.draw(&frame).map_err(|e| e.to_string())?;
-        for (r, row) in rows.iter().enumerate() {
-            let cy = legend_top + pt(LEGEND_PAD_PT) + (r as f64 + 0.5) * line_height(LEGEND_PT);
+        let mut line0 = 0usize;
+        for (row, n_lines) in rows.iter().zip(&row_lines) {
+            let cy = |k: usize| {
+                legend_top + pt(LEGEND_PAD_PT) + (k as f64 + 0.5) * line_height(LEGEND_PT)
+            };
             let mut x = lx + pt(LEGEND_PAD_PT);
             for &i in row {
                 let e = &spec.legend[i];
-                draw_key(area, e.key, (x, cy))?;
-                area.draw(&Text::new(
-                    e.label.clone(),
-                    ((x + pt(KEY_PT + KEY_GAP_PT)) as i32, cy as i32),
-                    font(LEGEND_PT)
-                        .into_text_style(area)
-                        .pos(Pos::new(HPos::Left, VPos::Center)),
-                ))
-                .map_err(|e| e.to_string())?;
-                x += pt(KEY_PT + KEY_GAP_PT) + text_width(&e.label, LEGEND_PT) + pt(ENTRY_GAP_PT);
+                draw_key(area, e.key, (x, cy(line0)))?;
+                let lines = entry_lines(e, plot_w);
+                for (k, line) in lines.iter().enumerate() {
+                    area.draw(&Text::new(
+                        line.clone(),
+                        ((x + pt(KEY_PT + KEY_GAP_PT)) as i32, cy(line0 + k) as i32),
+                        font(LEGEND_PT)
+                            .into_text_style(area)
+                            .pos(Pos::new(HPos::Left, VPos::Center)),
+                    ))
+                    .map_err(|e| e.to_string())?;
+                }
+                let text_w = lines
+                    .iter()
+                    .map(|l| text_width(l, LEGEND_PT))
+                    .fold(0.0, f64::max);
+                x += pt(KEY_PT + KEY_GAP_PT) + text_w + pt(ENTRY_GAP_PT);
             }
+            line0 += n_lines;
         }
     }
 
@@ -307,7 +352,6 @@ pub fn axes<'a, DB: DrawingBackend + 'a>(
     chart
         .configure_mesh()
         .x_desc(spec.x_desc)
-        .y_desc(spec.y_desc)
         .x_labels(n_x)
         .y_labels(n_y)
         .x_label_formatter(&fmt_xr)
@@ -320,6 +364,21 @@ pub fn axes<'a, DB: DrawingBackend + 'a>(
         .light_line_style(BLACK.mix(0.04).stroke_width(1))
         .draw()
         .map_err(|e| e.to_string())?;
+    // The y description, centred on the plot, one rotated line after the other.
+    let (_, y_px) = chart.plotting_area().get_pixel_range();
+    let (_, base_y) = area.get_base_pixel();
+    let mid = 0.5 * f64::from(y_px.start + y_px.end) - f64::from(base_y);
+    for (i, line) in y_desc.iter().enumerate() {
+        area.draw(&Text::new(
+            line.clone(),
+            ((edge + i as f64 * desc_h) as i32, mid as i32),
+            font(AXIS_PT)
+                .transform(FontTransform::Rotate270)
+                .into_text_style(area)
+                .pos(Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
     // The frame around the plotting area (no fill: one `<rect>` per panel).
     chart
         .plotting_area()

@@ -359,7 +359,7 @@ fn fig4a(cx: &Ctx<'_>) -> Option<Figure> {
     let panel = Panel {
         title: "Trajectory in the vertical (X–Z) plane".into(),
         x_label: "x (m)".into(),
-        y_label: "depth z (m, positive down)".into(),
+        y_label: "depth z (m, down)".into(),
         lines,
         y_down: true,
     };

@@ -105,12 +105,24 @@ pub fn line_height(points: f64) -> f64 {
     1.2 * pt(points)
 }
 
-/// `text` broken at spaces into lines no wider than `max_px` at `points` pt (a word longer
-/// than the width stays whole on its own line; the caller gives enough width for words).
+/// `text` broken at spaces into lines no wider than `max_px` at `points` pt; a word wider
+/// than a line is cut into pieces that fit (at least one character each).
 pub fn wrap(text: &str, points: f64, max_px: f64) -> Vec<String> {
+    let per_line = ((max_px / (EM_PER_CHAR * pt(points))) as usize).max(1);
+    let words: Vec<String> = text
+        .split_whitespace()
+        .flat_map(|w| {
+            let chars: Vec<char> = w.chars().collect();
+            chars
+                .chunks(per_line)
+                .map(|c| c.iter().collect::<String>())
+                .collect::<Vec<_>>()
+        })
+        .collect();
     let mut lines: Vec<String> = Vec::new();
     let mut current = String::new();
-    for word in text.split_whitespace() {
+    for word in &words {
+        let word = word.as_str();
         let candidate = if current.is_empty() {
             word.to_string()
         } else {
@@ -152,5 +164,8 @@ mod tests {
         assert!(lines.iter().all(|l| text_width(l, 9.0) <= max), "{lines:?}");
         assert_eq!(lines.join(" "), text);
         assert!(wrap("", 9.0, max).is_empty());
+        // A word wider than the line is cut: 10 characters a line at 8 pt in 192 px.
+        let cut = wrap("n_t7_vert_aft_starboard", 8.0, 192.0);
+        assert_eq!(cut, ["n_t7_vert_", "aft_starbo", "ard"]);
     }
 }
