@@ -1,4 +1,5 @@
-//! Per-solve time of the QP allocator (clarabel, b-only data updates) vs the direct Eq. 8
+//! Per-solve time of the QP allocator (the exact shortcut, else clarabel with b-only data
+//! updates; and clarabel alone, the shortcut off) vs the direct Eq. 8
 //! inverse on the testbed's vertical pair: DOFs heave and pitch, thrusters vf and va
 //! (B = [[−1, −1], [0.585, −0.585]]), limits T_min(0), T_max(0) of the stand-in propeller
 //! (Wageningen B4-70, D = 0.073 m, ρ = 1025 kg/m³) at 50 rev/s.
@@ -60,6 +61,12 @@ fn bench(c: &mut Criterion) {
     }; 2];
     let q = [DEFAULT_SLACK_WEIGHT_RATIO; 2];
     let mut qp = Allocator::new(&B, 2, &roles, &q, QpSettings::default()).expect("qp");
+    // clarabel alone (the exact shortcut off): what every solve cost before the shortcut.
+    let clarabel_only = QpSettings {
+        shortcut: false,
+        ..QpSettings::default()
+    };
+    let mut qp_clarabel = Allocator::new(&B, 2, &roles, &q, clarabel_only).expect("qp");
     let mut inv = InverseAllocator::new(&B, 2, &roles).expect("inverse");
     let mut out = Allocation::new(2, 2);
     let fixed = [0.0; 2];
@@ -77,6 +84,17 @@ fn bench(c: &mut Criterion) {
                 let d = &ds[i % ds.len()];
                 i += 1;
                 qp.solve_into(black_box(d), &limits, &fixed, &mut out)
+                    .expect("qp solve");
+                black_box(out.thrusts[0])
+            })
+        });
+        let mut i = 0;
+        c.bench_function(&format!("qp_clarabel_only/{label}"), |b| {
+            b.iter(|| {
+                let d = &ds[i % ds.len()];
+                i += 1;
+                qp_clarabel
+                    .solve_into(black_box(d), &limits, &fixed, &mut out)
                     .expect("qp solve");
                 black_box(out.thrusts[0])
             })

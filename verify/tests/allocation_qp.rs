@@ -621,3 +621,123 @@ fn repeated_solves_with_updates_match_fresh_solves() {
         assert!(rel_err(&a.thrusts, &b.thrusts) < 1e-9 || rel_err(&a.thrusts, &b.thrusts).is_nan());
     }
 }
+
+/// The exact shortcut (`verify::allocation` module doc of the QP, "The exact shortcut") on
+/// random problems: wherever it accepts, its thrusts equal clarabel's (shortcut off) to
+/// clarabel's tolerance, and it never accepts a demand whose unconstrained optimum (the
+/// closed form above, computed independently) violates a bound; where it declines, clarabel
+/// answers as before. Both branches must be exercised.
+#[test]
+fn shortcut_equals_clarabel_where_it_accepts() {
+    let mut rng = Rng(11);
+    let (mut accepted, mut declined) = (0, 0);
+    let mut worst: f64 = 0.0;
+    for trial in 0..600 {
+        let (nd, nt) = [(2, 2), (3, 5), (6, 8)][trial % 3];
+        let p = Problem::random(&mut rng, nd, nt, DEFAULT_SLACK_WEIGHT_RATIO, 2.0, 2.5);
+        let mut fast = p.allocator();
+        let off = QpSettings {
+            shortcut: false,
+            ..QpSettings::default()
+        };
+        let mut slow = Allocator::new(&p.b, nd, &p.roles(), &p.q, off).unwrap();
+        let a = fast.solve(&p.tau, &p.limits, &vec![0.0; nt]).unwrap();
+        let used = fast.last_used_shortcut();
+        let cols: Vec<usize> = (0..nt).collect();
+        let t0 = p.closed_form(&cols, &DVector::from_row_slice(&p.tau));
+        let violates = (0..nt).any(|k| t0[k] < p.limits[k].0 - 1e-9 || t0[k] > p.limits[k].1 + 1e-9);
+        assert!(
+            !(used && violates),
+            "trial {trial}: the shortcut accepted {:?}, outside {:?}",
+            t0.as_slice(),
+            p.limits
+        );
+        let Ok(b) = slow.solve(&p.tau, &p.limits, &vec![0.0; nt]) else {
+            continue;
+        };
+        assert!(!slow.last_used_shortcut());
+        if used {
+            accepted += 1;
+            assert_eq!(fast.last_iterations(), 0);
+            let scale = 1.0 + b.thrusts.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+            let d = a
+                .thrusts
+                .iter()
+                .zip(&b.thrusts)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+                / scale;
+            worst = worst.max(d);
+            assert!(d < 1e-6, "trial {trial}: shortcut vs clarabel {d:e}");
+            // Exact: it is the closed form.
+            assert!(rel_err(&a.thrusts, t0.as_slice()) < 1e-10);
+        } else {
+            declined += 1;
+            assert!(
+                violates || (0..nt).any(|k| t0[k] <= p.limits[k].0 + 1e-9 || t0[k] >= p.limits[k].1 - 1e-9),
+                "trial {trial}: declined a point strictly inside the bounds"
+            );
+            assert_eq!(a, b, "trial {trial}: declined, so clarabel's own answer");
+        }
+    }
+    eprintln!("shortcut: {accepted} accepted, {declined} declined; max |T_shortcut − T_clarabel| / (1 + max |T|) = {worst:.2e}");
+    assert!(accepted >= 100 && declined >= 100, "{accepted} / {declined}");
+}
+
+/// The same on the testbed's QP (main thruster fixed at its 12.5 rev/s thrust, the vertical
+/// pair limited to 50 rev/s) with the generated limits at random inflows.
+#[test]
+fn shortcut_on_the_testbed_at_random_inflows() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let model = verify::load_model(&root.join("specs/testbed_auv_limited.toml"), None).unwrap();
+    let m = model.as_ref();
+    let nt = m.n_thrusters();
+    let fixed_mask: Vec<bool> = (0..nt).map(|k| k == 0).collect();
+    let mut fast = Allocator::for_model(m, &fixed_mask, QpSettings::default()).unwrap();
+    let off = QpSettings {
+        shortcut: false,
+        ..QpSettings::default()
+    };
+    let mut slow = Allocator::for_model(m, &fixed_mask, off).unwrap();
+    let mut rng = Rng(12);
+    let (mut accepted, mut declined) = (0, 0);
+    for trial in 0..300 {
+        let mut limits = vec![(f64::NEG_INFINITY, f64::INFINITY); nt];
+        let mut fixed = vec![0.0; nt];
+        for k in 0..nt {
+            let va = rng.uniform(-1.0, 1.0);
+            if k == 0 {
+                fixed[k] = m.thrust(0, 12.5, va);
+            } else {
+                limits[k] = verify::allocation::limits_for_model(m, k, va).unwrap();
+            }
+        }
+        // Surge (uncontrolled) asks for what the main thruster gives, as the simulator does.
+        let mut b = vec![0.0; m.n_dof() * nt];
+        m.configuration_matrix(&mut b);
+        let tau: Vec<f64> = (0..m.n_dof())
+            .map(|i| match i {
+                0 => b[0] * fixed[0],
+                _ => rng.uniform(-1.0, 1.0) * [80.0, 25.0][(i - 1).min(1)],
+            })
+            .collect();
+        let a = fast.solve(&tau, &limits, &fixed).unwrap();
+        let used = fast.last_used_shortcut();
+        let b = slow.solve(&tau, &limits, &fixed).unwrap();
+        if used {
+            accepted += 1;
+            for k in 1..nt {
+                assert!(limits[k].0 <= a.thrusts[k] && a.thrusts[k] <= limits[k].1);
+                assert!(
+                    (a.thrusts[k] - b.thrusts[k]).abs() < 1e-6 * (1.0 + b.thrusts[k].abs()),
+                    "trial {trial}: {:?} vs {:?}",
+                    a.thrusts,
+                    b.thrusts
+                );
+            }
+        } else {
+            declined += 1;
+            assert_eq!(a, b);
+        }
+    }
+    assert!(accepted >= 50 && declined >= 50, "{accepted} / {declined}");
+}

@@ -31,6 +31,26 @@
 //! larger than others: when the demand is unattainable the solution minimises Σ q_i s_i²
 //! (plus the small thrust term), so high-q DOFs are served first.
 //!
+//! # The exact shortcut (no active bound)
+//! Before calling clarabel, [`Allocator::solve_into`] evaluates the unconstrained optimum
+//! T° = K r, r = τ_d − τ_fixed, K = (W + B_freeᵀ Q B_free)⁻¹ B_freeᵀ Q (the map of the empty
+//! active set, [`super::ActiveSetMap`]: one implementation, shared with the linearization),
+//! and returns it when every bounded free thruster has T_min,k ≤ T°_k ≤ T_max,k. Proof that
+//! T° (with s° = r − B_free T°) is then the QP's solution: eliminating s = r − B_free T, the
+//! QP is min f(T) = ½ TᵀWT + ½ (r − B_free T)ᵀ Q (r − B_free T) over the box, with
+//! ∇f(T) = W T − B_freeᵀ Q (r − B_free T) = (W + B_freeᵀ Q B_free) T − B_freeᵀ Q r, which
+//! vanishes at T°. The KKT conditions of the QP as stated (Lagrangian
+//! ½TᵀWT + ½sᵀQs + yᵀ(B_free T + s − r) + μ_hiᵀ(T − T_max) + μ_loᵀ(T_min − T), μ ≥ 0) are
+//! W T + B_freeᵀ y + μ_hi − μ_lo = 0, Q s + y = 0, B_free T + s = r, the bounds, and
+//! μ_hi,k (T_k − T_max,k) = μ_lo,k (T_min,k − T_k) = 0; they hold at (T°, s°) with
+//! y = −Q s° and μ = 0 (the first is then ∇f(T°) = 0, complementarity is trivial, the bounds
+//! are what was checked). A convex QP's KKT point is a global minimiser, and W ≻ 0, Q ≻ 0 make
+//! the objective strictly convex in (T, s), so it is *the* solution clarabel converges to.
+//! The shortcut is therefore exact (to the rounding of one small Cholesky solve, against
+//! clarabel's 1e-8 tolerance) wherever it accepts; where a bound would be violated, some
+//! μ > 0 and clarabel solves the problem. `verify/tests/allocation_qp.rs` checks both on
+//! random demands and inflows. [`QpSettings::shortcut`] turns it off (clarabel alone).
+//!
 //! # Data updates
 //! P and A are built once per configuration with a fixed sparsity pattern (the CSC arrays
 //! are written by hand, every entry of B_free kept even when zero), with clarabel's presolve
@@ -42,7 +62,7 @@
 // Index loops over several parallel per-DOF / per-thruster arrays read clearer than zips.
 #![allow(clippy::needless_range_loop)]
 
-use super::active_set::QpConfig;
+use super::active_set::{ActiveSet, ActiveSetMap, QpConfig};
 use super::common::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
 use crate::model::VehicleModel;
 use clarabel::algebra::CscMatrix;
@@ -76,6 +96,9 @@ pub struct QpSettings {
     pub iterative_refinement: bool,
     /// clarabel's `max_step_fraction` (interior-point step length, < 1).
     pub max_step_fraction: f64,
+    /// Return the closed-form unconstrained optimum when it lies within every bound (module
+    /// doc, "The exact shortcut"); clarabel is called only otherwise. On by default.
+    pub shortcut: bool,
 }
 
 impl Default for QpSettings {
@@ -86,6 +109,7 @@ impl Default for QpSettings {
             equilibrate: true,
             iterative_refinement: false,
             max_step_fraction: 0.99,
+            shortcut: true,
         }
     }
 }
@@ -129,6 +153,22 @@ pub struct Allocator {
     rhs: Vec<f64>,
     /// Preallocated τ_fixed (nd).
     tau_fixed: Vec<f64>,
+    /// The exact shortcut, if enabled.
+    shortcut: Option<Shortcut>,
+    /// Whether the last solve was the shortcut's.
+    last_shortcut: bool,
+}
+
+/// The empty active set's map K and its preallocated work vectors (module doc, "The exact
+/// shortcut").
+struct Shortcut {
+    map: ActiveSetMap,
+    /// 0..nd: the rows the demand is given on.
+    rows: Vec<usize>,
+    /// Pinned thrusts (none are pinned: zeros, never read).
+    pinned: Vec<f64>,
+    /// T° per free thruster (free order).
+    t: Vec<f64>,
 }
 
 impl std::fmt::Debug for Allocator {
@@ -236,12 +276,31 @@ impl Allocator {
                 "clarabel does not allow data updates for this problem".into(),
             ));
         }
+        let shortcut = if settings.shortcut {
+            let config = QpConfig {
+                nd,
+                nt,
+                b: layout.b.clone(),
+                roles: layout.roles.clone(),
+                q: dof_weights.to_vec(),
+            };
+            Some(Shortcut {
+                map: ActiveSetMap::new(&config, &ActiveSet::all_free(nf))?,
+                rows: (0..nd).collect(),
+                pinned: vec![0.0; nf],
+                t: vec![0.0; nf],
+            })
+        } else {
+            None
+        };
         Ok(Allocator {
             tau_fixed: vec![0.0; nd],
             layout,
             bounded,
             solver,
             rhs,
+            shortcut,
+            last_shortcut: false,
         })
     }
 
@@ -283,9 +342,17 @@ impl Allocator {
     pub fn n_dof(&self) -> usize {
         self.layout.nd
     }
-    /// Interior-point iterations of the last solve (diagnostics).
+    /// Interior-point iterations of the last solve (diagnostics; 0 when it was the shortcut's).
     pub fn last_iterations(&self) -> u32 {
-        self.solver.solution.iterations
+        if self.last_shortcut {
+            0
+        } else {
+            self.solver.solution.iterations
+        }
+    }
+    /// Whether the last solve was the exact shortcut's (no bound active; module doc).
+    pub fn last_used_shortcut(&self) -> bool {
+        self.last_shortcut
     }
     /// Number of thrusters (free and fixed).
     pub fn n_thrusters(&self) -> usize {
@@ -331,6 +398,20 @@ impl Allocator {
                 "right-hand side entry {i} overflowed ({})",
                 self.rhs[i]
             )));
+        }
+        self.last_shortcut = false;
+        if let Some(sc) = &mut self.shortcut {
+            sc.map
+                .free_thrusts(&sc.rows, &self.rhs[..nd], &sc.pinned, &mut sc.t);
+            let inside = self.layout.free.iter().zip(&sc.t).all(|(&k, &t)| {
+                t.is_finite() && (!self.layout.bounded(k) || (limits[k].0 <= t && t <= limits[k].1))
+            });
+            if inside {
+                self.last_shortcut = true;
+                self.layout
+                    .finish(&sc.t, tau_d, limits, fixed, AllocStatus::Solved, out);
+                return Ok(());
+            }
         }
         self.solver
             .update_b(&self.rhs)

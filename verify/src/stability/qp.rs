@@ -65,7 +65,8 @@ impl QpTrim {
 }
 
 /// The QP solved by clarabel at X (the control step on `f64` with the simulator's allocator),
-/// with its active set identified.
+/// with its active set identified. clarabel alone (the allocator's exact shortcut off), so
+/// that the identified map is checked against an independent solver (`|T − T_clarabel|`).
 pub fn qp_at(
     cl: &ClosedLoop<'_>,
     config: &QpConfig,
@@ -78,7 +79,10 @@ pub fn qp_at(
         cl.law_model,
         &fixed,
         &s.priority,
-        QpSettings::default(),
+        QpSettings {
+            shortcut: false,
+            ..QpSettings::default()
+        },
     )
     .map_err(|e| StabilityError::Input(format!("QP allocation: {e}")))?;
     let qp = Qp {
