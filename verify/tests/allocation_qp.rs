@@ -631,10 +631,12 @@ fn repeated_solves_with_updates_match_fresh_solves() {
 fn shortcut_equals_clarabel_where_it_accepts() {
     let mut rng = Rng(11);
     let (mut accepted, mut declined) = (0, 0);
-    let mut worst: f64 = 0.0;
+    let (mut worst, mut worst_closed): (f64, f64) = (0.0, 0.0);
     for trial in 0..600 {
         let (nd, nt) = [(2, 2), (3, 5), (6, 8)][trial % 3];
-        let p = Problem::random(&mut rng, nd, nt, DEFAULT_SLACK_WEIGHT_RATIO, 2.0, 2.5);
+        // Small demands (mostly inside the bounds) and large ones (mostly not).
+        let demand = if trial % 2 == 0 { 0.3 } else { 2.5 };
+        let p = Problem::random(&mut rng, nd, nt, DEFAULT_SLACK_WEIGHT_RATIO, 2.0, demand);
         let mut fast = p.allocator();
         let off = QpSettings {
             shortcut: false,
@@ -645,7 +647,8 @@ fn shortcut_equals_clarabel_where_it_accepts() {
         let used = fast.last_used_shortcut();
         let cols: Vec<usize> = (0..nt).collect();
         let t0 = p.closed_form(&cols, &DVector::from_row_slice(&p.tau));
-        let violates = (0..nt).any(|k| t0[k] < p.limits[k].0 - 1e-9 || t0[k] > p.limits[k].1 + 1e-9);
+        let violates =
+            (0..nt).any(|k| t0[k] < p.limits[k].0 - 1e-9 || t0[k] > p.limits[k].1 + 1e-9);
         assert!(
             !(used && violates),
             "trial {trial}: the shortcut accepted {:?}, outside {:?}",
@@ -667,20 +670,39 @@ fn shortcut_equals_clarabel_where_it_accepts() {
                 .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
                 / scale;
             worst = worst.max(d);
-            assert!(d < 1e-6, "trial {trial}: shortcut vs clarabel {d:e}");
-            // Exact: it is the closed form.
-            assert!(rel_err(&a.thrusts, t0.as_slice()) < 1e-10);
+            // clarabel's interior point approaches a weakly active bound only to ≈ 1e-5 of
+            // the range at tolerance 1e-8 (`SATURATION_TOL`'s doc), so near a bound the two
+            // agree to that; and the shortcut's objective is never above clarabel's (it is
+            // the exact optimum).
+            assert!(d < 1e-4, "trial {trial}: shortcut vs clarabel {d:e}");
+            let (fa, fb) = (p.objective(&a.thrusts), p.objective(&b.thrusts));
+            assert!(
+                fa <= fb + 1e-9 * (1.0 + fb.abs()),
+                "trial {trial}: shortcut objective {fa} above clarabel's {fb}"
+            );
+            // It is the closed form (the two evaluations of it round differently: K is
+            // formed from W + BᵀQB, of condition ≈ q/w = 1e6, the test's from BW⁻¹Bᵀ + Q⁻¹).
+            let e = rel_err(&a.thrusts, t0.as_slice());
+            worst_closed = worst_closed.max(e);
+            assert!(e < 1e-8, "trial {trial}: shortcut vs closed form {e:e}");
         } else {
             declined += 1;
             assert!(
-                violates || (0..nt).any(|k| t0[k] <= p.limits[k].0 + 1e-9 || t0[k] >= p.limits[k].1 - 1e-9),
+                violates
+                    || (0..nt)
+                        .any(|k| t0[k] <= p.limits[k].0 + 1e-9 || t0[k] >= p.limits[k].1 - 1e-9),
                 "trial {trial}: declined a point strictly inside the bounds"
             );
             assert_eq!(a, b, "trial {trial}: declined, so clarabel's own answer");
         }
     }
-    eprintln!("shortcut: {accepted} accepted, {declined} declined; max |T_shortcut − T_clarabel| / (1 + max |T|) = {worst:.2e}");
-    assert!(accepted >= 100 && declined >= 100, "{accepted} / {declined}");
+    eprintln!(
+        "shortcut: {accepted} accepted, {declined} declined; max |T_shortcut − T_clarabel| / (1 + max |T|) = {worst:.2e}, vs the closed form {worst_closed:.2e}"
+    );
+    assert!(
+        accepted >= 100 && declined >= 100,
+        "{accepted} / {declined}"
+    );
 }
 
 /// The same on the testbed's QP (main thruster fixed at its 12.5 rev/s thrust, the vertical

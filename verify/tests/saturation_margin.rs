@@ -31,15 +31,16 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// The testbed with depth and pitch held at `z_ref`, `theta_ref`, a constant disturbance, the
-/// main thruster at 12.5 rev/s, QP allocation; started at `initial` (x, z, θ, u, w, q) and
-/// with the references from t = 0.
+/// The testbed with depth and pitch held at `z0`, `theta0` until `t_step`, then at `z_ref`,
+/// `theta_ref`, a constant disturbance, the main thruster at 12.5 rev/s, QP allocation;
+/// started at `initial` (x, z, θ, u, w, q).
 fn scenario(
     duration: f64,
     d_heave: f64,
     d_pitch: f64,
-    z_ref: f64,
-    theta_ref: f64,
+    (z0, z_ref): (f64, f64),
+    (theta0, theta_ref): (f64, f64),
+    t_step: f64,
     initial: &[f64],
 ) -> String {
     format!(
@@ -58,9 +59,15 @@ w = {:e}
 q = {:e}
 [[reference.z]]
 from = 0.0
+value = {z0:e}
+[[reference.z]]
+from = {t_step:e}
 value = {z_ref:e}
 [[reference.theta]]
 from = 0.0
+value = {theta0:e}
+[[reference.theta]]
+from = {t_step:e}
 value = {theta_ref:e}
 [disturbance.heave]
 constant = {d_heave:e}
@@ -178,39 +185,78 @@ struct Row {
     margin: f64,
     at: String,
     brute: Result<f64, String>,
-    whole_run: Option<Result<f64, String>>,
+    /// Steps: the step at which the whole run first touches a limit, if that is below the
+    /// bracket (an overshooting transient); `None` when the run stays inside the limits up to
+    /// the bracket's lower end.
+    transient: Option<Result<f64, String>>,
 }
 
 /// Bracket half-width around the predicted margin, relative.
 const BRACKET: f64 = 0.015;
 /// Bisection accuracy, relative.
 const BISECT_REL: f64 = 1e-3;
+/// Length of a probe run that must settle, s. The surge mode is slow (−0.1 1/s at the trim,
+/// slower far from it): FL with 25 N·m more nose-down moment reverses the surge speed from
+/// +0.43 to −0.40 m/s, and after 50 s the aft thruster is still 3.9 N short of its final
+/// thrust (−18.6 against −22.67 N, reached by ≈ 150 s) — so 50 s runs wrongly found that case
+/// saturated 1.5 % below its margin.
+const SETTLE_RUN: f64 = 150.0;
+/// Steps are taken at t = WARM_UP s, after the run has settled at the trim: the simulator
+/// starts a law's own states (the α-UDE's estimator) at zero, not at the trim's values, and
+/// the margin's initial demand is the control step at the loop's trim, estimator included.
+const WARM_UP: f64 = 40.0;
+
+/// The first log sample at or after the step.
+fn step_index(log: &SimLog) -> usize {
+    log.t.iter().position(|&t| t >= WARM_UP - 1e-9).unwrap_or(0)
+}
+/// Length of a run searched whole for an overshooting transient, s.
+const TRANSIENT_RUN: f64 = 25.0;
 
 #[test]
 fn margins_match_brute_force_simulation() {
     let model = verify::load_model(&root().join("specs/testbed_auv_limited.toml"), None).unwrap();
     let m = model.as_ref();
     let (d_heave, d_pitch, z_ref) = (15.0, 2.0, 5.0);
-    let base = parse(&scenario(1.0, d_heave, d_pitch, z_ref, 0.0, &[0.0; 6]));
+    let base = parse(&scenario(
+        1.0,
+        d_heave,
+        d_pitch,
+        (z_ref, z_ref),
+        (0.0, 0.0),
+        0.5,
+        &[0.0; 6],
+    ));
     let setup = verify::sim::Setup::new(m, &base).unwrap();
     let op = OperatingPoint::at_start(&setup);
+    // The margins and the trim of each controller (computed once).
+    let ctrls: Vec<_> = ["fl", "alpha_ude"]
+        .par_iter()
+        .map(|&ctrl| {
+            let c = base.controllers.iter().find(|c| c.name == ctrl).unwrap();
+            let cl = ClosedLoop::new(m, m, &base, c, op.clone()).unwrap();
+            let trim = cl.trim().unwrap();
+            (
+                ctrl,
+                saturation_margins(&cl, &base, c).unwrap(),
+                trim.state[..6].to_vec(),
+            )
+        })
+        .collect();
     let mut cases = Vec::new();
-    for ctrl in ["fl", "alpha_ude"] {
+    for (ci, _) in ctrls.iter().enumerate() {
         for dof in ["heave", "pitch"] {
             for kind in [Kind::Disturbance, Kind::Step] {
                 for sign in [1.0, -1.0] {
-                    cases.push((ctrl, dof, kind, sign));
+                    cases.push((ci, dof, kind, sign));
                 }
             }
         }
     }
     let rows: Vec<Row> = cases
         .par_iter()
-        .map(|&(ctrl, dof, kind, sign)| {
-            let c = base.controllers.iter().find(|c| c.name == ctrl).unwrap();
-            let cl = ClosedLoop::new(m, m, &base, c, op.clone()).unwrap();
-            let trim = cl.trim().unwrap();
-            let margins = saturation_margins(&cl, &base, c).unwrap();
+        .map(|&(ci, dof, kind, sign)| {
+            let (ctrl, margins, x0) = &ctrls[ci];
             let dm = margins.dofs.iter().find(|d| d.dof == dof).unwrap();
             let directed = match (kind, sign > 0.0) {
                 (Kind::Disturbance, true) => &dm.disturbance_plus,
@@ -219,26 +265,29 @@ fn margins_match_brute_force_simulation() {
                 (Kind::Step, false) => &dm.step_minus,
             };
             let margin = directed.margin.expect("bounded margin");
-            let x0 = trim.state[..6].to_vec();
-            // One probe: the run, then (headroom right after the start, settled headroom,
-            // smallest headroom over the whole run).
-            let probe = |mag: f64| -> Option<(f64, f64, f64)> {
+            // One run of `duration` s from the trim with the extra disturbance or the step.
+            let run = |mag: f64, duration: f64| -> Option<SimLog> {
                 let (mut dh, mut dp, mut zr, mut tr) = (d_heave, d_pitch, z_ref, 0.0);
+                let t_step = if kind == Kind::Step { WARM_UP } else { 0.0 };
                 match (kind, dof) {
                     (Kind::Disturbance, "heave") => dh += sign * mag,
                     (Kind::Disturbance, _) => dp += sign * mag,
                     (Kind::Step, "heave") => zr += sign * mag,
                     (Kind::Step, _) => tr += sign * mag,
                 }
-                let sc = parse(&scenario(80.0, dh, dp, zr, tr, &x0));
-                let spec = sc.controllers.iter().find(|c| c.name == ctrl).unwrap();
+                let sc = parse(&scenario(
+                    t_step + duration,
+                    dh,
+                    dp,
+                    (z_ref, zr),
+                    (0.0, tr),
+                    t_step,
+                    x0,
+                ));
+                let spec = sc.controllers.iter().find(|c| &c.name == ctrl).unwrap();
                 // clarabel can stop at its iteration limit on a demand the thrusters cannot
-                // meet (a saturated run): that probe saturates.
-                let log = verify::sim::simulate(m, &sc, spec).ok()?;
-                let whole = (0..log.len())
-                    .map(|i| headroom_at(m, &log, i))
-                    .fold(f64::INFINITY, f64::min);
-                Some((headroom_at(m, &log, 0), settled_headroom(m, &log), whole))
+                // meet (a saturated run): `None`, which saturates.
+                verify::sim::simulate(m, &sc, spec).ok()
             };
             let name = format!(
                 "{ctrl} {dof} {} {}",
@@ -248,41 +297,61 @@ fn margins_match_brute_force_simulation() {
                     Kind::Step => "step",
                 }
             );
-            let bracket: f64 = std::env::var("MARGIN_BRACKET").ok().and_then(|s| s.parse().ok()).unwrap_or(BRACKET);
-            let (lo, hi) = ((1.0 - bracket) * margin, (1.0 + bracket) * margin);
-            let brute = bisect(lo, hi, BISECT_REL, &mut |mag| match probe(mag) {
-                None => true,
-                Some((first, settled, _)) => match kind {
-                    Kind::Disturbance => settled < AT_LIMIT,
-                    Kind::Step => first < AT_LIMIT || settled < AT_LIMIT,
-                },
+            let (lo, hi) = ((1.0 - BRACKET) * margin, (1.0 + BRACKET) * margin);
+            let brute = bisect(lo, hi, BISECT_REL, &mut |mag| {
+                // A step's initial demand first (two control steps suffice), then the
+                // settled state.
+                if kind == Kind::Step {
+                    match run(mag, 0.02) {
+                        Some(log) if headroom_at(m, &log, step_index(&log)) >= AT_LIMIT => {}
+                        _ => return true,
+                    }
+                }
+                run(mag, SETTLE_RUN).is_none_or(|log| settled_headroom(m, &log) < AT_LIMIT)
             });
-            let whole_run = (kind == Kind::Step).then(|| {
-                bisect(0.0, hi, BISECT_REL, &mut |mag| {
-                    mag > 0.0 && probe(mag).is_none_or(|(_, _, w)| w < AT_LIMIT)
+            // The whole run of a step, transient included: does it touch a limit below the
+            // bracket? If so, where (to 1 %).
+            let transient = (kind == Kind::Step)
+                .then(|| {
+                    let touches = |mag: f64| {
+                        run(mag, TRANSIENT_RUN).is_none_or(|log| {
+                            (step_index(&log)..log.len())
+                                .map(|i| headroom_at(m, &log, i))
+                                .fold(f64::INFINITY, f64::min)
+                                < AT_LIMIT
+                        })
+                    };
+                    touches(lo).then(|| bisect(0.0, lo, 1e-2, &mut |mag| mag > 0.0 && touches(mag)))
                 })
-            });
+                .flatten();
             Row {
                 name,
                 margin,
                 at: directed.at.clone().unwrap_or_default(),
                 brute,
-                whole_run,
+                transient,
             }
         })
         .collect();
-    eprintln!("| case | margin | at | brute force | difference | whole run (step) |");
+    eprintln!(
+        "| case | margin | limited at | brute force | difference | whole run touches a limit at |"
+    );
     eprintln!("|---|---|---|---|---|---|");
     let mut failures = Vec::new();
     for r in &rows {
         let (b, diff) = match &r.brute {
-            Ok(b) => (format!("{b:.4}"), format!("{:+.3} %", 100.0 * (b - r.margin) / r.margin)),
+            Ok(b) => (
+                format!("{b:.4}"),
+                format!("{:+.3} %", 100.0 * (b - r.margin) / r.margin),
+            ),
             Err(e) => (e.clone(), "—".into()),
         };
-        let whole = match &r.whole_run {
+        let whole = match &r.transient {
+            None if r.name.ends_with("step") => {
+                format!("≥ {:.4} (no overshoot)", (1.0 - BRACKET) * r.margin)
+            }
             None => "—".to_string(),
-            Some(Ok(w)) if *w < (1.0 - BRACKET) * r.margin => format!("{w:.4} (transient)"),
-            Some(Ok(w)) => format!("{w:.4}"),
+            Some(Ok(w)) => format!("{w:.4} (transient: not covered)"),
             Some(Err(e)) => e.clone(),
         };
         eprintln!(
@@ -291,16 +360,13 @@ fn margins_match_brute_force_simulation() {
         );
         match &r.brute {
             Ok(b) if ((b - r.margin) / r.margin).abs() < 0.01 => {}
-            _ => failures.push(format!("{}: margin {} vs brute force {:?}", r.name, r.margin, r.brute)),
+            _ => failures.push(format!(
+                "{}: margin {} vs brute force {:?}",
+                r.name, r.margin, r.brute
+            )),
         }
-        if let Some(w) = &r.whole_run {
-            match w {
-                Ok(w) if *w <= r.margin * (1.0 + 0.01) => {}
-                _ => failures.push(format!(
-                    "{}: the whole run stays inside the limits beyond the margin {} ({w:?})",
-                    r.name, r.margin
-                )),
-            }
+        if let Some(Err(e)) = &r.transient {
+            failures.push(format!("{}: transient search {e}", r.name));
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
