@@ -3,21 +3,19 @@
 //! (constant disturbance, reference step) of `specs/testbed_auv_limited.toml`: bisection on
 //! the magnitude, each probe a full closed-loop simulation with the QP allocator (the library
 //! calls `fathom simulate` makes), started at the trim, until a thruster sits at its thrust
-//! limit. Agreement within 1 %.
+//! limit. Agreement within 1 % in all 16 cases; the table is printed (`--nocapture`) and
+//! copied in `docs/guide/verdicts.md` ("Saturation margins").
 //!
 //! What a probe "saturates" means follows the margin's definition:
-//! - disturbance: the headroom in the last [`SETTLED_WINDOW`] s of the run, extrapolated to
-//!   t → ∞ (see [`settled_headroom`]), is below [`AT_LIMIT`];
-//! - step: the headroom right after the step (the first logged sample: the initial demand) or
-//!   in the settled state is below [`AT_LIMIT`]. An overshooting transient in between is not
-//!   part of the definition (`docs/guide/verdicts.md`, "Saturation margins"); the test
-//!   measures, and prints, the step at which the *whole* run first touches a limit, and where
-//!   that is smaller than the margin it says so (column `transient`) and checks only that
-//!   the whole-run step is not larger than the margin (a margin can never be exceeded by a
-//!   run that stays inside the limits at the two instants it judges).
+//! - disturbance: the settled headroom ([`settled_headroom`], runs of [`SETTLE_RUN`] s; for
+//!   the α-UDE the extra disturbance rises smoothly, [`RAMP_RUN`]) is below [`AT_LIMIT`];
+//! - step (taken at t = [`WARM_UP`]): the headroom right after the step (the initial demand)
+//!   or in the settled state is below [`AT_LIMIT`]. An overshooting transient in between is
+//!   deliberately not part of the definition (`docs/guide/verdicts.md`); the test also
+//!   searches the whole run and reports, as "transient: not covered", the step at which a
+//!   limit is first touched when that is below the margin (FL and α-UDE pitch −step).
 //!
-//! Runs: 2 × 2 × 2 × 2 = 16 cases on rayon, each a coarse-to-fine bisection bracketed at
-//! ±1.5 % around the predicted margin (so ~7 probes per case).
+//! 16 cases on rayon, each a bisection bracketed at ±1.5 % around the predicted margin.
 
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -33,7 +31,8 @@ fn root() -> PathBuf {
 
 /// The testbed with depth and pitch held at `z0`, `theta0` until `t_step`, then at `z_ref`,
 /// `theta_ref`, a constant disturbance, the main thruster at 12.5 rev/s, QP allocation;
-/// started at `initial` (x, z, θ, u, w, q).
+/// started at `initial` (x, z, θ, u, w, q). The disturbance is `d + ramp·cos(ω t + π)`:
+/// constant for ramp = 0, else a smooth rise by 2·ramp over t ∈ [0, π/ω].
 fn scenario(
     duration: f64,
     d_heave: f64,
@@ -41,6 +40,7 @@ fn scenario(
     (z0, z_ref): (f64, f64),
     (theta0, theta_ref): (f64, f64),
     t_step: f64,
+    (ramp_heave, ramp_pitch, omega): (f64, f64, f64),
     initial: &[f64],
 ) -> String {
     format!(
@@ -71,8 +71,14 @@ from = {t_step:e}
 value = {theta_ref:e}
 [disturbance.heave]
 constant = {d_heave:e}
+amplitude = {ramp_heave:e}
+omega = {omega:e}
+phase = 3.141592653589793
 [disturbance.pitch]
 constant = {d_pitch:e}
+amplitude = {ramp_pitch:e}
+omega = {omega:e}
+phase = 3.141592653589793
 [thrusters]
 fixed_speed = {{ p = 12.5 }}
 allocation = "qp"
@@ -201,6 +207,14 @@ const BISECT_REL: f64 = 1e-3;
 /// thrust (−18.6 against −22.67 N, reached by ≈ 150 s) — so 50 s runs wrongly found that case
 /// saturated 1.5 % below its margin.
 const SETTLE_RUN: f64 = 150.0;
+/// Length of the α-UDE's disturbance-ramp runs, s. The simulator starts the α-UDE's
+/// estimator at zero, not at its trim value; with the whole extra disturbance applied at
+/// t = 0 the estimator's catch-up overshoots the steady thrust, the QP saturates and the
+/// estimator winds up (no anti-windup in this scenario), so a run whose steady state is 1.5 %
+/// inside the limits still ended saturated (α-UDE heave − and pitch + disturbance). The
+/// margin is about the steady state, so the brute force raises the α-UDE's extra
+/// disturbance smoothly (half a cosine over the run) and reads the headroom at its end.
+const RAMP_RUN: f64 = 200.0;
 /// Steps are taken at t = WARM_UP s, after the run has settled at the trim: the simulator
 /// starts a law's own states (the α-UDE's estimator) at zero, not at the trim's values, and
 /// the margin's initial demand is the control step at the loop's trim, estimator included.
@@ -225,6 +239,7 @@ fn margins_match_brute_force_simulation() {
         (z_ref, z_ref),
         (0.0, 0.0),
         0.5,
+        (0.0, 0.0, 0.0),
         &[0.0; 6],
     ));
     let setup = verify::sim::Setup::new(m, &base).unwrap();
@@ -268,8 +283,17 @@ fn margins_match_brute_force_simulation() {
             // One run of `duration` s from the trim with the extra disturbance or the step.
             let run = |mag: f64, duration: f64| -> Option<SimLog> {
                 let (mut dh, mut dp, mut zr, mut tr) = (d_heave, d_pitch, z_ref, 0.0);
-                let t_step = if kind == Kind::Step { WARM_UP } else { 0.0 };
+                let t_step = if kind == Kind::Step { WARM_UP } else { 1.0 };
+                // The α-UDE's disturbance rises smoothly (module doc); FL's steps at t = 0.
+                let ramp = kind == Kind::Disturbance && *ctrl == "alpha_ude";
+                let (mut rh, mut rp) = (0.0, 0.0);
                 match (kind, dof) {
+                    (Kind::Disturbance, "heave") if ramp => {
+                        (dh, rh) = (dh + 0.5 * sign * mag, 0.5 * sign * mag)
+                    }
+                    (Kind::Disturbance, _) if ramp => {
+                        (dp, rp) = (dp + 0.5 * sign * mag, 0.5 * sign * mag)
+                    }
                     (Kind::Disturbance, "heave") => dh += sign * mag,
                     (Kind::Disturbance, _) => dp += sign * mag,
                     (Kind::Step, "heave") => zr += sign * mag,
@@ -282,6 +306,15 @@ fn margins_match_brute_force_simulation() {
                     (z_ref, zr),
                     (0.0, tr),
                     t_step,
+                    (
+                        rh,
+                        rp,
+                        if ramp {
+                            std::f64::consts::PI / (t_step + duration)
+                        } else {
+                            0.0
+                        },
+                    ),
                     x0,
                 ));
                 let spec = sc.controllers.iter().find(|c| &c.name == ctrl).unwrap();
@@ -306,6 +339,11 @@ fn margins_match_brute_force_simulation() {
                         Some(log) if headroom_at(m, &log, step_index(&log)) >= AT_LIMIT => {}
                         _ => return true,
                     }
+                }
+                if kind == Kind::Disturbance && *ctrl == "alpha_ude" {
+                    // At the end of the ramp, where the disturbance peaks (d' = 0).
+                    return run(mag, RAMP_RUN)
+                        .is_none_or(|log| headroom_at(m, &log, log.len() - 1) < AT_LIMIT);
                 }
                 run(mag, SETTLE_RUN).is_none_or(|log| settled_headroom(m, &log) < AT_LIMIT)
             });

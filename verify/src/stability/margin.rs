@@ -23,6 +23,22 @@
 //!   error is largest and the velocity zero right after the step, so the demand peaks there;
 //!   an overshooting transient can exceed both, which this definition does not cover.
 //!
+//! # Checked against brute force
+//! `verify/tests/saturation_margin.rs` bisects every case (FL, α-UDE × heave, pitch × ± ×
+//! disturbance, step) of `specs/testbed_auv_limited.toml` on full simulations with the QP
+//! allocator; all 16 agree within 1 % (table in `docs/guide/verdicts.md`, "Saturation
+//! margins"). Where the two differed by more (FL pitch −disturbance 1.4 %, α-UDE heave −
+//! and pitch + disturbance, α-UDE steps) the brute force was wrong, not this computation: its
+//! 60 s runs had not settled the slow surge mode (far from the trim it reverses the surge
+//! speed, ≈ 150 s to settle), and the simulator starts the α-UDE's estimator at zero rather
+//! than at the trim's value, so an extra disturbance applied at t = 0 saturated in the
+//! estimator's catch-up transient (then wound up) although its steady state was inside the
+//! limits. The margin is about the steady state and the step's initial demand at the trim,
+//! and stays so; the test now settles its runs, takes steps after a warm-up and raises the
+//! α-UDE's disturbance smoothly. Steps whose transient overshoots (a limit touched between
+//! the step and the steady state, e.g. FL and α-UDE pitch −step at ≈ 0.62 rad against
+//! margins of 0.95 and 0.90 rad) are not covered by this definition; the test reports them.
+//!
 //! A margin is `None` (unbounded) when no thruster approaches a limit up to [`MAX_SEARCH`].
 //! Where no steady state can be found (the trim's Newton fails) the search stops there and
 //! the margin is reported with `at = "no trim"`: a lower bound, not a thruster limit.
