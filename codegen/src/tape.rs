@@ -44,31 +44,47 @@ pub enum TapeError {
     },
 }
 
-/// One instruction; operands are register indices, the destination is implicit.
+/// One instruction; operands are register indices, the destination is implicit (the
+/// register after the inputs and constants with this instruction's position, see
+/// [`Tape::instructions`]). Semantics: IEEE `+ − × ÷ √` and [`crate::expr::ops`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Op {
+pub enum Op {
+    /// `a + b`.
     Add(u32, u32),
     /// `a − b` (for `a + (−b)`: the same IEEE operation).
     Sub(u32, u32),
     /// `−a − b` (for `(−a) + (−b)`).
     NegSub(u32, u32),
+    /// `a · b`.
     Mul(u32, u32),
+    /// `a / b`.
     Div(u32, u32),
+    /// `−a`.
     Neg(u32),
+    /// `a^n` by [`ops::powi`] (square-and-multiply; `1 / a^|n|` for `n < 0`).
     Powi(u32, i32),
+    /// `√a` (IEEE, correctly rounded).
     Sqrt(u32),
+    /// `f64::sin`.
     Sin(u32),
+    /// `f64::cos`.
     Cos(u32),
-    /// `(sin a, cos a)` into this instruction's register and the next one; the next slot
-    /// holds [`Op::Pair`] and is not executed.
+    /// `(sin a, cos a)` by `f64::sin_cos` into this instruction's register and the next one;
+    /// the next slot holds [`Op::Pair`] and is not executed.
     SinCos(u32),
     /// The second register of a [`Op::SinCos`] (skipped by the evaluation loop).
     Pair,
+    /// `f64::atan2(y, x)` for `Atan2(y, x)`.
     Atan2(u32, u32),
+    /// [`ops::abs`]: `if a < 0 { −a } else { a }`.
     Abs(u32),
+    /// [`ops::sign`]: 1, −1, or `a` itself (±0, NaN).
     Sign(u32),
+    /// [`ops::min`]: `if b < a { b } else { a }`.
     Min(u32, u32),
+    /// [`ops::max`]: `if b > a { b } else { a }`.
     Max(u32, u32),
+    /// [`ops::select`]: `if c > 0 { a } else { b }` for `Select(c, a, b)`.
     Select(u32, u32, u32),
 }
 
@@ -195,6 +211,24 @@ impl Tape {
     /// pair as two slots).
     pub fn n_instructions(&self) -> usize {
         self.ops.len()
+    }
+
+    /// The constants, in register order: constant `k` is register `n_inputs() + k`.
+    pub fn constants(&self) -> &[f64] {
+        &self.consts
+    }
+
+    /// The instructions in execution order: instruction `k` writes register
+    /// `n_inputs() + constants().len() + k` (for [`Op::SinCos`], also the next one), and reads
+    /// only registers below its own. What a compiler of the tape (`fathom-jit`) translates.
+    pub fn instructions(&self) -> &[Op] {
+        &self.ops
+    }
+
+    /// The register of each output, in output order (any register: an input, a constant or
+    /// an instruction's).
+    pub fn output_registers(&self) -> &[u32] {
+        &self.outputs
     }
 
     /// Registers [`Tape::eval`] needs in `scratch`.

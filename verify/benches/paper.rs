@@ -1,5 +1,5 @@
-//! The whole paper scenario (120 s at 0.01 s, FL and α-UDE) on the compiled model and on the
-//! interpreter, in the same run.
+//! The whole paper scenario (120 s at 0.01 s, FL and α-UDE) on the compiled model, on the
+//! JIT (`fathom-jit`) and on the interpreter, in the same run.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
@@ -19,6 +19,7 @@ fn paper(c: &mut Criterion) {
     group.sample_size(10);
     for (label, backend) in [
         ("compiled", Backend::Compiled),
+        ("jit", Backend::Jit),
         ("interpreter", Backend::Interpreter),
     ] {
         let model = match load_model(&spec, Some(backend)) {

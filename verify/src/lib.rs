@@ -68,8 +68,8 @@ mod verdict;
 
 // Vehicle models and backends.
 pub use backend::{
-    backend_for, compiled_for, interpreted, is_compiled, load_model, load_model_on, model_on,
-    resolve as resolve_backend, Backend, BackendError,
+    backend_for, compiled_for, interpreted, is_compiled, jitted, load_model, load_model_on,
+    model_on, resolve as resolve_backend, Backend, BackendError,
 };
 pub use model::{Plant, PlantError, PlantExt, VehicleModel};
 

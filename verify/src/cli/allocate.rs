@@ -80,7 +80,7 @@ pub struct AllocateArgs {
     /// `qp` (default) or `inverse` (square B_free only).
     #[arg(long, default_value = "qp")]
     pub method: Method,
-    /// `compiled` (default for a compiled-in spec) or `interpreter`.
+    /// `compiled` (default for a compiled-in spec), `jit` (default otherwise) or `interpreter`.
     #[arg(long)]
     pub backend: Option<Backend>,
     /// Print one JSON object.

@@ -1,4 +1,4 @@
-//! `fathom eval SPEC --x x,z,theta,u,w,q --n n_p,n_vf,n_va [--backend compiled|interpreter]
+//! `fathom eval SPEC --x x,z,theta,u,w,q --n n_p,n_vf,n_va [--backend compiled|jit|interpreter]
 //! [--json]`: the state derivative and its Jacobians at one state.
 
 use super::{args, backend_name, bad, ensure_finite, CliError, Report};
@@ -18,7 +18,7 @@ pub struct EvalArgs {
     /// Propeller speeds n (rev/s), comma-separated, in spec order of the thrusters.
     #[arg(long, allow_hyphen_values = true)]
     pub n: String,
-    /// `compiled` (default for a compiled-in spec) or `interpreter`.
+    /// `compiled` (default for a compiled-in spec), `jit` (default otherwise) or `interpreter`.
     #[arg(long)]
     pub backend: Option<Backend>,
     /// Print one JSON object.

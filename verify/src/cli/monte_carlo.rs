@@ -75,7 +75,7 @@ pub fn run_sample(
         &scenario,
         &key,
         &factors,
-        backend == Backend::Compiled,
+        backend != Backend::Interpreter,
     )?;
     let setup = Setup::new(nominal.as_ref(), &scenario).map_err(bad)?;
     let mut runs = Vec::new();
@@ -131,7 +131,7 @@ pub fn run(args: &SimulateArgs) -> Result<Report, CliError> {
         &scenario,
         key,
         shard,
-        backend == Backend::Compiled,
+        backend != Backend::Interpreter,
         &|| bar.inc(1),
     )?;
     bar.finish_and_clear();

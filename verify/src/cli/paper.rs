@@ -26,7 +26,7 @@ pub struct PaperArgs {
     /// Workspace root holding `specs/` and `scenarios/` (default: the source tree's).
     #[arg(long)]
     pub root: Option<PathBuf>,
-    /// `compiled` (default) or `interpreter`.
+    /// `compiled` (default for a compiled-in spec), `jit` (default otherwise) or `interpreter`.
     #[arg(long)]
     pub backend: Option<Backend>,
 }

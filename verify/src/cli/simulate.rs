@@ -29,7 +29,7 @@ pub struct SimulateArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// `compiled` (default for a compiled-in spec) or `interpreter`.
+    /// `compiled` (default for a compiled-in spec), `jit` (default otherwise) or `interpreter`.
     #[arg(long)]
     pub backend: Option<Backend>,
     /// Monte Carlo: N simulations on plants with perturbed parameters (controllers on the

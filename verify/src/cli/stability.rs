@@ -87,7 +87,7 @@ pub struct StabilityArgs {
     /// Show the sampled loop's eigenvalues and require |z| < exp(−M dt).
     #[arg(long)]
     pub discrete: bool,
-    /// `compiled` (default for a compiled-in spec) or `interpreter`.
+    /// `compiled` (default for a compiled-in spec), `jit` (default otherwise) or `interpreter`.
     #[arg(long)]
     pub backend: Option<Backend>,
     /// Sweep the operating-point grid (default: fixed speeds 5–20 rev/s, the first controlled

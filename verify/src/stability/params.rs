@@ -219,10 +219,12 @@ impl SplitMix64 {
     }
 }
 
-/// The plant with `overrides` (SNAME names): the compiled model of the spec when `compiled`
-/// and the spec was compiled in with runtime parameters (any spec listed in
-/// `generated/build.rs`), parameters set by name ([`crate::model::Plant::set_params_by_name`]);
-/// otherwise the interpreter built with them.
+/// The plant with `overrides` (SNAME names). When `compiled` (any backend but the
+/// interpreter): the compiled model of the spec when the spec was compiled in with runtime
+/// parameters (any spec listed in `generated/build.rs`), else the JIT plant (compiled once
+/// per process, shared by every sample), parameters set by name
+/// ([`crate::model::Plant::set_params_by_name`]); otherwise, or when the JIT is unavailable,
+/// the interpreter built with them.
 pub fn perturbed_plant(
     model: &Model,
     compiled: bool,
@@ -230,7 +232,11 @@ pub fn perturbed_plant(
 ) -> Result<Box<dyn VehicleModel>, StabilityError> {
     let o: Vec<(&str, f64)> = overrides.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     if compiled {
-        if let Some(mut plant) = crate::backend::compiled_for(model) {
+        let native = match crate::backend::compiled_for(model) {
+            Some(plant) => Some(plant),
+            None => crate::backend::jitted(model).ok(),
+        };
+        if let Some(mut plant) = native {
             match plant.set_params_by_name(&o) {
                 Ok(()) => return Ok(plant),
                 // A baked module cannot change its parameters: interpret instead.

@@ -1,0 +1,27 @@
+//! Fathom's JIT: the register tapes of `codegen::tape` compiled to native code with
+//! [Cranelift](https://cranelift.dev), as a [`fathom_plant::Plant`] ([`JitPlant`]).
+//!
+//! It is the engine for specs that were not compiled into the `generated` crate (the `fathom`
+//! CLI's default backend for them, `--backend jit`); `--backend interpreter` keeps the tape
+//! interpreter (`codegen::interp`). The invariant: every compiled function is bit-identical to
+//! [`codegen::tape::Tape::try_eval`] on the same tape (same IEEE operations in the same order,
+//! no FMA contraction, the same `f64::sin`/`cos`/`sin_cos`/`atan2`), checked on random inputs
+//! and edge cases for every function of every shipped spec (`tests/bit_identical.rs`).
+//!
+//! - [`tapes`]: the tapes, with the model parameters as inputs (one compilation serves every
+//!   parameter value) and parameter-only subexpressions hoisted out of the per-call tapes.
+//! - [`compile`]: one tape → one Cranelift function (registers as SSA values).
+//! - [`plant`]: [`JitPlant`], the machine code shared by every plant of a spec.
+//!
+//! This crate is apart from `codegen` because `codegen` is a build-dependency of `generated`:
+//! Cranelift would otherwise be built a second time for that build script.
+
+#![warn(missing_docs)]
+
+pub mod compile;
+pub mod plant;
+pub mod tapes;
+
+pub use compile::JitError;
+pub use plant::{BuildTime, JitPlant};
+pub use tapes::ParamTapes;
