@@ -121,48 +121,64 @@ fn cl(e: impl std::fmt::Display) -> JitError {
     JitError::Cranelift(e.to_string())
 }
 
-/// Compile `jobs` into one module: the machine code and one function pointer per job.
-///
-/// # Errors
-/// An unsupported host, or Cranelift rejecting a function.
-pub fn compile(jobs: &[Job<'_>]) -> Result<(Code, Vec<NativeFn>), JitError> {
-    let mut flags = settings::builder();
-    flags.set("opt_level", "speed").map_err(cl)?;
-    flags.set("use_colocated_libcalls", "false").map_err(cl)?;
-    flags.set("is_pic", "false").map_err(cl)?;
-    let isa = cranelift_native::builder()
-        .map_err(|e| JitError::UnsupportedHost(e.to_string()))?
-        .finish(settings::Flags::new(flags))
-        .map_err(cl)?;
-    let mut builder = JITBuilder::with_isa(isa, default_libcall_names());
-    builder.symbol("fathom_jit_sin", fathom_jit_sin as *const u8);
-    builder.symbol("fathom_jit_cos", fathom_jit_cos as *const u8);
-    builder.symbol("fathom_jit_atan2", fathom_jit_atan2 as *const u8);
-    builder.symbol("fathom_jit_sin_cos", fathom_jit_sin_cos as *const u8);
-    let mut module = JITModule::new(builder);
-    let result = define_all(&mut module, jobs);
-    match result {
-        Ok(ids) => {
-            let fns = ids
-                .into_iter()
-                .map(|id| {
-                    let p = module.get_finalized_function(id);
-                    // SAFETY: `p` is the finalized code of a function declared with the
-                    // signature `NativeFn` describes (three pointer arguments, no return).
-                    unsafe { std::mem::transmute::<*const u8, NativeFn>(p) }
-                })
-                .collect();
-            Ok((
-                Code {
-                    module: Some(module),
-                },
-                fns,
-            ))
-        }
-        Err(e) => {
-            // SAFETY: no pointer into this module's memory was handed out.
-            unsafe { module.free_memory() };
-            Err(e)
+/// The host's instruction set with this crate's Cranelift settings (`opt_level = speed`),
+/// made once and shared by every compilation.
+#[derive(Clone)]
+pub struct Compiler {
+    isa: cranelift_codegen::isa::OwnedTargetIsa,
+}
+
+impl Compiler {
+    /// The compiler for the host machine.
+    ///
+    /// # Errors
+    /// [`JitError::UnsupportedHost`] when Cranelift has no backend for this machine.
+    pub fn host() -> Result<Compiler, JitError> {
+        let mut flags = settings::builder();
+        flags.set("opt_level", "speed").map_err(cl)?;
+        flags.set("use_colocated_libcalls", "false").map_err(cl)?;
+        flags.set("is_pic", "false").map_err(cl)?;
+        let isa = cranelift_native::builder()
+            .map_err(|e| JitError::UnsupportedHost(e.to_string()))?
+            .finish(settings::Flags::new(flags))
+            .map_err(cl)?;
+        Ok(Compiler { isa })
+    }
+
+    /// Compile `jobs` into one module: the machine code and one function pointer per job.
+    ///
+    /// # Errors
+    /// Cranelift rejecting a function.
+    pub fn compile(&self, jobs: &[Job<'_>]) -> Result<(Code, Vec<NativeFn>), JitError> {
+        let mut builder = JITBuilder::with_isa(self.isa.clone(), default_libcall_names());
+        builder.symbol("fathom_jit_sin", fathom_jit_sin as *const u8);
+        builder.symbol("fathom_jit_cos", fathom_jit_cos as *const u8);
+        builder.symbol("fathom_jit_atan2", fathom_jit_atan2 as *const u8);
+        builder.symbol("fathom_jit_sin_cos", fathom_jit_sin_cos as *const u8);
+        let mut module = JITModule::new(builder);
+        match define_all(&mut module, jobs) {
+            Ok(ids) => {
+                let fns = ids
+                    .into_iter()
+                    .map(|id| {
+                        let p = module.get_finalized_function(id);
+                        // SAFETY: `p` is the finalized code of a function declared with the
+                        // signature `NativeFn` describes (three pointer arguments, no return).
+                        unsafe { std::mem::transmute::<*const u8, NativeFn>(p) }
+                    })
+                    .collect();
+                Ok((
+                    Code {
+                        module: Some(module),
+                    },
+                    fns,
+                ))
+            }
+            Err(e) => {
+                // SAFETY: no pointer into this module's memory was handed out.
+                unsafe { module.free_memory() };
+                Err(e)
+            }
         }
     }
 }

@@ -6,13 +6,20 @@
 //! recomputes the *pre* array (parameters and hoisted parameter-only values) of that plant,
 //! so the Monte Carlos, which build one perturbed plant per sample on parallel threads,
 //! compile nothing after the first sample.
+//!
+//! Each function (per thruster for the per-thruster ones) is compiled on its first call: a
+//! simulation never pays for the Jacobians it does not evaluate (Cranelift takes about as long
+//! per tape instruction for all of them, and the Jacobians are most of the instructions). The
+//! host is checked when the plant is made; should Cranelift reject one function later, that
+//! function is evaluated by the tape interpreter on the same tape (same results) instead.
 
-use crate::compile::{compile, Code, JitError, Job, NativeFn, Slot};
+use crate::compile::{Code, Compiler, JitError, Job, NativeFn, Slot};
 use crate::tapes::ParamTapes;
 use codegen::vehicle::functions::{Input, Kind, FUNCTIONS};
 use codegen::vehicle::{self, VehicleSystem};
 use fathom_plant::{Plant, PlantError};
 use model_spec::Model;
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
@@ -36,11 +43,61 @@ struct Shared {
     tapes: ParamTapes,
     /// `uses_at[i][j]`: position in `FUNCTIONS[i].inputs` of its `j`-th used input.
     uses_at: Vec<Vec<usize>>,
-    /// `fns[i][k]`: the compiled `tapes.functions[i][k]`.
-    fns: Vec<Vec<NativeFn>>,
-    build_time: BuildTime,
-    /// Owns the memory `fns` point into; dropped with them.
-    _code: Code,
+    /// `layout[i][k]`: where `tapes.functions[i][k]` reads its direct inputs and writes its
+    /// outputs.
+    layout: Vec<Vec<(Vec<Slot>, Vec<Slot>)>>,
+    compiler: Compiler,
+    /// `fns[i][k]`: the compiled `tapes.functions[i][k]`, made on first use (`None`: Cranelift
+    /// failed on it, the tape is interpreted).
+    fns: Vec<Vec<OnceLock<Option<NativeFn>>>>,
+    /// Owns the memory `fns` point into (one module per compiled function).
+    code: Mutex<Vec<Code>>,
+    /// Time spent making the tapes.
+    tapes_time: Duration,
+    /// Total time spent in Cranelift so far.
+    compile_time: Mutex<Duration>,
+}
+
+thread_local! {
+    /// Tape registers and inputs for the interpreted fallback.
+    static SCRATCH: RefCell<(Vec<f64>, Vec<f64>, Vec<f64>)> =
+        const { RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
+}
+
+impl Shared {
+    /// The native code of `tapes.functions[i][k]`, compiled now if this is its first use.
+    fn native(&self, i: usize, k: usize) -> Option<NativeFn> {
+        *self.fns[i][k].get_or_init(|| {
+            let (direct, outputs) = &self.layout[i][k];
+            let f = &FUNCTIONS[i];
+            let job = Job {
+                name: match f.kind {
+                    Kind::Model => f.name.to_string(),
+                    Kind::PerThruster => format!("{}_{k}", f.name),
+                },
+                tape: &self.tapes.functions[i][k],
+                direct: direct.clone(),
+                outputs: outputs.clone(),
+            };
+            let t0 = Instant::now();
+            let made = self.compiler.compile(std::slice::from_ref(&job));
+            if let Ok(mut t) = self.compile_time.lock() {
+                *t += t0.elapsed();
+            }
+            match made {
+                Ok((code, fns)) => {
+                    if let Ok(mut c) = self.code.lock() {
+                        c.push(code);
+                        fns.first().copied()
+                    } else {
+                        // Nowhere to keep the code alive: interpret (the code is freed).
+                        None
+                    }
+                }
+                Err(_) => None,
+            }
+        })
+    }
 }
 
 /// Time spent making a spec's native code (wall clock).
@@ -48,8 +105,11 @@ struct Shared {
 pub struct BuildTime {
     /// Assembling the equations and building the tapes ([`ParamTapes::new`]).
     pub tapes: Duration,
-    /// Cranelift: translating, optimizing and emitting every tape.
+    /// Cranelift so far: translating, optimizing and emitting the functions called so far
+    /// (or all of them after [`JitPlant::compile_all`]).
     pub compile: Duration,
+    /// Functions compiled so far.
+    pub compiled: usize,
 }
 
 /// A vehicle model evaluated by JIT-compiled tapes; bit-identical to
@@ -110,9 +170,28 @@ impl JitPlant {
         &self.shared.model
     }
 
-    /// How long the tapes and the native code of this spec took to build (once per process).
+    /// How long the tapes and the native code of this spec took to build so far (once per
+    /// process: every plant of the spec shares them).
     pub fn build_time(&self) -> BuildTime {
-        self.shared.build_time
+        let s = &*self.shared;
+        BuildTime {
+            tapes: s.tapes_time,
+            compile: s.compile_time.lock().map_or(Duration::ZERO, |t| *t),
+            compiled: s.code.lock().map_or(0, |c| c.len()),
+        }
+    }
+
+    /// Compile every function now (they are otherwise compiled on first use). Returns the
+    /// number of functions Cranelift rejected (then interpreted: 0 on supported hosts).
+    pub fn compile_all(&self) -> usize {
+        let s = &*self.shared;
+        let mut failed = 0;
+        for (i, per) in s.fns.iter().enumerate() {
+            for k in 0..per.len() {
+                failed += usize::from(s.native(i, k).is_none());
+            }
+        }
+        failed
     }
 
     /// The tapes that were compiled (for checking the native code against
@@ -143,10 +222,10 @@ impl JitPlant {
     fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
         let s = &*self.shared;
         let (nd, ns, nt) = (s.nd, s.ns, s.nt);
-        let (Some(f), Some(uses_at), Some(native)) = (
+        let (Some(f), Some(uses_at), Some(tape)) = (
             FUNCTIONS.get(idx),
             s.uses_at.get(idx),
-            s.fns.get(idx).and_then(|v| v.first()),
+            s.tapes.functions.get(idx).and_then(|v| v.first()),
         ) else {
             outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
             return;
@@ -167,6 +246,32 @@ impl JitPlant {
             outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
             return;
         }
+        let Some(native) = s.native(idx, 0) else {
+            // Interpret the same tape.
+            SCRATCH.with(|sc| {
+                let mut sc = sc.borrow_mut();
+                let (ins, regs, outs) = &mut *sc;
+                ins.clear();
+                for &at in uses_at {
+                    ins.extend_from_slice(inputs[at]);
+                }
+                ins.extend_from_slice(&self.pre);
+                outs.clear();
+                outs.resize(tape.n_outputs(), 0.0);
+                match tape.try_eval(ins, outs, regs) {
+                    Ok(()) => {
+                        let mut pos = 0;
+                        for o in outputs.iter_mut() {
+                            let n = o.len();
+                            o.copy_from_slice(&outs[pos..pos + n]);
+                            pos += n;
+                        }
+                    }
+                    Err(_) => outputs.iter_mut().for_each(|o| o.fill(f64::NAN)),
+                }
+            });
+            return;
+        };
         let mut ins = [std::ptr::null::<f64>(); MAX_SLICES];
         for (p, &at) in ins.iter_mut().zip(uses_at) {
             *p = inputs[at].as_ptr();
@@ -184,23 +289,29 @@ impl JitPlant {
     /// Evaluate per-thruster function `idx` of [`FUNCTIONS`] for thruster `k`.
     fn eval_thruster(&self, idx: usize, k: usize, n: f64, va: f64, out: &mut [f64]) {
         let s = &*self.shared;
-        let native = s.fns.get(idx).and_then(|v| v.get(k));
-        let len = s
-            .tapes
-            .functions
-            .get(idx)
-            .and_then(|v| v.get(k))
-            .map(|t| t.n_outputs());
-        match (native, len) {
-            (Some(native), Some(len)) if len == out.len() => {
-                let args = [n, va];
-                let ins = [args.as_ptr()];
-                let outs = [out.as_mut_ptr()];
-                // SAFETY: a per-thruster tape reads `ins[0][0..2]` (n, V_a) and `pre`, and
-                // writes `outs[0][0..len]`.
-                unsafe { native(ins.as_ptr(), self.pre.as_ptr(), outs.as_ptr()) }
-            }
-            _ => out.fill(f64::NAN),
+        let tape = s.tapes.functions.get(idx).and_then(|v| v.get(k));
+        let Some(tape) = tape.filter(|t| t.n_outputs() == out.len()) else {
+            out.fill(f64::NAN);
+            return;
+        };
+        if let Some(native) = s.native(idx, k) {
+            let args = [n, va];
+            let ins = [args.as_ptr()];
+            let outs = [out.as_mut_ptr()];
+            // SAFETY: a per-thruster tape reads `ins[0][0..2]` (n, V_a) and `pre`, and
+            // writes `outs[0][0..len]`.
+            unsafe { native(ins.as_ptr(), self.pre.as_ptr(), outs.as_ptr()) }
+        } else {
+            SCRATCH.with(|sc| {
+                let mut sc = sc.borrow_mut();
+                let (ins, regs, _) = &mut *sc;
+                ins.clear();
+                ins.extend_from_slice(&[n, va]);
+                ins.extend_from_slice(&self.pre);
+                if tape.try_eval(ins, out, regs).is_err() {
+                    out.fill(f64::NAN);
+                }
+            });
         }
     }
 }
@@ -213,7 +324,8 @@ fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> 
     let tapes = ParamTapes::new(&sys).map_err(|e| JitError::Tapes(e.to_string()))?;
     let t_tapes = t0.elapsed();
     let (nd, ns, nt) = (sys.n_dof(), sys.n_states(), sys.n_thrusters());
-    let mut jobs = Vec::new();
+    let compiler = Compiler::host()?;
+    let mut layout = Vec::with_capacity(FUNCTIONS.len());
     let mut uses_at = Vec::with_capacity(FUNCTIONS.len());
     for (i, f) in FUNCTIONS.iter().enumerate() {
         uses_at.push(
@@ -222,8 +334,9 @@ fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> 
                 .map(|u| f.inputs.iter().position(|i| i == u).unwrap_or(0))
                 .collect(),
         );
-        for (k, tape) in tapes.functions[i].iter().enumerate() {
-            let (direct, outputs) = match f.kind {
+        let mut per = Vec::with_capacity(tapes.functions[i].len());
+        for tape in &tapes.functions[i] {
+            let (direct, outputs): (Vec<Slot>, Vec<Slot>) = match f.kind {
                 Kind::Model => {
                     let mut direct = Vec::new();
                     for (j, u) in f.uses.iter().enumerate() {
@@ -251,27 +364,15 @@ fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> 
                     f.name
                 )));
             }
-            jobs.push(Job {
-                name: match f.kind {
-                    Kind::Model => f.name.to_string(),
-                    Kind::PerThruster => format!("{}_{k}", f.name),
-                },
-                tape,
-                direct,
-                outputs,
-            });
+            per.push((direct, outputs));
         }
+        layout.push(per);
     }
-    let t1 = Instant::now();
-    let (code, mut flat) = compile(&jobs)?;
-    let t_compile = t1.elapsed();
-    drop(jobs);
-    let mut fns = Vec::with_capacity(FUNCTIONS.len());
-    let mut rest = flat.drain(..);
-    for per in &tapes.functions {
-        fns.push(rest.by_ref().take(per.len()).collect());
-    }
-    drop(rest);
+    let fns = tapes
+        .functions
+        .iter()
+        .map(|per| per.iter().map(|_| OnceLock::new()).collect())
+        .collect();
     let b = model.configuration_matrix();
     let mut configuration = Vec::with_capacity(b.len());
     for i in 0..b.nrows() {
@@ -279,7 +380,7 @@ fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> 
             configuration.push(b[(i, k)]);
         }
     }
-    Ok(Shared {
+    let shared = Shared {
         fingerprint,
         dof_names: model.dofs.iter().map(|d| d.name().to_string()).collect(),
         state_names: model.state_names().iter().map(|s| s.to_string()).collect(),
@@ -293,13 +394,26 @@ fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> 
         model: model.clone(),
         tapes,
         uses_at,
+        layout,
+        compiler,
         fns,
-        build_time: BuildTime {
-            tapes: t_tapes,
-            compile: t_compile,
-        },
-        _code: code,
-    })
+        code: Mutex::new(Vec::new()),
+        tapes_time: t_tapes,
+        compile_time: Mutex::new(Duration::ZERO),
+    };
+    // Check the whole path (code generation, executable memory) once, on the smallest
+    // function, so that a host where it fails falls back to the interpreter at load time.
+    let probe = FUNCTIONS
+        .iter()
+        .position(|f| f.name == "mass_matrix")
+        .unwrap_or(0);
+    if shared.native(probe, 0).is_none() {
+        return Err(JitError::Cranelift(format!(
+            "could not compile `{}`",
+            FUNCTIONS[probe].name
+        )));
+    }
+    Ok(shared)
 }
 
 fn slot(slice: usize, offset: usize) -> Slot {
