@@ -195,7 +195,15 @@ fn registry_finds_every_compiled_spec_and_prefers_runtime_parameters() {
         assert_eq!(backend, Backend::Compiled);
         let (_, backend) = resolve_backend(&model, Some(Backend::Interpreter)).unwrap();
         assert_eq!(backend, Backend::Interpreter);
+        let (_, backend) = resolve_backend(&model, Some(Backend::Jit)).unwrap();
+        assert_eq!(backend, Backend::Jit);
     }
+    // A spec that is not compiled in runs on the JIT by default.
+    let lag = spec("testbed_auv_lag.toml");
+    assert!(!verify::is_compiled(&lag));
+    let (_, backend) = resolve_backend(&lag, None).unwrap();
+    assert_eq!(backend, Backend::Jit);
+    assert!(resolve_backend(&lag, Some(Backend::Compiled)).is_err());
     assert!(generated::compiled("0000000000000000").is_none());
 }
 

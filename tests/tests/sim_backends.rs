@@ -1,5 +1,5 @@
-//! The paper run on the compiled model (and the interpreter) agrees with the independent
-//! reference model.
+//! The paper run on the compiled model (and the JIT and the interpreter) agrees with the
+//! independent reference model.
 
 use fathom_tests::reference::ReferenceTestbed;
 use std::path::Path;
@@ -11,7 +11,7 @@ fn compiled_and_interpreted_paper_runs_match_the_reference() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let sc = verify::scenario::load(&root.join("scenarios/paper.toml")).unwrap();
     let reference = verify::sim::simulate_all(&ReferenceTestbed::paper(), &sc).unwrap();
-    for backend in [Backend::Compiled, Backend::Interpreter] {
+    for backend in [Backend::Compiled, Backend::Jit, Backend::Interpreter] {
         let model = load_model(&root.join("specs/testbed_auv.toml"), Some(backend))
             .unwrap_or_else(|e| panic!("{e}"));
         let logs = verify::sim::simulate_all(model.as_ref(), &sc).unwrap();

@@ -137,6 +137,65 @@ fn verbose_adds_backend_and_timing_on_stderr() {
         "{}",
         err(&o)
     );
+    let o = run(&[
+        "eval",
+        &spec,
+        "--x",
+        "0,0,0,1,0,0",
+        "--n",
+        "10,0,0",
+        "-v",
+        "--backend",
+        "jit",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(err(&o).contains("info: backend: jit"), "{}", err(&o));
+    // A spec that is not compiled in runs on the JIT, and its JSON says so; the JIT and the
+    // interpreter print the same ẋ (JSON numbers round-trip, so this is agreement to ~1e-15).
+    let lag = path("specs/testbed_auv_lag.toml");
+    let x = "0.1,0.2,0.05,1,0.1,0.02,12,-3,4";
+    let jit = run(&["eval", &lag, "--x", x, "--n", "12,-3,4", "--json"]);
+    assert_eq!(jit.status.code(), Some(0), "{}", err(&jit));
+    let jv: serde_json::Value = serde_json::from_slice(&jit.stdout).unwrap();
+    assert_eq!(jv["backend"], "jit");
+    let interp = run(&[
+        "eval",
+        &lag,
+        "--x",
+        x,
+        "--n",
+        "12,-3,4",
+        "--json",
+        "--backend",
+        "interpreter",
+    ]);
+    let iv: serde_json::Value = serde_json::from_slice(&interp.stdout).unwrap();
+    assert_eq!(iv["backend"], "interpreter");
+    let (a, b) = (
+        jv["xdot"].as_array().unwrap(),
+        iv["xdot"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), 9);
+    for (a, b) in a.iter().zip(b) {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
+    }
+    let o = run(&[
+        "eval",
+        &spec,
+        "--x",
+        "0,0,0,1,0,0",
+        "--n",
+        "10,0,0",
+        "--backend",
+        "fast",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        err(&o).contains("`compiled`, `jit` or `interpreter`"),
+        "{}",
+        err(&o)
+    );
     // Without --verbose nothing goes to stderr.
     let o = run(&["eval", &spec, "--x", "0,0,0,1,0,0", "--n", "10,0,0"]);
     assert!(err(&o).is_empty());
