@@ -199,7 +199,7 @@ fn registry_finds_every_compiled_spec_and_prefers_runtime_parameters() {
         assert_eq!(backend, Backend::Jit);
     }
     // A spec that is not compiled in runs on the JIT by default.
-    let lag = spec("testbed_auv_lag.toml");
+    let lag = spec("bluerov2_heavy_t200_quadratic.toml");
     assert!(!verify::is_compiled(&lag));
     let (_, backend) = resolve_backend(&lag, None).unwrap();
     assert_eq!(backend, Backend::Jit);

@@ -152,9 +152,10 @@ fn verbose_adds_backend_and_timing_on_stderr() {
     assert!(err(&o).contains("info: backend: jit"), "{}", err(&o));
     // A spec that is not compiled in runs on the JIT, and its JSON says so; the JIT and the
     // interpreter print the same ẋ (JSON numbers round-trip, so this is agreement to ~1e-15).
-    let lag = path("specs/testbed_auv_lag.toml");
-    let x = "0.1,0.2,0.05,1,0.1,0.02,12,-3,4";
-    let jit = run(&["eval", &lag, "--x", x, "--n", "12,-3,4", "--json"]);
+    let lag = path("specs/bluerov2_heavy_t200_quadratic.toml");
+    let x = "0.1,0.2,0.05,0.01,0.02,0.03,0.5,0.1,0.2,0.01,0.02,0.03";
+    let n = "10,-10,5,5,3,3,-2,2";
+    let jit = run(&["eval", &lag, "--x", x, "--n", n, "--json"]);
     assert_eq!(jit.status.code(), Some(0), "{}", err(&jit));
     let jv: serde_json::Value = serde_json::from_slice(&jit.stdout).unwrap();
     assert_eq!(jv["backend"], "jit");
@@ -164,7 +165,7 @@ fn verbose_adds_backend_and_timing_on_stderr() {
         "--x",
         x,
         "--n",
-        "12,-3,4",
+        n,
         "--json",
         "--backend",
         "interpreter",
@@ -175,7 +176,7 @@ fn verbose_adds_backend_and_timing_on_stderr() {
         jv["xdot"].as_array().unwrap(),
         iv["xdot"].as_array().unwrap(),
     );
-    assert_eq!(a.len(), 9);
+    assert_eq!(a.len(), 12);
     for (a, b) in a.iter().zip(b) {
         let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
         assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
