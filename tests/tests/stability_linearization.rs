@@ -54,33 +54,29 @@ fn analyse_at(model: &dyn VehicleModel, sc: &Scenario, controller: &str, at: &st
 }
 
 /// The designed poles hold to 1e-8 (simple poles); a double pole (pitch, s² + 2s + 1) is
-/// defective, so rounding ε moves each root by O(√ε): there the pair's mean holds to 1e-8 and
+/// defective, so rounding ε moves each root by O(√ε): there the cluster's mean holds to 1e-8 and
 /// each root to 1e-6.
 fn assert_designed(a: &Analysis) {
     let ctrl: Vec<_> = a.modes.iter().filter(|m| m.kind.is_controlled()).collect();
     assert!(!ctrl.is_empty());
     for m in &ctrl {
-        let twins = ctrl
+        // A repeated designed root is one cluster whatever DOFs share it (the BlueROV2's roll
+        // and pitch both have the double root −1, coupled: a ×4 cluster whose computed roots
+        // are assigned to the DOFs arbitrarily), so the mean is taken over the whole cluster.
+        let twins: Vec<_> = ctrl
             .iter()
             .filter(|o| {
-                o.dof == m.dof
-                    && o.kind == m.kind
-                    && o.designed_re == m.designed_re
-                    && o.designed_im == m.designed_im
+                o.kind == m.kind && o.designed_re == m.designed_re && o.designed_im == m.designed_im
             })
-            .count();
-        if twins == 2 {
+            .collect();
+        if twins.len() >= 2 {
             assert!(m.error < 1e-6, "{}: {:?}", a.controller, m);
-            let mean_re: f64 = ctrl
-                .iter()
-                .filter(|o| o.dof == m.dof && o.kind == m.kind && o.designed_re == m.designed_re)
-                .map(|o| o.re)
-                .sum::<f64>()
-                / 2.0;
+            let mean_re: f64 = twins.iter().map(|o| o.re).sum::<f64>() / twins.len() as f64;
             assert!(
                 (mean_re - m.designed_re).abs() < 1e-8,
-                "{}: mean {mean_re} vs {:?}",
+                "{}: mean {mean_re} of {} vs {:?}",
                 a.controller,
+                twins.len(),
                 m
             );
         } else {
