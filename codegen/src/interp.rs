@@ -291,26 +291,14 @@ impl Plant for Interpreter {
     }
     /// Rebuilds the tapes.
     fn set_param(&mut self, i: usize, v: f64) -> Result<(), PlantError> {
-        if i >= self.values.len() {
-            return Err(PlantError::UnknownParameter);
-        }
-        if !v.is_finite() {
-            return Err(PlantError::NotFinite);
-        }
         let mut values = self.values.clone();
-        values[i] = v;
+        fathom_plant::adapt::set_checked(&mut values, i, v)?;
         self.rebuild(values)
     }
     /// Checks every entry, then rebuilds the tapes once.
     fn set_params_by_name(&mut self, given: &[(&str, f64)]) -> Result<(), PlantError> {
         let mut values = self.values.clone();
-        for &(name, v) in given {
-            let i = self.param_index(name).ok_or(PlantError::UnknownParameter)?;
-            if !v.is_finite() {
-                return Err(PlantError::NotFinite);
-            }
-            values[i] = v;
-        }
+        fathom_plant::adapt::set_checked_by_name(&mut values, given, |n| self.param_index(n))?;
         self.rebuild(values)
     }
     fn configuration_matrix(&self, out: &mut [f64]) {
