@@ -19,6 +19,21 @@
 //! ∂T/∂n are taken when they stay inside the bracket and shrink |r|; otherwise the step is a
 //! bisection. The result satisfies |T(n, V_a) − T_d| ≤ [`THRUST_TOL`] N, or an
 //! [`InversionError`] is returned: never a silently wrong speed.
+//!
+//! **Predicted start** ([`invert_predicted`], the simulator's path). The last inversion of the
+//! thruster leaves a [`Previous`]: its speed n_w (the warm start of this one), thrust T_w,
+//! inflow V_w and the slopes ∂T/∂n, ∂T/∂V_a near it. The first iterate is the first-order
+//! predictor n₁ = n_w + (T_d − T_w − ∂T/∂V_a (V_a − V_w)) / (∂T/∂n), its error second order
+//! in the step's change of demand and inflow; the fused T, ∂T/∂n there and one Newton step
+//! meet [`THRUST_TOL`] (2 generated evaluations where the warm start takes about 3.5).
+//! Safeguards (otherwise the search above runs from n_w as if the predictor had not been
+//! tried): every iterate lies in the bracket search's first probe interval
+//! I = [n_w − h, n_w + h] ∩ [−max_speed, max_speed], h = max(0.5, 0.1 |n_w|) rev/s; ∂T/∂n
+//! at n_w (previous inflow), at n₁ and every secant slope between iterates are positive; each
+//! step at least halves |r|. Why this is the bracket search's root: if T is increasing on I
+//! (what the slopes sample), I holds exactly one root n*, r(n_w) < 0 exactly when n* > n_w, so
+//! the search's preferred direction points at n*, its first probe (an end of I) has the other
+//! sign and its bracket is [n_w, n_w + h] or [n_w − h, n_w], where the root is n* again.
 
 use crate::model::VehicleModel;
 
@@ -102,6 +117,134 @@ pub struct Inverted {
     pub speed: f64,
     /// T_k(n, V_a), N (within [`THRUST_TOL`] of the demand).
     pub thrust: f64,
+    /// (∂T/∂n in N·s, ∂T/∂V_a in N·s/m) at the last derivative evaluation of the search:
+    /// the predicted start (within one Newton step of `speed`), the warm start or the last
+    /// Newton iterate in the bracket (the predictor of the next [`invert_predicted`]).
+    pub slopes: (f64, f64),
+}
+
+/// What one inversion of a thruster leaves for the next one's predictor (module doc): the
+/// speed found n_w (rev/s), the thrust there T_w (N) at the inflow V_w (m/s), and the
+/// slopes ∂T/∂n (N·s), ∂T/∂V_a (N·s/m) of [`Inverted::slopes`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Previous {
+    /// n_w, rev/s.
+    pub speed: f64,
+    /// T_w = T(n_w, V_w), N.
+    pub thrust: f64,
+    /// V_w, m/s.
+    pub va: f64,
+    /// ∂T/∂n near (n_w, V_w), N·s.
+    pub dtdn: f64,
+    /// ∂T/∂V_a near (n_w, V_w), N·s/m.
+    pub dtdva: f64,
+}
+
+impl Previous {
+    /// The predictor state of an inversion `found` at inflow `va`.
+    pub fn of(found: &Inverted, va: f64) -> Self {
+        Previous {
+            speed: found.speed,
+            thrust: found.thrust,
+            va,
+            dtdn: found.slopes.0,
+            dtdva: found.slopes.1,
+        }
+    }
+}
+
+/// [`invert`] from the warm start `warm_start` (rev/s), trying first the predicted start of
+/// `prev` (module doc) when `prev` is the last inversion that ended at this warm start
+/// (`prev.speed == warm_start`; any other `prev` is ignored, so a caller that resets its warm
+/// starts needs not reset `prev`). The root is the one [`invert`] from `warm_start` finds.
+pub fn invert_predicted(
+    model: &dyn VehicleModel,
+    k: usize,
+    thrust: f64,
+    va: f64,
+    warm_start: f64,
+    prev: Option<&Previous>,
+) -> Result<Inverted, InversionError> {
+    if let Some(p) = prev {
+        if p.speed == warm_start && thrust.is_finite() && va.is_finite() {
+            let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
+            if let Some(found) = predicted(model, k, thrust, va, p, max_speed) {
+                return Ok(found);
+            }
+        }
+    }
+    invert(model, k, thrust, va, warm_start)
+}
+
+/// The predicted-start search of the module doc from `p` (`None`: a safeguard failed).
+fn predicted(
+    model: &dyn VehicleModel,
+    k: usize,
+    thrust: f64,
+    va: f64,
+    p: &Previous,
+    max_speed: f64,
+) -> Option<Inverted> {
+    let n_w = p.speed;
+    if !(n_w.is_finite()
+        && n_w.abs() <= max_speed
+        && p.thrust.is_finite()
+        && p.va.is_finite()
+        && p.dtdn.is_finite()
+        && p.dtdn > 0.0
+        && p.dtdva.is_finite())
+    {
+        return None;
+    }
+    // The bracket search's first probe interval I from n_w.
+    let h = 0.5_f64.max(0.1 * n_w.abs());
+    let (lo, hi) = ((n_w - h).max(-max_speed), (n_w + h).min(max_speed));
+    let inside = |n: f64| n.is_finite() && n >= lo && n <= hi;
+    // n₁ = n_w + (T_d − T_w − ∂T/∂V_a (V_a − V_w)) / (∂T/∂n).
+    let n1 = n_w + (thrust - p.thrust - p.dtdva * (va - p.va)) / p.dtdn;
+    if !inside(n1) {
+        return None;
+    }
+    let (t1, d1, dva1) = model.thrust_and_dthrust(k, n1, va);
+    let r1 = t1 - thrust;
+    if !(r1.is_finite() && d1.is_finite() && d1 > 0.0) {
+        return None;
+    }
+    let slopes = (d1, dva1);
+    if r1.abs() <= THRUST_TOL {
+        return Some(Inverted {
+            speed: n1,
+            thrust: t1,
+            slopes,
+        });
+    }
+    // Newton with ∂T/∂n at n₁, then secants through the last two iterates (one thrust each).
+    let (mut n, mut r, mut slope) = (n1, r1, d1);
+    for _ in 0..FAST_NEWTON_STEPS {
+        let next = n - r / slope;
+        if !inside(next) || next == n {
+            return None;
+        }
+        let t = model.thrust(k, next, va);
+        let rnext = t - thrust;
+        if !(rnext.is_finite() && rnext.abs() <= 0.5 * r.abs()) {
+            return None;
+        }
+        if rnext.abs() <= THRUST_TOL {
+            return Some(Inverted {
+                speed: next,
+                thrust: t,
+                slopes,
+            });
+        }
+        slope = (rnext - r) / (next - n);
+        if !(slope.is_finite() && slope > 0.0) {
+            return None;
+        }
+        n = next;
+        r = rnext;
+    }
+    None
 }
 
 /// [`invert_thrust`] with the thrust at the speed found.
@@ -123,7 +266,8 @@ pub fn invert(
     let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
     let r = |n: f64| model.thrust(k, n, va) - thrust;
     let n0 = warm_start.clamp(-max_speed, max_speed);
-    let (t0, d0, _) = model.thrust_and_dthrust(k, n0, va);
+    let (t0, d0, dva0) = model.thrust_and_dthrust(k, n0, va);
+    let slopes = (d0, dva0);
     let r0 = t0 - thrust;
     if !r0.is_finite() {
         return Err(InversionError::NoConvergence {
@@ -138,9 +282,10 @@ pub fn invert(
         return Ok(Inverted {
             speed: n0,
             thrust: t0,
+            slopes,
         });
     }
-    if let Some(found) = fast_newton(model, k, thrust, va, n0, r0, d0, max_speed) {
+    if let Some(found) = fast_newton(model, k, thrust, va, n0, r0, slopes, max_speed) {
         return Ok(found);
     }
     let (a, ra, b, rb) = bracket(&r, n0, r0, max_speed).ok_or(InversionError::NoBracket {
@@ -149,10 +294,52 @@ pub fn invert(
         va,
         max_speed,
     })?;
-    newton_in_bracket(model, k, va, thrust, a, ra, b, rb, n0, r0)
+    newton_in_bracket(model, k, va, thrust, a, ra, b, rb, n0, r0, slopes)
 }
 
-/// Newton from (n0, r0 = T(n0) − T_d, d0 = ∂T/∂n(n0)), |r0| > tolerance, then secant steps.
+/// The reference search alone: the bracket from `warm_start` (rev/s) and the safeguarded
+/// Newton in it, no fast path. [`invert`] and [`invert_predicted`] find its root (module doc);
+/// the tests compare them with it.
+pub fn invert_bracketed(
+    model: &dyn VehicleModel,
+    k: usize,
+    thrust: f64,
+    va: f64,
+    warm_start: f64,
+) -> Result<Inverted, InversionError> {
+    if !thrust.is_finite() || !va.is_finite() || !warm_start.is_finite() {
+        return Err(InversionError::NonFinite {
+            thruster: k,
+            thrust,
+            va,
+            warm_start,
+        });
+    }
+    let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
+    let r = |n: f64| model.thrust(k, n, va) - thrust;
+    let n0 = warm_start.clamp(-max_speed, max_speed);
+    let r0 = r(n0);
+    if !r0.is_finite() {
+        return Err(InversionError::NoConvergence {
+            thruster: k,
+            thrust,
+            va,
+            speed: n0,
+            residual: r0,
+        });
+    }
+    let (a, ra, b, rb) = bracket(&r, n0, r0, max_speed).ok_or(InversionError::NoBracket {
+        thruster: k,
+        thrust,
+        va,
+        max_speed,
+    })?;
+    let slopes = (f64::NAN, f64::NAN);
+    newton_in_bracket(model, k, va, thrust, a, ra, b, rb, n0, r0, slopes)
+}
+
+/// Newton from (n0, r0 = T(n0) − T_d, `slopes` = (∂T/∂n, ∂T/∂V_a) at n0), |r0| > tolerance,
+/// then secant steps.
 /// Every step must stay in
 /// |n| ≤ `max_speed`, keep the sign of ∂T/∂n and at least halve |r|; while r keeps its sign
 /// the steps must go the bracket search's preferred way (up when r0 < 0). A step across the
@@ -166,9 +353,10 @@ fn fast_newton(
     va: f64,
     n0: f64,
     r0: f64,
-    d0: f64,
+    slopes: (f64, f64),
     max_speed: f64,
 ) -> Option<Inverted> {
+    let d0 = slopes.0;
     let dir = if r0 < 0.0 { 1.0 } else { -1.0 };
     let (mut n, mut r) = (n0, r0);
     // The slope: ∂T/∂n at n0, then the secant through the last two iterates (one thrust
@@ -191,6 +379,7 @@ fn fast_newton(
             return Some(Inverted {
                 speed: next,
                 thrust: t,
+                slopes,
             });
         }
         if rnext.signum() != r.signum() {
@@ -200,7 +389,7 @@ fn fast_newton(
             } else {
                 (next, rnext, n, r)
             };
-            return newton_in_bracket(model, k, va, thrust, a, ra, b, rb, next, rnext).ok();
+            return newton_in_bracket(model, k, va, thrust, a, ra, b, rb, next, rnext, slopes).ok();
         }
         slope = (rnext - r) / (next - n);
         n = next;
@@ -273,11 +462,13 @@ fn newton_in_bracket(
     mut rb: f64,
     n0: f64,
     r0: f64,
+    mut slopes: (f64, f64),
 ) -> Result<Inverted, InversionError> {
     // The thrust at a speed whose residual is r: r + T_d up to rounding, so evaluate it.
     let at = |n: f64| Inverted {
         speed: n,
         thrust: model.thrust(k, n, va),
+        slopes,
     };
     if ra.abs() <= THRUST_TOL {
         return Ok(at(a));
@@ -295,7 +486,8 @@ fn newton_in_bracket(
     };
     let (mut best_n, mut best_r) = (n, rn);
     for _ in 0..MAX_ITER {
-        let (dn, _) = model.dthrust(k, n, va);
+        let (dn, dva) = model.dthrust(k, n, va);
+        slopes = (dn, dva);
         let mut next = if dn != 0.0 && dn.is_finite() {
             n - rn / dn
         } else {
@@ -329,6 +521,7 @@ fn newton_in_bracket(
             return Ok(Inverted {
                 speed: n,
                 thrust: tnext,
+                slopes,
             });
         }
         if rn.signum() == ra.signum() {

@@ -78,7 +78,8 @@ pub use scalar::{Dual, Scalar};
 
 // Thrust inversion.
 pub use inversion::{
-    invert_thrust, saturated_speed, InversionError, DEFAULT_MAX_SPEED, THRUST_TOL,
+    invert, invert_bracketed, invert_predicted, invert_thrust, saturated_speed, InversionError,
+    Inverted, Previous, DEFAULT_MAX_SPEED, FAST_NEWTON_STEPS, THRUST_TOL,
 };
 
 // Verdicts and exit codes.

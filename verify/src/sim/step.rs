@@ -16,8 +16,8 @@
 //!    ([`crate::allocation::InverseAllocator::free_thrusts`]) or, on `f64` only, the QP, or
 //!    (the linearization of a QP scenario) the QP's map for a fixed active set
 //!    ([`crate::allocation::ActiveSetMap::free_thrusts`]).
-//! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`invert`], warm-started; it also gives
-//!    T_k(n_k, V_a,k)).
+//! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`invert_predicted`], warm-started and
+//!    predicted from the last step's inversion; it also gives T_k(n_k, V_a,k)).
 //! 6. With a sampled memory: the plant's η̈ = P τ_plant + p₀ under these speeds, τ_plant from
 //!    the plant's thrust at the plant's inflow.
 //! 7. Anti-windup only ([`crate::control::ControllerInfo::uses_achieved_force`]): the force
@@ -39,7 +39,7 @@ use crate::allocation::{model_limits, Allocation, Allocator, LimitTable};
 use crate::control::{
     Achieved, ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms,
 };
-use crate::inversion::{invert, saturated_speed, InversionError};
+use crate::inversion::{invert_predicted, saturated_speed, InversionError, Previous};
 use crate::model::VehicleModel;
 use crate::scalar::Dual;
 
@@ -214,6 +214,9 @@ pub struct StepWork<S> {
     /// The QP as the map of a fixed active set (the linearization of a QP scenario, any
     /// scalar; [`crate::allocation::active_set`]). Set after [`StepWork::new`].
     pub active_set: Option<ActiveSetMap>,
+    /// Each thruster's last inversion, the predictor of the next one (nt; used only while
+    /// the warm start is still the speed it found, see [`invert_predicted`]).
+    prev: Vec<Option<Previous>>,
 }
 
 impl<S: StepScalar> StepWork<S> {
@@ -264,6 +267,7 @@ impl<S: StepScalar> StepWork<S> {
             plant_acc: zs(nd),
             qp,
             active_set: None,
+            prev: vec![None; nt],
         }
     }
 }
@@ -418,7 +422,9 @@ pub fn step<S: StepScalar>(
         let tk = w.t_free[j];
         w.saturated[k] = false;
         w.demanded[k] = tk.value();
-        let (nk, thrust_k) = match invert(lm, k, tk.value(), w.va[k], warm[k]) {
+        let inverted = invert_predicted(lm, k, tk.value(), w.va[k], warm[k], w.prev[k].as_ref());
+        w.prev[k] = inverted.as_ref().ok().map(|f| Previous::of(f, w.va[k]));
+        let (nk, thrust_k) = match inverted {
             Ok(found) => (found.speed, found.thrust),
             Err(InversionError::NoBracket { max_speed, .. }) if !S::DERIVATIVES => {
                 w.saturated[k] = true;
