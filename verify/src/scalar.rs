@@ -247,11 +247,84 @@ impl<const N: usize> Scalar for Dual<N> {
 /// pivoting (pivot chosen on the value part), generic over [`Scalar`], no allocation.
 /// `a` is row-major n×n (n ≤ `MAXN`), `b` has n entries and receives x.
 /// Returns `false` when a pivot is exactly zero or not finite (singular system).
+/// Equal bit for bit to [`Lu::factor`] then [`Lu::solve`] (it is that, without the copy).
 pub fn solve_in_place<S: Scalar, const MAXN: usize>(
     n: usize,
     a: &mut [[S; MAXN]; MAXN],
     b: &mut [S; MAXN],
 ) -> bool {
+    let mut piv = [0; MAXN];
+    if !factor_in_place(n, a, &mut piv) {
+        return false;
+    }
+    solve_factored(n, a, &piv, b);
+    true
+}
+
+/// A small dense n×n matrix A factored once by the elimination of [`solve_in_place`], to
+/// solve A x = b for several right-hand sides: each [`Lu::solve`] repeats exactly the
+/// operations `solve_in_place` applies to b (same pivots, same multipliers, same order), so
+/// its x is equal bit for bit to `solve_in_place` on a fresh copy of A. Filled and factored
+/// in place ([`Lu::matrix_mut`], [`Lu::factor`]): no copy of the matrix.
+#[derive(Clone, Copy, Debug)]
+pub struct Lu<S, const MAXN: usize> {
+    n: usize,
+    /// A before [`Lu::factor`]; after it U on and above the diagonal and, below it, the
+    /// multiplier f = a_rc / a_cc of elimination step c for the row then at position r.
+    a: [[S; MAXN]; MAXN],
+    /// The row swapped into position c at step c.
+    piv: [usize; MAXN],
+}
+
+impl<S: Scalar, const MAXN: usize> Lu<S, MAXN> {
+    /// A zero matrix, not factored.
+    #[inline]
+    pub fn new() -> Self {
+        Lu {
+            n: 0,
+            a: [[S::zero(); MAXN]; MAXN],
+            piv: [0; MAXN],
+        }
+    }
+
+    /// The matrix to fill (row-major; its leading n×n block is what [`Lu::factor`] factors).
+    #[inline]
+    pub fn matrix_mut(&mut self) -> &mut [[S; MAXN]; MAXN] {
+        &mut self.a
+    }
+
+    /// Factor the leading n×n block (n ≤ MAXN) in place; `false` when a pivot is exactly zero
+    /// or not finite (singular, as [`solve_in_place`] returns `false`).
+    #[inline]
+    pub fn factor(&mut self, n: usize) -> bool {
+        self.n = n;
+        factor_in_place(n, &mut self.a, &mut self.piv)
+    }
+
+    /// x for A x = `b` (n entries), in place (after a successful [`Lu::factor`]).
+    #[inline]
+    pub fn solve(&self, b: &mut [S; MAXN]) {
+        solve_factored(self.n, &self.a, &self.piv, b);
+    }
+}
+
+impl<S: Scalar, const MAXN: usize> Default for Lu<S, MAXN> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The elimination of [`solve_in_place`] on `a` alone: at step c the row of the largest
+/// |value| in column c (rows c..n) is swapped into row c (columns c..n; `piv[c]` records it),
+/// and every row r > c gets row c times f = a_rc / a_cc subtracted (f kept at a_rc; a zero f
+/// skips the row). `false` when a pivot is exactly zero or not finite.
+#[inline]
+fn factor_in_place<S: Scalar, const MAXN: usize>(
+    n: usize,
+    a: &mut [[S; MAXN]; MAXN],
+    piv: &mut [usize; MAXN],
+) -> bool {
+    let n = n.min(MAXN); // n ≤ MAXN by contract; lets the index checks go
     for col in 0..n {
         let mut p = col;
         let mut best = a[col][col].value().abs();
@@ -265,19 +338,55 @@ pub fn solve_in_place<S: Scalar, const MAXN: usize>(
         if best.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || !best.is_finite() {
             return false;
         }
+        piv[col] = p;
         if p != col {
-            a.swap(p, col);
-            b.swap(p, col);
+            // Columns before `col` hold the earlier steps' multipliers of these positions.
+            for c in col..n {
+                let t = a[p][c];
+                a[p][c] = a[col][c];
+                a[col][c] = t;
+            }
         }
-        let piv = a[col][col];
+        let pv = a[col][col];
         for r in col + 1..n {
-            let f = a[r][col] / piv;
-            if f.value() == 0.0 && f == S::zero() {
+            let f = a[r][col] / pv;
+            a[r][col] = f;
+            if is_zero(f) {
                 continue;
             }
-            for c in col..n {
+            for c in col + 1..n {
                 let t = a[col][c];
                 a[r][c] -= f * t;
+            }
+        }
+    }
+    true
+}
+
+/// A multiplier that the elimination skips (exactly zero, derivatives included).
+#[inline]
+fn is_zero<S: Scalar>(f: S) -> bool {
+    f.value() == 0.0 && f == S::zero()
+}
+
+/// The operations of the elimination on b (swaps and row updates in step order), then the
+/// back substitution x_r = (b_r − Σ_{c>r} u_rc x_c) / u_rr.
+#[inline]
+fn solve_factored<S: Scalar, const MAXN: usize>(
+    n: usize,
+    a: &[[S; MAXN]; MAXN],
+    piv: &[usize; MAXN],
+    b: &mut [S; MAXN],
+) {
+    let n = n.min(MAXN);
+    for col in 0..n {
+        if piv[col] != col {
+            b.swap(piv[col], col);
+        }
+        for r in col + 1..n {
+            let f = a[r][col];
+            if is_zero(f) {
+                continue;
             }
             let t = b[col];
             b[r] -= f * t;
@@ -290,7 +399,6 @@ pub fn solve_in_place<S: Scalar, const MAXN: usize>(
         }
         b[r] = s / a[r][r];
     }
-    true
 }
 
 #[cfg(test)]
@@ -347,5 +455,42 @@ mod tests {
         let mut a = [[1.0, 2.0], [2.0, 4.0]];
         let mut b = [1.0, 1.0];
         assert!(!solve_in_place(2, &mut a, &mut b));
+    }
+
+    /// One factorization, several right-hand sides: A⁻¹ column by column of a 3×3 matrix that
+    /// needs a row swap (A = [[0, 2, 1], [1, 1, 0], [2, 0, 3]], det = −8; its inverse by
+    /// cofactors), and each solve equal bit for bit to `solve_in_place` on a fresh copy.
+    #[test]
+    fn lu_solves_several_right_hand_sides_like_solve_in_place() {
+        let a = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [2.0, 0.0, 3.0]];
+        // adj(A)/det: cofactor matrix transposed, det = 0·3 − 2·3 + 1·(−2) = −8.
+        let inv = [
+            [3.0 / -8.0, -6.0 / -8.0, -1.0 / -8.0],
+            [-3.0 / -8.0, -2.0 / -8.0, 1.0 / -8.0],
+            [-2.0 / -8.0, 4.0 / -8.0, -2.0 / -8.0],
+        ];
+        let mut lu = Lu::new();
+        *lu.matrix_mut() = a;
+        assert!(lu.factor(3));
+        for j in 0..3 {
+            let mut e = [0.0; 3];
+            e[j] = 1.0;
+            let mut x = e;
+            lu.solve(&mut x);
+            let (mut a2, mut y) = (a, e);
+            assert!(solve_in_place(3, &mut a2, &mut y));
+            for i in 0..3 {
+                assert!(
+                    (x[i] - inv[i][j]).abs() < 1e-15,
+                    "{i}{j}: {} vs {}",
+                    x[i],
+                    inv[i][j]
+                );
+                assert_eq!(x[i].to_bits(), y[i].to_bits());
+            }
+        }
+        let mut singular = Lu::new();
+        *singular.matrix_mut() = [[1.0, 2.0], [2.0, 4.0]];
+        assert!(!singular.factor(2));
     }
 }

@@ -27,7 +27,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
-use crate::scalar::{solve_in_place, Scalar};
+use crate::scalar::{Lu, Scalar};
 use crate::scenario::Uncontrolled;
 
 /// Largest number of DOFs (Fossen's 6).
@@ -101,73 +101,123 @@ pub fn commanded_acceleration<S: Scalar>(
 
 /// Solve the uncontrolled accelerations and the controlled forces for the commanded
 /// controlled accelerations `a_c` (nC). `None` if M_FF − K M_CF is singular.
+/// ([`Pfl::new`] then [`Pfl::realize`]; a law that realizes several `a_c` at one state
+/// keeps the [`Pfl`].)
 pub fn realize<S: Scalar>(
     st: &Structure,
     terms: &ModelTerms<'_, S>,
     a_c: &[S],
 ) -> Option<Realized<S>> {
-    let nd = st.nd;
-    let nc = st.controlled.len();
-    let nf = st.free.len();
-    let mt = |i: usize, j: usize| terms.m_theta[i * nd + j];
-    let kk = |f: usize, c: usize| st.coupling[f * nc + c];
-    let mut a = [S::zero(); MAX_DOF];
-    for (i, &c) in st.controlled.iter().enumerate() {
-        a[c] = a_c[i];
-    }
-    if nf > 0 && st.uncontrolled == Uncontrolled::Constrained {
-        let mut lhs = [[S::zero(); MAX_DOF]; MAX_DOF];
-        let mut rhs = [S::zero(); MAX_DOF];
-        for (r, &fr) in st.free.iter().enumerate() {
-            for (cidx, &fc) in st.free.iter().enumerate() {
-                let mut v = mt(fr, fc);
-                for (ci, &cr) in st.controlled.iter().enumerate() {
-                    v -= mt(cr, fc) * kk(r, ci);
+    let mut lhs = Lu::new();
+    Some(Pfl::new(st, terms, &mut lhs)?.realize(a_c))
+}
+
+/// The partial feedback linearization at one state: the structure, the model terms and
+/// M_FF − K M_CF factored once (in the caller's [`Lu`]), for any number of
+/// [`Pfl::realize`] calls. Each call is equal bit for bit to a [`realize`] of its own (the
+/// factorization replays the same elimination).
+#[derive(Clone, Copy, Debug)]
+pub struct Pfl<'a, S> {
+    st: &'a Structure,
+    terms: &'a ModelTerms<'a, S>,
+    /// M_FF − K M_CF factored (`None` when F is empty or held at zero acceleration).
+    lhs: Option<&'a Lu<S, MAX_DOF>>,
+}
+
+impl<'a, S: Scalar> Pfl<'a, S> {
+    /// Factor M_FF − K M_CF of `terms` into `lhs`; `None` if it is singular.
+    #[inline]
+    pub fn new(
+        st: &'a Structure,
+        terms: &'a ModelTerms<'a, S>,
+        lhs: &'a mut Lu<S, MAX_DOF>,
+    ) -> Option<Self> {
+        let nd = st.nd;
+        let nc = st.controlled.len();
+        let nf = st.free.len();
+        let mt = |i: usize, j: usize| terms.m_theta[i * nd + j];
+        let mut factored = None;
+        if nf > 0 && st.uncontrolled == Uncontrolled::Constrained {
+            let m = lhs.matrix_mut();
+            for (r, &fr) in st.free.iter().enumerate() {
+                let k = &st.coupling[r * nc..(r + 1) * nc];
+                for (cidx, &fc) in st.free.iter().enumerate() {
+                    let mut v = mt(fr, fc);
+                    for (&cr, &kk) in st.controlled.iter().zip(k) {
+                        v -= mt(cr, fc) * kk;
+                    }
+                    m[r][cidx] = v;
                 }
-                lhs[r][cidx] = v;
             }
-            let mut v = terms.tau_fixed[fr] - terms.lambda[fr];
-            for (ci, &cr) in st.controlled.iter().enumerate() {
-                let k = kk(r, ci);
-                v += (terms.lambda[cr] - terms.tau_fixed[cr]) * k;
-                // − (M_FC − K M_CC) a_C
-                for (cj, &cc) in st.controlled.iter().enumerate() {
-                    let _ = cj;
-                    v += mt(cr, cc) * a[cc] * k;
-                }
+            if !lhs.factor(nf) {
+                return None;
             }
-            for &cc in st.controlled.iter() {
-                v -= mt(fr, cc) * a[cc];
-            }
-            rhs[r] = v;
+            factored = Some(&*lhs);
         }
-        if !solve_in_place(nf, &mut lhs, &mut rhs) {
-            return None;
+        Some(Pfl {
+            st,
+            terms,
+            lhs: factored,
+        })
+    }
+
+    /// a_F, τ_C and τ_total for the commanded controlled accelerations `a_c` (nC; module
+    /// doc).
+    #[inline]
+    pub fn realize(&self, a_c: &[S]) -> Realized<S> {
+        let (st, terms) = (self.st, self.terms);
+        let nd = st.nd;
+        let nc = st.controlled.len();
+        let mt = |i: usize, j: usize| terms.m_theta[i * nd + j];
+        let mut a = [S::zero(); MAX_DOF];
+        for (&c, &v) in st.controlled.iter().zip(a_c) {
+            a[c] = v;
+        }
+        if let Some(lu) = self.lhs {
+            let mut rhs = [S::zero(); MAX_DOF];
+            for (r, &fr) in st.free.iter().enumerate() {
+                let k = &st.coupling[r * nc..(r + 1) * nc];
+                let mut v = terms.tau_fixed[fr] - terms.lambda[fr];
+                for (&cr, &kk) in st.controlled.iter().zip(k) {
+                    v += (terms.lambda[cr] - terms.tau_fixed[cr]) * kk;
+                    // − (M_FC − K M_CC) a_C
+                    for &cc in st.controlled.iter() {
+                        v += mt(cr, cc) * a[cc] * kk;
+                    }
+                }
+                for &cc in st.controlled.iter() {
+                    v -= mt(fr, cc) * a[cc];
+                }
+                rhs[r] = v;
+            }
+            lu.solve(&mut rhs);
+            for (r, &fr) in st.free.iter().enumerate() {
+                a[fr] = rhs[r];
+            }
+        }
+        let mut tau_c = [S::zero(); MAX_DOF];
+        let mut tau_total = [S::zero(); MAX_DOF];
+        for (i, &c) in st.controlled.iter().enumerate() {
+            let row = &terms.m_theta[c * nd..(c + 1) * nd];
+            let mut v = terms.lambda[c];
+            for (&m, &aj) in row.iter().zip(&a[..nd]) {
+                v += m * aj;
+            }
+            tau_c[i] = v;
+            tau_total[c] = v;
         }
         for (r, &fr) in st.free.iter().enumerate() {
-            a[fr] = rhs[r];
+            let k = &st.coupling[r * nc..(r + 1) * nc];
+            let mut v = terms.tau_fixed[fr];
+            for (ci, (&cr, &kk)) in st.controlled.iter().zip(k).enumerate() {
+                v += (tau_c[ci] - terms.tau_fixed[cr]) * kk;
+            }
+            tau_total[fr] = v;
+        }
+        Realized {
+            a,
+            tau_c,
+            tau_total,
         }
     }
-    let mut tau_c = [S::zero(); MAX_DOF];
-    let mut tau_total = [S::zero(); MAX_DOF];
-    for (i, &c) in st.controlled.iter().enumerate() {
-        let mut v = terms.lambda[c];
-        for j in 0..nd {
-            v += mt(c, j) * a[j];
-        }
-        tau_c[i] = v;
-        tau_total[c] = v;
-    }
-    for (r, &fr) in st.free.iter().enumerate() {
-        let mut v = terms.tau_fixed[fr];
-        for (ci, &cr) in st.controlled.iter().enumerate() {
-            v += (tau_c[ci] - terms.tau_fixed[cr]) * kk(r, ci);
-        }
-        tau_total[fr] = v;
-    }
-    Some(Realized {
-        a,
-        tau_c,
-        tau_total,
-    })
 }

@@ -43,12 +43,12 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::gains::{parse_gains, Gains, RawGains, RawPerDof};
-use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
+use super::pfl::{commanded_acceleration, Pfl, Structure, MAX_DOF};
 use super::{
     controlled_state_names, Achieved, ControlError, ControlLaw, Controller, ControllerConfig,
     ControllerInfo, LawInput, LawOutput,
 };
-use crate::scalar::{solve_in_place, Scalar};
+use crate::scalar::{solve_in_place, Lu, Scalar};
 use crate::scenario::{ControllerTable, Evaluation, ScenarioError};
 use crate::scenario::{PerDof, Positive};
 use crate::stability::spectrum::{assign, filtered_axis_poles, pd_roots, DesignedPole, ModeKind};
@@ -397,6 +397,9 @@ impl AlphaUde {
             &self.k_p,
             &self.k_d,
         );
+        // M_FF − K M_CF factored once for every realization at this state.
+        let mut lhs = Lu::new();
+        let pfl = Pfl::new(st, &inp.terms, &mut lhs).ok_or(ControlError::SingularUncontrolled)?;
         // Velocity part c₂ (η̇ − ξ).
         let mut base = [S::zero(); MAX_DOF];
         for (i, &c) in st.controlled.iter().enumerate() {
@@ -419,29 +422,29 @@ impl AlphaUde {
             }
             AccelRealization::Exact => {
                 // r(d̂) = d̂ − c₁(η̈_C(d̂) − U) − base, affine in d̂.
-                let residual = |dh: &[S; MAX_DOF]| -> Result<[S; MAX_DOF], ControlError> {
+                let residual = |dh: &[S; MAX_DOF]| -> [S; MAX_DOF] {
                     let mut a_c = [S::zero(); MAX_DOF];
                     for i in 0..nc {
                         a_c[i] = u[i] - dh[i];
                     }
-                    let r =
-                        realize(st, &inp.terms, &a_c).ok_or(ControlError::SingularUncontrolled)?;
+                    let r = pfl.realize(&a_c[..nc]);
                     let mut out = [S::zero(); MAX_DOF];
                     for (i, &c) in st.controlled.iter().enumerate() {
+                        let row = &inp.accel_p[c * nd..(c + 1) * nd];
                         let mut acc = inp.accel_p0[c];
-                        for j in 0..nd {
-                            acc += inp.accel_p[c * nd + j] * r.tau_total[j];
+                        for (&p, &t) in row.iter().zip(&r.tau_total[..nd]) {
+                            acc += p * t;
                         }
                         out[i] = dh[i] - (acc - u[i]) * self.c1(i) - base[i];
                     }
-                    Ok(out)
+                    out
                 };
-                let r0 = residual(&[S::zero(); MAX_DOF])?;
+                let r0 = residual(&[S::zero(); MAX_DOF]);
                 let mut jac = [[S::zero(); MAX_DOF]; MAX_DOF];
                 for j in 0..nc {
                     let mut e = [S::zero(); MAX_DOF];
                     e[j] = S::one();
-                    let rj = residual(&e)?;
+                    let rj = residual(&e);
                     for i in 0..nc {
                         jac[i][j] = rj[i] - r0[i];
                     }
@@ -461,7 +464,7 @@ impl AlphaUde {
             a_c[i] = u[i] - d_hat[i];
             zdot[i] = u[i];
         }
-        let r = realize(st, &inp.terms, &a_c).ok_or(ControlError::SingularUncontrolled)?;
+        let r = pfl.realize(&a_c[..nc]);
         let mut out = LawOutput::from_realized(r, u, d_hat);
         out.zdot = zdot;
         Ok(out)

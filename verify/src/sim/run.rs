@@ -28,7 +28,7 @@ use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
 use crate::control::{Controller, LawOutput, MAX_DOF};
 use crate::metrics::{self, EnergySource, Metrics};
 use crate::model::VehicleModel;
-use crate::scalar::solve_in_place;
+use crate::scalar::{solve_in_place, Lu};
 use crate::scenario::{Allocation as ScenarioAllocation, Evaluation};
 
 /// Preallocated buffers for one run: created once before the first step, so the step loop
@@ -42,6 +42,13 @@ struct Work {
     /// step ask for it at the same times).
     d: Vec<f64>,
     dist_t: Option<f64>,
+    /// The plant's M⁻¹ d(t) at the time `forcing_t` (nd; the RK4 stages at t + dt/2 share it).
+    m_inv_d: Vec<f64>,
+    forcing_t: Option<f64>,
+    /// Does the law read the plant (an accelerometer or a sampled memory: d(t) needed)?
+    reads_plant: bool,
+    /// Has the plant motor-lag speed states ([`super::actuator`])?
+    lag: bool,
     /// Thrust-inversion warm starts (the previous speeds), rev/s.
     warm: Vec<f64>,
     /// What a log row or the energy integral records of the thrusters: shaft speeds
@@ -105,6 +112,10 @@ impl Work {
             zero_tau: vec![0.0; nd],
             d: vec![0.0; nd],
             dist_t: None,
+            m_inv_d: vec![0.0; nd],
+            forcing_t: None,
+            reads_plant: ctrl.needs_accel_map() || ctrl.n_memory() > 0,
+            lag: s.speed_state.iter().any(Option::is_some),
             warm,
             row_n: vec![0.0; nt],
             row_thrust: vec![0.0; nt],
@@ -122,6 +133,23 @@ impl Work {
         if self.dist_t != Some(t) {
             s.disturbance_at(t, &mut self.d);
             self.dist_t = Some(t);
+        }
+    }
+
+    /// The plant's M⁻¹ d(t) into `self.m_inv_d` (`ps`: the plant's set-up; recomputed only
+    /// when `t` differs from the last call's).
+    fn forcing(&mut self, s: &Setup, ps: &Setup, t: f64) {
+        if self.forcing_t != Some(t) {
+            self.disturbance(s, t);
+            let nd = ps.nd;
+            for (i, o) in self.m_inv_d.iter_mut().enumerate() {
+                let mut v = 0.0;
+                for (m, dj) in ps.m_inv[i * nd..(i + 1) * nd].iter().zip(&self.d) {
+                    v += m * dj;
+                }
+                *o = v;
+            }
+            self.forcing_t = Some(t);
         }
     }
 }
@@ -142,7 +170,7 @@ fn command(
     w: &mut Work,
 ) -> Result<LawOutput<f64>, SimError> {
     s.reference_at(t, &mut w.eta_d, &mut w.eta_d_dot, &mut w.eta_d_ddot);
-    if ctrl.needs_accel_map() || ctrl.n_memory() > 0 {
+    if w.reads_plant {
         w.disturbance(s, t);
     }
     let models = Models {
@@ -193,23 +221,12 @@ pub struct Plant<'a> {
     pub setup: &'a Setup,
 }
 
-/// ẋ = f(x, n) + [0; M⁻¹ d(t)] of the plant (`d`: d(t), nd).
-fn plant_xdot(
-    model: &dyn VehicleModel,
-    s: &Setup,
-    x: &[f64],
-    n: &[f64],
-    d: &[f64],
-    out: &mut [f64],
-) {
-    let nd = s.nd;
+/// ẋ = f(x, n) + [0; M⁻¹ d(t)] of the plant (`m_inv_d`: M⁻¹ d(t), nd, [`Work::forcing`]).
+fn plant_xdot(model: &dyn VehicleModel, x: &[f64], n: &[f64], m_inv_d: &[f64], out: &mut [f64]) {
     model.xdot(x, n, out);
-    for i in 0..nd {
-        let mut v = 0.0;
-        for j in 0..nd {
-            v += s.m_inv[i * nd + j] * d[j];
-        }
-        out[nd + i] += v;
+    let nd = m_inv_d.len();
+    for (o, v) in out[nd..2 * nd].iter_mut().zip(m_inv_d) {
+        *o += v;
     }
 }
 
@@ -231,20 +248,20 @@ fn d_hat_force(
     if d_hat[..nc].iter().all(|v| *v == 0.0) {
         return;
     }
-    // Columns of M_θ⁻¹ for the controlled DOFs.
+    // Columns of M_θ⁻¹ for the controlled DOFs (M_θ factored once).
+    let mut lu = Lu::<f64, MAX_DOF>::new();
+    let a = lu.matrix_mut();
+    for r in 0..nd {
+        a[r][..nd].copy_from_slice(&m_theta[r * nd..(r + 1) * nd]);
+    }
+    if !lu.factor(nd) {
+        return;
+    }
     let mut inv_cc = [[0.0; MAX_DOF]; MAX_DOF];
     for (j, &cj) in st.controlled.iter().enumerate() {
-        let mut a = [[0.0; MAX_DOF]; MAX_DOF];
-        for r in 0..nd {
-            for c in 0..nd {
-                a[r][c] = m_theta[r * nd + c];
-            }
-        }
         let mut e = [0.0; MAX_DOF];
         e[cj] = 1.0;
-        if !solve_in_place(nd, &mut a, &mut e) {
-            return;
-        }
+        lu.solve(&mut e);
         for (i, &ci) in st.controlled.iter().enumerate() {
             inv_cc[i][j] = e[ci];
         }
@@ -280,8 +297,7 @@ fn record_saturation(log: &mut SimLog, w: &StepWork<f64>, t: f64, dt: f64) {
 /// Q_k(n_k, V_a,k) at the inflow of the control step. Called once per step that is logged or
 /// integrated (the torque is needed nowhere else).
 fn thruster_row(plant: &dyn VehicleModel, s: &Setup, x: &[f64], w: &mut Work) {
-    let lag = s.speed_state.iter().any(Option::is_some);
-    if lag {
+    if w.lag {
         super::actuator::shaft_speeds(&s.speed_state, x, &w.step.n, &mut w.row_n);
         for k in 0..s.nt {
             w.row_thrust[k] = plant.thrust(k, w.row_n[k], w.step.va[k]);
@@ -311,11 +327,7 @@ fn push_sample(
     log.x.push(x);
     log.reference.push(&w.eta_d);
     // τ = B T of the thrust the row records (with a motor lag: at the shaft speeds).
-    let thrust: &[f64] = if s.speed_state.iter().any(Option::is_some) {
-        &w.row_thrust
-    } else {
-        &w.step.thrust
-    };
+    let thrust: &[f64] = if w.lag { &w.row_thrust } else { &w.step.thrust };
     for i in 0..nd {
         w.row_tau[i] = (0..nt).map(|k| s.b[i * nt + k] * thrust[k]).sum();
     }
@@ -553,8 +565,8 @@ fn run_loop(
             Evaluation::Zoh => {
                 n_held.copy_from_slice(&w.step.n);
                 rk4.step(t, dt, &mut y[..ns], |_, ts, xs, k| {
-                    w.disturbance(s, ts);
-                    plant_xdot(plant.model, ps, xs, &n_held, &w.d, k);
+                    w.forcing(s, ps, ts);
+                    plant_xdot(plant.model, xs, &n_held, &w.m_inv_d, k);
                     Ok::<(), SimError>(())
                 })?;
                 for j in 0..nz {
@@ -580,8 +592,8 @@ fn run_loop(
                         )?
                     };
                     n_held.copy_from_slice(&w.step.n);
-                    w.disturbance(s, ts);
-                    plant_xdot(plant.model, ps, &ys[..ns], &n_held, &w.d, &mut k[..ns]);
+                    w.forcing(s, ps, ts);
+                    plant_xdot(plant.model, &ys[..ns], &n_held, &w.m_inv_d, &mut k[..ns]);
                     k[ns..].copy_from_slice(&o.zdot[..nz]);
                     Ok::<(), SimError>(())
                 })?;
