@@ -55,20 +55,24 @@ impl<S: Scalar> Rk4<S> {
         let n = self.stage.len();
         debug_assert_eq!(y.len(), n);
         let h = 0.5 * dt;
+        // Every buffer resliced to n entries: the loops below index without checks.
+        let y = &mut y[..n];
+        let stage = &mut self.stage[..n];
         let [k1, k2, k3, k4] = &mut self.k;
+        let (k1, k2, k3, k4) = (&mut k1[..n], &mut k2[..n], &mut k3[..n], &mut k4[..n]);
         f(0, t, y, k1)?;
         for i in 0..n {
-            self.stage[i] = y[i] + k1[i] * h;
+            stage[i] = y[i] + k1[i] * h;
         }
-        f(1, t + h, &self.stage, k2)?;
+        f(1, t + h, stage, k2)?;
         for i in 0..n {
-            self.stage[i] = y[i] + k2[i] * h;
+            stage[i] = y[i] + k2[i] * h;
         }
-        f(2, t + h, &self.stage, k3)?;
+        f(2, t + h, stage, k3)?;
         for i in 0..n {
-            self.stage[i] = y[i] + k3[i] * dt;
+            stage[i] = y[i] + k3[i] * dt;
         }
-        f(3, t + dt, &self.stage, k4)?;
+        f(3, t + dt, stage, k4)?;
         let w = dt / 6.0;
         for i in 0..n {
             y[i] = y[i] + (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * w;
