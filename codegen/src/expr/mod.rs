@@ -32,13 +32,15 @@
 //!   `sign(sign x) = sign x`, `sin(−x) = −sin x`, `cos(−x) = cos x`, `min(x, x) = x`,
 //!   `select(c, a, a) = a`, `select(const, a, b)` picks a branch.
 //! * Trigonometry of an angle given as `atan2(y, x)` is algebra (no transcendental call):
-//!   `cos(atan2(y, x)) = select(r², x/√r², 1)` and `sin(atan2(y, x)) = select(r², y/√r², 0)`
-//!   with `r² = x² + y²`. At the origin the select gives the values of `cos(atan2(0, 0)) =
-//!   cos 0 = 1` and `sin(atan2(0, 0)) = sin 0 = 0` (the select is left out when `x` or `y` is a
-//!   nonzero constant). Exact for finite `r²` (overflow beyond |x|, |y| ≈ 1.3e154 is not
-//!   guarded); it differs from the libm composition by rounding only (a few ulps). Multiples
-//!   `cos kβ`, `sin kβ` need no rule of their own: the four-quadrant propeller builds them by
-//!   the angle-addition recurrence from `cos β`, `sin β`. The derivative of the new form
+//!   `cos(atan2(y, x)) = select(r², x·(1/√r²), 1)` and `sin(atan2(y, x)) = select(r², y·(1/√r²),
+//!   0)` with `r² = x² + y²`: one reciprocal shared by the pair. At the origin the select gives
+//!   the values of `cos(atan2(0, 0)) = cos 0 = 1` and `sin(atan2(0, 0)) = sin 0 = 0` (the select
+//!   is left out when `x` or `y` is a nonzero constant). Exact for finite `r²` (overflow beyond
+//!   |x|, |y| ≈ 1.3e154 is not guarded); it differs from the libm composition by rounding only
+//!   (a few ulps). [`Graph::scaled_cos_of_atan2`] builds `k·cos(atan2(y, x))` in the same form
+//!   (one node, so products with it stay one multiplication). Multiples `cos kβ`, `sin kβ` need
+//!   no rule of their own: the four-quadrant propeller sums its Fourier series by Clenshaw's
+//!   recurrence in `cos β` (`sin kβ = sin β · U_{k−1}(cos β)`). The derivative of the new form
 //!   follows from the rules below: at the origin `d select = select(r², ·, 0) = 0`, the same
 //!   convention as `d atan2` there.
 //! * **Assumes finite operands:** `x·0 = 0`, `0/x = 0`, `x − x = 0`, `c₁x + c₂x = (c₁+c₂)x`

@@ -307,23 +307,40 @@ impl Graph {
         self.intern(Node::Cos(a))
     }
 
-    /// `leg / √(x² + y²)` for `cos(atan2(y, x))` (`leg = x`, `at_origin = 1`) or
+    /// `leg · (1/√(x² + y²))` for `cos(atan2(y, x))` (`leg = x`, `at_origin = 1`) or
     /// `sin(atan2(y, x))` (`leg = y`, `at_origin = 0`), as
-    /// `select(x² + y², leg / √(x² + y²), at_origin)`: the value of cos(atan2(0, 0)) =
-    /// cos 0 = 1 and sin(atan2(0, 0)) = sin 0 = 0 at the origin. The select is omitted when
-    /// `x` or `y` is a nonzero constant (then `x² + y² > 0`). Assumes `x² + y²` finite.
+    /// `select(x² + y², leg · (1/√(x² + y²)), at_origin)`: the value of cos(atan2(0, 0)) =
+    /// cos 0 = 1 and sin(atan2(0, 0)) = sin 0 = 0 at the origin. One reciprocal `1/r` is
+    /// shared by both legs (hash-consing), so a (cos, sin) pair costs one division, not two.
+    /// At the origin `1/r = ∞` and `leg · ∞` is NaN, but the select never returns it. The
+    /// select is omitted when `x` or `y` is a nonzero constant (then `x² + y² > 0`). Assumes
+    /// `x² + y²` finite.
     fn atan2_leg(&mut self, y: Id, x: Id, leg: Id, at_origin: f64) -> Id {
         let x2 = self.powi(x, 2);
         let y2 = self.powi(y, 2);
         let r2 = self.add(x2, y2);
         let r = self.sqrt(r2);
-        let q = self.div(leg, r);
+        let one = self.constant(1.0);
+        let inv_r = self.div(one, r);
+        let q = self.mul(leg, inv_r);
         let nonzero_const = |g: &Graph, v: Id| g.as_const(v).is_some_and(|c| c != 0.0);
         if nonzero_const(self, x) || nonzero_const(self, y) {
             return q;
         }
         let k = self.constant(at_origin);
         self.select(r2, q, k)
+    }
+
+    /// `scale · cos(atan2(y, x))` built as `select(x² + y², (scale·x) · (1/√(x² + y²)),
+    /// scale)` (the form of [`Graph::cos`] of an atan2 with the leg scaled), so that it is one
+    /// node, not `scale · cos(…)`: the product of `scale · cos` with another node is then one
+    /// multiplication (the `(c·x)·y → c·(x·y)` rule would otherwise pull `scale` out of
+    /// every product). The Clenshaw recurrence of the four-quadrant propeller multiplies by
+    /// `2 cos β` at every degree. `scale = 1` is [`Graph::cos`] of `atan2(y, x)`.
+    pub fn scaled_cos_of_atan2(&mut self, y: Id, x: Id, scale: f64) -> Id {
+        let k = self.constant(scale);
+        let leg = self.mul(k, x);
+        self.atan2_leg(y, x, leg, scale)
     }
 
     /// `atan2(y, x)`.

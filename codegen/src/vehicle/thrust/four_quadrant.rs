@@ -1,13 +1,18 @@
 //! The four-quadrant propeller (Eqs. 9–12).
 //!
-//! - Advance angle (Eq. 9): β = atan2(V_a, 0.7 π n D), n in rev/s, four quadrants.
-//! - Coefficients (Eq. 12): C*(β) = Σ_k A_k cos kβ + B_k sin kβ, with cos kβ and sin kβ by
-//!   angle addition from cos β, sin β (no further sin or cos), in a short dependency chain:
-//!   kβ = aβ + bβ with a = ⌈k/2⌉, b = ⌊k/2⌋ ([`harmonics`]), so cos 20β is 5 rotations deep
-//!   instead of 19; the series is summed as a balanced tree ([`Graph::sum`]).
-//! - Derivative: dC*/dβ = Σ_k k (B_k cos kβ − A_k sin kβ), built once from the same
-//!   harmonics and declared as C*'s chain rule ([`Graph::set_chain_rule`]), so every
-//!   derivative of T and Q (∂/∂n, ∂/∂V_a, and through V_a every state) is dC*/dβ · ∂β/∂x.
+//! - Advance angle (Eq. 9): β = atan2(V_a, 0.7 π n D), n in rev/s, four quadrants; never
+//!   evaluated as an angle: c = cos β = x/r, s = sin β = V_a/r with x = 0.7 π n D,
+//!   r = √(x² + V_a²), one reciprocal 1/r for both (the graph's rule for the trigonometry of
+//!   an atan2, [`Graph::cos`]). At n = V_a = 0: (c, s) = (1, 0), i.e. β = atan2(0, 0) = 0.
+//! - Coefficients (Eq. 12): C*(β) = Σ_{k=0}^{N} A_k cos kβ + B_k sin kβ, written in
+//!   Chebyshev form cos kβ = T_k(c), sin kβ = s U_{k−1}(c), so
+//!   C*(β) = Σ A_k T_k(c) + s Σ_{k≥1} B_k U_{k−1}(c), each sum by Clenshaw's recurrence
+//!   ([`chebyshev_t`], [`chebyshev_u`]): one multiplication by 2c and two additions per
+//!   degree, 2c shared by both ([`Graph::scaled_cos_of_atan2`]). No cos kβ is formed.
+//! - Derivative: dC*/dβ = Σ_k k (B_k cos kβ − A_k sin kβ) = Σ k B_k T_k(c) − s Σ k A_k
+//!   U_{k−1}(c), two more Clenshaw sums, declared as C*'s chain rule
+//!   ([`Graph::set_chain_rule`]), so every derivative of T and Q (∂/∂n, ∂/∂V_a, and through
+//!   V_a every state) is dC*/dβ · ∂β/∂x; the recurrences are never differentiated.
 //! - Thrust and torque (Eqs. 10–11): T = C_T*(β) π/8 ρ (V_a² + (0.7 π n D)²) D², N;
 //!   Q = C_Q*(β) π/8 ρ (V_a² + (0.7 π n D)²) D³, N·m.
 
@@ -22,12 +27,10 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, t: &FourQuadrant, n: Id, va: Id) -
     let k = g.constant(0.7 * PI * d);
     let vr = g.mul(k, n); // 0.7 π n D
     let beta = g.atan2(va, vr);
-    let c1 = g.cos(beta);
-    let s1 = g.sin(beta);
     let p = &t.propeller;
-    let h = harmonics(g, c1, s1, p.at.len());
-    let ct = fourier_series(g, &h, &p.at, &p.bt, beta);
-    let cq = fourier_series(g, &h, &p.aq, &p.bq, beta);
+    let trig = AdvanceAngle::new(g, va, vr);
+    let ct = fourier_series(g, &trig, &p.at, &p.bt, beta);
+    let cq = fourier_series(g, &trig, &p.aq, &p.bq, beta);
     let va2 = g.powi(va, 2);
     let vr2 = g.powi(vr, 2);
     let v2 = g.add(va2, vr2);
@@ -38,54 +41,85 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, t: &FourQuadrant, n: Id, va: Id) -
     (g.mul(kt, ct_v2), g.mul(kq, cq_v2))
 }
 
-/// `[(cos kβ, sin kβ)]` for k = 0 … len − 1 from `c1` = cos β, `s1` = sin β, by angle
-/// addition with a = ⌈k/2⌉, b = ⌊k/2⌋:
-///
-/// cos kβ = cos aβ cos bβ − sin aβ sin bβ,  sin kβ = sin aβ cos bβ + cos aβ sin bβ
-///
-/// (a = b is the doubling cos 2aβ = cos² aβ − sin² aβ, sin 2aβ = 2 sin aβ cos aβ). Each
-/// harmonic costs what a step of the serial recurrence c_{k+1} = c_k c₁ − s_k s₁ costs (4
-/// multiplications, 2 additions), but harmonic k depends on ⌈log₂ k⌉ rotations instead of
-/// k − 1. The rounding error of cos kβ grows like k ε in both (each rotation adds the errors
-/// of its two factors); `harmonics_match_libm` checks it against `f64::cos(k β)`.
-pub fn harmonics(g: &mut Graph, c1: Id, s1: Id, len: usize) -> Vec<(Id, Id)> {
-    let mut h: Vec<(Id, Id)> = Vec::with_capacity(len);
-    for k in 0..len {
-        let cs = match k {
-            0 => (g.constant(1.0), g.constant(0.0)),
-            1 => (c1, s1),
-            _ => {
-                let (ca, sa) = h[k.div_ceil(2)];
-                let (cb, sb) = h[k / 2];
-                let cc = g.mul(ca, cb);
-                let ss = g.mul(sa, sb);
-                let sc = g.mul(sa, cb);
-                let cs = g.mul(ca, sb);
-                (g.sub(cc, ss), g.add(sc, cs))
-            }
-        };
-        h.push(cs);
-    }
-    h
+/// cos β, 2 cos β and sin β of β = atan2(y, x), as graph nodes (see [`Graph::cos`]).
+#[derive(Clone, Copy, Debug)]
+pub struct AdvanceAngle {
+    /// c = cos β.
+    pub cos: Id,
+    /// 2c, one node (not 2·c), so that 2c·b is one multiplication.
+    pub two_cos: Id,
+    /// s = sin β.
+    pub sin: Id,
 }
 
-/// C(β) = Σ_k a_k cos kβ + b_k sin kβ over the harmonics `h` ([`harmonics`] of `beta`),
-/// summed as a balanced tree, with its chain rule dC = C'(β) dβ declared, C'(β) = Σ_k k (b_k
-/// cos kβ − a_k sin kβ).
-fn fourier_series(g: &mut Graph, h: &[(Id, Id)], a: &[f64], b: &[f64], beta: Id) -> Id {
-    let mut terms = Vec::with_capacity(2 * h.len());
-    let mut dterms = Vec::with_capacity(2 * h.len());
-    for (kk, &(c, s)) in h.iter().enumerate() {
-        let (ak, bk) = (g.constant(a[kk]), g.constant(b[kk]));
-        terms.push(g.mul(ak, c));
-        terms.push(g.mul(bk, s));
-        let kf = kk as f64;
-        let (dak, dbk) = (g.constant(-kf * a[kk]), g.constant(kf * b[kk]));
-        dterms.push(g.mul(dak, s));
-        dterms.push(g.mul(dbk, c));
+impl AdvanceAngle {
+    /// The trigonometry of β = atan2(`y`, `x`): c = x/r, 2c, s = y/r with one 1/r.
+    pub fn new(g: &mut Graph, y: Id, x: Id) -> Self {
+        let beta = g.atan2(y, x);
+        AdvanceAngle {
+            cos: g.cos(beta),
+            two_cos: g.scaled_cos_of_atan2(y, x, 2.0),
+            sin: g.sin(beta),
+        }
     }
-    let series = g.sum(&terms);
-    let derivative = g.sum(&dterms);
+}
+
+/// Σ_{k=0}^{N} a_k T_k(c) = Σ a_k cos kβ (c = cos β) by Clenshaw's recurrence:
+/// b_{N+1} = b_{N+2} = 0, b_k = a_k + 2c b_{k+1} − b_{k+2} for k = N … 1, and the sum is
+/// a_0 + c b_1 − b_2. Each degree is one multiplication and two additions; the dependency
+/// chain is one multiply-add per degree (a_k − b_{k+2} is ready a step early). Stable for
+/// |c| ≤ 1 (the b_k stay below Σ (j − k + 1)|a_j|); `clenshaw_matches_double_double` checks
+/// the rounding against a double-double evaluation.
+pub fn chebyshev_t(g: &mut Graph, trig: &AdvanceAngle, a: &[f64]) -> Id {
+    let zero = g.constant(0.0);
+    let Some((&a0, rest)) = a.split_first() else {
+        return zero;
+    };
+    let (b1, b2) = clenshaw(g, trig.two_cos, rest);
+    let k0 = g.constant(a0);
+    let cb1 = g.mul(trig.cos, b1);
+    let head = g.sub(k0, b2);
+    g.add(head, cb1)
+}
+
+/// Σ_{k=1}^{N} a_k U_{k−1}(c) (`a[0]` is not used), so that s · this = Σ a_k sin kβ:
+/// d_k = a_k + 2c d_{k+1} − d_{k+2} for k = N … 1, the sum is d_1 (U_0 = 1, U_1 = 2c).
+pub fn chebyshev_u(g: &mut Graph, trig: &AdvanceAngle, a: &[f64]) -> Id {
+    match a.split_first() {
+        Some((_, rest)) => clenshaw(g, trig.two_cos, rest).0,
+        None => g.constant(0.0),
+    }
+}
+
+/// The Clenshaw recurrence b_k = a_k + 2c b_{k+1} − b_{k+2} over `a` = [a_1, …, a_N]
+/// (b_{N+1} = b_{N+2} = 0): returns (b_1, b_2).
+fn clenshaw(g: &mut Graph, two_c: Id, a: &[f64]) -> (Id, Id) {
+    let zero = g.constant(0.0);
+    let (mut b1, mut b2) = (zero, zero); // b_{k+1}, b_{k+2}
+    for &ak in a.iter().rev() {
+        let k = g.constant(ak);
+        let head = g.sub(k, b2); // a_k − b_{k+2}
+        let prod = g.mul(two_c, b1); // 2c b_{k+1}
+        let bk = g.add(head, prod);
+        (b1, b2) = (bk, b1);
+    }
+    (b1, b2)
+}
+
+/// C(β) = Σ_k a_k cos kβ + b_k sin kβ = Σ a_k T_k(c) + s Σ b_k U_{k−1}(c) ([`chebyshev_t`],
+/// [`chebyshev_u`]), with its chain rule dC = C'(β) dβ declared, C'(β) = Σ_k k (b_k cos kβ −
+/// a_k sin kβ) = Σ k b_k T_k(c) − s Σ k a_k U_{k−1}(c).
+pub fn fourier_series(g: &mut Graph, trig: &AdvanceAngle, a: &[f64], b: &[f64], beta: Id) -> Id {
+    let cosines = chebyshev_t(g, trig, a);
+    let sines = chebyshev_u(g, trig, b);
+    let s_sines = g.mul(trig.sin, sines);
+    let series = g.add(cosines, s_sines);
+    let ka: Vec<f64> = a.iter().enumerate().map(|(k, &v)| k as f64 * v).collect();
+    let kb: Vec<f64> = b.iter().enumerate().map(|(k, &v)| k as f64 * v).collect();
+    let d_cosines = chebyshev_t(g, trig, &kb);
+    let d_sines = chebyshev_u(g, trig, &ka);
+    let s_d_sines = g.mul(trig.sin, d_sines);
+    let derivative = g.sub(d_cosines, s_d_sines);
     g.set_chain_rule(series, &[(beta, derivative)]);
     series
 }
@@ -93,73 +127,263 @@ fn fourier_series(g: &mut Graph, h: &[(Id, Id)], a: &[f64], b: &[f64], beta: Id)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::expr::Node;
     use std::collections::HashMap;
 
-    /// The harmonics evaluated in f64 (through the graph's evaluator) agree with
-    /// `f64::cos(k β)`, `f64::sin(k β)` to a few k ε at every angle, no worse than the serial
-    /// recurrence they replace.
-    #[test]
-    fn harmonics_match_libm() {
-        let mut g = Graph::new();
-        let (c1, s1) = (g.symbol("c"), g.symbol("s"));
-        let h = harmonics(&mut g, c1, s1, 21);
-        let outputs: Vec<Id> = h.iter().flat_map(|&(c, s)| [c, s]).collect();
-        let mut worst = 0.0f64;
-        let mut worst_serial = 0.0f64;
-        for i in 0..2000 {
-            let beta = -PI + 2.0 * PI * (i as f64 + 0.37) / 2000.0;
-            let (cb, sb) = (beta.cos(), beta.sin());
-            let vals = g.eval(&outputs, &|id| if id == c1 { cb } else { sb });
-            let (mut c, mut s) = (1.0f64, 0.0f64);
-            for k in 0..h.len() {
-                if k > 0 {
-                    (c, s) = (c * cb - s * sb, s * cb + c * sb);
-                }
-                let kb = k as f64 * beta;
-                let ek = (vals[2 * k] - kb.cos())
-                    .abs()
-                    .max((vals[2 * k + 1] - kb.sin()).abs());
-                let ek_serial = (c - kb.cos()).abs().max((s - kb.sin()).abs());
-                worst = worst.max(ek);
-                worst_serial = worst_serial.max(ek_serial);
-            }
+    /// Double-double arithmetic (hi + lo, ≈ 106 bits) for an independent reference: the
+    /// harmonics by angle addition and the sums at ≈ 1e-30, far below f64 rounding.
+    #[derive(Clone, Copy, Debug)]
+    struct Dd(f64, f64);
+
+    impl Dd {
+        fn from(x: f64) -> Dd {
+            Dd(x, 0.0)
         }
-        assert!(worst < 1e-14, "balanced harmonics: {worst:e}");
-        assert!(
-            worst <= 1.5 * worst_serial,
-            "balanced {worst:e} vs serial {worst_serial:e}"
-        );
+        fn two_sum(a: f64, b: f64) -> Dd {
+            let s = a + b;
+            let bb = s - a;
+            Dd(s, (a - (s - bb)) + (b - bb))
+        }
+        fn add(self, o: Dd) -> Dd {
+            let s = Dd::two_sum(self.0, o.0);
+            let t = Dd::two_sum(self.1, o.1);
+            let u = Dd::two_sum(s.0, s.1 + t.0);
+            Dd::two_sum(u.0, u.1 + t.1)
+        }
+        fn neg(self) -> Dd {
+            Dd(-self.0, -self.1)
+        }
+        fn mul(self, o: Dd) -> Dd {
+            let p = self.0 * o.0;
+            let e = self.0.mul_add(o.0, -p);
+            Dd::two_sum(p, e + (self.0 * o.1 + self.1 * o.0))
+        }
+        fn div(self, o: Dd) -> Dd {
+            let q1 = self.0 / o.0;
+            let r = self.add(o.mul(Dd::from(q1)).neg());
+            let q2 = r.0 / o.0;
+            let r = r.add(o.mul(Dd::from(q2)).neg());
+            let q3 = r.0 / o.0;
+            Dd::two_sum(q1, q2).add(Dd::from(q3))
+        }
+        fn sqrt(self) -> Dd {
+            let s = self.0.sqrt();
+            let e = self.add(Dd::from(s).mul(Dd::from(s)).neg());
+            Dd::two_sum(s, e.0 / (2.0 * s))
+        }
+        fn f(self) -> f64 {
+            self.0 + self.1
+        }
     }
 
-    /// Harmonic k is at most ⌈log₂ k⌉ rotations deep (the longest dependency chain).
+    /// (C(β), C'(β)) of C = Σ a_k cos kβ + b_k sin kβ at β = atan2(y, x), in double-double,
+    /// with cos kβ, sin kβ by the serial angle addition (no Chebyshev, no Clenshaw).
+    fn reference(a: &[f64], b: &[f64], y: f64, x: f64) -> (f64, f64) {
+        let r2 = Dd::from(x)
+            .mul(Dd::from(x))
+            .add(Dd::from(y).mul(Dd::from(y)));
+        let (c1, s1) = if r2.0 > 0.0 {
+            let r = r2.sqrt();
+            (Dd::from(x).div(r), Dd::from(y).div(r))
+        } else {
+            (Dd::from(1.0), Dd::from(0.0))
+        };
+        let (mut c, mut s) = (Dd::from(1.0), Dd::from(0.0));
+        let (mut f, mut df) = (Dd::from(0.0), Dd::from(0.0));
+        for k in 0..a.len() {
+            if k > 0 {
+                (c, s) = (c.mul(c1).add(s.mul(s1).neg()), s.mul(c1).add(c.mul(s1)));
+            }
+            let kf = Dd::from(k as f64);
+            f = f.add(Dd::from(a[k]).mul(c)).add(Dd::from(b[k]).mul(s));
+            df = df
+                .add(kf.mul(Dd::from(b[k])).mul(c))
+                .add(kf.mul(Dd::from(a[k])).mul(s).neg());
+        }
+        (f.f(), df.f())
+    }
+
+    fn wageningen() -> model_spec::Propeller {
+        let spec =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/testbed_auv.toml");
+        let m = model_spec::load(&spec).expect("testbed spec loads");
+        match &m.thrusters[0].model {
+            model_spec::ThrustModel::FourQuadrant(t) => t.propeller.clone(),
+            other => panic!("testbed thruster is four-quadrant, not {other:?}"),
+        }
+    }
+
+    /// (x, y) = the propeller's (0.7 π n D, V_a) at angles all round the circle (several
+    /// radii), on the axes (β = 0, ±π/2, π and −π by a −0 inflow), just off them, and at the
+    /// origin n = V_a = 0.
+    fn sample_points() -> Vec<(f64, f64)> {
+        let mut pts = vec![
+            (1.0, 0.0),
+            (0.0, 1.0),
+            (0.0, -1.0),
+            (-1.0, 0.0),
+            (-1.0, -0.0),
+            (0.0, 0.0),
+            (2.5, 1e-300),
+            (-2.5, 1e-12),
+            (1e-12, -3.0),
+            (1e-150, 1e-150),
+        ];
+        for i in 0..4000 {
+            let beta = -PI + 2.0 * PI * (i as f64 + 0.37) / 4000.0;
+            let radius = [0.3, 1.0, 7.1, 1e-3][i % 4];
+            pts.push((radius * beta.cos(), radius * beta.sin()));
+        }
+        pts
+    }
+
+    /// C_T*, C_Q* by Clenshaw (through the graph's f64 evaluator, which the tape, the JIT and
+    /// the emitted code reproduce bit for bit) agree with the double-double evaluation of the
+    /// Fourier series to ≤ 1e-14 relative to the largest |C*| (C* itself crosses zero), in
+    /// all four quadrants, on the axes and at the origin; so do their β-derivatives (through
+    /// the declared chain rule: ∂C/∂y = C'(β) x/r², ∂C/∂x = −C'(β) y/r²).
     #[test]
-    fn harmonics_have_a_logarithmic_chain() {
+    fn clenshaw_matches_double_double() {
+        let p = wageningen();
         let mut g = Graph::new();
-        let (c1, s1) = (g.symbol("c"), g.symbol("s"));
-        let h = harmonics(&mut g, c1, s1, 21);
-        // depth in multiplication-then-addition steps of each node
-        let mut depth: HashMap<Id, usize> = HashMap::from([(c1, 0), (s1, 0)]);
+        let (y, x) = (g.symbol("y"), g.symbol("x"));
+        let beta = g.atan2(y, x);
+        let trig = AdvanceAngle::new(&mut g, y, x);
+        for (a, b, name) in [(&p.at, &p.bt, "C_T"), (&p.aq, &p.bq, "C_Q")] {
+            let f = fourier_series(&mut g, &trig, a, b, beta);
+            let (dfy, dfx) = (g.diff(f, y), g.diff(f, x));
+            let pts = sample_points();
+            let refs: Vec<(f64, f64)> = pts
+                .iter()
+                .map(|&(xv, yv)| reference(a, b, yv, xv))
+                .collect();
+            let scale = refs.iter().map(|r| r.0.abs()).fold(0.0, f64::max);
+            let dscale = refs.iter().map(|r| r.1.abs()).fold(0.0, f64::max);
+            let (mut worst, mut dworst) = (0.0f64, 0.0f64);
+            for (&(xv, yv), &(fr, dfr)) in pts.iter().zip(&refs) {
+                let v = g.eval(&[f, dfy, dfx], &|id| if id == x { xv } else { yv });
+                let r2 = xv * xv + yv * yv;
+                let (dy_ref, dx_ref) = if r2 > 0.0 {
+                    (dfr * xv / r2, -dfr * yv / r2)
+                } else {
+                    (0.0, 0.0)
+                };
+                assert!(
+                    v.iter().all(|t| t.is_finite()),
+                    "{name} at ({xv}, {yv}): {v:?}"
+                );
+                let e = (v[0] - fr).abs() / scale;
+                worst = worst.max(e);
+                // the derivative relative to C' at this point times ∂β, at its scale
+                let dnorm = dscale * (xv.abs() + yv.abs()) / r2.max(f64::MIN_POSITIVE);
+                if r2 > 1e-200 {
+                    let de = (v[1] - dy_ref).abs().max((v[2] - dx_ref).abs()) / dnorm;
+                    dworst = dworst.max(de);
+                } else if r2 == 0.0 {
+                    assert_eq!(
+                        (v[1], v[2]),
+                        (0.0, 0.0),
+                        "{name}: d atan2 at the origin is 0"
+                    );
+                }
+            }
+            assert!(
+                worst <= 1e-14,
+                "{name}: worst error {worst:e} of max |C| = {scale}"
+            );
+            assert!(
+                dworst <= 1e-14,
+                "{name}': worst error {dworst:e} of max |C'| = {dscale}"
+            );
+        }
+    }
+
+    /// At n = V_a = 0 the convention β = atan2(0, 0) = 0 gives C*(0) = Σ A_k exactly as
+    /// double-double does (c = 1, s = 0 from the select, not NaN), and at β = π (n < 0,
+    /// V_a = 0) C*(π) = Σ (−1)^k A_k.
+    #[test]
+    fn origin_and_axes_are_the_closed_forms() {
+        let p = wageningen();
+        let mut g = Graph::new();
+        let (y, x) = (g.symbol("y"), g.symbol("x"));
+        let beta = g.atan2(y, x);
+        let trig = AdvanceAngle::new(&mut g, y, x);
+        let f = fourier_series(&mut g, &trig, &p.at, &p.bt, beta);
+        let at0 = g.eval(&[f], &|_| 0.0)[0];
+        let sum_a: f64 =
+            p.at.iter()
+                .map(|&v| Dd::from(v))
+                .fold(Dd::from(0.0), Dd::add)
+                .f();
+        assert!((at0 - sum_a).abs() <= 1e-15, "{at0} vs {sum_a}");
+        let at_pi = g.eval(&[f], &|id| if id == x { -2.0 } else { 0.0 })[0];
+        let alt: f64 =
+            p.at.iter()
+                .enumerate()
+                .map(|(k, &v)| Dd::from(if k % 2 == 0 { v } else { -v }))
+                .fold(Dd::from(0.0), Dd::add)
+                .f();
+        assert!((at_pi - alt).abs() <= 1e-15, "{at_pi} vs {alt}");
+        // β = π/2 (x = 0, y > 0): C = Σ A_k cos kπ/2 + B_k sin kπ/2 = A_0 − A_2 + … + B_1 − B_3 + …
+        let at_half = g.eval(&[f], &|id| if id == x { 0.0 } else { 1.5 })[0];
+        let mut q = Dd::from(0.0);
+        for k in 0..p.at.len() {
+            let (ck, sk) = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)][k % 4];
+            q = q.add(Dd::from(p.at[k] * ck)).add(Dd::from(p.bt[k] * sk));
+        }
+        assert!((at_half - q.f()).abs() <= 1e-15, "{at_half} vs {}", q.f());
+    }
+
+    /// The value of one series is ≤ 3 arithmetic operations per degree (one multiplication by 2c and
+    /// two additions) and its dependency chain one multiply-add per degree; the derivative
+    /// of T(n, V_a) with respect to n and V_a adds the two derivative sums once (shared), not
+    /// a differentiated recurrence per variable.
+    #[test]
+    fn the_series_is_small_and_so_is_its_derivative() {
+        let p = wageningen();
+        let mut g = Graph::new();
+        let (y, x) = (g.symbol("y"), g.symbol("x"));
+        let beta = g.atan2(y, x);
+        let trig = AdvanceAngle::new(&mut g, y, x);
+        let f = fourier_series(&mut g, &trig, &p.at, &p.bt, beta);
+        let n = p.at.len() - 1; // degree
+                                // arithmetic (add mul div; a negation is absorbed into a subtraction when emitted)
+        let ops = |g: &Graph, outs: &[Id]| {
+            let c = crate::expr::dag_counts(g, outs);
+            c.add + c.mul + c.div
+        };
+        let value_ops = ops(&g, &[f]) - ops(&g, &[trig.cos, trig.two_cos, trig.sin]);
+        assert!(
+            value_ops <= 6 * n + 4,
+            "{value_ops} operations for degree {n}"
+        );
+        let (dy, dx) = (g.diff(f, y), g.diff(f, x));
+        let all = ops(&g, &[f, dy, dx]);
+        assert!(
+            all <= 2 * value_ops + 40,
+            "{all} operations with both derivatives"
+        );
+        // dependency chain of the value: about 2 (multiply, add) per degree
+        let mut memo: HashMap<Id, usize> = HashMap::new();
         fn depth_of(g: &Graph, id: Id, memo: &mut HashMap<Id, usize>) -> usize {
             if let Some(&d) = memo.get(&id) {
                 return d;
             }
-            let d = g
-                .node(id)
-                .operands()
-                .into_iter()
-                .map(|a| depth_of(g, a, memo) + 1)
-                .max()
-                .unwrap_or(0);
+            let d = match g.node(id) {
+                Node::Neg(a) => depth_of(g, *a, memo), // absorbed into a subtraction
+                node => node
+                    .operands()
+                    .into_iter()
+                    .map(|a| depth_of(g, a, memo) + 1)
+                    .max()
+                    .unwrap_or(0),
+            };
             memo.insert(id, d);
             d
         }
-        for (k, &(c, s)) in h.iter().enumerate().skip(2) {
-            let levels = (k as f64).log2().ceil() as usize;
-            // one rotation is a product then a sum (a negation may sit between)
-            let bound = 3 * levels;
-            assert!(depth_of(&g, c, &mut depth) <= bound, "cos {k}β");
-            assert!(depth_of(&g, s, &mut depth) <= bound, "sin {k}β");
-        }
-        assert!(depth_of(&g, h[20].0, &mut depth) <= 15);
+        let base = depth_of(&g, trig.two_cos, &mut memo);
+        let chain = depth_of(&g, f, &mut memo) - base;
+        eprintln!("{value_ops} operations (value), {all} with ∂/∂y, ∂/∂x; chain {chain}");
+        assert!(chain <= 2 * n + 4, "chain {chain} for degree {n}");
     }
 }
