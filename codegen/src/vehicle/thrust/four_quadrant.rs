@@ -287,6 +287,7 @@ mod tests {
                     );
                 }
             }
+            eprintln!("{name}: worst {worst:e} of max |C| = {scale}, derivative {dworst:e}");
             assert!(
                 worst <= 1e-14,
                 "{name}: worst error {worst:e} of max |C| = {scale}"
