@@ -4,15 +4,16 @@
 //!   evaluated as an angle: c = cos β = x/r, s = sin β = V_a/r with x = 0.7 π n D,
 //!   r = √(x² + V_a²), one reciprocal 1/r for both (the graph's rule for the trigonometry of
 //!   an atan2, [`Graph::cos`]). At n = V_a = 0: (c, s) = (1, 0), i.e. β = atan2(0, 0) = 0.
-//! - Coefficients (Eq. 12): C*(β) = Σ_{k=0}^{N} A_k cos kβ + B_k sin kβ, written in
-//!   Chebyshev form cos kβ = T_k(c), sin kβ = s U_{k−1}(c), so
-//!   C*(β) = Σ A_k T_k(c) + s Σ_{k≥1} B_k U_{k−1}(c), each sum by Clenshaw's recurrence
-//!   ([`chebyshev_t`], [`chebyshev_u`]): one multiplication by 2c and two additions per
-//!   degree, 2c shared by both ([`Graph::scaled_cos_of_atan2`]). No cos kβ is formed.
-//! - Derivative: dC*/dβ = Σ_k k (B_k cos kβ − A_k sin kβ) = Σ k B_k T_k(c) − s Σ k A_k
-//!   U_{k−1}(c), two more Clenshaw sums, declared as C*'s chain rule
-//!   ([`Graph::set_chain_rule`]), so every derivative of T and Q (∂/∂n, ∂/∂V_a, and through
-//!   V_a every state) is dC*/dβ · ∂β/∂x; the recurrences are never differentiated.
+//! - Coefficients (Eq. 12): C*(β) = Σ_{k=0}^{N} A_k cos kβ + B_k sin kβ by Clenshaw's
+//!   recurrence ([`fourier_sum`]): the degrees k ≡ r (mod m), m = [`STRIDE`], are one
+//!   chain b_j = a_j + 2 cos mβ · b_{j+1} − b_{j+2} each (cos((j+1)m + r)β and
+//!   sin((j+1)m + r)β satisfy φ_{j+1} = 2 cos mβ φ_j − φ_{j−1}), one multiplication and two
+//!   additions per degree, 2m chains of N/m steps side by side. Only cos rβ, sin rβ for
+//!   r < 2m are formed ([`AdvanceAngle`]).
+//! - Derivative: dC*/dβ = Σ_k k B_k cos kβ − k A_k sin kβ, the same sum with coefficients
+//!   (k B_k, −k A_k), declared as C*'s chain rule ([`Graph::set_chain_rule`]), so every
+//!   derivative of T and Q (∂/∂n, ∂/∂V_a, and through V_a every state) is dC*/dβ · ∂β/∂x;
+//!   the recurrences are never differentiated.
 //! - Thrust and torque (Eqs. 10–11): T = C_T*(β) π/8 ρ (V_a² + (0.7 π n D)²) D², N;
 //!   Q = C_Q*(β) π/8 ρ (V_a² + (0.7 π n D)²) D³, N·m.
 
@@ -41,85 +42,142 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, t: &FourQuadrant, n: Id, va: Id) -
     (g.mul(kt, ct_v2), g.mul(kq, cq_v2))
 }
 
-/// cos β, 2 cos β and sin β of β = atan2(y, x), as graph nodes (see [`Graph::cos`]).
-#[derive(Clone, Copy, Debug)]
+/// How many interleaved Clenshaw chains each of the cosine and sine sums is split into: the
+/// coefficients of degree k ≡ r (mod m) form chain r, a recurrence in 2 cos mβ of about N/m
+/// steps ([`fourier_sum`]). For the 21-term testbed series (C_T alone, with c, s and the
+/// cos rβ, sin rβ it needs; `the_series_is_small_and_so_is_its_derivative`): m = 1: 122
+/// operations, a chain of 42; m = 2: 125, 25; m = 3: 129, 20; m = 4: 133, 20 (forming
+/// cos 7β then dominates). The series by angle-addition harmonics it replaced: 203, 30.
+pub const STRIDE: usize = 3;
+
+/// The trigonometry of β = atan2(y, x) the series need, as graph nodes: cos rβ and sin rβ
+/// for r = 0 … 2m − 1 and 2 cos mβ, m = [`STRIDE`], all from c = cos β = x/r and s = sin β =
+/// y/r ([`Graph::cos`], [`Graph::sin`]; one 1/r) by the Chebyshev recurrence
+/// cos (r+1)β = 2c cos rβ − cos (r−1)β, sin (r+1)β = 2c sin rβ − sin (r−1)β, where 2c is one
+/// node ([`Graph::scaled_cos_of_atan2`]), so that every product with it is one multiplication.
+#[derive(Clone, Debug)]
 pub struct AdvanceAngle {
-    /// c = cos β.
-    pub cos: Id,
-    /// 2c, one node (not 2·c), so that 2c·b is one multiplication.
-    pub two_cos: Id,
-    /// s = sin β.
-    pub sin: Id,
+    /// cos rβ, r = 0 … 2m − 1.
+    pub cos: Vec<Id>,
+    /// sin rβ, r = 0 … 2m − 1.
+    pub sin: Vec<Id>,
+    /// 2 cos mβ (for m = 2: (2c)² − 2), the multiplier of every Clenshaw step.
+    pub two_cos_m: Id,
 }
 
 impl AdvanceAngle {
-    /// The trigonometry of β = atan2(`y`, `x`): c = x/r, 2c, s = y/r with one 1/r.
+    /// The trigonometry of β = atan2(`y`, `x`) for the stride m = [`STRIDE`].
     pub fn new(g: &mut Graph, y: Id, x: Id) -> Self {
+        Self::with_stride(g, y, x, STRIDE)
+    }
+
+    /// The same for any stride `m` ≥ 1.
+    pub fn with_stride(g: &mut Graph, y: Id, x: Id, m: usize) -> Self {
+        assert!(m >= 1, "stride ≥ 1");
         let beta = g.atan2(y, x);
-        AdvanceAngle {
-            cos: g.cos(beta),
-            two_cos: g.scaled_cos_of_atan2(y, x, 2.0),
-            sin: g.sin(beta),
+        let two_c = g.scaled_cos_of_atan2(y, x, 2.0);
+        let mut cos = vec![g.constant(1.0), g.cos(beta)];
+        let mut sin = vec![g.constant(0.0), g.sin(beta)];
+        // φ_{r+1} = 2c φ_r − φ_{r−1}, for cos rβ, sin rβ and 2 cos rβ (2 cos 0 = 2)
+        let step = |g: &mut Graph, v: &[Id]| {
+            let r = v.len();
+            let p = g.mul(two_c, v[r - 1]);
+            g.sub(p, v[r - 2])
+        };
+        while cos.len() < 2 * m {
+            let c = step(g, &cos);
+            cos.push(c);
+            let sn = step(g, &sin);
+            sin.push(sn);
         }
+        let mut two_cos = vec![g.constant(2.0), two_c];
+        while two_cos.len() <= m {
+            let t = step(g, &two_cos);
+            two_cos.push(t);
+        }
+        let two_cos_m = two_cos[m];
+        AdvanceAngle {
+            cos,
+            sin,
+            two_cos_m,
+        }
+    }
+
+    /// The stride m.
+    pub fn stride(&self) -> usize {
+        self.cos.len() / 2
     }
 }
 
-/// Σ_{k=0}^{N} a_k T_k(c) = Σ a_k cos kβ (c = cos β) by Clenshaw's recurrence:
-/// b_{N+1} = b_{N+2} = 0, b_k = a_k + 2c b_{k+1} − b_{k+2} for k = N … 1, and the sum is
-/// a_0 + c b_1 − b_2. Each degree is one multiplication and two additions; the dependency
-/// chain is one multiply-add per degree (a_k − b_{k+2} is ready a step early). Stable for
-/// |c| ≤ 1 (the b_k stay below Σ (j − k + 1)|a_j|); `clenshaw_matches_double_double` checks
-/// the rounding against a double-double evaluation.
-pub fn chebyshev_t(g: &mut Graph, trig: &AdvanceAngle, a: &[f64]) -> Id {
+/// Σ_j a_j φ_j for a sequence with φ_{j+1} = 2 cos mβ · φ_j − φ_{j−1}, by Clenshaw's
+/// recurrence b_j = a_j + 2 cos mβ · b_{j+1} − b_{j+2} (b_L = b_{L+1} = 0, j = L − 1 … 1),
+/// closed as φ_0 (a_0 − b_2) + φ_1 b_1 (= φ_0 b_0 + (φ_1 − 2 cos mβ φ_0) b_1 with b_0
+/// substituted): for φ_j = cos((jm + r)β) that is cos rβ · (a_0 − b_2) + cos((m + r)β) · b_1,
+/// for φ_j = sin((jm + r)β) the same with sin (both satisfy the recurrence, from
+/// cos(a ± b), sin(a ± b)). One multiplication and two additions per step; the dependency
+/// chain is one multiply-add per step (a_j − b_{j+2} is ready a step early). Stable for
+/// |2 cos mβ| ≤ 2 (the b_j stay below Σ (i − j + 1)|a_i|); `clenshaw_matches_double_double`
+/// checks the rounding against a double-double evaluation.
+fn clenshaw(g: &mut Graph, two_cos_m: Id, a: &[f64], phi0: Id, phi_m: Id) -> Id {
     let zero = g.constant(0.0);
     let Some((&a0, rest)) = a.split_first() else {
         return zero;
     };
-    let (b1, b2) = clenshaw(g, trig.two_cos, rest);
+    let (mut b1, mut b2) = (zero, zero); // b_{j+1}, b_{j+2}
+    for &aj in rest.iter().rev() {
+        let k = g.constant(aj);
+        let head = g.sub(k, b2); // a_j − b_{j+2}
+        let prod = g.mul(two_cos_m, b1); // 2 cos mβ · b_{j+1}
+        let bj = g.add(head, prod);
+        (b1, b2) = (bj, b1);
+    }
     let k0 = g.constant(a0);
-    let cb1 = g.mul(trig.cos, b1);
     let head = g.sub(k0, b2);
-    g.add(head, cb1)
+    let first = g.mul(phi0, head);
+    let second = g.mul(phi_m, b1);
+    g.add(first, second)
 }
 
-/// Σ_{k=1}^{N} a_k U_{k−1}(c) (`a[0]` is not used), so that s · this = Σ a_k sin kβ:
-/// d_k = a_k + 2c d_{k+1} − d_{k+2} for k = N … 1, the sum is d_1 (U_0 = 1, U_1 = 2c).
-pub fn chebyshev_u(g: &mut Graph, trig: &AdvanceAngle, a: &[f64]) -> Id {
-    match a.split_first() {
-        Some((_, rest)) => clenshaw(g, trig.two_cos, rest).0,
-        None => g.constant(0.0),
+/// Σ_{k=0}^{N} a_k cos kβ + b_k sin kβ with the degrees split by residue r = k mod m
+/// (m = the stride of `trig`): Σ_r Σ_j a_{jm+r} cos((jm + r)β) + b_{jm+r} sin((jm + r)β),
+/// each inner sum by [`clenshaw`] in 2 cos mβ (2m chains of about N/m steps, summed as a
+/// balanced tree). No cos kβ beyond k = 2m − 1 is formed.
+pub fn fourier_sum(g: &mut Graph, trig: &AdvanceAngle, a: &[f64], b: &[f64]) -> Id {
+    let m = trig.stride();
+    let mut parts = Vec::with_capacity(2 * m);
+    for r in 0..m {
+        let ar: Vec<f64> = a.iter().skip(r).step_by(m).copied().collect();
+        let br: Vec<f64> = b.iter().skip(r).step_by(m).copied().collect();
+        parts.push(clenshaw(
+            g,
+            trig.two_cos_m,
+            &ar,
+            trig.cos[r],
+            trig.cos[m + r],
+        ));
+        parts.push(clenshaw(
+            g,
+            trig.two_cos_m,
+            &br,
+            trig.sin[r],
+            trig.sin[m + r],
+        ));
     }
+    g.sum(&parts)
 }
 
-/// The Clenshaw recurrence b_k = a_k + 2c b_{k+1} − b_{k+2} over `a` = [a_1, …, a_N]
-/// (b_{N+1} = b_{N+2} = 0): returns (b_1, b_2).
-fn clenshaw(g: &mut Graph, two_c: Id, a: &[f64]) -> (Id, Id) {
-    let zero = g.constant(0.0);
-    let (mut b1, mut b2) = (zero, zero); // b_{k+1}, b_{k+2}
-    for &ak in a.iter().rev() {
-        let k = g.constant(ak);
-        let head = g.sub(k, b2); // a_k − b_{k+2}
-        let prod = g.mul(two_c, b1); // 2c b_{k+1}
-        let bk = g.add(head, prod);
-        (b1, b2) = (bk, b1);
-    }
-    (b1, b2)
-}
-
-/// C(β) = Σ_k a_k cos kβ + b_k sin kβ = Σ a_k T_k(c) + s Σ b_k U_{k−1}(c) ([`chebyshev_t`],
-/// [`chebyshev_u`]), with its chain rule dC = C'(β) dβ declared, C'(β) = Σ_k k (b_k cos kβ −
-/// a_k sin kβ) = Σ k b_k T_k(c) − s Σ k a_k U_{k−1}(c).
+/// C(β) = Σ_k a_k cos kβ + b_k sin kβ ([`fourier_sum`]), with its chain rule dC = C'(β) dβ
+/// declared, C'(β) = Σ_k k b_k cos kβ − k a_k sin kβ (the same sum with coefficients
+/// (k b_k, −k a_k)).
 pub fn fourier_series(g: &mut Graph, trig: &AdvanceAngle, a: &[f64], b: &[f64], beta: Id) -> Id {
-    let cosines = chebyshev_t(g, trig, a);
-    let sines = chebyshev_u(g, trig, b);
-    let s_sines = g.mul(trig.sin, sines);
-    let series = g.add(cosines, s_sines);
-    let ka: Vec<f64> = a.iter().enumerate().map(|(k, &v)| k as f64 * v).collect();
+    let series = fourier_sum(g, trig, a, b);
     let kb: Vec<f64> = b.iter().enumerate().map(|(k, &v)| k as f64 * v).collect();
-    let d_cosines = chebyshev_t(g, trig, &kb);
-    let d_sines = chebyshev_u(g, trig, &ka);
-    let s_d_sines = g.mul(trig.sin, d_sines);
-    let derivative = g.sub(d_cosines, s_d_sines);
+    let ka: Vec<f64> = a
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| -(k as f64) * v)
+        .collect();
+    let derivative = fourier_sum(g, trig, &kb, &ka);
     g.set_chain_rule(series, &[(beta, derivative)]);
     series
 }
@@ -241,14 +299,21 @@ mod tests {
     /// the emitted code reproduce bit for bit) agree with the double-double evaluation of the
     /// Fourier series to ≤ 1e-14 relative to the largest |C*| (C* itself crosses zero), in
     /// all four quadrants, on the axes and at the origin; so do their β-derivatives (through
-    /// the declared chain rule: ∂C/∂y = C'(β) x/r², ∂C/∂x = −C'(β) y/r²).
+    /// the declared chain rule: ∂C/∂y = C'(β) x/r², ∂C/∂x = −C'(β) y/r²). For the stride
+    /// in use and the others (1 … 4).
     #[test]
     fn clenshaw_matches_double_double() {
         let p = wageningen();
+        for stride in 1..=4 {
+            clenshaw_matches_double_double_at(&p, stride);
+        }
+    }
+
+    fn clenshaw_matches_double_double_at(p: &model_spec::Propeller, stride: usize) {
         let mut g = Graph::new();
         let (y, x) = (g.symbol("y"), g.symbol("x"));
         let beta = g.atan2(y, x);
-        let trig = AdvanceAngle::new(&mut g, y, x);
+        let trig = AdvanceAngle::with_stride(&mut g, y, x, stride);
         for (a, b, name) in [(&p.at, &p.bt, "C_T"), (&p.aq, &p.bq, "C_Q")] {
             let f = fourier_series(&mut g, &trig, a, b, beta);
             let (dfy, dfx) = (g.diff(f, y), g.diff(f, x));
@@ -287,7 +352,7 @@ mod tests {
                     );
                 }
             }
-            eprintln!("{name}: worst {worst:e} of max |C| = {scale}, derivative {dworst:e}");
+            eprintln!("stride {stride} {name}: worst {worst:e} of max |C| = {scale}, derivative {dworst:e}");
             assert!(
                 worst <= 1e-14,
                 "{name}: worst error {worst:e} of max |C| = {scale}"
@@ -335,17 +400,24 @@ mod tests {
         assert!((at_half - q.f()).abs() <= 1e-15, "{at_half} vs {}", q.f());
     }
 
-    /// The value of one series is ≤ 3 arithmetic operations per degree (one multiplication by 2c and
-    /// two additions) and its dependency chain one multiply-add per degree; the derivative
+    /// The value of one series is about 3 arithmetic operations per degree (one multiplication
+    /// by 2 cos mβ and two additions, plus the closing of the 2m chains) and its dependency
+    /// chain one multiply-add per m degrees; the derivative
     /// of T(n, V_a) with respect to n and V_a adds the two derivative sums once (shared), not
     /// a differentiated recurrence per variable.
     #[test]
     fn the_series_is_small_and_so_is_its_derivative() {
+        for stride in 1..=4 {
+            series_size_at(stride);
+        }
+    }
+
+    fn series_size_at(stride: usize) {
         let p = wageningen();
         let mut g = Graph::new();
         let (y, x) = (g.symbol("y"), g.symbol("x"));
         let beta = g.atan2(y, x);
-        let trig = AdvanceAngle::new(&mut g, y, x);
+        let trig = AdvanceAngle::with_stride(&mut g, y, x, stride);
         let f = fourier_series(&mut g, &trig, &p.at, &p.bt, beta);
         let n = p.at.len() - 1; // degree
                                 // arithmetic (add mul div; a negation is absorbed into a subtraction when emitted)
@@ -353,9 +425,12 @@ mod tests {
             let c = crate::expr::dag_counts(g, outs);
             c.add + c.mul + c.div
         };
-        let value_ops = ops(&g, &[f]) - ops(&g, &[trig.cos, trig.two_cos, trig.sin]);
+        let mut trig_nodes = trig.cos.clone();
+        trig_nodes.extend(&trig.sin);
+        trig_nodes.push(trig.two_cos_m);
+        let value_ops = ops(&g, &[f]) - ops(&g, &trig_nodes);
         assert!(
-            value_ops <= 6 * n + 4,
+            value_ops <= 6 * n + 10 * stride,
             "{value_ops} operations for degree {n}"
         );
         let (dy, dx) = (g.diff(f, y), g.diff(f, x));
@@ -364,7 +439,7 @@ mod tests {
             all <= 2 * value_ops + 40,
             "{all} operations with both derivatives"
         );
-        // dependency chain of the value: about 2 (multiply, add) per degree
+        // dependency chain of the value: about 2 (multiply, add) per m degrees
         let mut memo: HashMap<Id, usize> = HashMap::new();
         fn depth_of(g: &Graph, id: Id, memo: &mut HashMap<Id, usize>) -> usize {
             if let Some(&d) = memo.get(&id) {
@@ -382,9 +457,17 @@ mod tests {
             memo.insert(id, d);
             d
         }
-        let base = depth_of(&g, trig.two_cos, &mut memo);
+        // from c = cos β (the select of x/r) on: includes forming 2 cos mβ and cos rβ, sin rβ
+        let base = depth_of(&g, trig.cos[1], &mut memo);
         let chain = depth_of(&g, f, &mut memo) - base;
-        eprintln!("{value_ops} operations (value), {all} with ∂/∂y, ∂/∂x; chain {chain}");
-        assert!(chain <= 2 * n + 4, "chain {chain} for degree {n}");
+        eprintln!(
+            "stride {stride}: {value_ops} operations (value; {} with c, s, 2c, cos rβ, sin rβ), {all} with ∂/∂y, ∂/∂x; chain {chain}",
+            ops(&g, &[f])
+        );
+        let m = trig.stride();
+        assert!(
+            chain <= 2 * n.div_ceil(m) + 2 * m + 4,
+            "chain {chain} for degree {n}, stride {m}"
+        );
     }
 }
