@@ -30,16 +30,17 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, t: &FourQuadrant, n: Id, va: Id) -
     let beta = g.atan2(va, vr);
     let p = &t.propeller;
     let trig = AdvanceAngle::new(g, va, vr);
-    let ct = fourier_series(g, &trig, &p.at, &p.bt, beta);
-    let cq = fourier_series(g, &trig, &p.aq, &p.bq, beta);
+    // the constant factors π/8 ρ D² and π/8 ρ D³ are folded into the coefficients, so that
+    // T = (Σ kt A_T,k cos kβ + kt B_T,k sin kβ) · (V_a² + (0.7πnD)²) ends in one multiplication
+    let kt = PI / 8.0 * rho * d * d;
+    let kq = PI / 8.0 * rho * d * d * d;
+    let scaled = |c: &[f64], k: f64| -> Vec<f64> { c.iter().map(|&v| k * v).collect() };
+    let ct = fourier_series(g, &trig, &scaled(&p.at, kt), &scaled(&p.bt, kt), beta);
+    let cq = fourier_series(g, &trig, &scaled(&p.aq, kq), &scaled(&p.bq, kq), beta);
     let va2 = g.powi(va, 2);
     let vr2 = g.powi(vr, 2);
     let v2 = g.add(va2, vr2);
-    let kt = g.constant(PI / 8.0 * rho * d * d);
-    let kq = g.constant(PI / 8.0 * rho * d * d * d);
-    let ct_v2 = g.mul(ct, v2);
-    let cq_v2 = g.mul(cq, v2);
-    (g.mul(kt, ct_v2), g.mul(kq, cq_v2))
+    (g.mul(ct, v2), g.mul(cq, v2))
 }
 
 /// How many interleaved Clenshaw chains each of the cosine and sine sums is split into: the
@@ -48,7 +49,7 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, t: &FourQuadrant, n: Id, va: Id) -
 /// cos rβ, sin rβ it needs; `the_series_is_small_and_so_is_its_derivative`): m = 1: 122
 /// operations, a chain of 42; m = 2: 125, 25; m = 3: 129, 20; m = 4: 133, 20 (forming
 /// cos 7β then dominates). The series by angle-addition harmonics it replaced: 203, 30.
-pub const STRIDE: usize = 3;
+pub const STRIDE: usize = 4;
 
 /// The trigonometry of β = atan2(y, x) the series need, as graph nodes: cos rβ and sin rβ
 /// for r = 0 … 2m − 1 and 2 cos mβ, m = [`STRIDE`], all from c = cos β = x/r and s = sin β =
@@ -72,30 +73,62 @@ impl AdvanceAngle {
     }
 
     /// The same for any stride `m` ≥ 1.
+    ///
+    /// cos rβ and sin rβ for r ≤ m by φ_{r+1} = 2c φ_r − φ_{r−1}; 2 cos mβ for even m without
+    /// the square root: 2 cos 2β = 2(x² − y²)/(x² + y²) (2 at the origin, where β = 0), then
+    /// 2 cos 2(j+1)β = 2 cos 2β · 2 cos 2jβ − 2 cos 2(j−1)β, so the recurrences start before
+    /// √(x² + y²) is ready (cos rβ, sin rβ are only needed to close them); for odd m by the 2c
+    /// recurrence. cos (m+q)β = 2 cos mβ cos qβ − cos (m−q)β and sin (m+q)β = 2 cos mβ sin qβ +
+    /// sin (m−q)β for 0 < q < m (one step each instead of q more).
     pub fn with_stride(g: &mut Graph, y: Id, x: Id, m: usize) -> Self {
         assert!(m >= 1, "stride ≥ 1");
         let beta = g.atan2(y, x);
         let two_c = g.scaled_cos_of_atan2(y, x, 2.0);
         let mut cos = vec![g.constant(1.0), g.cos(beta)];
         let mut sin = vec![g.constant(0.0), g.sin(beta)];
-        // φ_{r+1} = 2c φ_r − φ_{r−1}, for cos rβ, sin rβ and 2 cos rβ (2 cos 0 = 2)
-        let step = |g: &mut Graph, v: &[Id]| {
+        // φ_{r+1} = d φ_r − φ_{r−1}
+        let step = |g: &mut Graph, d: Id, v: &[Id]| {
             let r = v.len();
-            let p = g.mul(two_c, v[r - 1]);
+            let p = g.mul(d, v[r - 1]);
             g.sub(p, v[r - 2])
         };
-        while cos.len() < 2 * m {
-            let c = step(g, &cos);
+        while cos.len() <= m {
+            let c = step(g, two_c, &cos);
             cos.push(c);
-            let sn = step(g, &sin);
+            let sn = step(g, two_c, &sin);
             sin.push(sn);
         }
-        let mut two_cos = vec![g.constant(2.0), two_c];
-        while two_cos.len() <= m {
-            let t = step(g, &two_cos);
-            two_cos.push(t);
+        let two_cos_m = if m % 2 == 0 {
+            // 2 cos 2β = (x² − y²)·(2/r²), one node (a select) as 2c is
+            let (x2, y2) = (g.powi(x, 2), g.powi(y, 2));
+            let r2 = g.add(x2, y2);
+            let diff = g.sub(x2, y2);
+            let two = g.constant(2.0);
+            let two_over_r2 = g.div(two, r2);
+            let q = g.mul(diff, two_over_r2);
+            let d2 = g.select(r2, q, two);
+            let mut even = vec![two, d2]; // 2 cos 2jβ
+            while even.len() <= m / 2 {
+                let t = step(g, d2, &even);
+                even.push(t);
+            }
+            even[m / 2]
+        } else {
+            let mut two_cos = vec![g.constant(2.0), two_c];
+            while two_cos.len() <= m {
+                let t = step(g, two_c, &two_cos);
+                two_cos.push(t);
+            }
+            two_cos[m]
+        };
+        for q in 1..m {
+            let pc = g.mul(two_cos_m, cos[q]);
+            let c = g.sub(pc, cos[m - q]);
+            cos.push(c);
+            let ps = g.mul(two_cos_m, sin[q]);
+            let sn = g.add(ps, sin[m - q]);
+            sin.push(sn);
         }
-        let two_cos_m = two_cos[m];
         AdvanceAngle {
             cos,
             sin,
