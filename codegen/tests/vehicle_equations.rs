@@ -370,9 +370,9 @@ fn bluerov2_accel_map_is_the_time_derivative_of_eta_dot() {
     check_accel_map(&model_spec::load(&spec("bluerov2_heavy.toml")).unwrap(), 22);
 }
 
-/// The derivatives of the four-quadrant thrust reuse its harmonics (the declared chain rule
+/// The derivatives of the four-quadrant thrust share one dC*/dβ (the declared chain rule
 /// through β): T, ∂T/∂n and ∂T/∂V_a together cost less than twice T alone after sharing
-/// (differentiating the angle-addition recurrence per variable cost more than four times),
+/// (differentiating the series' recurrences per variable cost more than four times),
 /// and xdot's Jacobian ∂f/∂x less than three times xdot.
 #[test]
 fn thrust_derivatives_share_the_harmonics() {

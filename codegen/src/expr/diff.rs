@@ -8,9 +8,9 @@ impl Graph {
     /// ∂inner_i/∂x` for every symbol `x`, where `via = [(inner_i, partial_i)]`.
     ///
     /// For a function of a few intermediates built by a long computation (a Fourier series
-    /// C(β) = Σ A_k cos kβ + B_k sin kβ from harmonics by angle addition), [`Graph::diff`]
+    /// C(β) = Σ A_k cos kβ + B_k sin kβ by Clenshaw's recurrence), [`Graph::diff`]
     /// would otherwise differentiate that computation once per variable; with the rule, the
-    /// derivative is `C'(β)·∂β/∂x`, and `C'(β)` (built once, from the same harmonics) is
+    /// derivative is `C'(β)·∂β/∂x`, and `C'(β)` (built once, from the same cos β, sin β) is
     /// shared by every variable. The caller guarantees the rule is the exact derivative of
     /// `f` (the rule replaces the structural one; operands of `f` are not differentiated).
     /// `f`'s support must contain each `inner`'s (it depends on the same symbols), and each

@@ -46,9 +46,10 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, t: &FourQuadrant, n: Id, va: Id) -
 /// How many interleaved Clenshaw chains each of the cosine and sine sums is split into: the
 /// coefficients of degree k ≡ r (mod m) form chain r, a recurrence in 2 cos mβ of about N/m
 /// steps ([`fourier_sum`]). For the 21-term testbed series (C_T alone, with c, s and the
-/// cos rβ, sin rβ it needs; `the_series_is_small_and_so_is_its_derivative`): m = 1: 122
-/// operations, a chain of 42; m = 2: 125, 25; m = 3: 129, 20; m = 4: 133, 20 (forming
-/// cos 7β then dominates). The series by angle-addition harmonics it replaced: 203, 30.
+/// cos rβ, sin rβ it needs; `the_series_is_small_and_so_is_its_derivative`), operations and
+/// graph depth from c: m = 1: 122, 42; m = 2: 126, 21; m = 3: 129, 20; m = 4: 132, 14 (for
+/// even m, 2 cos mβ comes from 2 cos 2β = 2(x² − y²)/r² without waiting for the square
+/// root). The series by angle-addition harmonics it replaced: 203 operations.
 pub const STRIDE: usize = 4;
 
 /// The trigonometry of β = atan2(y, x) the series need, as graph nodes: cos rβ and sin rβ
