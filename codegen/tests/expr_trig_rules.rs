@@ -70,7 +70,10 @@ fn origin_convention_value_and_derivative() {
     let b3 = g.atan2(y, three);
     let c3 = g.cos(b3);
     assert!(!has_node(&g, &[c3], |n| matches!(n, Node::Select(..))));
-    assert_eq!(at(&g, &[c3], x, 0.0, 4.0), vec![0.6]);
+    // x·(1/r): one reciprocal shared with sin; within an ulp of x/r = 0.6
+    let v = at(&g, &[c3], x, 0.0, 4.0)[0];
+    assert_eq!(v, 3.0 * (1.0 / 5.0));
+    assert!((v - 0.6).abs() <= f64::EPSILON * 0.6, "{v}");
 }
 
 #[test]
