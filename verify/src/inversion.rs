@@ -25,7 +25,8 @@
 //! inflow V_w and the slopes ∂T/∂n, ∂T/∂V_a near it. The first iterate is the first-order
 //! predictor n₁ = n_w + (T_d − T_w − ∂T/∂V_a (V_a − V_w)) / (∂T/∂n), its error second order
 //! in the step's change of demand and inflow; the fused T, ∂T/∂n there and one Newton step
-//! meet [`THRUST_TOL`] (2 generated evaluations where the warm start takes about 3.5).
+//! meet [`THRUST_TOL`] in 85 % of the paper scenario's inversions, a second step in 13 %
+//! (2.2 generated evaluations on average, where the warm start took about 4).
 //! Safeguards (otherwise the search above runs from n_w as if the predictor had not been
 //! tried): every iterate lies in the bracket search's first probe interval
 //! I = [n_w − h, n_w + h] ∩ [−max_speed, max_speed], h = max(0.5, 0.1 |n_w|) rev/s; ∂T/∂n
@@ -34,6 +35,9 @@
 //! (what the slopes sample), I holds exactly one root n*, r(n_w) < 0 exactly when n* > n_w, so
 //! the search's preferred direction points at n*, its first probe (an end of I) has the other
 //! sign and its bracket is [n_w, n_w + h] or [n_w − h, n_w], where the root is n* again.
+//! The slopes only sample that hypothesis: where T is not monotone on I (reverse inflow at
+//! small |n|) the root found can be another one of I's roots, as with the warm-start fast path
+//! above (`tests/tests/inversion_predicted.rs` counts both cases on randomized inputs).
 
 use crate::model::VehicleModel;
 
