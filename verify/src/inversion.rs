@@ -421,7 +421,8 @@ pub fn saturated_speed(
     }
 }
 
-/// Expand from n0 until r changes sign. Returns (a, r(a), b, r(b)) with a < b.
+/// Expand from n0 until r changes sign (or, at the speed limit, |r| ≤ [`THRUST_TOL`]). Returns
+/// (a, r(a), b, r(b)) with a < b.
 fn bracket(
     r: &impl Fn(f64) -> f64,
     n0: f64,
@@ -436,7 +437,11 @@ fn bracket(
         loop {
             let n = (n0 + dir * h).clamp(-max_speed, max_speed);
             let rn = r(n);
-            if rn.is_finite() && (rn == 0.0 || rn.signum() != rprev.signum()) {
+            // At the speed limit a demand within THRUST_TOL of T(±max_speed) is reached
+            // there (the QP asks for exactly the limit thrust, which its table computes with
+            // `thrust` while this search may round an ulp the other way).
+            let at_limit = n.abs() >= max_speed && rn.abs() <= THRUST_TOL;
+            if rn.is_finite() && (rn == 0.0 || at_limit || rn.signum() != rprev.signum()) {
                 return Some(if prev < n {
                     (prev, rprev, n, rn)
                 } else {
