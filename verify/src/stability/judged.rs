@@ -4,7 +4,13 @@
 //! closed-loop Jacobian A itself, not from its name: p is free when column p of A is exactly
 //! zero outside the rows of the free integrators found before it (x and y of a vehicle with
 //! free surge and sway, then a free yaw on which only ẋ and ẏ depend). The derivatives are
-//! exact (dual numbers through generated Jacobians), so a structural zero is the number 0.0.
+//! exact (dual numbers through generated Jacobians) derivatives of the rounded computation, so
+//! a structural zero is 0.0 where no terms cancel, and the rounding of a cancellation where
+//! they do: the α-UDE's law on the BlueROV2 at hover forms ψ-dependent products of J(η)⁻¹
+//! whose ψ-derivatives cancel only to rounding. "Zero" is therefore
+//! |A_ip| ≤ [`STRUCTURAL_ZERO`] · max |A| (that is ≈ 4,500 ulps of the largest entry; a
+//! physical dependence that weak moves no eigenvalue beyond the eigensolver's own rounding
+//! for a simple root, and the proof below then holds for A with those entries set to 0).
 //!
 //! **Proof that the rest of the spectrum is exactly the spectrum of the reduced matrix.** Let
 //! p₁, …, p_k be the free integrators in the order found, F = {p₁ … p_k}, R the other
@@ -20,10 +26,15 @@
 
 use nalgebra::DMatrix;
 
+/// Entries of A (or Φ − I) at most this times its largest |entry| are rounding of a
+/// structural zero (module doc).
+pub const STRUCTURAL_ZERO: f64 = 1e-12;
+
 /// The free integrators among `candidates` (positions), proven from the columns of `m`
 /// (see the module doc), in the order found. `m` is A (continuous) or Φ − I (sampled).
 pub fn free_integrators(m: &DMatrix<f64>, candidates: &[usize]) -> Vec<usize> {
     let n = m.nrows().min(m.ncols());
+    let zero = STRUCTURAL_ZERO * m.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
     let mut found: Vec<usize> = Vec::new();
     loop {
         let next = candidates.iter().copied().find(|&p| {
@@ -31,7 +42,7 @@ pub fn free_integrators(m: &DMatrix<f64>, candidates: &[usize]) -> Vec<usize> {
                 && !found.contains(&p)
                 && (0..m.nrows())
                     .filter(|i| !found.contains(i))
-                    .all(|i| m[(i, p)] == 0.0)
+                    .all(|i| m[(i, p)].abs() <= zero)
         });
         match next {
             Some(p) => found.push(p),
@@ -83,8 +94,23 @@ mod tests {
         // ẋ = u, u̇ = −x − u: x is a position with a non-zero column (a spring): judged.
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0, -1.0]);
         assert!(free_integrators(&a, &[0]).is_empty());
-        // A tiny but non-zero dependence is not structurally zero either.
-        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 1e-300, -1.0]);
+        // A weak but real dependence (1e-9 of the largest entry) is judged too.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1e-9, -1.0]);
+        assert!(free_integrators(&a, &[0]).is_empty());
+    }
+
+    #[test]
+    fn the_rounding_of_a_cancellation_is_a_structural_zero() {
+        // ẋ = u, u̇ = −u + δ x with δ the rounding residue of a cancellation (1e-17, as on the
+        // BlueROV2's α-UDE loop at hover): x is free, and the reduced spectrum is −1.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 1e-17, -1.0]);
+        assert_eq!(free_integrators(&a, &[0]), vec![0]);
+        assert_eq!(eigenvalues(&reduced(&a, &[0])).unwrap(), vec![(-1.0, 0.0)]);
+        // The threshold is relative to the matrix's scale: at 1e-13 of max |A| still zero,
+        // at 1e-11 not.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 100.0, 1e-11, -1.0]);
+        assert_eq!(free_integrators(&a, &[0]), vec![0]);
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 100.0, 1e-9, -1.0]);
         assert!(free_integrators(&a, &[0]).is_empty());
     }
 
