@@ -251,6 +251,20 @@ fn predicted(
     None
 }
 
+/// [`InversionError::NonFinite`] unless the demand, the inflow and the warm start are finite.
+fn finite_inputs(k: usize, thrust: f64, va: f64, warm_start: f64) -> Result<(), InversionError> {
+    if thrust.is_finite() && va.is_finite() && warm_start.is_finite() {
+        Ok(())
+    } else {
+        Err(InversionError::NonFinite {
+            thruster: k,
+            thrust,
+            va,
+            warm_start,
+        })
+    }
+}
+
 /// [`invert_thrust`] with the thrust at the speed found.
 pub fn invert(
     model: &dyn VehicleModel,
@@ -259,14 +273,7 @@ pub fn invert(
     va: f64,
     warm_start: f64,
 ) -> Result<Inverted, InversionError> {
-    if !thrust.is_finite() || !va.is_finite() || !warm_start.is_finite() {
-        return Err(InversionError::NonFinite {
-            thruster: k,
-            thrust,
-            va,
-            warm_start,
-        });
-    }
+    finite_inputs(k, thrust, va, warm_start)?;
     let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
     let r = |n: f64| model.thrust(k, n, va) - thrust;
     let n0 = warm_start.clamp(-max_speed, max_speed);
@@ -311,14 +318,7 @@ pub fn invert_bracketed(
     va: f64,
     warm_start: f64,
 ) -> Result<Inverted, InversionError> {
-    if !thrust.is_finite() || !va.is_finite() || !warm_start.is_finite() {
-        return Err(InversionError::NonFinite {
-            thruster: k,
-            thrust,
-            va,
-            warm_start,
-        });
-    }
+    finite_inputs(k, thrust, va, warm_start)?;
     let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
     let r = |n: f64| model.thrust(k, n, va) - thrust;
     let n0 = warm_start.clamp(-max_speed, max_speed);
