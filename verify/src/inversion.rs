@@ -229,18 +229,11 @@ fn predicted(
         if !inside(next) || next == n {
             return None;
         }
-        let t = model.thrust(k, next, va);
-        let rnext = t - thrust;
-        if !(rnext.is_finite() && rnext.abs() <= 0.5 * r.abs()) {
-            return None;
-        }
-        if rnext.abs() <= THRUST_TOL {
-            return Some(Inverted {
-                speed: next,
-                thrust: t,
-                slopes,
-            });
-        }
+        let rnext = match probe(model, k, va, thrust, next, r, slopes) {
+            Probe::Failed => return None,
+            Probe::Found(found) => return Some(found),
+            Probe::Next(rnext) => rnext,
+        };
         slope = (rnext - r) / (next - n);
         if !(slope.is_finite() && slope > 0.0) {
             return None;
@@ -249,6 +242,42 @@ fn predicted(
         r = rnext;
     }
     None
+}
+
+/// What one step of the fast paths finds at its next iterate.
+enum Probe {
+    /// r there is not finite or did not at least halve |r|: the fast path gives up.
+    Failed,
+    /// |r| ≤ [`THRUST_TOL`] there.
+    Found(Inverted),
+    /// r there (finite, at most half the previous |r|, above the tolerance).
+    Next(f64),
+}
+
+/// Evaluate T at `next` (one `thrust` call) against the demand `thrust` and the previous
+/// residual `r` (the acceptance test both fast paths apply to every step).
+fn probe(
+    model: &dyn VehicleModel,
+    k: usize,
+    va: f64,
+    thrust: f64,
+    next: f64,
+    r: f64,
+    slopes: (f64, f64),
+) -> Probe {
+    let t = model.thrust(k, next, va);
+    let rnext = t - thrust;
+    if !(rnext.is_finite() && rnext.abs() <= 0.5 * r.abs()) {
+        Probe::Failed
+    } else if rnext.abs() <= THRUST_TOL {
+        Probe::Found(Inverted {
+            speed: next,
+            thrust: t,
+            slopes,
+        })
+    } else {
+        Probe::Next(rnext)
+    }
 }
 
 /// [`InversionError::NonFinite`] unless the demand, the inflow and the warm start are finite.
@@ -374,18 +403,11 @@ fn fast_newton(
         if !(next.is_finite() && next.abs() <= max_speed && (next - n) * dir > 0.0) {
             return None;
         }
-        let t = model.thrust(k, next, va);
-        let rnext = t - thrust;
-        if !(rnext.is_finite() && rnext.abs() <= 0.5 * r.abs()) {
-            return None;
-        }
-        if rnext.abs() <= THRUST_TOL {
-            return Some(Inverted {
-                speed: next,
-                thrust: t,
-                slopes,
-            });
-        }
+        let rnext = match probe(model, k, va, thrust, next, r, slopes) {
+            Probe::Failed => return None,
+            Probe::Found(found) => return Some(found),
+            Probe::Next(rnext) => rnext,
+        };
         if rnext.signum() != r.signum() {
             // Overshoot: the root lies between n and next.
             let (a, ra, b, rb) = if n < next {
