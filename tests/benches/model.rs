@@ -4,100 +4,170 @@
 //! calls, and the per-thruster thrust. After the criterion groups it prints the ratios of the
 //! medians (nalgebra / generated, and three calls / fused).
 //!
+//! Every contender is called through an opaque function pointer ([`opaque`]), as a C harness
+//! calls CasADi's compiled function and as the simulator calls the model (through
+//! `dyn VehicleModel`): the compiler can inline none of them into the timing loop. Without it,
+//! whether a contender is inlined is the compiler's choice per call site (the runtime-parameter
+//! `xdot` was inlined, the baked one was not), and an inlined body lets consecutive iterations
+//! overlap, so the timings were not of the same thing.
+//!
 //! `cargo bench -p fathom-tests --bench model`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fathom_tests::nalgebra_testbed::NalgebraTestbed;
 use generated::{testbed_auv, testbed_auv_baked};
-use nalgebra::{Vector3, Vector6};
+use fathom_tests::nalgebra_testbed::Matrix6x3;
+use nalgebra::{Matrix6, Vector3, Vector6};
 use std::time::Instant;
 
 /// A state and speeds in the paper scenario's range (descending, pitching, all thrusters on).
 const X: [f64; 6] = [3.0, 2.5, 0.12, 0.42, 0.08, -0.05];
 const N: [f64; 3] = [12.5, 60.0, -35.0];
 
+/// `f` behind [`black_box`]: a function pointer the compiler cannot see through, so every call
+/// through it is a real call (module doc).
+fn opaque<F: Copy>(f: F) -> F {
+    black_box(f)
+}
+
+/// The contenders, each an opaque function pointer ([`opaque`]).
+struct Calls {
+    baked_xdot: fn(&testbed_auv_baked::Model, &[f64; 6], &[f64; 3]) -> [f64; 6],
+    baked_dfdx: fn(&testbed_auv_baked::Model, &[f64; 6], &[f64; 3]) -> [[f64; 6]; 6],
+    baked_dfdn: fn(&testbed_auv_baked::Model, &[f64; 6], &[f64; 3]) -> [[f64; 3]; 6],
+    #[allow(clippy::type_complexity)]
+    baked_fused: fn(
+        &testbed_auv_baked::Model,
+        &[f64; 6],
+        &[f64; 3],
+    ) -> ([f64; 6], [[f64; 6]; 6], [[f64; 3]; 6]),
+    runtime_xdot: fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> [f64; 6],
+    runtime_dfdx: fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> [[f64; 6]; 6],
+    runtime_dfdn: fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> [[f64; 3]; 6],
+    #[allow(clippy::type_complexity)]
+    runtime_fused: fn(
+        &testbed_auv::Model,
+        &[f64; 6],
+        &[f64; 3],
+    ) -> ([f64; 6], [[f64; 6]; 6], [[f64; 3]; 6]),
+    na_xdot: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Vector6<f64>,
+    na_dfdx: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Matrix6<f64>,
+    na_dfdn: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Matrix6x3,
+    thrust_vf: fn(&testbed_auv_baked::Model, f64, f64) -> f64,
+    dthrust_vf: fn(&testbed_auv_baked::Model, f64, f64) -> (f64, f64),
+    thrust_and_dthrust_vf: fn(&testbed_auv_baked::Model, f64, f64) -> (f64, f64, f64),
+    na_thrust: fn(&NalgebraTestbed, f64, f64) -> (f64, f64, f64),
+}
+
+impl Calls {
+    fn new() -> Self {
+        Calls {
+            baked_xdot: opaque(testbed_auv_baked::Model::xdot),
+            baked_dfdx: opaque(testbed_auv_baked::Model::dfdx),
+            baked_dfdn: opaque(testbed_auv_baked::Model::dfdn),
+            baked_fused: opaque(testbed_auv_baked::Model::xdot_and_jacobians),
+            runtime_xdot: opaque(testbed_auv::Model::xdot),
+            runtime_dfdx: opaque(testbed_auv::Model::dfdx),
+            runtime_dfdn: opaque(testbed_auv::Model::dfdn),
+            runtime_fused: opaque(testbed_auv::Model::xdot_and_jacobians),
+            na_xdot: opaque(NalgebraTestbed::xdot),
+            na_dfdx: opaque(NalgebraTestbed::dfdx),
+            na_dfdn: opaque(NalgebraTestbed::dfdn),
+            thrust_vf: opaque(testbed_auv_baked::Model::thrust_vf),
+            dthrust_vf: opaque(testbed_auv_baked::Model::dthrust_vf),
+            thrust_and_dthrust_vf: opaque(testbed_auv_baked::Model::thrust_and_dthrust_vf),
+            na_thrust: opaque(NalgebraTestbed::thrust_and_derivatives),
+        }
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let baked = testbed_auv_baked::Model::nominal();
     let runtime = testbed_auv::Model::nominal();
     let na = NalgebraTestbed::paper();
     let (xv, nv) = (Vector6::from_row_slice(&X), Vector3::from_row_slice(&N));
+    let f = Calls::new();
 
     let mut g = c.benchmark_group("testbed_xdot");
     g.bench_function("baked", |b| {
-        b.iter(|| baked.xdot(black_box(&X), black_box(&N)))
+        b.iter(|| (f.baked_xdot)(&baked, black_box(&X), black_box(&N)))
     });
     g.bench_function("runtime", |b| {
-        b.iter(|| runtime.xdot(black_box(&X), black_box(&N)))
+        b.iter(|| (f.runtime_xdot)(&runtime, black_box(&X), black_box(&N)))
     });
     g.bench_function("nalgebra", |b| {
-        b.iter(|| na.xdot(black_box(&xv), black_box(&nv)))
+        b.iter(|| (f.na_xdot)(&na, black_box(&xv), black_box(&nv)))
     });
     g.finish();
 
     let mut g = c.benchmark_group("testbed_dfdx");
     g.bench_function("baked", |b| {
-        b.iter(|| baked.dfdx(black_box(&X), black_box(&N)))
+        b.iter(|| (f.baked_dfdx)(&baked, black_box(&X), black_box(&N)))
     });
     g.bench_function("runtime", |b| {
-        b.iter(|| runtime.dfdx(black_box(&X), black_box(&N)))
+        b.iter(|| (f.runtime_dfdx)(&runtime, black_box(&X), black_box(&N)))
     });
     g.bench_function("nalgebra", |b| {
-        b.iter(|| na.dfdx(black_box(&xv), black_box(&nv)))
+        b.iter(|| (f.na_dfdx)(&na, black_box(&xv), black_box(&nv)))
     });
     g.finish();
 
     let mut g = c.benchmark_group("testbed_dfdn");
     g.bench_function("baked", |b| {
-        b.iter(|| baked.dfdn(black_box(&X), black_box(&N)))
+        b.iter(|| (f.baked_dfdn)(&baked, black_box(&X), black_box(&N)))
     });
     g.bench_function("runtime", |b| {
-        b.iter(|| runtime.dfdn(black_box(&X), black_box(&N)))
+        b.iter(|| (f.runtime_dfdn)(&runtime, black_box(&X), black_box(&N)))
     });
     g.bench_function("nalgebra", |b| {
-        b.iter(|| na.dfdn(black_box(&xv), black_box(&nv)))
+        b.iter(|| (f.na_dfdn)(&na, black_box(&xv), black_box(&nv)))
     });
     g.finish();
 
     let mut g = c.benchmark_group("testbed_xdot_and_jacobians");
     g.bench_function("baked_fused", |b| {
-        b.iter(|| baked.xdot_and_jacobians(black_box(&X), black_box(&N)))
+        b.iter(|| (f.baked_fused)(&baked, black_box(&X), black_box(&N)))
     });
     g.bench_function("baked_three_calls", |b| {
         b.iter(|| {
             let (x, n) = (black_box(&X), black_box(&N));
-            (baked.xdot(x, n), baked.dfdx(x, n), baked.dfdn(x, n))
+            (
+                (f.baked_xdot)(&baked, x, n),
+                (f.baked_dfdx)(&baked, x, n),
+                (f.baked_dfdn)(&baked, x, n),
+            )
         })
     });
     g.bench_function("runtime_fused", |b| {
-        b.iter(|| runtime.xdot_and_jacobians(black_box(&X), black_box(&N)))
+        b.iter(|| (f.runtime_fused)(&runtime, black_box(&X), black_box(&N)))
     });
     g.bench_function("nalgebra_three_calls", |b| {
         b.iter(|| {
             let (x, n) = (black_box(&xv), black_box(&nv));
-            (na.xdot(x, n), na.dfdx(x, n), na.dfdn(x, n))
+            ((f.na_xdot)(&na, x, n), (f.na_dfdx)(&na, x, n), (f.na_dfdn)(&na, x, n))
         })
     });
     g.finish();
 
     let mut g = c.benchmark_group("testbed_thrust_vf");
     g.bench_function("baked_thrust", |b| {
-        b.iter(|| baked.thrust_vf(black_box(N[1]), black_box(-0.11)))
+        b.iter(|| (f.thrust_vf)(&baked, black_box(N[1]), black_box(-0.11)))
     });
     g.bench_function("baked_thrust_and_dthrust", |b| {
-        b.iter(|| baked.thrust_and_dthrust_vf(black_box(N[1]), black_box(-0.11)))
+        b.iter(|| (f.thrust_and_dthrust_vf)(&baked, black_box(N[1]), black_box(-0.11)))
     });
     g.bench_function("baked_thrust_then_dthrust", |b| {
         b.iter(|| {
             let (n, va) = (black_box(N[1]), black_box(-0.11));
-            (baked.thrust_vf(n, va), baked.dthrust_vf(n, va))
+            ((f.thrust_vf)(&baked, n, va), (f.dthrust_vf)(&baked, n, va))
         })
     });
     g.bench_function("nalgebra_thrust_and_derivatives", |b| {
-        b.iter(|| na.thrust_and_derivatives(black_box(N[1]), black_box(-0.11)))
+        b.iter(|| (f.na_thrust)(&na, black_box(N[1]), black_box(-0.11)))
     });
     g.finish();
 
-    ratios(&baked, &runtime, &na, &xv, &nv);
+    ratios(&f, &baked, &runtime, &na, &xv, &nv);
 }
 
 /// Median ns per call of `f` over 31 batches of `iters` calls.
@@ -118,6 +188,7 @@ fn median_ns<R>(iters: u32, mut f: impl FnMut() -> R) -> f64 {
 /// The ratios of medians within this run, interleaving the contenders batch by batch is not
 /// needed: each median is over 31 batches taken back to back.
 fn ratios(
+    f: &Calls,
     baked: &testbed_auv_baked::Model,
     runtime: &testbed_auv::Model,
     na: &NalgebraTestbed,
@@ -129,21 +200,21 @@ fn ratios(
     let rows: [(&str, f64, f64, f64); 3] = [
         (
             "xdot",
-            median_ns(it, || baked.xdot(black_box(x), black_box(n))),
-            median_ns(it, || runtime.xdot(black_box(x), black_box(n))),
-            median_ns(it, || na.xdot(black_box(xv), black_box(nv))),
+            median_ns(it, || (f.baked_xdot)(baked, black_box(x), black_box(n))),
+            median_ns(it, || (f.runtime_xdot)(runtime, black_box(x), black_box(n))),
+            median_ns(it, || (f.na_xdot)(na, black_box(xv), black_box(nv))),
         ),
         (
             "dfdx",
-            median_ns(it, || baked.dfdx(black_box(x), black_box(n))),
-            median_ns(it, || runtime.dfdx(black_box(x), black_box(n))),
-            median_ns(it, || na.dfdx(black_box(xv), black_box(nv))),
+            median_ns(it, || (f.baked_dfdx)(baked, black_box(x), black_box(n))),
+            median_ns(it, || (f.runtime_dfdx)(runtime, black_box(x), black_box(n))),
+            median_ns(it, || (f.na_dfdx)(na, black_box(xv), black_box(nv))),
         ),
         (
             "dfdn",
-            median_ns(it, || baked.dfdn(black_box(x), black_box(n))),
-            median_ns(it, || runtime.dfdn(black_box(x), black_box(n))),
-            median_ns(it, || na.dfdn(black_box(xv), black_box(nv))),
+            median_ns(it, || (f.baked_dfdn)(baked, black_box(x), black_box(n))),
+            median_ns(it, || (f.runtime_dfdn)(runtime, black_box(x), black_box(n))),
+            median_ns(it, || (f.na_dfdn)(na, black_box(xv), black_box(nv))),
         ),
     ];
     println!("\nmedian ns per call (this run)   baked   runtime  nalgebra  nalgebra/baked  nalgebra/runtime");
@@ -154,14 +225,18 @@ fn ratios(
             a / r
         );
     }
-    let fused = median_ns(it, || baked.xdot_and_jacobians(black_box(x), black_box(n)));
+    let fused = median_ns(it, || (f.baked_fused)(baked, black_box(x), black_box(n)));
     let three = median_ns(it, || {
         let (x, n) = (black_box(x), black_box(n));
-        (baked.xdot(x, n), baked.dfdx(x, n), baked.dfdn(x, n))
+        (
+            (f.baked_xdot)(baked, x, n),
+            (f.baked_dfdx)(baked, x, n),
+            (f.baked_dfdn)(baked, x, n),
+        )
     });
     let na3 = median_ns(it, || {
         let (x, n) = (black_box(xv), black_box(nv));
-        (na.xdot(x, n), na.dfdx(x, n), na.dfdn(x, n))
+        ((f.na_xdot)(na, x, n), (f.na_dfdx)(na, x, n), (f.na_dfdn)(na, x, n))
     });
     println!(
         "xdot_and_jacobians (baked)     fused {fused:.1} ns, three calls {three:.1} ns \

@@ -65,10 +65,15 @@ pub mod bluerov2_heavy {
         pub fn max(a: f64, b: f64) -> f64 {
             if b > a { b } else { a }
         }
-        /// `if c > 0 { a } else { b }`.
+        /// `if c > 0 { a } else { b }` (the bits of `a` or of `b`), by a bit mask: both
+        /// operands are computed anyway, and as an `if` the compiler turns a select with
+        /// a division or a square root behind it into a branch, which splits the body
+        /// into blocks its scheduler cannot interleave (the thrusters of a model then
+        /// run one after another).
         #[inline]
         pub fn select(c: f64, a: f64, b: f64) -> f64 {
-            if c > 0.0 { a } else { b }
+            let m = 0u64.wrapping_sub((c > 0.0) as u64);
+            f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
         }
         /// `x^n` by square-and-multiply (`x^(2k) = (x^k)^2`, `x^(2k+1) = x^(2k) x`).
         #[inline]
