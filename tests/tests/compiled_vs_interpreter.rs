@@ -183,6 +183,41 @@ fn baked_compiled_is_bit_identical_to_interpreter() {
     }
 }
 
+/// The selects of the generated code (a bit mask in its `fathom_math` shim; the interpreter's
+/// is an `if`) at their edges: the origin of the advance angle, n = V_a = 0 with either sign of
+/// zero, and speeds and inflows whose squares underflow, so that r² = 0 with (n, V_a) ≠ 0
+/// (2 cos 2β then takes the origin's value, `codegen::vehicle::thrust::four_quadrant::R2_MIN`).
+/// Baked code and interpreter agree to the bit, for the thrust, torque, their derivatives and
+/// `xdot`, and every value is finite.
+#[test]
+fn baked_selects_at_their_edges_equal_the_interpreter() {
+    use generated::testbed_auv_baked::Model;
+    let model = model_spec::load(&spec("testbed_auv.toml")).unwrap();
+    let i = codegen::interp::Interpreter::new(&model).unwrap();
+    let b = Model::nominal();
+    let edges = [0.0, -0.0, 1e-200, -1e-200, 1e-160, -3e-155, 0.4, -25.0];
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    for &n in &edges {
+        for &va in &edges {
+            let t = i.thruster(1, n, va);
+            let (dn, dva) = b.dthrust_vf(n, va);
+            let got = [b.thrust_vf(n, va), b.torque_vf(n, va), dn, dva];
+            assert_eq!(bits(&t), bits(&got), "thruster vf at n = {n:e}, V_a = {va:e}");
+            // finite everywhere: a subnormal r² once gave 2/r² = ∞ and T = NaN (R2_MIN)
+            assert!(got.iter().all(|v| v.is_finite()), "{got:?} at n = {n:e}, V_a = {va:e}");
+            let (tf, dnf, dvaf) = b.thrust_and_dthrust_vf(n, va);
+            assert_eq!(bits(&[tf, dnf, dvaf]), bits(&[t[0], t[2], t[3]]));
+            // the vertical thrusters' inflow is w ∓ q l: V_a = va with q = 0
+            let x = [0.0, 0.0, 0.05, 0.0, va, 0.0];
+            let speeds = [n, n, -n];
+            let mut o = [0.0; 6];
+            i.xdot(&x, &speeds, &mut o);
+            assert_eq!(bits(&o), bits(&b.xdot(&x, &speeds)), "xdot at n = {n:e}, w = {va:e}");
+            assert!(o.iter().all(|v| v.is_finite()), "xdot {o:?} at n = {n:e}, w = {va:e}");
+        }
+    }
+}
+
 /// The baked module (parameters folded as constants) equals the runtime-parameter module.
 #[test]
 fn baked_equals_runtime_parameters() {

@@ -43,6 +43,14 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, t: &FourQuadrant, n: Id, va: Id) -
     (g.mul(ct, v2), g.mul(cq, v2))
 }
 
+/// The smallest r² = x² + y² (x = 0.7 π n D, y = V_a; m²/s²) for which 2 cos 2β is formed
+/// as (x² − y²)·(2/r²): below it 2/r² is within a factor 2 of overflowing, and at or below
+/// it (r ≤ 1.5e-154 m/s) 2 cos 2β takes its value at the origin, 2 (β = 0), as at r = 0. The
+/// thrust there is C·r² ≤ 2.3e-308·max|C| N and its derivatives O(r), so the convention
+/// changes nothing measurable; without it a subnormal r² gave T = NaN
+/// (`baked_selects_at_their_edges_equal_the_interpreter`).
+pub const R2_MIN: f64 = 4.0 / f64::MAX;
+
 /// How many interleaved Clenshaw chains each of the cosine and sine sums is split into: the
 /// coefficients of degree k ≡ r (mod m) form chain r, a recurrence in 2 cos mβ of about N/m
 /// steps ([`fourier_sum`]). For the 21-term testbed series (C_T alone, with c, s and the
@@ -107,7 +115,10 @@ impl AdvanceAngle {
             let two = g.constant(2.0);
             let two_over_r2 = g.div(two, r2);
             let q = g.mul(diff, two_over_r2);
-            let d2 = g.select(r2, q, two);
+            // below R2_MIN, 2/r² would overflow (∞ · 0 = NaN): the origin's value
+            let min = g.constant(-R2_MIN);
+            let above = g.add(r2, min);
+            let d2 = g.select(above, q, two);
             let mut even = vec![two, d2]; // 2 cos 2jβ
             while even.len() <= m / 2 {
                 let t = step(g, d2, &even);
