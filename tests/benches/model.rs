@@ -14,9 +14,9 @@
 //! `cargo bench -p fathom-tests --bench model`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use fathom_tests::nalgebra_testbed::Matrix6x3;
 use fathom_tests::nalgebra_testbed::NalgebraTestbed;
 use generated::{testbed_auv, testbed_auv_baked};
-use fathom_tests::nalgebra_testbed::Matrix6x3;
 use nalgebra::{Matrix6, Vector3, Vector6};
 use std::time::Instant;
 
@@ -45,11 +45,8 @@ struct Calls {
     runtime_dfdx: fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> [[f64; 6]; 6],
     runtime_dfdn: fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> [[f64; 3]; 6],
     #[allow(clippy::type_complexity)]
-    runtime_fused: fn(
-        &testbed_auv::Model,
-        &[f64; 6],
-        &[f64; 3],
-    ) -> ([f64; 6], [[f64; 6]; 6], [[f64; 3]; 6]),
+    runtime_fused:
+        fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> ([f64; 6], [[f64; 6]; 6], [[f64; 3]; 6]),
     na_xdot: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Vector6<f64>,
     na_dfdx: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Matrix6<f64>,
     na_dfdn: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Matrix6x3,
@@ -144,7 +141,11 @@ fn bench(c: &mut Criterion) {
     g.bench_function("nalgebra_three_calls", |b| {
         b.iter(|| {
             let (x, n) = (black_box(&xv), black_box(&nv));
-            ((f.na_xdot)(&na, x, n), (f.na_dfdx)(&na, x, n), (f.na_dfdn)(&na, x, n))
+            (
+                (f.na_xdot)(&na, x, n),
+                (f.na_dfdx)(&na, x, n),
+                (f.na_dfdn)(&na, x, n),
+            )
         })
     });
     g.finish();
@@ -236,7 +237,11 @@ fn ratios(
     });
     let na3 = median_ns(it, || {
         let (x, n) = (black_box(xv), black_box(nv));
-        ((f.na_xdot)(na, x, n), (f.na_dfdx)(na, x, n), (f.na_dfdn)(na, x, n))
+        (
+            (f.na_xdot)(na, x, n),
+            (f.na_dfdx)(na, x, n),
+            (f.na_dfdn)(na, x, n),
+        )
     });
     println!(
         "xdot_and_jacobians (baked)     fused {fused:.1} ns, three calls {three:.1} ns \

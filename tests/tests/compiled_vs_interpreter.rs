@@ -202,9 +202,16 @@ fn baked_selects_at_their_edges_equal_the_interpreter() {
             let t = i.thruster(1, n, va);
             let (dn, dva) = b.dthrust_vf(n, va);
             let got = [b.thrust_vf(n, va), b.torque_vf(n, va), dn, dva];
-            assert_eq!(bits(&t), bits(&got), "thruster vf at n = {n:e}, V_a = {va:e}");
+            assert_eq!(
+                bits(&t),
+                bits(&got),
+                "thruster vf at n = {n:e}, V_a = {va:e}"
+            );
             // finite everywhere: a subnormal r² once gave 2/r² = ∞ and T = NaN (R2_MIN)
-            assert!(got.iter().all(|v| v.is_finite()), "{got:?} at n = {n:e}, V_a = {va:e}");
+            assert!(
+                got.iter().all(|v| v.is_finite()),
+                "{got:?} at n = {n:e}, V_a = {va:e}"
+            );
             let (tf, dnf, dvaf) = b.thrust_and_dthrust_vf(n, va);
             assert_eq!(bits(&[tf, dnf, dvaf]), bits(&[t[0], t[2], t[3]]));
             // the vertical thrusters' inflow is w ∓ q l: V_a = va with q = 0
@@ -212,8 +219,15 @@ fn baked_selects_at_their_edges_equal_the_interpreter() {
             let speeds = [n, n, -n];
             let mut o = [0.0; 6];
             i.xdot(&x, &speeds, &mut o);
-            assert_eq!(bits(&o), bits(&b.xdot(&x, &speeds)), "xdot at n = {n:e}, w = {va:e}");
-            assert!(o.iter().all(|v| v.is_finite()), "xdot {o:?} at n = {n:e}, w = {va:e}");
+            assert_eq!(
+                bits(&o),
+                bits(&b.xdot(&x, &speeds)),
+                "xdot at n = {n:e}, w = {va:e}"
+            );
+            assert!(
+                o.iter().all(|v| v.is_finite()),
+                "xdot {o:?} at n = {n:e}, w = {va:e}"
+            );
         }
     }
 }

@@ -84,7 +84,8 @@ impl AdvanceAngle {
     /// The same for any stride `m` ≥ 1.
     ///
     /// cos rβ and sin rβ for r ≤ m by φ_{r+1} = 2c φ_r − φ_{r−1}; 2 cos mβ for even m without
-    /// the square root: 2 cos 2β = 2(x² − y²)/(x² + y²) (2 at the origin, where β = 0), then
+    /// the square root: 2 cos 2β = 2(x² − y²)/(x² + y²) (2 at the origin, where β = 0, and
+    /// for r² ≤ [`R2_MIN`]), then
     /// 2 cos 2(j+1)β = 2 cos 2β · 2 cos 2jβ − 2 cos 2(j−1)β, so the recurrences start before
     /// √(x² + y²) is ready (cos rβ, sin rβ are only needed to close them); for odd m by the 2c
     /// recurrence. cos (m+q)β = 2 cos mβ cos qβ − cos (m−q)β and sin (m+q)β = 2 cos mβ sin qβ +
