@@ -30,30 +30,38 @@ fn opaque<F: Copy>(f: F) -> F {
     black_box(f)
 }
 
+/// A model function of (state, speeds) as a function pointer.
+type ModelFn<M, X, N, R> = fn(&M, &X, &N) -> R;
+/// A thrust function of (n, V_a) as a function pointer.
+type ThrustFn<M, R> = fn(&M, f64, f64) -> R;
+type Baked = testbed_auv_baked::Model;
+type Runtime = testbed_auv::Model;
+type Na = NalgebraTestbed;
+/// ẋ, ∂f/∂x, ∂f/∂n of the generated modules.
+type Fused = ([f64; 6], [[f64; 6]; 6], [[f64; 3]; 6]);
+type XdotFn<M> = ModelFn<M, [f64; 6], [f64; 3], [f64; 6]>;
+type DfdxFn<M> = ModelFn<M, [f64; 6], [f64; 3], [[f64; 6]; 6]>;
+type DfdnFn<M> = ModelFn<M, [f64; 6], [f64; 3], [[f64; 3]; 6]>;
+type FusedFn<M> = ModelFn<M, [f64; 6], [f64; 3], Fused>;
+type NaFn<R> = ModelFn<Na, Vector6<f64>, Vector3<f64>, R>;
+
 /// The contenders, each an opaque function pointer ([`opaque`]).
 struct Calls {
-    baked_xdot: fn(&testbed_auv_baked::Model, &[f64; 6], &[f64; 3]) -> [f64; 6],
-    baked_dfdx: fn(&testbed_auv_baked::Model, &[f64; 6], &[f64; 3]) -> [[f64; 6]; 6],
-    baked_dfdn: fn(&testbed_auv_baked::Model, &[f64; 6], &[f64; 3]) -> [[f64; 3]; 6],
-    #[allow(clippy::type_complexity)]
-    baked_fused: fn(
-        &testbed_auv_baked::Model,
-        &[f64; 6],
-        &[f64; 3],
-    ) -> ([f64; 6], [[f64; 6]; 6], [[f64; 3]; 6]),
-    runtime_xdot: fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> [f64; 6],
-    runtime_dfdx: fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> [[f64; 6]; 6],
-    runtime_dfdn: fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> [[f64; 3]; 6],
-    #[allow(clippy::type_complexity)]
-    runtime_fused:
-        fn(&testbed_auv::Model, &[f64; 6], &[f64; 3]) -> ([f64; 6], [[f64; 6]; 6], [[f64; 3]; 6]),
-    na_xdot: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Vector6<f64>,
-    na_dfdx: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Matrix6<f64>,
-    na_dfdn: fn(&NalgebraTestbed, &Vector6<f64>, &Vector3<f64>) -> Matrix6x3,
-    thrust_vf: fn(&testbed_auv_baked::Model, f64, f64) -> f64,
-    dthrust_vf: fn(&testbed_auv_baked::Model, f64, f64) -> (f64, f64),
-    thrust_and_dthrust_vf: fn(&testbed_auv_baked::Model, f64, f64) -> (f64, f64, f64),
-    na_thrust: fn(&NalgebraTestbed, f64, f64) -> (f64, f64, f64),
+    baked_xdot: XdotFn<Baked>,
+    baked_dfdx: DfdxFn<Baked>,
+    baked_dfdn: DfdnFn<Baked>,
+    baked_fused: FusedFn<Baked>,
+    runtime_xdot: XdotFn<Runtime>,
+    runtime_dfdx: DfdxFn<Runtime>,
+    runtime_dfdn: DfdnFn<Runtime>,
+    runtime_fused: FusedFn<Runtime>,
+    na_xdot: NaFn<Vector6<f64>>,
+    na_dfdx: NaFn<Matrix6<f64>>,
+    na_dfdn: NaFn<Matrix6x3>,
+    thrust_vf: ThrustFn<Baked, f64>,
+    dthrust_vf: ThrustFn<Baked, (f64, f64)>,
+    thrust_and_dthrust_vf: ThrustFn<Baked, (f64, f64, f64)>,
+    na_thrust: ThrustFn<Na, (f64, f64, f64)>,
 }
 
 impl Calls {
@@ -75,6 +83,29 @@ impl Calls {
             thrust_and_dthrust_vf: opaque(testbed_auv_baked::Model::thrust_and_dthrust_vf),
             na_thrust: opaque(NalgebraTestbed::thrust_and_derivatives),
         }
+    }
+
+    /// ẋ, ∂f/∂x and ∂f/∂n of the baked module as three calls.
+    fn baked_three(&self, m: &Baked, x: &[f64; 6], n: &[f64; 3]) -> Fused {
+        (
+            (self.baked_xdot)(m, x, n),
+            (self.baked_dfdx)(m, x, n),
+            (self.baked_dfdn)(m, x, n),
+        )
+    }
+
+    /// The same three of the nalgebra code.
+    fn na_three(
+        &self,
+        m: &Na,
+        x: &Vector6<f64>,
+        n: &Vector3<f64>,
+    ) -> (Vector6<f64>, Matrix6<f64>, Matrix6x3) {
+        (
+            (self.na_xdot)(m, x, n),
+            (self.na_dfdx)(m, x, n),
+            (self.na_dfdn)(m, x, n),
+        )
     }
 }
 
@@ -126,27 +157,13 @@ fn bench(c: &mut Criterion) {
         b.iter(|| (f.baked_fused)(&baked, black_box(&X), black_box(&N)))
     });
     g.bench_function("baked_three_calls", |b| {
-        b.iter(|| {
-            let (x, n) = (black_box(&X), black_box(&N));
-            (
-                (f.baked_xdot)(&baked, x, n),
-                (f.baked_dfdx)(&baked, x, n),
-                (f.baked_dfdn)(&baked, x, n),
-            )
-        })
+        b.iter(|| f.baked_three(&baked, black_box(&X), black_box(&N)))
     });
     g.bench_function("runtime_fused", |b| {
         b.iter(|| (f.runtime_fused)(&runtime, black_box(&X), black_box(&N)))
     });
     g.bench_function("nalgebra_three_calls", |b| {
-        b.iter(|| {
-            let (x, n) = (black_box(&xv), black_box(&nv));
-            (
-                (f.na_xdot)(&na, x, n),
-                (f.na_dfdx)(&na, x, n),
-                (f.na_dfdn)(&na, x, n),
-            )
-        })
+        b.iter(|| f.na_three(&na, black_box(&xv), black_box(&nv)))
     });
     g.finish();
 
@@ -227,22 +244,8 @@ fn ratios(
         );
     }
     let fused = median_ns(it, || (f.baked_fused)(baked, black_box(x), black_box(n)));
-    let three = median_ns(it, || {
-        let (x, n) = (black_box(x), black_box(n));
-        (
-            (f.baked_xdot)(baked, x, n),
-            (f.baked_dfdx)(baked, x, n),
-            (f.baked_dfdn)(baked, x, n),
-        )
-    });
-    let na3 = median_ns(it, || {
-        let (x, n) = (black_box(xv), black_box(nv));
-        (
-            (f.na_xdot)(na, x, n),
-            (f.na_dfdx)(na, x, n),
-            (f.na_dfdn)(na, x, n),
-        )
-    });
+    let three = median_ns(it, || f.baked_three(baked, black_box(x), black_box(n)));
+    let na3 = median_ns(it, || f.na_three(na, black_box(xv), black_box(nv)));
     println!(
         "xdot_and_jacobians (baked)     fused {fused:.1} ns, three calls {three:.1} ns \
          (ratio {:.2}), nalgebra three calls {na3:.1} ns (nalgebra/fused {:.2})",
