@@ -54,3 +54,19 @@ fn qp_allocation_reproduces_the_inverse_without_limits() {
         assert!((ma.j_e - mb.j_e).abs() < 1e-3 * mb.j_e, "{ma:?} vs {mb:?}");
     }
 }
+
+/// `simulate_all` runs the controllers in parallel: each log is equal bit for bit to the
+/// controller's own `simulate`, in scenario order.
+#[test]
+fn parallel_simulate_all_equals_the_runs_one_by_one() {
+    let model = ReferenceTestbed::paper();
+    let text = std::fs::read_to_string(scenario_path())
+        .unwrap()
+        .replace("duration = 120.0", "duration = 20.0");
+    let sc = verify::scenario::parse_str(&text, Path::new("short.toml")).unwrap();
+    let all = verify::sim::simulate_all(&model, &sc).unwrap();
+    assert_eq!(all.len(), sc.controllers.len());
+    for (log, c) in all.iter().zip(&sc.controllers) {
+        assert_eq!(log, &verify::sim::simulate(&model, &sc, c).unwrap());
+    }
+}

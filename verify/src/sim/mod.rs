@@ -74,20 +74,26 @@ pub fn simulate(
     run::run(model, &setup, ctrl.as_ref(), scenario.evaluation)
 }
 
-/// Simulate `scenario` on `model` with every controller, in scenario order.
+/// Simulate `scenario` on `model` with every controller: the runs are independent, so they
+/// run in parallel (rayon, one per core), and the logs come back in scenario order. Each
+/// run is the same arithmetic as on its own ([`simulate`]), so the logs are equal bit for
+/// bit to a sequential run's; on failure the error is that of the first failing controller
+/// in scenario order.
 pub fn simulate_all(
     model: &dyn VehicleModel,
     scenario: &Scenario,
 ) -> Result<Vec<SimLog>, SimError> {
+    use rayon::prelude::*;
     let setup = Setup::new(model, scenario)?;
-    scenario
+    let runs: Vec<Result<SimLog, SimError>> = scenario
         .controllers
-        .iter()
+        .par_iter()
         .map(|c| {
             let ctrl = build_controller(c, &setup)?;
             run::run(model, &setup, ctrl.as_ref(), scenario.evaluation)
         })
-        .collect()
+        .collect();
+    runs.into_iter().collect()
 }
 
 /// The indices of `scenario` on `model` with one of its controllers, integrated in the step
