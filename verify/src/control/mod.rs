@@ -75,6 +75,18 @@ pub struct LawOutput<S> {
 }
 
 impl<S: Scalar> LawOutput<S> {
+    /// Every entry zero (the buffer before the first evaluation).
+    pub fn zero() -> Self {
+        let z = [S::zero(); MAX_DOF];
+        LawOutput {
+            tau_c: z,
+            tau_total: z,
+            a: z,
+            u: z,
+            d_hat: z,
+            zdot: [S::zero(); 2 * MAX_DOF],
+        }
+    }
     pub(crate) fn from_realized(r: pfl::Realized<S>, u: [S; MAX_DOF], d_hat: [S; MAX_DOF]) -> Self {
         LawOutput {
             tau_c: r.tau_c,

@@ -25,7 +25,7 @@ use super::setup::Setup;
 use super::step::{step, Models, Qp, Sample, StepError, StepWork};
 use super::{SimError, SimLog};
 use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
-use crate::control::{Controller, LawOutput, MAX_DOF};
+use crate::control::{Controller, MAX_DOF};
 use crate::metrics::{self, EnergySource, Metrics};
 use crate::model::VehicleModel;
 use crate::scalar::{solve_in_place, Lu};
@@ -155,8 +155,8 @@ impl Work {
 }
 
 /// One full controller evaluation at (t, x, z, mem) by the one control step of
-/// [`super::step`] (the plant is the controller's model here): fills `w.step` (speeds,
-/// thrusts, inflow, M_θ and, with a sampled memory, the plant's η̈) and `w.tau_actual`.
+/// [`super::step`] (the plant is the controller's model here): fills `w.step` (the law's
+/// output, speeds, thrusts, inflow, M_θ and, with a sampled memory, the plant's η̈).
 #[allow(clippy::too_many_arguments)]
 fn command(
     model: &dyn VehicleModel,
@@ -168,7 +168,7 @@ fn command(
     z: &[f64],
     mem: &[f64],
     w: &mut Work,
-) -> Result<LawOutput<f64>, SimError> {
+) -> Result<(), SimError> {
     s.reference_at(t, &mut w.eta_d, &mut w.eta_d_dot, &mut w.eta_d_ddot);
     if w.reads_plant {
         w.disturbance(s, t);
@@ -184,7 +184,7 @@ fn command(
         eta_d_ddot: &w.eta_d_ddot,
         d: &w.d,
     };
-    let out = step(
+    step(
         models,
         s,
         ctrl,
@@ -207,8 +207,7 @@ fn command(
         },
         StepError::Allocation(m) => SimError::Setup(format!("QP allocation at t = {t} s: {m}")),
         StepError::Undefined(m) => SimError::Setup(format!("at t = {t} s: {m}")),
-    })?;
-    Ok(out)
+    })
 }
 
 /// The vehicle that moves, with its set-up (B and M⁻¹ of its own parameters). The simulator
@@ -318,7 +317,6 @@ fn push_sample(
     ctrl: &dyn Controller,
     t: f64,
     x: &[f64],
-    out: &LawOutput<f64>,
     w: &mut Work,
 ) {
     let (nd, nt) = (s.nd, s.nt);
@@ -339,9 +337,15 @@ fn push_sample(
         *v = 0.0;
     }
     for (i, &c) in st.controlled.iter().enumerate() {
-        w.row_d_hat_acc[c] = out.d_hat[i];
+        w.row_d_hat_acc[c] = w.step.out.d_hat[i];
     }
-    d_hat_force(s, ctrl, &w.step.m_theta, &out.d_hat, &mut w.row_d_hat);
+    d_hat_force(
+        s,
+        ctrl,
+        &w.step.m_theta,
+        &w.step.out.d_hat,
+        &mut w.row_d_hat,
+    );
     log.d_hat.push(&w.row_d_hat);
     log.d_hat_acc.push(&w.row_d_hat_acc);
     w.disturbance(s, t);
@@ -546,7 +550,7 @@ fn run_loop(
     for step in 0..=s.n_steps {
         let t = step as f64 * dt;
         let (x, z) = y.split_at(ns);
-        let out = command(model, s, plant, ctrl, t, x, z, &mem, &mut w)?;
+        command(model, s, plant, ctrl, t, x, z, &mem, &mut w)?;
         let logged = rows && log.keeps(step, s.n_steps);
         if integrating || logged {
             thruster_row(plant.model, s, x, &mut w);
@@ -555,7 +559,7 @@ fn run_loop(
             integrate(&mut log, energy, s, t, x, &w);
         }
         if logged {
-            push_sample(&mut log, s, ctrl, t, x, &out, &mut w);
+            push_sample(&mut log, s, ctrl, t, x, &mut w);
         }
         if step == s.n_steps {
             break;
@@ -570,15 +574,13 @@ fn run_loop(
                     Ok::<(), SimError>(())
                 })?;
                 for j in 0..nz {
-                    y[ns + j] += dt * out.zdot[j];
+                    y[ns + j] += dt * w.step.out.zdot[j];
                 }
             }
             Evaluation::PerStage => {
                 // Stage 1 is the evaluation just logged.
                 rk4.step(t, dt, &mut y, |i, ts, ys, k| {
-                    let o = if i == 0 {
-                        out
-                    } else {
+                    if i > 0 {
                         command(
                             model,
                             s,
@@ -589,12 +591,12 @@ fn run_loop(
                             &ys[ns..],
                             &mem,
                             &mut w,
-                        )?
-                    };
+                        )?;
+                    }
                     n_held.copy_from_slice(&w.step.n);
                     w.forcing(s, ps, ts);
                     plant_xdot(plant.model, &ys[..ns], &n_held, &w.m_inv_d, &mut k[..ns]);
-                    k[ns..].copy_from_slice(&o.zdot[..nz]);
+                    k[ns..].copy_from_slice(&w.step.out.zdot[..nz]);
                     Ok::<(), SimError>(())
                 })?;
             }

@@ -217,6 +217,10 @@ pub struct StepWork<S> {
     /// Each thruster's last inversion, the predictor of the next one (nt; used only while
     /// the warm start is still the speed it found, see [`invert_predicted`]).
     prev: Vec<Option<Previous>>,
+    /// The law's output at the last [`step`] (τ_C, a, U, d̂, ż; with anti-windup corrected
+    /// for the achieved force). Kept here rather than returned, so the step loop reads it in
+    /// place instead of moving it through each caller's `Result`.
+    pub out: LawOutput<S>,
 }
 
 impl<S: StepScalar> StepWork<S> {
@@ -268,13 +272,15 @@ impl<S: StepScalar> StepWork<S> {
             qp,
             active_set: None,
             prev: vec![None; nt],
+            out: LawOutput::zero(),
         }
     }
 }
 
-/// One control step at (x, z, mem) (module doc, steps 1–6). `warm`: thrust-inversion warm
+/// One control step at (x, z, mem) (module doc, steps 1–7). `warm`: thrust-inversion warm
 /// starts (nt, rev/s), updated to the speeds found. `continuous`: the continuous-time view
-/// of the law (see [`crate::control::ControlLaw::evaluate`]). Results are in `w`.
+/// of the law (see [`crate::control::ControlLaw::evaluate`]). Results are in `w`, the law's
+/// output in `w.out`.
 #[allow(clippy::too_many_arguments)]
 pub fn step<S: StepScalar>(
     models: Models<'_>,
@@ -287,7 +293,7 @@ pub fn step<S: StepScalar>(
     continuous: bool,
     warm: &mut [f64],
     w: &mut StepWork<S>,
-) -> Result<LawOutput<S>, StepError> {
+) -> Result<(), StepError> {
     let (nd, ns, nt) = (s.nd, s.ns, s.nt);
     let lm = models.law;
     for (o, xi) in w.xv.iter_mut().zip(x) {
@@ -341,7 +347,7 @@ pub fn step<S: StepScalar>(
     }
     // 3. The law.
     let map = ctrl.needs_accel_map();
-    let mut out = {
+    w.out = {
         let inp = LawInput {
             eta: &x[..nd],
             eta_dot: &w.eta_dot,
@@ -372,7 +378,7 @@ pub fn step<S: StepScalar>(
             qp.tau_d[i] = w.tau_fixed[i].value();
         }
         for (i, &c) in st.controlled.iter().enumerate() {
-            qp.tau_d[c] = out.tau_c[i].value();
+            qp.tau_d[c] = w.out.tau_c[i].value();
         }
         for k in 0..nt {
             qp.fixed[k] = if s.fixed_speed[k].is_some() {
@@ -395,7 +401,7 @@ pub fn step<S: StepScalar>(
         // The QP's map for its active set at the trim: T_F = K (r − B_P T_P), T_P at its
         // bound T_b(V_a) (derivative ∂T/∂V_a at the bound's speed).
         for (i, &c) in st.controlled.iter().enumerate() {
-            w.demand[i] = out.tau_c[i] - w.tau_fixed[c];
+            w.demand[i] = w.out.tau_c[i] - w.tau_fixed[c];
         }
         let mut t_bound = vec![S::zero(); map.free().len()];
         for (j, &k) in map.free().iter().enumerate() {
@@ -408,7 +414,7 @@ pub fn step<S: StepScalar>(
         map.free_thrusts(&st.controlled, &w.demand[..nc], &t_bound, &mut w.t_free);
     } else if let Some(inv) = s.inverse.as_ref() {
         for (i, &c) in st.controlled.iter().enumerate() {
-            w.demand[i] = out.tau_c[i] - w.tau_fixed[c];
+            w.demand[i] = w.out.tau_c[i] - w.tau_fixed[c];
         }
         inv.free_thrusts(&w.demand[..nc], &mut w.t_free);
     } else {
@@ -456,20 +462,19 @@ pub fn step<S: StepScalar>(
     }
     // 7. The achieved force back to an anti-windup law.
     if ctrl.uses_achieved_force() {
-        achieved_force(lm, s, ctrl, need_map, &mut out, w)?;
+        achieved_force(lm, s, ctrl, need_map, w)?;
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Step 7: τ_ach = B T_k(n_k, V_a,k) over all thrusters (controller's model; on duals T_k
 /// carries ∂T/∂n ∂n + ∂T/∂V_a ∂V_a), the accelerometer P τ_ach + p₀ (+ P d) when the map was
-/// built, then the law's [`crate::control::ControlLaw::achieved`] correction of `out`.
+/// built, then the law's [`crate::control::ControlLaw::achieved`] correction of `w.out`.
 fn achieved_force<S: StepScalar>(
     lm: &dyn VehicleModel,
     s: &Setup,
     ctrl: &dyn Controller,
     have_map: bool,
-    out: &mut LawOutput<S>,
     w: &mut StepWork<S>,
 ) -> Result<(), StepError> {
     let (nd, nt) = (s.nd, s.nt);
@@ -505,7 +510,7 @@ fn achieved_force<S: StepScalar>(
             tau_fixed: &w.tau_fixed,
         },
     };
-    S::achieved(ctrl, &ach, out)?;
+    S::achieved(ctrl, &ach, &mut w.out)?;
     Ok(())
 }
 

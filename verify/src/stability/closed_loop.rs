@@ -338,7 +338,7 @@ impl<'a> ClosedLoop<'a> {
         };
         let mut w = StepWork::<Dual<N>>::new(s, None);
         w.active_set = self.active.clone();
-        let out = step(
+        step(
             models,
             s,
             self.law.as_ref(),
@@ -364,7 +364,7 @@ impl<'a> ClosedLoop<'a> {
         Ok(Command {
             t_free: w.t_free,
             n: w.n,
-            zdot: out.zdot[..self.law.n_states()].to_vec(),
+            zdot: w.out.zdot[..self.law.n_states()].to_vec(),
             plant_acc,
         })
     }
