@@ -211,6 +211,22 @@ pub trait Plant: Send + Sync {
     /// Inputs: `x`: ns. Outputs (row-major): `dp`: nd·nd×ns, `dp0`: nd×ns.
     fn accel_map_jacobian(&self, x: &[f64], dp: &mut [f64], dp0: &mut [f64]);
 
+    /// The model terms of one control step in one pass: η̇ = J(η)ν, M_θ, Λ, V_a.
+    ///
+    /// η̇ = J(η)ν (the kinematic rows of `xdot_tau`), M_θ and Λ as `fl_terms`, V_a as `inflow`,
+    /// from one CSE'd schedule (sin θ and cos θ formed once).
+    ///
+    /// Inputs: `x`: ns. Outputs (row-major): `eta_dot`: nd, `m_theta`: nd×nd, `lambda`: nd, `va`:
+    /// nt.
+    fn control_terms(
+        &self,
+        x: &[f64],
+        eta_dot: &mut [f64],
+        m_theta: &mut [f64],
+        lambda: &mut [f64],
+        va: &mut [f64],
+    );
+
     /// ẋ = f(x, n) and its exact Jacobians ∂f/∂x, ∂f/∂n in one pass.
     ///
     /// as `xdot`, `dfdx` and `dfdn`, from one CSE'd schedule (shared subexpressions computed once).
@@ -299,6 +315,16 @@ macro_rules! plant_functions_by_index {
         fn accel_map_jacobian(&self, x: &[f64], dp: &mut [f64], dp0: &mut [f64]) {
             self.$model(13, &[x], &mut [dp, dp0])
         }
+        fn control_terms(
+            &self,
+            x: &[f64],
+            eta_dot: &mut [f64],
+            m_theta: &mut [f64],
+            lambda: &mut [f64],
+            va: &mut [f64],
+        ) {
+            self.$model(14, &[x], &mut [eta_dot, m_theta, lambda, va])
+        }
         fn xdot_and_jacobians(
             &self,
             x: &[f64],
@@ -307,26 +333,26 @@ macro_rules! plant_functions_by_index {
             dfdx: &mut [f64],
             dfdn: &mut [f64],
         ) {
-            self.$model(14, &[x, n], &mut [xdot, dfdx, dfdn])
+            self.$model(15, &[x, n], &mut [xdot, dfdx, dfdn])
         }
         fn thrust(&self, k: usize, n: f64, va: f64) -> f64 {
-            let mut o = [f64::NAN; 1];
-            self.$thruster(15, k, n, va, &mut o);
-            o[0]
-        }
-        fn torque(&self, k: usize, n: f64, va: f64) -> f64 {
             let mut o = [f64::NAN; 1];
             self.$thruster(16, k, n, va, &mut o);
             o[0]
         }
+        fn torque(&self, k: usize, n: f64, va: f64) -> f64 {
+            let mut o = [f64::NAN; 1];
+            self.$thruster(17, k, n, va, &mut o);
+            o[0]
+        }
         fn dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64) {
             let mut o = [f64::NAN; 2];
-            self.$thruster(17, k, n, va, &mut o);
+            self.$thruster(18, k, n, va, &mut o);
             (o[0], o[1])
         }
         fn thrust_and_dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64, f64) {
             let mut o = [f64::NAN; 3];
-            self.$thruster(18, k, n, va, &mut o);
+            self.$thruster(19, k, n, va, &mut o);
             (o[0], o[1], o[2])
         }
     };

@@ -459,6 +459,20 @@ impl VehicleModel for ReferenceTestbed {
         out[2 * NS + 4] = -1.0;
         out[2 * NS + 5] = self.p.l_va;
     }
+    fn control_terms(
+        &self,
+        x: &[f64],
+        eta_dot: &mut [f64],
+        m_theta: &mut [f64],
+        lambda: &mut [f64],
+        va: &mut [f64],
+    ) {
+        let mut f0 = [0.0; NS];
+        self.xdot_tau(x, &[0.0; ND], &mut f0);
+        eta_dot[..ND].copy_from_slice(&f0[..ND]);
+        self.fl_terms(x, m_theta, lambda);
+        self.inflow(x, va);
+    }
     fn xdot_and_jacobians(
         &self,
         x: &[f64],

@@ -112,6 +112,30 @@ fn compare(name: &str, seed: u64) {
             (nd * nd + nd) * ns,
         );
         close("accel_map_jacobian", &a, &b);
+        // The fused control-step terms: against the other backend, and on each backend bit
+        // for bit against the separate functions (η̇ = the kinematic rows of xdot_tau at τ = 0).
+        let terms = |m: &dyn VehicleModel, o: &mut [f64]| {
+            let (ed, rest) = o.split_at_mut(nd);
+            let (mt, rest) = rest.split_at_mut(nd * nd);
+            let (l, va) = rest.split_at_mut(nd);
+            m.control_terms(&x, ed, mt, l, va)
+        };
+        let (a, b) = pair(&terms, nd + nd * nd + nd + nt);
+        close("control_terms", &a, &b);
+        let separate = |m: &dyn VehicleModel, o: &mut [f64]| {
+            let mut f0 = z(ns);
+            m.xdot_tau(&x, &z(nd), &mut f0);
+            let (ed, rest) = o.split_at_mut(nd);
+            ed.copy_from_slice(&f0[..nd]);
+            let (mt, rest) = rest.split_at_mut(nd * nd);
+            let (l, va) = rest.split_at_mut(nd);
+            m.fl_terms(&x, mt, l);
+            m.inflow(&x, va);
+        };
+        let (sa, sb) = pair(&separate, nd + nd * nd + nd + nt);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&sa), "compiled control_terms vs separate");
+        assert_eq!(bits(&b), bits(&sb), "interpreter control_terms vs separate");
         for k in 0..nt {
             let (nk, va) = (rng.uniform(-100.0, 100.0), rng.uniform(-3.0, 3.0));
             close("thrust", &[c.thrust(k, nk, va)], &[i.thrust(k, nk, va)]);

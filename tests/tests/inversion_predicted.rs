@@ -128,7 +128,17 @@ impl Plant for Counting<'_> {
         self.m.mass_matrix_inv(out)
     }
     fn fl_terms(&self, x: &[f64], m_theta: &mut [f64], lambda: &mut [f64]) {
-        // A new control step: file the last one's calls.
+        self.m.fl_terms(x, m_theta, lambda)
+    }
+    fn control_terms(
+        &self,
+        x: &[f64],
+        eta_dot: &mut [f64],
+        m_theta: &mut [f64],
+        lambda: &mut [f64],
+        va: &mut [f64],
+    ) {
+        // A new control step (its first model call): file the last one's calls.
         let mut started = self.started.lock().unwrap();
         if *started {
             let row = self.calls.lock().unwrap().clone();
@@ -136,7 +146,7 @@ impl Plant for Counting<'_> {
         }
         *started = true;
         self.reset();
-        self.m.fl_terms(x, m_theta, lambda)
+        self.m.control_terms(x, eta_dot, m_theta, lambda, va)
     }
     fn fl_terms_jacobian(&self, x: &[f64], dm: &mut [f64], dl: &mut [f64]) {
         self.m.fl_terms_jacobian(x, dm, dl)
@@ -413,8 +423,12 @@ fn paper_scenario_inverts_in_two_evaluations() {
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.toml"),
     )
     .unwrap();
-    let logs = verify::sim::simulate_all(&c, &sc).unwrap();
-    assert_eq!(logs.len(), 2);
+    // One controller after the other: the counters are shared, and `simulate_all` would run
+    // the two runs at once.
+    for ctrl in &sc.controllers {
+        verify::sim::simulate(&c, &sc, ctrl).unwrap();
+    }
+    assert_eq!(sc.controllers.len(), 2);
     let history = c.history.lock().unwrap();
     let mut hist = std::collections::BTreeMap::<(u32, u32, u32), usize>::new();
     for row in history.iter() {

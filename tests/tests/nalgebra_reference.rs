@@ -1,6 +1,7 @@
 //! The hand-written nalgebra testbed (the model bench's baseline) computes the same ẋ, ∂f/∂x
-//! and ∂f/∂n as the generated code, to ~1e-12; and the fused generated functions equal the
-//! separate ones bit for bit.
+//! and ∂f/∂n as the generated code, to ~1e-12; and the fused generated functions
+//! (`xdot_and_jacobians`, `control_terms`, `thrust_and_dthrust`) equal the separate ones bit
+//! for bit.
 
 use fathom_tests::nalgebra_testbed::NalgebraTestbed;
 use generated::{testbed_auv, testbed_auv_baked};
@@ -100,6 +101,37 @@ fn fused_functions_equal_the_separate_ones_bit_for_bit() {
             bits(fn_.as_flattened()),
             bits(r.dfdn(&x, &n).as_flattened())
         );
+        for (ed, mt, la, va, f0, (mt1, la1), va1) in [
+            {
+                let (ed, mt, la, va) = b.control_terms(&x);
+                (
+                    ed,
+                    mt,
+                    la,
+                    va,
+                    b.xdot_tau(&x, &[0.0; 3]),
+                    b.fl_terms(&x),
+                    b.inflow(&x),
+                )
+            },
+            {
+                let (ed, mt, la, va) = r.control_terms(&x);
+                (
+                    ed,
+                    mt,
+                    la,
+                    va,
+                    r.xdot_tau(&x, &[0.0; 3]),
+                    r.fl_terms(&x),
+                    r.inflow(&x),
+                )
+            },
+        ] {
+            assert_eq!(bits(&ed), bits(&f0[..3]));
+            assert_eq!(bits(mt.as_flattened()), bits(mt1.as_flattened()));
+            assert_eq!(bits(&la), bits(&la1));
+            assert_eq!(bits(&va), bits(&va1));
+        }
         for (kt, va) in [(0, x[3]), (1, x[4]), (2, x[5])] {
             let (t, dn, dva) = b.thrust_and_dthrust(kt, n[kt], va);
             let (d1, d2) = b.dthrust(kt, n[kt], va);

@@ -513,6 +513,45 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         take: |s, _| vec![m(&s.daccel_p_dx), m(&s.daccel_p0_dx)],
     },
     GeneratedFn {
+        name: "control_terms",
+        kind: Kind::Model,
+        inputs: &[X],
+        uses: &[X],
+        outputs: &[
+            out("eta_dot", Vector(Dim::Nd)),
+            out("m_theta", Matrix(Dim::Nd, Dim::Nd)),
+            out("lambda", Vector(Dim::Nd)),
+            out("va", Vector(Dim::Nt)),
+        ],
+        summary: "The model terms of one control step in one pass: η̇ = J(η)ν, M_θ, Λ, V_a.",
+        equation: "η̇ = J(η)ν (the kinematic rows of `xdot_tau`), M_θ and Λ as `fl_terms`, V_a \
+                   as `inflow`, from one CSE'd schedule (sin θ and cos θ formed once).",
+        labels: Labels::None,
+        doc: |c| {
+            format!(
+                "The model terms a control step reads, in one pass: (η̇ = J(η)ν, the kinematic \
+                 rows of `xdot_tau`, {nd}: [{}]; M_θ, {nd}×{nd}, and Λ, {nd}, as `fl_terms`; \
+                 V_a, {nt}, as `inflow`: [{}]), from one CSE'd schedule, so the trigonometry \
+                 of the attitude is formed once. Equal bit for bit to the three separate \
+                 functions.\n\n{}.",
+                c.dofs,
+                c.thrusters,
+                c.io,
+                nd = c.nd,
+                nt = c.nt
+            )
+        },
+        take: |s, _| {
+            let nd = s.lambda.len();
+            vec![
+                v(&s.xdot_tau[..nd]),
+                m(&s.m_theta),
+                v(&s.lambda),
+                v(&s.inflow),
+            ]
+        },
+    },
+    GeneratedFn {
         name: "xdot_and_jacobians",
         kind: Kind::Model,
         inputs: XN,

@@ -9744,6 +9744,362 @@ pub mod bluerov2_heavy {
                 ],
             )
         }
+        /// The model terms a control step reads, in one pass: (η̇ = J(η)ν, the kinematic rows of `xdot_tau`, 6: [surge, sway, heave, roll, pitch, yaw]; M_θ, 6×6, and Λ, 6, as `fl_terms`; V_a, 8, as `inflow`: [t1_front_starboard, t2_front_port, t3_aft_starboard, t4_aft_port, t5_vert_front_starboard, t6_vert_front_port, t7_vert_aft_starboard, t8_vert_aft_port]), from one CSE'd schedule, so the trigonometry of the attitude is formed once. Equal bit for bit to the three separate functions.
+        ///
+        /// Inputs: `x` = [x, y, z, phi, theta, psi, u, v, w, p, q, r] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame).
+        #[inline]
+        pub fn control_terms(
+            &self,
+            x: &[f64; 12],
+        ) -> ([f64; 6], [[f64; 6]; 6], [f64; 6], [f64; 8]) {
+            let phi = x[3];
+            let theta = x[4];
+            let psi = x[5];
+            let u = x[6];
+            let v = x[7];
+            let w = x[8];
+            let p = x[9];
+            let q = x[10];
+            let r = x[11];
+            let (t0, t4) = fathom_math::sin_cos(phi);
+            let (t1, t5) = fathom_math::sin_cos(psi);
+            let t2 = t0 * t1;
+            let (t3, t10) = fathom_math::sin_cos(theta);
+            let t6 = t4 * t5;
+            let t7 = t3 * t6;
+            let t8 = t2 + t7;
+            let t9 = w * t8;
+            let t11 = t10 * t5;
+            let t12 = u * t11;
+            let t13 = t3 * t5;
+            let t14 = t0 * t13;
+            let t15 = t4 * t1;
+            let t16 = t14 - t15;
+            let t17 = v * t16;
+            let t18 = t12 + t17;
+            let t19 = t9 + t18;
+            let t20 = t3 * t1;
+            let t21 = t4 * t20;
+            let t22 = t0 * t5;
+            let t23 = t21 - t22;
+            let t24 = w * t23;
+            let t25 = t10 * t1;
+            let t26 = u * t25;
+            let t27 = t0 * t3;
+            let t28 = t1 * t27;
+            let t29 = t6 + t28;
+            let t30 = v * t29;
+            let t31 = t26 + t30;
+            let t32 = t24 + t31;
+            let t33 = t4 * t10;
+            let t34 = w * t33;
+            let t35 = u * t3;
+            let t36 = t0 * t10;
+            let t37 = v * t36;
+            let t38 = t37 - t35;
+            let t39 = t34 + t38;
+            let t40 = t3 / t10;
+            let t41 = t4 * t40;
+            let t42 = r * t41;
+            let t43 = t0 * t40;
+            let t44 = q * t43;
+            let t45 = p + t44;
+            let t46 = t42 + t45;
+            let t47 = q * t4;
+            let t48 = r * t0;
+            let t49 = t47 - t48;
+            let t50 = t0 / t10;
+            let t51 = q * t50;
+            let t52 = t4 / t10;
+            let t53 = r * t52;
+            let t54 = t51 + t53;
+            let t55 = t11 * self.pre[4];
+            let t56 = t25 * self.pre[4];
+            let t57 = t3 * self.pre[4];
+            let t58 = -t57;
+            let t59 = t16 * self.pre[2];
+            let t60 = t29 * self.pre[2];
+            let t61 = t36 * self.pre[2];
+            let t62 = t8 * self.pre[1];
+            let t63 = t23 * self.pre[1];
+            let t64 = t33 * self.pre[1];
+            let t65 = t3 * self.pre[11];
+            let t66 = -t65;
+            let t67 = t4 * self.pre[9];
+            let t68 = t36 * self.pre[9];
+            let t69 = t0 * self.pre[8];
+            let t70 = -t69;
+            let t71 = t33 * self.pre[8];
+            let t72 = t3 * self.pre[0];
+            let t73 = w * self.pre[1];
+            let t74 = q * t73;
+            let t75 = v * self.pre[2];
+            let t76 = r * t75;
+            let t77 = t74 - t76;
+            let t78 = u * self.params.X_u;
+            let t79 = fathom_math::abs(u);
+            let t80 = u * t79;
+            let t81 = self.params.X_uu * t80;
+            let t82 = t78 + t81;
+            let t83 = t77 - t82;
+            let t84 = t72 + t83;
+            let t85 = t27 * t49;
+            let t86 = v * t85;
+            let t87 = t10 * t49;
+            let t88 = u * t87;
+            let t89 = t33 * t46;
+            let t90 = v * t89;
+            let t91 = t90 - t88;
+            let t92 = t91 - t86;
+            let t93 = t36 * t46;
+            let t94 = w * t93;
+            let t95 = t4 * t3;
+            let t96 = t49 * t95;
+            let t97 = w * t96;
+            let t98 = -t94 - t97;
+            let t99 = t92 + t98;
+            let t100 = t57 * t99;
+            let t101 = t13 * t49;
+            let t102 = u * t101;
+            let t103 = t25 * t54;
+            let t104 = u * t103;
+            let t105 = -t102 - t104;
+            let t106 = t4 * t13;
+            let t107 = t2 + t106;
+            let t108 = t46 * t107;
+            let t109 = v * t108;
+            let t110 = t0 * t11;
+            let t111 = t49 * t110;
+            let t112 = v * t111;
+            let t113 = t109 + t112;
+            let t114 = t105 + t113;
+            let t115 = t0 * t20;
+            let t116 = -t115 - t6;
+            let t117 = t54 * t116;
+            let t118 = v * t117;
+            let t119 = t3 * t22;
+            let t120 = t15 - t119;
+            let t121 = t46 * t120;
+            let t122 = w * t121;
+            let t123 = t118 + t122;
+            let t124 = t10 * t6;
+            let t125 = t49 * t124;
+            let t126 = w * t125;
+            let t127 = t3 * t15;
+            let t128 = t22 - t127;
+            let t129 = t54 * t128;
+            let t130 = w * t129;
+            let t131 = t126 + t130;
+            let t132 = t123 + t131;
+            let t133 = t114 + t132;
+            let t134 = t55 * t133;
+            let t135 = t20 * t49;
+            let t136 = u * t135;
+            let t137 = t11 * t54;
+            let t138 = u * t137;
+            let t139 = t138 - t136;
+            let t140 = t1 * t95;
+            let t141 = t140 - t22;
+            let t142 = t46 * t141;
+            let t143 = v * t142;
+            let t144 = t1 * t36;
+            let t145 = t49 * t144;
+            let t146 = v * t145;
+            let t147 = t143 + t146;
+            let t148 = t139 + t147;
+            let t149 = t5 * t27;
+            let t150 = t149 - t15;
+            let t151 = t54 * t150;
+            let t152 = v * t151;
+            let t153 = t46 * t116;
+            let t154 = w * t153;
+            let t155 = t152 + t154;
+            let t156 = t4 * t25;
+            let t157 = t49 * t156;
+            let t158 = w * t157;
+            let t159 = t54 * t107;
+            let t160 = w * t159;
+            let t161 = t158 + t160;
+            let t162 = t155 + t161;
+            let t163 = t148 + t162;
+            let t164 = t56 * t163;
+            let t165 = t134 + t164;
+            let t166 = t165 - t100;
+            let t167 = t84 - t166;
+            let t168 = t36 * self.pre[0];
+            let t169 = u * self.pre[4];
+            let t170 = r * t169;
+            let t171 = p * t73;
+            let t172 = t170 - t171;
+            let t173 = fathom_math::abs(v);
+            let t174 = v * t173;
+            let t175 = self.params.Y_vv * t174;
+            let t176 = t172 - t175;
+            let t177 = t176 - t168;
+            let t178 = t61 * t99;
+            let t179 = t59 * t133;
+            let t180 = t60 * t163;
+            let t181 = t179 + t180;
+            let t182 = t178 + t181;
+            let t183 = t177 - t182;
+            let t184 = t33 * self.pre[0];
+            let t185 = p * t75;
+            let t186 = q * t169;
+            let t187 = t185 - t186;
+            let t188 = w * self.params.Z_w;
+            let t189 = fathom_math::abs(w);
+            let t190 = w * t189;
+            let t191 = self.params.Z_ww * t190;
+            let t192 = t188 + t191;
+            let t193 = t187 - t192;
+            let t194 = t193 - t184;
+            let t195 = t64 * t99;
+            let t196 = t62 * t133;
+            let t197 = t63 * t163;
+            let t198 = t196 + t197;
+            let t199 = t195 + t198;
+            let t200 = t194 - t199;
+            let t201 = t36 * self.pre[7];
+            let t202 = v * t73;
+            let t203 = w * t75;
+            let t204 = t202 - t203;
+            let t205 = r * self.pre[8];
+            let t206 = q * t205;
+            let t207 = q * self.pre[9];
+            let t208 = r * t207;
+            let t209 = t206 - t208;
+            let t210 = t204 + t209;
+            let t211 = fathom_math::abs(p);
+            let t212 = p * t211;
+            let t213 = self.params.K_pp * t212;
+            let t214 = t210 - t213;
+            let t215 = t214 - t201;
+            let t216 = t41 * t46;
+            let t217 = q * t216;
+            let t218 = t3 * t40;
+            let t219 = t10 + t218;
+            let t220 = t219 / t10;
+            let t221 = t0 * t220;
+            let t222 = t49 * t221;
+            let t223 = q * t222;
+            let t224 = t217 + t223;
+            let t225 = t43 * t46;
+            let t226 = r * t225;
+            let t227 = t4 * t220;
+            let t228 = t49 * t227;
+            let t229 = r * t228;
+            let t230 = t229 - t226;
+            let t231 = t224 + t230;
+            let t232 = self.pre[11] * t231;
+            let t233 = t52 * t46;
+            let t234 = q * t233;
+            let t235 = t3 * t50;
+            let t236 = t235 / t10;
+            let t237 = t49 * t236;
+            let t238 = q * t237;
+            let t239 = t234 + t238;
+            let t240 = t50 * t46;
+            let t241 = r * t240;
+            let t242 = t3 * t52;
+            let t243 = t242 / t10;
+            let t244 = t49 * t243;
+            let t245 = r * t244;
+            let t246 = t245 - t241;
+            let t247 = t239 + t246;
+            let t248 = t65 * t247;
+            let t249 = t232 - t248;
+            let t250 = t215 - t249;
+            let t251 = t3 * self.pre[7];
+            let t252 = w * t169;
+            let t253 = u * t73;
+            let t254 = t252 - t253;
+            let t255 = p * self.pre[11];
+            let t256 = r * t255;
+            let t257 = p * t205;
+            let t258 = t256 - t257;
+            let t259 = t254 + t258;
+            let t260 = q * self.params.M_q;
+            let t261 = fathom_math::abs(q);
+            let t262 = q * t261;
+            let t263 = self.params.M_qq * t262;
+            let t264 = t260 + t263;
+            let t265 = t259 - t264;
+            let t266 = t265 - t251;
+            let t267 = t0 * t46;
+            let t268 = q * t267;
+            let t269 = t4 * t46;
+            let t270 = r * t269;
+            let t271 = -t268 - t270;
+            let t272 = t67 * t271;
+            let t273 = t68 * t247;
+            let t274 = t272 + t273;
+            let t275 = t266 - t274;
+            let t276 = u * t75;
+            let t277 = v * t169;
+            let t278 = t276 - t277;
+            let t279 = p * t207;
+            let t280 = q * t255;
+            let t281 = t279 - t280;
+            let t282 = t278 + t281;
+            let t283 = fathom_math::abs(r);
+            let t284 = r * t283;
+            let t285 = self.params.N_rr * t284;
+            let t286 = t282 - t285;
+            let t287 = t69 * t271;
+            let t288 = t71 * t247;
+            let t289 = t288 - t287;
+            let t290 = t286 - t289;
+            let t291 = r * -0.111;
+            let t292 = q * 0.085;
+            let t293 = u + t292;
+            let t294 = t291 + t293;
+            let t295 = t294 * 0.7071067811865476;
+            let t296 = p * -0.085;
+            let t297 = r * 0.156;
+            let t298 = v + t297;
+            let t299 = t296 + t298;
+            let t300 = t299 * -0.7071067811865476;
+            let t301 = t295 + t300;
+            let t302 = r * 0.111;
+            let t303 = t293 + t302;
+            let t304 = 0.7071067811865476 * t303;
+            let t305 = 0.7071067811865476 * t299;
+            let t306 = t304 + t305;
+            let t307 = t294 * -0.7071067811865476;
+            let t308 = r * -0.156;
+            let t309 = v + t308;
+            let t310 = t296 + t309;
+            let t311 = -0.7071067811865476 * t310;
+            let t312 = t307 + t311;
+            let t313 = -0.7071067811865476 * t303;
+            let t314 = 0.7071067811865476 * t310;
+            let t315 = t313 + t314;
+            let t316 = q * -0.12;
+            let t317 = p * 0.218;
+            let t318 = w + t317;
+            let t319 = t316 + t318;
+            let t320 = -t319;
+            let t321 = p * -0.218;
+            let t322 = w + t321;
+            let t323 = t316 + t322;
+            let t324 = q * 0.12;
+            let t325 = t318 + t324;
+            let t326 = t322 + t324;
+            let t327 = -t326;
+            (
+                [t19, t32, t39, t46, t49, t54],
+                [
+                    [t55, t56, t58, 0.0, 0.0, 0.0],
+                    [t59, t60, t61, 0.0, 0.0, 0.0],
+                    [t62, t63, t64, 0.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.0, self.pre[11], 0.0, t66],
+                    [0.0, 0.0, 0.0, 0.0, t67, t68],
+                    [0.0, 0.0, 0.0, 0.0, t70, t71],
+                ],
+                [t167, t183, t200, t250, t275, t290],
+                [t301, t306, t312, t315, t320, t323, t325, t327],
+            )
+        }
         /// ẋ = f(x, n) and its exact Jacobians in one pass: (ẋ as `xdot`, 12; ∂f/∂x as `dfdx`, 12×12; ∂f/∂n as `dfdn`, 12×8), from one CSE'd schedule.
         ///
         /// Inputs: `x` = [x, y, z, phi, theta, psi, u, v, w, p, q, r] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame); `n` = [t1_front_starboard, t2_front_port, t3_aft_starboard, t4_aft_port, t5_vert_front_starboard, t6_vert_front_port, t7_vert_aft_starboard, t8_vert_aft_port] propeller speeds, rev/s.
@@ -19790,6 +20146,31 @@ pub mod bluerov2_heavy {
                 _ => {
                     ::fathom_plant::adapt::nan(dp);
                     ::fathom_plant::adapt::nan(dp0);
+                }
+            }
+        }
+        ///Slice adapter over [`Model::control_terms`]: NaN outputs when a slice has the wrong length.
+        fn control_terms(
+            &self,
+            x: &[f64],
+            eta_dot: &mut [f64],
+            m_theta: &mut [f64],
+            lambda: &mut [f64],
+            va: &mut [f64],
+        ) {
+            match (::fathom_plant::adapt::array::<12>(x),) {
+                (Some(x),) => {
+                    let (r0, r1, r2, r3) = Model::control_terms(self, x);
+                    ::fathom_plant::adapt::put(&r0, eta_dot);
+                    ::fathom_plant::adapt::put_matrix(&r1, m_theta);
+                    ::fathom_plant::adapt::put(&r2, lambda);
+                    ::fathom_plant::adapt::put(&r3, va);
+                }
+                _ => {
+                    ::fathom_plant::adapt::nan(eta_dot);
+                    ::fathom_plant::adapt::nan(m_theta);
+                    ::fathom_plant::adapt::nan(lambda);
+                    ::fathom_plant::adapt::nan(va);
                 }
             }
         }

@@ -3364,6 +3364,116 @@ pub mod testbed_auv {
                 ],
             )
         }
+        /// The model terms a control step reads, in one pass: (η̇ = J(η)ν, the kinematic rows of `xdot_tau`, 3: [surge, heave, pitch]; M_θ, 3×3, and Λ, 3, as `fl_terms`; V_a, 3, as `inflow`: [p, vf, va]), from one CSE'd schedule, so the trigonometry of the attitude is formed once. Equal bit for bit to the three separate functions.
+        ///
+        /// Inputs: `x` = [x, z, theta, u, w, q] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame).
+        #[inline]
+        pub fn control_terms(
+            &self,
+            x: &[f64; 6],
+        ) -> ([f64; 3], [[f64; 3]; 3], [f64; 3], [f64; 3]) {
+            let theta = x[2];
+            let u = x[3];
+            let w = x[4];
+            let q = x[5];
+            let (t2, t0) = fathom_math::sin_cos(theta);
+            let t1 = u * t0;
+            let t3 = w * t2;
+            let t4 = t1 + t3;
+            let t5 = u * t2;
+            let t6 = w * t0;
+            let t7 = t6 - t5;
+            let t8 = t0 * self.pre[1];
+            let t9 = t2 * self.pre[1];
+            let t10 = -t9;
+            let t11 = t2 * self.pre[3];
+            let t12 = t0 * self.pre[3];
+            let t13 = t0 * self.pre[2];
+            let t14 = self.params.M_wdot * t2;
+            let t15 = t13 - t14;
+            let t16 = t2 * self.pre[2];
+            let t17 = self.params.M_wdot * t0;
+            let t18 = -t16 - t17;
+            let t19 = t2 * self.pre[5];
+            let t20 = w * self.pre[3];
+            let t21 = q * self.params.Z_qdot;
+            let t22 = t20 - t21;
+            let t23 = q * t22;
+            let t24 = u * self.params.X_u;
+            let t25 = fathom_math::abs(u);
+            let t26 = u * t25;
+            let t27 = self.params.X_uu * t26;
+            let t28 = t24 + t27;
+            let t29 = t23 - t28;
+            let t30 = t19 + t29;
+            let t31 = q * t2;
+            let t32 = u * t31;
+            let t33 = q * t0;
+            let t34 = w * t33;
+            let t35 = t34 - t32;
+            let t36 = t8 * t35;
+            let t37 = u * t33;
+            let t38 = w * t31;
+            let t39 = -t37 - t38;
+            let t40 = t9 * t39;
+            let t41 = t36 - t40;
+            let t42 = t30 - t41;
+            let t43 = t0 * self.pre[5];
+            let t44 = u * self.pre[1];
+            let t45 = q * self.pre[2];
+            let t46 = t44 + t45;
+            let t47 = q * t46;
+            let t48 = w * self.params.Z_w;
+            let t49 = fathom_math::abs(w);
+            let t50 = w * t49;
+            let t51 = self.params.Z_ww * t50;
+            let t52 = t48 + t51;
+            let t53 = q * self.params.Z_q;
+            let t54 = fathom_math::abs(q);
+            let t55 = q * t54;
+            let t56 = self.params.Z_qq * t55;
+            let t57 = t53 + t56;
+            let t58 = t52 + t57;
+            let t59 = -t47 - t58;
+            let t60 = t59 - t43;
+            let t61 = t11 * t35;
+            let t62 = t12 * t39;
+            let t63 = t61 + t62;
+            let t64 = t60 - t63;
+            let t65 = t2 * self.pre[0];
+            let t66 = w * t46;
+            let t67 = u * t22;
+            let t68 = t66 - t67;
+            let t69 = w * self.params.M_w;
+            let t70 = self.params.M_ww * t50;
+            let t71 = t69 + t70;
+            let t72 = q * self.params.M_q;
+            let t73 = self.params.M_qq * t55;
+            let t74 = t72 + t73;
+            let t75 = t71 + t74;
+            let t76 = t68 - t75;
+            let t77 = t65 + t76;
+            let t78 = t15 * t35;
+            let t79 = t18 * t39;
+            let t80 = t78 + t79;
+            let t81 = t77 - t80;
+            let t82 = q * -0.585;
+            let t83 = w + t82;
+            let t84 = -t83;
+            let t85 = q * 0.585;
+            let t86 = w + t85;
+            let t87 = -t86;
+            (
+                [t4, t7, q],
+                [
+                    [t8, t10, self.pre[2]],
+                    [t11, t12, self.pre[18]],
+                    [t15, t18, self.pre[20]],
+                ],
+                [t42, t64, t81],
+                [u, t84, t87],
+            )
+        }
         /// ẋ = f(x, n) and its exact Jacobians in one pass: (ẋ as `xdot`, 6; ∂f/∂x as `dfdx`, 6×6; ∂f/∂n as `dfdn`, 6×3), from one CSE'd schedule.
         ///
         /// Inputs: `x` = [x, z, theta, u, w, q] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame); `n` = [p, vf, va] propeller speeds, rev/s.
@@ -7269,6 +7379,31 @@ pub mod testbed_auv {
                 _ => {
                     ::fathom_plant::adapt::nan(dp);
                     ::fathom_plant::adapt::nan(dp0);
+                }
+            }
+        }
+        ///Slice adapter over [`Model::control_terms`]: NaN outputs when a slice has the wrong length.
+        fn control_terms(
+            &self,
+            x: &[f64],
+            eta_dot: &mut [f64],
+            m_theta: &mut [f64],
+            lambda: &mut [f64],
+            va: &mut [f64],
+        ) {
+            match (::fathom_plant::adapt::array::<6>(x),) {
+                (Some(x),) => {
+                    let (r0, r1, r2, r3) = Model::control_terms(self, x);
+                    ::fathom_plant::adapt::put(&r0, eta_dot);
+                    ::fathom_plant::adapt::put_matrix(&r1, m_theta);
+                    ::fathom_plant::adapt::put(&r2, lambda);
+                    ::fathom_plant::adapt::put(&r3, va);
+                }
+                _ => {
+                    ::fathom_plant::adapt::nan(eta_dot);
+                    ::fathom_plant::adapt::nan(m_theta);
+                    ::fathom_plant::adapt::nan(lambda);
+                    ::fathom_plant::adapt::nan(va);
                 }
             }
         }

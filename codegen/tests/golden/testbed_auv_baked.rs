@@ -3203,6 +3203,115 @@ pub mod testbed_auv_baked {
                 ],
             )
         }
+        /// The model terms a control step reads, in one pass: (η̇ = J(η)ν, the kinematic rows of `xdot_tau`, 3: [surge, heave, pitch]; M_θ, 3×3, and Λ, 3, as `fl_terms`; V_a, 3, as `inflow`: [p, vf, va]), from one CSE'd schedule, so the trigonometry of the attitude is formed once. Equal bit for bit to the three separate functions.
+        ///
+        /// Inputs: `x` = [x, z, theta, u, w, q] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame).
+        #[inline]
+        pub fn control_terms(
+            &self,
+            x: &[f64; 6],
+        ) -> ([f64; 3], [[f64; 3]; 3], [f64; 3], [f64; 3]) {
+            let theta = x[2];
+            let u = x[3];
+            let w = x[4];
+            let q = x[5];
+            let (t2, t0) = fathom_math::sin_cos(theta);
+            let t1 = u * t0;
+            let t3 = w * t2;
+            let t4 = t1 + t3;
+            let t5 = u * t2;
+            let t6 = w * t0;
+            let t7 = t6 - t5;
+            let t8 = t0 * 84.118;
+            let t9 = t2 * -84.118;
+            let t10 = t2 * 169.268;
+            let t11 = t0 * 169.268;
+            let t12 = t0 * 2.0025;
+            let t13 = t2 * -0.24;
+            let t14 = t12 + t13;
+            let t15 = t2 * -2.0025;
+            let t16 = t0 * -0.24;
+            let t17 = t15 + t16;
+            let t18 = t2 * -4.909999999999968;
+            let t19 = w * 169.268;
+            let t20 = q * -0.24;
+            let t21 = t19 + t20;
+            let t22 = q * t21;
+            let t23 = u * -0.23;
+            let t24 = fathom_math::abs(u);
+            let t25 = u * t24;
+            let t26 = t25 * -8.07;
+            let t27 = t23 + t26;
+            let t28 = t22 - t27;
+            let t29 = t18 + t28;
+            let t30 = q * t2;
+            let t31 = u * t30;
+            let t32 = q * t0;
+            let t33 = w * t32;
+            let t34 = t33 - t31;
+            let t35 = t0 * t34;
+            let t36 = 84.118 * t35;
+            let t37 = u * t32;
+            let t38 = w * t30;
+            let t39 = -t37 - t38;
+            let t40 = t2 * t39;
+            let t41 = -84.118 * t40;
+            let t42 = t36 + t41;
+            let t43 = t29 - t42;
+            let t44 = t0 * 4.909999999999968;
+            let t45 = u * 84.118;
+            let t46 = q * 2.0025;
+            let t47 = t45 + t46;
+            let t48 = q * t47;
+            let t49 = w * -26.561;
+            let t50 = fathom_math::abs(w);
+            let t51 = w * t50;
+            let t52 = t51 * -119.456;
+            let t53 = t49 + t52;
+            let t54 = q * -2.848;
+            let t55 = fathom_math::abs(q);
+            let t56 = q * t55;
+            let t57 = t56 * -290.363;
+            let t58 = t54 + t57;
+            let t59 = t53 + t58;
+            let t60 = -t48 - t59;
+            let t61 = t44 + t60;
+            let t62 = t2 * t34;
+            let t63 = 169.268 * t62;
+            let t64 = t0 * t39;
+            let t65 = 169.268 * t64;
+            let t66 = t63 + t65;
+            let t67 = t61 - t66;
+            let t68 = t2 * 19.52175;
+            let t69 = w * t47;
+            let t70 = u * t21;
+            let t71 = t69 - t70;
+            let t72 = w * 15.264;
+            let t73 = t51 * -16.862;
+            let t74 = t72 + t73;
+            let t75 = q * -2.763;
+            let t76 = t56 * -252.996;
+            let t77 = t75 + t76;
+            let t78 = t74 + t77;
+            let t79 = t71 - t78;
+            let t80 = t68 + t79;
+            let t81 = t34 * t14;
+            let t82 = t39 * t17;
+            let t83 = t81 + t82;
+            let t84 = t80 - t83;
+            let t85 = q * -0.585;
+            let t86 = w + t85;
+            let t87 = -t86;
+            let t88 = q * 0.585;
+            let t89 = w + t88;
+            let t90 = -t89;
+            (
+                [t4, t7, q],
+                [[t8, t9, 2.0025], [t10, t11, -0.24], [t14, t17, 31.57]],
+                [t43, t67, t84],
+                [u, t87, t90],
+            )
+        }
         /// ẋ = f(x, n) and its exact Jacobians in one pass: (ẋ as `xdot`, 6; ∂f/∂x as `dfdx`, 6×6; ∂f/∂n as `dfdn`, 6×3), from one CSE'd schedule.
         ///
         /// Inputs: `x` = [x, z, theta, u, w, q] (m, rad, m/s, rad/s; positions inertial NED, velocities body frame); `n` = [p, vf, va] propeller speeds, rev/s.
@@ -7027,6 +7136,31 @@ pub mod testbed_auv_baked {
                 _ => {
                     ::fathom_plant::adapt::nan(dp);
                     ::fathom_plant::adapt::nan(dp0);
+                }
+            }
+        }
+        ///Slice adapter over [`Model::control_terms`]: NaN outputs when a slice has the wrong length.
+        fn control_terms(
+            &self,
+            x: &[f64],
+            eta_dot: &mut [f64],
+            m_theta: &mut [f64],
+            lambda: &mut [f64],
+            va: &mut [f64],
+        ) {
+            match (::fathom_plant::adapt::array::<6>(x),) {
+                (Some(x),) => {
+                    let (r0, r1, r2, r3) = Model::control_terms(self, x);
+                    ::fathom_plant::adapt::put(&r0, eta_dot);
+                    ::fathom_plant::adapt::put_matrix(&r1, m_theta);
+                    ::fathom_plant::adapt::put(&r2, lambda);
+                    ::fathom_plant::adapt::put(&r3, va);
+                }
+                _ => {
+                    ::fathom_plant::adapt::nan(eta_dot);
+                    ::fathom_plant::adapt::nan(m_theta);
+                    ::fathom_plant::adapt::nan(lambda);
+                    ::fathom_plant::adapt::nan(va);
                 }
             }
         }

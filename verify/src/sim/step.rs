@@ -6,8 +6,8 @@
 //!
 //! At the plant state x (η; ν, body frame, SI) with controller state z and memory m:
 //!
-//! 1. Model terms of the controller's model at x: η̇ = J(η)ν (kinematic rows of f_τ at
-//!    τ = 0), M_θ, Λ (`fl_terms`), inflow V_a (m/s), and the fixed-speed thrusters' force
+//! 1. Model terms of the controller's model at x (`control_terms`, one pass): η̇ = J(η)ν
+//!    (kinematic rows of f_τ at τ = 0), M_θ, Λ, inflow V_a (m/s), and the fixed-speed thrusters' force
 //!    τ_fix = Σ_k B_{:,k} T_k(n_k, V_a,k) (N, N·m).
 //! 2. If the law reads an accelerometer: the PLANT's acceleration map η̈ = P τ + p₀ with the
 //!    disturbance, p₀ ← p₀ + P d (an accelerometer measures the plant).
@@ -167,6 +167,7 @@ pub struct Qp {
 pub struct StepWork<S> {
     xv: Vec<f64>,
     zero_tau: Vec<f64>,
+    /// η̇ = J(η)ν (nd).
     f0: Vec<f64>,
     j0: Vec<f64>,
     mt: Vec<f64>,
@@ -232,7 +233,7 @@ impl<S: StepScalar> StepWork<S> {
         StepWork {
             xv: z(ns),
             zero_tau: z(nd),
-            f0: z(ns),
+            f0: z(nd),
             j0: z(if S::DERIVATIVES { ns * ns } else { 0 }),
             mt: z(nd * nd),
             dmt: z(if S::DERIVATIVES { nd * nd * ns } else { 0 }),
@@ -300,10 +301,8 @@ pub fn step<S: StepScalar>(
         *o = xi.value();
     }
     let xv = &w.xv;
-    // 1. η̇ = J(η)ν (kinematic rows of f_τ, independent of τ), M_θ, Λ, V_a.
-    lm.xdot_tau(xv, &w.zero_tau, &mut w.f0);
-    lm.fl_terms(xv, &mut w.mt, &mut w.la);
-    lm.inflow(xv, &mut w.va);
+    // 1. η̇ = J(η)ν (kinematic rows of f_τ, independent of τ), M_θ, Λ, V_a, in one pass.
+    lm.control_terms(xv, &mut w.f0, &mut w.mt, &mut w.la, &mut w.va);
     if S::DERIVATIVES {
         lm.dftau_dx(xv, &w.zero_tau, &mut w.j0);
         lm.fl_terms_jacobian(xv, &mut w.dmt, &mut w.dla);
