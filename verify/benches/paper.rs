@@ -2,12 +2,11 @@
 //! JIT (`fathom-jit`) and on the interpreter, in the same run; and its floor: the plant's RK4
 //! alone for the same 2 × 12,000 steps (four `xdot` calls a step through `dyn VehicleModel`,
 //! speeds held, no controller), one run after the other. No closed-loop simulation of this
-//! model with this integrator can take less than that on one core; the two controllers' runs
-//! in parallel (as `simulate_all` runs them) can take half of it on two.
+//! model with this integrator can take less than that on one core, nor less than half of it
+//! with the two controllers' runs in parallel on two (as `simulate_all` runs them).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use std::path::Path;
-
 use verify::sim::rk4::Rk4;
 use verify::{load_model, Backend, VehicleModel};
 
