@@ -97,6 +97,22 @@ fn wrong_slice_lengths_give_nan_not_a_panic() {
         let mut mm = vec![0.0; 8];
         p.mass_matrix(&mut mm);
         assert!(mm.iter().all(|v| v.is_nan()));
+        // The fused control-step terms: a short state or a short output gives NaN there
+        // (the compiled adapter NaNs only the short output, the interpreter every output).
+        let (mut ed, mut m, mut l, mut va) =
+            (vec![0.0; 3], vec![0.0; 9], vec![0.0; 3], vec![0.0; 3]);
+        p.control_terms(&[0.0; 5], &mut ed, &mut m, &mut l, &mut va);
+        assert!(ed.iter().chain(&m).chain(&l).chain(&va).all(|v| v.is_nan()));
+        let mut va2 = vec![0.0; 2];
+        p.control_terms(&[0.0; 6], &mut ed, &mut m, &mut l, &mut va2);
+        assert!(va2.iter().all(|v| v.is_nan()));
+        p.control_terms(&[0.0; 6], &mut ed, &mut m, &mut l, &mut va);
+        assert!(ed
+            .iter()
+            .chain(&m)
+            .chain(&l)
+            .chain(&va)
+            .all(|v| v.is_finite()));
         let mut ok = vec![0.0; 6];
         p.xdot(&[0.0; 6], &[0.0; 3], &mut ok);
         assert!(ok.iter().all(|v| v.is_finite()));
