@@ -1,4 +1,5 @@
 //! Integration tests live in `tests/`.
 
+pub mod compose;
 pub mod nalgebra_testbed;
 pub mod reference;

@@ -467,11 +467,7 @@ impl VehicleModel for ReferenceTestbed {
         lambda: &mut [f64],
         va: &mut [f64],
     ) {
-        let mut f0 = [0.0; NS];
-        self.xdot_tau(x, &[0.0; ND], &mut f0);
-        eta_dot[..ND].copy_from_slice(&f0[..ND]);
-        self.fl_terms(x, m_theta, lambda);
-        self.inflow(x, va);
+        crate::compose::control_terms_separately(self, x, eta_dot, m_theta, lambda, va)
     }
     fn xdot_and_jacobians(
         &self,

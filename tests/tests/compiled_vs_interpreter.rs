@@ -2,6 +2,7 @@
 //! function of the model API, at random states, inputs and forces, for every shipped spec.
 
 use codegen::interp::Interpreter;
+use fathom_tests::compose::control_terms_separately;
 use std::path::PathBuf;
 use verify::compiled_for;
 use verify::{PlantExt, VehicleModel};
@@ -34,6 +35,17 @@ fn close(what: &str, a: &[f64], b: &[f64]) {
             "{what}[{i}]: compiled {x} vs interpreter {y} (scale {scale})"
         );
     }
+}
+
+/// `o` cut into the outputs of `control_terms` (η̇, nd; M_θ, nd·nd; Λ, nd; V_a, the rest).
+fn control_terms_parts(
+    o: &mut [f64],
+    nd: usize,
+) -> (&mut [f64], &mut [f64], &mut [f64], &mut [f64]) {
+    let (ed, rest) = o.split_at_mut(nd);
+    let (mt, rest) = rest.split_at_mut(nd * nd);
+    let (l, va) = rest.split_at_mut(nd);
+    (ed, mt, l, va)
 }
 
 fn compare(name: &str, seed: u64) {
@@ -115,22 +127,14 @@ fn compare(name: &str, seed: u64) {
         // The fused control-step terms: against the other backend, and on each backend bit
         // for bit against the separate functions (η̇ = the kinematic rows of xdot_tau at τ = 0).
         let terms = |m: &dyn VehicleModel, o: &mut [f64]| {
-            let (ed, rest) = o.split_at_mut(nd);
-            let (mt, rest) = rest.split_at_mut(nd * nd);
-            let (l, va) = rest.split_at_mut(nd);
+            let (ed, mt, l, va) = control_terms_parts(o, nd);
             m.control_terms(&x, ed, mt, l, va)
         };
         let (a, b) = pair(&terms, nd + nd * nd + nd + nt);
         close("control_terms", &a, &b);
         let separate = |m: &dyn VehicleModel, o: &mut [f64]| {
-            let mut f0 = z(ns);
-            m.xdot_tau(&x, &z(nd), &mut f0);
-            let (ed, rest) = o.split_at_mut(nd);
-            ed.copy_from_slice(&f0[..nd]);
-            let (mt, rest) = rest.split_at_mut(nd * nd);
-            let (l, va) = rest.split_at_mut(nd);
-            m.fl_terms(&x, mt, l);
-            m.inflow(&x, va);
+            let (ed, mt, l, va) = control_terms_parts(o, nd);
+            control_terms_separately(m, &x, ed, mt, l, va)
         };
         let (sa, sb) = pair(&separate, nd + nd * nd + nd + nt);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -24,13 +24,10 @@ fn plant_only(model: &dyn VehicleModel, runs: usize) -> f64 {
         let mut y = [0.0; 6];
         for i in 0..STEPS {
             let t = i as f64 * 0.01;
-            let stepped = rk.step(t, 0.01, &mut y, |_, _, x, k| {
+            let Ok(()) = rk.step(t, 0.01, &mut y, |_, _, x, k| {
                 model.xdot(x, &n, k);
-                Ok::<(), ()>(())
+                Ok::<(), std::convert::Infallible>(())
             });
-            if stepped.is_err() {
-                return f64::NAN;
-            }
         }
         depth += y[1];
     }
