@@ -18,7 +18,7 @@
 //! when the including crate's `std` feature is on, `compiled(fingerprint)` returns the model
 //! of a spec by its fingerprint as a `Box<dyn fathom_plant::Plant>`.
 
-use crate::emit::{self, ParamMode};
+use crate::emit::{self, MulAdd, ParamMode};
 use crate::vehicle::{self, VehicleError};
 use std::path::{Path, PathBuf};
 
@@ -75,6 +75,7 @@ pub struct Builder {
     file_name: Option<String>,
     emit_rerun: bool,
     registry: bool,
+    mul_add: MulAdd,
 }
 
 impl Builder {
@@ -123,6 +124,12 @@ impl Builder {
         self.registry = true;
         self
     }
+    /// How every module of the file writes a product that feeds a sum (default
+    /// [`MulAdd::Separate`]; see [`MulAdd::Fused`] for the target features it wants).
+    pub fn mul_add(mut self, mul_add: MulAdd) -> Self {
+        self.mul_add = mul_add;
+        self
+    }
     /// Whether to print `cargo:rerun-if-changed` lines (default true).
     pub fn emit_rerun_if_changed(mut self, yes: bool) -> Self {
         self.emit_rerun = yes;
@@ -160,7 +167,7 @@ impl Builder {
         let mut out = String::new();
         out.push_str(HEADER);
         for (g, (m, mode)) in graphs.iter_mut().zip(&modules) {
-            let src = emit::emit_module(g, m, *mode).map_err(|err| BuildError::Emit {
+            let src = emit::emit_module_with(g, m, *mode, self.mul_add).map_err(|err| BuildError::Emit {
                 path: PathBuf::from(&m.name),
                 message: err.to_string(),
             })?;

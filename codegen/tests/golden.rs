@@ -1,5 +1,5 @@
 //! Golden files, as prost-build does: the generated code for the shipped testbed (runtime
-//! parameters and baked) and the BlueROV2 Heavy is committed under `codegen/tests/golden/`,
+//! parameters, baked, and baked with fused multiply-adds) and the BlueROV2 Heavy is committed under `codegen/tests/golden/`,
 //! and the generated-function part of the `fathom_plant::Plant` trait is committed in
 //! `plant/src/lib.rs` (between its `@generated` markers); both are regenerated here and
 //! compared byte for byte: deterministic across builds and machines.
@@ -12,6 +12,7 @@
 //! ```
 
 use codegen::build::Builder;
+use codegen::emit::MulAdd;
 use codegen::vehicle::plant_source::{self, DISPATCH_MARKERS, TRAIT_MARKERS};
 use std::path::{Path, PathBuf};
 
@@ -53,8 +54,12 @@ fn check(path: &Path, got: &str) {
 }
 
 fn generated(spec: &str, baked: Option<&str>) -> String {
+    generated_with(spec, baked, MulAdd::Separate)
+}
+
+fn generated_with(spec: &str, baked: Option<&str>, mul_add: MulAdd) -> String {
     let path = root().join("specs").join(spec);
-    let b = Builder::new().emit_rerun_if_changed(false);
+    let b = Builder::new().emit_rerun_if_changed(false).mul_add(mul_add);
     let b = match baked {
         Some(module) => b.spec_baked(&path, module),
         None => b.spec(&path),
@@ -67,6 +72,14 @@ fn testbed_runtime_matches_golden() {
     check(
         &root().join("codegen/tests/golden/testbed_auv.rs"),
         &generated("testbed_auv.toml", None),
+    );
+}
+
+#[test]
+fn testbed_baked_fma_matches_golden() {
+    check(
+        &root().join("codegen/tests/golden/testbed_auv_baked_fma.rs"),
+        &generated_with("testbed_auv.toml", Some("testbed_auv_baked_fma"), MulAdd::Fused),
     );
 }
 

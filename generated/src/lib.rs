@@ -3,6 +3,12 @@
 //! - [`testbed_auv`]: the paper's testbed AUV (surge, heave, pitch), runtime parameters.
 //! - [`testbed_auv_baked`]: the same with the parameters baked in as constants.
 //! - [`bluerov2_heavy`]: a 6-DOF vehicle with 8 thrusters, runtime parameters.
+//! - [`testbed_auv_baked_fma`]: the baked testbed with every product that feeds a sum as a
+//!   fused multiply-add (`codegen::emit::MulAdd::Fused`): one rounding instead of two, so
+//!   not bit-equal to [`testbed_auv_baked`]. Fast where FMA is an instruction of the target
+//!   (aarch64; x86-64 with `-C target-feature=+fma`, or called from a
+//!   `#[target_feature(enable = "fma")]` function); elsewhere every `mul_add` is a library
+//!   call. Not in [`COMPILED`]: the simulator uses the separate-rounding modules.
 //!
 //! Every `Model` implements [`fathom_plant::Plant`]; [`COMPILED`] lists the modules and (with
 //! the default `std` feature) `compiled(fingerprint)` returns the model of a spec by its
@@ -14,3 +20,4 @@
 #![warn(missing_docs)]
 
 include!(concat!(env!("OUT_DIR"), "/fathom_models.rs"));
+include!(concat!(env!("OUT_DIR"), "/fathom_models_fma.rs"));

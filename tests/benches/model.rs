@@ -11,6 +11,11 @@
 //! `xdot` was inlined, the baked one was not), and an inlined body lets consecutive iterations
 //! overlap, so the timings were not of the same thing.
 //!
+//! The baked testbed with fused multiply-adds (`generated::testbed_auv_baked_fma`) is timed
+//! beside them where the CPU has FMA (detected at run time on x86-64, through
+//! `#[target_feature(enable = "fma")]` callers, [`fma`]): the conditions of the CasADi anchor
+//! (`gcc -O3 -march=native`).
+//!
 //! `cargo bench -p fathom-tests --bench model`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -35,6 +40,7 @@ type ModelFn<M, X, N, R> = fn(&M, &X, &N) -> R;
 /// A thrust function of (n, V_a) as a function pointer.
 type ThrustFn<M, R> = fn(&M, f64, f64) -> R;
 type Baked = testbed_auv_baked::Model;
+type BakedFma = generated::testbed_auv_baked_fma::Model;
 type Runtime = testbed_auv::Model;
 type Na = NalgebraTestbed;
 /// ẋ, ∂f/∂x, ∂f/∂n of the generated modules.
@@ -62,6 +68,66 @@ struct Calls {
     dthrust_vf: ThrustFn<Baked, (f64, f64)>,
     thrust_and_dthrust_vf: ThrustFn<Baked, (f64, f64, f64)>,
     na_thrust: ThrustFn<Na, (f64, f64, f64)>,
+    /// `xdot`, `dfdx`, `xdot_and_jacobians` of the FMA module, when the CPU has FMA.
+    fma: Option<(XdotFn<BakedFma>, DfdxFn<BakedFma>, FusedFn<BakedFma>)>,
+}
+
+/// The FMA module's functions compiled with the `fma` target feature: each `#[inline]`
+/// generated function is inlined into a `#[target_feature(enable = "fma")]` caller, so its
+/// `mul_add`s are instructions. `None` when the CPU has no FMA.
+#[cfg(target_arch = "x86_64")]
+mod fma {
+    use super::{BakedFma, Fused, FusedFn};
+    use super::{DfdxFn, XdotFn};
+
+    #[target_feature(enable = "fma")]
+    unsafe fn xdot_fma(m: &BakedFma, x: &[f64; 6], n: &[f64; 3]) -> [f64; 6] {
+        m.xdot(x, n)
+    }
+    #[target_feature(enable = "fma")]
+    unsafe fn dfdx_fma(m: &BakedFma, x: &[f64; 6], n: &[f64; 3]) -> [[f64; 6]; 6] {
+        m.dfdx(x, n)
+    }
+    #[target_feature(enable = "fma")]
+    unsafe fn fused_fma(m: &BakedFma, x: &[f64; 6], n: &[f64; 3]) -> Fused {
+        m.xdot_and_jacobians(x, n)
+    }
+    fn xdot(m: &BakedFma, x: &[f64; 6], n: &[f64; 3]) -> [f64; 6] {
+        // SAFETY: handed out by `calls` only after `is_x86_feature_detected!("fma")`.
+        unsafe { xdot_fma(m, x, n) }
+    }
+    fn dfdx(m: &BakedFma, x: &[f64; 6], n: &[f64; 3]) -> [[f64; 6]; 6] {
+        // SAFETY: as `xdot`.
+        unsafe { dfdx_fma(m, x, n) }
+    }
+    fn fused(m: &BakedFma, x: &[f64; 6], n: &[f64; 3]) -> Fused {
+        // SAFETY: as `xdot`.
+        unsafe { fused_fma(m, x, n) }
+    }
+    pub(super) fn calls() -> Option<(XdotFn<BakedFma>, DfdxFn<BakedFma>, FusedFn<BakedFma>)> {
+        std::arch::is_x86_feature_detected!("fma").then_some((
+            xdot as XdotFn<BakedFma>,
+            dfdx as DfdxFn<BakedFma>,
+            fused as FusedFn<BakedFma>,
+        ))
+    }
+}
+
+/// On aarch64 FMA is part of the base instruction set.
+#[cfg(target_arch = "aarch64")]
+mod fma {
+    use super::{BakedFma, DfdxFn, FusedFn, XdotFn};
+    pub(super) fn calls() -> Option<(XdotFn<BakedFma>, DfdxFn<BakedFma>, FusedFn<BakedFma>)> {
+        Some((BakedFma::xdot, BakedFma::dfdx, BakedFma::xdot_and_jacobians))
+    }
+}
+
+#[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+mod fma {
+    use super::{BakedFma, DfdxFn, FusedFn, XdotFn};
+    pub(super) fn calls() -> Option<(XdotFn<BakedFma>, DfdxFn<BakedFma>, FusedFn<BakedFma>)> {
+        None
+    }
 }
 
 impl Calls {
@@ -82,6 +148,7 @@ impl Calls {
             dthrust_vf: opaque(testbed_auv_baked::Model::dthrust_vf),
             thrust_and_dthrust_vf: opaque(testbed_auv_baked::Model::thrust_and_dthrust_vf),
             na_thrust: opaque(NalgebraTestbed::thrust_and_derivatives),
+            fma: opaque(fma::calls()),
         }
     }
 
@@ -115,6 +182,7 @@ fn bench(c: &mut Criterion) {
     let na = NalgebraTestbed::paper();
     let (xv, nv) = (Vector6::from_row_slice(&X), Vector3::from_row_slice(&N));
     let f = Calls::new();
+    let baked_fma = BakedFma::nominal();
 
     let mut g = c.benchmark_group("testbed_xdot");
     g.bench_function("baked", |b| {
@@ -126,6 +194,11 @@ fn bench(c: &mut Criterion) {
     g.bench_function("nalgebra", |b| {
         b.iter(|| (f.na_xdot)(&na, black_box(&xv), black_box(&nv)))
     });
+    if let Some((xdot, _, _)) = f.fma {
+        g.bench_function("baked_fma", |b| {
+            b.iter(|| xdot(&baked_fma, black_box(&X), black_box(&N)))
+        });
+    }
     g.finish();
 
     let mut g = c.benchmark_group("testbed_dfdx");
@@ -138,6 +211,11 @@ fn bench(c: &mut Criterion) {
     g.bench_function("nalgebra", |b| {
         b.iter(|| (f.na_dfdx)(&na, black_box(&xv), black_box(&nv)))
     });
+    if let Some((_, dfdx, _)) = f.fma {
+        g.bench_function("baked_fma", |b| {
+            b.iter(|| dfdx(&baked_fma, black_box(&X), black_box(&N)))
+        });
+    }
     g.finish();
 
     let mut g = c.benchmark_group("testbed_dfdn");
@@ -165,6 +243,11 @@ fn bench(c: &mut Criterion) {
     g.bench_function("nalgebra_three_calls", |b| {
         b.iter(|| f.na_three(&na, black_box(&xv), black_box(&nv)))
     });
+    if let Some((_, _, fused)) = f.fma {
+        g.bench_function("baked_fma_fused", |b| {
+            b.iter(|| fused(&baked_fma, black_box(&X), black_box(&N)))
+        });
+    }
     g.finish();
 
     let mut g = c.benchmark_group("testbed_thrust_vf");
@@ -252,6 +335,35 @@ fn ratios(
         three / fused,
         na3 / fused
     );
+    let Some((xdot_fma, dfdx_fma, fused_fma)) = f.fma else {
+        println!("fused multiply-adds: this CPU has no FMA; the FMA module is not timed");
+        return;
+    };
+    let m = BakedFma::nominal();
+    let rows = [
+        (
+            "xdot",
+            median_ns(it, || (f.baked_xdot)(baked, black_box(x), black_box(n))),
+            median_ns(it, || xdot_fma(&m, black_box(x), black_box(n))),
+            median_ns(it, || (f.na_xdot)(na, black_box(xv), black_box(nv))),
+        ),
+        (
+            "dfdx",
+            median_ns(it, || (f.baked_dfdx)(baked, black_box(x), black_box(n))),
+            median_ns(it, || dfdx_fma(&m, black_box(x), black_box(n))),
+            median_ns(it, || (f.na_dfdx)(na, black_box(xv), black_box(nv))),
+        ),
+        (
+            "xdot_and_jacobians",
+            fused,
+            median_ns(it, || fused_fma(&m, black_box(x), black_box(n))),
+            na3,
+        ),
+    ];
+    println!("\nmedian ns per call (this run)   baked  baked_fma  baked/fma  nalgebra/baked_fma");
+    for (name, b, m, a) in rows {
+        println!("{name:<30} {b:>7.1} {m:>10.1} {:>10.2} {:>19.2}", b / m, a / m);
+    }
 }
 
 criterion_group!(benches, bench);

@@ -51,6 +51,12 @@ fn control_terms_parts(
 fn compare(name: &str, seed: u64) {
     let model = model_spec::load(&spec(name)).expect("spec loads");
     let c = compiled_for(&model).expect("shipped spec is compiled in");
+    compare_with(name, c.as_ref(), seed);
+}
+
+/// `c` (compiled code of the spec `name`) against the interpreter of that spec.
+fn compare_with(name: &str, c: &dyn VehicleModel, seed: u64) {
+    let model = model_spec::load(&spec(name)).expect("spec loads");
     let i = Interpreter::new(&model).expect("interpreter builds");
     let (nd, ns, nt) = (c.n_dof(), c.n_states(), c.n_thrusters());
     assert_eq!((nd, ns, nt), (i.n_dof(), i.n_states(), i.n_thrusters()));
@@ -60,7 +66,7 @@ fn compare(name: &str, seed: u64) {
     let z = |n: usize| vec![0.0; n];
     let pair = |f: &dyn Fn(&dyn VehicleModel, &mut [f64]), n: usize| {
         let (mut a, mut b) = (z(n), z(n));
-        f(c.as_ref(), &mut a);
+        f(c, &mut a);
         f(&i, &mut b);
         (a, b)
     };
@@ -155,6 +161,18 @@ fn compare(name: &str, seed: u64) {
 #[test]
 fn testbed_compiled_matches_interpreter() {
     compare("testbed_auv.toml", 1);
+}
+
+/// The baked testbed with fused multiply-adds (one rounding where the interpreter rounds
+/// twice): every function agrees with the interpreter to rounding, as the runtime-parameter
+/// code does (`close`).
+#[test]
+fn testbed_fma_matches_interpreter() {
+    compare_with(
+        "testbed_auv.toml",
+        &generated::testbed_auv_baked_fma::Model::nominal(),
+        3,
+    );
 }
 
 #[test]

@@ -101,6 +101,38 @@ fn quiet_prints_only_the_verdict_line() {
     assert_eq!(v["verdict"]["pass"], true);
 }
 
+/// `generate --baked --fma` writes the committed golden of the fused module (under the spec's
+/// module name), and `--stats` counts one fused multiply-add per `mul_add` in its `xdot`.
+#[test]
+fn generate_fma_writes_the_golden_and_counts_it() {
+    let spec = path("specs/testbed_auv.toml");
+    let o = run(&["generate", "--baked", "--fma", &spec]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let golden = std::fs::read_to_string(path("codegen/tests/golden/testbed_auv_baked_fma.rs"))
+        .unwrap()
+        .replace("pub mod testbed_auv_baked_fma {", "pub mod testbed_auv {");
+    let src = out(&o);
+    assert!(src == golden, "generate --baked --fma differs from the golden");
+    let start = src.find("pub fn xdot(").unwrap();
+    let len = src[start..].find("\n        }\n").unwrap();
+    let in_xdot = src[start..start + len].matches("fathom_math::mul_add(").count();
+    let o = run(&["generate", "--baked", "--fma", "--stats", &spec]);
+    let stats = out(&o);
+    let section = stats
+        .split("fused multiply-adds per call")
+        .nth(1)
+        .expect("a fused multiply-add section");
+    let counted: usize = section
+        .lines()
+        .find_map(|l| l.strip_prefix("xdot ").map(|n| n.trim().parse().unwrap()))
+        .expect("an xdot line");
+    assert_eq!(counted, in_xdot);
+    assert!(counted > 100, "{counted}");
+    // Without --fma: no section, no mul_add.
+    let o = run(&["generate", "--baked", "--stats", &spec]);
+    assert!(!out(&o).contains("fused multiply-adds"));
+}
+
 #[test]
 fn verbose_adds_backend_and_timing_on_stderr() {
     let spec = path("specs/testbed_auv.toml");

@@ -1,10 +1,10 @@
 //! Lowering of a [`Module`] to Rust tokens: validation, parameter baking or hoisting,
 //! instruction selection.
 
-use super::{EmitError, Function, Module, ParamMode, Shape};
+use super::{EmitError, Function, Module, MulAdd, ParamMode, Shape};
 use crate::expr::{
-    absorbed_negations, instruction_counts, libm_counts, schedule, sincos_partners, Graph, Id,
-    LibmCounts, Node, OpCounts,
+    absorbed_negations, fused_multiply_adds, instruction_counts, libm_counts, schedule,
+    sincos_partners, Fused, Graph, Id, LibmCounts, Node, OpCounts,
 };
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -23,8 +23,8 @@ pub(crate) enum MathAt {
 const INLINE_POWI_MAX: u32 = 16;
 
 /// The private math shim (`sqrt sin cos atan2` through `libm` or `std`; the rest `core`-only,
-/// with the semantics of [`crate::expr::ops`]).
-pub(crate) fn math_shim() -> TokenStream {
+/// with the semantics of [`crate::expr::ops`]); with [`MulAdd::Fused`] also `mul_add`.
+pub(crate) fn math_shim(mul_add: MulAdd) -> TokenStream {
     let doc = doc_attrs(
         "Math functions of the generated code: `libm` with the `libm` feature, `std` \
          otherwise;\nthe rest is written without `std` (Fathom's `codegen::expr::ops` semantics).",
@@ -70,6 +70,25 @@ pub(crate) fn math_shim() -> TokenStream {
     let sin = transcendental("sin", &["x"]);
     let cos = transcendental("cos", &["x"]);
     let atan2 = transcendental("atan2", &["y", "x"]);
+    let fma = match mul_add {
+        MulAdd::Separate => TokenStream::new(),
+        MulAdd::Fused => quote! {
+            /// `x·y + c` with one rounding (IEEE fusedMultiplyAdd): one instruction where the
+            /// target has it (aarch64; x86-64 with the `fma` target feature), a library call
+            /// otherwise.
+            #[inline]
+            pub fn mul_add(x: f64, y: f64, c: f64) -> f64 {
+                #[cfg(feature = "libm")]
+                {
+                    libm::fma(x, y, c)
+                }
+                #[cfg(not(feature = "libm"))]
+                {
+                    x.mul_add(y, c)
+                }
+            }
+        },
+    };
     quote! {
         #(#doc)*
         #[allow(dead_code, unexpected_cfgs, clippy::all)]
@@ -79,6 +98,7 @@ pub(crate) fn math_shim() -> TokenStream {
             #cos
             #sin_cos
             #atan2
+            #fma
             /// `|x|` as `if x < 0 { -x } else { x }`.
             #[inline]
             pub fn abs(x: f64) -> f64 {
@@ -212,6 +232,8 @@ struct Scope<'a> {
     /// In `Model::new` (params via `p.`) rather than a method (`self.params.`).
     in_new: bool,
     what: String,
+    /// Additions written as `mul_add` ([`MulAdd::Fused`]; empty otherwise).
+    fused: HashMap<Id, Fused>,
 }
 
 impl Scope<'_> {
@@ -255,6 +277,9 @@ impl Scope<'_> {
     /// The right-hand side computing node `id` from atomic operands.
     fn instruction(&self, id: Id, math: &TokenStream) -> Result<TokenStream, EmitError> {
         let o = |a: Id| self.operand(a);
+        if let Some(f) = self.fused.get(&id) {
+            return self.mul_add(f, math);
+        }
         Ok(match *self.g.node(id) {
             Node::Add(a, b) => {
                 // `x + (−z)` is written `x − z` (IEEE: identical result).
@@ -300,6 +325,33 @@ impl Scope<'_> {
             Node::Select(c, a, b) => call(math, "select", &[o(c)?, o(a)?, o(b)?]),
             Node::Const(_) | Node::Sym(_) => o(id)?,
         })
+    }
+}
+
+impl Scope<'_> {
+    /// `mul_add(x, y, c)` for the addition `(±x·y) + c` of `f` (a negated product as
+    /// `mul_add(−x, y, c)`; `−x` exact), `c` written `−z` when it is an absorbed negation.
+    fn mul_add(&self, f: &Fused, math: &TokenStream) -> Result<TokenStream, EmitError> {
+        let Node::Mul(x, y) = *self.g.node(f.mul) else {
+            return Err(EmitError::Parse(format!(
+                "internal: fused product {:?} is not a multiplication in {}",
+                f.mul, self.what
+            )));
+        };
+        let x = if !f.negated {
+            self.operand(x)?
+        } else if let Some(c) = self.g.as_const(x) {
+            float_lit(-c, &|| format!("a constant in {}", self.what))?
+        } else {
+            let x = self.operand(x)?;
+            quote!(-#x)
+        };
+        let y = self.operand(y)?;
+        let c = match self.negated(f.addend) {
+            Some(z) => quote!(-#z),
+            None => self.operand(f.addend)?,
+        };
+        Ok(call(math, "mul_add", &[x, y, c]))
     }
 }
 
@@ -611,15 +663,30 @@ fn plan(g: &mut Graph, m: &Module, mode: ParamMode) -> Result<Plan, EmitError> {
     })
 }
 
-/// The instructions of one function body (varying nodes, absorbed negations left out).
-fn body_instructions(g: &Graph, f: &Function, kind: &HashMap<Id, Kind>) -> Vec<Id> {
+/// The instructions of one function body (varying nodes, absorbed negations left out), and
+/// with [`MulAdd::Fused`] the additions written as `mul_add` (their products left out too).
+fn body_instructions(
+    g: &Graph,
+    f: &Function,
+    kind: &HashMap<Id, Kind>,
+    mul_add: MulAdd,
+) -> (Vec<Id>, HashMap<Id, Fused>) {
     let outs = f.output.flatten();
     let order: Vec<Id> = schedule(g, &outs)
         .into_iter()
         .filter(|id| kind[id] == Kind::Varying)
         .collect();
-    let skip = absorbed_negations(g, &order, &outs);
-    order.into_iter().filter(|id| !skip.contains(id)).collect()
+    let mut skip = absorbed_negations(g, &order, &outs);
+    let fused = match mul_add {
+        MulAdd::Separate => HashMap::new(),
+        MulAdd::Fused => {
+            let (fused, absorbed) = fused_multiply_adds(g, &order, &outs);
+            skip.extend(absorbed);
+            fused
+        }
+    };
+    let body = order.into_iter().filter(|id| !skip.contains(id)).collect();
+    (body, fused)
 }
 
 /// The instructions of `Model::new`.
@@ -629,9 +696,15 @@ fn new_instructions(g: &Graph, hoisted: &[Id]) -> Vec<Id> {
     order.into_iter().filter(|id| !skip.contains(id)).collect()
 }
 
-/// Per-call operation counts of the emitted functions, their math-library calls, and the
-/// operation counts of `Model::new`.
-pub(crate) type Counts = (Vec<(String, OpCounts)>, Vec<(String, LibmCounts)>, OpCounts);
+/// Per-call operation counts of the emitted functions (a fused multiply-add in none of
+/// them), their math-library calls, their fused multiply-adds, and the operation counts of
+/// `Model::new`.
+pub(crate) type Counts = (
+    Vec<(String, OpCounts)>,
+    Vec<(String, LibmCounts)>,
+    Vec<(String, usize)>,
+    OpCounts,
+);
 
 /// Per-call operation counts and math-library calls of the emitted functions, and the
 /// operation counts of `Model::new`.
@@ -639,19 +712,25 @@ pub(crate) fn emitted_counts(
     g: &mut Graph,
     m: &Module,
     mode: ParamMode,
+    mul_add: MulAdd,
 ) -> Result<Counts, EmitError> {
     let plan = plan(g, m, mode)?;
     let g: &Graph = g;
     let mut per_fn = Vec::with_capacity(plan.functions.len());
     let mut libm = Vec::with_capacity(plan.functions.len());
+    let mut fma = Vec::with_capacity(plan.functions.len());
     for f in &plan.functions {
-        let body = body_instructions(g, f, &plan.kind);
-        per_fn.push((f.name.clone(), instruction_counts(g, &body)));
+        let (body, fused) = body_instructions(g, f, &plan.kind, mul_add);
+        let mut counts = instruction_counts(g, &body);
+        counts.add -= fused.len(); // each fused addition is in `body`, counted as an add
+        per_fn.push((f.name.clone(), counts));
         libm.push((f.name.clone(), libm_counts(g, &body)));
+        fma.push((f.name.clone(), fused.len()));
     }
     Ok((
         per_fn,
         libm,
+        fma,
         instruction_counts(g, &new_instructions(g, &plan.hoisted)),
     ))
 }
@@ -661,6 +740,7 @@ pub(crate) fn module_tokens(
     g: &mut Graph,
     m: &Module,
     mode: ParamMode,
+    mul_add: MulAdd,
     math_at: MathAt,
     comments: &mut Vec<String>,
 ) -> Result<TokenStream, EmitError> {
@@ -686,14 +766,27 @@ pub(crate) fn module_tokens(
             &pre_index,
             &param_fields,
             &math,
+            mul_add,
             comments,
         )?);
     }
 
     let name = ident("module name", &m.name)?;
-    let module_doc = doc_attrs(&m.doc, true);
+    let module_doc = match mul_add {
+        MulAdd::Separate => doc_attrs(&m.doc, true),
+        MulAdd::Fused => doc_attrs(
+            &format!(
+                "{}\n\nFused multiply-adds: every product that feeds a sum and is read nowhere \
+                 else is computed with it as `fathom_math::mul_add(x, y, c)` = x·y + c, rounded \
+                 once (`codegen::emit::MulAdd::Fused`). Build for a target with FMA (aarch64; \
+                 x86-64 with the `fma` target feature), where each is one instruction.",
+                m.doc
+            ),
+            true,
+        ),
+    };
     let shim = if math_at == MathAt::Inside {
-        math_shim()
+        math_shim(mul_add)
     } else {
         TokenStream::new()
     };
@@ -787,6 +880,7 @@ fn new_tokens(
         atoms: HashMap::new(),
         in_new: true,
         what: "Model::new".into(),
+        fused: HashMap::new(),
     };
     for (&s, n) in param_fields {
         scope.atoms.insert(s, Atom::Param(n.clone()));
@@ -854,6 +948,7 @@ fn let_statements(
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)] // the plan's parts, passed apart to borrow them apart
 fn function_tokens(
     g: &Graph,
     f: &Function,
@@ -861,14 +956,17 @@ fn function_tokens(
     pre_index: &HashMap<Id, usize>,
     param_fields: &HashMap<Id, Ident>,
     math: &TokenStream,
+    mul_add: MulAdd,
     comments: &mut Vec<String>,
 ) -> Result<TokenStream, EmitError> {
     let outs = f.output.flatten();
+    let (order, fused) = body_instructions(g, f, kind, mul_add);
     let mut scope = Scope {
         g,
         atoms: HashMap::new(),
         in_new: false,
         what: format!("function `{}`", f.name),
+        fused,
     };
     // Bind argument elements (checking for double binding and name clashes).
     let mut locals: HashSet<String> = HashSet::new();
@@ -939,8 +1037,8 @@ fn function_tokens(
     let tp = free_prefix(&["t", "tmp", "tt"], &locals);
     let op = free_prefix(&["out", "o", "oo"], &locals);
 
-    let order = body_instructions(g, f, kind);
-    // Argument elements actually used (also through negations folded into subtractions).
+    // Argument elements actually used (also through negations folded into subtractions and
+    // products fused into multiply-adds).
     let mut used: HashSet<Id> = outs.iter().copied().collect();
     for &id in &order {
         for a in g.node(id).operands() {
@@ -948,6 +1046,9 @@ fn function_tokens(
             if let Node::Neg(z) = *g.node(a) {
                 used.insert(z);
             }
+        }
+        if let Some(f) = scope.fused.get(&id) {
+            used.extend(g.node(f.mul).operands());
         }
     }
     let mut stmts = Vec::new();

@@ -10,7 +10,9 @@
 //! * one `pub fn name(&self, ..)` per [`Function`], the CSE'd instruction list of
 //!   [`crate::expr::schedule`] written as single-assignment `let`s over atomic operands, in
 //!   the same operation order as [`crate::tape::Tape`], so compiled code and the tape agree
-//!   bit for bit (the transcendental functions excepted when built with `libm`).
+//!   bit for bit (the transcendental functions excepted when built with `libm`); with
+//!   [`MulAdd::Fused`] (`emit_module_with`) a product read only by a sum is fused with it
+//!   into one `mul_add`, one rounding instead of two, and the agreement is to rounding.
 //!
 //! In [`ParamMode::Baked`] every parameter symbol is first replaced by its nominal constant
 //! ([`Graph::substitute`]), so everything parameter-only folds into literals.
@@ -41,6 +43,27 @@ pub enum ParamMode {
     /// Parameters are fields of a runtime `Params` struct; parameter-only subexpressions are
     /// precomputed by `Model::new`.
     Runtime,
+}
+
+/// How the generated functions compute a product that feeds a sum, `x·y + c`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MulAdd {
+    /// `x * y` then `+ c`: two roundings, the same operations as [`crate::tape::Tape`] (so
+    /// compiled code, the tape, the interpreter and the JIT agree bit for bit), fast on every
+    /// target.
+    #[default]
+    Separate,
+    /// `fathom_math::mul_add(x, y, c)`: one rounding (IEEE fusedMultiplyAdd), for every
+    /// addition whose operand is a product that nothing else reads
+    /// (`codegen::expr::fused_multiply_adds`), in the function bodies (`Model::new` keeps
+    /// separate operations). Deterministic (the same bits on every target, since a fused
+    /// multiply-add has one correct result), but not bit-equal to [`MulAdd::Separate`] or
+    /// to the tape. One instruction on aarch64 and on x86-64 built with the `fma` target
+    /// feature (`-C target-cpu=native`, `-C target-feature=+fma`, or a
+    /// `#[target_feature(enable = "fma")]` caller into which the `#[inline]` function is
+    /// inlined); without it, every `mul_add` is a call into the math library, slower than
+    /// [`MulAdd::Separate`].
+    Fused,
 }
 
 /// A model parameter.
@@ -237,8 +260,21 @@ pub enum EmitError {
 /// See [`EmitError`]: invalid or duplicate names, unbound or doubly-bound symbols, bad
 /// shapes, non-finite constants, extra items that do not parse.
 pub fn emit_module(g: &mut Graph, m: &Module, mode: ParamMode) -> Result<String, EmitError> {
+    emit_module_with(g, m, mode, MulAdd::Separate)
+}
+
+/// [`emit_module`] with the products that feed sums written as `mul_add` by `mul_add`.
+///
+/// # Errors
+/// As [`emit_module`].
+pub fn emit_module_with(
+    g: &mut Graph,
+    m: &Module,
+    mode: ParamMode,
+    mul_add: MulAdd,
+) -> Result<String, EmitError> {
     let mut comments = Vec::new();
-    let tokens = lower::module_tokens(g, m, mode, lower::MathAt::Inside, &mut comments)?;
+    let tokens = lower::module_tokens(g, m, mode, mul_add, lower::MathAt::Inside, &mut comments)?;
     text::format(tokens, "", &comments)
 }
 
@@ -252,8 +288,21 @@ pub fn emit_file(
     modules: &[(Module, ParamMode)],
     header: &str,
 ) -> Result<String, EmitError> {
+    emit_file_with(g, modules, header, MulAdd::Separate)
+}
+
+/// [`emit_file`] with every module's products that feed sums written by `mul_add`.
+///
+/// # Errors
+/// As [`emit_file`].
+pub fn emit_file_with(
+    g: &mut Graph,
+    modules: &[(Module, ParamMode)],
+    header: &str,
+    mul_add: MulAdd,
+) -> Result<String, EmitError> {
     let mut names = std::collections::HashSet::new();
-    let mut tokens = lower::math_shim();
+    let mut tokens = lower::math_shim(mul_add);
     let mut comments = Vec::new();
     for (m, mode) in modules {
         if !names.insert(m.name.as_str()) {
@@ -266,6 +315,7 @@ pub fn emit_file(
             g,
             m,
             *mode,
+            mul_add,
             lower::MathAt::Parent,
             &mut comments,
         )?);
@@ -296,6 +346,10 @@ pub struct EmittedCounts {
     pub functions: Vec<(String, OpCounts)>,
     /// `(function name, math-library calls per call)`, in module order.
     pub libm: Vec<(String, LibmCounts)>,
+    /// `(function name, fused multiply-adds per call)`, in module order: zero with
+    /// [`MulAdd::Separate`]; with [`MulAdd::Fused`] each is one operation, its addition not
+    /// in the `add` and its product not in the `mul` of [`EmittedCounts::functions`].
+    pub fma: Vec<(String, usize)>,
     /// Operations of `Model::new` (zero in Baked mode).
     pub model_new: OpCounts,
 }
@@ -309,10 +363,24 @@ pub fn emitted_counts(
     m: &Module,
     mode: ParamMode,
 ) -> Result<EmittedCounts, EmitError> {
-    let (functions, libm, model_new) = lower::emitted_counts(g, m, mode)?;
+    emitted_counts_with(g, m, mode, MulAdd::Separate)
+}
+
+/// [`emitted_counts`] of the code [`emit_module_with`] writes.
+///
+/// # Errors
+/// As [`emit_module`].
+pub fn emitted_counts_with(
+    g: &mut Graph,
+    m: &Module,
+    mode: ParamMode,
+    mul_add: MulAdd,
+) -> Result<EmittedCounts, EmitError> {
+    let (functions, libm, fma, model_new) = lower::emitted_counts(g, m, mode, mul_add)?;
     Ok(EmittedCounts {
         functions,
         libm,
+        fma,
         model_new,
     })
 }

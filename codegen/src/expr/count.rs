@@ -189,6 +189,82 @@ pub(crate) fn absorbed_negations(g: &Graph, order: &[Id], keep: &[Id]) -> HashSe
     candidates
 }
 
+/// One addition of `order` written as a fused multiply-add `mul_add(x, y, c)` = x·y + c with
+/// one rounding: the product is operand `mul` (a `Mul(x, y)` node, or `Neg(Mul(x, y))` when
+/// `negated`, i.e. `mul_add(−x, y, c)`), `addend` the other operand.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Fused {
+    /// The `Mul` node whose product is fused.
+    pub mul: Id,
+    /// The product enters the sum negated (`c − x·y`).
+    pub negated: bool,
+    /// The other operand of the addition.
+    pub addend: Id,
+}
+
+/// The additions of `order` that the emitter writes as fused multiply-adds, and the nodes
+/// that then need no `let` of their own (the fused `Mul`s, and the `Neg`s between such a
+/// `Mul` and its addition).
+///
+/// An addition `a + b` fuses a product operand that nothing else reads: a `Mul` in `order`,
+/// not in `keep` (outputs), used once in `order`; or the same under a `Neg` that is itself
+/// used once (and absorbed into the addition, [`absorbed_negations`]). `b` is tried before
+/// `a`, a direct product before a negated one, so the choice is deterministic. Rounding: one
+/// instead of two (x·y + c is not rounded in between), so fused code is not bit-equal to the
+/// separate operations; both are deterministic.
+pub(crate) fn fused_multiply_adds(
+    g: &Graph,
+    order: &[Id],
+    keep: &[Id],
+) -> (HashMap<Id, Fused>, HashSet<Id>) {
+    let in_order: HashSet<Id> = order.iter().copied().collect();
+    let keep: HashSet<Id> = keep.iter().copied().collect();
+    let mut uses: HashMap<Id, usize> = HashMap::new();
+    for &id in order {
+        for a in g.node(id).operands() {
+            *uses.entry(a).or_insert(0) += 1;
+        }
+    }
+    let once = |id: Id| uses.get(&id) == Some(&1) && !keep.contains(&id) && in_order.contains(&id);
+    let mut fused = HashMap::new();
+    let mut absorbed = HashSet::new();
+    for &id in order {
+        let Node::Add(a, b) = *g.node(id) else {
+            continue;
+        };
+        // (product operand, the Mul node, negated?)
+        let product = |op: Id| -> Option<(Id, bool)> {
+            if !once(op) || absorbed.contains(&op) {
+                return None;
+            }
+            match *g.node(op) {
+                Node::Mul(..) => Some((op, false)),
+                Node::Neg(m) if matches!(g.node(m), Node::Mul(..)) && once(m) => Some((m, true)),
+                _ => None,
+            }
+        };
+        let pick = [(b, a), (a, b)]
+            .into_iter()
+            .filter_map(|(op, other)| product(op).map(|(m, neg)| (op, other, m, neg)))
+            .min_by_key(|&(_, _, _, neg)| neg);
+        if let Some((op, other, mul, negated)) = pick {
+            if op != other {
+                absorbed.insert(op);
+                absorbed.insert(mul);
+                fused.insert(
+                    id,
+                    Fused {
+                        mul,
+                        negated,
+                        addend: other,
+                    },
+                );
+            }
+        }
+    }
+    (fused, absorbed)
+}
+
 /// The `sin a` / `cos a` nodes of `order` whose partner (`cos a` / `sin a`, same operand) is
 /// in `order` as well, each mapped to that partner. The emitter and the tape compute such a
 /// pair with one `sin_cos` call, at the position of whichever of the two comes first.

@@ -83,7 +83,10 @@ mod eval;
 pub mod ops;
 mod simplify;
 
-pub(crate) use count::{absorbed_negations, instruction_counts, libm_counts, sincos_partners};
+pub(crate) use count::{
+    absorbed_negations, fused_multiply_adds, instruction_counts, libm_counts, sincos_partners,
+    Fused,
+};
 pub use count::{dag_counts, schedule, tree_counts, LibmCounts, OpCounts};
 
 use std::collections::HashMap;

@@ -1,10 +1,11 @@
-//! `fathom generate SPEC [-o FILE] [--baked] [--stats]`: the Rust the `generated` crate's
-//! build script would emit for SPEC, or per-function operation counts before and after CSE.
+//! `fathom generate SPEC [-o FILE] [--baked] [--fma] [--stats]`: the Rust the `generated`
+//! crate's build script would emit for SPEC, or per-function operation counts before and
+//! after CSE.
 
 use super::{bad, CliError, Report};
 use crate::output::fmt::count;
 use codegen::build::Builder;
-use codegen::emit::{emitted_counts, function_counts, ParamMode};
+use codegen::emit::{emitted_counts_with, function_counts, MulAdd, ParamMode};
 use codegen::expr::OpCounts;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -21,6 +22,11 @@ pub struct GenerateArgs {
     /// Bake the parameters in as constants instead of a runtime `Params` struct.
     #[arg(long)]
     pub baked: bool,
+    /// Write every product that feeds a sum as a fused multiply-add (`mul_add`, one
+    /// rounding); fast where the target has the instruction (aarch64; x86-64 with
+    /// `-C target-feature=+fma`), a library call per operation where it has not.
+    #[arg(long)]
+    pub fma: bool,
     /// Print, per generated function, the operation counts before and after CSE.
     #[arg(long)]
     pub stats: bool,
@@ -49,7 +55,9 @@ pub fn run(args: GenerateArgs) -> Result<Report, CliError> {
 
 /// The generated Rust for the spec (runtime parameters, or baked under the file stem's name).
 fn source(args: &GenerateArgs) -> Result<String, CliError> {
-    let builder = Builder::new().emit_rerun_if_changed(false);
+    let builder = Builder::new()
+        .emit_rerun_if_changed(false)
+        .mul_add(mul_add(args));
     let builder = if args.baked {
         let name = args
             .spec
@@ -72,7 +80,7 @@ fn stats(args: &GenerateArgs) -> Result<String, CliError> {
     } else {
         ParamMode::Runtime
     };
-    let emitted = emitted_counts(&mut sys.graph, &module, mode).map_err(bad)?;
+    let emitted = emitted_counts_with(&mut sys.graph, &module, mode, mul_add(args)).map_err(bad)?;
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -112,7 +120,24 @@ fn stats(args: &GenerateArgs) -> Result<String, CliError> {
     for (name, c) in &emitted.libm {
         let _ = writeln!(out, "{name:<22} {c}");
     }
+    if args.fma {
+        let _ = writeln!(
+            out,
+            "fused multiply-adds per call of the emitted code (each one operation, in neither the add nor the mul column above)"
+        );
+        for (name, n) in &emitted.fma {
+            let _ = writeln!(out, "{name:<22} {n}");
+        }
+    }
     Ok(out)
+}
+
+fn mul_add(args: &GenerateArgs) -> MulAdd {
+    if args.fma {
+        MulAdd::Fused
+    } else {
+        MulAdd::Separate
+    }
 }
 
 fn row(c: &OpCounts) -> String {

@@ -1,0 +1,133 @@
+//! Fused multiply-adds ([`MulAdd::Fused`]): which additions fuse, the counts, and the emitted
+//! code compiled with `rustc` and run on inputs where one rounding and two differ, against
+//! values derived by hand.
+
+use codegen::emit::{emit_module, emit_module_with, emitted_counts_with, Arg, Function};
+use codegen::emit::{Module, MulAdd, ParamMode, Shape};
+use codegen::expr::Graph;
+use std::path::Path;
+use std::process::Command;
+
+/// f(v = [x, y, z]) for five functions:
+/// - `sum`: x·y + z (the product read once: fuses);
+/// - `diff`: z − x·y (the same, negated: fuses);
+/// - `kept`: [x·y + z, x·y] (the product is an output: not fused);
+/// - `shared`: (x·y + z)·(x·y) (the product is read twice: not fused);
+/// - `scaled`: 3·x + z (a constant factor: fuses);
+/// - `none`: x·y (no addition).
+fn module(g: &mut Graph) -> Module {
+    let (x, y, z) = (g.symbol("x"), g.symbol("y"), g.symbol("z"));
+    let xy = g.mul(x, y);
+    let sum = g.add(xy, z);
+    let diff = g.sub(z, xy);
+    let shared = g.mul(sum, xy);
+    let three = g.constant(3.0);
+    let x3 = g.mul(three, x);
+    let scaled = g.add(x3, z);
+    let arg = || Arg {
+        name: "v".into(),
+        symbols: vec![x, y, z],
+        scalar: false,
+    };
+    let f = |name: &str, output: Shape| Function {
+        name: name.into(),
+        doc: format!("`{name}`."),
+        args: vec![arg()],
+        output,
+        output_labels: vec![],
+    };
+    Module {
+        name: "m".into(),
+        doc: "Fused multiply-adds.".into(),
+        params: vec![],
+        functions: vec![
+            f("sum", Shape::Scalar(sum)),
+            f("diff", Shape::Scalar(diff)),
+            f("kept", Shape::Vector(vec![sum, xy])),
+            f("shared", Shape::Scalar(shared)),
+            f("scaled", Shape::Scalar(scaled)),
+            f("none", Shape::Scalar(xy)),
+        ],
+        items: vec![],
+    }
+}
+
+#[test]
+fn counts_name_the_fused_additions() {
+    let mut g = Graph::new();
+    let m = module(&mut g);
+    let c = emitted_counts_with(&mut g, &m, ParamMode::Baked, MulAdd::Fused).unwrap();
+    let fma: Vec<usize> = c.fma.iter().map(|(_, n)| *n).collect();
+    assert_eq!(fma, [1, 1, 0, 0, 1, 0]);
+    // `sum`, `diff`: one mul_add each and nothing else (the product is inside it).
+    for k in [0, 1] {
+        assert_eq!((c.functions[k].1.add, c.functions[k].1.mul), (0, 0));
+    }
+    // `kept`: x·y once, one addition.
+    assert_eq!((c.functions[2].1.add, c.functions[2].1.mul), (1, 1));
+    // `shared`: x·y, + z, ·
+    assert_eq!((c.functions[3].1.add, c.functions[3].1.mul), (1, 2));
+    let src = emit_module_with(&mut g, &m, ParamMode::Baked, MulAdd::Fused).unwrap();
+    let code: String = src
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .collect();
+    assert_eq!(
+        code.matches("fathom_math::mul_add(").count(),
+        3,
+        "one call per fused addition:\n{src}"
+    );
+    // Separate rounding (the default): no mul_add anywhere, not even in the shim.
+    let plain = emit_module(&mut g, &m, ParamMode::Baked).unwrap();
+    assert!(!plain.contains("mul_add"));
+    let c = emitted_counts_with(&mut g, &m, ParamMode::Baked, MulAdd::Separate).unwrap();
+    assert!(c.fma.iter().all(|(_, n)| *n == 0));
+}
+
+/// Fused: one rounding. With x = 1 + 2⁻³⁰, y = 1 − 2⁻³⁰, x·y = 1 − 2⁻⁶⁰ exactly, which rounds
+/// to 1; so x·y − 1 is −2⁻⁶⁰ fused and 0 as two operations, and 1 − x·y is 2⁻⁶⁰ fused and 0
+/// as two. With x = round(1/3) = (2⁵⁴ − 1)/(3·2⁵²), 3x = 1 − 2⁻⁵⁴ exactly, which rounds (to
+/// even) to 1; so 3x − 1 is −2⁻⁵⁴ fused and 0 as two.
+#[test]
+fn fused_code_rounds_once() {
+    let mut g = Graph::new();
+    let m = module(&mut g);
+    let src = emit_module_with(&mut g, &m, ParamMode::Baked, MulAdd::Fused).unwrap();
+    let main = format!(
+        "{src}\nfn main() {{\n    let m = m::Model::nominal();\n    \
+         let a = [1.0 + 2f64.powi(-30), 1.0 - 2f64.powi(-30), -1.0];\n    \
+         let b = [1.0 + 2f64.powi(-30), 1.0 - 2f64.powi(-30), 1.0];\n    \
+         let s = m.sum(&a);\n    let d = m.diff(&b);\n    let k = m.kept(&a)[0];\n    \
+         let h = m.shared(&a);\n    let t = m.scaled(&[1.0 / 3.0, 0.0, -1.0]);\n    \
+         for v in [s, d, k, h, t] {{ print!(\"{{}} \", v.to_bits()); }}\n}}\n"
+    );
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("emit_fma_run");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("main.rs"), main).unwrap();
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let out = Command::new(rustc)
+        .args(["--edition", "2021", "-D", "warnings", "-O", "-o", "fma_bin", "main.rs"])
+        .current_dir(&dir)
+        .output()
+        .expect("run rustc");
+    assert!(
+        out.status.success(),
+        "rustc failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run = Command::new(dir.join("fma_bin")).output().expect("run");
+    assert!(run.status.success());
+    let got: Vec<f64> = String::from_utf8(run.stdout)
+        .unwrap()
+        .split_whitespace()
+        .map(|b| f64::from_bits(b.parse().unwrap()))
+        .collect();
+    let want = [
+        -(2f64.powi(-60)), // sum: fused
+        2f64.powi(-60),    // diff = 1 − x·y: fused
+        0.0,               // kept[0]: the product is an output, two roundings
+        0.0,               // shared: (0)·(x·y), the product read twice, two roundings
+        -(2f64.powi(-54)), // scaled: fused with the constant factor
+    ];
+    assert_eq!(got, want);
+}
