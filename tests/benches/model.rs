@@ -271,23 +271,45 @@ fn bench(c: &mut Criterion) {
     ratios(&f, &baked, &runtime, &na, &xv, &nv);
 }
 
-/// Median ns per call of `f` over 31 batches of `iters` calls.
-fn median_ns<R>(iters: u32, mut f: impl FnMut() -> R) -> f64 {
-    let mut t: Vec<f64> = (0..31)
-        .map(|_| {
-            let start = Instant::now();
-            for _ in 0..iters {
-                black_box(f());
-            }
-            start.elapsed().as_secs_f64() * 1e9 / f64::from(iters)
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
+/// ns per call of one batch of `iters` calls of `f`.
+fn batch_ns(iters: u32, f: &mut dyn FnMut()) -> f64 {
+    let start = Instant::now();
+    for _ in 0..iters {
+        f();
+    }
+    start.elapsed().as_secs_f64() * 1e9 / f64::from(iters)
 }
 
-/// The ratios of medians within this run, interleaving the contenders batch by batch is not
-/// needed: each median is over 31 batches taken back to back.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Paired timing: 31 rounds, each one batch of `iters` calls of every contender, one after
+/// another (the order rotating from round to round), so that a drift of the machine's speed
+/// (this VM's runs differ by up to 2× within a minute) falls on all contenders of a round
+/// alike. Returns each contender's median ns per call, and for every contender k the median
+/// over the rounds of its time divided by contender 0's (its ratio against `fs[0]`).
+fn paired(iters: u32, fs: &mut [&mut dyn FnMut()]) -> (Vec<f64>, Vec<f64>) {
+    let n = fs.len();
+    let mut t = vec![Vec::with_capacity(31); n];
+    for round in 0..31 {
+        let mut this = vec![0.0; n];
+        for k in 0..n {
+            let c = (k + round) % n;
+            this[c] = batch_ns(iters, fs[c]);
+        }
+        for c in 0..n {
+            t[c].push(this[c]);
+        }
+    }
+    let ratios = (0..n)
+        .map(|c| median(t[c].iter().zip(&t[0]).map(|(a, b)| a / b).collect()))
+        .collect();
+    (t.into_iter().map(median).collect(), ratios)
+}
+
+/// The ratios of this run, each from paired rounds ([`paired`]).
 fn ratios(
     f: &Calls,
     baked: &testbed_auv_baked::Model,
@@ -298,72 +320,143 @@ fn ratios(
 ) {
     let it = 20_000;
     let (x, n) = (&X, &N);
-    let rows: [(&str, f64, f64, f64); 3] = [
-        (
-            "xdot",
-            median_ns(it, || (f.baked_xdot)(baked, black_box(x), black_box(n))),
-            median_ns(it, || (f.runtime_xdot)(runtime, black_box(x), black_box(n))),
-            median_ns(it, || (f.na_xdot)(na, black_box(xv), black_box(nv))),
-        ),
-        (
-            "dfdx",
-            median_ns(it, || (f.baked_dfdx)(baked, black_box(x), black_box(n))),
-            median_ns(it, || (f.runtime_dfdx)(runtime, black_box(x), black_box(n))),
-            median_ns(it, || (f.na_dfdx)(na, black_box(xv), black_box(nv))),
-        ),
-        (
-            "dfdn",
-            median_ns(it, || (f.baked_dfdn)(baked, black_box(x), black_box(n))),
-            median_ns(it, || (f.runtime_dfdn)(runtime, black_box(x), black_box(n))),
-            median_ns(it, || (f.na_dfdn)(na, black_box(xv), black_box(nv))),
-        ),
-    ];
-    println!("\nmedian ns per call (this run)   baked   runtime  nalgebra  nalgebra/baked  nalgebra/runtime");
-    for (name, b, r, a) in rows {
-        println!(
-            "{name:<30} {b:>7.1} {r:>9.1} {a:>9.1} {:>15.2} {:>17.2}",
-            a / b,
-            a / r
-        );
-    }
-    let fused = median_ns(it, || (f.baked_fused)(baked, black_box(x), black_box(n)));
-    let three = median_ns(it, || f.baked_three(baked, black_box(x), black_box(n)));
-    let na3 = median_ns(it, || f.na_three(na, black_box(xv), black_box(nv)));
     println!(
-        "xdot_and_jacobians (baked)     fused {fused:.1} ns, three calls {three:.1} ns \
-         (ratio {:.2}), nalgebra three calls {na3:.1} ns (nalgebra/fused {:.2})",
-        three / fused,
-        na3 / fused
+        "\nmedian ns per call (this run, paired rounds)   baked   runtime  nalgebra  \
+         nalgebra/baked  nalgebra/runtime"
+    );
+    let row = |name: &str, fs: &mut [&mut dyn FnMut()]| {
+        let (t, r) = paired(it, fs);
+        println!(
+            "{name:<45} {:>7.1} {:>9.1} {:>9.1} {:>15.2} {:>17.2}",
+            t[0],
+            t[1],
+            t[2],
+            r[2],
+            r[2] / r[1]
+        );
+    };
+    row(
+        "xdot",
+        &mut [
+            &mut || {
+                black_box((f.baked_xdot)(baked, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box((f.runtime_xdot)(runtime, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box((f.na_xdot)(na, black_box(xv), black_box(nv)));
+            },
+        ],
+    );
+    row(
+        "dfdx",
+        &mut [
+            &mut || {
+                black_box((f.baked_dfdx)(baked, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box((f.runtime_dfdx)(runtime, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box((f.na_dfdx)(na, black_box(xv), black_box(nv)));
+            },
+        ],
+    );
+    row(
+        "dfdn",
+        &mut [
+            &mut || {
+                black_box((f.baked_dfdn)(baked, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box((f.runtime_dfdn)(runtime, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box((f.na_dfdn)(na, black_box(xv), black_box(nv)));
+            },
+        ],
+    );
+    let (t, r) = paired(
+        it,
+        &mut [
+            &mut || {
+                black_box((f.baked_fused)(baked, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box(f.baked_three(baked, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box(f.na_three(na, black_box(xv), black_box(nv)));
+            },
+        ],
+    );
+    println!(
+        "xdot_and_jacobians (baked)     fused {:.1} ns, three calls {:.1} ns (ratio {:.2}), \
+         nalgebra three calls {:.1} ns (nalgebra/fused {:.2})",
+        t[0], t[1], r[1], t[2], r[2]
     );
     let Some((xdot_fma, dfdx_fma, fused_fma)) = f.fma else {
         println!("fused multiply-adds: this CPU has no FMA; the FMA module is not timed");
         return;
     };
     let m = BakedFma::nominal();
-    let rows = [
-        (
-            "xdot",
-            median_ns(it, || (f.baked_xdot)(baked, black_box(x), black_box(n))),
-            median_ns(it, || xdot_fma(&m, black_box(x), black_box(n))),
-            median_ns(it, || (f.na_xdot)(na, black_box(xv), black_box(nv))),
-        ),
-        (
-            "dfdx",
-            median_ns(it, || (f.baked_dfdx)(baked, black_box(x), black_box(n))),
-            median_ns(it, || dfdx_fma(&m, black_box(x), black_box(n))),
-            median_ns(it, || (f.na_dfdx)(na, black_box(xv), black_box(nv))),
-        ),
-        (
-            "xdot_and_jacobians",
-            fused,
-            median_ns(it, || fused_fma(&m, black_box(x), black_box(n))),
-            na3,
-        ),
-    ];
-    println!("\nmedian ns per call (this run)   baked  baked_fma  baked/fma  nalgebra/baked_fma");
-    for (name, b, m, a) in rows {
-        println!("{name:<30} {b:>7.1} {m:>10.1} {:>10.2} {:>19.2}", b / m, a / m);
-    }
+    println!(
+        "\nmedian ns per call (this run, paired rounds)   baked  baked_fma  baked/fma  \
+         nalgebra/baked_fma"
+    );
+    let row = |name: &str, fs: &mut [&mut dyn FnMut()]| {
+        let (t, r) = paired(it, fs);
+        println!(
+            "{name:<45} {:>7.1} {:>10.1} {:>10.2} {:>19.2}",
+            t[0],
+            t[1],
+            1.0 / r[1],
+            r[2] / r[1]
+        );
+    };
+    row(
+        "xdot",
+        &mut [
+            &mut || {
+                black_box((f.baked_xdot)(baked, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box(xdot_fma(&m, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box((f.na_xdot)(na, black_box(xv), black_box(nv)));
+            },
+        ],
+    );
+    row(
+        "dfdx",
+        &mut [
+            &mut || {
+                black_box((f.baked_dfdx)(baked, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box(dfdx_fma(&m, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box((f.na_dfdx)(na, black_box(xv), black_box(nv)));
+            },
+        ],
+    );
+    row(
+        "xdot_and_jacobians",
+        &mut [
+            &mut || {
+                black_box((f.baked_fused)(baked, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box(fused_fma(&m, black_box(x), black_box(n)));
+            },
+            &mut || {
+                black_box(f.na_three(na, black_box(xv), black_box(nv)));
+            },
+        ],
+    );
 }
 
 criterion_group!(benches, bench);
