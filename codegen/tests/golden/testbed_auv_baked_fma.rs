@@ -47,9 +47,10 @@ pub mod testbed_auv_baked_fma {
             #[cfg(feature = "libm")] { libm::atan2(y, x) }
             #[cfg(not(feature = "libm"))] { y.atan2(x) }
         }
-        /// `x·y + c` with one rounding (IEEE fusedMultiplyAdd): one instruction where the
-        /// target has it (aarch64; x86-64 with the `fma` target feature), a library call
-        /// otherwise.
+        /// `x·y + c` with one rounding (IEEE fusedMultiplyAdd). With `std`: one
+        /// instruction where the target has FMA (aarch64; x86-64 with the `fma` target
+        /// feature), a call into the C library otherwise. With `libm`: `libm::fma`
+        /// (inline on aarch64, a call chosen at run time on x86-64).
         #[inline]
         pub fn mul_add(x: f64, y: f64, c: f64) -> f64 {
             #[cfg(feature = "libm")] { libm::fma(x, y, c) }
