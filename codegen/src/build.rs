@@ -167,9 +167,11 @@ impl Builder {
         let mut out = String::new();
         out.push_str(HEADER);
         for (g, (m, mode)) in graphs.iter_mut().zip(&modules) {
-            let src = emit::emit_module_with(g, m, *mode, self.mul_add).map_err(|err| BuildError::Emit {
-                path: PathBuf::from(&m.name),
-                message: err.to_string(),
+            let src = emit::emit_module_with(g, m, *mode, self.mul_add).map_err(|err| {
+                BuildError::Emit {
+                    path: PathBuf::from(&m.name),
+                    message: err.to_string(),
+                }
             })?;
             out.push_str(&src);
             out.push('\n');

@@ -106,7 +106,16 @@ fn fused_code_rounds_once() {
     std::fs::write(dir.join("main.rs"), main).unwrap();
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
     let out = Command::new(rustc)
-        .args(["--edition", "2021", "-D", "warnings", "-O", "-o", "fma_bin", "main.rs"])
+        .args([
+            "--edition",
+            "2021",
+            "-D",
+            "warnings",
+            "-O",
+            "-o",
+            "fma_bin",
+            "main.rs",
+        ])
         .current_dir(&dir)
         .output()
         .expect("run rustc");

@@ -79,7 +79,11 @@ fn testbed_runtime_matches_golden() {
 fn testbed_baked_fma_matches_golden() {
     check(
         &root().join("codegen/tests/golden/testbed_auv_baked_fma.rs"),
-        &generated_with("testbed_auv.toml", Some("testbed_auv_baked_fma"), MulAdd::Fused),
+        &generated_with(
+            "testbed_auv.toml",
+            Some("testbed_auv_baked_fma"),
+            MulAdd::Fused,
+        ),
     );
 }
 

@@ -271,6 +271,15 @@ fn bench(c: &mut Criterion) {
     ratios(&f, &baked, &runtime, &na, &xv, &nv);
 }
 
+/// A contender of [`paired`]: the call `$call`, its result kept alive by [`black_box`].
+macro_rules! timed {
+    ($call:expr) => {
+        &mut || {
+            black_box($call);
+        }
+    };
+}
+
 /// ns per call of one batch of `iters` calls of `f`.
 fn batch_ns(iters: u32, f: &mut dyn FnMut()) -> f64 {
     let start = Instant::now();
@@ -338,57 +347,33 @@ fn ratios(
     row(
         "xdot",
         &mut [
-            &mut || {
-                black_box((f.baked_xdot)(baked, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box((f.runtime_xdot)(runtime, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box((f.na_xdot)(na, black_box(xv), black_box(nv)));
-            },
+            timed!((f.baked_xdot)(baked, black_box(x), black_box(n))),
+            timed!((f.runtime_xdot)(runtime, black_box(x), black_box(n))),
+            timed!((f.na_xdot)(na, black_box(xv), black_box(nv))),
         ],
     );
     row(
         "dfdx",
         &mut [
-            &mut || {
-                black_box((f.baked_dfdx)(baked, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box((f.runtime_dfdx)(runtime, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box((f.na_dfdx)(na, black_box(xv), black_box(nv)));
-            },
+            timed!((f.baked_dfdx)(baked, black_box(x), black_box(n))),
+            timed!((f.runtime_dfdx)(runtime, black_box(x), black_box(n))),
+            timed!((f.na_dfdx)(na, black_box(xv), black_box(nv))),
         ],
     );
     row(
         "dfdn",
         &mut [
-            &mut || {
-                black_box((f.baked_dfdn)(baked, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box((f.runtime_dfdn)(runtime, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box((f.na_dfdn)(na, black_box(xv), black_box(nv)));
-            },
+            timed!((f.baked_dfdn)(baked, black_box(x), black_box(n))),
+            timed!((f.runtime_dfdn)(runtime, black_box(x), black_box(n))),
+            timed!((f.na_dfdn)(na, black_box(xv), black_box(nv))),
         ],
     );
     let (t, r) = paired(
         it,
         &mut [
-            &mut || {
-                black_box((f.baked_fused)(baked, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box(f.baked_three(baked, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box(f.na_three(na, black_box(xv), black_box(nv)));
-            },
+            timed!((f.baked_fused)(baked, black_box(x), black_box(n))),
+            timed!(f.baked_three(baked, black_box(x), black_box(n))),
+            timed!(f.na_three(na, black_box(xv), black_box(nv))),
         ],
     );
     println!(
@@ -418,43 +403,25 @@ fn ratios(
     row(
         "xdot",
         &mut [
-            &mut || {
-                black_box((f.baked_xdot)(baked, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box(xdot_fma(&m, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box((f.na_xdot)(na, black_box(xv), black_box(nv)));
-            },
+            timed!((f.baked_xdot)(baked, black_box(x), black_box(n))),
+            timed!(xdot_fma(&m, black_box(x), black_box(n))),
+            timed!((f.na_xdot)(na, black_box(xv), black_box(nv))),
         ],
     );
     row(
         "dfdx",
         &mut [
-            &mut || {
-                black_box((f.baked_dfdx)(baked, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box(dfdx_fma(&m, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box((f.na_dfdx)(na, black_box(xv), black_box(nv)));
-            },
+            timed!((f.baked_dfdx)(baked, black_box(x), black_box(n))),
+            timed!(dfdx_fma(&m, black_box(x), black_box(n))),
+            timed!((f.na_dfdx)(na, black_box(xv), black_box(nv))),
         ],
     );
     row(
         "xdot_and_jacobians",
         &mut [
-            &mut || {
-                black_box((f.baked_fused)(baked, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box(fused_fma(&m, black_box(x), black_box(n)));
-            },
-            &mut || {
-                black_box(f.na_three(na, black_box(xv), black_box(nv)));
-            },
+            timed!((f.baked_fused)(baked, black_box(x), black_box(n))),
+            timed!(fused_fma(&m, black_box(x), black_box(n))),
+            timed!(f.na_three(na, black_box(xv), black_box(nv))),
         ],
     );
 }

@@ -112,10 +112,15 @@ fn generate_fma_writes_the_golden_and_counts_it() {
         .unwrap()
         .replace("pub mod testbed_auv_baked_fma {", "pub mod testbed_auv {");
     let src = out(&o);
-    assert!(src == golden, "generate --baked --fma differs from the golden");
+    assert!(
+        src == golden,
+        "generate --baked --fma differs from the golden"
+    );
     let start = src.find("pub fn xdot(").unwrap();
     let len = src[start..].find("\n        }\n").unwrap();
-    let in_xdot = src[start..start + len].matches("fathom_math::mul_add(").count();
+    let in_xdot = src[start..start + len]
+        .matches("fathom_math::mul_add(")
+        .count();
     let o = run(&["generate", "--baked", "--fma", "--stats", &spec]);
     let stats = out(&o);
     let section = stats
