@@ -49,19 +49,20 @@ pub enum ParamMode {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum MulAdd {
     /// `x * y` then `+ c`: two roundings, the same operations as [`crate::tape::Tape`] (so
-    /// compiled code, the tape, the interpreter and the JIT agree bit for bit), fast on every
-    /// target.
+    /// baked code agrees with the tape, the interpreter and the JIT bit for bit), fast on
+    /// every target.
     #[default]
     Separate,
     /// `fathom_math::mul_add(x, y, c)`: one rounding (IEEE fusedMultiplyAdd), for every
-    /// addition whose operand is a product that nothing else reads
-    /// (`codegen::expr::fused_multiply_adds`), in the function bodies (`Model::new` keeps
-    /// separate operations). Deterministic (the same bits on every target, since a fused
+    /// addition with an operand that is a product nothing else reads (directly or under a
+    /// negation, `c − x·y`), in the function bodies (`Model::new` keeps separate
+    /// operations). Deterministic (the same bits on every target, since a fused
     /// multiply-add has one correct result), but not bit-equal to [`MulAdd::Separate`] or
-    /// to the tape. One instruction on aarch64 and on x86-64 built with the `fma` target
-    /// feature (`-C target-cpu=native`, `-C target-feature=+fma`, or a
-    /// `#[target_feature(enable = "fma")]` caller into which the `#[inline]` function is
-    /// inlined); without it, every `mul_add` is a call into the math library, slower than
+    /// to the tape: the two agree to rounding. One instruction on aarch64 and on x86-64
+    /// built with the `fma` target feature (`-C target-cpu=native`, `-C
+    /// target-feature=+fma`, or a `#[target_feature(enable = "fma")]` caller into which the
+    /// `#[inline]` function is inlined); without it every `mul_add` is a call into the
+    /// math library, and the testbed's `xdot` takes 5.5× as long as with
     /// [`MulAdd::Separate`].
     Fused,
 }
