@@ -5,8 +5,10 @@
 use codegen::emit::{emit_module, emit_module_with, emitted_counts_with, Arg, Function};
 use codegen::emit::{Module, MulAdd, ParamMode, Shape};
 use codegen::expr::Graph;
-use std::path::Path;
-use std::process::Command;
+
+#[path = "support/rustc.rs"]
+mod support;
+use support::{build_no_std_with_libm, compile_and_run};
 
 /// f(v = [x, y, z]) for five functions:
 /// - `sum`: x·y + z (the product read once: fuses);
@@ -84,26 +86,6 @@ fn counts_name_the_fused_additions() {
     assert!(c.fma.iter().all(|(_, n)| *n == 0));
 }
 
-fn rustc(args: &[&str], dir: &Path) {
-    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
-    let out = Command::new(rustc)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rustc");
-    assert!(
-        out.status.success(),
-        "rustc {args:?} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// With the `libm` feature the fused module uses nothing from `std`: it builds as
 /// `#![no_std]` against a `no_std` stand-in for libm that has `fma` (an embedded target's
 /// build).
@@ -112,44 +94,7 @@ fn fused_code_is_no_std_with_libm() {
     let mut g = Graph::new();
     let m = module(&mut g);
     let src = emit_module_with(&mut g, &m, ParamMode::Baked, MulAdd::Fused).unwrap();
-    let dir = scratch("emit_fma_nostd");
-    std::fs::write(
-        dir.join("libm.rs"),
-        "#![no_std]\npub fn sqrt(x: f64) -> f64 { x }\npub fn sin(x: f64) -> f64 { x }\n\
-         pub fn cos(x: f64) -> f64 { x }\npub fn atan2(y: f64, x: f64) -> f64 { y + x }\n\
-         pub fn sincos(x: f64) -> (f64, f64) { (x, x) }\n\
-         pub fn fma(x: f64, y: f64, z: f64) -> f64 { x * y + z }\n",
-    )
-    .unwrap();
-    rustc(
-        &[
-            "--edition",
-            "2021",
-            "--crate-type",
-            "rlib",
-            "--crate-name",
-            "libm",
-            "libm.rs",
-        ],
-        &dir,
-    );
-    std::fs::write(dir.join("model.rs"), format!("#![no_std]\n{src}")).unwrap();
-    rustc(
-        &[
-            "--edition",
-            "2021",
-            "-D",
-            "warnings",
-            "--crate-type",
-            "rlib",
-            "--cfg",
-            "feature=\"libm\"",
-            "--extern",
-            "libm=liblibm.rlib",
-            "model.rs",
-        ],
-        &dir,
-    );
+    build_no_std_with_libm("emit_fma_nostd", &src);
 }
 
 /// Fused: one rounding. With x = 1 + 2⁻³⁰, y = 1 − 2⁻³⁰, x·y = 1 − 2⁻⁶⁰ exactly, which rounds
@@ -169,25 +114,8 @@ fn fused_code_rounds_once() {
          let h = m.shared(&a);\n    let t = m.scaled(&[1.0 / 3.0, 0.0, -1.0]);\n    \
          for v in [s, d, k, h, t] {{ print!(\"{{}} \", v.to_bits()); }}\n}}\n"
     );
-    let dir = scratch("emit_fma_run");
-    std::fs::write(dir.join("main.rs"), main).unwrap();
-    rustc(
-        &[
-            "--edition",
-            "2021",
-            "-D",
-            "warnings",
-            "-O",
-            "-o",
-            "fma_bin",
-            "main.rs",
-        ],
-        &dir,
-    );
-    let run = Command::new(dir.join("fma_bin")).output().expect("run");
-    assert!(run.status.success());
-    let got: Vec<f64> = String::from_utf8(run.stdout)
-        .unwrap()
+    let printed = compile_and_run("emit_fma_run", &main, "fma_bin");
+    let got: Vec<f64> = printed
         .split_whitespace()
         .map(|b| f64::from_bits(b.parse().unwrap()))
         .collect();

@@ -10,8 +10,10 @@ use codegen::emit::{bake_params, emit_file, emit_module, function_counts, ParamM
 use codegen::expr::{Graph, Id};
 use codegen::tape::Tape;
 use pendulum::{C, G, L, M};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+
+#[path = "support/rustc.rs"]
+mod support;
+use support::{build_no_std_with_libm, compile_and_run};
 
 fn hand_xdot(theta: f64, omega: f64, tau: f64) -> [f64; 2] {
     let ml2 = M * L * L;
@@ -158,34 +160,6 @@ fn energy_of(p: &pendulum::Pendulum) -> Id {
 
 // ---- compile and run the emitted code ----
 
-fn scratch_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn rustc(args: &[&str], dir: &Path) {
-    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
-    let out = Command::new(rustc)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rustc");
-    assert!(
-        out.status.success(),
-        "rustc {args:?} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn run(exe: &Path) -> String {
-    let out = Command::new(exe)
-        .output()
-        .expect("run compiled test program");
-    assert!(out.status.success());
-    String::from_utf8(out.stdout).unwrap()
-}
-
 /// The emitted code, compiled warning-free with `-D warnings` and run, prints exactly the
 /// bits the tape computes, in both parameter modes (one file, shared shim).
 #[test]
@@ -233,22 +207,7 @@ fn main() {
 }
 "#,
     );
-    let dir = scratch_dir("emit_pendulum_run");
-    std::fs::write(dir.join("main.rs"), &main).unwrap();
-    rustc(
-        &[
-            "--edition",
-            "2021",
-            "-D",
-            "warnings",
-            "-O",
-            "-o",
-            "pendulum_bin",
-            "main.rs",
-        ],
-        &dir,
-    );
-    let printed = run(&dir.join("pendulum_bin"));
+    let printed = compile_and_run("emit_pendulum_run", &main, "pendulum_bin");
 
     // The same numbers from tapes.
     let f_energy = energy_of(&p);
@@ -292,43 +251,7 @@ fn emitted_code_is_no_std_with_libm() {
     let mut g = Graph::new();
     let p = pendulum::build(&mut g);
     let src = emit_module(&mut g, &p.module, ParamMode::Runtime).unwrap();
-    let dir = scratch_dir("emit_pendulum_nostd");
-    std::fs::write(
-        dir.join("libm.rs"),
-        "#![no_std]\npub fn sqrt(x: f64) -> f64 { x }\npub fn sin(x: f64) -> f64 { x }\n\
-         pub fn cos(x: f64) -> f64 { x }\npub fn atan2(y: f64, x: f64) -> f64 { y + x }\n\
-         pub fn sincos(x: f64) -> (f64, f64) { (x, x) }\n",
-    )
-    .unwrap();
-    rustc(
-        &[
-            "--edition",
-            "2021",
-            "--crate-type",
-            "rlib",
-            "--crate-name",
-            "libm",
-            "libm.rs",
-        ],
-        &dir,
-    );
-    std::fs::write(dir.join("model.rs"), format!("#![no_std]\n{src}")).unwrap();
-    rustc(
-        &[
-            "--edition",
-            "2021",
-            "-D",
-            "warnings",
-            "--crate-type",
-            "rlib",
-            "--cfg",
-            "feature=\"libm\"",
-            "--extern",
-            "libm=liblibm.rlib",
-            "model.rs",
-        ],
-        &dir,
-    );
+    build_no_std_with_libm("emit_pendulum_nostd", &src);
 }
 
 /// Per-call counts of the emitted code, read off the emitted pendulum by hand.

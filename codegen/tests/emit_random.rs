@@ -4,8 +4,11 @@
 use codegen::emit::{bake_params, emit_file, Arg, Function, Module, Param, ParamMode, Shape};
 use codegen::expr::{Graph, Id};
 use codegen::tape::Tape;
-use std::path::Path;
-use std::process::Command;
+
+#[path = "support/rustc.rs"]
+#[allow(dead_code)] // this test builds no no_std crate
+mod support;
+use support::compile_and_run;
 
 /// xorshift64*: a fixed, reproducible stream.
 struct Rng(u64);
@@ -187,32 +190,7 @@ fn random_modules_compile_and_match_tape_bitwise() {
         }
     }
     main.push_str("}\n");
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("emit_random");
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("main.rs"), &main).unwrap();
-    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
-    let out = Command::new(rustc)
-        .args([
-            "--edition",
-            "2021",
-            "-D",
-            "warnings",
-            "-O",
-            "-o",
-            "random_bin",
-            "main.rs",
-        ])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "rustc failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let run = Command::new(dir.join("random_bin")).output().unwrap();
-    assert!(run.status.success());
-    let printed = String::from_utf8(run.stdout).unwrap();
+    let printed = compile_and_run("emit_random", &main, "random_bin");
     let mut lines = printed.lines();
 
     let mut inputs = xs.clone();
