@@ -3,7 +3,7 @@
 //! values derived by hand, and the same code built as `#![no_std]` with the `libm` feature.
 
 use codegen::emit::{emit_module, emit_module_with, emitted_counts_with, Arg, Function};
-use codegen::emit::{Module, MulAdd, ParamMode, Shape};
+use codegen::emit::{Module, MulAdd, Param, ParamMode, Shape};
 use codegen::expr::Graph;
 
 #[path = "support/rustc.rs"]
@@ -127,4 +127,63 @@ fn fused_code_rounds_once() {
         -(2f64.powi(-54)), // scaled: fused with the constant factor
     ];
     assert_eq!(got, want);
+}
+
+/// Runtime parameters: a product with a parameter factor, k·x + z, and one with a
+/// parameter-only factor that `Model::new` precomputes, (k·k)·x + z, fuse with the parameter
+/// (`self.params.k`) and the precomputed value (`self.pre[..]`) as operands (the graph puts
+/// x first: its canonical operand order). With k = 3 and
+/// x = round(1/3) = 1/3 − 2⁻⁵⁴/3: 3x = 1 − 2⁻⁵⁴ (rounds to 1), so 3x − 1 = −2⁻⁵⁴ fused; 9x =
+/// 3 − 3·2⁻⁵⁴, 0.375 of an ulp of 3 below it (rounds to 3), so 9x − 3 = −3·2⁻⁵⁴ fused.
+#[test]
+fn fused_runtime_parameters_round_once() {
+    let mut g = Graph::new();
+    let (x, z, k) = (g.symbol("x"), g.symbol("z"), g.symbol("k"));
+    let kx = g.mul(k, x);
+    let direct = g.add(kx, z);
+    let kk = g.mul(k, k);
+    let kkx = g.mul(kk, x);
+    let hoisted = g.add(kkx, z);
+    let f = |name: &str, out| Function {
+        name: name.into(),
+        doc: format!("`{name}`."),
+        args: vec![Arg {
+            name: "v".into(),
+            symbols: vec![x, z],
+            scalar: false,
+        }],
+        output: Shape::Scalar(out),
+        output_labels: vec![],
+    };
+    let m = Module {
+        name: "m".into(),
+        doc: "Fused multiply-adds with runtime parameters.".into(),
+        params: vec![Param {
+            name: "k".into(),
+            symbol: k,
+            nominal: 3.0,
+            doc: "A gain.".into(),
+        }],
+        functions: vec![f("direct", direct), f("hoisted", hoisted)],
+        items: vec![],
+    };
+    let src = emit_module_with(&mut g, &m, ParamMode::Runtime, MulAdd::Fused).unwrap();
+    assert!(
+        src.contains("fathom_math::mul_add(x, self.params.k, z)"),
+        "{src}"
+    );
+    assert!(
+        src.contains("fathom_math::mul_add(x, self.pre[0], z)"),
+        "{src}"
+    );
+    let main = format!(
+        "{src}\nfn main() {{\n    let m = m::Model::nominal();\n    \
+         let a = m.direct(&[1.0 / 3.0, -1.0]);\n    let b = m.hoisted(&[1.0 / 3.0, -3.0]);\n    \
+         print!(\"{{}} {{}}\", a.to_bits(), b.to_bits());\n}}\n"
+    );
+    let got: Vec<f64> = compile_and_run("emit_fma_runtime", &main, "fma_runtime_bin")
+        .split_whitespace()
+        .map(|b| f64::from_bits(b.parse().unwrap()))
+        .collect();
+    assert_eq!(got, [-(2f64.powi(-54)), -3.0 * 2f64.powi(-54)]);
 }
