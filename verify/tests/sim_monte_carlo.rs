@@ -242,6 +242,53 @@ fn cli_shards_merge_and_rerun_one_sample() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// `--threads N` sets the size of the pool the samples run on (the `--verbose` detail says
+/// so), and the study does not depend on it: 1, 3 and the default number of threads give the
+/// same report bit for bit (timing aside). 0 and more than 1024 are refused.
+#[test]
+fn threads_set_the_pool_and_change_no_result() {
+    let spec = root("specs/testbed_auv.toml");
+    let sc = short_paper_scenario();
+    let (spec, sc) = (spec.to_str().unwrap(), sc.to_str().unwrap());
+    let mc = [
+        "simulate",
+        spec,
+        sc,
+        "--monte-carlo",
+        "5",
+        "--seed",
+        "11",
+        "--json",
+        "--verbose",
+    ];
+    let strip = |b: &[u8]| {
+        let mut v: serde_json::Value = serde_json::from_slice(b).unwrap();
+        v.as_object_mut().unwrap().remove("timing");
+        v
+    };
+    let default = fathom(&mc);
+    assert!(
+        default.status.success(),
+        "{}",
+        String::from_utf8_lossy(&default.stderr)
+    );
+    for n in ["1", "3"] {
+        let mut a = mc.to_vec();
+        a.extend(["--threads", n]);
+        let o = fathom(&a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains(&format!("info: worker threads: {n}\n")), "{e}");
+        assert_eq!(strip(&o.stdout), strip(&default.stdout), "--threads {n}");
+    }
+    for bad in ["0", "1025", "-1", "two"] {
+        let arg = format!("--threads={bad}");
+        let o = fathom(&[&arg, "check", spec]);
+        assert_eq!(o.status.code(), Some(2), "--threads {bad}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--threads"));
+    }
+}
+
 #[test]
 fn histograms_are_written() {
     let spec = root("specs/testbed_auv.toml");

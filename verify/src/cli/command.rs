@@ -20,6 +20,16 @@ struct Cli {
     /// Also print details on standard error: the backend, timings, notes.
     #[arg(short, long, global = true)]
     verbose: bool,
+    /// Worker threads for the parts that run in parallel (the controllers of a scenario, the
+    /// samples of a Monte Carlo study, the operating points of a sweep), 1 to 1024. Default:
+    /// one per logical CPU (or `RAYON_NUM_THREADS`). Results do not depend on it.
+    #[arg(
+        long,
+        global = true,
+        value_name = "N",
+        value_parser = clap::value_parser!(u16).range(1..=MAX_THREADS)
+    )]
+    threads: Option<u16>,
     #[command(subcommand)]
     command: Command,
 }
@@ -76,7 +86,30 @@ where
     } else {
         Verbosity::Normal
     };
-    let result = match cli.command {
+    let command = cli.command;
+    let result = match cli.threads {
+        None => run(command),
+        Some(n) => match rayon::ThreadPoolBuilder::new()
+            .num_threads(usize::from(n))
+            .build()
+        {
+            // Every parallel iterator below runs on this pool.
+            Ok(pool) => pool.install(|| run(command)),
+            Err(e) => Err(super::CliError(format!(
+                "--threads {n}: cannot start the worker threads: {e}"
+            ))),
+        },
+    };
+    finish(result, verbosity, started)
+}
+
+/// Most worker threads `--threads` accepts.
+const MAX_THREADS: i64 = 1024;
+
+/// Run the subcommand on the current thread pool; the report's `--verbose` details end with
+/// the pool's size.
+fn run(command: Command) -> Result<super::Report, super::CliError> {
+    let report = match command {
         Command::Check(a) => super::check::run(a),
         Command::Generate(a) => super::generate::run(a),
         Command::Eval(a) => super::eval::run(a),
@@ -86,6 +119,6 @@ where
         Command::Stability(a) => super::stability::run(a),
         Command::Allocate(a) => super::allocate::run(a),
         Command::Schema(a) => super::schema::run(a),
-    };
-    finish(result, verbosity, started)
+    }?;
+    Ok(report.info(format!("worker threads: {}", rayon::current_num_threads())))
 }
