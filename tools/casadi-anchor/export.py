@@ -6,9 +6,11 @@ Usage: export.py GOLDEN_RS OUT_DIR
 Reads `pub fn xdot` of the baked testbed as Fathom emits it (the golden file
 codegen/tests/golden/testbed_auv_baked.rs, the same code the `generated` crate compiles): one
 single-assignment `let` per operation. Each `let` becomes the same operation on CasADi SX
-symbols (select(c, a, b) = a if c > 0 else b, as Fathom's shim), and CasADi writes the C
-function `cas_xdot` (OUT_DIR/cas_xdot.c and .h). CasADi applies its own simplifications, so
-its operations can differ from Fathom's by rounding; the harness checks the agreement.
+symbols (select(c, a, b) = a if c > 0 else b, as Fathom's shim). CasADi writes C functions
+(OUT_DIR/cas_model.c and .h) of f (`cas_xdot`), of its Jacobians ∂f/∂x and ∂f/∂n by CasADi's
+own differentiation (`cas_dfdx`, `cas_dfdn`, dense, column-major) and of all three from one
+function (`cas_all`). CasADi applies its own simplifications, so its operations can differ
+from Fathom's by rounding; the harness checks the agreement.
 """
 import os
 import re
@@ -52,10 +54,22 @@ for line in body.splitlines():
     if line.startswith("let "):
         sys.exit(f"export.py: cannot read `{line}`")
 
-f = ca.Function("cas_xdot", [x, n], [ca.vertcat(*[env[f"out{i}"] for i in range(6)])])
+f = ca.vertcat(*[env[f"out{i}"] for i in range(6)])
+# CasADi's own algorithmic differentiation of that f, dense (Fathom's outputs are dense arrays;
+# CasADi's are column-major).
+dfdx = ca.densify(ca.jacobian(f, x))
+dfdn = ca.densify(ca.jacobian(f, n))
+gen = ca.CodeGenerator("cas_model.c", {"with_header": True})
+gen.add(ca.Function("cas_xdot", [x, n], [f]))
+gen.add(ca.Function("cas_dfdx", [x, n], [dfdx]))
+gen.add(ca.Function("cas_dfdn", [x, n], [dfdn]))
+gen.add(ca.Function("cas_all", [x, n], [f, dfdx, dfdn]))
 os.makedirs(out_dir, exist_ok=True)
 cwd = os.getcwd()
 os.chdir(out_dir)
-f.generate("cas_xdot.c", {"with_header": True})
+gen.generate()
 os.chdir(cwd)
-print(f"export.py: {lets} lets of Fathom's xdot -> {out_dir}/cas_xdot.c (CasADi {ca.__version__})")
+print(
+    f"export.py: {lets} lets of Fathom's xdot -> {out_dir}/cas_model.c: xdot, its Jacobians "
+    f"by CasADi's AD, all three in one function (CasADi {ca.__version__})"
+)

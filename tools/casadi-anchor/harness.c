@@ -1,25 +1,56 @@
-/* The testbed's xdot timed in one harness: CasADi's C of Fathom's DAG (export.py), and
- * Fathom's generated Rust (fathomlib), separate and fused. Every contender is called through
- * a function pointer the compiler cannot see through (one real call per evaluation, as the
- * model bench's `opaque`), on inputs that change every call. 31 rounds, each one batch of
- * 200,000 calls of every contender in rotating order; medians per contender and the median
- * of the per-round ratios. First, the contenders must agree at a few states. */
+/* The testbed's model functions timed in one harness: CasADi's C of Fathom's DAG and of
+ * CasADi's own Jacobians of it (export.py), and Fathom's generated Rust (fathomlib), separate
+ * and fused. Every contender is called through a function pointer the compiler cannot see
+ * through (one real call per evaluation, as the model bench's `opaque`), on inputs that
+ * change every call. Per function, 31 rounds, each one batch of every contender in rotating
+ * order; medians per contender and the median of the per-round ratios to CasADi. First, the
+ * contenders must agree at three states. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
-#include "cas_xdot.h"
+#include "cas_model.h"
 
-void fathom_xdot(const double *x, const double *n, double *out);
-void fathom_xdot_fma(const double *x, const double *n, double *out);
+typedef void (*model_fn)(const double *x, const double *n, double *out);
 
-static void casadi(const double *x, const double *n, double *out) {
+#define FATHOM(name) void name(const double *, const double *, double *);
+FATHOM(fathom_xdot) FATHOM(fathom_dfdx) FATHOM(fathom_dfdn) FATHOM(fathom_all)
+FATHOM(fathom_xdot_fma) FATHOM(fathom_dfdx_fma) FATHOM(fathom_dfdn_fma) FATHOM(fathom_all_fma)
+
+static void cas_f(const double *x, const double *n, double *out) {
   const double *arg[2] = {x, n};
   double *res[1] = {out};
   cas_xdot(arg, res, 0, 0, 0);
 }
+static void cas_jx(const double *x, const double *n, double *out) {
+  const double *arg[2] = {x, n};
+  double *res[1] = {out};
+  cas_dfdx(arg, res, 0, 0, 0);
+}
+static void cas_jn(const double *x, const double *n, double *out) {
+  const double *arg[2] = {x, n};
+  double *res[1] = {out};
+  cas_dfdn(arg, res, 0, 0, 0);
+}
+static void cas_f_jx_jn(const double *x, const double *n, double *out) {
+  const double *arg[2] = {x, n};
+  double *res[3] = {out, out + 6, out + 42};
+  cas_all(arg, res, 0, 0, 0);
+}
 
-typedef void (*xdot_fn)(const double *, const double *, double *);
+/* One function of the model: its outputs as (rows, columns) blocks, and the contenders. */
+typedef struct {
+  const char *name;
+  int blocks, rows[3], cols[3];
+  model_fn f[3]; /* CasADi (column-major blocks), Fathom, Fathom fused (row-major) */
+} group;
+
+static const group groups[4] = {
+    {"xdot", 1, {6}, {1}, {cas_f, fathom_xdot, fathom_xdot_fma}},
+    {"dfdx", 1, {6}, {6}, {cas_jx, fathom_dfdx, fathom_dfdx_fma}},
+    {"dfdn", 1, {6}, {3}, {cas_jn, fathom_dfdn, fathom_dfdn_fma}},
+    {"xdot + dfdx + dfdn", 3, {6, 6, 6}, {1, 6, 3}, {cas_f_jx_jn, fathom_all, fathom_all_fma}},
+};
 
 static double now(void) {
   struct timespec t;
@@ -28,13 +59,13 @@ static double now(void) {
 }
 
 /* ns per call of a batch of `iters` calls. */
-static double batch(xdot_fn volatile *f, int iters, double *sink) {
-  double x[6] = {0.1, 2.0, 0.05, 1.0, 0.2, 0.03}, n[3] = {20.0, 10.0, -8.0}, out[6];
+static double batch(model_fn volatile *f, int iters, double *sink) {
+  double x[6] = {0.1, 2.0, 0.05, 1.0, 0.2, 0.03}, n[3] = {20.0, 10.0, -8.0}, out[60];
   double t0 = now();
   for (int i = 0; i < iters; i++) {
     x[3] = 1.0 + 1e-9 * (i & 1023);
     n[1] = 10.0 + 1e-6 * (i & 511);
-    xdot_fn g = *f;
+    model_fn g = *f;
     g(x, n, out);
     *sink += out[3];
   }
@@ -46,55 +77,69 @@ static int by_value(const void *a, const void *b) {
   return (d > 0) - (d < 0);
 }
 
+/* Largest |Fathom − CasADi| of a group at one state, relative to 1 + the block's largest
+ * |entry| (CasADi's blocks column-major, Fathom's row-major). */
+static double disagreement(const group *g, model_fn fathom, const double *x, const double *n) {
+  double c[60], o[60], worst = 0;
+  g->f[0](x, n, c);
+  fathom(x, n, o);
+  for (int b = 0, off = 0; b < g->blocks; off += g->rows[b] * g->cols[b], b++) {
+    double scale = 1;
+    for (int e = 0; e < g->rows[b] * g->cols[b]; e++) scale = fmax(scale, 1 + fabs(c[off + e]));
+    for (int i = 0; i < g->rows[b]; i++)
+      for (int j = 0; j < g->cols[b]; j++) {
+        double d = fabs(o[off + i * g->cols[b] + j] - c[off + j * g->rows[b] + i]) / scale;
+        worst = d > worst || d != d ? d : worst;
+      }
+  }
+  return worst;
+}
+
 #define ROUNDS 31
 #define CALLS 200000
 
 int main(void) {
   int fma = __builtin_cpu_supports("fma");
-  xdot_fn fs[3] = {casadi, fathom_xdot, fathom_xdot_fma};
+  int m = fma ? 3 : 2;
   const char *names[3] = {"CasADi C, gcc -O3 -march=native", "Fathom baked (separate)",
                           "Fathom baked, fused (fma)"};
-  int m = fma ? 3 : 2;
-  /* Agreement at a few states (n = V_a = 0 at the vertical thrusters included). */
   double states[3][9] = {{0.1, 2.0, 0.05, 1.0, 0.2, 0.03, 20.0, 10.0, -8.0},
                          {0.0, 1.0, -0.3, 0.5, -0.1, 0.2, 30.0, 0.0, 0.0},
                          {-2.0, 5.0, 0.4, -0.2, 0.3, -0.1, -15.0, 25.0, 40.0}};
-  for (int s = 0; s < 3; s++) {
-    double ref[6];
-    casadi(states[s], states[s] + 6, ref);
-    for (int k = 1; k < m; k++) {
-      double o[6];
-      fs[k](states[s], states[s] + 6, o);
-      for (int i = 0; i < 6; i++) {
-        double err = fabs(o[i] - ref[i]), tol = 1e-12 * (1.0 + fabs(ref[i]));
-        if (!(err <= tol)) {
-          fprintf(stderr, "%s disagrees with CasADi at state %d, entry %d: %.17g vs %.17g\n",
-                  names[k], s, i, o[i], ref[i]);
-          return 1;
-        }
+  double sink = 0;
+  for (int gi = 0; gi < 4; gi++) {
+    const group *g = &groups[gi];
+    double worst = 0;
+    for (int s = 0; s < 3; s++)
+      for (int k = 1; k < m; k++) {
+        double d = disagreement(g, g->f[k], states[s], states[s] + 6);
+        worst = d > worst || d != d ? d : worst;
       }
+    if (!(worst <= 1e-12)) {
+      fprintf(stderr, "%s: Fathom and CasADi disagree by %.3g (relative)\n", g->name, worst);
+      return 1;
+    }
+    double t[3][ROUNDS], ratio[3][ROUNDS];
+    model_fn volatile slot[3] = {g->f[0], g->f[1], g->f[2]};
+    for (int k = 0; k < m; k++) batch(&slot[k], CALLS / 4, &sink);
+    for (int r = 0; r < ROUNDS; r++) {
+      for (int j = 0; j < m; j++) {
+        int k = (r + j) % m;
+        t[k][r] = batch(&slot[k], CALLS, &sink);
+      }
+      for (int k = 0; k < m; k++) ratio[k][r] = t[k][r] / t[0][r];
+    }
+    printf("%s: ns per call (%d rounds of %d calls; Fathom and CasADi agree to %.1e)\n",
+           g->name, ROUNDS, CALLS, worst);
+    for (int k = 0; k < m; k++) {
+      qsort(t[k], ROUNDS, sizeof(double), by_value);
+      qsort(ratio[k], ROUNDS, sizeof(double), by_value);
+      printf("  %-34s median %7.1f ns (%.1f-%.1f)   / CasADi %.3f (%.3f-%.3f)\n", names[k],
+             t[k][ROUNDS / 2], t[k][0], t[k][ROUNDS - 1], ratio[k][ROUNDS / 2], ratio[k][0],
+             ratio[k][ROUNDS - 1]);
     }
   }
-  double sink = 0, t[3][ROUNDS], ratio[3][ROUNDS];
-  xdot_fn volatile slot[3] = {fs[0], fs[1], fs[2]};
-  for (int k = 0; k < m; k++) batch(&slot[k], CALLS, &sink);
-  for (int r = 0; r < ROUNDS; r++) {
-    for (int j = 0; j < m; j++) {
-      int k = (r + j) % m;
-      t[k][r] = batch(&slot[k], CALLS, &sink);
-    }
-    for (int k = 0; k < m; k++) ratio[k][r] = t[k][r] / t[0][r];
-  }
-  printf("testbed xdot, ns per call (%d rounds of %d calls; the contenders agree to 1e-12)\n",
-         ROUNDS, CALLS);
-  for (int k = 0; k < m; k++) {
-    qsort(t[k], ROUNDS, sizeof(double), by_value);
-    qsort(ratio[k], ROUNDS, sizeof(double), by_value);
-    printf("  %-34s median %6.1f ns (%.1f-%.1f)   / CasADi %.3f (%.3f-%.3f)\n", names[k],
-           t[k][ROUNDS / 2], t[k][0], t[k][ROUNDS - 1], ratio[k][ROUNDS / 2], ratio[k][0],
-           ratio[k][ROUNDS - 1]);
-  }
-  if (!fma) printf("  (this CPU has no FMA: the fused contender is not timed)\n");
-  printf("  (checksum of the outputs: %g)\n", sink);
+  if (!fma) printf("(this CPU has no FMA: the fused contenders are not timed)\n");
+  printf("(checksum of the outputs: %g)\n", sink);
   return 0;
 }

@@ -9,7 +9,7 @@ CC=${CC:-gcc}
 mkdir -p "$out"
 python3 "$here/export.py" "$root/codegen/tests/golden/testbed_auv_baked.rs" "$out"
 cargo build --release --quiet --manifest-path "$here/fathomlib/Cargo.toml" --target-dir "$out/target"
-$CC -O3 -march=native -c "$out/cas_xdot.c" -o "$out/cas_xdot.o"
-$CC -O3 -march=native -I"$out" "$here/harness.c" "$out/cas_xdot.o" \
+$CC -O3 -march=native -c "$out/cas_model.c" -o "$out/cas_model.o"
+$CC -O3 -march=native -I"$out" "$here/harness.c" "$out/cas_model.o" \
   "$out/target/release/libfathomlib.a" -lm -lpthread -ldl -o "$out/harness"
 "$out/harness"
