@@ -7,7 +7,7 @@ root=$(cd "$here/../.." && pwd)
 out=${OUT:-${TMPDIR:-/tmp}/fathom-casadi-anchor}
 CC=${CC:-gcc}
 mkdir -p "$out"
-python3 "$here/export.py" "$root/codegen/tests/golden/testbed_auv_baked.rs" "$out"
+python3 "$here/export.py" "${GOLDEN:-$root/codegen/tests/golden/testbed_auv_baked.rs}" "$out"
 cargo build --release --quiet --manifest-path "$here/fathomlib/Cargo.toml" --target-dir "$out/target"
 $CC -O3 -march=native -c "$out/cas_model.c" -o "$out/cas_model.o"
 $CC -O3 -march=native -I"$out" "$here/harness.c" "$out/cas_model.o" \
