@@ -17,26 +17,18 @@ typedef void (*model_fn)(const double *x, const double *n, double *out);
 FATHOM(fathom_xdot) FATHOM(fathom_dfdx) FATHOM(fathom_dfdn) FATHOM(fathom_all)
 FATHOM(fathom_xdot_fma) FATHOM(fathom_dfdx_fma) FATHOM(fathom_dfdn_fma) FATHOM(fathom_all_fma)
 
-static void cas_f(const double *x, const double *n, double *out) {
-  const double *arg[2] = {x, n};
-  double *res[1] = {out};
-  cas_xdot(arg, res, 0, 0, 0);
-}
-static void cas_jx(const double *x, const double *n, double *out) {
-  const double *arg[2] = {x, n};
-  double *res[1] = {out};
-  cas_dfdx(arg, res, 0, 0, 0);
-}
-static void cas_jn(const double *x, const double *n, double *out) {
-  const double *arg[2] = {x, n};
-  double *res[1] = {out};
-  cas_dfdn(arg, res, 0, 0, 0);
-}
-static void cas_f_jx_jn(const double *x, const double *n, double *out) {
-  const double *arg[2] = {x, n};
-  double *res[3] = {out, out + 6, out + 42};
-  cas_all(arg, res, 0, 0, 0);
-}
+/* A CasADi function as a model_fn: its outputs are the blocks of `out` (f at 0, ∂f/∂x at 6,
+ * ∂f/∂n at 42; a one-output function writes only the first). */
+#define CASADI(wrapper, casadi_function)                                  \
+  static void wrapper(const double *x, const double *n, double *out) {   \
+    const double *arg[2] = {x, n};                                        \
+    double *res[3] = {out, out + 6, out + 42};                            \
+    casadi_function(arg, res, 0, 0, 0);                                   \
+  }
+CASADI(cas_f, cas_xdot)
+CASADI(cas_jx, cas_dfdx)
+CASADI(cas_jn, cas_dfdn)
+CASADI(cas_f_jx_jn, cas_all)
 
 /* One function of the model: its outputs as (rows, columns) blocks, and the contenders. */
 typedef struct {
