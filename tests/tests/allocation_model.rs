@@ -6,8 +6,8 @@ use model_spec::Model;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use verify::allocation::{
-    limits_for_model, model_limits, thrust_limits, Allocator, InverseAllocator, LimitTable,
-    QpSettings, Saturation, TABLE_STEP,
+    limits_for_model, model_limits, thrust_limits, Allocator, InverseAllocator, LimitNodes,
+    LimitTable, QpSettings, Saturation, TABLE_STEP,
 };
 use verify::invert_thrust;
 use verify::{load_model, Backend};
@@ -136,6 +136,58 @@ fn limit_table_matches_the_exact_search() {
         .unwrap()
         .0
         .is_nan());
+}
+
+/// Tables that share their nodes (`LimitTable::sharing`, as the runs of a Monte Carlo study
+/// on one nominal model do, in parallel) give every query the bits a table of its own gives,
+/// whatever the order of the queries and whichever table computed a node first; a second
+/// table over the same inflows computes no node the first did not (the shared store does not
+/// grow), and a table of its own fills the same number of nodes.
+#[test]
+fn shared_limit_nodes_change_no_result() {
+    let model = load_model(&specs().join("testbed_auv_limited.toml"), None).unwrap();
+    let m = model.as_ref();
+    // Inflows in [−4, 4] m/s off the grid, with interior extremes among them.
+    let inflows: Vec<f64> = (0..400).map(|i| -4.0 + 0.02 * i as f64 + 0.0031).collect();
+    let nodes = std::sync::Arc::new(LimitNodes::new());
+    let mut first = LimitTable::sharing(m, nodes.clone());
+    let mut own = LimitTable::new(m);
+    for &va in &inflows {
+        for k in 1..3 {
+            let a = first.limits(m, k, va).unwrap();
+            let b = own.limits(m, k, va).unwrap();
+            assert_eq!(
+                (a.0.to_bits(), a.1.to_bits()),
+                (b.0.to_bits(), b.1.to_bits())
+            );
+        }
+    }
+    let filled = nodes.len();
+    assert!(filled > 0);
+    // Per thruster, the nodes i and i + 1 of every inflow's cell, i = ⌊V_a / h⌋.
+    let cells: std::collections::BTreeSet<i64> = inflows
+        .iter()
+        .flat_map(|va| {
+            let i = (va / TABLE_STEP).floor() as i64;
+            [i, i + 1]
+        })
+        .collect();
+    assert_eq!(filled, 2 * cells.len());
+    // A second table, the inflows in reverse order and a thruster at a time: the same bits
+    // as a fresh table of its own, and no new node in the shared store.
+    let mut second = LimitTable::sharing(m, nodes.clone());
+    for k in [2, 1] {
+        let mut fresh = LimitTable::new(m);
+        for &va in inflows.iter().rev() {
+            let a = second.limits(m, k, va).unwrap();
+            let b = fresh.limits(m, k, va).unwrap();
+            assert_eq!(
+                (a.0.to_bits(), a.1.to_bits()),
+                (b.0.to_bits(), b.1.to_bits())
+            );
+        }
+    }
+    assert_eq!(nodes.len(), filled);
 }
 
 #[test]

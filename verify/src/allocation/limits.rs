@@ -16,6 +16,8 @@
 //! sampling.
 
 use crate::model::VehicleModel;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
 /// Number of equally spaced speeds sampled on [−n_max, n_max].
 pub const LIMIT_SAMPLES: usize = 401;
@@ -194,10 +196,55 @@ const TABLE_MAX_INFLOW: f64 = 256.0;
 /// they meet) the value is exactly the exact search's; in the interior the refinement
 /// finds it to the golden section's tolerance (tested against [`thrust_limits`] in
 /// `verify/tests/allocation_limits.rs`).
+///
+/// Tables of one model can share their nodes ([`LimitTable::sharing`], [`LimitNodes`]): a node
+/// is a pure function of the model, the thruster and its index, so a node another table
+/// computed is the node this one would compute, and sharing changes no result.
 #[derive(Clone, Debug, Default)]
 pub struct LimitTable {
     /// Per thruster: its speed limit and the nodes computed so far.
     thrusters: Vec<Option<ThrusterTable>>,
+    /// Nodes shared with the other tables of the same model (looked up on a local miss).
+    shared: Option<Arc<LimitNodes>>,
+}
+
+/// The nodes of every [`LimitTable`] of one model, shared between runs (the controllers of a
+/// scenario and every sample of a Monte Carlo study design on one nominal model, in parallel):
+/// a table looks here when a node is not yet its own, and stores what it computes. Each entry
+/// is what [`LimitTable`] computes for (thruster, node index) on that model, whichever run
+/// computes it first. Use it only with tables of the model it was made for
+/// ([`crate::sim::Setup`] holds the one of its model).
+#[derive(Debug, Default)]
+pub struct LimitNodes {
+    nodes: Mutex<HashMap<(usize, i64), Extremes>>,
+}
+
+impl LimitNodes {
+    /// No nodes yet.
+    pub fn new() -> Self {
+        LimitNodes::default()
+    }
+
+    /// Number of nodes computed so far (all thrusters).
+    pub fn len(&self) -> usize {
+        self.nodes.lock().map_or(0, |m| m.len())
+    }
+
+    /// No node computed yet.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn get(&self, k: usize, i: i64) -> Option<Extremes> {
+        // A poisoned lock only loses the sharing, never a result.
+        self.nodes.lock().ok()?.get(&(k, i)).copied()
+    }
+
+    fn put(&self, k: usize, i: i64, e: Extremes) {
+        if let Ok(mut m) = self.nodes.lock() {
+            m.entry((k, i)).or_insert(e);
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -209,8 +256,15 @@ struct ThrusterTable {
 }
 
 impl ThrusterTable {
-    /// Node i (V_i = i·h), computed by the exact search on first use.
-    fn node(&mut self, i: i64, thrust: &dyn Fn(f64, f64) -> f64) -> Extremes {
+    /// Node i (V_i = i·h) of thruster `k`: this table's, else `shared`'s, else computed by the
+    /// exact search (and given to `shared`).
+    fn node(
+        &mut self,
+        k: usize,
+        i: i64,
+        thrust: &dyn Fn(f64, f64) -> f64,
+        shared: Option<&LimitNodes>,
+    ) -> Extremes {
         if self.nodes.is_empty() {
             self.base = i;
         }
@@ -223,8 +277,21 @@ impl ThrusterTable {
         if j >= self.nodes.len() {
             self.nodes.resize(j + 1, None);
         }
-        let n_max = self.n_max;
-        *self.nodes[j].get_or_insert_with(|| search(thrust, n_max, i as f64 * TABLE_STEP))
+        if let Some(e) = self.nodes[j] {
+            return e;
+        }
+        let e = match shared.and_then(|s| s.get(k, i)) {
+            Some(e) => e,
+            None => {
+                let e = search(thrust, self.n_max, i as f64 * TABLE_STEP);
+                if let Some(s) = shared {
+                    s.put(k, i, e);
+                }
+                e
+            }
+        };
+        self.nodes[j] = Some(e);
+        e
     }
 }
 
@@ -241,6 +308,16 @@ impl LimitTable {
                     })
                 })
                 .collect(),
+            shared: None,
+        }
+    }
+
+    /// An empty table for the thrusters of `model` that shares its nodes through `nodes`
+    /// (made for the same model; see [`LimitNodes`]).
+    pub fn sharing(model: &dyn VehicleModel, nodes: Arc<LimitNodes>) -> Self {
+        LimitTable {
+            shared: Some(nodes),
+            ..LimitTable::new(model)
         }
     }
 
@@ -257,6 +334,7 @@ impl LimitTable {
     /// (T̃_min, T̃_max) of thruster `k` at inflow `va` (see the type's doc); `None` without a
     /// speed limit.
     pub fn limits(&mut self, model: &dyn VehicleModel, k: usize, va: f64) -> Option<(f64, f64)> {
+        let shared = self.shared.as_deref();
         let Some(Some(tab)) = self.thrusters.get_mut(k) else {
             return limits_for_model(model, k, va);
         };
@@ -266,7 +344,10 @@ impl LimitTable {
             return Some(thrust_limits(&thrust, n_max, va));
         }
         let i = (va / TABLE_STEP).floor() as i64;
-        let (a, b) = (tab.node(i, &thrust), tab.node(i + 1, &thrust));
+        let (a, b) = (
+            tab.node(k, i, &thrust, shared),
+            tab.node(k, i + 1, &thrust, shared),
+        );
         if [a.n_lo, a.n_hi, b.n_lo, b.n_hi]
             .iter()
             .any(|n| !n.is_finite())
@@ -309,4 +390,49 @@ fn extreme(f: &dyn Fn(f64) -> f64, n_max: f64, width: f64, n1: f64, n2: f64) -> 
         best = min(best, golden_min(f, a, b).0);
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::Cell;
+
+    fn table(n_max: f64) -> ThrusterTable {
+        ThrusterTable {
+            n_max,
+            base: 0,
+            nodes: Vec::new(),
+        }
+    }
+
+    /// A node another table put in the shared store costs no thrust evaluation and is the
+    /// node the search gives; without the store every table searches again.
+    #[test]
+    fn a_shared_node_is_searched_once() {
+        let calls = Cell::new(0usize);
+        // Thrust that turns back at high speed (an interior maximum near n = 40).
+        let thrust = |n: f64, va: f64| {
+            calls.set(calls.get() + 1);
+            n * (80.0 - n.abs()) - 3.0 * va * n
+        };
+        let shared = LimitNodes::new();
+        let a = table(50.0).node(1, 7, &thrust, Some(&shared));
+        let searched = calls.replace(0);
+        assert!(searched > 400, "{searched} evaluations");
+        let b = table(50.0).node(1, 7, &thrust, Some(&shared));
+        assert_eq!(calls.get(), 0);
+        let c = table(50.0).node(1, 7, &thrust, None);
+        assert_eq!(calls.get(), searched);
+        for e in [b, c] {
+            assert_eq!(
+                [e.t_lo, e.n_lo, e.t_hi, e.n_hi].map(f64::to_bits),
+                [a.t_lo, a.n_lo, a.t_hi, a.n_hi].map(f64::to_bits)
+            );
+        }
+        // Another thruster or node of the store is not that entry.
+        calls.set(0);
+        table(50.0).node(2, 7, &thrust, Some(&shared));
+        assert_eq!(calls.get(), searched);
+        assert_eq!(shared.len(), 2);
+    }
 }

@@ -36,7 +36,8 @@ pub use attainable::{
 pub use common::{AllocError, AllocStatus, Allocation, Saturation, ThrusterRole};
 pub use inverse::InverseAllocator;
 pub use limits::{
-    limits_for_model, model_limits, thrust_limits, LimitTable, LIMIT_SAMPLES, TABLE_STEP,
+    limits_for_model, model_limits, thrust_limits, LimitNodes, LimitTable, LIMIT_SAMPLES,
+    TABLE_STEP,
 };
 pub use problem::Problem;
 pub use qp::{qp_config, Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};

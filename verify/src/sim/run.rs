@@ -87,7 +87,7 @@ impl Work {
                     limits: vec![(f64::NEG_INFINITY, f64::INFINITY); nt],
                     fixed: vec![0.0; nt],
                     out: Allocation::new(nd, nt),
-                    limit_table: Some(LimitTable::new(model)),
+                    limit_table: Some(LimitTable::sharing(model, s.limit_nodes.clone())),
                 })
             }
         };

@@ -4,11 +4,12 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::SimError;
-use crate::allocation::{InverseAllocator, ThrusterRole};
+use crate::allocation::{InverseAllocator, LimitNodes, ThrusterRole};
 use crate::control::Structure;
 use crate::model::{PlantExt, VehicleModel};
 use crate::scenario::{Allocation, Disturbance, Reference, Scenario, ScenarioError};
 use nalgebra::DMatrix;
+use std::sync::Arc;
 
 /// A scenario resolved against a model (everything the step loop needs, precomputed).
 #[derive(Clone, Debug)]
@@ -55,6 +56,10 @@ pub struct Setup {
     pub n_steps: usize,
     /// Control and integration step, s (the scenario's `step`).
     pub dt: f64,
+    /// The thrust-limit nodes of this model, shared by every run's [`crate::allocation::LimitTable`] on it (the
+    /// controllers of a scenario, every sample of a Monte Carlo study); sharing changes no
+    /// result ([`LimitNodes`]).
+    pub limit_nodes: Arc<LimitNodes>,
 }
 
 impl Setup {
@@ -195,6 +200,7 @@ impl Setup {
                 .collect(),
             n_steps,
             dt: scenario.step,
+            limit_nodes: Arc::new(LimitNodes::new()),
         })
     }
 
