@@ -384,8 +384,9 @@ fn anti_windup_study_draws_thrust_limits_with_scenario_names() {
     // The limit values: the table's against the exact search at the logged states (the
     // table never overstates a limit and is within its bound of the exact one), and the
     // thrust within them wherever the QP allocated.
+    let nodes = std::sync::Arc::new(verify::allocation::LimitNodes::new());
     for log in &logs {
-        let limits = thrust_limits(log, model.as_ref());
+        let limits = thrust_limits(log, model.as_ref(), &nodes);
         let names: Vec<&str> = limits.iter().map(|l| l.thruster.as_str()).collect();
         assert_eq!(names, ["vf", "va"], "the speed-limited thrusters");
         let ns = model.n_states();

@@ -147,6 +147,13 @@ fn fathom(args: &[&str]) -> std::process::Output {
         .expect("run fathom")
 }
 
+/// A `--json` report without its `timing` field (the one part that may differ between runs).
+fn without_timing(b: &[u8]) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_slice(b).unwrap();
+    v.as_object_mut().unwrap().remove("timing");
+    v
+}
+
 #[test]
 fn cli_shards_merge_and_rerun_one_sample() {
     let spec = root("specs/testbed_auv.toml");
@@ -186,16 +193,14 @@ fn cli_shards_merge_and_rerun_one_sample() {
         "{}",
         String::from_utf8_lossy(&merged.stderr)
     );
-    let strip = |b: &[u8]| {
-        let mut v: serde_json::Value = serde_json::from_slice(b).unwrap();
-        v.as_object_mut().unwrap().remove("timing");
-        v
-    };
-    assert_eq!(strip(&merged.stdout), strip(&whole.stdout));
-    assert_eq!(strip(&whole.stdout)["backend"], "compiled");
+    assert_eq!(
+        without_timing(&merged.stdout),
+        without_timing(&whole.stdout)
+    );
+    assert_eq!(without_timing(&whole.stdout)["backend"], "compiled");
 
     // `--sample 2` reruns sample 2 as an ordinary simulation with the same indices.
-    let w = strip(&whole.stdout);
+    let w = without_timing(&whole.stdout);
     let one = fathom(&[
         "simulate",
         spec,
@@ -261,11 +266,6 @@ fn threads_set_the_pool_and_change_no_result() {
         "--json",
         "--verbose",
     ];
-    let strip = |b: &[u8]| {
-        let mut v: serde_json::Value = serde_json::from_slice(b).unwrap();
-        v.as_object_mut().unwrap().remove("timing");
-        v
-    };
     let default = fathom(&mc);
     assert!(
         default.status.success(),
@@ -279,7 +279,11 @@ fn threads_set_the_pool_and_change_no_result() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(e.contains(&format!("info: worker threads: {n}\n")), "{e}");
-        assert_eq!(strip(&o.stdout), strip(&default.stdout), "--threads {n}");
+        assert_eq!(
+            without_timing(&o.stdout),
+            without_timing(&default.stdout),
+            "--threads {n}"
+        );
     }
     for bad in ["0", "1025", "-1", "two"] {
         let arg = format!("--threads={bad}");

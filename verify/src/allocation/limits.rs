@@ -209,7 +209,8 @@ pub struct LimitTable {
 }
 
 /// The nodes of every [`LimitTable`] of one model, shared between runs (the controllers of a
-/// scenario and every sample of a Monte Carlo study design on one nominal model, in parallel):
+/// scenario and every sample of a Monte Carlo study, which all design on one nominal model,
+/// in parallel):
 /// a table looks here when a node is not yet its own, and stores what it computes. Each entry
 /// is what [`LimitTable`] computes for (thruster, node index) on that model, whichever run
 /// computes it first. Use it only with tables of the model it was made for

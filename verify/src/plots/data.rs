@@ -2,9 +2,10 @@
 //! non-finite samples, and extremes-preserving decimation; and quantities recomputed from a
 //! log's states for drawing ([`thrust_limits`]).
 
-use crate::allocation::LimitTable;
+use crate::allocation::{LimitNodes, LimitTable};
 use crate::model::{PlantExt, VehicleModel};
 use crate::sim::SimLog;
+use std::sync::Arc;
 
 /// The thrust limits T_min(V_a(t_k)), T_max(V_a(t_k)) (N) of one speed-limited thruster at
 /// every logged sample.
@@ -22,14 +23,18 @@ pub struct LimitSeries {
 /// state x_k the inflow V_a = `model.inflow(x_k)` (m/s, per thruster) and the limits of every
 /// thruster with a speed limit through a [`LimitTable`] on `model`, the table the simulator's
 /// QP allocation queries (same nodes whatever the query order, so the same values), O(1) per
-/// sample. The simulator evaluates the controller at x_k of the step that starts at t_k, which
+/// sample; its nodes are shared through `nodes` (one store for every run of `model`). The simulator evaluates the controller at x_k of the step that starts at t_k, which
 /// is the logged row, so these are the limits of each logged step. `model` is the
 /// controllers' model (in a Monte Carlo sample the nominal one, which the allocation used).
 ///
 /// Empty when the log's states or thrusters are not the model's (a log of another vehicle)
 /// or no thruster has a speed limit; a row whose inflow is not finite gives NaN (skipped
 /// when drawn).
-pub fn thrust_limits(log: &SimLog, model: &dyn VehicleModel) -> Vec<LimitSeries> {
+pub fn thrust_limits(
+    log: &SimLog,
+    model: &dyn VehicleModel,
+    nodes: &Arc<LimitNodes>,
+) -> Vec<LimitSeries> {
     let nt = model.n_thrusters();
     if log.state_names != model.state_names() || log.thruster_names != model.thruster_names() {
         return Vec::new();
@@ -38,7 +43,7 @@ pub fn thrust_limits(log: &SimLog, model: &dyn VehicleModel) -> Vec<LimitSeries>
     if limited.is_empty() {
         return Vec::new();
     }
-    let mut table = LimitTable::new(model);
+    let mut table = LimitTable::sharing(model, nodes.clone());
     let mut va = vec![0.0; nt];
     let mut out: Vec<LimitSeries> = limited
         .iter()

@@ -135,10 +135,17 @@ pub fn paper_figures_with(
                     .unwrap_or_else(|| display_name(&r.controller))
             })
             .collect(),
-        limits: runs
-            .iter()
-            .map(|r| options.model.map_or_else(Vec::new, |m| thrust_limits(r, m)))
-            .collect(),
+        limits: {
+            // The runs share the controllers' model, so their limit tables share nodes.
+            let nodes = std::sync::Arc::new(crate::allocation::LimitNodes::new());
+            runs.iter()
+                .map(|r| {
+                    options
+                        .model
+                        .map_or_else(Vec::new, |m| thrust_limits(r, m, &nodes))
+                })
+                .collect()
+        },
     };
     let figures = [fig4a(&cx), fig4b(&cx), fig5(&cx), fig6(&cx), fig7(&cx)];
     let mut written = Vec::new();

@@ -56,9 +56,9 @@ pub struct Setup {
     pub n_steps: usize,
     /// Control and integration step, s (the scenario's `step`).
     pub dt: f64,
-    /// The thrust-limit nodes of this model, shared by every run's [`crate::allocation::LimitTable`] on it (the
-    /// controllers of a scenario, every sample of a Monte Carlo study); sharing changes no
-    /// result ([`LimitNodes`]).
+    /// The thrust-limit nodes of this model, shared by every run's
+    /// [`crate::allocation::LimitTable`] on it (the controllers of a scenario, every sample of
+    /// a Monte Carlo study); sharing changes no result ([`LimitNodes`]).
     pub limit_nodes: Arc<LimitNodes>,
 }
 
