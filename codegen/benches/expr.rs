@@ -1,6 +1,7 @@
 //! Benchmarks of the symbolic core on the testbed AUV spec: assembling and differentiating
 //! the equations, emitting Rust, building tapes, and evaluating them (tape vs the slow
-//! reference evaluator).
+//! reference evaluator); and a bollard table (the BlueROV2 T200's 41 speeds) as one
+//! piecewise node against the chain of selects it replaced, on tapes, in the same run.
 
 use codegen::emit::{bake_params, emit_module, ParamMode};
 use codegen::expr::Id;
@@ -66,5 +67,45 @@ fn numeric(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, symbolic, numeric);
+/// T(n) and ∂T/∂n of the T200 table on one tape: `piecewise` (one node, one segment
+/// evaluated) against `select chain` (every segment evaluated); the same bits (test
+/// `t200_table_as_one_node_has_the_bits_of_the_select_chain`). Each iteration sweeps 64 speeds
+/// across the table.
+fn table(c: &mut Criterion) {
+    use codegen::vehicle::thrust::table::{pchip, pchip_by_selects};
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../specs/bluerov2_heavy_t200.toml");
+    let model = match model_spec::load(&path) {
+        Ok(m) => m,
+        Err(e) => panic!("T200 spec: {e}"),
+    };
+    let model_spec::ThrustModel::Table(t) = &model.thrusters[0].model else {
+        panic!("the T200 spec's first thruster is a table");
+    };
+    let mut g = codegen::expr::Graph::new();
+    let n = g.symbol("n");
+    let speeds: Vec<f64> = (0..64)
+        .map(|i| -60.0 + 120.0 * (i as f64 + 0.5) / 64.0)
+        .collect();
+    for (name, f) in [
+        ("piecewise", pchip(&mut g, &t.thrust, n)),
+        ("select chain", pchip_by_selects(&mut g, &t.thrust, n)),
+    ] {
+        let df = g.diff(f, n);
+        let tape = Tape::new(&g, &[n], &[f, df]).expect("tape");
+        let mut out = [0.0; 2];
+        let mut scratch = Vec::new();
+        c.bench_function(&format!("T200 table T and dT/dn, 64 speeds: {name}"), |b| {
+            b.iter(|| {
+                let mut acc = 0.0;
+                for &v in black_box(&speeds) {
+                    tape.eval(&[v], &mut out, &mut scratch);
+                    acc += out[0] + out[1];
+                }
+                acc
+            })
+        });
+    }
+}
+
+criterion_group!(benches, symbolic, numeric, table);
 criterion_main!(benches);

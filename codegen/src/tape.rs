@@ -8,8 +8,9 @@
 //! A `sin a` and a `cos a` of the same operand are one `SinCos` instruction (`f64::sin_cos`),
 //! as the emitted code computes them with one `fathom_math::sin_cos` call.
 
-use crate::expr::{absorbed_negations, ops, schedule, sincos_partners, Graph, Id, Node};
+use crate::expr::{absorbed_negations, ops, schedule, sincos_partners, Graph, Id, Node, Piecewise};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// Why a tape could not be built or run.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -86,6 +87,9 @@ pub enum Op {
     Max(u32, u32),
     /// [`ops::select`]: `if c > 0 { a } else { b }` for `Select(c, a, b)`.
     Select(u32, u32, u32),
+    /// [`ops::piecewise`]: the derivative of order `.2` of curve `.1` of
+    /// [`Tape::curves`] at register `.0`.
+    Piecewise(u32, u32, u8),
 }
 
 /// A compiled instruction list for evaluating fixed outputs from fixed inputs.
@@ -95,6 +99,7 @@ pub struct Tape {
     consts: Vec<f64>,
     ops: Vec<Op>,
     outputs: Vec<u32>,
+    curves: Vec<Arc<Piecewise>>,
 }
 
 impl Tape {
@@ -144,6 +149,9 @@ impl Tape {
         };
         let partners = sincos_partners(g, &order);
         let mut ops_list = Vec::with_capacity(order.len());
+        // The graph's tables this tape reads, renumbered in order of first use.
+        let mut curves: Vec<Arc<Piecewise>> = Vec::new();
+        let mut curve_of: HashMap<u32, u32> = HashMap::new();
         for &id in &order {
             if skip.contains(&id) || reg.contains_key(&id) {
                 // absorbed negation, or the second of a sin/cos pair (already computed)
@@ -183,6 +191,14 @@ impl Tape {
                 Node::Min(a, b) => Op::Min(r(a), r(b)),
                 Node::Max(a, b) => Op::Max(r(a), r(b)),
                 Node::Select(c, a, b) => Op::Select(r(c), r(a), r(b)),
+                Node::Piecewise(a, k, order) => {
+                    let next = curves.len() as u32;
+                    let local = *curve_of.entry(k).or_insert(next);
+                    if local == next {
+                        curves.push(g.piecewise_curve(k).clone());
+                    }
+                    Op::Piecewise(r(a), local, order)
+                }
                 Node::Const(_) | Node::Sym(_) => unreachable!("schedule yields non-leaf nodes"),
             };
             reg.insert(id, first + ops_list.len() as u32);
@@ -194,6 +210,7 @@ impl Tape {
             consts,
             ops: ops_list,
             outputs,
+            curves,
         })
     }
 
@@ -229,6 +246,11 @@ impl Tape {
     /// an instruction's).
     pub fn output_registers(&self) -> &[u32] {
         &self.outputs
+    }
+
+    /// The piecewise cubics [`Op::Piecewise`] reads, by its curve index.
+    pub fn curves(&self) -> &[Arc<Piecewise>] {
+        &self.curves
     }
 
     /// Registers [`Tape::eval`] needs in `scratch`.
@@ -305,6 +327,9 @@ impl Tape {
                 Op::Min(a, b) => ops::min(v(a), v(b)),
                 Op::Max(a, b) => ops::max(v(a), v(b)),
                 Op::Select(c, a, b) => ops::select(v(c), v(a), v(b)),
+                Op::Piecewise(a, curve, order) => {
+                    self.curves[curve as usize].eval(v(a), u32::from(order))
+                }
             };
             regs[first + k] = value;
         }

@@ -16,6 +16,7 @@
 //! (the runtime parameters and the parameter-only values hoisted out of the tapes), and output
 //! `j` is written to `outs[p][o]` for its output slot.
 
+use codegen::expr::Piecewise;
 use codegen::tape::{Op, Tape};
 use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::{
@@ -25,6 +26,7 @@ use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{default_libcall_names, FuncId, Linkage, Module};
+use std::sync::Arc;
 
 /// Why native code could not be produced.
 #[derive(Debug, Clone, thiserror::Error)]
@@ -94,9 +96,22 @@ unsafe extern "C" fn fathom_jit_sin_cos(x: f64, out: *mut f64) {
     }
 }
 
+/// [`codegen::expr::ops::piecewise`] on a curve of a tape, as the tape interpreter calls it.
+///
+/// # Safety
+/// `curve` points to a live [`Piecewise`] (one of the tapes' curves, which [`Code`] keeps
+/// alive for as long as the compiled functions exist).
+unsafe extern "C" fn fathom_jit_piecewise(x: f64, curve: *const Piecewise, order: u32) -> f64 {
+    // SAFETY: the compiled caller passes the address of an `Arc`'d curve that `Code` holds.
+    let curve = unsafe { &*curve };
+    curve.eval(x, order)
+}
+
 /// The JIT module owning the machine code; the code is freed when this is dropped.
 pub struct Code {
     module: Option<JITModule>,
+    /// The curves the compiled functions read by address (kept alive with the code).
+    _curves: Vec<Arc<Piecewise>>,
 }
 
 // SAFETY: after `finalize_definitions` the module is never used again except to free its
@@ -155,6 +170,7 @@ impl Compiler {
         builder.symbol("fathom_jit_cos", fathom_jit_cos as *const u8);
         builder.symbol("fathom_jit_atan2", fathom_jit_atan2 as *const u8);
         builder.symbol("fathom_jit_sin_cos", fathom_jit_sin_cos as *const u8);
+        builder.symbol("fathom_jit_piecewise", fathom_jit_piecewise as *const u8);
         let mut module = JITModule::new(builder);
         match define_all(&mut module, jobs) {
             Ok(ids) => {
@@ -167,9 +183,14 @@ impl Compiler {
                         unsafe { std::mem::transmute::<*const u8, NativeFn>(p) }
                     })
                     .collect();
+                let curves = jobs
+                    .iter()
+                    .flat_map(|j| j.tape.curves().iter().cloned())
+                    .collect();
                 Ok((
                     Code {
                         module: Some(module),
+                        _curves: curves,
                     },
                     fns,
                 ))
@@ -189,6 +210,7 @@ struct Shims {
     cos: FuncId,
     atan2: FuncId,
     sin_cos: FuncId,
+    piecewise: FuncId,
 }
 
 fn define_all(module: &mut JITModule, jobs: &[Job<'_>]) -> Result<Vec<FuncId>, JitError> {
@@ -204,6 +226,11 @@ fn define_all(module: &mut JITModule, jobs: &[Job<'_>]) -> Result<Vec<FuncId>, J
     let mut sc = module.make_signature();
     sc.params.push(AbiParam::new(types::F64));
     sc.params.push(AbiParam::new(ptr));
+    let mut pw = module.make_signature();
+    pw.params.push(AbiParam::new(types::F64));
+    pw.params.push(AbiParam::new(ptr));
+    pw.params.push(AbiParam::new(types::I32));
+    pw.returns.push(AbiParam::new(types::F64));
     let shims = Shims {
         sin: module
             .declare_function("fathom_jit_sin", Linkage::Import, &unary)
@@ -216,6 +243,9 @@ fn define_all(module: &mut JITModule, jobs: &[Job<'_>]) -> Result<Vec<FuncId>, J
             .map_err(cl)?,
         sin_cos: module
             .declare_function("fathom_jit_sin_cos", Linkage::Import, &sc)
+            .map_err(cl)?,
+        piecewise: module
+            .declare_function("fathom_jit_piecewise", Linkage::Import, &pw)
             .map_err(cl)?,
     };
     let mut sig = module.make_signature();
@@ -266,7 +296,8 @@ fn read_registers(tape: &Tape) -> Vec<bool> {
             | Op::Cos(a)
             | Op::SinCos(a)
             | Op::Abs(a)
-            | Op::Sign(a) => mark(a),
+            | Op::Sign(a)
+            | Op::Piecewise(a, ..) => mark(a),
             Op::Select(c, a, b) => {
                 mark(c);
                 mark(a);
@@ -303,6 +334,7 @@ fn build_body(
     let cos = module.declare_func_in_func(shims.cos, b.func);
     let atan2 = module.declare_func_in_func(shims.atan2, b.func);
     let sin_cos = module.declare_func_in_func(shims.sin_cos, b.func);
+    let piecewise = module.declare_func_in_func(shims.piecewise, b.func);
 
     let used = read_registers(tape);
     let n_in = tape.n_inputs();
@@ -461,6 +493,20 @@ fn build_body(
                 let (c, x, y) = (v(c)?, v(x)?, v(y)?);
                 let gt = b.ins().fcmp(FloatCC::GreaterThan, c, zero);
                 b.ins().select(gt, x, y)
+            }
+            Op::Piecewise(x, curve, order) => {
+                // the shim on the tape's curve, by address (`Code` keeps it alive)
+                let x = v(x)?;
+                let Some(c) = tape.curves().get(curve as usize) else {
+                    return Err(JitError::Cranelift(format!(
+                        "{}: curve {curve} is not one of the tape's",
+                        job.name
+                    )));
+                };
+                let addr = b.ins().iconst(ptr, Arc::as_ptr(c) as i64);
+                let order = b.ins().iconst(types::I32, i64::from(order));
+                let call = b.ins().call(piecewise, &[x, addr, order]);
+                b.inst_results(call)[0]
             }
         };
         reg[first + k] = Some(out);

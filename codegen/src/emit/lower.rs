@@ -19,12 +19,142 @@ pub(crate) enum MathAt {
     Parent,
 }
 
+/// `fathom_math::Piecewise` and `fathom_math::piecewise`: [`crate::expr::ops::piecewise`]
+/// written for `core` (bisection by `partition_point`, every index through `get`: no panic,
+/// no allocation).
+fn piecewise_shim() -> TokenStream {
+    quote! {
+        /// A piecewise cubic held constant outside its knots (`codegen::expr::Piecewise`).
+        pub struct Piecewise {
+            /// Knots x₀ < … < x_{m−1}.
+            pub knots: &'static [f64],
+            /// `[a, b, c, d]` of segment i: p_i(s) = ((d s + c) s + b) s + a, s = x − x_i.
+            pub coeffs: &'static [[f64; 4]],
+            /// The value for x < x₀.
+            pub below: f64,
+            /// The value for x ≥ x_{m−1}.
+            pub above: f64,
+        }
+        /// The `order`-th derivative of `t` at `x` (`codegen::expr::ops::piecewise`): the
+        /// segment of the last knot ≤ x found by bisection, its cubic in Horner form, the
+        /// derivatives by the same Horner pass (synthetic division); held values have
+        /// derivative 0; NaN gives NaN.
+        #[inline]
+        pub fn piecewise(x: f64, t: &Piecewise, order: u32) -> f64 {
+            if x.is_nan() {
+                return x;
+            }
+            let i = t.knots.partition_point(|&k| k <= x);
+            let segment = i
+                .checked_sub(1)
+                .and_then(|j| Some((t.knots.get(j)?, t.coeffs.get(j)?)));
+            let Some((&xi, &[a, b, c, d])) = segment else {
+                return match (order, i) {
+                    (0, 0) => t.below,
+                    (0, _) => t.above,
+                    _ => 0.0,
+                };
+            };
+            let s = x - xi;
+            match order {
+                0 => ((d * s + c) * s + b) * s + a,
+                1 => {
+                    let p = d * s + c;
+                    let dp = d * s + p;
+                    let p2 = p * s + b;
+                    dp * s + p2
+                }
+                2 => {
+                    let p = d * s + c;
+                    let dp = d * s + p;
+                    let h = d * s + dp;
+                    2.0 * h
+                }
+                3 => 6.0 * d,
+                _ => 0.0,
+            }
+        }
+    }
+}
+
+/// The graph tables the nodes reachable from `roots` read, in ascending order of the first
+/// node that reads each (deterministic: node ids are).
+pub(crate) fn curves_read(g: &Graph, roots: &[Id]) -> Vec<u32> {
+    let mut out: Vec<u32> = Vec::new();
+    for id in g.reachable(roots) {
+        if let Node::Piecewise(_, k, _) = *g.node(id) {
+            if !out.contains(&k) {
+                out.push(k);
+            }
+        }
+    }
+    out
+}
+
+/// `const CURVE_j: fathom_math::Piecewise = ..;` for each table of `curves` (module-local
+/// index j in that order).
+fn curve_items(
+    g: &Graph,
+    curves: &[u32],
+    math: &TokenStream,
+) -> Result<Vec<TokenStream>, EmitError> {
+    curves
+        .iter()
+        .enumerate()
+        .map(|(j, &k)| {
+            let c = g.piecewise_curve(k);
+            let what = || format!("piecewise table {j}");
+            let lit = |v: f64| float_lit(v, &what);
+            let knots: Vec<TokenStream> = c
+                .knots()
+                .iter()
+                .map(|&v| lit(v))
+                .collect::<Result<_, _>>()?;
+            let rows: Vec<TokenStream> = c
+                .coeffs()
+                .iter()
+                .map(|r| {
+                    let r: Vec<TokenStream> =
+                        r.iter().map(|&v| lit(v)).collect::<Result<_, _>>()?;
+                    Ok(quote!([#(#r),*]))
+                })
+                .collect::<Result<_, EmitError>>()?;
+            let (below, above) = (lit(c.below())?, lit(c.above())?);
+            let name = curve_ident(j);
+            let doc = doc_attrs(
+                &format!(
+                    "Piecewise cubic {j}: {} knots x_i; on [x_i, x_(i+1)) with s = x − x_i, \
+                     p_i(s) = ((d s + c) s + b) s + a, one `[a, b, c, d]` per segment; `below` \
+                     held for x < x_0, `above` from the last knot on.",
+                    c.knots().len()
+                ),
+                false,
+            );
+            Ok(quote! {
+                #(#doc)*
+                const #name: #math::Piecewise = #math::Piecewise {
+                    knots: &[#(#knots),*],
+                    coeffs: &[#(#rows),*],
+                    below: #below,
+                    above: #above,
+                };
+            })
+        })
+        .collect()
+}
+
+fn curve_ident(j: usize) -> Ident {
+    format_ident!("CURVE_{}", j)
+}
+
 /// Calls with `|n|` above this go through `fathom_math::powi` instead of inline products.
 const INLINE_POWI_MAX: u32 = 16;
 
 /// The private math shim (`sqrt sin cos atan2` through `libm` or `std`; the rest `core`-only,
-/// with the semantics of [`crate::expr::ops`]); with [`MulAdd::Fused`] also `mul_add`.
-pub(crate) fn math_shim(mul_add: MulAdd) -> TokenStream {
+/// with the semantics of [`crate::expr::ops`]); with [`MulAdd::Fused`] also `mul_add`, and
+/// with `piecewise` the piecewise-cubic type and its evaluation (only where a module reads a
+/// table, so every other generated file keeps its bytes).
+pub(crate) fn math_shim(mul_add: MulAdd, piecewise: bool) -> TokenStream {
     let doc = doc_attrs(
         "Math functions of the generated code: `libm` with the `libm` feature, `std` \
          otherwise;\nthe rest is written without `std` (Fathom's `codegen::expr::ops` semantics).",
@@ -90,6 +220,11 @@ pub(crate) fn math_shim(mul_add: MulAdd) -> TokenStream {
             }
         },
     };
+    let piecewise = if piecewise {
+        piecewise_shim()
+    } else {
+        TokenStream::new()
+    };
     quote! {
         #(#doc)*
         #[allow(dead_code, unexpected_cfgs, clippy::all)]
@@ -100,6 +235,7 @@ pub(crate) fn math_shim(mul_add: MulAdd) -> TokenStream {
             #sin_cos
             #atan2
             #fma
+            #piecewise
             /// `|x|` as `if x < 0 { -x } else { x }`.
             #[inline]
             pub fn abs(x: f64) -> f64 {
@@ -235,6 +371,8 @@ struct Scope<'a> {
     what: String,
     /// Additions written as `mul_add` ([`MulAdd::Fused`]; empty otherwise).
     fused: HashMap<Id, Fused>,
+    /// The module constant of each graph table (`CURVE_j`).
+    curves: HashMap<u32, Ident>,
 }
 
 impl Scope<'_> {
@@ -324,6 +462,13 @@ impl Scope<'_> {
             Node::Min(a, b) => call(math, "min", &[o(a)?, o(b)?]),
             Node::Max(a, b) => call(math, "max", &[o(a)?, o(b)?]),
             Node::Select(c, a, b) => call(math, "select", &[o(c)?, o(a)?, o(b)?]),
+            Node::Piecewise(a, k, order) => {
+                let table = self.curves.get(&k).ok_or_else(|| {
+                    EmitError::Parse(format!("internal: table {k} not emitted in {}", self.what))
+                })?;
+                let order = Literal::u32_unsuffixed(u32::from(order));
+                call(math, "piecewise", &[o(a)?, quote!(&#table), quote!(#order)])
+            }
             Node::Const(_) | Node::Sym(_) => o(id)?,
         })
     }
@@ -736,7 +881,8 @@ pub(crate) fn emitted_counts(
     ))
 }
 
-/// The tokens of `pub mod <name> { .. }`.
+/// The tokens of `pub mod <name> { .. }`, and whether it reads a piecewise table (so its
+/// `fathom_math` needs [`piecewise_shim`]).
 pub(crate) fn module_tokens(
     g: &mut Graph,
     m: &Module,
@@ -744,7 +890,7 @@ pub(crate) fn module_tokens(
     mul_add: MulAdd,
     math_at: MathAt,
     comments: &mut Vec<String>,
-) -> Result<TokenStream, EmitError> {
+) -> Result<(TokenStream, bool), EmitError> {
     let Plan {
         functions,
         param_fields,
@@ -757,6 +903,15 @@ pub(crate) fn module_tokens(
         MathAt::Inside => quote!(fathom_math),
         MathAt::Parent => quote!(super::fathom_math),
     };
+    let mut roots: Vec<Id> = functions.iter().flat_map(|f| f.output.flatten()).collect();
+    roots.extend_from_slice(&hoisted);
+    let read = curves_read(g, &roots);
+    let curve_consts = curve_items(g, &read, &math)?;
+    let curves: HashMap<u32, Ident> = read
+        .iter()
+        .enumerate()
+        .map(|(j, &k)| (k, curve_ident(j)))
+        .collect();
 
     let mut fn_tokens = Vec::new();
     for f in &functions {
@@ -766,6 +921,7 @@ pub(crate) fn module_tokens(
             &kind,
             &pre_index,
             &param_fields,
+            &curves,
             &math,
             mul_add,
             comments,
@@ -787,14 +943,14 @@ pub(crate) fn module_tokens(
         ),
     };
     let shim = if math_at == MathAt::Inside {
-        math_shim(mul_add)
+        math_shim(mul_add, !read.is_empty())
     } else {
         TokenStream::new()
     };
     let items = &m.items;
     let model = match mode {
         ParamMode::Runtime => {
-            let (new_fn, k) = new_tokens(g, m, &hoisted, &param_fields, &math)?;
+            let (new_fn, k) = new_tokens(g, &hoisted, &param_fields, &curves, &math)?;
             let k = Literal::usize_unsuffixed(k);
             let fields: Vec<TokenStream> = m
                 .params
@@ -857,23 +1013,25 @@ pub(crate) fn module_tokens(
             }
         },
     };
-    Ok(quote! {
+    let tokens = quote! {
         #[allow(clippy::all, clippy::pedantic, non_snake_case, unused_parens, unused_variables, dead_code)]
         pub mod #name {
             #(#module_doc)*
             #shim
+            #(#curve_consts)*
             #model
             #(#items)*
         }
-    })
+    };
+    Ok((tokens, !read.is_empty()))
 }
 
 /// `Model::new` and the length of `pre`.
 fn new_tokens(
     g: &Graph,
-    m: &Module,
     hoisted: &[Id],
     param_fields: &HashMap<Id, Ident>,
+    curves: &HashMap<u32, Ident>,
     math: &TokenStream,
 ) -> Result<(TokenStream, usize), EmitError> {
     let mut scope = Scope {
@@ -882,6 +1040,7 @@ fn new_tokens(
         in_new: true,
         what: "Model::new".into(),
         fused: HashMap::new(),
+        curves: curves.clone(),
     };
     for (&s, n) in param_fields {
         scope.atoms.insert(s, Atom::Param(n.clone()));
@@ -898,7 +1057,6 @@ fn new_tokens(
         .iter()
         .map(|&h| scope.operand(h))
         .collect::<Result<_, _>>()?;
-    let _ = m;
     let tokens = quote! {
         /// Precompute every parameter-only subexpression the functions use.
         pub fn new(p: &Params) -> Self {
@@ -956,6 +1114,7 @@ fn function_tokens(
     kind: &HashMap<Id, Kind>,
     pre_index: &HashMap<Id, usize>,
     param_fields: &HashMap<Id, Ident>,
+    curves: &HashMap<u32, Ident>,
     math: &TokenStream,
     mul_add: MulAdd,
     comments: &mut Vec<String>,
@@ -968,6 +1127,7 @@ fn function_tokens(
         in_new: false,
         what: format!("function `{}`", f.name),
         fused,
+        curves: curves.clone(),
     };
     // Bind argument elements (checking for double binding and name clashes).
     let mut locals: HashSet<String> = HashSet::new();

@@ -275,7 +275,8 @@ pub fn emit_module_with(
     mul_add: MulAdd,
 ) -> Result<String, EmitError> {
     let mut comments = Vec::new();
-    let tokens = lower::module_tokens(g, m, mode, mul_add, lower::MathAt::Inside, &mut comments)?;
+    let (tokens, _) =
+        lower::module_tokens(g, m, mode, mul_add, lower::MathAt::Inside, &mut comments)?;
     text::format(tokens, "", &comments)
 }
 
@@ -303,8 +304,9 @@ pub fn emit_file_with(
     mul_add: MulAdd,
 ) -> Result<String, EmitError> {
     let mut names = std::collections::HashSet::new();
-    let mut tokens = lower::math_shim(mul_add);
+    let mut body = TokenStream::new();
     let mut comments = Vec::new();
+    let mut piecewise = false;
     for (m, mode) in modules {
         if !names.insert(m.name.as_str()) {
             return Err(EmitError::DuplicateName {
@@ -312,15 +314,13 @@ pub fn emit_file_with(
                 name: m.name.clone(),
             });
         }
-        tokens.extend(lower::module_tokens(
-            g,
-            m,
-            *mode,
-            mul_add,
-            lower::MathAt::Parent,
-            &mut comments,
-        )?);
+        let (tokens, reads_table) =
+            lower::module_tokens(g, m, *mode, mul_add, lower::MathAt::Parent, &mut comments)?;
+        body.extend(tokens);
+        piecewise |= reads_table;
     }
+    let mut tokens = lower::math_shim(mul_add, piecewise);
+    tokens.extend(body);
     text::format(tokens, header, &comments)
 }
 

@@ -17,7 +17,8 @@ pub struct OpCounts {
     pub div: usize,
     /// `sqrt`, `sin`, `cos`, `atan2`.
     pub transcendental: usize,
-    /// `neg`, `abs`, `sign`, `min`, `max`, `select`.
+    /// `neg`, `abs`, `sign`, `min`, `max`, `select`, and the segment search of a piecewise
+    /// cubic (whose Horner arithmetic counts as additions and multiplications).
     pub other: usize,
 }
 
@@ -68,6 +69,13 @@ fn own_cost(node: &Node) -> [u64; 5] {
         | Node::Min(..)
         | Node::Max(..)
         | Node::Select(..) => [0, 0, 0, 0, 1],
+        // the segment search as one `other`, then the arithmetic of `ops::piecewise`
+        Node::Piecewise(_, _, order) => match order {
+            0 => [4, 3, 0, 0, 1],
+            1 => [5, 4, 0, 0, 1],
+            2 => [4, 4, 0, 0, 1],
+            _ => [0, 1, 0, 0, 1],
+        },
     }
 }
 

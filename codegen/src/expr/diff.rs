@@ -193,6 +193,12 @@ impl Graph {
                 let (da, db) = (d(self, a), d(self, b));
                 self.select(c, da, db)
             }
+            Node::Piecewise(a, k, order) => {
+                // d p⁽ᵏ⁾(a) = p⁽ᵏ⁺¹⁾(a)·da
+                let da = d(self, a);
+                let slope = self.piecewise(a, k, order.saturating_add(1));
+                self.mul(slope, da)
+            }
         }
     }
 

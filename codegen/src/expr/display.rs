@@ -77,6 +77,10 @@ impl Graph {
             Node::Min(a, b) => call(self, "min", &[a, b], out),
             Node::Max(a, b) => call(self, "max", &[a, b], out),
             Node::Select(c, a, b) => call(self, "select", &[c, a, b], out),
+            Node::Piecewise(a, k, order) => {
+                let name = format!("table{k}{}", "'".repeat(usize::from(order)));
+                call(self, &name, &[a], out)
+            }
         }
     }
 }

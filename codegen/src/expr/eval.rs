@@ -47,6 +47,9 @@ impl Graph {
                 Node::Min(a, b) => ops::min(v(a), v(b)),
                 Node::Max(a, b) => ops::max(v(a), v(b)),
                 Node::Select(c, a, b) => ops::select(v(c), v(a), v(b)),
+                Node::Piecewise(a, k, order) => {
+                    self.piecewise_curve(k).eval(v(a), u32::from(order))
+                }
             };
             val.insert(id, r);
         }
@@ -94,6 +97,7 @@ impl Graph {
             Node::Min(a, b) => self.min(a, b),
             Node::Max(a, b) => self.max(a, b),
             Node::Select(c, a, b) => self.select(c, a, b),
+            Node::Piecewise(a, k, order) => self.piecewise(a, k, order),
         }
     }
 

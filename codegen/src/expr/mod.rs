@@ -19,6 +19,8 @@
 //! * `sign(x) = 1` for `x > 0`, `-1` for `x < 0`, `0` for `x = 0` (NaN passes through)
 //! * `min(a, b) = if b < a { b } else { a }`, `max(a, b) = if b > a { b } else { a }`
 //! * `select(c, a, b) = if c > 0 { a } else { b }`
+//! * `piecewise_k(x)`: the segment of the last knot ≤ x by bisection, one cubic in Horner
+//!   form, end values held ([`ops::piecewise`], [`piecewise`]).
 //! * `powi(x, n)`: square-and-multiply ([`ops::powi`]), `1 / x^|n|` for `n < 0`.
 //!
 //! # Simplification (inside the constructors, always on)
@@ -65,6 +67,8 @@
 //! * `d min(a, b) = select(a − b, db, da)` (`da` on ties), `d max(a, b) = select(b − a, db, da)`
 //!   (`da` on ties): the derivative of the branch the evaluation picks;
 //! * `d select(c, a, b) = select(c, da, db)` (the condition is not differentiated);
+//! * `d piecewise_k(x) = piecewise_{k+1}(x)·dx`: the slope of the segment the evaluation
+//!   picks (the right-hand one at a knot), 0 where the end values are held;
 //! * `d sqrt(x) = dx / (2 sqrt x)` (infinite at `x = 0`, as it must be);
 //! * `d atan2(y, x) = (x dy − y dx)/(x² + y²)`, taken as **0 at (0, 0)**: the expression is
 //!   `select(x² + y², (x dy − y dx)/(x² + y²), 0)`, which evaluates to 0 there, not NaN (the
@@ -81,6 +85,7 @@ mod diff;
 mod display;
 mod eval;
 pub mod ops;
+pub mod piecewise;
 mod simplify;
 
 pub(crate) use count::{
@@ -88,6 +93,7 @@ pub(crate) use count::{
     Fused,
 };
 pub use count::{dag_counts, schedule, tree_counts, LibmCounts, OpCounts};
+pub use piecewise::{Piecewise, PiecewiseError};
 
 use std::collections::HashMap;
 
@@ -137,6 +143,9 @@ pub enum Node {
     Max(Id, Id),
     /// `if c > 0 { a } else { b }`.
     Select(Id, Id, Id),
+    /// The derivative of order `.2` (0: the value) of the piecewise cubic of table `.1` at
+    /// `.0`; see [`piecewise`] and [`ops::piecewise`].
+    Piecewise(Id, u32, u8),
 }
 
 impl Node {
@@ -145,9 +154,14 @@ impl Node {
         use Node::*;
         match *self {
             Const(_) | Sym(_) => Operands::new(&[]),
-            Neg(a) | Powi(a, _) | Sqrt(a) | Sin(a) | Cos(a) | Abs(a) | Sign(a) => {
-                Operands::new(&[a])
-            }
+            Neg(a)
+            | Powi(a, _)
+            | Sqrt(a)
+            | Sin(a)
+            | Cos(a)
+            | Abs(a)
+            | Sign(a)
+            | Piecewise(a, ..) => Operands::new(&[a]),
             Add(a, b) | Mul(a, b) | Div(a, b) | Atan2(a, b) | Min(a, b) | Max(a, b) => {
                 Operands::new(&[a, b])
             }
@@ -180,6 +194,7 @@ impl Node {
             Min(a, b) => Min(f(a), f(b)),
             Max(a, b) => Max(f(a), f(b)),
             Select(c, a, b) => Select(f(c), f(a), f(b)),
+            Piecewise(a, k, order) => Piecewise(f(a), k, order),
         }
     }
 }
@@ -232,6 +247,10 @@ pub struct Graph {
     /// that depend on each variable, not every node per variable.
     support_start: Vec<u32>,
     support_bits: Vec<u64>,
+    /// The curves of [`Node::Piecewise`] nodes, by table index, and the index of each
+    /// curve's bits ([`Graph::piecewise_table`]).
+    piecewise_tables: Vec<std::sync::Arc<Piecewise>>,
+    piecewise_index: HashMap<Vec<u64>, u32>,
 }
 
 impl Graph {

@@ -3,15 +3,15 @@
 //! s = n − n_i, p_i(s) = ((c3_i s + c2_i) s + d_i) s + y_i; below the first speed the first
 //! value, from the last speed on the last value (held). T does not depend on V_a.
 //!
-//! The emitted code finds the segment by a fixed chain of selects, one per knot (no loop, no
-//! heap): acc ← y₀; for each knot i in increasing order acc ← select(n_i − n, acc, p_i), i.e.
-//! the interval of the last knot ≤ n. At a knot the segment starting there is taken, at
-//! s = 0, so every tabulated point is reproduced exactly. The derivative of a select is the
-//! select of the derivatives, so ∂T/∂n is the slope of the same segment (continuous: PCHIP
-//! is C¹; 0 where held). A power table gives no torque: Q = 0 (the energy comes from P(n),
-//! `verify::metrics`).
+//! The curve is one [`Piecewise`] node per table (`codegen::expr::piecewise`): the emitted
+//! code, the tape and the JIT find the segment of the last knot ≤ n by bisection and evaluate
+//! that segment's cubic alone (a 40-segment table was once a chain of 40 cubics and 41
+//! selects, all computed at every call). At a knot the segment starting there is taken, at
+//! s = 0, so every tabulated point is reproduced exactly; ∂T/∂n is the slope of the same
+//! segment, by the same Horner pass (continuous: PCHIP is C¹; 0 where held). A power table
+//! gives no torque: Q = 0 (the energy comes from P(n), `verify::metrics`).
 
-use crate::expr::{Graph, Id};
+use crate::expr::{Graph, Id, Piecewise};
 use model_spec::{Pchip, TableShaft, ThrustTable};
 
 /// (T, Q) at speed `n` (rev/s).
@@ -24,10 +24,37 @@ pub fn thrust_torque(g: &mut Graph, m: &ThrustTable, n: Id) -> (Id, Id) {
     (t, q)
 }
 
-/// The PCHIP interpolant of `p` at `x`, held beyond the knots.
+/// The PCHIP interpolant of `p` at `x`, held beyond the knots: segment i of `p` is
+/// y_i + d_i s + c2_i s² + c3_i s³ ([`Pchip::segment`]), below x₀ the value y₀, from the last
+/// knot on y_{m−1}. One [`Piecewise`] node; a table whose coefficients overflow `f64` (knots
+/// closer than about 1e-150 rev/s) is built by [`pchip_by_selects`] instead, so that the
+/// emitter names its non-finite constant.
 pub fn pchip(g: &mut Graph, p: &Pchip, x: Id) -> Id {
     let m = p.x.len();
-    let mut acc = g.constant(p.y[0]);
+    let coeffs = (0..m.saturating_sub(1)).map(|i| p.segment(i)).collect();
+    let (below, above) = match (p.y.first(), p.y.last()) {
+        (Some(&lo), Some(&hi)) => (lo, hi),
+        _ => (f64::NAN, f64::NAN), // no knots: rejected by `Piecewise::new`
+    };
+    match Piecewise::new(p.x.clone(), coeffs, below, above) {
+        Ok(curve) => {
+            let table = g.piecewise_table(curve);
+            g.piecewise(x, table, 0)
+        }
+        Err(_) => pchip_by_selects(g, p, x),
+    }
+}
+
+/// The same interpolant as a chain of selects over every segment: acc ← y₀, then for each
+/// knot i in increasing order acc ← select(x_i − x, acc, p_i(x − x_i)) (the held last value
+/// for the last knot). Every segment's cubic is a node, so this costs all of them at every
+/// call; [`pchip`] uses it only for a table whose coefficients are not finite.
+pub fn pchip_by_selects(g: &mut Graph, p: &Pchip, x: Id) -> Id {
+    let m = p.x.len();
+    let Some(&y0) = p.y.first() else {
+        return g.constant(f64::NAN);
+    };
+    let mut acc = g.constant(y0);
     for i in 0..m {
         let xi = g.constant(p.x[i]);
         let piece = if i + 1 < m {
