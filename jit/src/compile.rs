@@ -8,7 +8,9 @@
 //! [`codegen::expr::ops::powi`], `abs`/`sign`/`min`/`max`/`select` are ordered `fcmp`s and
 //! `select`s written like their definitions in [`codegen::expr::ops`], and `sin`, `cos`,
 //! `sin_cos`, `atan2` call the `extern "C"` shims below, which call the very `f64` methods the
-//! tape interpreter calls. So a compiled tape and [`Tape::try_eval`] agree bit for bit.
+//! tape interpreter calls, and a piecewise cubic calls a shim with the address of the tape's
+//! curve (which [`Code`] keeps alive), which calls [`Piecewise::eval`] as the tape does. So a
+//! compiled tape and [`Tape::try_eval`] agree bit for bit.
 //!
 //! The compiled function is `extern "C" fn(ins: *const *const f64, pre: *const f64,
 //! outs: *const *mut f64)`: input register `i` of the tape is read from
