@@ -8,6 +8,7 @@ pub mod rk4;
 pub(crate) mod run;
 pub(crate) mod setup;
 pub(crate) mod step;
+pub(crate) mod work_pool;
 
 pub use actuator::{check_step, shaft_speeds, speed_states, RK4_REAL_LIMIT};
 pub use log::{decimation, Integrals, RowIter, Rows, Saturation, SimLog, INTEGRANDS, MAX_LOG_ROWS};

@@ -278,6 +278,74 @@ impl<S: StepScalar> StepWork<S> {
     }
 }
 
+impl<S: StepScalar> StepWork<S> {
+    /// Are these buffers the sizes `setup` needs (states, DOFs, thrusters, free thrusters)?
+    pub fn fits(&self, setup: &Setup) -> bool {
+        self.xv.len() == setup.ns
+            && self.zero_tau.len() == setup.nd
+            && self.va.len() == setup.nt
+            && self.t_free.len() == setup.free_thrusters.len()
+    }
+
+    /// Ready for a first step again: clear what [`step`] carries from one step to the next
+    /// (the inversion predictors, the saturation flags and demands, the allocation's QP or
+    /// active-set map) and set the QP allocator. The scratch buffers keep their contents:
+    /// `step` writes each before it reads it.
+    pub fn reset(&mut self, qp: Option<Qp>) {
+        self.prev.iter_mut().for_each(|p| *p = None);
+        self.saturated.iter_mut().for_each(|s| *s = false);
+        self.demanded.iter_mut().for_each(|d| *d = 0.0);
+        self.qp = qp;
+        self.active_set = None;
+    }
+
+    /// Every scratch value NaN (a test's check that `step` reads nothing it did not write).
+    #[cfg(test)]
+    pub(crate) fn poison(&mut self) {
+        let nan = f64::NAN;
+        for v in [
+            &mut self.xv,
+            &mut self.f0,
+            &mut self.j0,
+            &mut self.mt,
+            &mut self.dmt,
+            &mut self.la,
+            &mut self.dla,
+            &mut self.dva,
+            &mut self.p,
+            &mut self.p0,
+            &mut self.dp,
+            &mut self.dp0,
+            &mut self.pd,
+            &mut self.grad,
+            &mut self.pva,
+            &mut self.pdva,
+            &mut self.va,
+            &mut self.thrust,
+        ] {
+            v.iter_mut().for_each(|x| *x = nan);
+        }
+        for v in [
+            &mut self.eta_dot,
+            &mut self.lambda,
+            &mut self.va_s,
+            &mut self.tau_fixed,
+            &mut self.accel_p,
+            &mut self.accel_p0,
+            &mut self.demand,
+            &mut self.t_free,
+            &mut self.tau_plant,
+            &mut self.tau_ach,
+            &mut self.acc_ach,
+            &mut self.m_theta,
+            &mut self.n,
+            &mut self.plant_acc,
+        ] {
+            v.iter_mut().for_each(|x| *x = S::cst(nan));
+        }
+    }
+}
+
 /// One control step at (x, z, mem) (module doc, steps 1–7). `warm`: thrust-inversion warm
 /// starts (nt, rev/s), updated to the speeds found. `continuous`: the continuous-time view
 /// of the law (see [`crate::control::ControlLaw::evaluate`]). Results are in `w`, the law's

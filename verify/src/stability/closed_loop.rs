@@ -26,6 +26,7 @@ use crate::model::VehicleModel;
 use crate::scalar::Dual;
 use crate::scenario::{Allocation, ControllerSpec, Evaluation, Scenario};
 use crate::sim::step::{step, Models, Sample, StepWork};
+use crate::sim::work_pool;
 use crate::sim::Setup;
 use nalgebra::{DMatrix, DVector};
 
@@ -322,6 +323,27 @@ impl<'a> ClosedLoop<'a> {
     where
         Dual<N>: LawScalar,
     {
+        let mut w = work_pool::take::<Dual<N>>(&self.setup);
+        let out = self.command_in(&mut w, eta_d, x, z, mem, continuous, warm);
+        work_pool::give(w);
+        out
+    }
+
+    /// [`ClosedLoop::command_at`] in the buffers `w` (which fit the set-up, reset).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn command_in<const N: usize>(
+        &self,
+        w: &mut StepWork<Dual<N>>,
+        eta_d: &[Dual<N>],
+        x: &[Dual<N>],
+        z: &[Dual<N>],
+        mem: &[Dual<N>],
+        continuous: bool,
+        warm: &mut [f64],
+    ) -> Result<Command<N>, StabilityError>
+    where
+        Dual<N>: LawScalar,
+    {
         let s = &self.setup;
         let nd = s.nd;
         let zeros = vec![Dual::<N>::constant(0.0); nd];
@@ -336,7 +358,6 @@ impl<'a> ClosedLoop<'a> {
             plant: self.plant,
             plant_b: &self.plant_b,
         };
-        let mut w = StepWork::<Dual<N>>::new(s, None);
         w.active_set = self.active.clone();
         step(
             models,
@@ -348,7 +369,7 @@ impl<'a> ClosedLoop<'a> {
             mem,
             continuous,
             warm,
-            &mut w,
+            w,
         )
         .map_err(|e| StabilityError::Evaluation(e.to_string()))?;
         let plant_acc = if self.law.n_memory() > 0 {
@@ -362,8 +383,8 @@ impl<'a> ClosedLoop<'a> {
             Vec::new()
         };
         Ok(Command {
-            t_free: w.t_free,
-            n: w.n,
+            t_free: w.t_free.clone(),
+            n: w.n.clone(),
             zdot: w.out.zdot[..self.law.n_states()].to_vec(),
             plant_acc,
         })
@@ -660,5 +681,73 @@ impl<'a> ClosedLoop<'a> {
         let mem = vec![Dual::<0>::constant(0.0); self.law.n_memory()];
         let cmd = self.command(&yd[..ns], &yd[ns..], &mem, false, warm)?;
         Ok(values(&cmd.plant_acc))
+    }
+}
+
+#[cfg(test)]
+mod reuse_tests {
+    //! The per-thread [`StepWork`] pool (`crate::sim::work_pool`) changes no result.
+    use super::*;
+    use std::path::Path;
+
+    fn bits<const N: usize>(c: &Command<N>) -> Vec<u64> {
+        [&c.t_free, &c.n, &c.zdot, &c.plant_acc]
+            .iter()
+            .flat_map(|v| v.iter())
+            .flat_map(|d| std::iter::once(d.v).chain(d.d))
+            .map(f64::to_bits)
+            .collect()
+    }
+
+    /// For both controllers of the BlueROV2 T200 stability scenario, a command in buffers
+    /// that served another state first and were then filled with NaN and reset has the bits
+    /// of one in fresh buffers, and so has the pool's (twice, so the second is a reuse).
+    #[test]
+    fn a_reused_step_work_gives_a_fresh_ones_bits() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let model = crate::load_model(&root.join("specs/bluerov2_heavy_t200.toml"), None).unwrap();
+        let scenario =
+            crate::scenario::load(&root.join("scenarios/stability/bluerov2_t200_hold.toml"))
+                .unwrap();
+        let setup = Setup::new(model.as_ref(), &scenario).unwrap();
+        for c in &scenario.controllers {
+            let op = OperatingPoint::at_start(&setup);
+            let cl = ClosedLoop::new(model.as_ref(), model.as_ref(), &scenario, c, op).unwrap();
+            let ns = cl.setup.ns;
+            let y = cl.initial_guess();
+            let mut other = y.clone();
+            for (i, v) in other.iter_mut().enumerate() {
+                *v += 0.05 * (i as f64 + 1.0);
+            }
+            let eta_d: Vec<Dual<32>> = cl.op.eta_d.iter().map(|&v| Dual::constant(v)).collect();
+            let run = |w: &mut StepWork<Dual<32>>, y: &[f64]| {
+                let yd = crate::stability::closed_loop::seed::<32>(y);
+                let mut warm = cl.initial_warm();
+                cl.command_in(w, &eta_d, &yd[..ns], &yd[ns..], &[], true, &mut warm)
+                    .unwrap()
+            };
+            let fresh = bits(&run(&mut StepWork::new(&cl.setup, None), &y));
+            let mut w = StepWork::new(&cl.setup, None);
+            run(&mut w, &other);
+            w.poison();
+            w.reset(None);
+            assert_eq!(
+                bits(&run(&mut w, &y)),
+                fresh,
+                "{}: poisoned and reset",
+                c.name
+            );
+            for round in 0..2 {
+                let yd = seed::<32>(&y);
+                let mut warm = cl.initial_warm();
+                let pooled = cl.command::<32>(&yd[..ns], &yd[ns..], &[], true, &mut warm);
+                assert_eq!(
+                    bits(&pooled.unwrap()),
+                    fresh,
+                    "{}: pool, round {round}",
+                    c.name
+                );
+            }
+        }
     }
 }
