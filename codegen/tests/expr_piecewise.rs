@@ -41,31 +41,34 @@ fn probes(p: &Pchip) -> Vec<f64> {
     xs
 }
 
-#[test]
-fn t200_table_as_one_node_has_the_bits_of_the_select_chain() {
+/// The T200 thrust table at the symbol `n`, as one node and as the select chain, in one graph:
+/// (table, graph, n, node, chain).
+fn both_forms() -> (
+    Pchip,
+    Graph,
+    codegen::expr::Id,
+    codegen::expr::Id,
+    codegen::expr::Id,
+) {
     let p = t200_thrust();
     let mut g = Graph::new();
     let n = g.symbol("n");
     let node = pchip(&mut g, &p, n);
-    assert!(matches!(g.node(node), Node::Piecewise(_, _, 0)));
     let chain = pchip_by_selects(&mut g, &p, n);
+    (p, g, n, node, chain)
+}
+
+#[test]
+fn t200_table_as_one_node_has_the_bits_of_the_select_chain() {
+    let (p, mut g, n, node, chain) = both_forms();
+    assert!(matches!(g.node(node), Node::Piecewise(_, _, 0)));
     let (d_node, d_chain) = (g.diff(node, n), g.diff(chain, n));
     for x in probes(&p) {
         let v = g.eval(&[node, chain, d_node, d_chain], &|_| x);
-        assert_eq!(
-            v[0].to_bits(),
-            v[1].to_bits(),
-            "T({x}): {} vs {}",
-            v[0],
-            v[1]
-        );
-        assert_eq!(
-            v[2].to_bits(),
-            v[3].to_bits(),
-            "T'({x}): {} vs {}",
-            v[2],
-            v[3]
-        );
+        for (a, b, what) in [(0, 1, "T"), (2, 3, "T'")] {
+            let (na, nb) = (v[a], v[b]);
+            assert_eq!(na.to_bits(), nb.to_bits(), "{what}({x}): {na} vs {nb}");
+        }
         assert_eq!(v[0].to_bits(), p.eval(x).to_bits(), "T({x}) vs Pchip::eval");
         let slope = p.slope(x);
         assert!(
@@ -173,6 +176,27 @@ fn bad_curves_are_refused() {
     assert!(matches!(g.node(t), Node::Select(..)));
 }
 
+/// Module `name` with one function `f` of the scalar argument `arg` (symbol `x`).
+fn one_function_module(name: &str, arg: &str, x: codegen::expr::Id, output: Shape) -> Module {
+    Module {
+        name: name.into(),
+        doc: format!("`{name}`."),
+        params: vec![],
+        functions: vec![Function {
+            name: "f".into(),
+            doc: "The outputs at the argument.".into(),
+            args: vec![Arg {
+                name: arg.into(),
+                symbols: vec![x],
+                scalar: true,
+            }],
+            output,
+            output_labels: vec![],
+        }],
+        items: vec![],
+    }
+}
+
 /// The thrust, its slope and second derivative of the T200 table, as one module.
 fn t200_module(g: &mut Graph) -> Module {
     let p = t200_thrust();
@@ -180,23 +204,7 @@ fn t200_module(g: &mut Graph) -> Module {
     let t = pchip(g, &p, n);
     let dt = g.diff(t, n);
     let ddt = g.diff(dt, n);
-    Module {
-        name: "t200".into(),
-        doc: "T200 bollard thrust.".into(),
-        params: vec![],
-        functions: vec![Function {
-            name: "thrust".into(),
-            doc: "(T, ∂T/∂n, ∂²T/∂n²) at n.".into(),
-            args: vec![Arg {
-                name: "n".into(),
-                symbols: vec![n],
-                scalar: true,
-            }],
-            output: Shape::Vector(vec![t, dt, ddt]),
-            output_labels: vec![],
-        }],
-        items: vec![],
-    }
+    one_function_module("t200", "n", n, Shape::Vector(vec![t, dt, ddt]))
 }
 
 #[test]
@@ -239,7 +247,7 @@ fn tape_and_emitted_code_agree_with_the_graph() {
         .collect();
     let main = format!(
         "{src}\nfn main() {{\n    let m = t200::Model::nominal();\n    \
-         for x in [{}] {{ for v in m.thrust(x) {{ print!(\"{{}} \", v.to_bits()); }} }}\n}}\n",
+         for x in [{}] {{ for v in m.f(x) {{ print!(\"{{}} \", v.to_bits()); }} }}\n}}\n",
         list.join(", ")
     );
     let printed = compile_and_run("expr_piecewise_run", &main, "piecewise_bin");
@@ -256,34 +264,14 @@ fn a_module_without_tables_has_no_piecewise_shim() {
     let mut g = Graph::new();
     let x = g.symbol("x");
     let y = g.mul(x, x);
-    let m = Module {
-        name: "sq".into(),
-        doc: "x².".into(),
-        params: vec![],
-        functions: vec![Function {
-            name: "sq".into(),
-            doc: "x².".into(),
-            args: vec![Arg {
-                name: "x".into(),
-                symbols: vec![x],
-                scalar: true,
-            }],
-            output: Shape::Scalar(y),
-            output_labels: vec![],
-        }],
-        items: vec![],
-    };
+    let m = one_function_module("sq", "x", x, Shape::Scalar(y));
     let src = emit_module(&mut g, &m, ParamMode::Baked).unwrap();
     assert!(!src.contains("piecewise"));
 }
 
 #[test]
 fn counts_name_one_segment_not_every_segment() {
-    let p = t200_thrust();
-    let mut g = Graph::new();
-    let n = g.symbol("n");
-    let node = pchip(&mut g, &p, n);
-    let chain = pchip_by_selects(&mut g, &p, n);
+    let (_, g, _, node, chain) = both_forms();
     let one = codegen::expr::dag_counts(&g, &[node]);
     let all = codegen::expr::dag_counts(&g, &[chain]);
     assert_eq!((one.add, one.mul, one.other), (4, 3, 1));

@@ -19,10 +19,14 @@ pub(crate) enum MathAt {
     Parent,
 }
 
-/// `fathom_math::Piecewise` and `fathom_math::piecewise`: [`crate::expr::ops::piecewise`]
-/// written for `core` (bisection by `partition_point`, every index through `get`: no panic,
-/// no allocation).
+/// `fathom_math::Piecewise`, `fathom_math::curve` and `fathom_math::piecewise`: the text of
+/// [`crate::expr::ops::piecewise`] itself (`expr/piecewise_eval.rs`, `core` only: bisection
+/// by `partition_point`, every index through `get`, no panic, no allocation), so the emitted
+/// code evaluates a table as the graph, the tape and the JIT do.
 fn piecewise_shim() -> TokenStream {
+    let eval: TokenStream = include_str!("../expr/piecewise_eval.rs")
+        .parse()
+        .expect("expr/piecewise_eval.rs is Rust: it compiles as part of expr::ops");
     quote! {
         /// A piecewise cubic held constant outside its knots (`codegen::expr::Piecewise`).
         pub struct Piecewise {
@@ -35,45 +39,12 @@ fn piecewise_shim() -> TokenStream {
             /// The value for x ≥ x_{m−1}.
             pub above: f64,
         }
-        /// The `order`-th derivative of `t` at `x` (`codegen::expr::ops::piecewise`): the
-        /// segment of the last knot ≤ x found by bisection, its cubic in Horner form, the
-        /// derivatives by the same Horner pass (synthetic division); held values have
-        /// derivative 0; NaN gives NaN.
+        /// The `order`-th derivative of `t` at `x`: [`piecewise`] on its table.
         #[inline]
-        pub fn piecewise(x: f64, t: &Piecewise, order: u32) -> f64 {
-            if x.is_nan() {
-                return x;
-            }
-            let i = t.knots.partition_point(|&k| k <= x);
-            let segment = i
-                .checked_sub(1)
-                .and_then(|j| Some((t.knots.get(j)?, t.coeffs.get(j)?)));
-            let Some((&xi, &[a, b, c, d])) = segment else {
-                return match (order, i) {
-                    (0, 0) => t.below,
-                    (0, _) => t.above,
-                    _ => 0.0,
-                };
-            };
-            let s = x - xi;
-            match order {
-                0 => ((d * s + c) * s + b) * s + a,
-                1 => {
-                    let p = d * s + c;
-                    let dp = d * s + p;
-                    let p2 = p * s + b;
-                    dp * s + p2
-                }
-                2 => {
-                    let p = d * s + c;
-                    let dp = d * s + p;
-                    let h = d * s + dp;
-                    2.0 * h
-                }
-                3 => 6.0 * d,
-                _ => 0.0,
-            }
+        pub fn curve(x: f64, t: &Piecewise, order: u32) -> f64 {
+            piecewise(x, t.knots, t.coeffs, t.below, t.above, order)
         }
+        #eval
     }
 }
 
@@ -467,7 +438,7 @@ impl Scope<'_> {
                     EmitError::Parse(format!("internal: table {k} not emitted in {}", self.what))
                 })?;
                 let order = Literal::u32_unsuffixed(u32::from(order));
-                call(math, "piecewise", &[o(a)?, quote!(&#table), quote!(#order)])
+                call(math, "curve", &[o(a)?, quote!(&#table), quote!(#order)])
             }
             Node::Const(_) | Node::Sym(_) => o(id)?,
         })

@@ -307,10 +307,13 @@ impl<'a> ClosedLoop<'a> {
         Dual<N>: LawScalar,
     {
         let eta_d: Vec<Dual<N>> = self.op.eta_d.iter().map(|&v| Dual::constant(v)).collect();
-        self.command_at(&eta_d, x, z, mem, continuous, warm)
+        self.command_at(&eta_d, x, z, mem, continuous, warm, None)
     }
 
-    /// [`ClosedLoop::command`] with the reference η_d given as duals (for ∂/∂η_d).
+    /// [`ClosedLoop::command`] with the reference η_d given as duals (for ∂/∂η_d), in the
+    /// buffers `work` if given (sized for this loop's set-up and reset), else in buffers of
+    /// this thread's pool (`crate::sim::work_pool`).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn command_at<const N: usize>(
         &self,
         eta_d: &[Dual<N>],
@@ -319,31 +322,17 @@ impl<'a> ClosedLoop<'a> {
         mem: &[Dual<N>],
         continuous: bool,
         warm: &mut [f64],
+        work: Option<&mut StepWork<Dual<N>>>,
     ) -> Result<Command<N>, StabilityError>
     where
         Dual<N>: LawScalar,
     {
-        let mut w = work_pool::take::<Dual<N>>(&self.setup);
-        let out = self.command_in(&mut w, eta_d, x, z, mem, continuous, warm);
-        work_pool::give(w);
-        out
-    }
-
-    /// [`ClosedLoop::command_at`] in the buffers `w` (which fit the set-up, reset).
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn command_in<const N: usize>(
-        &self,
-        w: &mut StepWork<Dual<N>>,
-        eta_d: &[Dual<N>],
-        x: &[Dual<N>],
-        z: &[Dual<N>],
-        mem: &[Dual<N>],
-        continuous: bool,
-        warm: &mut [f64],
-    ) -> Result<Command<N>, StabilityError>
-    where
-        Dual<N>: LawScalar,
-    {
+        let Some(w) = work else {
+            let mut w = work_pool::take::<Dual<N>>(&self.setup);
+            let out = self.command_at(eta_d, x, z, mem, continuous, warm, Some(&mut w));
+            work_pool::give(w);
+            return out;
+        };
         let s = &self.setup;
         let nd = s.nd;
         let zeros = vec![Dual::<N>::constant(0.0); nd];
@@ -496,7 +485,7 @@ impl<'a> ClosedLoop<'a> {
         with_width!(nd, W => {
             let xs: Vec<Dual<W>> = y.iter().map(|&v| Dual::constant(v)).collect();
             let eta_d = seed::<W>(&self.op.eta_d);
-            let cmd = self.command_at(&eta_d, &xs[..ns], &xs[ns..], &[], true, warm)?;
+            let cmd = self.command_at(&eta_d, &xs[..ns], &xs[ns..], &[], true, warm, None)?;
             let v = values(&cmd.t_free);
             let d = cmd.t_free.iter().flat_map(|t| t.d[..nd].to_vec()).collect();
             Ok((v, d))
@@ -723,7 +712,7 @@ mod reuse_tests {
             let run = |w: &mut StepWork<Dual<32>>, y: &[f64]| {
                 let yd = crate::stability::closed_loop::seed::<32>(y);
                 let mut warm = cl.initial_warm();
-                cl.command_in(w, &eta_d, &yd[..ns], &yd[ns..], &[], true, &mut warm)
+                cl.command_at(&eta_d, &yd[..ns], &yd[ns..], &[], true, &mut warm, Some(w))
                     .unwrap()
             };
             let fresh = bits(&run(&mut StepWork::new(&cl.setup, None), &y));
