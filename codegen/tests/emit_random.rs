@@ -2,7 +2,7 @@
 //! modes, compiled with `rustc -D warnings`, run, and compared bit for bit with the tape.
 
 use codegen::emit::{bake_params, emit_file, Arg, Function, Module, Param, ParamMode, Shape};
-use codegen::expr::{Graph, Id};
+use codegen::expr::{Graph, Id, Piecewise};
 use codegen::tape::Tape;
 
 #[path = "support/rustc.rs"]
@@ -38,7 +38,7 @@ fn random_expr(g: &mut Graph, rng: &mut Rng, leaves: &[Id], depth: u32) -> Id {
         };
     }
     let sub = |g: &mut Graph, rng: &mut Rng| random_expr(g, rng, leaves, depth - 1);
-    match rng.below(16) {
+    match rng.below(17) {
         0 => {
             let (a, b) = (sub(g, rng), sub(g, rng));
             g.add(a, b)
@@ -100,12 +100,43 @@ fn random_expr(g: &mut Graph, rng: &mut Rng, leaves: &[Id], depth: u32) -> Id {
             let (c, a, b) = (sub(g, rng), sub(g, rng), sub(g, rng));
             g.select(c, a, b)
         }
+        15 => {
+            // a piecewise cubic (one of two tables) of a random order
+            let a = sub(g, rng);
+            let table = g.piecewise_table(test_curve(rng.below(2) == 0));
+            g.piecewise(a, table, rng.below(4) as u8)
+        }
         _ => {
             let (a, b) = (sub(g, rng), sub(g, rng));
             let s = g.sin(a);
             g.mul(s, b)
         }
     }
+}
+
+/// One of two piecewise cubics over [−3, 3] (4 and 2 segments).
+fn test_curve(first: bool) -> Piecewise {
+    let r = if first {
+        Piecewise::new(
+            vec![-3.0, -1.0, 0.0, 0.5, 3.0],
+            vec![
+                [-2.0, 0.5, 0.25, -0.125],
+                [-0.5, 1.5, -0.75, 0.3],
+                [0.0, 0.8, 0.2, -0.1],
+                [0.45, 0.6, -0.05, 0.01],
+            ],
+            -2.0,
+            1.7,
+        )
+    } else {
+        Piecewise::new(
+            vec![-1.5, 0.25, 2.0],
+            vec![[1.0, -0.5, 0.1, 0.2], [0.3, 0.2, -0.4, 0.05]],
+            1.0,
+            0.6,
+        )
+    };
+    r.expect("a valid test curve")
 }
 
 const N_X: usize = 4;

@@ -1,6 +1,6 @@
 //! The tape interpreter agrees bit for bit with the graph's reference evaluator.
 
-use codegen::expr::{Graph, Id};
+use codegen::expr::{Graph, Id, Piecewise};
 use codegen::tape::{Tape, TapeError};
 use proptest::prelude::*;
 
@@ -19,7 +19,7 @@ fn recipe() -> impl Strategy<Value = R> {
     let leaf = prop_oneof![(0usize..4).prop_map(R::X), (-3.0f64..3.0).prop_map(R::C)];
     leaf.prop_recursive(6, 60, 3, |inner| {
         prop_oneof![
-            (0u8..6, inner.clone()).prop_map(|(k, a)| R::Un(k, Box::new(a))),
+            (0u8..10, inner.clone()).prop_map(|(k, a)| R::Un(k, Box::new(a))),
             (0u8..7, inner.clone(), inner.clone()).prop_map(|(k, a, b)| R::Bin(
                 k,
                 Box::new(a),
@@ -47,7 +47,23 @@ fn build(g: &mut Graph, r: &R, xs: &[Id]) -> Id {
                 2 => g.sin(a),
                 3 => g.cos(a),
                 4 => g.abs(a),
-                _ => g.sign(a),
+                5 => g.sign(a),
+                // a piecewise cubic of order k − 6 (its derivatives come from the gradient too)
+                k => {
+                    let curve = Piecewise::new(
+                        vec![-2.0, -0.5, 0.75, 2.0],
+                        vec![
+                            [-1.0, 0.5, 0.25, -0.2],
+                            [-0.3, 0.6, -0.4, 0.1],
+                            [0.2, 0.1, 0.3, -0.05],
+                        ],
+                        -1.0,
+                        0.4,
+                    )
+                    .expect("a valid test curve");
+                    let table = g.piecewise_table(curve);
+                    g.piecewise(a, table, k - 6)
+                }
             }
         }
         R::Bin(k, a, b) => {
