@@ -68,7 +68,7 @@ impl Piecewise {
             });
         }
         if let Some(index) = (0..knots.len())
-            .find(|&i| !knots[i].is_finite() || (i > 0 && !(knots[i] > knots[i - 1])))
+            .find(|&i| !knots[i].is_finite() || (i > 0 && knots[i] <= knots[i - 1]))
         {
             return Err(PiecewiseError::Knots { index });
         }
