@@ -4,7 +4,7 @@
 //! the tape, and the emitted code compiled with `rustc`, agree with the graph bit for bit;
 //! the counts, the shim's `no_std` build, and bad curves.
 
-use codegen::emit::{emit_module, Arg, Function, Module, ParamMode, Shape};
+use codegen::emit::{emit_module, emitted_counts, Arg, Function, Module, ParamMode, Shape};
 use codegen::expr::{Graph, Node, Piecewise, PiecewiseError};
 use codegen::tape::Tape;
 use codegen::vehicle::thrust::table::{pchip, pchip_by_selects};
@@ -276,4 +276,16 @@ fn counts_name_one_segment_not_every_segment() {
     let all = codegen::expr::dag_counts(&g, &[chain]);
     assert_eq!((one.add, one.mul, one.other), (4, 3, 1));
     assert!(all.total() > 10 * one.total(), "{all} vs {one}");
+}
+
+/// `--stats` names the lookups: T, ∂T/∂n and ∂²T/∂n² of one table are three lookups and no
+/// math-library call, and the line says so.
+#[test]
+fn stats_count_table_lookups() {
+    let mut g = Graph::new();
+    let m = t200_module(&mut g);
+    let counts = emitted_counts(&mut g, &m, ParamMode::Baked).unwrap();
+    let (_, libm) = &counts.libm[0];
+    assert_eq!((libm.tables, libm.calls(), libm.sqrt), (3, 0, 0));
+    assert!(libm.to_string().ends_with("+ 3 table lookups"), "{libm}");
 }

@@ -316,6 +316,9 @@ pub struct LibmCounts {
     pub sincos: usize,
     /// `atan2`.
     pub atan2: usize,
+    /// Table lookups: piecewise cubics ([`Node::Piecewise`]), each a bisection over its knots
+    /// and one segment's Horner form (no math-library call).
+    pub tables: usize,
 }
 
 impl LibmCounts {
@@ -336,7 +339,11 @@ impl std::fmt::Display for LibmCounts {
             self.cos,
             self.atan2,
             self.sqrt
-        )
+        )?;
+        if self.tables > 0 {
+            write!(f, " + {} table lookups", self.tables)?;
+        }
+        Ok(())
     }
 }
 
@@ -352,6 +359,7 @@ pub(crate) fn libm_counts(g: &Graph, ids: &[Id]) -> LibmCounts {
             Node::Sin(_) if partners.contains_key(&id) => c.sincos += 1,
             Node::Sin(_) => c.sin += 1,
             Node::Cos(_) if !partners.contains_key(&id) => c.cos += 1,
+            Node::Piecewise(..) => c.tables += 1,
             _ => {}
         }
     }

@@ -67,8 +67,8 @@ impl Piecewise {
                 rows: coeffs.len(),
             });
         }
-        if let Some(index) = (0..knots.len())
-            .find(|&i| !knots[i].is_finite() || (i > 0 && knots[i] <= knots[i - 1]))
+        if let Some(index) =
+            (0..knots.len()).find(|&i| !knots[i].is_finite() || (i > 0 && knots[i] <= knots[i - 1]))
         {
             return Err(PiecewiseError::Knots { index });
         }
