@@ -26,10 +26,19 @@ fn same_spec_gives_same_bytes() {
     assert_eq!(a, b);
 }
 
-#[test]
-fn generated_code_has_no_heap_no_panics() {
-    let (src, _) = generate();
-    syn::parse_file(&src).expect("generated code parses as Rust");
+/// The BlueROV2 with its T200 bollard tables (piecewise nodes and their shim).
+fn generate_t200() -> String {
+    Builder::new()
+        .emit_rerun_if_changed(false)
+        .spec(spec("bluerov2_heavy_t200.toml"))
+        .generate()
+        .expect("the T200 spec generates")
+        .0
+}
+
+/// No heap, no panic, no `std` in `src`: none of the identifiers that would mean one.
+fn assert_no_heap_no_panics(src: &str) {
+    syn::parse_file(src).expect("generated code parses as Rust");
     // Every identifier of the code (doc text and string literals excluded).
     fn idents(ts: proc_macro2::TokenStream, out: &mut Vec<String>) {
         for t in ts {
@@ -59,6 +68,32 @@ fn generated_code_has_no_heap_no_panics() {
     ] {
         assert!(!ids.iter().any(|i| i == bad), "generated code uses `{bad}`");
     }
+}
+
+#[test]
+fn generated_code_has_no_heap_no_panics() {
+    assert_no_heap_no_panics(&generate().0);
+    // and with the tables' piecewise shim
+    let t200 = generate_t200();
+    assert!(t200.contains("pub fn piecewise("));
+    assert_no_heap_no_panics(&t200);
+}
+
+/// A table thruster's functions state the table's equations, not the four-quadrant ones.
+#[test]
+fn table_thrusters_document_their_own_equations() {
+    let t200 = generate_t200();
+    assert!(!t200.contains("C_T*(β)") && !t200.contains("atan2 derivative"));
+    let per_thruster = |what: &str| t200.matches(what).count();
+    assert_eq!(
+        per_thruster("Thrust T(n), N: the monotone PCHIP of the bollard table"),
+        8
+    );
+    assert_eq!(
+        per_thruster("Torque Q = 0, N·m (the table gives electrical power P(n)"),
+        8
+    );
+    assert_eq!(per_thruster("∂T/∂n is the slope of the PCHIP segment"), 8);
 }
 
 #[test]

@@ -167,6 +167,9 @@ pub struct DocContext {
     pub nt: usize,
     /// Per-thruster functions: a description of thruster `k` (empty otherwise).
     pub what: String,
+    /// Per-thruster functions: the equations of thruster `k`'s model
+    /// ([`crate::vehicle::thrust::equations`]; the four-quadrant ones otherwise).
+    pub model: crate::vehicle::thrust::Equations,
 }
 
 /// One generated function.
@@ -588,13 +591,7 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         equation: "T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D² (Eq. 10), β = atan2(V_a, 0.7πnD) \
                    (Eq. 9).",
         labels: Labels::None,
-        doc: |c| {
-            format!(
-                "Thrust T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D², N (Eq. 10), \
-                 β = atan2(V_a, 0.7πnD) (Eq. 9), of {}.",
-                c.what
-            )
-        },
+        doc: |c| format!("{}, of {}.", c.model.thrust, c.what),
         take: |s, k| vec![Shape::Scalar(s.thrusters[k].thrust)],
     },
     GeneratedFn {
@@ -606,12 +603,7 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         summary: "Torque Q_k(n, V_a) of thruster `k`, N·m; NaN for `k ≥ nt`.",
         equation: "Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³ (Eq. 11).",
         labels: Labels::None,
-        doc: |c| {
-            format!(
-                "Torque Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³, N·m (Eq. 11), of {}.",
-                c.what
-            )
-        },
+        doc: |c| format!("{}, of {}.", c.model.torque, c.what),
         take: |s, k| vec![Shape::Scalar(s.thrusters[k].torque)],
     },
     GeneratedFn {
@@ -627,8 +619,8 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         doc: |c| {
             format!(
                 "Exact partial derivatives (∂T/∂n in N·s, ∂T/∂V_a in N·s/m) of the thrust of \
-                 {}; at n = V_a = 0 the atan2 derivative is taken as 0.",
-                c.what
+                 {}; {}.",
+                c.what, c.model.derivatives
             )
         },
         take: |s, k| {

@@ -51,6 +51,7 @@ fn docs(sys: &VehicleSystem) -> DocContext {
         ns: sys.n_states(),
         nt: sys.n_thrusters(),
         what: String::new(),
+        model: super::thrust::Equations::FOUR_QUADRANT,
     }
 }
 
@@ -99,6 +100,7 @@ pub fn module(sys: &VehicleSystem) -> Module {
             "{}, at n rev/s and inflow va m/s",
             super::thrust::describe(t)
         );
+        ctx.model = super::thrust::equations(t);
         for f in FUNCTIONS.iter().filter(|f| f.kind == Kind::PerThruster) {
             functions.push(Function {
                 name: format!("{}_{}", f.name, t.name),
