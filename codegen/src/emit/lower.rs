@@ -50,7 +50,7 @@ fn piecewise_shim() -> TokenStream {
 
 /// The graph tables the nodes reachable from `roots` read, in ascending order of the first
 /// node that reads each (deterministic: node ids are).
-pub(crate) fn curves_read(g: &Graph, roots: &[Id]) -> Vec<u32> {
+fn curves_read(g: &Graph, roots: &[Id]) -> Vec<u32> {
     let mut out: Vec<u32> = Vec::new();
     for id in g.reachable(roots) {
         if let Node::Piecewise(_, k, _) = *g.node(id) {
@@ -343,7 +343,7 @@ struct Scope<'a> {
     /// Additions written as `mul_add` ([`MulAdd::Fused`]; empty otherwise).
     fused: HashMap<Id, Fused>,
     /// The module constant of each graph table (`CURVE_j`).
-    curves: HashMap<u32, Ident>,
+    curves: &'a HashMap<u32, Ident>,
 }
 
 impl Scope<'_> {
@@ -1011,7 +1011,7 @@ fn new_tokens(
         in_new: true,
         what: "Model::new".into(),
         fused: HashMap::new(),
-        curves: curves.clone(),
+        curves,
     };
     for (&s, n) in param_fields {
         scope.atoms.insert(s, Atom::Param(n.clone()));
@@ -1098,7 +1098,7 @@ fn function_tokens(
         in_new: false,
         what: format!("function `{}`", f.name),
         fused,
-        curves: curves.clone(),
+        curves,
     };
     // Bind argument elements (checking for double binding and name clashes).
     let mut locals: HashSet<String> = HashSet::new();

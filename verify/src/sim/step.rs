@@ -276,9 +276,7 @@ impl<S: StepScalar> StepWork<S> {
             out: LawOutput::zero(),
         }
     }
-}
 
-impl<S: StepScalar> StepWork<S> {
     /// Are these buffers the sizes `setup` needs (states, DOFs, thrusters, free thrusters)?
     pub fn fits(&self, setup: &Setup) -> bool {
         self.xv.len() == setup.ns
@@ -287,15 +285,15 @@ impl<S: StepScalar> StepWork<S> {
             && self.t_free.len() == setup.free_thrusters.len()
     }
 
-    /// Ready for a first step again: clear what [`step`] carries from one step to the next
-    /// (the inversion predictors, the saturation flags and demands, the allocation's QP or
-    /// active-set map) and set the QP allocator. The scratch buffers keep their contents:
-    /// `step` writes each before it reads it.
-    pub fn reset(&mut self, qp: Option<Qp>) {
+    /// Ready for a first step again, as [`StepWork::new`] without a QP allocator left it:
+    /// clear what [`step`] carries from one step to the next (the inversion predictors, the
+    /// saturation flags and demands, the allocation's QP or active-set map). The scratch
+    /// buffers keep their contents: `step` writes each before it reads it.
+    pub fn reset(&mut self) {
         self.prev.iter_mut().for_each(|p| *p = None);
         self.saturated.iter_mut().for_each(|s| *s = false);
         self.demanded.iter_mut().for_each(|d| *d = 0.0);
-        self.qp = qp;
+        self.qp = None;
         self.active_set = None;
     }
 

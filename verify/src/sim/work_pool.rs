@@ -36,7 +36,7 @@ pub(crate) fn take<S: StepScalar + 'static>(setup: &Setup) -> Box<StepWork<S>> {
         .flatten();
     match kept {
         Some(mut w) => {
-            w.reset(None);
+            w.reset();
             w
         }
         None => Box::new(StepWork::new(setup, None)),

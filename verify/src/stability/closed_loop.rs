@@ -710,7 +710,7 @@ mod reuse_tests {
             }
             let eta_d: Vec<Dual<32>> = cl.op.eta_d.iter().map(|&v| Dual::constant(v)).collect();
             let run = |w: &mut StepWork<Dual<32>>, y: &[f64]| {
-                let yd = crate::stability::closed_loop::seed::<32>(y);
+                let yd = seed::<32>(y);
                 let mut warm = cl.initial_warm();
                 cl.command_at(&eta_d, &yd[..ns], &yd[ns..], &[], true, &mut warm, Some(w))
                     .unwrap()
@@ -719,7 +719,7 @@ mod reuse_tests {
             let mut w = StepWork::new(&cl.setup, None);
             run(&mut w, &other);
             w.poison();
-            w.reset(None);
+            w.reset();
             assert_eq!(
                 bits(&run(&mut w, &y)),
                 fresh,
