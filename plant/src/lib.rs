@@ -243,17 +243,22 @@ pub trait Plant: Send + Sync {
 
     /// Thrust T_k(n, V_a) of thruster `k`, N; NaN for `k ≥ nt`.
     ///
-    /// T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D² (Eq. 10), β = atan2(V_a, 0.7πnD) (Eq. 9).
+    /// T from the thruster's model: the four-quadrant propeller's T = C_T*(β) π/8 ρ (V_a² +
+    /// (0.7πnD)²) D² (Eq. 10), β = atan2(V_a, 0.7πnD) (Eq. 9), or a quadratic, open-water or table
+    /// model (each generated function states its thruster's).
     fn thrust(&self, k: usize, n: f64, va: f64) -> f64;
 
     /// Torque Q_k(n, V_a) of thruster `k`, N·m; NaN for `k ≥ nt`.
     ///
-    /// Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³ (Eq. 11).
+    /// Q from the thruster's model: the four-quadrant propeller's Q = C_Q*(β) π/8 ρ (V_a² +
+    /// (0.7πnD)²) D³ (Eq. 11), or a quadratic, open-water or table model (each generated function
+    /// states its thruster's).
     fn torque(&self, k: usize, n: f64, va: f64) -> f64;
 
     /// (∂T_k/∂n in N·s, ∂T_k/∂V_a in N·s/m) of thruster `k`; NaN for `k ≥ nt`.
     ///
-    /// exact partial derivatives of Eq. 10; at n = V_a = 0 the atan2 derivative is taken as 0.
+    /// exact partial derivatives of the thrust; for the four-quadrant propeller at n = V_a = 0 the
+    /// atan2 derivative is taken as 0.
     fn dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64);
 
     /// (T_k in N, ∂T_k/∂n in N·s, ∂T_k/∂V_a in N·s/m) of thruster `k` in one pass; NaN for `k ≥

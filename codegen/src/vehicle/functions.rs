@@ -588,8 +588,10 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         uses: NVA,
         outputs: &[out("thrust", Scalar)],
         summary: "Thrust T_k(n, V_a) of thruster `k`, N; NaN for `k ≥ nt`.",
-        equation: "T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D² (Eq. 10), β = atan2(V_a, 0.7πnD) \
-                   (Eq. 9).",
+        equation: "T from the thruster's model: the four-quadrant propeller's \
+                   T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D² (Eq. 10), β = atan2(V_a, 0.7πnD) \
+                   (Eq. 9), or a quadratic, open-water or table model (each generated function \
+                   states its thruster's).",
         labels: Labels::None,
         doc: |c| format!("{}, of {}.", c.model.thrust, c.what),
         take: |s, k| vec![Shape::Scalar(s.thrusters[k].thrust)],
@@ -601,7 +603,9 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         uses: NVA,
         outputs: &[out("torque", Scalar)],
         summary: "Torque Q_k(n, V_a) of thruster `k`, N·m; NaN for `k ≥ nt`.",
-        equation: "Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³ (Eq. 11).",
+        equation: "Q from the thruster's model: the four-quadrant propeller's \
+                   Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³ (Eq. 11), or a quadratic, open-water \
+                   or table model (each generated function states its thruster's).",
         labels: Labels::None,
         doc: |c| format!("{}, of {}.", c.model.torque, c.what),
         take: |s, k| vec![Shape::Scalar(s.thrusters[k].torque)],
@@ -613,8 +617,8 @@ pub static FUNCTIONS: &[GeneratedFn] = &[
         uses: NVA,
         outputs: &[out("dthrust_dn", Scalar), out("dthrust_dva", Scalar)],
         summary: "(∂T_k/∂n in N·s, ∂T_k/∂V_a in N·s/m) of thruster `k`; NaN for `k ≥ nt`.",
-        equation: "exact partial derivatives of Eq. 10; at n = V_a = 0 the atan2 derivative \
-                   is taken as 0.",
+        equation: "exact partial derivatives of the thrust; for the four-quadrant propeller \
+                   at n = V_a = 0 the atan2 derivative is taken as 0.",
         labels: Labels::None,
         doc: |c| {
             format!(
