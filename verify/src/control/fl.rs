@@ -8,11 +8,11 @@
 //! else.
 
 use super::gains::{parse_gains, Gains, RawGains, RawPerDof};
-use super::pfl::{commanded_acceleration, realize, Structure, MAX_DOF};
+use super::pfl::{commanded_acceleration, Pfl, Structure, MAX_DOF};
 use super::{
     ControlError, ControlLaw, Controller, ControllerConfig, ControllerInfo, LawInput, LawOutput,
 };
-use crate::scalar::Scalar;
+use crate::scalar::{Lu, Scalar};
 use crate::scenario::PerDof;
 use crate::scenario::{ControllerTable, ScenarioError};
 use crate::stability::spectrum::{pd_roots, DesignedPole, ModeKind};
@@ -82,12 +82,23 @@ impl FeedbackLinearization {
         }
     }
 
-    /// The law over any scalar type (no controller state).
+    /// The law over any scalar type (no controller state), into a new output.
     pub fn evaluate_generic<S: Scalar>(
         &self,
         inp: &LawInput<'_, S>,
     ) -> Result<LawOutput<S>, ControlError> {
-        let u = commanded_acceleration(
+        let mut out = LawOutput::zero();
+        self.evaluate_into(inp, &mut out)?;
+        Ok(out)
+    }
+
+    /// The law into `out` ([`ControlLaw::evaluate`]): U of Eq. 16, realized exactly (a_C = U).
+    fn evaluate_into<S: Scalar>(
+        &self,
+        inp: &LawInput<'_, S>,
+        out: &mut LawOutput<S>,
+    ) -> Result<(), ControlError> {
+        out.u = commanded_acceleration(
             &self.structure,
             inp.eta,
             inp.eta_dot,
@@ -97,9 +108,15 @@ impl FeedbackLinearization {
             &self.k_p,
             &self.k_d,
         );
-        let r =
-            realize(&self.structure, &inp.terms, &u).ok_or(ControlError::SingularUncontrolled)?;
-        Ok(LawOutput::from_realized(r, u, [S::zero(); MAX_DOF]))
+        let mut lhs = Lu::new();
+        let pfl = Pfl::new(&self.structure, &inp.terms, &mut lhs)
+            .ok_or(ControlError::SingularUncontrolled)?;
+        let nc = self.structure.n_controlled();
+        let u = out.u;
+        out.realize(&pfl, &u[..nc]);
+        out.d_hat = [S::zero(); MAX_DOF];
+        out.zdot = [S::zero(); 2 * MAX_DOF];
+        Ok(())
     }
 }
 
@@ -148,7 +165,8 @@ impl ControlLaw for FeedbackLinearization {
         _z: &[S],
         _mem: &[S],
         _continuous: bool,
-    ) -> Result<LawOutput<S>, ControlError> {
-        self.evaluate_generic(inp)
+        out: &mut LawOutput<S>,
+    ) -> Result<(), ControlError> {
+        self.evaluate_into(inp, out)
     }
 }

@@ -87,15 +87,24 @@ impl<S: Scalar> LawOutput<S> {
             zdot: [S::zero(); 2 * MAX_DOF],
         }
     }
-    pub(crate) fn from_realized(r: pfl::Realized<S>, u: [S; MAX_DOF], d_hat: [S; MAX_DOF]) -> Self {
+    /// Every entry `v` (a test's poisoned buffer).
+    #[cfg(test)]
+    pub(crate) fn filled(v: S) -> Self {
         LawOutput {
-            tau_c: r.tau_c,
-            tau_total: r.tau_total,
-            a: r.a,
-            u,
-            d_hat,
-            zdot: [S::zero(); 2 * MAX_DOF],
+            tau_c: [v; MAX_DOF],
+            tau_total: [v; MAX_DOF],
+            a: [v; MAX_DOF],
+            u: [v; MAX_DOF],
+            d_hat: [v; MAX_DOF],
+            zdot: [v; 2 * MAX_DOF],
         }
+    }
+
+    /// `pfl`'s realization of `a_c` (nC) into `a`, `tau_c` and `tau_total`, in place
+    /// ([`pfl::Pfl::realize`]).
+    #[inline]
+    pub(crate) fn realize(&mut self, pfl: &pfl::Pfl<'_, S>, a_c: &[S]) {
+        pfl.realize(a_c, &mut self.a, &mut self.tau_c, &mut self.tau_total);
     }
 }
 
@@ -183,15 +192,22 @@ pub struct Achieved<'a, S> {
 /// One controller: its law over any [`Scalar`] (the metadata is [`ControllerInfo`]).
 /// Implement this (not [`Controller`], which every `ControlLaw` gets for free).
 pub trait ControlLaw: ControllerInfo + 'static {
-    /// Evaluate the law at (inputs, z, mem). `continuous`: the continuous-time view, in which
-    /// a sampled realisation is replaced by its dt → 0 limit (memory ignored).
+    /// Evaluate the law at (inputs, z, mem) into `out`. `continuous`: the continuous-time
+    /// view, in which a sampled realisation is replaced by its dt → 0 limit (memory ignored).
+    ///
+    /// On success every field of `out` is written (the entries a law does not determine
+    /// with zero: `out` is the caller's buffer, reused from one evaluation to the next, and
+    /// holds the previous evaluation's values on entry). It is written in place because on
+    /// the dual numbers of the linearization a [`LawOutput`] is kilobytes (about 11 kB at
+    /// 32 derivatives). On error `out` is unspecified.
     fn evaluate<S: Scalar>(
         &self,
         inp: &LawInput<'_, S>,
         z: &[S],
         mem: &[S],
         continuous: bool,
-    ) -> Result<LawOutput<S>, ControlError>;
+        out: &mut LawOutput<S>,
+    ) -> Result<(), ControlError>;
     /// After allocation and thrust inversion (only called when
     /// [`ControllerInfo::uses_achieved_force`]): correct `out` (typically the derivative of
     /// the controller states) for the force actually achieved. Default: nothing.
@@ -203,9 +219,6 @@ pub trait ControlLaw: ControllerInfo + 'static {
         Ok(())
     }
 }
-
-/// What a law evaluation returns.
-pub type LawResult<S> = Result<LawOutput<S>, ControlError>;
 
 macro_rules! controller_face {
     ($(($t:ty, $ev:ident, $ach:ident)),* $(,)?) => {
@@ -222,7 +235,8 @@ macro_rules! controller_face {
                     z: &[$t],
                     mem: &[$t],
                     continuous: bool,
-                ) -> LawResult<$t>;
+                    out: &mut LawOutput<$t>,
+                ) -> Result<(), ControlError>;
                 /// [`ControlLaw::achieved`] on this scalar.
                 fn $ach(
                     &self,
@@ -240,8 +254,9 @@ macro_rules! controller_face {
                     z: &[$t],
                     mem: &[$t],
                     continuous: bool,
-                ) -> LawResult<$t> {
-                    ControlLaw::evaluate(self, inp, z, mem, continuous)
+                    out: &mut LawOutput<$t>,
+                ) -> Result<(), ControlError> {
+                    ControlLaw::evaluate(self, inp, z, mem, continuous, out)
                 }
                 fn $ach(
                     &self,
@@ -262,8 +277,9 @@ macro_rules! controller_face {
                     z: &[Self],
                     mem: &[Self],
                     continuous: bool,
-                ) -> LawResult<Self> {
-                    ctrl.$ev(inp, z, mem, continuous)
+                    out: &mut LawOutput<Self>,
+                ) -> Result<(), ControlError> {
+                    ctrl.$ev(inp, z, mem, continuous, out)
                 }
                 #[inline]
                 fn achieved(
@@ -290,14 +306,15 @@ controller_face!(
 /// A scalar a `dyn Controller` can be evaluated on: dispatches to the matching
 /// instantiation of the generic law (impls generated with [`Controller`]).
 pub trait LawScalar: Scalar {
-    /// `ctrl`'s law on this scalar type.
+    /// `ctrl`'s law on this scalar type, into `out` ([`ControlLaw::evaluate`]).
     fn evaluate(
         ctrl: &dyn Controller,
         inp: &LawInput<'_, Self>,
         z: &[Self],
         mem: &[Self],
         continuous: bool,
-    ) -> LawResult<Self>;
+        out: &mut LawOutput<Self>,
+    ) -> Result<(), ControlError>;
     /// `ctrl`'s achieved-force correction on this scalar type.
     fn achieved(
         ctrl: &dyn Controller,
@@ -312,4 +329,154 @@ pub fn controlled_state_names(prefix: &str, st: &Structure, dof_names: &[String]
         .iter()
         .map(|&c| format!("{prefix}_{}", dof_names[c]))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Uncontrolled;
+
+    fn bits<S: Scalar>(o: &LawOutput<S>) -> Vec<u64> {
+        [&o.tau_c[..], &o.tau_total, &o.a, &o.u, &o.d_hat, &o.zdot]
+            .iter()
+            .flat_map(|v| v.iter())
+            .map(|s| s.value().to_bits())
+            .collect()
+    }
+
+    /// A law writes every field of its output: evaluated into a buffer that holds NaN, or
+    /// another state's output, it gives the bits of a zeroed one, entries it does not
+    /// determine included (they are zero). FL and the α-UDE with each accelerometer, on
+    /// the testbed's structure (one free DOF, K = 0), with the free DOF held at zero
+    /// acceleration, and with a non-zero coupling K.
+    #[test]
+    fn a_law_writes_every_entry_of_its_output() {
+        let nd = 3;
+        // A diagonally dominant M_θ and arbitrary Λ, τ_fix, P, p0 (row-major, nd).
+        let mt = [80.0, 1.5, -2.0, 0.7, 95.0, 3.0, -1.1, 2.5, 40.0];
+        let la = [3.0, -7.5, 1.25];
+        let tf = [12.0, 0.5, -0.25];
+        let p = [
+            0.012, -0.001, 0.002, 0.0005, 0.01, -0.003, 0.001, 0.002, 0.025,
+        ];
+        let p0 = [0.1, -0.2, 0.05];
+        let eta = [1.0, 2.5, 0.1];
+        let eta_dot = [0.3, -0.05, 0.02];
+        let eta_d = [0.0, 5.0, 0.0];
+        let zero = [0.0; 3];
+        let inp = LawInput {
+            eta: &eta,
+            eta_dot: &eta_dot,
+            eta_d: &eta_d,
+            eta_d_dot: &zero,
+            eta_d_ddot: &zero,
+            terms: ModelTerms {
+                m_theta: &mt,
+                lambda: &la,
+                tau_fixed: &tf,
+            },
+            accel_p: &p,
+            accel_p0: &p0,
+        };
+        let mut other_eta = eta;
+        other_eta[1] = -3.0;
+        let other = LawInput {
+            eta: &other_eta,
+            ..inp
+        };
+        let structures = [
+            (Uncontrolled::Constrained, vec![0.0, 0.0]),
+            (Uncontrolled::ZeroAcceleration, vec![0.0, 0.0]),
+            (Uncontrolled::Constrained, vec![0.3, -0.2]),
+        ];
+        for (uncontrolled, coupling) in structures {
+            let st = Structure {
+                nd,
+                controlled: vec![1, 2],
+                free: vec![0],
+                uncontrolled,
+                coupling,
+            };
+            let fl =
+                FeedbackLinearization::new("fl".into(), st.clone(), vec![1.0, 1.0], vec![2.5, 2.0]);
+            let udes = [
+                AccelRealization::Exact,
+                AccelRealization::PreviousStep,
+                AccelRealization::Filtered { tau_f: 0.2 },
+            ]
+            .map(|acc| {
+                AlphaUde::new(
+                    "ude".into(),
+                    st.clone(),
+                    vec![1.0, 1.0],
+                    vec![2.5, 2.0],
+                    vec![2.5, 2.5],
+                    vec![0.9, 0.85],
+                    acc,
+                )
+            });
+            let mut laws: Vec<&dyn Controller> = vec![&fl];
+            laws.extend(udes.iter().map(|u| u as &dyn Controller));
+            let z = [0.03, -0.01, 0.2, -0.1];
+            let mem = [0.05, -0.02];
+            for law in laws {
+                let z = &z[..law.n_states()];
+                let mem = &mem[..law.n_memory()];
+                let eval = |inp: &LawInput<'_, f64>, out: &mut LawOutput<f64>| {
+                    f64::evaluate(law, inp, z, mem, false, out).unwrap()
+                };
+                let mut fresh = LawOutput::zero();
+                eval(&inp, &mut fresh);
+                assert!(fresh.tau_c[..2].iter().all(|v| v.is_finite() && *v != 0.0));
+                let mut poisoned = LawOutput::filled(f64::NAN);
+                eval(&inp, &mut poisoned);
+                assert_eq!(
+                    bits(&poisoned),
+                    bits(&fresh),
+                    "{uncontrolled:?}, NaN-filled"
+                );
+                let mut reused = LawOutput::zero();
+                eval(&other, &mut reused);
+                assert_ne!(bits(&reused), bits(&fresh));
+                eval(&inp, &mut reused);
+                assert_eq!(bits(&reused), bits(&fresh), "{uncontrolled:?}, reused");
+                // On dual numbers too (the linearization's buffers).
+                let d = |v: &[f64]| {
+                    v.iter()
+                        .map(|&x| Dual::<8>::variable(x, 0))
+                        .collect::<Vec<_>>()
+                };
+                let (de, ded, dd, dz) = (d(&eta), d(&eta_dot), d(&eta_d), d(&zero));
+                let (dmt, dla, dtf, dp, dp0) = (d(&mt), d(&la), d(&tf), d(&p), d(&p0));
+                let (dzs, dmem) = (d(z), d(mem));
+                let dinp = LawInput {
+                    eta: &de,
+                    eta_dot: &ded,
+                    eta_d: &dd,
+                    eta_d_dot: &dz,
+                    eta_d_ddot: &dz,
+                    terms: ModelTerms {
+                        m_theta: &dmt,
+                        lambda: &dla,
+                        tau_fixed: &dtf,
+                    },
+                    accel_p: &dp,
+                    accel_p0: &dp0,
+                };
+                let dbits = |o: &LawOutput<Dual<8>>| -> Vec<u64> {
+                    [&o.tau_c[..], &o.tau_total, &o.a, &o.u, &o.d_hat, &o.zdot]
+                        .iter()
+                        .flat_map(|v| v.iter())
+                        .flat_map(|s| std::iter::once(s.v).chain(s.d))
+                        .map(f64::to_bits)
+                        .collect()
+                };
+                let mut dfresh = LawOutput::zero();
+                Dual::<8>::evaluate(law, &dinp, &dzs, &dmem, false, &mut dfresh).unwrap();
+                let mut dpoisoned = LawOutput::filled(Dual::cst(f64::NAN));
+                Dual::<8>::evaluate(law, &dinp, &dzs, &dmem, false, &mut dpoisoned).unwrap();
+                assert_eq!(dbits(&dpoisoned), dbits(&dfresh), "{uncontrolled:?}, dual");
+            }
+        }
+    }
 }

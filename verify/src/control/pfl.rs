@@ -67,7 +67,9 @@ pub struct ModelTerms<'a, S> {
     pub tau_fixed: &'a [S],
 }
 
-/// Result of [`realize`].
+/// The three results of [`Pfl::realize`] as one buffer (a law that realizes several a_C at
+/// one state reuses one; a law's output holds the same three arrays in
+/// [`super::LawOutput`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Realized<S> {
     /// Acceleration a the law imposes on every DOF (nd; a_C as given, a_F solved).
@@ -77,6 +79,24 @@ pub struct Realized<S> {
     /// Generalized force all thrusters will produce (nd): τ_C on C, τ_fix,F + K(τ_C − τ_fix,C)
     /// on F.
     pub tau_total: [S; MAX_DOF],
+}
+
+impl<S: Scalar> Realized<S> {
+    /// Every entry zero.
+    #[inline]
+    pub fn zero() -> Self {
+        Realized {
+            a: [S::zero(); MAX_DOF],
+            tau_c: [S::zero(); MAX_DOF],
+            tau_total: [S::zero(); MAX_DOF],
+        }
+    }
+
+    /// [`Pfl::realize`] of `a_c` into this buffer.
+    #[inline]
+    pub fn realize(&mut self, pfl: &Pfl<'_, S>, a_c: &[S]) {
+        pfl.realize(a_c, &mut self.a, &mut self.tau_c, &mut self.tau_total);
+    }
 }
 
 /// U (nC, scenario order) from positions η, inertial velocities η̇ and the reference sample
@@ -99,23 +119,10 @@ pub fn commanded_acceleration<S: Scalar>(
     u
 }
 
-/// Solve the uncontrolled accelerations and the controlled forces for the commanded
-/// controlled accelerations `a_c` (nC). `None` if M_FF − K M_CF is singular.
-/// ([`Pfl::new`] then [`Pfl::realize`]; a law that realizes several `a_c` at one state
-/// keeps the [`Pfl`].)
-pub fn realize<S: Scalar>(
-    st: &Structure,
-    terms: &ModelTerms<'_, S>,
-    a_c: &[S],
-) -> Option<Realized<S>> {
-    let mut lhs = Lu::new();
-    Some(Pfl::new(st, terms, &mut lhs)?.realize(a_c))
-}
-
 /// The partial feedback linearization at one state: the structure, the model terms and
 /// M_FF − K M_CF factored once (in the caller's [`Lu`]), for any number of
-/// [`Pfl::realize`] calls. Each call is equal bit for bit to a [`realize`] of its own (the
-/// factorization replays the same elimination).
+/// [`Pfl::realize`] calls. Each call is equal bit for bit to the same call on a `Pfl` of its
+/// own (the factorization replays the same elimination).
 #[derive(Clone, Copy, Debug)]
 pub struct Pfl<'a, S> {
     st: &'a Structure,
@@ -162,14 +169,25 @@ impl<'a, S: Scalar> Pfl<'a, S> {
     }
 
     /// a_F, τ_C and τ_total for the commanded controlled accelerations `a_c` (nC; module
-    /// doc).
+    /// doc), written into the caller's arrays: a law's output or a scratch buffer reused
+    /// across realizations, so no result is copied. Every entry is written, the ones a
+    /// realization does not determine with zero (entries ≥ nd, τ_C beyond nC, a_F when F is
+    /// held at zero acceleration): a reused buffer holds exactly what a fresh one would.
     #[inline]
-    pub fn realize(&self, a_c: &[S]) -> Realized<S> {
+    pub fn realize(
+        &self,
+        a_c: &[S],
+        a: &mut [S; MAX_DOF],
+        tau_c: &mut [S; MAX_DOF],
+        tau_total: &mut [S; MAX_DOF],
+    ) {
         let (st, terms) = (self.st, self.terms);
         let nd = st.nd;
         let nc = st.controlled.len();
         let mt = |i: usize, j: usize| terms.m_theta[i * nd + j];
-        let mut a = [S::zero(); MAX_DOF];
+        for v in a[nd.min(MAX_DOF)..].iter_mut() {
+            *v = S::zero();
+        }
         for (&c, &v) in st.controlled.iter().zip(a_c) {
             a[c] = v;
         }
@@ -194,9 +212,17 @@ impl<'a, S: Scalar> Pfl<'a, S> {
             for (r, &fr) in st.free.iter().enumerate() {
                 a[fr] = rhs[r];
             }
+        } else {
+            for &fr in st.free.iter() {
+                a[fr] = S::zero();
+            }
         }
-        let mut tau_c = [S::zero(); MAX_DOF];
-        let mut tau_total = [S::zero(); MAX_DOF];
+        for v in tau_c[nc.min(MAX_DOF)..].iter_mut() {
+            *v = S::zero();
+        }
+        for v in tau_total[nd.min(MAX_DOF)..].iter_mut() {
+            *v = S::zero();
+        }
         for (i, &c) in st.controlled.iter().enumerate() {
             let row = &terms.m_theta[c * nd..(c + 1) * nd];
             let mut v = terms.lambda[c];
@@ -213,11 +239,6 @@ impl<'a, S: Scalar> Pfl<'a, S> {
                 v += (tau_c[ci] - terms.tau_fixed[cr]) * kk;
             }
             tau_total[fr] = v;
-        }
-        Realized {
-            a,
-            tau_c,
-            tau_total,
         }
     }
 }

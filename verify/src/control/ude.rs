@@ -43,7 +43,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::gains::{parse_gains, Gains, RawGains, RawPerDof};
-use super::pfl::{commanded_acceleration, Pfl, Structure, MAX_DOF};
+use super::pfl::{commanded_acceleration, Pfl, Realized, Structure, MAX_DOF};
 use super::{
     controlled_state_names, Achieved, ControlError, ControlLaw, Controller, ControllerConfig,
     ControllerInfo, LawInput, LawOutput,
@@ -365,25 +365,29 @@ impl AlphaUde {
         1.0 / (self.alpha[i] * self.tau_d[i])
     }
 
-    /// The law over any scalar type. `z`: controller state, `mem`: memory (see module doc).
+    /// The law over any scalar type, into a new output. `z`: controller state, `mem`: memory
+    /// (see module doc).
     pub fn evaluate_generic<S: Scalar>(
         &self,
         inp: &LawInput<'_, S>,
         z: &[S],
         mem: &[S],
     ) -> Result<LawOutput<S>, ControlError> {
-        self.evaluate_with(self.acceleration, inp, z, mem)
+        let mut out = LawOutput::zero();
+        self.evaluate_with(self.acceleration, inp, z, mem, &mut out)?;
+        Ok(out)
     }
 
     /// The law with the acceleration realisation `acceleration` in place of the configured
-    /// one.
+    /// one, into `out` (every field written; [`ControlLaw::evaluate`]).
     fn evaluate_with<S: Scalar>(
         &self,
         acceleration: AccelRealization,
         inp: &LawInput<'_, S>,
         z: &[S],
         mem: &[S],
-    ) -> Result<LawOutput<S>, ControlError> {
+        out: &mut LawOutput<S>,
+    ) -> Result<(), ControlError> {
         let st = &self.structure;
         let nc = st.n_controlled();
         let nd = st.nd;
@@ -406,7 +410,8 @@ impl AlphaUde {
             base[i] = (inp.eta_dot[c] - z[i]) * self.c2(i);
         }
         let mut d_hat = [S::zero(); MAX_DOF];
-        let mut zdot = [S::zero(); 2 * MAX_DOF];
+        out.zdot = [S::zero(); 2 * MAX_DOF];
+        let zdot = &mut out.zdot;
         match acceleration {
             AccelRealization::PreviousStep => {
                 for i in 0..nc {
@@ -422,22 +427,24 @@ impl AlphaUde {
             }
             AccelRealization::Exact => {
                 // r(d̂) = d̂ − c₁(η̈_C(d̂) − U) − base, affine in d̂.
-                let residual = |dh: &[S; MAX_DOF]| -> [S; MAX_DOF] {
+                // One scratch realization for the nC + 1 evaluations (written in place).
+                let mut r = Realized::zero();
+                let mut residual = |dh: &[S; MAX_DOF]| -> [S; MAX_DOF] {
                     let mut a_c = [S::zero(); MAX_DOF];
                     for i in 0..nc {
                         a_c[i] = u[i] - dh[i];
                     }
-                    let r = pfl.realize(&a_c[..nc]);
-                    let mut out = [S::zero(); MAX_DOF];
+                    r.realize(&pfl, &a_c[..nc]);
+                    let mut res = [S::zero(); MAX_DOF];
                     for (i, &c) in st.controlled.iter().enumerate() {
                         let row = &inp.accel_p[c * nd..(c + 1) * nd];
                         let mut acc = inp.accel_p0[c];
                         for (&p, &t) in row.iter().zip(&r.tau_total[..nd]) {
                             acc += p * t;
                         }
-                        out[i] = dh[i] - (acc - u[i]) * self.c1(i) - base[i];
+                        res[i] = dh[i] - (acc - u[i]) * self.c1(i) - base[i];
                     }
-                    out
+                    res
                 };
                 let r0 = residual(&[S::zero(); MAX_DOF]);
                 let mut jac = [[S::zero(); MAX_DOF]; MAX_DOF];
@@ -464,10 +471,10 @@ impl AlphaUde {
             a_c[i] = u[i] - d_hat[i];
             zdot[i] = u[i];
         }
-        let r = pfl.realize(&a_c[..nc]);
-        let mut out = LawOutput::from_realized(r, u, d_hat);
-        out.zdot = zdot;
-        Ok(out)
+        out.realize(&pfl, &a_c[..nc]);
+        out.u = u;
+        out.d_hat = d_hat;
+        Ok(())
     }
 }
 
@@ -592,12 +599,13 @@ impl ControlLaw for AlphaUde {
         z: &[S],
         mem: &[S],
         continuous: bool,
-    ) -> Result<LawOutput<S>, ControlError> {
+        out: &mut LawOutput<S>,
+    ) -> Result<(), ControlError> {
         let acceleration = match self.acceleration {
             AccelRealization::PreviousStep if continuous => AccelRealization::Exact,
             a => a,
         };
-        self.evaluate_with(acceleration, inp, z, mem)
+        self.evaluate_with(acceleration, inp, z, mem, out)
     }
     /// Anti-windup (docs/guide/saturation.md): δ = M_θ⁻¹ (τ_ach − τ_dem) is the acceleration
     /// the allocation, limits and thrust inversion did not deliver (all nd rows, τ_dem the

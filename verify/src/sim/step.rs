@@ -341,6 +341,7 @@ impl<S: StepScalar> StepWork<S> {
         ] {
             v.iter_mut().for_each(|x| *x = S::cst(nan));
         }
+        self.out = LawOutput::filled(S::cst(nan));
     }
 }
 
@@ -412,7 +413,7 @@ pub fn step<S: StepScalar>(
     }
     // 3. The law.
     let map = ctrl.needs_accel_map();
-    w.out = {
+    {
         let inp = LawInput {
             eta: &x[..nd],
             eta_dot: &w.eta_dot,
@@ -427,8 +428,8 @@ pub fn step<S: StepScalar>(
             accel_p: if map { &w.accel_p } else { &[] },
             accel_p0: if map { &w.accel_p0 } else { &[] },
         };
-        S::evaluate(ctrl, &inp, z, mem, continuous)?
-    };
+        S::evaluate(ctrl, &inp, z, mem, continuous, &mut w.out)?;
+    }
     // 4. Allocation of the controlled rows.
     let st = ctrl.structure();
     let nc = st.n_controlled();
