@@ -6,7 +6,7 @@
 //! guarantee the invariants listed on each field.
 
 pub use crate::thrust::{
-    FourQuadrant, OpenWater, Pchip, Quadratic, TableShaft, ThrustModel, ThrustTable,
+    FourQuadrant, OpenWater, Pchip, Quadratic, SegmentedPchip, TableShaft, ThrustModel, ThrustTable,
 };
 use std::path::PathBuf;
 

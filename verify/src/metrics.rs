@@ -38,9 +38,10 @@ pub struct Metrics {
 /// `table` thruster with a `power` row, else (`None`) the shaft power 2π n Q.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct EnergySource {
-    /// Per thruster (spec order): its electrical power table P(n) in W over n in rev/s, or
-    /// `None` for the shaft power 2π n Q.
-    pub electric: Vec<Option<model_spec::Pchip>>,
+    /// Per thruster (spec order): its electrical power table P(n) in W over n in rev/s
+    /// (with its coefficients, evaluated at every step of a run), or `None` for the shaft
+    /// power 2π n Q.
+    electric: Vec<Option<model_spec::SegmentedPchip>>,
 }
 
 impl EnergySource {
@@ -54,7 +55,7 @@ impl EnergySource {
                     model_spec::ThrustModel::Table(model_spec::ThrustTable {
                         shaft: model_spec::TableShaft::Power(p),
                         ..
-                    }) => Some(p.clone()),
+                    }) => Some(model_spec::SegmentedPchip::new(p.clone())),
                     _ => None,
                 })
                 .collect(),

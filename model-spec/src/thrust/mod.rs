@@ -17,7 +17,7 @@
 mod pchip;
 pub(crate) mod validate;
 
-pub use pchip::Pchip;
+pub use pchip::{Pchip, SegmentedPchip};
 
 use crate::model::Propeller;
 

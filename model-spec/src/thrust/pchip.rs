@@ -57,6 +57,13 @@ impl Pchip {
     /// p(x): the end values held outside the knots; the interval is the last knot ≤ x (so
     /// every knot is reproduced exactly, at s = 0).
     pub fn eval(&self, x: f64) -> f64 {
+        self.eval_by(x, |i| self.segment(i))
+    }
+
+    /// [`Pchip::eval`] with interval i's coefficients from `segment(i)` (the one definition
+    /// of the evaluation, for [`SegmentedPchip`]).
+    #[inline]
+    fn eval_by(&self, x: f64, segment: impl Fn(usize) -> [f64; 4]) -> f64 {
         let m = self.x.len();
         if x.is_nan() {
             return f64::NAN;
@@ -68,7 +75,7 @@ impl Pchip {
             return self.y[m - 1];
         }
         let i = self.x.partition_point(|&k| k <= x) - 1;
-        let [a, b, c, d] = self.segment(i);
+        let [a, b, c, d] = segment(i);
         let s = x - self.x[i];
         ((d * s + c) * s + b) * s + a
     }
@@ -86,6 +93,35 @@ impl Pchip {
         let [_, b, c, d] = self.segment(i);
         let s = x - self.x[i];
         (3.0 * d * s + 2.0 * c) * s + b
+    }
+}
+
+/// A [`Pchip`] with every interval's cubic coefficients ([`Pchip::segment`]) computed once:
+/// [`SegmentedPchip::eval`] is [`Pchip::eval`] bit for bit without its two divisions per
+/// call (for an interpolant evaluated at every step, as the energy's power row).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentedPchip {
+    pchip: Pchip,
+    segments: Vec<[f64; 4]>,
+}
+
+impl SegmentedPchip {
+    /// `pchip` with its coefficients.
+    pub fn new(pchip: Pchip) -> Self {
+        let segments = (0..pchip.x.len().saturating_sub(1))
+            .map(|i| pchip.segment(i))
+            .collect();
+        SegmentedPchip { pchip, segments }
+    }
+
+    /// The interpolant.
+    pub fn pchip(&self) -> &Pchip {
+        &self.pchip
+    }
+
+    /// p(x), equal to [`Pchip::eval`].
+    pub fn eval(&self, x: f64) -> f64 {
+        self.pchip.eval_by(x, |i| self.segments[i])
     }
 }
 
@@ -125,6 +161,29 @@ fn end_slope(h0: f64, h1: f64, m0: f64, m1: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The segmented interpolant has `eval`'s bits at the knots, the quarter points of every
+    /// interval, just below every knot, outside, at ±∞ and NaN (NaN there too).
+    #[test]
+    fn segmented_pchip_has_the_bits_of_eval() {
+        let x = [-3.0, -1.0, 0.0, 0.5, 2.0, 5.0];
+        let y = [-9.0, -1.2, 0.0, 0.1, 4.0, 4.5];
+        let p = Pchip::new(&x, &y);
+        let q = SegmentedPchip::new(p.clone());
+        assert_eq!(q.pchip(), &p);
+        let mut at = vec![-10.0, 10.0, f64::INFINITY, f64::NEG_INFINITY];
+        for w in x.windows(2) {
+            for k in 0..4 {
+                at.push(w[0] + (w[1] - w[0]) * k as f64 / 4.0);
+            }
+            at.push(w[1]);
+            at.push(w[1] - 1e-9 * (1.0 + w[1].abs()));
+        }
+        for t in at {
+            assert_eq!(q.eval(t).to_bits(), p.eval(t).to_bits(), "at {t}");
+        }
+        assert!(q.eval(f64::NAN).is_nan());
+    }
 
     #[test]
     fn reproduces_knots_and_is_monotone_and_c1() {
