@@ -50,6 +50,8 @@ use super::StabilityError;
 use crate::allocation::limits_for_model;
 use crate::scenario::{ControllerSpec, Scenario};
 use serde::Serialize;
+use std::cell::RefCell;
+use std::collections::HashMap;
 
 /// Relative accuracy of the bisection on δ and Δ.
 pub const REL_TOL: f64 = 1e-6;
@@ -107,14 +109,40 @@ pub struct SaturationMargin {
     pub dofs: Vec<DofMargin>,
 }
 
+/// The thrust limits of the law model's thrusters, remembered by (thruster, inflow bits):
+/// one margin search asks for them at the same inflows again and again (the initial
+/// demand's headroom at the trim's state for every step size it tries; the steady states
+/// of a vehicle holding station, which share their inflow), and each is an exact search of
+/// about 530 thrust evaluations ([`limits_for_model`], a pure function of the model,
+/// thruster and inflow, so a remembered value is the value).
+#[derive(Default)]
+struct LimitMemo(RefCell<HashMap<(usize, u64), Option<(f64, f64)>>>);
+
+impl LimitMemo {
+    /// [`limits_for_model`] of `model`'s thruster `k` at inflow `va` (m/s). One memo serves
+    /// one law model.
+    fn get(&self, model: &dyn crate::model::VehicleModel, k: usize, va: f64) -> Option<(f64, f64)> {
+        *self
+            .0
+            .borrow_mut()
+            .entry((k, va.to_bits()))
+            .or_insert_with(|| limits_for_model(model, k, va))
+    }
+}
+
 /// Headroom h of `thrusts` (per free thruster, in `cl.setup.free_thrusters` order) at the
-/// state `x` (inflow), and the thruster index that attains it.
-fn headroom(cl: &ClosedLoop<'_>, x: &[f64], thrusts: &[f64]) -> (f64, Option<usize>) {
+/// state `x` (inflow), and the thruster index that attains it (`memo`: of `cl`'s law model).
+fn headroom(
+    cl: &ClosedLoop<'_>,
+    x: &[f64],
+    thrusts: &[f64],
+    memo: &LimitMemo,
+) -> (f64, Option<usize>) {
     let mut va = vec![0.0; cl.setup.nt];
     cl.law_model.inflow(&x[..cl.setup.ns], &mut va);
     let mut best = (f64::INFINITY, None);
     for (j, &k) in cl.setup.free_thrusters.iter().enumerate() {
-        if let Some((lo, hi)) = limits_for_model(cl.law_model, k, va[k]) {
+        if let Some((lo, hi)) = memo.get(cl.law_model, k, va[k]) {
             let h = (hi - thrusts[j]).min(thrusts[j] - lo);
             if h < best.0 || h.is_nan() {
                 best = (h, Some(k));
@@ -131,6 +159,7 @@ fn steady_headroom(
     scenario: &Scenario,
     c: &ControllerSpec,
     op: super::OperatingPoint,
+    memo: &LimitMemo,
 ) -> (f64, Option<usize>) {
     let Ok(l2) = cl.at(scenario, c, op) else {
         return (f64::NEG_INFINITY, None);
@@ -140,7 +169,7 @@ fn steady_headroom(
     };
     let mut warm = t.speeds.clone();
     match l2.free_thrusts(&t.state, &mut warm) {
-        Ok(tf) => headroom(&l2, &t.state, &tf),
+        Ok(tf) => headroom(&l2, &t.state, &tf, memo),
         Err(_) => (f64::NEG_INFINITY, None),
     }
 }
@@ -181,7 +210,8 @@ pub fn saturation_margins(
     let s = &cl.setup;
     let mut warm = trim.speeds.clone();
     let (t0, dt_deta) = cl.demand_sensitivity(&trim.state, &mut warm)?;
-    let (h0, tight) = headroom(cl, &trim.state, &t0);
+    let memo = LimitMemo::default();
+    let (h0, tight) = headroom(cl, &trim.state, &t0, &memo);
     let pinned = cl
         .qp_trim()
         .is_some_and(|q| q.identified.map.pinned().next().is_some());
@@ -214,14 +244,14 @@ pub fn saturation_margins(
                     let tf: Vec<f64> = (0..t0.len())
                         .map(|j| t0[j] + sigma * m * dt_deta[j * s.nd + c])
                         .collect();
-                    let (h1, k1) = headroom(cl, &trim.state, &tf);
+                    let (h1, k1) = headroom(cl, &trim.state, &tf, &memo);
                     if h1 < hi {
                         (hi, ki, at) = (h1, k1, "initial");
                     }
                 } else {
                     op.d0[c] += sigma * m;
                 }
-                let (h2, k2) = steady_headroom(cl, scenario, controller, op);
+                let (h2, k2) = steady_headroom(cl, scenario, controller, op, &memo);
                 if h2 < hi {
                     (hi, ki, at) = (h2, k2, "steady");
                 }
@@ -270,4 +300,39 @@ pub fn saturation_margins(
         tightest: name(tight),
         dofs,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// The memo gives [`limits_for_model`]'s bits, per thruster and per inflow (±0 apart),
+    /// and keeps one entry per (thruster, inflow) asked.
+    #[test]
+    fn remembered_limits_are_the_searched_ones() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let model = crate::load_model(&root.join("specs/testbed_auv_limited.toml"), None).unwrap();
+        let model = model.as_ref();
+        let memo = LimitMemo::default();
+        let inflows = [0.0, -0.0, 0.3, -1.25, 2.0];
+        let bits = |l: Option<(f64, f64)>| l.map(|(a, b)| (a.to_bits(), b.to_bits()));
+        let nt = model.n_thrusters();
+        let mut seen = Vec::new();
+        for round in 0..2 {
+            for &va in &inflows {
+                for k in 0..nt {
+                    let searched = limits_for_model(model, k, va);
+                    assert_eq!(bits(memo.get(model, k, va)), bits(searched), "{k} at {va}");
+                    if round == 0 {
+                        seen.push(bits(searched));
+                    }
+                }
+            }
+        }
+        assert_eq!(memo.0.borrow().len(), inflows.len() * nt);
+        // Thruster 0 (the main one) has no speed limit, the vertical ones have; so an entry
+        // keyed on the inflow alone would be caught.
+        assert!(seen[0].is_none() && seen[1].is_some());
+    }
 }
