@@ -19,6 +19,7 @@ pub use monte_carlo::{
 };
 pub use run::{run_indices, run_on_plant, run_on_plant_every, Plant, RunIndices};
 pub use setup::Setup;
+pub use step::StepError;
 
 use crate::control::ControlError;
 use crate::inversion::InversionError;

@@ -360,7 +360,7 @@ impl<'a> ClosedLoop<'a> {
             warm,
             w,
         )
-        .map_err(|e| StabilityError::Evaluation(e.to_string()))?;
+        .map_err(StabilityError::Step)?;
         let plant_acc = if self.law.n_memory() > 0 {
             self.law
                 .structure()

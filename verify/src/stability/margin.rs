@@ -116,12 +116,15 @@ pub struct SaturationMargin {
 /// about 530 thrust evaluations ([`limits_for_model`], a pure function of the model,
 /// thruster and inflow, so a remembered value is the value).
 #[derive(Default)]
-struct LimitMemo(RefCell<HashMap<(usize, u64), Option<(f64, f64)>>>);
+struct LimitMemo(RefCell<HashMap<(usize, u64), Limits>>);
+
+/// (T_min, T_max) in N, `None` without a speed limit ([`limits_for_model`]).
+type Limits = Option<(f64, f64)>;
 
 impl LimitMemo {
     /// [`limits_for_model`] of `model`'s thruster `k` at inflow `va` (m/s). One memo serves
     /// one law model.
-    fn get(&self, model: &dyn crate::model::VehicleModel, k: usize, va: f64) -> Option<(f64, f64)> {
+    fn get(&self, model: &dyn crate::model::VehicleModel, k: usize, va: f64) -> Limits {
         *self
             .0
             .borrow_mut()

@@ -73,6 +73,11 @@ pub enum StabilityError {
     /// The closed loop could not be evaluated at some state.
     #[error("{0}")]
     Evaluation(String),
+    /// The control step failed at some state (kept as the step's error, not formatted: the
+    /// trim's line search and the margin search meet and discard thousands of them, where
+    /// the thrust inversion has no solution).
+    #[error("{0}")]
+    Step(crate::sim::StepError),
     /// The eigenvalue iteration did not converge.
     #[error("eigenvalues: {0}")]
     Eigen(String),
