@@ -10,7 +10,7 @@
 //! blanket impl turns every [`ControlLaw`] into the object-safe [`Controller`] the simulator and
 //! the linearization hold (`Box<dyn Controller>`), which adds only the scalar dispatch; they
 //! call the law through [`LawScalar::evaluate`], which picks the instantiation for their scalar
-//! (`f64`, or the dual widths 0/8/16/32/64 of the linearization). Adding a controller is one
+//! (`f64`, or the dual widths 0/8/16/24/32/64 of the linearization). Adding a controller is one
 //! new file plus one line in [`CONTROLLERS`]. Nothing allocates per call.
 //!
 //! A controller sees: positions η and inertial velocities η̇ = J(η)ν, the reference sample
@@ -224,7 +224,7 @@ macro_rules! controller_face {
     ($(($t:ty, $ev:ident, $ach:ident)),* $(,)?) => {
         /// The object-safe face of a [`ControlLaw`] (blanket impl): the law and its
         /// achieved-force correction instantiated for every scalar the workspace uses (`f64`,
-        /// the dual widths 0/8/16/32/64 of the linearization). Call them through
+        /// the dual widths 0/8/16/24/32/64 of the linearization). Call them through
         /// [`LawScalar`] (generic code) rather than by these names.
         pub trait Controller: ControllerInfo {
             $(
@@ -299,6 +299,7 @@ controller_face!(
     (Dual<0>, evaluate_d0, achieved_d0),
     (Dual<8>, evaluate_d8, achieved_d8),
     (Dual<16>, evaluate_d16, achieved_d16),
+    (Dual<24>, evaluate_d24, achieved_d24),
     (Dual<32>, evaluate_d32, achieved_d32),
     (Dual<64>, evaluate_d64, achieved_d64),
 );

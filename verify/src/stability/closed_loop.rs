@@ -30,7 +30,8 @@ use crate::sim::work_pool;
 use crate::sim::Setup;
 use nalgebra::{DMatrix, DVector};
 
-/// Run `$body` with the const `$n` set to a dual width ≥ `$dim` (8, 16, 32 or 64).
+/// Run `$body` with the const `$n` set to a dual width ≥ `$dim` (8, 16, 24, 32 or 64; 24 for
+/// the 18 states of a 6-DOF vehicle under the α-UDE, which 32 would carry with 14 zeros).
 macro_rules! with_width {
     ($dim:expr, $n:ident => $body:expr) => {{
         let dim = $dim;
@@ -39,6 +40,9 @@ macro_rules! with_width {
             $body
         } else if dim <= 16 {
             const $n: usize = 16;
+            $body
+        } else if dim <= 24 {
+            const $n: usize = 24;
             $body
         } else if dim <= 32 {
             const $n: usize = 32;
@@ -738,5 +742,48 @@ mod reuse_tests {
                 );
             }
         }
+    }
+
+    /// The dual width changes no bit of the Jacobian: for both controllers of the BlueROV2
+    /// T200 stability scenario (12 and 18 closed-loop states), F and ∂F/∂X in the width
+    /// `jacobian` picks (16, 24) equal those of every wider one.
+    #[test]
+    fn the_dual_width_changes_no_bit_of_the_jacobian() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let model = crate::load_model(&root.join("specs/bluerov2_heavy_t200.toml"), None).unwrap();
+        let scenario =
+            crate::scenario::load(&root.join("scenarios/stability/bluerov2_t200_hold.toml"))
+                .unwrap();
+        let setup = Setup::new(model.as_ref(), &scenario).unwrap();
+        let mut dims = Vec::new();
+        for c in &scenario.controllers {
+            let op = OperatingPoint::at_start(&setup);
+            let cl = ClosedLoop::new(model.as_ref(), model.as_ref(), &scenario, c, op).unwrap();
+            let ny = cl.n_states();
+            dims.push(ny);
+            let mut y = cl.initial_guess();
+            for (i, v) in y.iter_mut().enumerate() {
+                *v += 0.01 * (i as f64 + 1.0);
+            }
+            fn at<const W: usize>(cl: &ClosedLoop<'_>, y: &[f64], ny: usize) -> Vec<u64>
+            where
+                Dual<W>: LawScalar,
+            {
+                let mut warm = cl.initial_warm();
+                let out = cl.rhs::<W>(&seed::<W>(y), &mut warm).unwrap();
+                let (f, a) = split(&out, ny);
+                f.iter().chain(a.iter()).map(|v| v.to_bits()).collect()
+            }
+            let (f, a) = cl.jacobian(&y, &mut cl.initial_warm()).unwrap();
+            let picked: Vec<u64> = f.iter().chain(a.iter()).map(|v| v.to_bits()).collect();
+            assert_eq!(picked, at::<64>(&cl, &y, ny), "{}", c.name);
+            assert_eq!(picked, at::<32>(&cl, &y, ny), "{}", c.name);
+            if ny <= 24 {
+                assert_eq!(picked, at::<24>(&cl, &y, ny), "{}", c.name);
+            }
+            assert!(a.iter().any(|v| *v != 0.0));
+        }
+        dims.sort_unstable();
+        assert_eq!(dims, [12, 18]);
     }
 }
