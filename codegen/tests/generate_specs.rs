@@ -140,3 +140,65 @@ fn invalid_spec_is_an_error_not_a_panic() {
         .unwrap_err();
     assert!(err.to_string().contains("bad.toml"), "{err}");
 }
+
+/// The bracketed words of doc lines (`///`, `//!`) outside code spans that rustdoc would
+/// take for a link: `[word]`, `word` one identifier, not escaped, no `(` or `[` after.
+fn bare_links(src: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for line in src.lines() {
+        let t = line.trim_start();
+        let Some(doc) = t.strip_prefix("///").or_else(|| t.strip_prefix("//!")) else {
+            continue;
+        };
+        // Drop code spans: every other piece between backticks.
+        let prose: String = doc
+            .split('`')
+            .enumerate()
+            .map(|(i, p)| if i % 2 == 0 { p } else { " " })
+            .collect();
+        let b: Vec<char> = prose.chars().collect();
+        for (i, &c) in b.iter().enumerate() {
+            if c != '[' || (i > 0 && b[i - 1] == '\\') {
+                continue;
+            }
+            let end = (i + 1..b.len()).find(|&j| !(b[j].is_alphanumeric() || b[j] == '_'));
+            let Some(end) = end else { continue };
+            let word: String = b[i + 1..end].iter().collect();
+            let ident = word
+                .chars()
+                .next()
+                .is_some_and(|f| f.is_alphabetic() || f == '_');
+            let next = b.get(end + 1).copied();
+            if ident && b[end] == ']' && next != Some('(') && next != Some('[') {
+                found.push(format!("[{word}] in: {}", line.trim()));
+            }
+        }
+    }
+    found
+}
+
+/// A vehicle with one DOF and one thruster (the embedding example's) lists them as one name;
+/// its generated docs escape it, so `cargo doc` of a crate that embeds the model does not
+/// warn of a link to an item `heave`. The shipped specs' docs have no bare link either.
+#[test]
+fn generated_docs_have_no_bare_links() {
+    let one = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/embed-model/spec/heave_rov.toml");
+    let (src, _) = Builder::new()
+        .emit_rerun_if_changed(false)
+        .spec(one)
+        .generate()
+        .expect("the one-DOF example generates");
+    assert!(
+        src.contains("DOFs \\[heave\\]"),
+        "the one-name list is escaped"
+    );
+    assert_eq!(bare_links(&src), Vec::<String>::new());
+    assert_eq!(bare_links(&generate().0), Vec::<String>::new());
+    assert_eq!(bare_links(&generate_t200()), Vec::<String>::new());
+    // The check finds what it looks for.
+    assert_eq!(
+        bare_links("/// the DOFs [heave], `[i]`, [`X`], [a, b], \\[z\\]").len(),
+        1
+    );
+}

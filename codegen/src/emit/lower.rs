@@ -264,7 +264,8 @@ pub(crate) fn math_shim(mul_add: MulAdd, piecewise: bool) -> TokenStream {
     }
 }
 
-/// `#[doc = " line"]` (or `#![doc = ..]`) per line of `doc`.
+/// `#[doc = " line"]` (or `#![doc = ..]`) per line of `doc`, with every bare `[word]`
+/// escaped ([`escape_bare_links`]).
 pub(crate) fn doc_attrs(doc: &str, inner: bool) -> Vec<TokenStream> {
     if doc.trim().is_empty() {
         return Vec::new();
@@ -275,7 +276,7 @@ pub(crate) fn doc_attrs(doc: &str, inner: bool) -> Vec<TokenStream> {
             let text = if line.is_empty() {
                 String::new()
             } else {
-                format!(" {}", line.trim_end())
+                format!(" {}", escape_bare_links(line.trim_end()))
             };
             let lit = Literal::string(&text);
             if inner {
@@ -285,6 +286,44 @@ pub(crate) fn doc_attrs(doc: &str, inner: bool) -> Vec<TokenStream> {
             }
         })
         .collect()
+}
+
+/// `line` with every `[word]` outside code spans written `\[word\]`, where `word` is one
+/// identifier and no `(` or `[` follows: rustdoc reads such text as a link to an item named
+/// `word` and warns that it does not resolve. Generated docs list names in brackets (the
+/// DOFs `[surge, heave, pitch]`), and a vehicle with one DOF or one thruster makes the list
+/// one name (`[heave]`). Intended links are written ``[`path`]`` and left alone, as is
+/// every list of two or more names; rustdoc renders `\[heave\]` as `[heave]`.
+pub(crate) fn escape_bare_links(line: &str) -> String {
+    let mut out = String::with_capacity(line.len());
+    let mut code = false;
+    let mut rest = line;
+    while let Some(c) = rest.chars().next() {
+        if c == '`' {
+            code = !code;
+        } else if c == '[' && !code {
+            let inner = &rest[1..];
+            let word_len = inner
+                .find(|ch: char| !(ch.is_alphanumeric() || ch == '_'))
+                .unwrap_or(inner.len());
+            let word = &inner[..word_len];
+            let after = &inner[word_len..];
+            let starts_ident = word
+                .chars()
+                .next()
+                .is_some_and(|f| f.is_alphabetic() || f == '_');
+            if starts_ident && after.starts_with(']') && !after[1..].starts_with(['(', '[']) {
+                out.push_str("\\[");
+                out.push_str(word);
+                out.push_str("\\]");
+                rest = &after[1..];
+                continue;
+            }
+        }
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out
 }
 
 /// A marker statement replaced by `// text` after formatting.
@@ -1219,6 +1258,27 @@ fn function_tokens(
     })
 }
 
+/// A symbol name usable as a local variable as it is: lower-case snake case, not a keyword,
+/// and not of the shape of the emitter's temporaries (`t12`, `out3`).
+fn readable_local(name: &str) -> bool {
+    const KEYWORDS: [&str; 12] = [
+        "as", "fn", "if", "in", "let", "mod", "ref", "self", "type", "use", "loop", "match",
+    ];
+    let mut chars = name.chars();
+    let first_ok = chars
+        .next()
+        .is_some_and(|c| c.is_ascii_lowercase() || c == '_');
+    let digits_tail = name.trim_start_matches(|c: char| c.is_ascii_alphabetic());
+    let temp_like = !digits_tail.is_empty() && digits_tail.chars().all(|c| c.is_ascii_digit());
+    first_ok
+        && name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        && !KEYWORDS.contains(&name)
+        && !temp_like
+        && name != "fathom_math"
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1270,25 +1330,24 @@ mod tests {
         assert_eq!(s(-2), "1.0 / (x * x)");
         assert_eq!(s(17), "fathom_math :: powi (x , 17)");
     }
-}
 
-/// A symbol name usable as a local variable as it is: lower-case snake case, not a keyword,
-/// and not of the shape of the emitter's temporaries (`t12`, `out3`).
-fn readable_local(name: &str) -> bool {
-    const KEYWORDS: [&str; 12] = [
-        "as", "fn", "if", "in", "let", "mod", "ref", "self", "type", "use", "loop", "match",
-    ];
-    let mut chars = name.chars();
-    let first_ok = chars
-        .next()
-        .is_some_and(|c| c.is_ascii_lowercase() || c == '_');
-    let digits_tail = name.trim_start_matches(|c: char| c.is_ascii_alphabetic());
-    let temp_like = !digits_tail.is_empty() && digits_tail.chars().all(|c| c.is_ascii_digit());
-    first_ok
-        && name
-            .chars()
-            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-        && !KEYWORDS.contains(&name)
-        && !temp_like
-        && name != "fathom_math"
+    /// A bare `[word]` is escaped, an intended link, a code span, a list, an inline link and
+    /// a number are not (the label of a reference link `[n][m]` is a bare word).
+    #[test]
+    fn bare_bracketed_words_are_escaped() {
+        assert_eq!(
+            escape_bare_links(
+                "the DOFs [heave]: [`Model::xdot`], `x[i]`, [u, w], [x](y), [n][m], [2]"
+            ),
+            "the DOFs \\[heave\\]: [`Model::xdot`], `x[i]`, [u, w], [x](y), [n]\\[m\\], [2]"
+        );
+        assert_eq!(
+            escape_bare_links("[vf] then [t_1]"),
+            "\\[vf\\] then \\[t_1\\]"
+        );
+        assert_eq!(
+            escape_bare_links("unclosed [heave and ] é[ä]"),
+            "unclosed [heave and ] é\\[ä\\]"
+        );
+    }
 }
