@@ -5,6 +5,10 @@
 //! same graph).
 
 #![warn(missing_docs)]
+// Public items' docs link the private helpers, constants and modules they rest on: those
+// links resolve in the developers' docs (`cargo doc --document-private-items`), and in the
+// public docs they render as plain names.
+#![allow(rustdoc::private_intra_doc_links)]
 
 pub mod build;
 pub mod emit;

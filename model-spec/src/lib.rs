@@ -4,7 +4,7 @@
 //! returns a [`Model`]; [`parse_str`] does the same for text in memory. Every failure is a
 //! [`SpecError`] naming the file, the 1-based line and column, the dotted key path and what
 //! was expected, with an [`ErrorKind`] per rule. No input, whatever its bytes, makes these
-//! functions panic. [`warnings`] lists non-fatal findings about a valid model.
+//! functions panic. [`warnings()`] lists non-fatal findings about a valid model.
 //!
 //! The format is documented field by field in [`mod@format`].
 //!
@@ -16,6 +16,10 @@
 //! ```
 
 #![warn(missing_docs)]
+// Public items' docs link the private helpers, constants and modules they rest on: those
+// links resolve in the developers' docs (`cargo doc --document-private-items`), and in the
+// public docs they render as plain names.
+#![allow(rustdoc::private_intra_doc_links)]
 
 mod coefficients;
 mod derived;

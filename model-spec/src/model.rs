@@ -133,13 +133,13 @@ pub struct Propeller {
     pub name: String,
     /// File the coefficients were read from (`None` when given inline).
     pub source: Option<PathBuf>,
-    /// AT[k], the cosine coefficients of C_T*(β) (dimensionless).
+    /// `AT[k]`, the cosine coefficients of C_T*(β) (dimensionless).
     pub at: Vec<f64>,
-    /// BT[k], the sine coefficients of C_T*(β).
+    /// `BT[k]`, the sine coefficients of C_T*(β).
     pub bt: Vec<f64>,
-    /// AQ[k], the cosine coefficients of C_Q*(β).
+    /// `AQ[k]`, the cosine coefficients of C_Q*(β).
     pub aq: Vec<f64>,
-    /// BQ[k], the sine coefficients of C_Q*(β).
+    /// `BQ[k]`, the sine coefficients of C_Q*(β).
     pub bq: Vec<f64>,
 }
 

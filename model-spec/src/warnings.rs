@@ -196,7 +196,7 @@ fn thrusters_on_unmodelled_dofs(model: &Model, out: &mut Vec<String>) {
 
 /// Propellers that cannot reverse or give no thrust. At bollard pull (V_a = 0) the advance
 /// angle is β = 0 for n > 0 and β = π for n < 0, so the thrust has the sign of C_T*(0)
-/// forward and of C_T*(π) in reverse; a one-term series (C_T* = AT[0]) is the same constant
+/// forward and of C_T*(π) in reverse; a one-term series (C_T* = AT\[0\]) is the same constant
 /// in both.
 fn propellers(model: &Model, out: &mut Vec<String>) {
     for t in &model.thrusters {

@@ -2,7 +2,7 @@
 //! documentation, equation, and how the outputs are taken from the [`VehicleSystem`].
 //!
 //! Everything else is derived from [`FUNCTIONS`]:
-//! - the emitter's functions of a vehicle module ([`super::module`]) and its
+//! - the emitter's functions of a vehicle module ([`super::module`](mod@super::module)) and its
 //!   `impl fathom_plant::Plant for Model` ([`super::module::plant_items`]);
 //! - the interpreter's tapes and its `Plant` implementation ([`crate::interp`]);
 //! - the generated-function part of the `fathom_plant::Plant` trait and its index-dispatch

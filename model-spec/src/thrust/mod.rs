@@ -63,7 +63,7 @@ pub struct Quadratic {
     pub kq_inflow: f64,
 }
 
-/// Open-water curves K_T(J) = Σ_i kt[i] Jⁱ and K_Q(J) = Σ_i kq[i] Jⁱ in the advance ratio
+/// Open-water curves K_T(J) = Σ_i `kt[i]` Jⁱ and K_Q(J) = Σ_i `kq[i]` Jⁱ in the advance ratio
 /// J = V_a/(nD), valid for J in [`valid_j`](Self::valid_j); T = ρ D⁴ K_T(J) n|n|,
 /// Q = ρ D⁵ K_Q(J) n|n|.
 ///

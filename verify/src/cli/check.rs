@@ -42,7 +42,7 @@ pub struct PropellerSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_speed: Option<f64>,
     /// Bollard-pull K_T0 (T = K_T0 ρ n² D⁴ at n > 0): C_T*(0) · 0.49 π³ / 8 for the
-    /// four-quadrant model, kt[0] for open water; `null` for quadratic and table.
+    /// four-quadrant model, kt\[0\] for open water; `null` for quadratic and table.
     pub kt0: Option<f64>,
     /// Bollard-pull K_Q0 (Q = K_Q0 ρ n² D⁵) likewise.
     pub kq0: Option<f64>,

@@ -51,7 +51,7 @@ pub struct LawInput<'a, S> {
     /// The model terms the law is designed on (M_θ, Λ, τ_fix), at this state.
     pub terms: ModelTerms<'a, S>,
     /// Plant acceleration map η̈ = P τ_total + p0: P (nd×nd) and p0 (nd). Empty slices when the
-    /// controller does not need it ([`Controller::needs_accel_map`]).
+    /// controller does not need it ([`ControllerInfo::needs_accel_map`]).
     pub accel_p: &'a [S],
     /// p0 = J̇ν + J(ν̇|_{τ=0} + M⁻¹ d), nd (empty with `accel_p`).
     pub accel_p0: &'a [S],

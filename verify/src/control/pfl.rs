@@ -10,17 +10,17 @@
 //! Only the controlled DOFs C (heave, pitch) are commanded. The other DOFs F (surge) are not
 //! free to choose: their rows of τ are what the thrusters actually produce. With the fixed-speed
 //! thrusters' generalized force τ_fix (at the current inflow) and the free thrusters allocated
-//! by T_free = B[C,free]⁻¹ (τ_C − τ_fix,C), the uncontrolled rows are
-//! τ_F = τ_fix,F + K (τ_C − τ_fix,C), K = B[F,free] B[C,free]⁻¹ (K = 0 on the testbed, whose
+//! by T_free = B\[C,free\]⁻¹ (τ_C − τ_fix,C), the uncontrolled rows are
+//! τ_F = τ_fix,F + K (τ_C − τ_fix,C), K = B\[F,free\] B\[C,free\]⁻¹ (K = 0 on the testbed, whose
 //! vertical thrusters have no surge component). Requiring τ = Λ + M_θ a in every row:
 //!
 //!   (M_FF − K M_CF) a_F = τ_fix,F − K τ_fix,C − Λ_F + K Λ_C − (M_FC − K M_CC) a_C,
-//!   τ_C = Λ_C + M_θ[C,:] a,
+//!   τ_C = Λ_C + M_θ\[C,:\] a,
 //!
 //! so that η̈_C = a_C exactly for the nominal model (exact partial feedback linearization;
 //! `Uncontrolled::Constrained`). For K = 0 this is M_FF a_F = τ_fix,F − Λ_F − M_FC a_C.
 //! `Uncontrolled::ZeroAcceleration` sets a_F = 0 instead (the naive choice: η̈_C then differs
-//! from a_C by the M_θ[C,F] coupling the uncontrolled motion really has).
+//! from a_C by the M_θ\[C,F\] coupling the uncontrolled motion really has).
 //!
 //! The commanded acceleration (Eq. 16) per controlled axis i, with η̃ = η_d − η:
 //! U_i = η̈_d,i + k_d,i (η̇_d,i − η̇_i) + k_p,i (η_d,i − η_i).
@@ -45,7 +45,7 @@ pub struct Structure {
     pub free: Vec<usize>,
     /// What the uncontrolled DOFs F do (free motion, or held at zero acceleration).
     pub uncontrolled: Uncontrolled,
-    /// K = B[F,free] B[C,free]⁻¹, row-major nF×nC (zeros when the allocation is not linear).
+    /// K = B\[F,free\] B\[C,free\]⁻¹, row-major nF×nC (zeros when the allocation is not linear).
     pub coupling: Vec<f64>,
 }
 

@@ -10,7 +10,7 @@ use crate::sim::SimLog;
 use std::io::Write;
 use std::path::Path;
 
-/// Header row of [`write`].
+/// Header row of [`write()`].
 pub fn header(log: &SimLog) -> Vec<String> {
     let nd = log.dof_names.len();
     let mut h = vec!["t".to_string()];

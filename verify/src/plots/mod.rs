@@ -1,6 +1,6 @@
 //! Figures as SVG (plotters): the paper's Figs. 4–7 from simulation logs
 //! ([`paper_figures`]), eigenvalue maps for stability checks ([`pole_map`]) and histograms of
-//! Monte Carlo studies ([`histogram`]).
+//! Monte Carlo studies ([`histogram()`]).
 //!
 //! Every figure is laid out for print (`style`): a single column of 3.5 in or a double column
 //! of 7.16 in, drawn at 288 px/in (1 pt = 4 px), fonts of 8–9.5 pt, margins computed from the

@@ -62,7 +62,7 @@ impl Figure {
 #[derive(Clone, Default)]
 pub struct PaperOptions<'m> {
     /// Legend name of each run, in the order of the runs (the scenario's display names,
-    /// [`crate::scenario::Scenario::display_name`]); a missing entry is [`display_name`] of
+    /// [`crate::scenario::ControllerSpec::display_name`]); a missing entry is [`display_name`] of
     /// the run's controller.
     pub labels: Vec<String>,
     /// The controllers' model. With it, the thrust panels of Fig. 6 draw the thrust limits

@@ -55,7 +55,7 @@ pub struct SimLog {
     pub torque: Rows,
     /// Disturbance estimate as a body-frame generalized force (nd; N, N·m): for the
     /// controlled rows C it is S·d̂, with d̂ the acceleration-level estimate (`d_hat_acc`) and
-    /// S = M_θ[C,C] − M_θ[C,F] M_θ[F,F]⁻¹ M_θ[F,C] the Schur complement, i.e. the force with
+    /// S = M_θ\[C,C\] − M_θ\[C,F\] M_θ\[F,F\]⁻¹ M_θ\[F,C\] the Schur complement, i.e. the force with
     /// zero uncontrolled components that produces the acceleration d̂ on the controlled axes.
     /// It converges to d_C when the true disturbance has no uncontrolled component.
     /// Zeros for uncontrolled rows and for controllers without an estimator (FL).

@@ -2,7 +2,7 @@
 //!
 //! Under zero-order hold (`controller_evaluation = "zoh"`, the default) the controller is
 //! evaluated once at the start of each step t_k: reference sample, model terms, control law,
-//! inverse allocation T_free = B[C,free]⁻¹ (τ_C − τ_fix,C) and thrust inversion n = T⁻¹(T, V_a)
+//! inverse allocation T_free = B\[C,free\]⁻¹ (τ_C − τ_fix,C) and thrust inversion n = T⁻¹(T, V_a)
 //! at the inflow of x_k (warm-started from the previous speeds). The propeller speeds are held
 //! over [t_k, t_k + dt] while the plant is integrated by one RK4 step (thrust then follows
 //! the inflow within the step, as on a real vehicle with speed-controlled propellers). The

@@ -12,7 +12,7 @@
 //! 2. If the law reads an accelerometer: the PLANT's acceleration map η̈ = P τ + p₀ with the
 //!    disturbance, p₀ ← p₀ + P d (an accelerometer measures the plant).
 //! 3. The law ([`crate::control::LawScalar::evaluate`]) gives τ_C, ż and d̂.
-//! 4. Allocation: the inverse T_free = B[C,free]⁻¹ (τ_C − τ_fix,C)
+//! 4. Allocation: the inverse T_free = B\[C,free\]⁻¹ (τ_C − τ_fix,C)
 //!    ([`crate::allocation::InverseAllocator::free_thrusts`]) or, on `f64` only, the QP, or
 //!    (the linearization of a QP scenario) the QP's map for a fixed active set
 //!    ([`crate::allocation::ActiveSetMap::free_thrusts`]).

@@ -16,9 +16,9 @@
 //! p₁, …, p_k be the free integrators in the order found, F = {p₁ … p_k}, R the other
 //! indices. Column p_j of A is non-zero only in rows p₁ … p_{j−1}, so A[R, F] = 0 and A[F, F]
 //! is strictly upper triangular in the order p₁ … p_k (nilpotent). With the rows and columns
-//! permuted to (F, R), A = [[A[F,F], A[F,R]], [0, A[R,R]]] is block upper triangular, and
-//! det(sI − A) = s^k · det(sI − A[R,R]). The k free integrators are exactly the eigenvalue 0
-//! (k-fold); every other eigenvalue of A is an eigenvalue of A[R,R], which is what the verdict
+//! permuted to (F, R), A = [[A\[F,F\], A\[F,R\]], [0, A\[R,R\]]] is block upper triangular, and
+//! det(sI − A) = s^k · det(sI − A\[R,R\]). The k free integrators are exactly the eigenvalue 0
+//! (k-fold); every other eigenvalue of A is an eigenvalue of A\[R,R\], which is what the verdict
 //! judges (no eigenvalue "near 0" is dropped by proximity).
 //!
 //! The sampled loop's one-step map Φ is judged the same way on Φ − I (a free integrator is

@@ -6,7 +6,7 @@
 //! disturbance d₀, the fixed-speed thrusters' speeds):
 //!
 //! controller (the generic law of [`crate::control`]) → τ_C → inverse allocation
-//! T_free = B[C,free]⁻¹ (τ_C − τ_fix,C) (or the QP's map for its active set at the trim,
+//! T_free = B\[C,free\]⁻¹ (τ_C − τ_fix,C) (or the QP's map for its active set at the trim,
 //! `qp.rs`) → thrust inversion n_k = n(T_k, V_a,k(x)) → plant ẋ = f(x, n) + [0; M⁻¹ d₀].
 //! [`saturation_margins`]: the saturation margins at the trim.
 //!
