@@ -330,7 +330,7 @@ pub enum ThrustModelSchema {
         /// Inflow term of the torque, N·m/((rev/s)·(m/s)) (default 0).
         kq_inflow: Option<f64>,
     },
-    /// Open-water curves K_T(J) = Σ kt\[i\] Jⁱ, K_Q(J) = Σ kq\[i\] Jⁱ in J = V_a/(nD) (needs the
+    /// Open-water curves K_T(J) = Σ `kt[i]` Jⁱ, K_Q(J) = Σ `kq[i]` Jⁱ in J = V_a/(nD) (needs the
     /// thruster's `diameter`): T = ρ D⁴ K_T n|n|, Q = ρ D⁵ K_Q n|n|; linear extension of
     /// K_T, K_Q beyond `valid_j`, odd symmetry for n < 0, T = Q = 0 at n = 0.
     OpenWater {
@@ -363,7 +363,7 @@ pub enum ThrustModelSchema {
 }
 
 /// A propeller's Fourier coefficients, inline or as the whole content of a propeller file:
-/// C_T*(β) = Σ_k AT\[k\] cos kβ + BT\[k\] sin kβ and C_Q*(β) = Σ_k AQ\[k\] cos kβ + BQ\[k\] sin kβ
+/// C_T*(β) = Σ_k `AT[k]` cos kβ + `BT[k]` sin kβ and C_Q*(β) = Σ_k `AQ[k]` cos kβ + `BQ[k]` sin kβ
 /// in the advance angle β = atan2(V_a, 0.7 π n D), rad; four arrays of equal length (1 to 64),
 /// dimensionless.
 #[derive(Deserialize, Debug, JsonSchema)]
