@@ -337,34 +337,66 @@ mod tests {
     use super::*;
     use crate::scenario::Uncontrolled;
 
-    fn bits<S: Scalar>(o: &LawOutput<S>) -> Vec<u64> {
+    /// A scalar the test evaluates laws on: `f64` and duals, each entry seeded.
+    trait Probe: LawScalar {
+        /// Entry `i` of an input, value `v`.
+        fn seeded(v: f64, i: usize) -> Self;
+        /// Every bit: the value, and the derivatives of a dual.
+        fn bits(&self) -> Vec<u64>;
+    }
+    impl Probe for f64 {
+        fn seeded(v: f64, _i: usize) -> Self {
+            v
+        }
+        fn bits(&self) -> Vec<u64> {
+            vec![self.to_bits()]
+        }
+    }
+    impl Probe for Dual<8> {
+        fn seeded(v: f64, i: usize) -> Self {
+            Dual::variable(v, i % 8)
+        }
+        fn bits(&self) -> Vec<u64> {
+            std::iter::once(self.v)
+                .chain(self.d)
+                .map(f64::to_bits)
+                .collect()
+        }
+    }
+
+    /// Every bit of every entry of every field of `o`.
+    fn bits<S: Probe>(o: &LawOutput<S>) -> Vec<u64> {
         [&o.tau_c[..], &o.tau_total, &o.a, &o.u, &o.d_hat, &o.zdot]
             .iter()
             .flat_map(|v| v.iter())
-            .map(|s| s.value().to_bits())
+            .flat_map(Probe::bits)
             .collect()
     }
 
-    /// A law writes every field of its output: evaluated into a buffer that holds NaN, or
-    /// another state's output, it gives the bits of a zeroed one, entries it does not
-    /// determine included (they are zero). FL and the α-UDE with each accelerometer, on
-    /// the testbed's structure (one free DOF, K = 0), with the free DOF held at zero
-    /// acceleration, and with a non-zero coupling K.
-    #[test]
-    fn a_law_writes_every_entry_of_its_output() {
-        let nd = 3;
-        // A diagonally dominant M_θ and arbitrary Λ, τ_fix, P, p0 (row-major, nd).
-        let mt = [80.0, 1.5, -2.0, 0.7, 95.0, 3.0, -1.1, 2.5, 40.0];
-        let la = [3.0, -7.5, 1.25];
-        let tf = [12.0, 0.5, -0.25];
-        let p = [
+    /// `law` at the point `at` (η's heave entry; the rest fixed) into `out`.
+    fn evaluate<S: Probe>(law: &dyn Controller, at: f64, out: &mut LawOutput<S>) {
+        // A diagonally dominant M_θ and arbitrary Λ, τ_fix, P, p0 (row-major, nd = 3).
+        let d = |v: &[f64]| -> Vec<S> {
+            v.iter()
+                .enumerate()
+                .map(|(i, &x)| S::seeded(x, i))
+                .collect()
+        };
+        let mt = d(&[80.0, 1.5, -2.0, 0.7, 95.0, 3.0, -1.1, 2.5, 40.0]);
+        let la = d(&[3.0, -7.5, 1.25]);
+        let tf = d(&[12.0, 0.5, -0.25]);
+        let p = d(&[
             0.012, -0.001, 0.002, 0.0005, 0.01, -0.003, 0.001, 0.002, 0.025,
-        ];
-        let p0 = [0.1, -0.2, 0.05];
-        let eta = [1.0, 2.5, 0.1];
-        let eta_dot = [0.3, -0.05, 0.02];
-        let eta_d = [0.0, 5.0, 0.0];
-        let zero = [0.0; 3];
+        ]);
+        let p0 = d(&[0.1, -0.2, 0.05]);
+        let (eta, eta_dot, eta_d) = (
+            d(&[1.0, at, 0.1]),
+            d(&[0.3, -0.05, 0.02]),
+            d(&[0.0, 5.0, 0.0]),
+        );
+        let zero = d(&[0.0; 3]);
+        let z = d(&[0.03, -0.01, 0.2, -0.1][..law.n_states()]);
+        let mem = d(&[0.05, -0.02][..law.n_memory()]);
         let inp = LawInput {
             eta: &eta,
             eta_dot: &eta_dot,
@@ -379,12 +411,34 @@ mod tests {
             accel_p: &p,
             accel_p0: &p0,
         };
-        let mut other_eta = eta;
-        other_eta[1] = -3.0;
-        let other = LawInput {
-            eta: &other_eta,
-            ..inp
-        };
+        S::evaluate(law, &inp, &z, &mem, false, out).unwrap();
+    }
+
+    /// Into a NaN-filled buffer and into one that held another state's output, `law` gives
+    /// the bits of a zeroed buffer.
+    fn writes_every_entry<S: Probe>(law: &dyn Controller, what: &str) {
+        let mut fresh = LawOutput::zero();
+        evaluate::<S>(law, 2.5, &mut fresh);
+        assert!(fresh.tau_c[..2]
+            .iter()
+            .all(|v| v.value().is_finite() && v.value() != 0.0));
+        let mut poisoned = LawOutput::filled(S::cst(f64::NAN));
+        evaluate::<S>(law, 2.5, &mut poisoned);
+        assert_eq!(bits(&poisoned), bits(&fresh), "{what}, NaN-filled");
+        let mut reused = LawOutput::zero();
+        evaluate::<S>(law, -3.0, &mut reused);
+        assert_ne!(bits(&reused), bits(&fresh));
+        evaluate::<S>(law, 2.5, &mut reused);
+        assert_eq!(bits(&reused), bits(&fresh), "{what}, reused");
+    }
+
+    /// A law writes every field of its output: evaluated into a buffer that holds NaN, or
+    /// another state's output, it gives the bits of a zeroed one, entries it does not
+    /// determine included (they are zero). FL and the α-UDE with each accelerometer, on
+    /// the testbed's structure (one free DOF, K = 0), with the free DOF held at zero
+    /// acceleration, and with a non-zero coupling K; on plain values and on duals.
+    #[test]
+    fn a_law_writes_every_entry_of_its_output() {
         let structures = [
             (Uncontrolled::Constrained, vec![0.0, 0.0]),
             (Uncontrolled::ZeroAcceleration, vec![0.0, 0.0]),
@@ -392,91 +446,37 @@ mod tests {
         ];
         for (uncontrolled, coupling) in structures {
             let st = Structure {
-                nd,
+                nd: 3,
                 controlled: vec![1, 2],
                 free: vec![0],
                 uncontrolled,
                 coupling,
             };
-            let fl =
-                FeedbackLinearization::new("fl".into(), st.clone(), vec![1.0, 1.0], vec![2.5, 2.0]);
+            let (k_p, k_d) = (vec![1.0, 1.0], vec![2.5, 2.0]);
+            let fl = FeedbackLinearization::new("fl".into(), st.clone(), k_p.clone(), k_d.clone());
             let udes = [
                 AccelRealization::Exact,
                 AccelRealization::PreviousStep,
                 AccelRealization::Filtered { tau_f: 0.2 },
             ]
             .map(|acc| {
+                let (tau_d, alpha) = (vec![2.5, 2.5], vec![0.9, 0.85]);
                 AlphaUde::new(
                     "ude".into(),
                     st.clone(),
-                    vec![1.0, 1.0],
-                    vec![2.5, 2.0],
-                    vec![2.5, 2.5],
-                    vec![0.9, 0.85],
+                    k_p.clone(),
+                    k_d.clone(),
+                    tau_d,
+                    alpha,
                     acc,
                 )
             });
             let mut laws: Vec<&dyn Controller> = vec![&fl];
             laws.extend(udes.iter().map(|u| u as &dyn Controller));
-            let z = [0.03, -0.01, 0.2, -0.1];
-            let mem = [0.05, -0.02];
             for law in laws {
-                let z = &z[..law.n_states()];
-                let mem = &mem[..law.n_memory()];
-                let eval = |inp: &LawInput<'_, f64>, out: &mut LawOutput<f64>| {
-                    f64::evaluate(law, inp, z, mem, false, out).unwrap()
-                };
-                let mut fresh = LawOutput::zero();
-                eval(&inp, &mut fresh);
-                assert!(fresh.tau_c[..2].iter().all(|v| v.is_finite() && *v != 0.0));
-                let mut poisoned = LawOutput::filled(f64::NAN);
-                eval(&inp, &mut poisoned);
-                assert_eq!(
-                    bits(&poisoned),
-                    bits(&fresh),
-                    "{uncontrolled:?}, NaN-filled"
-                );
-                let mut reused = LawOutput::zero();
-                eval(&other, &mut reused);
-                assert_ne!(bits(&reused), bits(&fresh));
-                eval(&inp, &mut reused);
-                assert_eq!(bits(&reused), bits(&fresh), "{uncontrolled:?}, reused");
-                // On dual numbers too (the linearization's buffers).
-                let d = |v: &[f64]| {
-                    v.iter()
-                        .map(|&x| Dual::<8>::variable(x, 0))
-                        .collect::<Vec<_>>()
-                };
-                let (de, ded, dd, dz) = (d(&eta), d(&eta_dot), d(&eta_d), d(&zero));
-                let (dmt, dla, dtf, dp, dp0) = (d(&mt), d(&la), d(&tf), d(&p), d(&p0));
-                let (dzs, dmem) = (d(z), d(mem));
-                let dinp = LawInput {
-                    eta: &de,
-                    eta_dot: &ded,
-                    eta_d: &dd,
-                    eta_d_dot: &dz,
-                    eta_d_ddot: &dz,
-                    terms: ModelTerms {
-                        m_theta: &dmt,
-                        lambda: &dla,
-                        tau_fixed: &dtf,
-                    },
-                    accel_p: &dp,
-                    accel_p0: &dp0,
-                };
-                let dbits = |o: &LawOutput<Dual<8>>| -> Vec<u64> {
-                    [&o.tau_c[..], &o.tau_total, &o.a, &o.u, &o.d_hat, &o.zdot]
-                        .iter()
-                        .flat_map(|v| v.iter())
-                        .flat_map(|s| std::iter::once(s.v).chain(s.d))
-                        .map(f64::to_bits)
-                        .collect()
-                };
-                let mut dfresh = LawOutput::zero();
-                Dual::<8>::evaluate(law, &dinp, &dzs, &dmem, false, &mut dfresh).unwrap();
-                let mut dpoisoned = LawOutput::filled(Dual::cst(f64::NAN));
-                Dual::<8>::evaluate(law, &dinp, &dzs, &dmem, false, &mut dpoisoned).unwrap();
-                assert_eq!(dbits(&dpoisoned), dbits(&dfresh), "{uncontrolled:?}, dual");
+                let what = format!("{uncontrolled:?}, {} states", law.n_states());
+                writes_every_entry::<f64>(law, &what);
+                writes_every_entry::<Dual<8>>(law, &what);
             }
         }
     }

@@ -692,17 +692,23 @@ mod reuse_tests {
             .collect()
     }
 
-    /// For both controllers of the BlueROV2 T200 stability scenario, a command in buffers
-    /// that served another state first and were then filled with NaN and reset has the bits
-    /// of one in fresh buffers, and so has the pool's (twice, so the second is a reuse).
-    #[test]
-    fn a_reused_step_work_gives_a_fresh_ones_bits() {
+    /// The BlueROV2 with its T200 tables, its stability scenario, and their set-up.
+    fn t200_hold() -> (Box<dyn VehicleModel>, Scenario, Setup) {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
         let model = crate::load_model(&root.join("specs/bluerov2_heavy_t200.toml"), None).unwrap();
         let scenario =
             crate::scenario::load(&root.join("scenarios/stability/bluerov2_t200_hold.toml"))
                 .unwrap();
         let setup = Setup::new(model.as_ref(), &scenario).unwrap();
+        (model, scenario, setup)
+    }
+
+    /// For both controllers of the BlueROV2 T200 stability scenario, a command in buffers
+    /// that served another state first and were then filled with NaN and reset has the bits
+    /// of one in fresh buffers, and so has the pool's (twice, so the second is a reuse).
+    #[test]
+    fn a_reused_step_work_gives_a_fresh_ones_bits() {
+        let (model, scenario, setup) = t200_hold();
         for c in &scenario.controllers {
             let op = OperatingPoint::at_start(&setup);
             let cl = ClosedLoop::new(model.as_ref(), model.as_ref(), &scenario, c, op).unwrap();
@@ -749,12 +755,7 @@ mod reuse_tests {
     /// `jacobian` picks (16, 24) equal those of every wider one.
     #[test]
     fn the_dual_width_changes_no_bit_of_the_jacobian() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let model = crate::load_model(&root.join("specs/bluerov2_heavy_t200.toml"), None).unwrap();
-        let scenario =
-            crate::scenario::load(&root.join("scenarios/stability/bluerov2_t200_hold.toml"))
-                .unwrap();
-        let setup = Setup::new(model.as_ref(), &scenario).unwrap();
+        let (model, scenario, setup) = t200_hold();
         let mut dims = Vec::new();
         for c in &scenario.controllers {
             let op = OperatingPoint::at_start(&setup);
