@@ -67,38 +67,6 @@ pub struct ModelTerms<'a, S> {
     pub tau_fixed: &'a [S],
 }
 
-/// The three results of [`Pfl::realize`] as one buffer (a law that realizes several a_C at
-/// one state reuses one; a law's output holds the same three arrays in
-/// [`super::LawOutput`]).
-#[derive(Clone, Copy, Debug)]
-pub struct Realized<S> {
-    /// Acceleration a the law imposes on every DOF (nd; a_C as given, a_F solved).
-    pub a: [S; MAX_DOF],
-    /// Commanded generalized force on the controlled rows (nC, scenario order).
-    pub tau_c: [S; MAX_DOF],
-    /// Generalized force all thrusters will produce (nd): τ_C on C, τ_fix,F + K(τ_C − τ_fix,C)
-    /// on F.
-    pub tau_total: [S; MAX_DOF],
-}
-
-impl<S: Scalar> Realized<S> {
-    /// Every entry zero.
-    #[inline]
-    pub fn zero() -> Self {
-        Realized {
-            a: [S::zero(); MAX_DOF],
-            tau_c: [S::zero(); MAX_DOF],
-            tau_total: [S::zero(); MAX_DOF],
-        }
-    }
-
-    /// [`Pfl::realize`] of `a_c` into this buffer.
-    #[inline]
-    pub fn realize(&mut self, pfl: &Pfl<'_, S>, a_c: &[S]) {
-        pfl.realize(a_c, &mut self.a, &mut self.tau_c, &mut self.tau_total);
-    }
-}
-
 /// U (nC, scenario order) from positions η, inertial velocities η̇ and the reference sample
 /// (all nd, model DOF order) and the gains (nC).
 #[allow(clippy::too_many_arguments)]
@@ -168,8 +136,9 @@ impl<'a, S: Scalar> Pfl<'a, S> {
         })
     }
 
-    /// a_F, τ_C and τ_total for the commanded controlled accelerations `a_c` (nC; module
-    /// doc), written into the caller's arrays: a law's output or a scratch buffer reused
+    /// a (a_C as given, a_F solved; nd), τ_C (nC) and τ_total (nd) for the commanded
+    /// controlled accelerations `a_c` (nC; module doc; the fields of [`super::LawOutput`]),
+    /// written into the caller's arrays: a law's output or a scratch buffer reused
     /// across realizations, so no result is copied. Every entry is written, the ones a
     /// realization does not determine with zero (entries ≥ nd, τ_C beyond nC, a_F when F is
     /// held at zero acceleration): a reused buffer holds exactly what a fresh one would.

@@ -43,7 +43,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::gains::{parse_gains, Gains, RawGains, RawPerDof};
-use super::pfl::{commanded_acceleration, Pfl, Realized, Structure, MAX_DOF};
+use super::pfl::{commanded_acceleration, Pfl, Structure, MAX_DOF};
 use super::{
     controlled_state_names, Achieved, ControlError, ControlLaw, Controller, ControllerConfig,
     ControllerInfo, LawInput, LawOutput,
@@ -427,19 +427,21 @@ impl AlphaUde {
             }
             AccelRealization::Exact => {
                 // r(d̂) = d̂ − c₁(η̈_C(d̂) − U) − base, affine in d̂.
-                // One scratch realization for the nC + 1 evaluations (written in place).
-                let mut r = Realized::zero();
+                // One scratch realization (a, τ_C, τ_total) for the nC + 1 evaluations, written
+                // in place; the residual reads τ_total.
+                let z6 = [S::zero(); MAX_DOF];
+                let (mut r_a, mut r_tau_c, mut r_tau_total) = (z6, z6, z6);
                 let mut residual = |dh: &[S; MAX_DOF]| -> [S; MAX_DOF] {
                     let mut a_c = [S::zero(); MAX_DOF];
                     for i in 0..nc {
                         a_c[i] = u[i] - dh[i];
                     }
-                    r.realize(&pfl, &a_c[..nc]);
+                    pfl.realize(&a_c[..nc], &mut r_a, &mut r_tau_c, &mut r_tau_total);
                     let mut res = [S::zero(); MAX_DOF];
                     for (i, &c) in st.controlled.iter().enumerate() {
                         let row = &inp.accel_p[c * nd..(c + 1) * nd];
                         let mut acc = inp.accel_p0[c];
-                        for (&p, &t) in row.iter().zip(&r.tau_total[..nd]) {
+                        for (&p, &t) in row.iter().zip(&r_tau_total[..nd]) {
                             acc += p * t;
                         }
                         res[i] = dh[i] - (acc - u[i]) * self.c1(i) - base[i];
