@@ -3,8 +3,8 @@
 //! (constant disturbance, reference step) of `specs/testbed_auv_limited.toml`: bisection on
 //! the magnitude, each probe a full closed-loop simulation with the QP allocator (the library
 //! calls `fathom simulate` makes), started at the trim, until a thruster sits at its thrust
-//! limit. Agreement within 1 % in all 16 cases; the table is printed (`--nocapture`) and
-//! copied in `docs/guide/verdicts.md` ("Saturation margins").
+//! limit. Agreement within 0.2 % ([`AGREE`]) in all 16 cases; the table is printed
+//! (`--nocapture`) and copied in `docs/guide/verdicts.md` ("Saturation margins").
 //!
 //! What a probe "saturates" means follows the margin's definition:
 //! - disturbance: the settled headroom ([`settled_headroom`], runs of [`SETTLE_RUN`] s; for
@@ -201,6 +201,12 @@ struct Row {
 const BRACKET: f64 = 0.015;
 /// Bisection accuracy, relative.
 const BISECT_REL: f64 = 1e-3;
+/// Agreement asked of the margin and the brute force, relative: the brute force reports the
+/// middle of its last bracket (±0.05 % at [`BISECT_REL`]), and its "at the limit" is a
+/// headroom below [`AT_LIMIT`] (< 0.1 % of these margins). Every case agrees within 0.05 %
+/// (the table in `docs/guide/verdicts.md`); until the margin search went on past a failed
+/// cold trim, two cases ended `no trim` 0.6–0.7 % short and this was 1 %.
+const AGREE: f64 = 2e-3;
 /// Length of a probe run that must settle, s. The surge mode is slow (−0.1 1/s at the trim,
 /// slower far from it): FL with 25 N·m more nose-down moment reverses the surge speed from
 /// +0.43 to −0.40 m/s, and after 50 s the aft thruster is still 3.9 N short of its final
@@ -397,7 +403,7 @@ fn margins_match_brute_force_simulation() {
             r.name, r.margin, r.at
         );
         match &r.brute {
-            Ok(b) if ((b - r.margin) / r.margin).abs() < 0.01 => {}
+            Ok(b) if ((b - r.margin) / r.margin).abs() < AGREE => {}
             _ => failures.push(format!(
                 "{}: margin {} vs brute force {:?}",
                 r.name, r.margin, r.brute
@@ -408,4 +414,62 @@ fn margins_match_brute_force_simulation() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A margin found past the point where the cold trim fails (`verify::stability::margin`,
+/// "Where the trim fails"). On the getting-started hover ROV under FL, the steady state under
+/// a growing nose-down pitch disturbance leaves the cold Newton's reach at ≈ 6.08 N·m (the
+/// search used to stop there, `no trim`); continued from the trims it holds, it ends where
+/// `fore` reaches its limit. Checked here by bisection on 200 s simulations of the shipped
+/// scenario with the disturbance added (started at rest, as `fathom simulate` runs it):
+/// below the margin the run settles inside the limits, above it `fore` saturates. (Larger
+/// disturbances have another steady state, with less thrust, which a cold start can find and
+/// the simulation from this trim does not reach: at 7 and 8 N·m the same runs settle
+/// with `fore` at 21 and 13 N.)
+#[test]
+fn a_margin_past_the_cold_trims_reach_is_the_simulations() {
+    let model = verify::load_model(
+        &root().join("examples/getting-started/hover_rov.toml"),
+        None,
+    )
+    .unwrap();
+    let m = model.as_ref();
+    let text = std::fs::read_to_string(root().join("scenarios/stability/hover_natural_gains.toml"))
+        .unwrap();
+    let base = parse(&text);
+    let setup = verify::sim::Setup::new(m, &base).unwrap();
+    let op = OperatingPoint::at_start(&setup);
+    let c = base.controllers.iter().find(|c| c.name == "fl").unwrap();
+    let cl = ClosedLoop::new(m, m, &base, c, op).unwrap();
+    let margins = saturation_margins(&cl, &base, c).unwrap();
+    let pitch = margins.dofs.iter().find(|d| d.dof == "pitch").unwrap();
+    let d = &pitch.disturbance_minus;
+    assert_eq!(
+        (d.thruster.as_deref(), d.at.as_deref()),
+        (Some("fore"), Some("steady")),
+        "{d:?}"
+    );
+    let margin = d.margin.unwrap();
+    assert!(margin > 6.1, "{margin} is not past the cold trim's reach");
+    let saturates = |mag: f64| {
+        let probe = text.replace("duration = 30.0", "duration = 200.0").replace(
+            "[thrusters]",
+            &format!("[disturbance.pitch]\nconstant = {:e}\n\n[thrusters]", -mag),
+        );
+        let sc = parse(&probe);
+        let spec = sc.controllers.iter().find(|c| c.name == "fl").unwrap();
+        verify::sim::simulate(m, &sc, spec).map_or(true, |log| settled_headroom(m, &log) < AT_LIMIT)
+    };
+    let brute = bisect(
+        (1.0 - BRACKET) * margin,
+        (1.0 + BRACKET) * margin,
+        BISECT_REL,
+        &mut |mag| saturates(mag),
+    )
+    .unwrap();
+    eprintln!("hover FL pitch − disturbance: margin {margin:.4} N·m, brute force {brute:.4}");
+    assert!(
+        ((brute - margin) / margin).abs() < AGREE,
+        "margin {margin}, brute force {brute}"
+    );
 }

@@ -556,9 +556,23 @@ impl<'a> ClosedLoop<'a> {
     /// spec the vertical speeds go from −15 to +15/+22 rev/s and the line search stalled at
     /// ‖F‖∞ ≈ 0.08.
     pub fn trim(&self) -> Result<Trim, StabilityError> {
+        self.trim_from(&self.initial_guess())
+    }
+
+    /// [`Self::trim`] with Newton started at `guess` (ns + nz values; the positions of the
+    /// free integrators are kept as given) instead of the cold guess (the controlled
+    /// positions at their references, everything else 0): a continuation from a nearby
+    /// trim, as the saturation margins' search uses where the cold start fails.
+    pub fn trim_from(&self, guess: &[f64]) -> Result<Trim, StabilityError> {
         let ny = self.n_states();
         let nd = self.setup.nd;
-        let mut y = self.initial_guess();
+        if guess.len() != ny {
+            return Err(StabilityError::Input(format!(
+                "a trim's initial guess has {} values, the closed loop {ny} states",
+                guess.len()
+            )));
+        }
+        let mut y = guess.to_vec();
         let mut warm = self.initial_warm();
         super::actuator::seed_speed_states(self, &mut y, &mut warm)?;
         let (_, a0) = self.jacobian(&y, &mut warm)?;

@@ -40,8 +40,18 @@
 //! margins of 0.95 and 0.90 rad) are not covered by this definition; the test reports them.
 //!
 //! A margin is `None` (unbounded) when no thruster approaches a limit up to [`MAX_SEARCH`].
-//! Where no steady state can be found (the trim's Newton fails) the search stops there and
-//! the margin is reported with `at = "no trim"`: a lower bound, not a thruster limit.
+//!
+//! # Where the trim fails
+//! Every probe's trim starts its Newton cold (the controlled positions at their references,
+//! the rest 0: [`ClosedLoop::trim`]), so a probe is a function of its magnitude alone. Where
+//! the search ends with headroom left (the cold Newton failed beyond the margin, though a
+//! steady state may exist there), it goes on by continuation: from the bracket it had, each
+//! probe's Newton starts at the trim of the largest magnitude held so far
+//! ([`ClosedLoop::trim_from`]; a step's controlled position moved by the change of its
+//! reference). Only those searches pay for it. Where that fails too, the margin is reported
+//! with `at = "no trim"`: a lower bound, not a thruster limit. On the QP study this turned
+//! FL's heave − disturbance margin from 55.7163 N (`no trim`, 0.70 % below the brute force)
+//! into a margin limited by `vf` (see `docs/guide/verdicts.md`).
 //! A thruster already at a bound at the trim (a QP active set that is not empty) makes every
 //! margin 0.
 
@@ -155,31 +165,51 @@ fn headroom(
     best
 }
 
-/// The steady state at `op` with this loop's active set: its headroom (−∞ if there is no
-/// trim) and limiting thruster.
+/// One probe of the search at magnitude m: the least headroom (N) over what m must keep
+/// within the limits, the thruster that attains it and where (`initial` or `steady`), and
+/// the steady state's trimmed closed-loop state X (`None` where there is no trim).
+struct Probe {
+    headroom: f64,
+    thruster: Option<usize>,
+    at: &'static str,
+    trim: Option<Vec<f64>>,
+}
+
+/// The steady state at `op` with this loop's active set, its Newton started cold
+/// ([`ClosedLoop::trim`]) or at `guess` ([`ClosedLoop::trim_from`]): its headroom (−∞ if
+/// there is no trim), limiting thruster and trimmed state.
 fn steady_headroom(
     cl: &ClosedLoop<'_>,
     scenario: &Scenario,
     c: &ControllerSpec,
     op: super::OperatingPoint,
+    guess: Option<&[f64]>,
     memo: &LimitMemo,
-) -> (f64, Option<usize>) {
+) -> (f64, Option<usize>, Option<Vec<f64>>) {
     let Ok(l2) = cl.at(scenario, c, op) else {
-        return (f64::NEG_INFINITY, None);
+        return (f64::NEG_INFINITY, None, None);
     };
-    let Ok(t) = l2.trim() else {
-        return (f64::NEG_INFINITY, None);
+    let trim = match guess {
+        None => l2.trim(),
+        Some(g) => l2.trim_from(g),
+    };
+    let Ok(t) = trim else {
+        return (f64::NEG_INFINITY, None, None);
     };
     let mut warm = t.speeds.clone();
     match l2.free_thrusts(&t.state, &mut warm) {
-        Ok(tf) => headroom(&l2, &t.state, &tf, memo),
-        Err(_) => (f64::NEG_INFINITY, None),
+        Ok(tf) => {
+            let (h, k) = headroom(&l2, &t.state, &tf, memo);
+            (h, k, Some(t.state))
+        }
+        Err(_) => (f64::NEG_INFINITY, None, None),
     }
 }
 
-/// The largest s ∈ [0, MAX_SEARCH] with h(s) ≥ 0, given h(0) > 0 (bracket by doubling from
-/// `s0`, then bisection); `None` if h stays ≥ 0 up to MAX_SEARCH.
-fn search(s0: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<f64> {
+/// The bracket [lo, hi] of the largest s ∈ [0, MAX_SEARCH] with h(s) ≥ 0, given h(0) > 0
+/// (bracket by doubling from `s0`, then [`bisect`]): h(lo) ≥ 0 (or lo = 0), h(hi) < 0;
+/// `None` if h stays ≥ 0 up to MAX_SEARCH.
+fn search(s0: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<(f64, f64)> {
     let mut lo = 0.0;
     let mut hi = s0.max(1e-9);
     loop {
@@ -192,6 +222,28 @@ fn search(s0: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<f64> {
         }
         hi = (hi * 2.0).min(MAX_SEARCH);
     }
+    Some(bisect(lo, hi, h))
+}
+
+/// [`search`] continued from a bracket [lo, hi] found with another h: if h(hi) ≥ 0 now,
+/// the bracket moves on, doubling its width from lo, until h fails; then [`bisect`].
+fn search_on(mut lo: f64, mut hi: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<(f64, f64)> {
+    loop {
+        if h(hi) < 0.0 {
+            break;
+        }
+        if hi >= MAX_SEARCH {
+            return None;
+        }
+        let width = hi - lo;
+        lo = hi;
+        hi = (hi + 2.0 * width).min(MAX_SEARCH);
+    }
+    Some(bisect(lo, hi, h))
+}
+
+/// Bisection of [lo, hi] (h(lo) ≥ 0, h(hi) < 0) to relative width [`REL_TOL`].
+fn bisect(mut lo: f64, mut hi: f64, h: &mut dyn FnMut(f64) -> f64) -> (f64, f64) {
     while hi - lo > REL_TOL * hi {
         let mid = 0.5 * (lo + hi);
         if h(mid) >= 0.0 {
@@ -200,7 +252,7 @@ fn search(s0: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<f64> {
             hi = mid;
         }
     }
-    Some(lo)
+    (lo, hi)
 }
 
 /// The saturation margins of `cl` (built from `scenario` and `controller`) at its trim.
@@ -238,12 +290,18 @@ pub fn saturation_margins(
                     at: Some("trim".into()),
                 };
             }
-            let mut last = (0.0, None, "steady");
-            let mut h = |m: f64| -> f64 {
+            // The probe at magnitude m, its steady state's Newton started at `from` (the
+            // trimmed state at magnitude `from.0`; a step's controlled position moved with
+            // its reference) or cold.
+            let probe = |m: f64, from: Option<&(f64, Vec<f64>)>| -> Probe {
                 let mut op = cl.op.clone();
                 let (mut hi, mut ki, mut at) = (f64::INFINITY, None, "steady");
+                let mut guess = from.map(|(_, x)| x.clone());
                 if step {
                     op.eta_d[c] += sigma * m;
+                    if let (Some(g), Some((m0, _))) = (guess.as_mut(), from) {
+                        g[c] += sigma * (m - m0);
+                    }
                     let tf: Vec<f64> = (0..t0.len())
                         .map(|j| t0[j] + sigma * m * dt_deta[j * s.nd + c])
                         .collect();
@@ -254,34 +312,70 @@ pub fn saturation_margins(
                 } else {
                     op.d0[c] += sigma * m;
                 }
-                let (h2, k2) = steady_headroom(cl, scenario, controller, op, &memo);
+                let (h2, k2, x) =
+                    steady_headroom(cl, scenario, controller, op, guess.as_deref(), &memo);
                 if h2 < hi {
                     (hi, ki, at) = (h2, k2, "steady");
                 }
-                last = (hi, ki, at);
-                hi
+                Probe {
+                    headroom: hi,
+                    thruster: ki,
+                    at,
+                    trim: x,
+                }
             };
-            let s0 = if step { 0.1 } else { 1.0 };
-            let margin = search(s0, &mut h);
-            // What limits it: the thruster with the least headroom at the margin, if that
+            // What limits the margin m: the thruster with the least headroom there, if that
             // headroom has (nearly) run out; else the search stopped where the trim fails
             // (beyond a thruster's reach the thrust inversion has no solution, so the trim
             // fails exactly at the limit too, and is then attributed to that thruster).
-            let which = match margin {
-                Some(m) => {
-                    h(m);
-                    if last.1.is_some() && last.0 <= 1e-3 * (1.0 + h0) {
-                        (last.1, Some(last.2))
-                    } else {
-                        (None, Some("no trim"))
-                    }
+            let limited_by = |p: &Probe| {
+                if p.thruster.is_some() && p.headroom <= 1e-3 * (1.0 + h0) {
+                    (p.thruster, "limit")
+                } else {
+                    (None, "no trim")
                 }
-                None => (None, None),
             };
+            let s0 = if step { 0.1 } else { 1.0 };
+            let Some((mut lo, hi)) = search(s0, &mut |m| probe(m, None).headroom) else {
+                return Directed {
+                    margin: None,
+                    thruster: None,
+                    at: None,
+                };
+            };
+            let mut at_lo = probe(lo, None);
+            if limited_by(&at_lo).1 == "no trim" {
+                // The cold Newton failed beyond lo, though a steady state may exist there:
+                // continue from lo's trim, each probe's Newton started at the trim of the
+                // largest magnitude held so far (the bisection's lo, which only grows).
+                let mut held = at_lo.trim.clone().map(|x| (lo, x));
+                let mut best: Option<(f64, Probe)> = None;
+                let found = search_on(lo, hi, &mut |m| {
+                    let p = probe(m, held.as_ref());
+                    let h = p.headroom;
+                    if h >= 0.0 {
+                        held = p.trim.clone().map(|x| (m, x));
+                        best = Some((m, p));
+                    }
+                    h
+                });
+                match (found, best) {
+                    (None, _) => {
+                        return Directed {
+                            margin: None,
+                            thruster: None,
+                            at: None,
+                        }
+                    }
+                    (Some((l, _)), Some((m, p))) if m == l => (lo, at_lo) = (m, p),
+                    _ => {}
+                }
+            }
+            let (k, what) = limited_by(&at_lo);
             Directed {
-                margin,
-                thruster: name(which.0),
-                at: which.1.map(str::to_string),
+                margin: Some(lo),
+                thruster: name(k),
+                at: Some(if what == "limit" { at_lo.at } else { what }.to_string()),
             }
         };
         let dp = dir(1.0, false);
@@ -309,6 +403,44 @@ pub fn saturation_margins(
 mod tests {
     use super::*;
     use std::path::Path;
+
+    /// The continued search moves its bracket on where the new h holds at the old bracket's
+    /// end (doubling its width from there), bisects inside it where h fails there, and is
+    /// unbounded where h never fails; the root here is known (h(s) = r − s).
+    #[test]
+    fn the_continued_search_finds_the_root_past_or_inside_its_bracket() {
+        for r in [3.0, 10.0, 1000.0] {
+            let mut probes = Vec::new();
+            let (lo, hi) = search_on(2.0, 4.0, &mut |s| {
+                probes.push(s);
+                r - s
+            })
+            .unwrap();
+            assert!(
+                lo <= r && r < hi && hi - lo <= REL_TOL * hi,
+                "{r}: [{lo}, {hi}]"
+            );
+            assert!(
+                probes.iter().all(|&s| s > 2.0),
+                "{r}: probed below lo: {probes:?}"
+            );
+        }
+        // From [2, 4], each new bracket twice as wide as the one before: [4, 8], [8, 16], ….
+        let mut ends = Vec::new();
+        search_on(2.0, 4.0, &mut |s| {
+            ends.push(s);
+            if s > 50.0 {
+                -1.0
+            } else {
+                1.0
+            }
+        });
+        assert_eq!(ends[..4], [4.0, 8.0, 16.0, 32.0]);
+        assert!(search_on(2.0, 4.0, &mut |_| 1.0).is_none());
+        // The first search brackets from 0 by doubling, as before the continuation.
+        let (lo, hi) = search(1.0, &mut |s| 5.5 - s).unwrap();
+        assert!(lo <= 5.5 && 5.5 < hi && (4.0..=8.0).contains(&lo));
+    }
 
     /// The memo gives [`limits_for_model`]'s bits, per thruster and per inflow (±0 apart),
     /// and keeps one entry per (thruster, inflow) asked.
