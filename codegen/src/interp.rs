@@ -2,21 +2,30 @@
 //! [`fathom_plant::Plant`].
 //!
 //! It evaluates exactly the graph the emitter turns into Rust, so it is both the engine for
-//! specs that were not compiled in and the oracle for the compiled code. One tape per entry of
-//! the table of generated functions ([`FUNCTIONS`]; per-thruster entries: one per thruster),
-//! state-independent outputs evaluated once. Parameters are baked in as constants (their
-//! nominal values, or the values given to [`Interpreter::with_params`] or
-//! [`Plant::set_param`]) and folded before the tapes are built, so the results agree bit for
-//! bit with the baked compiled code; setting a parameter rebuilds the tapes.
+//! specs that were not compiled in and the oracle for the compiled code. Its tapes are the
+//! runtime-parameter tapes of [`crate::param_tapes`] (one per entry of the table of generated
+//! functions, [`FUNCTIONS`]; per-thruster entries: one per thruster), the ones the JIT
+//! compiles: the parameters are inputs (their nominal values, or the values given to
+//! [`Interpreter::with_params`] or [`Plant::set_param`]), and what depends on them alone is
+//! computed once per parameter change (the *pre* array), as the compiled runtime-parameter
+//! code computes it once in `Model::new`. So the interpreter agrees bit for bit with the
+//! compiled code and the JIT (given the same `sin`/`cos`/`atan2`), and setting a parameter
+//! rebuilds no tape. State-independent outputs are evaluated once per parameter change.
+//!
+//! [`Interpreter::baked`] is the oracle of the *baked* code instead (`ParamMode::Baked` of
+//! [`crate::emit`]): its tapes are [`folded_tapes`], the parameters substituted and folded
+//! as the baked emitter folds them, so it agrees bit for bit with the baked modules; setting
+//! a parameter rebuilds them. The two agree with each other to rounding (folding
+//! reassociates nothing, but it evaluates parameter-only subexpressions in another order
+//! than the hoisting does).
 
-use crate::expr::{Graph, Id};
-use crate::tape::Tape;
-use crate::vehicle::functions::{GeneratedFn, Kind, FUNCTIONS};
+use crate::param_tapes::{folded_tapes, ParamTapes};
+use crate::tape::{Tape, TapeError};
+use crate::vehicle::functions::FUNCTIONS;
 use crate::vehicle::{self, VehicleError, VehicleSystem};
 pub use fathom_plant::{Plant, PlantError};
 use model_spec::Model;
 use std::cell::RefCell;
-use std::collections::HashMap;
 
 thread_local! {
     /// (inputs, tape registers, outputs) of the calling thread.
@@ -41,28 +50,49 @@ pub enum InterpError {
     NotFinite(String),
 }
 
-/// How one generated function (for one thruster) is evaluated.
-enum Eval {
-    /// A tape over the inputs the function uses.
-    Tape(Tape),
-    /// A state-independent output, evaluated once.
-    Constant(Vec<f64>),
+/// The tapes an interpreter evaluates.
+enum Tapes {
+    /// Parameters as inputs: the operations of the compiled runtime-parameter code and of
+    /// the JIT.
+    Runtime(ParamTapes),
+    /// Parameters folded in: the operations of the baked code; rebuilt on a parameter change.
+    Folded(Vec<Vec<Tape>>),
 }
+
+impl Tapes {
+    /// `functions()[i][k]`: the tape of [`FUNCTIONS`]`[i]` (for thruster `k`).
+    fn functions(&self) -> &[Vec<Tape>] {
+        match self {
+            Tapes::Runtime(t) => &t.functions,
+            Tapes::Folded(t) => t,
+        }
+    }
+}
+
+/// `constants[i][k]`: the outputs of [`FUNCTIONS`]`[i]` (for thruster `k`) when it has no
+/// direct input (state-independent: a function of the parameters alone), else `None`.
+type Constants = Vec<Vec<Option<Vec<f64>>>>;
 
 /// A vehicle model evaluated by the interpreter.
 pub struct Interpreter {
     model: Model,
-    /// The equations with the parameters as symbols, kept to rebuild the tapes.
+    /// The equations with the parameters as symbols (their names and nominal values).
     sys: VehicleSystem,
     /// Current parameter values, in `sys.params` order.
     values: Vec<f64>,
+    /// The tapes, parameters as inputs or folded.
+    tapes: Tapes,
+    /// The inputs of every tape after its direct ones: with parameters as inputs, the
+    /// parameters, then the hoisted parameter-only values ([`ParamTapes::pre_values`]);
+    /// empty with folded ones.
+    pre: Vec<f64>,
+    /// The state-independent outputs at the current parameters.
+    constants: Constants,
     fingerprint: String,
     dof_names: Vec<String>,
     state_names: Vec<String>,
     thruster_names: Vec<String>,
     configuration: Vec<f64>,
-    /// `evals[i][k]`: [`FUNCTIONS`]`[i]` (for thruster `k` when per thruster).
-    evals: Vec<Vec<Eval>>,
     nd: usize,
     ns: usize,
     nt: usize,
@@ -77,6 +107,16 @@ impl Interpreter {
     /// Build the interpreter with some parameters overridden by name (e.g. `("Z_wdot", -95.0)`),
     /// for parameter-uncertainty studies.
     pub fn with_params(model: &Model, overrides: &[(&str, f64)]) -> Result<Self, InterpError> {
+        Self::build(model, overrides, false)
+    }
+
+    /// The interpreter of the baked code of `model` at its nominal parameters: tapes with
+    /// the parameters folded in ([`folded_tapes`]), bit for bit the baked modules' values.
+    pub fn baked(model: &Model) -> Result<Self, InterpError> {
+        Self::build(model, &[], true)
+    }
+
+    fn build(model: &Model, overrides: &[(&str, f64)], folded: bool) -> Result<Self, InterpError> {
         let sys = vehicle::assemble(model)?;
         let mut values: Vec<f64> = sys.params.iter().map(|p| p.nominal).collect();
         for &(name, v) in overrides {
@@ -90,14 +130,14 @@ impl Interpreter {
             }
             values[i] = v;
         }
-        let evals = build(&sys, &values)?;
-        let b = model.configuration_matrix();
-        let mut configuration = Vec::with_capacity(b.len());
-        for i in 0..b.nrows() {
-            for k in 0..b.ncols() {
-                configuration.push(b[(i, k)]);
-            }
-        }
+        let tape_error = |e: TapeError| InterpError::Tape(e.to_string());
+        let tapes = if folded {
+            Tapes::Folded(folded_tapes(&sys, &values).map_err(tape_error)?)
+        } else {
+            Tapes::Runtime(ParamTapes::new(&sys).map_err(tape_error)?)
+        };
+        let (pre, constants) = at_values(&tapes, &values).map_err(tape_error)?;
+        let configuration = vehicle::configuration_values(model);
         Ok(Interpreter {
             fingerprint: crate::fingerprint::fingerprint(model),
             dof_names: model.dofs.iter().map(|d| d.name().to_string()).collect(),
@@ -110,7 +150,9 @@ impl Interpreter {
             model: model.clone(),
             sys,
             values,
-            evals,
+            tapes,
+            pre,
+            constants,
         })
     }
 
@@ -125,19 +167,33 @@ impl Interpreter {
         [self.thrust(k, n, va), self.torque(k, n, va), dn, dva]
     }
 
-    fn rebuild(&mut self, values: Vec<f64>) -> Result<(), PlantError> {
-        // Tape construction fails only for an unbound symbol, i.e. a parameter without a value.
-        let evals = build(&self.sys, &values).map_err(|_| PlantError::UnknownParameter)?;
-        self.evals = evals;
+    fn set_values(&mut self, values: Vec<f64>) -> Result<(), PlantError> {
+        // Fails only for an unbound symbol or a wrong number of values, which the tapes'
+        // construction and `set_checked` rule out.
+        if let Tapes::Folded(_) = self.tapes {
+            let t = folded_tapes(&self.sys, &values).map_err(|_| PlantError::UnknownParameter)?;
+            self.tapes = Tapes::Folded(t);
+        }
+        let (pre, constants) =
+            at_values(&self.tapes, &values).map_err(|_| PlantError::UnknownParameter)?;
         self.values = values;
+        self.pre = pre;
+        self.constants = constants;
         Ok(())
     }
 
     /// Evaluate model function `idx` of [`FUNCTIONS`]: `inputs` in the order of its
     /// `inputs`, `outputs` in the order of its `outputs`; NaN for any wrong length.
     fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
-        let f = &FUNCTIONS[idx];
         let (nd, ns, nt) = (self.nd, self.ns, self.nt);
+        let (Some(f), Some(tape), Some(constant)) = (
+            FUNCTIONS.get(idx),
+            self.tapes.functions().get(idx).and_then(|v| v.first()),
+            self.constants.get(idx).and_then(|v| v.first()),
+        ) else {
+            outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
+            return;
+        };
         let ok = inputs.len() == f.inputs.len()
             && outputs.len() == f.outputs.len()
             && f.inputs
@@ -148,46 +204,84 @@ impl Interpreter {
                 .iter()
                 .zip(outputs.iter())
                 .all(|(o, s)| s.len() == o.shape.len(nd, ns, nt));
-        let eval = self.evals.get(idx).and_then(|e| e.first());
-        let (true, Some(eval)) = (ok, eval) else {
+        if !ok {
             outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
             return;
-        };
-        match eval {
-            Eval::Constant(v) => split(v, outputs),
-            Eval::Tape(t) => SCRATCH.with(|s| {
-                let mut s = s.borrow_mut();
-                let (ins, regs, outs) = &mut *s;
-                ins.clear();
-                for u in f.uses {
-                    if let Some(p) = f.inputs.iter().position(|i| i == u) {
-                        ins.extend_from_slice(inputs[p]);
-                    }
-                }
-                outs.clear();
-                outs.resize(f.output_len(nd, ns, nt), 0.0);
-                match t.try_eval(ins, outs, regs) {
-                    Ok(()) => split(outs, outputs),
-                    Err(_) => outputs.iter_mut().for_each(|o| o.fill(f64::NAN)),
-                }
-            }),
         }
+        if let Some(v) = constant {
+            split(v, outputs);
+            return;
+        }
+        SCRATCH.with(|s| {
+            let mut s = s.borrow_mut();
+            let (ins, regs, outs) = &mut *s;
+            ins.clear();
+            for u in f.uses {
+                if let Some(p) = f.inputs.iter().position(|i| i == u) {
+                    ins.extend_from_slice(inputs[p]);
+                }
+            }
+            ins.extend_from_slice(&self.pre);
+            outs.clear();
+            outs.resize(tape.n_outputs(), 0.0);
+            match tape.try_eval(ins, outs, regs) {
+                Ok(()) => split(outs, outputs),
+                Err(_) => outputs.iter_mut().for_each(|o| o.fill(f64::NAN)),
+            }
+        })
     }
 
     /// Evaluate per-thruster function `idx` of [`FUNCTIONS`] for thruster `k`.
     fn eval_thruster(&self, idx: usize, k: usize, n: f64, va: f64, out: &mut [f64]) {
-        match self.evals.get(idx).and_then(|e| e.get(k)) {
-            Some(Eval::Tape(t)) => SCRATCH.with(|s| {
-                let mut s = s.borrow_mut();
-                let (_, regs, _) = &mut *s;
-                if t.try_eval(&[n, va], out, regs).is_err() {
-                    out.fill(f64::NAN);
-                }
-            }),
-            Some(Eval::Constant(v)) if v.len() == out.len() => out.copy_from_slice(v),
-            _ => out.fill(f64::NAN),
+        let tape = self.tapes.functions().get(idx).and_then(|v| v.get(k));
+        let Some(tape) = tape.filter(|t| t.n_outputs() == out.len()) else {
+            out.fill(f64::NAN);
+            return;
+        };
+        if let Some(Some(v)) = self.constants.get(idx).and_then(|v| v.get(k)) {
+            out.copy_from_slice(v);
+            return;
         }
+        SCRATCH.with(|s| {
+            let mut s = s.borrow_mut();
+            let (ins, regs, _) = &mut *s;
+            ins.clear();
+            ins.extend_from_slice(&[n, va]);
+            ins.extend_from_slice(&self.pre);
+            if tape.try_eval(ins, out, regs).is_err() {
+                out.fill(f64::NAN);
+            }
+        })
     }
+}
+
+/// The *pre* array of `tapes` at parameter `values` (empty for folded tapes), and the
+/// outputs of the tapes without a direct input, evaluated on it.
+fn at_values(tapes: &Tapes, values: &[f64]) -> Result<(Vec<f64>, Constants), TapeError> {
+    let (pre, n_direct): (Vec<f64>, Vec<usize>) = match tapes {
+        Tapes::Runtime(t) => (t.pre_values(values)?, t.n_direct.clone()),
+        Tapes::Folded(t) => (
+            Vec::new(),
+            t.iter()
+                .map(|per| per.first().map_or(0, Tape::n_inputs))
+                .collect(),
+        ),
+    };
+    let mut constants = Vec::with_capacity(n_direct.len());
+    for (per, &n) in tapes.functions().iter().zip(&n_direct) {
+        let mut row = Vec::with_capacity(per.len());
+        for t in per {
+            row.push(if n == 0 {
+                let mut v = vec![0.0; t.n_outputs()];
+                t.try_eval(&pre, &mut v, &mut Vec::new())?;
+                Some(v)
+            } else {
+                None
+            });
+        }
+        constants.push(row);
+    }
+    Ok((pre, constants))
 }
 
 /// Copy the concatenated `values` into `outputs` (lengths checked by the caller).
@@ -198,56 +292,6 @@ fn split(values: &[f64], outputs: &mut [&mut [f64]]) {
         o.copy_from_slice(&values[pos..pos + n]);
         pos += n;
     }
-}
-
-/// The outputs of `f` (for thruster `k`) in `sys`, flattened.
-fn outputs_of(sys: &VehicleSystem, f: &GeneratedFn, k: usize) -> Vec<Id> {
-    f.shape(sys, k).flatten()
-}
-
-/// Substitute `values` for the parameters in every output at once, then build one tape (or
-/// constant) per function and thruster.
-fn build(sys: &VehicleSystem, values: &[f64]) -> Result<Vec<Vec<Eval>>, InterpError> {
-    let mut g: Graph = sys.graph.clone();
-    let mut map = HashMap::new();
-    for (p, &v) in sys.params.iter().zip(values) {
-        let c = g.constant(v);
-        map.insert(p.symbol, c);
-    }
-    let groups: Vec<Vec<Vec<Id>>> = FUNCTIONS
-        .iter()
-        .map(|f| match f.kind {
-            Kind::Model => vec![outputs_of(sys, f, 0)],
-            Kind::PerThruster => (0..sys.n_thrusters())
-                .map(|k| outputs_of(sys, f, k))
-                .collect(),
-        })
-        .collect();
-    let all: Vec<Id> = groups.iter().flatten().flatten().copied().collect();
-    let baked = g.substitute(&all, &map);
-    let mut it = baked.into_iter();
-    let tape = |g: &Graph, inputs: &[Id], outputs: &[Id]| {
-        Tape::new(g, inputs, outputs).map_err(|e| InterpError::Tape(e.to_string()))
-    };
-    let mut evals = Vec::with_capacity(FUNCTIONS.len());
-    for (f, group) in FUNCTIONS.iter().zip(&groups) {
-        let inputs: Vec<Id> = f.uses.iter().flat_map(|u| u.symbols(sys)).collect();
-        let mut per = Vec::with_capacity(group.len());
-        for outs in group {
-            let outs: Vec<Id> = it.by_ref().take(outs.len()).collect();
-            let t = tape(&g, &inputs, &outs)?;
-            per.push(if inputs.is_empty() {
-                let mut v = vec![0.0; outs.len()];
-                t.try_eval(&[], &mut v, &mut Vec::new())
-                    .map_err(|e| InterpError::Tape(e.to_string()))?;
-                Eval::Constant(v)
-            } else {
-                Eval::Tape(t)
-            });
-        }
-        evals.push(per);
-    }
-    Ok(evals)
 }
 
 fn name_at(names: &[String], i: usize) -> &str {
@@ -289,17 +333,17 @@ impl Plant for Interpreter {
     fn param(&self, i: usize) -> f64 {
         self.values.get(i).copied().unwrap_or(f64::NAN)
     }
-    /// Rebuilds the tapes.
+    /// Recomputes the pre array (no tape is rebuilt).
     fn set_param(&mut self, i: usize, v: f64) -> Result<(), PlantError> {
         let mut values = self.values.clone();
         fathom_plant::adapt::set_checked(&mut values, i, v)?;
-        self.rebuild(values)
+        self.set_values(values)
     }
-    /// Checks every entry, then rebuilds the tapes once.
+    /// Checks every entry, then recomputes the pre array once.
     fn set_params_by_name(&mut self, given: &[(&str, f64)]) -> Result<(), PlantError> {
         let mut values = self.values.clone();
         fathom_plant::adapt::set_checked_by_name(&mut values, given, |n| self.param_index(n))?;
-        self.rebuild(values)
+        self.set_values(values)
     }
     fn configuration_matrix(&self, out: &mut [f64]) {
         fathom_plant::adapt::put(&self.configuration, out)

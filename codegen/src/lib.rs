@@ -1,8 +1,8 @@
 //! Fathom's symbolic core and code generator.
 //!
 //! Data flows one way: validated [`model_spec::Model`] → [`vehicle`] (the equations as an
-//! expression graph) → [`emit`] (formatted Rust) or [`interp`] (numeric evaluation of the
-//! same graph).
+//! expression graph) → [`emit`] (formatted Rust) or [`param_tapes`] (the same functions as
+//! register tapes, parameters as inputs) → [`interp`] (their numeric evaluation).
 
 #![warn(missing_docs)]
 // Public items' docs link the private helpers, constants and modules they rest on: those
@@ -15,5 +15,6 @@ pub mod emit;
 pub mod expr;
 pub mod fingerprint;
 pub mod interp;
+pub mod param_tapes;
 pub mod tape;
 pub mod vehicle;

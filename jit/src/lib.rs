@@ -8,8 +8,9 @@
 //! no FMA contraction, the same `f64::sin`/`cos`/`sin_cos`/`atan2`), checked on random inputs
 //! and edge cases for every function of every shipped spec (`tests/bit_identical.rs`).
 //!
-//! - [`tapes`]: the tapes, with the model parameters as inputs (one compilation serves every
-//!   parameter value) and parameter-only subexpressions hoisted out of the per-call tapes.
+//! - the tapes are [`codegen::param_tapes::ParamTapes`] (re-exported here): the model
+//!   parameters as inputs (one compilation serves every parameter value), parameter-only
+//!   subexpressions hoisted out of the per-call tapes; the interpreter evaluates the same.
 //! - [`compile`]: one tape → one Cranelift function (registers as SSA values).
 //! - [`plant`]: [`JitPlant`], the machine code shared by every plant of a spec.
 //!
@@ -20,8 +21,7 @@
 
 pub mod compile;
 pub mod plant;
-pub mod tapes;
 
+pub use codegen::param_tapes::ParamTapes;
 pub use compile::JitError;
 pub use plant::{BuildTime, JitPlant};
-pub use tapes::ParamTapes;

@@ -1,5 +1,5 @@
 //! [`JitPlant`]: a vehicle model whose generated functions are the JIT-compiled tapes of
-//! [`crate::tapes::ParamTapes`], as a [`fathom_plant::Plant`].
+//! [`codegen::param_tapes::ParamTapes`], as a [`fathom_plant::Plant`].
 //!
 //! The machine code of a spec is compiled once per process and shared (`Arc`) by every
 //! [`JitPlant`] of that spec (cache keyed by the spec's fingerprint): setting a parameter only
@@ -14,7 +14,7 @@
 //! function is evaluated by the tape interpreter on the same tape (same results) instead.
 
 use crate::compile::{Code, Compiler, JitError, Job, NativeFn, Slot};
-use crate::tapes::ParamTapes;
+use codegen::param_tapes::ParamTapes;
 use codegen::vehicle::functions::{Input, Kind, FUNCTIONS};
 use codegen::vehicle::{self, VehicleSystem};
 use fathom_plant::{Plant, PlantError};
@@ -373,13 +373,7 @@ fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> 
         .iter()
         .map(|per| per.iter().map(|_| OnceLock::new()).collect())
         .collect();
-    let b = model.configuration_matrix();
-    let mut configuration = Vec::with_capacity(b.len());
-    for i in 0..b.nrows() {
-        for k in 0..b.ncols() {
-            configuration.push(b[(i, k)]);
-        }
-    }
+    let configuration = codegen::vehicle::configuration_values(model);
     let shared = Shared {
         fingerprint,
         dof_names: model.dofs.iter().map(|d| d.name().to_string()).collect(),

@@ -23,16 +23,28 @@ impl Rng {
     }
 }
 
-/// Runtime-parameter code hoists parameter-only subexpressions into `Model::new`, which
-/// folds constants in another order than the interpreter's baked graph: agreement to
-/// rounding, relative to the output's scale (cancellation in Λ and ∂Λ/∂x costs a few digits).
-fn close(what: &str, a: &[f64], b: &[f64]) {
+/// How the compiled code must agree with the interpreter.
+#[derive(Clone, Copy)]
+enum Agree {
+    /// To the bit: the runtime-parameter code and the interpreter evaluate the same tapes
+    /// (parameters as inputs, the same hoisting) in the same operations.
+    Bits,
+    /// To rounding, relative to the output's scale (fused multiply-adds round once where the
+    /// interpreter rounds twice; cancellation in Λ and ∂Λ/∂x costs a few digits).
+    Rounding,
+}
+
+fn close(agree: Agree, what: &str, a: &[f64], b: &[f64]) {
     assert_eq!(a.len(), b.len());
     let scale = a.iter().chain(b).fold(1.0f64, |m, v| m.max(v.abs()));
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        let ok = match agree {
+            Agree::Bits => x.to_bits() == y.to_bits(),
+            Agree::Rounding => (x - y).abs() <= 1e-11 * scale,
+        };
         assert!(
-            (x - y).abs() <= 1e-11 * scale,
-            "{what}[{i}]: compiled {x} vs interpreter {y} (scale {scale})"
+            ok,
+            "{what}[{i}]: compiled {x:e} vs interpreter {y:e} (scale {scale})"
         );
     }
 }
@@ -48,16 +60,17 @@ fn control_terms_parts(
     (ed, mt, l, va)
 }
 
+/// The compiled runtime-parameter code of the spec `name` against its interpreter: to the bit.
 fn compare(name: &str, seed: u64) {
     let model = model_spec::load(&spec(name)).expect("spec loads");
     let c = compiled_for(&model).expect("shipped spec is compiled in");
-    compare_with(name, c.as_ref(), seed);
+    let i = Interpreter::new(&model).expect("interpreter builds");
+    compare_with(c.as_ref(), &i, Agree::Bits, seed);
 }
 
-/// `c` (compiled code of the spec `name`) against the interpreter of that spec.
-fn compare_with(name: &str, c: &dyn VehicleModel, seed: u64) {
-    let model = model_spec::load(&spec(name)).expect("spec loads");
-    let i = Interpreter::new(&model).expect("interpreter builds");
+/// `c` (compiled code of a spec) against `i` (an interpreter of that spec).
+fn compare_with(c: &dyn VehicleModel, i: &Interpreter, agree: Agree, seed: u64) {
+    let close = |what: &str, a: &[f64], b: &[f64]| close(agree, what, a, b);
     let (nd, ns, nt) = (c.n_dof(), c.n_states(), c.n_thrusters());
     assert_eq!((nd, ns, nt), (i.n_dof(), i.n_states(), i.n_thrusters()));
     assert_eq!(c.state_names(), i.state_names());
@@ -67,7 +80,7 @@ fn compare_with(name: &str, c: &dyn VehicleModel, seed: u64) {
     let pair = |f: &dyn Fn(&dyn VehicleModel, &mut [f64]), n: usize| {
         let (mut a, mut b) = (z(n), z(n));
         f(c, &mut a);
-        f(&i, &mut b);
+        f(i, &mut b);
         (a, b)
     };
     for _ in 0..200 {
@@ -164,15 +177,52 @@ fn testbed_compiled_matches_interpreter() {
 }
 
 /// The baked testbed with fused multiply-adds (one rounding where the interpreter rounds
-/// twice): every function agrees with the interpreter to rounding, as the runtime-parameter
-/// code does (`close`).
+/// twice): every function agrees with the baked interpreter to rounding.
 #[test]
 fn testbed_fma_matches_interpreter() {
+    let model = model_spec::load(&spec("testbed_auv.toml")).unwrap();
+    let i = Interpreter::baked(&model).unwrap();
     compare_with(
-        "testbed_auv.toml",
         &generated::testbed_auv_baked_fma::Model::nominal(),
+        &i,
+        Agree::Rounding,
         3,
     );
+}
+
+/// The baked testbed against the baked interpreter, every function: to the bit.
+#[test]
+fn testbed_baked_matches_the_baked_interpreter() {
+    let model = model_spec::load(&spec("testbed_auv.toml")).unwrap();
+    let i = Interpreter::baked(&model).unwrap();
+    compare_with(
+        &generated::testbed_auv_baked::Model::nominal(),
+        &i,
+        Agree::Bits,
+        6,
+    );
+}
+
+/// With every parameter perturbed (by ±1–7 %, set on both backends after construction: the
+/// compiled code recomputes its hoisted values, the interpreter its pre array), every
+/// function still agrees to the bit, on both shipped vehicles.
+#[test]
+fn perturbed_parameters_keep_compiled_and_interpreter_bit_identical() {
+    for (name, seed) in [("testbed_auv.toml", 7), ("bluerov2_heavy.toml", 8)] {
+        let model = model_spec::load(&spec(name)).unwrap();
+        let mut c = compiled_for(&model).unwrap();
+        let mut i = Interpreter::new(&model).unwrap();
+        assert_eq!(c.n_params(), i.n_params());
+        for k in 0..c.n_params() {
+            assert_eq!(c.param_name(k), i.param_name(k));
+            let f = 1.0 + 0.01 * (1 + k % 7) as f64 * if k % 2 == 0 { 1.0 } else { -1.0 };
+            let v = c.param(k) * f;
+            c.set_param(k, v).unwrap();
+            i.set_param(k, v).unwrap();
+            assert_eq!(c.param(k).to_bits(), i.param(k).to_bits());
+        }
+        compare_with(c.as_ref(), &i, Agree::Bits, seed);
+    }
 }
 
 #[test]
@@ -193,13 +243,13 @@ fn motor_lag_compiled_matches_interpreter() {
     assert_eq!(c.motor_time_constant(3), None);
 }
 
-/// Baked code and the interpreter evaluate the same folded graph in the same order: equal to
-/// the last bit.
+/// Baked code and the baked interpreter evaluate the same folded graph in the same order:
+/// equal to the last bit; the runtime-parameter interpreter agrees to rounding.
 #[test]
 fn baked_compiled_is_bit_identical_to_interpreter() {
     use generated::testbed_auv_baked::Model;
     let model = model_spec::load(&spec("testbed_auv.toml")).unwrap();
-    let i = codegen::interp::Interpreter::new(&model).unwrap();
+    let i = Interpreter::baked(&model).unwrap();
     let b = Model::nominal();
     let mut rng = Rng(4);
     for _ in 0..500 {
@@ -239,7 +289,7 @@ fn baked_compiled_is_bit_identical_to_interpreter() {
 fn baked_selects_at_their_edges_equal_the_interpreter() {
     use generated::testbed_auv_baked::Model;
     let model = model_spec::load(&spec("testbed_auv.toml")).unwrap();
-    let i = codegen::interp::Interpreter::new(&model).unwrap();
+    let i = Interpreter::baked(&model).unwrap();
     let b = Model::nominal();
     let edges = [0.0, -0.0, 1e-200, -1e-200, 1e-160, -3e-155, 0.4, -25.0];
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
@@ -297,9 +347,14 @@ fn baked_equals_runtime_parameters() {
             rng.uniform(-50.0, 50.0),
             rng.uniform(-50.0, 50.0),
         ];
-        close("xdot", &r.xdot(&x, &n), &b.xdot(&x, &n));
+        close(Agree::Rounding, "xdot", &r.xdot(&x, &n), &b.xdot(&x, &n));
         let (ja, jb) = (r.dfdx(&x, &n), b.dfdx(&x, &n));
-        close("dfdx", ja.as_flattened(), jb.as_flattened());
+        close(
+            Agree::Rounding,
+            "dfdx",
+            ja.as_flattened(),
+            jb.as_flattened(),
+        );
     }
 }
 

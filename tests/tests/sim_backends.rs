@@ -41,3 +41,35 @@ fn compiled_and_interpreted_paper_runs_match_the_reference() {
         }
     }
 }
+
+/// The JIT and the tape interpreter evaluate the tapes of the compiled runtime-parameter
+/// code's operations (parameters as inputs, the same hoisting), so the paper's runs on them
+/// are the compiled runs to the bit: every logged state, force, thrust, speed and torque.
+#[test]
+fn every_backend_gives_the_compiled_runs_bits() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let sc = verify::scenario::load(&root.join("scenarios/paper.toml")).unwrap();
+    let run = |backend| {
+        let model = load_model(&root.join("specs/testbed_auv.toml"), Some(backend))
+            .unwrap_or_else(|e| panic!("{e}"));
+        verify::sim::simulate_all(model.as_ref(), &sc).unwrap()
+    };
+    let bits = |log: &verify::sim::SimLog| -> Vec<u64> {
+        [&log.x, &log.tau, &log.thrust, &log.speed, &log.torque]
+            .iter()
+            .flat_map(|r| r.as_flat())
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    let compiled = run(Backend::Compiled);
+    for backend in [Backend::Jit, Backend::Interpreter] {
+        for (a, b) in run(backend).iter().zip(&compiled) {
+            assert_eq!(a.len(), b.len());
+            assert!(
+                bits(a) == bits(b),
+                "{backend:?} {}: not the compiled bits",
+                a.controller
+            );
+        }
+    }
+}

@@ -25,7 +25,7 @@ pub mod plant_source;
 pub mod rigid;
 pub mod thrust;
 
-pub use module::{compiled_module, module, plant_items};
+pub use module::{compiled_module, configuration_values, module, plant_items};
 
 use crate::emit::Param;
 use crate::expr::{Graph, Id};

@@ -169,6 +169,21 @@ fn f64_lit(v: f64) -> TokenStream {
     }
 }
 
+/// The thruster configuration matrix B of `m` (τ = B T, Eq. 8), row-major (rows DOFs,
+/// columns thrusters), as the generated `CONFIGURATION` holds it: a −0 entry (from the
+/// cross product r × e) written +0. The interpreter and the JIT return these values, so every
+/// backend gives the same bits.
+pub fn configuration_values(m: &model_spec::Model) -> Vec<f64> {
+    let b = m.configuration_matrix();
+    let mut v = Vec::with_capacity(b.len());
+    for i in 0..b.nrows() {
+        for k in 0..b.ncols() {
+            v.push(b[(i, k)] + 0.0);
+        }
+    }
+    v
+}
+
 /// Constants (names, sizes, the configuration matrix, speed limits, parameter names) and the
 /// index-dispatched thruster functions.
 fn constants(sys: &VehicleSystem) -> Vec<TokenStream> {
@@ -201,9 +216,9 @@ fn constants(sys: &VehicleSystem) -> Vec<TokenStream> {
             .map(|p| p.name.clone())
             .collect::<Vec<_>>(),
     );
-    let b = m.configuration_matrix();
+    let b = configuration_values(m);
     let rows = (0..nd).map(|i| {
-        let cols = (0..nt).map(|k| f64_lit(b[(i, k)]));
+        let cols = (0..nt).map(|k| f64_lit(b[i * nt + k]));
         quote! { [#(#cols),*] }
     });
     let limits = m.thrusters.iter().map(|t| match t.max_speed {

@@ -1,8 +1,10 @@
-//! The tapes the JIT compiles: one per generated function (per thruster for the per-thruster
-//! ones), with the model parameters as *inputs*, not baked constants, so one compilation
-//! serves every parameter value (the Monte Carlos perturb parameters by name).
+//! The runtime-parameter tapes: one per generated function (per thruster for the per-thruster
+//! ones), with the model parameters as *inputs*, not baked constants, so one set of tapes
+//! serves every parameter value (the Monte Carlos perturb parameters by name). The JIT
+//! (`fathom-jit`) compiles them and the interpreter ([`crate::interp`]) evaluates them; both
+//! compute what the compiled runtime-parameter code computes, in the same operations.
 //!
-//! As the emitter does for runtime-parameter code (`codegen::emit`, hoisting into
+//! As the emitter does for runtime-parameter code ([`crate::emit`], hoisting into
 //! `Model::new`), parameter-only subexpressions are taken out of the per-call tapes: a node
 //! is *parameter-only* when no state, speed, force or per-thruster scalar is reachable from
 //! it; the parameter-only operands of the other nodes (and parameter-only outputs) are
@@ -14,10 +16,10 @@
 //! then the hoisted values: the last two groups are the *pre* array
 //! [`ParamTapes::pre_values`] returns.
 
-use codegen::expr::{schedule, Graph, Id, Node};
-use codegen::tape::{Tape, TapeError};
-use codegen::vehicle::functions::{Kind, FUNCTIONS};
-use codegen::vehicle::VehicleSystem;
+use crate::expr::{schedule, Graph, Id, Node};
+use crate::tape::{Tape, TapeError};
+use crate::vehicle::functions::{Kind, FUNCTIONS};
+use crate::vehicle::VehicleSystem;
 use std::collections::{HashMap, HashSet};
 
 /// The per-call tapes of every generated function and the tape of the hoisted values.
@@ -40,15 +42,7 @@ impl ParamTapes {
     /// A tape could not be built (an unbound symbol: a bug in the equations).
     pub fn new(sys: &VehicleSystem) -> Result<ParamTapes, TapeError> {
         let g = &sys.graph;
-        let groups: Vec<Vec<Vec<Id>>> = FUNCTIONS
-            .iter()
-            .map(|f| match f.kind {
-                Kind::Model => vec![f.shape(sys, 0).flatten()],
-                Kind::PerThruster => (0..sys.n_thrusters())
-                    .map(|k| f.shape(sys, k).flatten())
-                    .collect(),
-            })
-            .collect();
+        let groups = output_groups(sys);
         let roots: Vec<Id> = groups.iter().flatten().flatten().copied().collect();
         let params: Vec<Id> = sys.params.iter().map(|p| p.symbol).collect();
         let pre = parameter_only(g, &roots, &params);
@@ -75,7 +69,7 @@ impl ParamTapes {
         let mut map = HashMap::new();
         let mut hsyms = Vec::with_capacity(hoisted.len());
         for (k, &h) in hoisted.iter().enumerate() {
-            let s = g2.symbol(&format!("fathom_jit::hoisted[{k}]"));
+            let s = g2.symbol(&format!("fathom::hoisted[{k}]"));
             map.insert(h, s);
             hsyms.push(s);
         }
@@ -114,6 +108,50 @@ impl ParamTapes {
         pre.extend_from_slice(&hoisted);
         Ok(pre)
     }
+}
+
+/// `groups[i][k]`: the flattened outputs of [`FUNCTIONS`]`[i]` (for thruster `k` when per
+/// thruster) in `sys`.
+fn output_groups(sys: &VehicleSystem) -> Vec<Vec<Vec<Id>>> {
+    FUNCTIONS
+        .iter()
+        .map(|f| match f.kind {
+            Kind::Model => vec![f.shape(sys, 0).flatten()],
+            Kind::PerThruster => (0..sys.n_thrusters())
+                .map(|k| f.shape(sys, k).flatten())
+                .collect(),
+        })
+        .collect()
+}
+
+/// The tapes of the *baked* code: every parameter replaced by its value in `values` (in
+/// `sys.params` order) and folded ([`Graph::substitute`], as [`crate::emit`] does in its baked
+/// mode), each tape's inputs the `uses` symbols alone. `tapes[i][k]` as in
+/// [`ParamTapes::functions`].
+///
+/// # Errors
+/// A tape could not be built (an unbound symbol: a bug in the equations).
+pub fn folded_tapes(sys: &VehicleSystem, values: &[f64]) -> Result<Vec<Vec<Tape>>, TapeError> {
+    let mut g: Graph = sys.graph.clone();
+    let mut map = HashMap::new();
+    for (p, &v) in sys.params.iter().zip(values) {
+        let c = g.constant(v);
+        map.insert(p.symbol, c);
+    }
+    let groups = output_groups(sys);
+    let all: Vec<Id> = groups.iter().flatten().flatten().copied().collect();
+    let mut it = g.substitute(&all, &map).into_iter();
+    let mut tapes = Vec::with_capacity(FUNCTIONS.len());
+    for (f, group) in FUNCTIONS.iter().zip(&groups) {
+        let inputs: Vec<Id> = f.uses.iter().flat_map(|u| u.symbols(sys)).collect();
+        let mut per = Vec::with_capacity(group.len());
+        for outs in group {
+            let outs: Vec<Id> = it.by_ref().take(outs.len()).collect();
+            per.push(Tape::new(&g, &inputs, &outs)?);
+        }
+        tapes.push(per);
+    }
+    Ok(tapes)
 }
 
 /// The nodes reachable from `roots` that depend on no symbol other than `params`
