@@ -10,7 +10,9 @@
 //! computed once per parameter change (the *pre* array), as the compiled runtime-parameter
 //! code computes it once in `Model::new`. So the interpreter agrees bit for bit with the
 //! compiled code and the JIT (given the same `sin`/`cos`/`atan2`), and setting a parameter
-//! rebuilds no tape. State-independent outputs are evaluated once per parameter change.
+//! rebuilds no tape. Each tape is evaluated in the form that reads only the pre values it
+//! uses ([`Tape::reading_only_used_inputs`]), so a call copies only those.
+//! State-independent outputs are evaluated once per parameter change.
 //!
 //! [`Interpreter::baked`] is the oracle of the *baked* code instead (`ParamMode::Baked` of
 //! [`crate::emit`]): its tapes are [`folded_tapes`], the parameters substituted and folded
@@ -54,17 +56,51 @@ pub enum InterpError {
 enum Tapes {
     /// Parameters as inputs: the operations of the compiled runtime-parameter code and of
     /// the JIT.
-    Runtime(ParamTapes),
+    Runtime {
+        /// The tapes and the hoisting tape of the pre array.
+        tapes: ParamTapes,
+        /// `compact[i][k]`: `tapes.functions[i][k]` reading only the pre values it uses
+        /// ([`Tape::reading_only_used_inputs`]), so that a call copies only those.
+        compact: Vec<Vec<Tape>>,
+        /// `reads[i][k]`: the indices into the pre array of `compact[i][k]`'s inputs after
+        /// its direct ones.
+        reads: Vec<Vec<Vec<usize>>>,
+    },
     /// Parameters folded in: the operations of the baked code; rebuilt on a parameter change.
     Folded(Vec<Vec<Tape>>),
 }
 
 impl Tapes {
-    /// `functions()[i][k]`: the tape of [`FUNCTIONS`]`[i]` (for thruster `k`).
+    /// Parameters as inputs ([`ParamTapes`]), each tape reading only the pre values it uses.
+    fn runtime(sys: &VehicleSystem) -> Result<Tapes, TapeError> {
+        let tapes = ParamTapes::new(sys)?;
+        let (compact, reads) = tapes
+            .functions
+            .iter()
+            .zip(&tapes.n_direct)
+            .map(|(per, &n)| per.iter().map(|t| t.reading_only_used_inputs(n)).unzip())
+            .unzip();
+        Ok(Tapes::Runtime {
+            tapes,
+            compact,
+            reads,
+        })
+    }
+
+    /// `functions()[i][k]`: the tape evaluated for [`FUNCTIONS`]`[i]` (for thruster `k`).
     fn functions(&self) -> &[Vec<Tape>] {
         match self {
-            Tapes::Runtime(t) => &t.functions,
+            Tapes::Runtime { compact, .. } => compact,
             Tapes::Folded(t) => t,
+        }
+    }
+
+    /// Append the pre values that `functions()[i][k]` reads after its direct inputs.
+    fn gather(&self, i: usize, k: usize, pre: &[f64], ins: &mut Vec<f64>) {
+        if let Tapes::Runtime { reads, .. } = self {
+            if let Some(r) = reads.get(i).and_then(|v| v.get(k)) {
+                ins.extend(r.iter().map(|&j| pre[j]));
+            }
         }
     }
 }
@@ -134,7 +170,7 @@ impl Interpreter {
         let tapes = if folded {
             Tapes::Folded(folded_tapes(&sys, &values).map_err(tape_error)?)
         } else {
-            Tapes::Runtime(ParamTapes::new(&sys).map_err(tape_error)?)
+            Tapes::runtime(&sys).map_err(tape_error)?
         };
         let (pre, constants) = at_values(&tapes, &values).map_err(tape_error)?;
         let configuration = vehicle::configuration_values(model);
@@ -221,7 +257,7 @@ impl Interpreter {
                     ins.extend_from_slice(inputs[p]);
                 }
             }
-            ins.extend_from_slice(&self.pre);
+            self.tapes.gather(idx, 0, &self.pre, ins);
             outs.clear();
             outs.resize(tape.n_outputs(), 0.0);
             match tape.try_eval(ins, outs, regs) {
@@ -247,7 +283,7 @@ impl Interpreter {
             let (ins, regs, _) = &mut *s;
             ins.clear();
             ins.extend_from_slice(&[n, va]);
-            ins.extend_from_slice(&self.pre);
+            self.tapes.gather(idx, k, &self.pre, ins);
             if tape.try_eval(ins, out, regs).is_err() {
                 out.fill(f64::NAN);
             }
@@ -259,7 +295,7 @@ impl Interpreter {
 /// outputs of the tapes without a direct input, evaluated on it.
 fn at_values(tapes: &Tapes, values: &[f64]) -> Result<(Vec<f64>, Constants), TapeError> {
     let (pre, n_direct): (Vec<f64>, Vec<usize>) = match tapes {
-        Tapes::Runtime(t) => (t.pre_values(values)?, t.n_direct.clone()),
+        Tapes::Runtime { tapes, .. } => (tapes.pre_values(values)?, tapes.n_direct.clone()),
         Tapes::Folded(t) => (
             Vec::new(),
             t.iter()
@@ -268,12 +304,15 @@ fn at_values(tapes: &Tapes, values: &[f64]) -> Result<(Vec<f64>, Constants), Tap
         ),
     };
     let mut constants = Vec::with_capacity(n_direct.len());
-    for (per, &n) in tapes.functions().iter().zip(&n_direct) {
+    let mut ins = Vec::new();
+    for (i, (per, &n)) in tapes.functions().iter().zip(&n_direct).enumerate() {
         let mut row = Vec::with_capacity(per.len());
-        for t in per {
+        for (k, t) in per.iter().enumerate() {
             row.push(if n == 0 {
+                ins.clear();
+                tapes.gather(i, k, &pre, &mut ins);
                 let mut v = vec![0.0; t.n_outputs()];
-                t.try_eval(&pre, &mut v, &mut Vec::new())?;
+                t.try_eval(&ins, &mut v, &mut Vec::new())?;
                 Some(v)
             } else {
                 None

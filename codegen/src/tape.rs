@@ -92,6 +92,32 @@ pub enum Op {
     Piecewise(u32, u32, u8),
 }
 
+/// `op` with every register operand `r` replaced by `f(r)` (curve indices, exponents and
+/// orders untouched).
+fn map_registers(op: Op, f: &mut impl FnMut(u32) -> u32) -> Op {
+    match op {
+        Op::Add(a, b) => Op::Add(f(a), f(b)),
+        Op::Sub(a, b) => Op::Sub(f(a), f(b)),
+        Op::NegSub(a, b) => Op::NegSub(f(a), f(b)),
+        Op::Mul(a, b) => Op::Mul(f(a), f(b)),
+        Op::Div(a, b) => Op::Div(f(a), f(b)),
+        Op::Neg(a) => Op::Neg(f(a)),
+        Op::Powi(a, n) => Op::Powi(f(a), n),
+        Op::Sqrt(a) => Op::Sqrt(f(a)),
+        Op::Sin(a) => Op::Sin(f(a)),
+        Op::Cos(a) => Op::Cos(f(a)),
+        Op::SinCos(a) => Op::SinCos(f(a)),
+        Op::Pair => Op::Pair,
+        Op::Atan2(y, x) => Op::Atan2(f(y), f(x)),
+        Op::Abs(a) => Op::Abs(f(a)),
+        Op::Sign(a) => Op::Sign(f(a)),
+        Op::Min(a, b) => Op::Min(f(a), f(b)),
+        Op::Max(a, b) => Op::Max(f(a), f(b)),
+        Op::Select(c, a, b) => Op::Select(f(c), f(a), f(b)),
+        Op::Piecewise(a, curve, order) => Op::Piecewise(f(a), curve, order),
+    }
+}
+
 /// A compiled instruction list for evaluating fixed outputs from fixed inputs.
 #[derive(Clone, Debug)]
 pub struct Tape {
@@ -251,6 +277,59 @@ impl Tape {
     /// The piecewise cubics [`Op::Piecewise`] reads, by its curve index.
     pub fn curves(&self) -> &[Arc<Piecewise>] {
         &self.curves
+    }
+
+    /// The same tape reading only the inputs it uses after the first `fixed`: inputs
+    /// `0..fixed` are kept as they are, the later ones that no instruction or output reads
+    /// are dropped. Returns the tape and, for each of its inputs after `fixed`, the index of
+    /// the input of `self` it is. Evaluating it on those inputs gives `self`'s bits (the same
+    /// instructions in the same order, registers renumbered); the interpreter uses it so that
+    /// a tape copies only the parameters and hoisted values it reads.
+    pub fn reading_only_used_inputs(&self, fixed: usize) -> (Tape, Vec<usize>) {
+        let fixed = fixed.min(self.n_inputs);
+        let mut used = vec![false; self.n_inputs];
+        let mut mark = |r: u32| {
+            if let Some(u) = used.get_mut(r as usize) {
+                *u = true;
+            }
+            r
+        };
+        for &op in &self.ops {
+            map_registers(op, &mut mark);
+        }
+        self.outputs.iter().for_each(|&r| {
+            mark(r);
+        });
+        let kept: Vec<usize> = (fixed..self.n_inputs).filter(|&i| used[i]).collect();
+        let n_inputs = fixed + kept.len();
+        let mut new_input = vec![u32::MAX; self.n_inputs];
+        for (i, slot) in new_input.iter_mut().enumerate().take(fixed) {
+            *slot = i as u32;
+        }
+        for (j, &i) in kept.iter().enumerate() {
+            new_input[i] = (fixed + j) as u32;
+        }
+        let (old_n, new_n) = (self.n_inputs as u32, n_inputs as u32);
+        let mut renumber = |r: u32| {
+            if r < old_n {
+                new_input[r as usize]
+            } else {
+                r - old_n + new_n
+            }
+        };
+        let tape = Tape {
+            n_inputs,
+            consts: self.consts.clone(),
+            ops: self
+                .ops
+                .iter()
+                .map(|&op| map_registers(op, &mut renumber))
+                .collect(),
+            outputs: self.outputs.iter().map(|&r| renumber(r)).collect(),
+            curves: self.curves.clone(),
+        };
+        let selected = kept.iter().map(|&i| i - fixed).collect();
+        (tape, selected)
     }
 
     /// Registers [`Tape::eval`] needs in `scratch`.

@@ -100,6 +100,7 @@ proptest! {
         rs in proptest::collection::vec(recipe(), 1..4),
         p in proptest::array::uniform4(-2.0f64..2.0),
         with_derivs in any::<bool>(),
+        fixed in 0usize..5,
     ) {
         let mut g = Graph::new();
         let xs = [g.symbol("a"), g.symbol("b"), g.symbol("c"), g.symbol("d")];
@@ -118,6 +119,27 @@ proptest! {
         tape.eval(&p, &mut out, &mut scratch);
         for (k, (a, b)) in out.iter().zip(&reference).enumerate() {
             prop_assert!(same(*a, *b), "output {}: tape {} vs graph {}", k, a, b);
+        }
+        // The tape reading only the inputs it uses after the first `fixed`: the same bits
+        // on the kept inputs, and what it drops is unused (NaN there changes nothing).
+        let (compact, kept) = tape.reading_only_used_inputs(fixed);
+        let fixed = fixed.min(4);
+        prop_assert_eq!(compact.n_inputs(), fixed + kept.len());
+        prop_assert!(kept.windows(2).all(|w| w[0] < w[1]) && kept.iter().all(|&j| fixed + j < 4));
+        let ins: Vec<f64> = p[..fixed].iter().copied().chain(kept.iter().map(|&j| p[fixed + j])).collect();
+        let mut out3 = vec![0.0; outs.len()];
+        compact.eval(&ins, &mut out3, &mut Vec::new());
+        let mut poisoned = p;
+        for (j, v) in poisoned.iter_mut().enumerate().skip(fixed) {
+            if !kept.contains(&(j - fixed)) {
+                *v = f64::NAN;
+            }
+        }
+        let mut out4 = vec![0.0; outs.len()];
+        tape.eval(&poisoned, &mut out4, &mut Vec::new());
+        for (k, ((a, b), c)) in out.iter().zip(&out3).zip(&out4).enumerate() {
+            prop_assert!(same(*a, *b), "output {}: compact tape {} vs tape {}", k, b, a);
+            prop_assert!(same(*a, *c), "output {}: a dropped input is read", k);
         }
         // reuse: no reallocation, same result
         let cap = scratch.capacity();
