@@ -176,31 +176,26 @@ fn testbed_compiled_matches_interpreter() {
     compare("testbed_auv.toml", 1);
 }
 
+/// A baked testbed module against the baked interpreter (parameters folded in), every
+/// function.
+fn compare_baked(module: &dyn VehicleModel, agree: Agree, seed: u64) {
+    let model = model_spec::load(&spec("testbed_auv.toml")).unwrap();
+    compare_with(module, &Interpreter::baked(&model).unwrap(), agree, seed);
+}
+
 /// The baked testbed with fused multiply-adds (one rounding where the interpreter rounds
 /// twice): every function agrees with the baked interpreter to rounding.
 #[test]
 fn testbed_fma_matches_interpreter() {
-    let model = model_spec::load(&spec("testbed_auv.toml")).unwrap();
-    let i = Interpreter::baked(&model).unwrap();
-    compare_with(
-        &generated::testbed_auv_baked_fma::Model::nominal(),
-        &i,
-        Agree::Rounding,
-        3,
-    );
+    let fused = generated::testbed_auv_baked_fma::Model::nominal();
+    compare_baked(&fused, Agree::Rounding, 3);
 }
 
 /// The baked testbed against the baked interpreter, every function: to the bit.
 #[test]
 fn testbed_baked_matches_the_baked_interpreter() {
-    let model = model_spec::load(&spec("testbed_auv.toml")).unwrap();
-    let i = Interpreter::baked(&model).unwrap();
-    compare_with(
-        &generated::testbed_auv_baked::Model::nominal(),
-        &i,
-        Agree::Bits,
-        6,
-    );
+    let baked = generated::testbed_auv_baked::Model::nominal();
+    compare_baked(&baked, Agree::Bits, 6);
 }
 
 /// With every parameter perturbed (by ±1–7 %, set on both backends after construction: the
