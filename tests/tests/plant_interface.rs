@@ -122,7 +122,7 @@ fn wrong_slice_lengths_give_nan_not_a_panic() {
 #[test]
 fn parameters_by_name_agree_across_backends() {
     // A runtime-parameter compiled module with parameters set by name against the
-    // interpreter built with the same values: agreement to rounding (1e-11 relative).
+    // interpreter with the same values set: to the bit (the same tapes, the same pre array).
     let model = spec("bluerov2_heavy.toml");
     let sets = [("Z_wdot", -30.5), ("N_rr", -2.25), ("W", 112.0)];
     let mut c = compiled_for(&model).unwrap();
@@ -139,10 +139,8 @@ fn parameters_by_name_agree_across_backends() {
     let (mut a, mut b) = (vec![0.0; ns * ns], vec![0.0; ns * ns]);
     c.dfdx(&x, &n, &mut a);
     i.dfdx(&x, &n, &mut b);
-    let scale = a.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-    for (p, q) in a.iter().zip(&b) {
-        assert!((p - q).abs() <= 1e-11 * scale, "{p} vs {q}");
-    }
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    assert_eq!(bits(&a), bits(&b));
     // And they moved: the nominal model differs.
     let nominal = compiled_for(&model).unwrap();
     let mut z = vec![0.0; ns * ns];

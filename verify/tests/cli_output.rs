@@ -188,7 +188,7 @@ fn verbose_adds_backend_and_timing_on_stderr() {
     assert_eq!(o.status.code(), Some(0), "{}", err(&o));
     assert!(err(&o).contains("info: backend: jit"), "{}", err(&o));
     // A spec that is not compiled in runs on the JIT, and its JSON says so; the JIT and the
-    // interpreter print the same ẋ (JSON numbers round-trip, so this is agreement to ~1e-15).
+    // interpreter print the same ẋ, to the bit (JSON numbers round-trip).
     let lag = path("specs/bluerov2_heavy_t200_quadratic.toml");
     let x = "0.1,0.2,0.05,0.01,0.02,0.03,0.5,0.1,0.2,0.01,0.02,0.03";
     let n = "10,-10,5,5,3,3,-2,2";
@@ -216,7 +216,7 @@ fn verbose_adds_backend_and_timing_on_stderr() {
     assert_eq!(a.len(), 12);
     for (a, b) in a.iter().zip(b) {
         let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
-        assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
+        assert_eq!(a.to_bits(), b.to_bits(), "{a} vs {b}");
     }
     let o = run(&[
         "eval",

@@ -2,7 +2,8 @@
 //! generated function of every shipped spec (`specs/*.toml`): random inputs and the edge
 //! cases (all zeros: n = 0, V_a = 0, the (0, 0) of the inflow selects; negative zeros;
 //! large values), at nominal and at perturbed parameters, and from several threads; and the
-//! JIT plant against the baked interpreter (`codegen::interp`) to rounding.
+//! JIT plant against the interpreter (`codegen::interp`), which evaluates the same tapes:
+//! to the bit as well, every spec, nominal and perturbed.
 
 use super::*;
 use codegen::interp::Interpreter;
@@ -177,15 +178,14 @@ fn native_code_is_bit_identical_to_the_tapes_for_every_function_of_every_shipped
     }
 }
 
-/// Agreement to rounding, relative to the output's scale: the interpreter bakes the
-/// parameters in and folds them (another order of the parameter-only arithmetic).
-fn close(what: &str, a: &[f64], b: &[f64]) {
+/// Agreement to the bit (NaN with NaN): the interpreter evaluates the same tapes, with the
+/// same pre array.
+fn same(what: &str, a: &[f64], b: &[f64]) {
     assert_eq!(a.len(), b.len());
-    let scale = a.iter().chain(b).fold(1.0f64, |m, v| m.max(v.abs()));
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
         assert!(
-            (x - y).abs() <= 1e-11 * scale,
-            "{what}[{i}]: jit {x} vs interpreter {y} (scale {scale})"
+            x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+            "{what}[{i}]: jit {x:e} vs interpreter {y:e}"
         );
     }
 }
@@ -224,7 +224,7 @@ fn compare_with_interpreter(name: &str, j: &dyn Plant, i: &dyn Plant, rng: &mut 
             v
         };
         for (a, b) in run(j).iter().zip(&run(i)) {
-            close(name, a, b);
+            same(name, a, b);
         }
     }
 }
@@ -242,7 +242,8 @@ fn jit_plant_agrees_with_the_interpreter_at_nominal_and_perturbed_parameters() {
             assert_eq!(j.param(p).to_bits(), i.param(p).to_bits());
         }
         compare_with_interpreter(&name, &j, &i, &mut rng);
-        // Perturb a third of the parameters; the interpreter rebuilds, the JIT does not.
+        // Perturb a third of the parameters: set on the JIT plant (its pre array recomputed),
+        // given to a new interpreter at construction.
         let over: Vec<(String, f64)> = (0..j.n_params())
             .step_by(3)
             .map(|p| (j.param_name(p).to_string(), j.param(p) * 1.15))
