@@ -12,7 +12,10 @@
 //! compiled code and the JIT (given the same `sin`/`cos`/`atan2`), and setting a parameter
 //! rebuilds no tape. Each tape is evaluated in the form that reads only the pre values it
 //! uses ([`Tape::reading_only_used_inputs`]), so a call copies only those.
-//! State-independent outputs are evaluated once per parameter change.
+//! State-independent outputs are evaluated once per parameter change. The equations and
+//! tapes of a spec are built once per process and kept (by fingerprint, as the JIT keeps its
+//! code): every interpreter of the spec shares them, and building one more, as a Monte Carlo
+//! does per sample, computes only its pre array.
 //!
 //! [`Interpreter::baked`] is the oracle of the *baked* code instead (`ParamMode::Baked` of
 //! [`crate::emit`]): its tapes are [`folded_tapes`], the parameters substituted and folded
@@ -28,6 +31,8 @@ use crate::vehicle::{self, VehicleError, VehicleSystem};
 pub use fathom_plant::{Plant, PlantError};
 use model_spec::Model;
 use std::cell::RefCell;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
 
 thread_local! {
     /// (inputs, tape registers, outputs) of the calling thread.
@@ -109,21 +114,11 @@ impl Tapes {
 /// direct input (state-independent: a function of the parameters alone), else `None`.
 type Constants = Vec<Vec<Option<Vec<f64>>>>;
 
-/// A vehicle model evaluated by the interpreter.
-pub struct Interpreter {
+/// What every interpreter of one spec shares: the equations, names and sizes.
+struct Spec {
     model: Model,
     /// The equations with the parameters as symbols (their names and nominal values).
     sys: VehicleSystem,
-    /// Current parameter values, in `sys.params` order.
-    values: Vec<f64>,
-    /// The tapes, parameters as inputs or folded.
-    tapes: Tapes,
-    /// The inputs of every tape after its direct ones: with parameters as inputs, the
-    /// parameters, then the hoisted parameter-only values ([`ParamTapes::pre_values`]);
-    /// empty with folded ones.
-    pre: Vec<f64>,
-    /// The state-independent outputs at the current parameters.
-    constants: Constants,
     fingerprint: String,
     dof_names: Vec<String>,
     state_names: Vec<String>,
@@ -134,6 +129,50 @@ pub struct Interpreter {
     nt: usize,
 }
 
+impl Spec {
+    fn of(model: &Model) -> Result<Spec, InterpError> {
+        let sys = vehicle::assemble(model)?;
+        Ok(Spec {
+            fingerprint: crate::fingerprint::fingerprint(model),
+            dof_names: model.dofs.iter().map(|d| d.name().to_string()).collect(),
+            state_names: model.state_names().iter().map(|s| s.to_string()).collect(),
+            thruster_names: model.thrusters.iter().map(|t| t.name.clone()).collect(),
+            configuration: vehicle::configuration_values(model),
+            nd: sys.n_dof(),
+            ns: sys.n_states(),
+            nt: sys.n_thrusters(),
+            model: model.clone(),
+            sys,
+        })
+    }
+}
+
+/// The spec and runtime-parameter tapes of every spec interpreted in this process, by
+/// fingerprint: built once, shared by every interpreter of the spec (a Monte Carlo's
+/// samples set their parameters on a clone of them, as the JIT's plants share their code).
+#[allow(clippy::type_complexity)]
+fn cache() -> &'static Mutex<HashMap<String, (Arc<Spec>, Arc<Tapes>)>> {
+    static CACHE: OnceLock<Mutex<HashMap<String, (Arc<Spec>, Arc<Tapes>)>>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// A vehicle model evaluated by the interpreter. Cloning it is cheap (the spec and the
+/// tapes are shared); each clone has its own parameter values.
+#[derive(Clone)]
+pub struct Interpreter {
+    spec: Arc<Spec>,
+    /// The tapes, parameters as inputs (shared by every interpreter of the spec) or folded.
+    tapes: Arc<Tapes>,
+    /// Current parameter values, in `sys.params` order.
+    values: Vec<f64>,
+    /// The inputs of every tape after its direct ones: with parameters as inputs, the
+    /// parameters, then the hoisted parameter-only values ([`ParamTapes::pre_values`]);
+    /// empty with folded ones.
+    pre: Vec<f64>,
+    /// The state-independent outputs at the current parameters.
+    constants: Constants,
+}
+
 impl Interpreter {
     /// Build the interpreter for `model` at its nominal parameters.
     pub fn new(model: &Model) -> Result<Self, InterpError> {
@@ -141,23 +180,51 @@ impl Interpreter {
     }
 
     /// Build the interpreter with some parameters overridden by name (e.g. `("Z_wdot", -95.0)`),
-    /// for parameter-uncertainty studies.
+    /// for parameter-uncertainty studies. The equations and tapes of a spec are built once
+    /// per process (by fingerprint) and shared; this computes the pre array.
     pub fn with_params(model: &Model, overrides: &[(&str, f64)]) -> Result<Self, InterpError> {
-        Self::build(model, overrides, false)
+        let fingerprint = crate::fingerprint::fingerprint(model);
+        let found = cache()
+            .lock()
+            .ok()
+            .and_then(|c| c.get(&fingerprint).cloned());
+        let (spec, tapes) = match found {
+            Some(shared) => shared,
+            None => {
+                // Built outside the lock: two threads may both build a new spec once, the
+                // first insertion wins.
+                let spec = Arc::new(Spec::of(model)?);
+                let tapes = Arc::new(Tapes::runtime(&spec.sys).map_err(tape_error)?);
+                match cache().lock() {
+                    Ok(mut c) => c.entry(fingerprint).or_insert((spec, tapes)).clone(),
+                    Err(_) => (spec, tapes),
+                }
+            }
+        };
+        Self::at(spec, tapes, overrides)
     }
 
     /// The interpreter of the baked code of `model` at its nominal parameters: tapes with
     /// the parameters folded in ([`folded_tapes`]), bit for bit the baked modules' values.
     pub fn baked(model: &Model) -> Result<Self, InterpError> {
-        Self::build(model, &[], true)
+        let spec = Arc::new(Spec::of(model)?);
+        let nominal: Vec<f64> = spec.sys.params.iter().map(|p| p.nominal).collect();
+        let tapes = Arc::new(Tapes::Folded(
+            folded_tapes(&spec.sys, &nominal).map_err(tape_error)?,
+        ));
+        Self::at(spec, tapes, &[])
     }
 
-    fn build(model: &Model, overrides: &[(&str, f64)], folded: bool) -> Result<Self, InterpError> {
-        let sys = vehicle::assemble(model)?;
-        let mut values: Vec<f64> = sys.params.iter().map(|p| p.nominal).collect();
+    /// The interpreter of `spec` on `tapes` at the nominal parameters with `overrides`.
+    fn at(
+        spec: Arc<Spec>,
+        tapes: Arc<Tapes>,
+        overrides: &[(&str, f64)],
+    ) -> Result<Self, InterpError> {
+        let params = &spec.sys.params;
+        let mut values: Vec<f64> = params.iter().map(|p| p.nominal).collect();
         for &(name, v) in overrides {
-            let i = sys
-                .params
+            let i = params
                 .iter()
                 .position(|p| p.name == name)
                 .ok_or_else(|| InterpError::UnknownParam(name.to_string()))?;
@@ -166,27 +233,19 @@ impl Interpreter {
             }
             values[i] = v;
         }
-        let tape_error = |e: TapeError| InterpError::Tape(e.to_string());
-        let tapes = if folded {
-            Tapes::Folded(folded_tapes(&sys, &values).map_err(tape_error)?)
-        } else {
-            Tapes::runtime(&sys).map_err(tape_error)?
-        };
+        let mut tapes = tapes;
+        if let Tapes::Folded(_) = *tapes {
+            if !overrides.is_empty() {
+                tapes = Arc::new(Tapes::Folded(
+                    folded_tapes(&spec.sys, &values).map_err(tape_error)?,
+                ));
+            }
+        }
         let (pre, constants) = at_values(&tapes, &values).map_err(tape_error)?;
-        let configuration = vehicle::configuration_values(model);
         Ok(Interpreter {
-            fingerprint: crate::fingerprint::fingerprint(model),
-            dof_names: model.dofs.iter().map(|d| d.name().to_string()).collect(),
-            state_names: model.state_names().iter().map(|s| s.to_string()).collect(),
-            thruster_names: model.thrusters.iter().map(|t| t.name.clone()).collect(),
-            configuration,
-            nd: sys.n_dof(),
-            ns: sys.n_states(),
-            nt: sys.n_thrusters(),
-            model: model.clone(),
-            sys,
-            values,
+            spec,
             tapes,
+            values,
             pre,
             constants,
         })
@@ -194,7 +253,7 @@ impl Interpreter {
 
     /// The model this interpreter evaluates (at its nominal parameters).
     pub fn model(&self) -> &Model {
-        &self.model
+        &self.spec.model
     }
 
     /// [T, Q, ∂T/∂n, ∂T/∂V_a] of thruster `k`; NaN for a bad index.
@@ -206,9 +265,10 @@ impl Interpreter {
     fn set_values(&mut self, values: Vec<f64>) -> Result<(), PlantError> {
         // Fails only for an unbound symbol or a wrong number of values, which the tapes'
         // construction and `set_checked` rule out.
-        if let Tapes::Folded(_) = self.tapes {
-            let t = folded_tapes(&self.sys, &values).map_err(|_| PlantError::UnknownParameter)?;
-            self.tapes = Tapes::Folded(t);
+        if let Tapes::Folded(_) = *self.tapes {
+            let t =
+                folded_tapes(&self.spec.sys, &values).map_err(|_| PlantError::UnknownParameter)?;
+            self.tapes = Arc::new(Tapes::Folded(t));
         }
         let (pre, constants) =
             at_values(&self.tapes, &values).map_err(|_| PlantError::UnknownParameter)?;
@@ -221,7 +281,7 @@ impl Interpreter {
     /// Evaluate model function `idx` of [`FUNCTIONS`]: `inputs` in the order of its
     /// `inputs`, `outputs` in the order of its `outputs`; NaN for any wrong length.
     fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
-        let (nd, ns, nt) = (self.nd, self.ns, self.nt);
+        let (nd, ns, nt) = (self.spec.nd, self.spec.ns, self.spec.nt);
         let (Some(f), Some(tape), Some(constant)) = (
             FUNCTIONS.get(idx),
             self.tapes.functions().get(idx).and_then(|v| v.first()),
@@ -291,6 +351,11 @@ impl Interpreter {
     }
 }
 
+/// A tape that could not be built or evaluated (an unbound symbol: a bug in the equations).
+fn tape_error(e: TapeError) -> InterpError {
+    InterpError::Tape(e.to_string())
+}
+
 /// The *pre* array of `tapes` at parameter `values` (empty for folded tapes), and the
 /// outputs of the tapes without a direct input, evaluated on it.
 fn at_values(tapes: &Tapes, values: &[f64]) -> Result<(Vec<f64>, Constants), TapeError> {
@@ -339,35 +404,35 @@ fn name_at(names: &[String], i: usize) -> &str {
 
 impl Plant for Interpreter {
     fn name(&self) -> &str {
-        &self.model.name
+        &self.spec.model.name
     }
     fn fingerprint(&self) -> &str {
-        &self.fingerprint
+        &self.spec.fingerprint
     }
     fn n_dof(&self) -> usize {
-        self.nd
+        self.spec.nd
     }
     /// 2·nd plus one speed state per thruster with a motor lag.
     fn n_states(&self) -> usize {
-        self.ns
+        self.spec.ns
     }
     fn n_thrusters(&self) -> usize {
-        self.nt
+        self.spec.nt
     }
     fn dof_name(&self, i: usize) -> &str {
-        name_at(&self.dof_names, i)
+        name_at(&self.spec.dof_names, i)
     }
     fn state_name(&self, i: usize) -> &str {
-        name_at(&self.state_names, i)
+        name_at(&self.spec.state_names, i)
     }
     fn thruster_name(&self, k: usize) -> &str {
-        name_at(&self.thruster_names, k)
+        name_at(&self.spec.thruster_names, k)
     }
     fn n_params(&self) -> usize {
-        self.sys.params.len()
+        self.spec.sys.params.len()
     }
     fn param_name(&self, i: usize) -> &str {
-        self.sys.params.get(i).map_or("", |p| p.name.as_str())
+        self.spec.sys.params.get(i).map_or("", |p| p.name.as_str())
     }
     fn param(&self, i: usize) -> f64 {
         self.values.get(i).copied().unwrap_or(f64::NAN)
@@ -385,13 +450,13 @@ impl Plant for Interpreter {
         self.set_values(values)
     }
     fn configuration_matrix(&self, out: &mut [f64]) {
-        fathom_plant::adapt::put(&self.configuration, out)
+        fathom_plant::adapt::put(&self.spec.configuration, out)
     }
     fn max_speed(&self, k: usize) -> Option<f64> {
-        self.model.thrusters.get(k).and_then(|t| t.max_speed)
+        self.spec.model.thrusters.get(k).and_then(|t| t.max_speed)
     }
     fn motor_time_constant(&self, k: usize) -> Option<f64> {
-        self.model
+        self.spec.model
             .thrusters
             .get(k)
             .and_then(|t| t.motor_time_constant)
