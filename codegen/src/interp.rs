@@ -456,7 +456,8 @@ impl Plant for Interpreter {
         self.spec.model.thrusters.get(k).and_then(|t| t.max_speed)
     }
     fn motor_time_constant(&self, k: usize) -> Option<f64> {
-        self.spec.model
+        self.spec
+            .model
             .thrusters
             .get(k)
             .and_then(|t| t.motor_time_constant)
