@@ -62,8 +62,9 @@ enum Tapes {
     /// Parameters as inputs: the operations of the compiled runtime-parameter code and of
     /// the JIT.
     Runtime {
-        /// The tapes and the hoisting tape of the pre array.
-        tapes: ParamTapes,
+        /// The tapes and the hoisting tape of the pre array (shared with the JIT, which
+        /// compiles them).
+        tapes: Arc<ParamTapes>,
         /// `compact[i][k]`: `tapes.functions[i][k]` reading only the pre values it uses
         /// ([`Tape::reading_only_used_inputs`]), so that a call copies only those.
         compact: Vec<Vec<Tape>>,
@@ -78,7 +79,7 @@ enum Tapes {
 impl Tapes {
     /// Parameters as inputs ([`ParamTapes`]), each tape reading only the pre values it uses.
     fn runtime(sys: &VehicleSystem) -> Result<Tapes, TapeError> {
-        let tapes = ParamTapes::new(sys)?;
+        let tapes = Arc::new(ParamTapes::new(sys)?);
         let (compact, reads) = tapes
             .functions
             .iter()
@@ -256,6 +257,21 @@ impl Interpreter {
         &self.spec.model
     }
 
+    /// The runtime-parameter tapes it evaluates (`None` for [`Interpreter::baked`]): what
+    /// the JIT compiles.
+    pub fn param_tapes(&self) -> Option<&Arc<ParamTapes>> {
+        match &*self.tapes {
+            Tapes::Runtime { tapes, .. } => Some(tapes),
+            Tapes::Folded(_) => None,
+        }
+    }
+
+    /// The pre array at the current parameters: the parameters, then the hoisted
+    /// parameter-only values ([`ParamTapes::pre_values`]); empty for [`Interpreter::baked`].
+    pub fn pre(&self) -> &[f64] {
+        &self.pre
+    }
+
     /// [T, Q, ∂T/∂n, ∂T/∂V_a] of thruster `k`; NaN for a bad index.
     pub fn thruster(&self, k: usize, n: f64, va: f64) -> [f64; 4] {
         let (dn, dva) = self.dthrust(k, n, va);
@@ -279,8 +295,9 @@ impl Interpreter {
     }
 
     /// Evaluate model function `idx` of [`FUNCTIONS`]: `inputs` in the order of its
-    /// `inputs`, `outputs` in the order of its `outputs`; NaN for any wrong length.
-    fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+    /// `inputs`, `outputs` in the order of its `outputs`; NaN for any wrong length (what every
+    /// model function of the [`Plant`] impl calls).
+    pub fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
         let (nd, ns, nt) = (self.spec.nd, self.spec.ns, self.spec.nt);
         let (Some(f), Some(tape), Some(constant)) = (
             FUNCTIONS.get(idx),
@@ -327,8 +344,9 @@ impl Interpreter {
         })
     }
 
-    /// Evaluate per-thruster function `idx` of [`FUNCTIONS`] for thruster `k`.
-    fn eval_thruster(&self, idx: usize, k: usize, n: f64, va: f64, out: &mut [f64]) {
+    /// Evaluate per-thruster function `idx` of [`FUNCTIONS`] for thruster `k` at speed `n`
+    /// (rev/s) and inflow `va` (m/s) into `out`; NaN for a bad index or length.
+    pub fn eval_thruster(&self, idx: usize, k: usize, n: f64, va: f64, out: &mut [f64]) {
         let tape = self.tapes.functions().get(idx).and_then(|v| v.get(k));
         let Some(tape) = tape.filter(|t| t.n_outputs() == out.len()) else {
             out.fill(f64::NAN);

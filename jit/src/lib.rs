@@ -6,13 +6,14 @@
 //! interpreter (`codegen::interp`). The invariant: every compiled function is bit-identical to
 //! [`codegen::tape::Tape::try_eval`] on the same tape (same IEEE operations in the same order,
 //! no FMA contraction, the same `f64::sin`/`cos`/`sin_cos`/`atan2`), checked on random inputs
-//! and edge cases for every function of every shipped spec (`tests/bit_identical.rs`).
+//! and edge cases for every function of every shipped spec (`jit/src/plant/tests.rs`).
 //!
 //! - the tapes are [`codegen::param_tapes::ParamTapes`] (re-exported here): the model
 //!   parameters as inputs (one compilation serves every parameter value), parameter-only
 //!   subexpressions hoisted out of the per-call tapes; the interpreter evaluates the same.
 //! - [`compile`]: one tape → one Cranelift function (registers as SSA values).
-//! - [`plant`]: [`JitPlant`], the machine code shared by every plant of a spec.
+//! - [`plant`]: [`JitPlant`], the spec's interpreter plus the machine code of its tapes,
+//!   shared by every plant of the spec.
 //!
 //! This crate is apart from `codegen` because `codegen` is a build-dependency of `generated`:
 //! Cranelift would otherwise be built a second time for that build script.

@@ -12,14 +12,18 @@
 //! per tape instruction for all of them, and the Jacobians are most of the instructions). The
 //! host is checked when the plant is made; should Cranelift reject one function later, that
 //! function is evaluated by the tape interpreter on the same tape (same results) instead.
+//!
+//! A plant is a [`codegen::interp::Interpreter`] (the spec's metadata, its parameter values
+//! and pre array, the tapes, all shared with the interpreter of the spec) plus the native
+//! code of those tapes: parameters, names and sizes are the interpreter's, and the native
+//! functions read its pre array.
 
 use crate::compile::{Code, Compiler, JitError, Job, NativeFn, Slot};
+use codegen::interp::Interpreter;
 use codegen::param_tapes::ParamTapes;
 use codegen::vehicle::functions::{Input, Kind, FUNCTIONS};
-use codegen::vehicle::{self, VehicleSystem};
 use fathom_plant::{Plant, PlantError};
 use model_spec::Model;
-use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
@@ -27,20 +31,13 @@ use std::time::{Duration, Instant};
 /// Most slices a generated function takes or writes (`xdot_and_jacobians` writes 3).
 const MAX_SLICES: usize = 4;
 
-/// What every plant of one spec shares: metadata, the tapes and their machine code.
+/// What every plant of one spec shares: the tapes and their machine code.
 struct Shared {
-    model: Model,
-    fingerprint: String,
-    dof_names: Vec<String>,
-    state_names: Vec<String>,
-    thruster_names: Vec<String>,
-    param_names: Vec<String>,
-    nominal: Vec<f64>,
-    configuration: Vec<f64>,
     nd: usize,
     ns: usize,
     nt: usize,
-    tapes: ParamTapes,
+    /// The interpreter's tapes of the spec (the same `Arc`).
+    tapes: Arc<ParamTapes>,
     /// `uses_at[i][j]`: position in `FUNCTIONS[i].inputs` of its `j`-th used input.
     uses_at: Vec<Vec<usize>>,
     /// `layout[i][k]`: where `tapes.functions[i][k]` reads its direct inputs and writes its
@@ -56,12 +53,6 @@ struct Shared {
     tapes_time: Duration,
     /// Total time spent in Cranelift so far.
     compile_time: Mutex<Duration>,
-}
-
-thread_local! {
-    /// Tape registers and inputs for the interpreted fallback.
-    static SCRATCH: RefCell<(Vec<f64>, Vec<f64>, Vec<f64>)> =
-        const { RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
 }
 
 impl Shared {
@@ -113,14 +104,13 @@ pub struct BuildTime {
 }
 
 /// A vehicle model evaluated by JIT-compiled tapes; bit-identical to
-/// [`codegen::tape::Tape::try_eval`] on the same tapes (`tests/bit_identical.rs`).
+/// [`codegen::tape::Tape::try_eval`] on the same tapes (`jit/src/plant/tests.rs`).
 #[derive(Clone)]
 pub struct JitPlant {
     shared: Arc<Shared>,
-    /// Current parameter values, in `Plant::param` order.
-    values: Vec<f64>,
-    /// The parameters, then the hoisted parameter-only values ([`ParamTapes::pre_values`]).
-    pre: Vec<f64>,
+    /// The spec's interpreter: metadata, parameter values, the pre array the native code
+    /// reads, and the evaluation of a function Cranelift rejected.
+    interp: Interpreter,
 }
 
 fn cache() -> &'static Mutex<HashMap<String, Arc<Shared>>> {
@@ -136,7 +126,10 @@ impl JitPlant {
     /// The equations could not be assembled, the host is not supported by Cranelift, or
     /// Cranelift failed ([`JitError`]); callers fall back to the tape interpreter.
     pub fn new(model: &Model) -> Result<JitPlant, JitError> {
-        let fingerprint = codegen::fingerprint::fingerprint(model);
+        let t0 = Instant::now();
+        let interp = Interpreter::new(model).map_err(|e| JitError::Tapes(e.to_string()))?;
+        let t_tapes = t0.elapsed();
+        let fingerprint = interp.fingerprint().to_string();
         let found = cache()
             .lock()
             .ok()
@@ -146,28 +139,26 @@ impl JitPlant {
             None => {
                 // Compiled outside the lock: two threads may both compile a new spec once,
                 // the first insertion wins.
-                let s = Arc::new(build_shared(model, fingerprint.clone())?);
+                let s = Arc::new(build_shared(&interp, t_tapes)?);
                 match cache().lock() {
                     Ok(mut c) => c.entry(fingerprint).or_insert(s).clone(),
                     Err(_) => s,
                 }
             }
         };
-        let values = shared.nominal.clone();
-        let pre = shared
-            .tapes
-            .pre_values(&values)
-            .map_err(|e| JitError::Tapes(e.to_string()))?;
-        Ok(JitPlant {
-            shared,
-            values,
-            pre,
-        })
+        // The native code reads the pre array by index: it must be of these tapes.
+        let t = &shared.tapes;
+        if interp.pre().len() != t.n_params + t.hoist.n_outputs() {
+            return Err(JitError::Tapes(
+                "the interpreter's pre array does not fit the compiled tapes".into(),
+            ));
+        }
+        Ok(JitPlant { shared, interp })
     }
 
     /// The model this plant evaluates (at its nominal parameters).
     pub fn model(&self) -> &Model {
-        &self.shared.model
+        self.interp.model()
     }
 
     /// How long the tapes and the native code of this spec took to build so far (once per
@@ -203,18 +194,7 @@ impl JitPlant {
     /// The *pre* array at the current parameters: the input registers of every tape after
     /// its direct inputs.
     pub fn pre(&self) -> &[f64] {
-        &self.pre
-    }
-
-    fn set_values(&mut self, values: Vec<f64>) -> Result<(), PlantError> {
-        let pre = self
-            .shared
-            .tapes
-            .pre_values(&values)
-            .map_err(|_| PlantError::UnknownParameter)?;
-        self.values = values;
-        self.pre = pre;
-        Ok(())
+        self.interp.pre()
     }
 
     /// Evaluate model function `idx` of [`FUNCTIONS`]: `inputs` in the order of its
@@ -222,7 +202,7 @@ impl JitPlant {
     fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
         let s = &*self.shared;
         let (nd, ns, nt) = (s.nd, s.ns, s.nt);
-        let (Some(f), Some(uses_at), Some(tape)) = (
+        let (Some(f), Some(uses_at), Some(_)) = (
             FUNCTIONS.get(idx),
             s.uses_at.get(idx),
             s.tapes.functions.get(idx).and_then(|v| v.first()),
@@ -248,28 +228,7 @@ impl JitPlant {
         }
         let Some(native) = s.native(idx, 0) else {
             // Interpret the same tape.
-            SCRATCH.with(|sc| {
-                let mut sc = sc.borrow_mut();
-                let (ins, regs, outs) = &mut *sc;
-                ins.clear();
-                for &at in uses_at {
-                    ins.extend_from_slice(inputs[at]);
-                }
-                ins.extend_from_slice(&self.pre);
-                outs.clear();
-                outs.resize(tape.n_outputs(), 0.0);
-                match tape.try_eval(ins, outs, regs) {
-                    Ok(()) => {
-                        let mut pos = 0;
-                        for o in outputs.iter_mut() {
-                            let n = o.len();
-                            o.copy_from_slice(&outs[pos..pos + n]);
-                            pos += n;
-                        }
-                    }
-                    Err(_) => outputs.iter_mut().for_each(|o| o.fill(f64::NAN)),
-                }
-            });
+            self.interp.eval_model(idx, inputs, outputs);
             return;
         };
         let mut ins = [std::ptr::null::<f64>(); MAX_SLICES];
@@ -283,47 +242,37 @@ impl JitPlant {
         // SAFETY: the lengths were checked against the table: every slot the function reads
         // (`ins[j][o]`, `pre[i]`) or writes (`outs[j][o]`) is inside its slice, and `pre`
         // holds every parameter and hoisted value.
-        unsafe { native(ins.as_ptr(), self.pre.as_ptr(), outs.as_ptr()) }
+        unsafe { native(ins.as_ptr(), self.interp.pre().as_ptr(), outs.as_ptr()) }
     }
 
     /// Evaluate per-thruster function `idx` of [`FUNCTIONS`] for thruster `k`.
     fn eval_thruster(&self, idx: usize, k: usize, n: f64, va: f64, out: &mut [f64]) {
         let s = &*self.shared;
         let tape = s.tapes.functions.get(idx).and_then(|v| v.get(k));
-        let Some(tape) = tape.filter(|t| t.n_outputs() == out.len()) else {
+        if tape.is_none_or(|t| t.n_outputs() != out.len()) {
             out.fill(f64::NAN);
             return;
-        };
+        }
         if let Some(native) = s.native(idx, k) {
             let args = [n, va];
             let ins = [args.as_ptr()];
             let outs = [out.as_mut_ptr()];
             // SAFETY: a per-thruster tape reads `ins[0][0..2]` (n, V_a) and `pre`, and
             // writes `outs[0][0..len]`.
-            unsafe { native(ins.as_ptr(), self.pre.as_ptr(), outs.as_ptr()) }
+            unsafe { native(ins.as_ptr(), self.interp.pre().as_ptr(), outs.as_ptr()) }
         } else {
-            SCRATCH.with(|sc| {
-                let mut sc = sc.borrow_mut();
-                let (ins, regs, _) = &mut *sc;
-                ins.clear();
-                ins.extend_from_slice(&[n, va]);
-                ins.extend_from_slice(&self.pre);
-                if tape.try_eval(ins, out, regs).is_err() {
-                    out.fill(f64::NAN);
-                }
-            });
+            self.interp.eval_thruster(idx, k, n, va, out);
         }
     }
 }
 
-/// Assemble, build the tapes, compile them.
-fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> {
-    let t0 = Instant::now();
-    let sys: VehicleSystem =
-        vehicle::assemble(model).map_err(|e| JitError::Tapes(e.to_string()))?;
-    let tapes = ParamTapes::new(&sys).map_err(|e| JitError::Tapes(e.to_string()))?;
-    let t_tapes = t0.elapsed();
-    let (nd, ns, nt) = (sys.n_dof(), sys.n_states(), sys.n_thrusters());
+/// The layout and (lazily) the native code of `interp`'s tapes.
+fn build_shared(interp: &Interpreter, tapes_time: Duration) -> Result<Shared, JitError> {
+    let tapes = interp
+        .param_tapes()
+        .cloned()
+        .ok_or_else(|| JitError::Tapes("the interpreter has no runtime-parameter tapes".into()))?;
+    let (nd, ns, nt) = (interp.n_dof(), interp.n_states(), interp.n_thrusters());
     let compiler = Compiler::host()?;
     let mut layout = Vec::with_capacity(FUNCTIONS.len());
     let mut uses_at = Vec::with_capacity(FUNCTIONS.len());
@@ -340,7 +289,7 @@ fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> 
                 Kind::Model => {
                     let mut direct = Vec::new();
                     for (j, u) in f.uses.iter().enumerate() {
-                        let len = u.symbols(&sys).len();
+                        let len = u.dim().map_or(0, |d| d.size(nd, ns, nt));
                         direct.extend((0..len).map(|o| slot(j, o)));
                     }
                     let mut outputs = Vec::new();
@@ -373,26 +322,17 @@ fn build_shared(model: &Model, fingerprint: String) -> Result<Shared, JitError> 
         .iter()
         .map(|per| per.iter().map(|_| OnceLock::new()).collect())
         .collect();
-    let configuration = codegen::vehicle::configuration_values(model);
     let shared = Shared {
-        fingerprint,
-        dof_names: model.dofs.iter().map(|d| d.name().to_string()).collect(),
-        state_names: model.state_names().iter().map(|s| s.to_string()).collect(),
-        thruster_names: model.thrusters.iter().map(|t| t.name.clone()).collect(),
-        param_names: sys.params.iter().map(|p| p.name.clone()).collect(),
-        nominal: sys.params.iter().map(|p| p.nominal).collect(),
-        configuration,
         nd,
         ns,
         nt,
-        model: model.clone(),
         tapes,
         uses_at,
         layout,
         compiler,
         fns,
         code: Mutex::new(Vec::new()),
-        tapes_time: t_tapes,
+        tapes_time,
         compile_time: Mutex::new(Duration::ZERO),
     };
     // Check the whole path (code generation, executable memory) once, on the smallest
@@ -417,16 +357,12 @@ fn slot(slice: usize, offset: usize) -> Slot {
     }
 }
 
-fn name_at(names: &[String], i: usize) -> &str {
-    names.get(i).map_or("", String::as_str)
-}
-
 impl Plant for JitPlant {
     fn name(&self) -> &str {
-        &self.shared.model.name
+        self.interp.name()
     }
     fn fingerprint(&self) -> &str {
-        &self.shared.fingerprint
+        self.interp.fingerprint()
     }
     fn n_dof(&self) -> usize {
         self.shared.nd
@@ -439,47 +375,39 @@ impl Plant for JitPlant {
         self.shared.nt
     }
     fn dof_name(&self, i: usize) -> &str {
-        name_at(&self.shared.dof_names, i)
+        self.interp.dof_name(i)
     }
     fn state_name(&self, i: usize) -> &str {
-        name_at(&self.shared.state_names, i)
+        self.interp.state_name(i)
     }
     fn thruster_name(&self, k: usize) -> &str {
-        name_at(&self.shared.thruster_names, k)
+        self.interp.thruster_name(k)
     }
     fn n_params(&self) -> usize {
-        self.values.len()
+        self.interp.n_params()
     }
     fn param_name(&self, i: usize) -> &str {
-        name_at(&self.shared.param_names, i)
+        self.interp.param_name(i)
     }
     fn param(&self, i: usize) -> f64 {
-        self.values.get(i).copied().unwrap_or(f64::NAN)
+        self.interp.param(i)
     }
     /// Recomputes the hoisted parameter-only values (no compilation).
     fn set_param(&mut self, i: usize, v: f64) -> Result<(), PlantError> {
-        let mut values = self.values.clone();
-        fathom_plant::adapt::set_checked(&mut values, i, v)?;
-        self.set_values(values)
+        self.interp.set_param(i, v)
     }
     /// Checks every entry, then recomputes the hoisted values once.
     fn set_params_by_name(&mut self, given: &[(&str, f64)]) -> Result<(), PlantError> {
-        let mut values = self.values.clone();
-        fathom_plant::adapt::set_checked_by_name(&mut values, given, |n| self.param_index(n))?;
-        self.set_values(values)
+        self.interp.set_params_by_name(given)
     }
     fn configuration_matrix(&self, out: &mut [f64]) {
-        fathom_plant::adapt::put(&self.shared.configuration, out)
+        self.interp.configuration_matrix(out)
     }
     fn max_speed(&self, k: usize) -> Option<f64> {
-        self.shared.model.thrusters.get(k).and_then(|t| t.max_speed)
+        self.interp.max_speed(k)
     }
     fn motor_time_constant(&self, k: usize) -> Option<f64> {
-        self.shared
-            .model
-            .thrusters
-            .get(k)
-            .and_then(|t| t.motor_time_constant)
+        self.interp.motor_time_constant(k)
     }
 
     fathom_plant::plant_functions_by_index!(eval_model, eval_thruster);

@@ -105,7 +105,7 @@ fn check_all_functions(name: &str, p: &JitPlant, rng: &mut Rng) -> usize {
                             let at = f.inputs.iter().position(|i| i == u).unwrap();
                             direct.extend_from_slice(&inputs[at]);
                         }
-                        direct.extend_from_slice(&p.pre);
+                        direct.extend_from_slice(p.pre());
                         let mut want = vec![0.0; tape.n_outputs()];
                         tape.try_eval(&direct, &mut want, &mut Vec::new()).unwrap();
                         let mut outs: Vec<Vec<f64>> = f
@@ -141,7 +141,7 @@ fn check_all_functions(name: &str, p: &JitPlant, rng: &mut Rng) -> usize {
                     ]);
                     for (n, va) in pairs {
                         let mut direct = vec![n, va];
-                        direct.extend_from_slice(&p.pre);
+                        direct.extend_from_slice(p.pre());
                         let mut want = vec![0.0; tape.n_outputs()];
                         tape.try_eval(&direct, &mut want, &mut Vec::new()).unwrap();
                         let mut got = vec![f64::NAN; tape.n_outputs()];
