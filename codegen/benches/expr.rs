@@ -1,7 +1,10 @@
 //! Benchmarks of the symbolic core on the testbed AUV spec: assembling and differentiating
 //! the equations, emitting Rust, building tapes, and evaluating them (tape vs the slow
 //! reference evaluator); and a bollard table (the BlueROV2 T200's 41 speeds) as one
-//! piecewise node against the chain of selects it replaced, on tapes, in the same run.
+//! piecewise node against the chain of selects it replaced, on tapes, in the same run; and
+//! the interpreter on its runtime-parameter tapes (what it runs) against the folded tapes of
+//! `Interpreter::baked` (what it ran before 2026-12-23), `xdot` and a thrust with its
+//! derivatives, in the same run.
 
 use codegen::emit::{bake_params, emit_module, ParamMode};
 use codegen::expr::Id;
@@ -107,5 +110,29 @@ fn table(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, symbolic, numeric, table);
+/// The interpreter's two kinds of tapes on one call each of `xdot` and of the fused thrust.
+fn interpreter(c: &mut Criterion) {
+    use codegen::interp::{Interpreter, Plant};
+    let model = testbed();
+    let (Ok(runtime), Ok(baked)) = (Interpreter::new(&model), Interpreter::baked(&model)) else {
+        eprintln!("interpreter bench: the testbed does not build");
+        return;
+    };
+    let x = [0.1, 0.2, 0.05, 0.3, 0.1, 0.02];
+    let n = [10.0, 5.0, -5.0];
+    for (label, p) in [("runtime tapes", &runtime), ("folded tapes", &baked)] {
+        c.bench_function(&format!("interpreter xdot, {label}"), |b| {
+            let mut o = [0.0; 6];
+            b.iter(|| {
+                p.xdot(black_box(&x), black_box(&n), &mut o);
+                o[3]
+            })
+        });
+        c.bench_function(&format!("interpreter thrust_and_dthrust, {label}"), |b| {
+            b.iter(|| p.thrust_and_dthrust(1, black_box(10.0), black_box(0.1)))
+        });
+    }
+}
+
+criterion_group!(benches, symbolic, numeric, table, interpreter);
 criterion_main!(benches);
