@@ -131,10 +131,11 @@ struct Spec {
 }
 
 impl Spec {
-    fn of(model: &Model) -> Result<Spec, InterpError> {
+    /// The spec of `model`, whose fingerprint is `fingerprint`.
+    fn of(model: &Model, fingerprint: String) -> Result<Spec, InterpError> {
         let sys = vehicle::assemble(model)?;
         Ok(Spec {
-            fingerprint: crate::fingerprint::fingerprint(model),
+            fingerprint,
             dof_names: model.dofs.iter().map(|d| d.name().to_string()).collect(),
             state_names: model.state_names().iter().map(|s| s.to_string()).collect(),
             thruster_names: model.thrusters.iter().map(|t| t.name.clone()).collect(),
@@ -194,7 +195,7 @@ impl Interpreter {
             None => {
                 // Built outside the lock: two threads may both build a new spec once, the
                 // first insertion wins.
-                let spec = Arc::new(Spec::of(model)?);
+                let spec = Arc::new(Spec::of(model, fingerprint.clone())?);
                 let tapes = Arc::new(Tapes::runtime(&spec.sys).map_err(tape_error)?);
                 match cache().lock() {
                     Ok(mut c) => c.entry(fingerprint).or_insert((spec, tapes)).clone(),
@@ -208,7 +209,7 @@ impl Interpreter {
     /// The interpreter of the baked code of `model` at its nominal parameters: tapes with
     /// the parameters folded in ([`folded_tapes`]), bit for bit the baked modules' values.
     pub fn baked(model: &Model) -> Result<Self, InterpError> {
-        let spec = Arc::new(Spec::of(model)?);
+        let spec = Arc::new(Spec::of(model, crate::fingerprint::fingerprint(model))?);
         let nominal: Vec<f64> = spec.sys.params.iter().map(|p| p.nominal).collect();
         let tapes = Arc::new(Tapes::Folded(
             folded_tapes(&spec.sys, &nominal).map_err(tape_error)?,
@@ -216,7 +217,8 @@ impl Interpreter {
         Self::at(spec, tapes, &[])
     }
 
-    /// The interpreter of `spec` on `tapes` at the nominal parameters with `overrides`.
+    /// The interpreter of `spec` on `tapes` at the nominal parameters with `overrides`
+    /// (folded tapes are folded at the nominal parameters: [`Interpreter::baked`] gives none).
     fn at(
         spec: Arc<Spec>,
         tapes: Arc<Tapes>,
@@ -233,14 +235,6 @@ impl Interpreter {
                 return Err(InterpError::NotFinite(name.to_string()));
             }
             values[i] = v;
-        }
-        let mut tapes = tapes;
-        if let Tapes::Folded(_) = *tapes {
-            if !overrides.is_empty() {
-                tapes = Arc::new(Tapes::Folded(
-                    folded_tapes(&spec.sys, &values).map_err(tape_error)?,
-                ));
-            }
         }
         let (pre, constants) = at_values(&tapes, &values).map_err(tape_error)?;
         Ok(Interpreter {
@@ -298,7 +292,6 @@ impl Interpreter {
     /// `inputs`, `outputs` in the order of its `outputs`; NaN for any wrong length (what every
     /// model function of the [`Plant`] impl calls).
     pub fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
-        let (nd, ns, nt) = (self.spec.nd, self.spec.ns, self.spec.nt);
         let (Some(f), Some(tape), Some(constant)) = (
             FUNCTIONS.get(idx),
             self.tapes.functions().get(idx).and_then(|v| v.first()),
@@ -307,17 +300,7 @@ impl Interpreter {
             outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
             return;
         };
-        let ok = inputs.len() == f.inputs.len()
-            && outputs.len() == f.outputs.len()
-            && f.inputs
-                .iter()
-                .zip(inputs)
-                .all(|(i, s)| Some(s.len()) == i.dim().map(|d| d.size(nd, ns, nt)))
-            && f.outputs
-                .iter()
-                .zip(outputs.iter())
-                .all(|(o, s)| s.len() == o.shape.len(nd, ns, nt));
-        if !ok {
+        if !f.fits(inputs, outputs, (self.spec.nd, self.spec.ns, self.spec.nt)) {
             outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
             return;
         }

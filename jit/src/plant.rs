@@ -33,9 +33,6 @@ const MAX_SLICES: usize = 4;
 
 /// What every plant of one spec shares: the tapes and their machine code.
 struct Shared {
-    nd: usize,
-    ns: usize,
-    nt: usize,
     /// The interpreter's tapes of the spec (the same `Arc`).
     tapes: Arc<ParamTapes>,
     /// `uses_at[i][j]`: position in `FUNCTIONS[i].inputs` of its `j`-th used input.
@@ -201,7 +198,6 @@ impl JitPlant {
     /// `inputs`, `outputs` in the order of its `outputs`; NaN for any wrong length.
     fn eval_model(&self, idx: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
         let s = &*self.shared;
-        let (nd, ns, nt) = (s.nd, s.ns, s.nt);
         let (Some(f), Some(uses_at), Some(_)) = (
             FUNCTIONS.get(idx),
             s.uses_at.get(idx),
@@ -210,18 +206,10 @@ impl JitPlant {
             outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
             return;
         };
-        let ok = inputs.len() == f.inputs.len()
-            && outputs.len() == f.outputs.len()
-            && outputs.len() <= MAX_SLICES
+        let sizes = (self.n_dof(), self.n_states(), self.n_thrusters());
+        let ok = outputs.len() <= MAX_SLICES
             && uses_at.len() <= MAX_SLICES
-            && f.inputs
-                .iter()
-                .zip(inputs)
-                .all(|(i, s)| Some(s.len()) == i.dim().map(|d| d.size(nd, ns, nt)))
-            && f.outputs
-                .iter()
-                .zip(outputs.iter())
-                .all(|(o, s)| s.len() == o.shape.len(nd, ns, nt));
+            && f.fits(inputs, outputs, sizes);
         if !ok {
             outputs.iter_mut().for_each(|o| o.fill(f64::NAN));
             return;
@@ -323,9 +311,6 @@ fn build_shared(interp: &Interpreter, tapes_time: Duration) -> Result<Shared, Ji
         .map(|per| per.iter().map(|_| OnceLock::new()).collect())
         .collect();
     let shared = Shared {
-        nd,
-        ns,
-        nt,
         tapes,
         uses_at,
         layout,
@@ -365,14 +350,14 @@ impl Plant for JitPlant {
         self.interp.fingerprint()
     }
     fn n_dof(&self) -> usize {
-        self.shared.nd
+        self.interp.n_dof()
     }
     /// 2·nd plus one speed state per thruster with a motor lag.
     fn n_states(&self) -> usize {
-        self.shared.ns
+        self.interp.n_states()
     }
     fn n_thrusters(&self) -> usize {
-        self.shared.nt
+        self.interp.n_thrusters()
     }
     fn dof_name(&self, i: usize) -> &str {
         self.interp.dof_name(i)

@@ -211,6 +211,28 @@ impl GeneratedFn {
     pub fn output_len(&self, nd: usize, ns: usize, nt: usize) -> usize {
         self.outputs.iter().map(|o| o.shape.len(nd, ns, nt)).sum()
     }
+    /// Whether `inputs` and `outputs` are one slice per input and output of this function,
+    /// each of its length for a model of nd DOFs, ns states and nt thrusters (what a
+    /// by-index evaluation checks before it reads or writes them).
+    pub fn fits(
+        &self,
+        inputs: &[&[f64]],
+        outputs: &[&mut [f64]],
+        (nd, ns, nt): (usize, usize, usize),
+    ) -> bool {
+        inputs.len() == self.inputs.len()
+            && outputs.len() == self.outputs.len()
+            && self
+                .inputs
+                .iter()
+                .zip(inputs)
+                .all(|(i, s)| Some(s.len()) == i.dim().map(|d| d.size(nd, ns, nt)))
+            && self
+                .outputs
+                .iter()
+                .zip(outputs)
+                .all(|(o, s)| s.len() == o.shape.len(nd, ns, nt))
+    }
 }
 
 fn v(ids: &[Id]) -> Shape {
