@@ -210,34 +210,29 @@ fn steady_headroom(
 /// (bracket by doubling from `s0`, then [`bisect`]): h(lo) ≥ 0 (or lo = 0), h(hi) < 0;
 /// `None` if h stays ≥ 0 up to MAX_SEARCH.
 fn search(s0: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<(f64, f64)> {
-    let mut lo = 0.0;
-    let mut hi = s0.max(1e-9);
-    loop {
-        if h(hi) < 0.0 {
-            break;
-        }
-        lo = hi;
-        if hi >= MAX_SEARCH {
-            return None;
-        }
-        hi = (hi * 2.0).min(MAX_SEARCH);
-    }
-    Some(bisect(lo, hi, h))
+    bracket(0.0, s0.max(1e-9), |_, hi| hi * 2.0, h)
 }
 
 /// [`search`] continued from a bracket [lo, hi] found with another h: if h(hi) ≥ 0 now,
 /// the bracket moves on, doubling its width from lo, until h fails; then [`bisect`].
-fn search_on(mut lo: f64, mut hi: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<(f64, f64)> {
-    loop {
-        if h(hi) < 0.0 {
-            break;
-        }
+fn search_on(lo: f64, hi: f64, h: &mut dyn FnMut(f64) -> f64) -> Option<(f64, f64)> {
+    bracket(lo, hi, |lo, hi| hi + 2.0 * (hi - lo), h)
+}
+
+/// Move the bracket [lo, hi] on while h(hi) ≥ 0 (lo ← hi, hi ← `grow`(lo, hi), capped at
+/// MAX_SEARCH; `None` once h holds at MAX_SEARCH), then [`bisect`] it.
+fn bracket(
+    mut lo: f64,
+    mut hi: f64,
+    grow: impl Fn(f64, f64) -> f64,
+    h: &mut dyn FnMut(f64) -> f64,
+) -> Option<(f64, f64)> {
+    // A NaN headroom moves the bracket on, as it always has (`bisect` counts it as a fail).
+    while !(h(hi) < 0.0) {
         if hi >= MAX_SEARCH {
             return None;
         }
-        let width = hi - lo;
-        lo = hi;
-        hi = (hi + 2.0 * width).min(MAX_SEARCH);
+        (lo, hi) = (hi, grow(lo, hi).min(MAX_SEARCH));
     }
     Some(bisect(lo, hi, h))
 }
@@ -293,10 +288,10 @@ pub fn saturation_margins(
             // The probe at magnitude m, its steady state's Newton started at `from` (the
             // trimmed state at magnitude `from.0`; a step's controlled position moved with
             // its reference) or cold.
-            let probe = |m: f64, from: Option<&(f64, Vec<f64>)>| -> Probe {
+            let probe = |m: f64, from: Option<(f64, &[f64])>| -> Probe {
                 let mut op = cl.op.clone();
                 let (mut hi, mut ki, mut at) = (f64::INFINITY, None, "steady");
-                let mut guess = from.map(|(_, x)| x.clone());
+                let mut guess = from.map(|(_, x)| x.to_vec());
                 if step {
                     op.eta_d[c] += sigma * m;
                     if let (Some(g), Some((m0, _))) = (guess.as_mut(), from) {
@@ -347,28 +342,31 @@ pub fn saturation_margins(
             if limited_by(&at_lo).1 == "no trim" {
                 // The cold Newton failed beyond lo, though a steady state may exist there:
                 // continue from lo's trim, each probe's Newton started at the trim of the
-                // largest magnitude held so far (the bisection's lo, which only grows).
-                let mut held = at_lo.trim.clone().map(|x| (lo, x));
-                let mut best: Option<(f64, Probe)> = None;
+                // largest magnitude held so far: the bracket's lo, which moves only to a probe
+                // that holds (save a NaN headroom), so `held` ends as the margin and its probe.
+                let mut held = (lo, at_lo);
                 let found = search_on(lo, hi, &mut |m| {
-                    let p = probe(m, held.as_ref());
+                    let from = held.1.trim.as_deref().map(|x| (held.0, x));
+                    let p = probe(m, from);
                     let h = p.headroom;
                     if h >= 0.0 {
-                        held = p.trim.clone().map(|x| (m, x));
-                        best = Some((m, p));
+                        held = (m, p);
                     }
                     h
                 });
-                match (found, best) {
-                    (None, _) => {
-                        return Directed {
-                            margin: None,
-                            thruster: None,
-                            at: None,
-                        }
-                    }
-                    (Some((l, _)), Some((m, p))) if m == l => (lo, at_lo) = (m, p),
-                    _ => {}
+                let Some((l, _)) = found else {
+                    return Directed {
+                        margin: None,
+                        thruster: None,
+                        at: None,
+                    };
+                };
+                if held.0 == l {
+                    (lo, at_lo) = held;
+                } else {
+                    // A NaN headroom moved the bracket past the last probe that held: keep
+                    // the first search's margin and its probe (a function of lo alone).
+                    at_lo = probe(lo, None);
                 }
             }
             let (k, what) = limited_by(&at_lo);
