@@ -78,7 +78,7 @@ fn same_bits(what: &str, jit: &[f64], tape: &[f64]) {
 /// Every function of `p`, by index, on native code and on its tape, compared bit for bit.
 fn check_all_functions(name: &str, p: &JitPlant, rng: &mut Rng) -> usize {
     let s = &*p.shared;
-    let (nd, ns, nt) = (s.nd, s.ns, s.nt);
+    let (nd, ns, nt) = (p.n_dof(), p.n_states(), p.n_thrusters());
     let mut checked = 0;
     for (i, f) in FUNCTIONS.iter().enumerate() {
         for (k, tape) in s.tapes.functions[i].iter().enumerate() {
