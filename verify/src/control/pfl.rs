@@ -87,16 +87,62 @@ pub fn commanded_acceleration<S: Scalar>(
     u
 }
 
+/// `$body` with `$d`, `$c` bound to the sizes nd and nC: on `f64` as compile-time constants,
+/// one arm per shape 1 ≤ nC ≤ nd ≤ 6 (21 arms, and one for any other pair), so that the tiny
+/// loops of a law over DOFs, which are run-time sized and cost more in loop control than in
+/// arithmetic, unroll in a body marked `#[inline(always)]`. Every arm runs the same body: the
+/// operations and their order are those of the run-time loop. On a wider scalar (dual
+/// numbers) the body runs once with the run-time sizes: their arithmetic is what they cost,
+/// and 21 unrolled copies per dual width would be code without gain.
+macro_rules! by_shape {
+    ($s:ty, $nd:expr, $nc:expr, |$d:ident, $c:ident| $body:expr) => {{
+        let (nd_, nc_): (usize, usize) = ($nd, $nc);
+        if std::mem::size_of::<$s>() > std::mem::size_of::<f64>() {
+            let ($d, $c) = (nd_, nc_);
+            $body
+        } else {
+            by_shape!(@arms (nd_, nc_), |$d, $c| $body;
+                1: 1; 2: 1 2; 3: 1 2 3; 4: 1 2 3 4; 5: 1 2 3 4 5; 6: 1 2 3 4 5 6;)
+        }
+    }};
+    (@arms $pair:expr, |$d:ident, $c:ident| $body:expr; $($nd:literal: $($nc:literal)+;)+) => {
+        match $pair {
+            $($(($nd, $nc) => {
+                let ($d, $c): (usize, usize) = ($nd, $nc);
+                $body
+            })+)+
+            ($d, $c) => $body,
+        }
+    };
+}
+
 /// The partial feedback linearization at one state: the structure, the model terms and
 /// M_FF − K M_CF factored once (in the caller's [`Lu`]), for any number of
 /// [`Pfl::realize`] calls. Each call is equal bit for bit to the same call on a `Pfl` of its
 /// own (the factorization replays the same elimination).
+///
+/// What a realization reads is gathered here once per state, so that the nC + 1
+/// realizations of the α-UDE's exact accelerometer index small fixed arrays: the DOF
+/// indices of C and F, the offsets of their rows in M_θ, K, and the part of each
+/// uncontrolled row's right-hand side that does not depend on a (τ_fix,F − Λ_F). Gathering
+/// moves values and forms that one difference, which the realization formed first anyway,
+/// so every realization performs the same floating-point operations in the same order as
+/// the formulas of the module doc written out (`realizations_are_the_formulas`).
 #[derive(Clone, Copy, Debug)]
 pub struct Pfl<'a, S> {
-    st: &'a Structure,
     terms: &'a ModelTerms<'a, S>,
     /// M_FF − K M_CF factored (`None` when F is empty or held at zero acceleration).
     lhs: Option<&'a Lu<S, MAX_DOF>>,
+    /// nd, nC (nF = nd − nC).
+    nd: usize,
+    nc: usize,
+    /// Model DOF index of the i-th controlled / uncontrolled DOF.
+    c: [usize; MAX_DOF],
+    f: [usize; MAX_DOF],
+    /// K (nF×nC, row r for uncontrolled DOF f\[r\]).
+    k: [[f64; MAX_DOF]; MAX_DOF],
+    /// τ_fix,F − Λ_F (nF), the first term of each uncontrolled row's right-hand side.
+    rhs0: [S; MAX_DOF],
 }
 
 impl<'a, S: Scalar> Pfl<'a, S> {
@@ -107,22 +153,31 @@ impl<'a, S: Scalar> Pfl<'a, S> {
         terms: &'a ModelTerms<'a, S>,
         lhs: &'a mut Lu<S, MAX_DOF>,
     ) -> Option<Self> {
-        let nd = st.nd;
-        let nc = st.controlled.len();
-        let nf = st.free.len();
+        let nd = st.nd.min(MAX_DOF);
+        let nc = st.controlled.len().min(MAX_DOF);
+        let nf = st.free.len().min(MAX_DOF);
         let mt = |i: usize, j: usize| terms.m_theta[i * nd + j];
+        let mut c = [0; MAX_DOF];
+        c[..nc].copy_from_slice(&st.controlled[..nc]);
+        let mut f = [0; MAX_DOF];
+        f[..nf].copy_from_slice(&st.free[..nf]);
+        let mut k = [[0.0; MAX_DOF]; MAX_DOF];
+        for (r, row) in k.iter_mut().enumerate().take(nf) {
+            row[..nc].copy_from_slice(&st.coupling[r * nc..(r + 1) * nc]);
+        }
+        let mut rhs0 = [S::zero(); MAX_DOF];
         let mut factored = None;
         if nf > 0 && st.uncontrolled == Uncontrolled::Constrained {
             let m = lhs.matrix_mut();
-            for (r, &fr) in st.free.iter().enumerate() {
-                let k = &st.coupling[r * nc..(r + 1) * nc];
-                for (cidx, &fc) in st.free.iter().enumerate() {
-                    let mut v = mt(fr, fc);
-                    for (&cr, &kk) in st.controlled.iter().zip(k) {
-                        v -= mt(cr, fc) * kk;
+            for r in 0..nf {
+                for cidx in 0..nf {
+                    let mut v = mt(f[r], f[cidx]);
+                    for ci in 0..nc {
+                        v -= mt(c[ci], f[cidx]) * k[r][ci];
                     }
                     m[r][cidx] = v;
                 }
+                rhs0[r] = terms.tau_fixed[f[r]] - terms.lambda[f[r]];
             }
             if !lhs.factor(nf) {
                 return None;
@@ -130,9 +185,14 @@ impl<'a, S: Scalar> Pfl<'a, S> {
             factored = Some(&*lhs);
         }
         Some(Pfl {
-            st,
             terms,
             lhs: factored,
+            nd,
+            nc,
+            c,
+            f,
+            k,
+            rhs0,
         })
     }
 
@@ -142,6 +202,8 @@ impl<'a, S: Scalar> Pfl<'a, S> {
     /// across realizations, so no result is copied. Every entry is written, the ones a
     /// realization does not determine with zero (entries ≥ nd, τ_C beyond nC, a_F when F is
     /// held at zero acceleration): a reused buffer holds exactly what a fresh one would.
+    ///
+    /// On `f64` the loops are unrolled for the shape (nd, nC) (`by_shape!`).
     #[inline]
     pub fn realize(
         &self,
@@ -150,24 +212,117 @@ impl<'a, S: Scalar> Pfl<'a, S> {
         tau_c: &mut [S; MAX_DOF],
         tau_total: &mut [S; MAX_DOF],
     ) {
-        let (st, terms) = (self.st, self.terms);
+        by_shape!(S, self.nd, self.nc, |nd, nc| self
+            .realize_in(nd, nc, a_c, a, tau_c, tau_total))
+    }
+
+    /// [`Pfl::realize`] for nd DOFs of which nC are controlled (the same as `self`'s; constants
+    /// where a caller's `by_shape!` arm passes them, so that the loops unroll).
+    #[inline(always)]
+    pub(crate) fn realize_in(
+        &self,
+        nd: usize,
+        nc: usize,
+        a_c: &[S],
+        a: &mut [S; MAX_DOF],
+        tau_c: &mut [S; MAX_DOF],
+        tau_total: &mut [S; MAX_DOF],
+    ) {
+        let nf = nd.saturating_sub(nc); // C and F partition the DOFs
+        let terms = self.terms;
+        let (c, f) = (&self.c, &self.f);
+        let m = &terms.m_theta[..nd * nd];
+        let (lambda, tau_fixed) = (&terms.lambda[..nd], &terms.tau_fixed[..nd]);
+        let a_c = &a_c[..nc];
+        *a = [S::zero(); MAX_DOF];
+        for i in 0..nc {
+            a[c[i]] = a_c[i];
+        }
+        if let Some(lu) = self.lhs {
+            // τ_fix,F − Λ_F + K (Λ_C − τ_fix,C) − (M_FC − K M_CC) a_C, row by row.
+            let mut rhs = [S::zero(); MAX_DOF];
+            for r in 0..nf {
+                let k = &self.k[r];
+                let mut v = self.rhs0[r];
+                for ci in 0..nc {
+                    let (cr, kk) = (c[ci], k[ci]);
+                    v += (lambda[cr] - tau_fixed[cr]) * kk;
+                    for cj in 0..nc {
+                        v += m[cr * nd + c[cj]] * a[c[cj]] * kk;
+                    }
+                }
+                let row = f[r] * nd;
+                for cj in 0..nc {
+                    v -= m[row + c[cj]] * a[c[cj]];
+                }
+                rhs[r] = v;
+            }
+            lu.solve(&mut rhs);
+            for r in 0..nf {
+                a[f[r]] = rhs[r];
+            }
+        }
+        // τ_C = Λ_C + M_θ[C,:] a; τ_F = τ_fix,F + K (τ_C − τ_fix,C).
+        *tau_c = [S::zero(); MAX_DOF];
+        *tau_total = [S::zero(); MAX_DOF];
+        for i in 0..nc {
+            let row = &m[c[i] * nd..c[i] * nd + nd];
+            let mut v = lambda[c[i]];
+            for j in 0..nd {
+                v += row[j] * a[j];
+            }
+            tau_c[i] = v;
+            tau_total[c[i]] = v;
+        }
+        for r in 0..nf {
+            let k = &self.k[r];
+            let mut v = tau_fixed[f[r]];
+            for ci in 0..nc {
+                v += (tau_c[ci] - tau_fixed[c[ci]]) * k[ci];
+            }
+            tau_total[f[r]] = v;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scalar::Dual;
+    use proptest::prelude::*;
+
+    /// The module doc's formulas written out on the structure's own index lists, term by
+    /// term in the order the doc states them (the realization before its inputs were
+    /// gathered): the oracle of `realizations_are_the_formulas`.
+    fn formulas<S: Scalar>(
+        st: &Structure,
+        terms: &ModelTerms<'_, S>,
+        a_c: &[S],
+    ) -> Option<([S; MAX_DOF], [S; MAX_DOF], [S; MAX_DOF])> {
         let nd = st.nd;
         let nc = st.controlled.len();
         let mt = |i: usize, j: usize| terms.m_theta[i * nd + j];
-        for v in a[nd.min(MAX_DOF)..].iter_mut() {
-            *v = S::zero();
-        }
+        let (mut a, mut tau_c, mut tau_total) =
+            ([S::zero(); MAX_DOF], [S::zero(); MAX_DOF], [S::zero(); MAX_DOF]);
         for (&c, &v) in st.controlled.iter().zip(a_c) {
             a[c] = v;
         }
-        if let Some(lu) = self.lhs {
+        if !st.free.is_empty() && st.uncontrolled == Uncontrolled::Constrained {
+            let mut lu = Lu::<S, MAX_DOF>::new();
             let mut rhs = [S::zero(); MAX_DOF];
             for (r, &fr) in st.free.iter().enumerate() {
                 let k = &st.coupling[r * nc..(r + 1) * nc];
+                for (cidx, &fc) in st.free.iter().enumerate() {
+                    let mut v = mt(fr, fc);
+                    for (&cr, &kk) in st.controlled.iter().zip(k) {
+                        v -= mt(cr, fc) * kk;
+                    }
+                    lu.matrix_mut()[r][cidx] = v;
+                }
+                // τ_fix,F − Λ_F + K (Λ_C − τ_fix,C) − (M_FC − K M_CC) a_C
                 let mut v = terms.tau_fixed[fr] - terms.lambda[fr];
                 for (&cr, &kk) in st.controlled.iter().zip(k) {
                     v += (terms.lambda[cr] - terms.tau_fixed[cr]) * kk;
-                    // − (M_FC − K M_CC) a_C
                     for &cc in st.controlled.iter() {
                         v += mt(cr, cc) * a[cc] * kk;
                     }
@@ -177,37 +332,119 @@ impl<'a, S: Scalar> Pfl<'a, S> {
                 }
                 rhs[r] = v;
             }
+            if !lu.factor(st.free.len()) {
+                return None;
+            }
             lu.solve(&mut rhs);
             for (r, &fr) in st.free.iter().enumerate() {
                 a[fr] = rhs[r];
             }
-        } else {
-            for &fr in st.free.iter() {
-                a[fr] = S::zero();
-            }
         }
-        for v in tau_c[nc.min(MAX_DOF)..].iter_mut() {
-            *v = S::zero();
-        }
-        for v in tau_total[nd.min(MAX_DOF)..].iter_mut() {
-            *v = S::zero();
-        }
+        // τ_C = Λ_C + M_θ[C,:] a; τ_F = τ_fix,F + K (τ_C − τ_fix,C).
         for (i, &c) in st.controlled.iter().enumerate() {
-            let row = &terms.m_theta[c * nd..(c + 1) * nd];
             let mut v = terms.lambda[c];
-            for (&m, &aj) in row.iter().zip(&a[..nd]) {
-                v += m * aj;
+            for j in 0..nd {
+                v += mt(c, j) * a[j];
             }
             tau_c[i] = v;
             tau_total[c] = v;
         }
         for (r, &fr) in st.free.iter().enumerate() {
-            let k = &st.coupling[r * nc..(r + 1) * nc];
             let mut v = terms.tau_fixed[fr];
-            for (ci, (&cr, &kk)) in st.controlled.iter().zip(k).enumerate() {
-                v += (tau_c[ci] - terms.tau_fixed[cr]) * kk;
+            for (ci, &cr) in st.controlled.iter().enumerate() {
+                v += (tau_c[ci] - terms.tau_fixed[cr]) * st.coupling[r * nc + ci];
             }
             tau_total[fr] = v;
         }
+        Some((a, tau_c, tau_total))
+    }
+
+    fn bits<S: Scalar>(v: &[S; MAX_DOF]) -> Vec<u64> {
+        v.iter().map(|x| x.value().to_bits()).collect()
+    }
+
+    /// A structure of `nd` DOFs whose controlled set is the bits of `mask` (at least one),
+    /// in the order `rotate` gives them, with coupling entries from `k`.
+    fn structure(nd: usize, mask: u8, rotate: usize, free_mode: bool, k: &[f64]) -> Structure {
+        let mut controlled: Vec<usize> = (0..nd).filter(|i| mask & (1 << i) != 0).collect();
+        if controlled.is_empty() {
+            controlled.push(0);
+        }
+        let len = controlled.len();
+        controlled.rotate_left(rotate % len);
+        let free: Vec<usize> = (0..nd).filter(|i| !controlled.contains(i)).collect();
+        let coupling = (0..free.len() * controlled.len())
+            .map(|i| k[i % k.len()])
+            .collect();
+        Structure {
+            nd,
+            controlled,
+            free,
+            uncontrolled: if free_mode {
+                Uncontrolled::ZeroAcceleration
+            } else {
+                Uncontrolled::Constrained
+            },
+            coupling,
+        }
+    }
+
+    proptest! {
+        /// Every realization, the first and the ones after it on the same `Pfl`, is equal
+        /// bit for bit to the formulas written out on the structure's index lists, for any
+        /// number of DOFs and choice of controlled DOFs, with and without coupling K, with
+        /// the uncontrolled DOFs constrained or held at zero acceleration; on `f64` and on
+        /// the value part of dual numbers.
+        #[test]
+        fn realizations_are_the_formulas(
+            nd in 1usize..=MAX_DOF,
+            mask in 0u8..64,
+            rotate in 0usize..6,
+            free_mode in any::<bool>(),
+            coupled in any::<bool>(),
+            vals in proptest::collection::vec(-3.0f64..3.0, 48),
+            a_cs in proptest::collection::vec(-2.0f64..2.0, 18),
+        ) {
+            let k: Vec<f64> = if coupled { vals[..5].to_vec() } else { vec![0.0] };
+            let st = structure(nd, mask, rotate, free_mode, &k);
+            // M_θ diagonally dominant (the uncontrolled block is invertible).
+            let mut m: Vec<f64> = vals[..nd * nd].to_vec();
+            for i in 0..nd {
+                m[i * nd + i] += 20.0;
+            }
+            let (la, tf) = (vals[36..36 + nd].to_vec(), vals[42..42 + nd].to_vec());
+            let nc = st.controlled.len();
+            check::<f64>(&st, &m, &la, &tf, &a_cs, nc)?;
+            check::<Dual<3>>(&st, &m, &la, &tf, &a_cs, nc)?;
+        }
+    }
+
+    fn check<S: Scalar>(
+        st: &Structure,
+        m: &[f64],
+        la: &[f64],
+        tf: &[f64],
+        a_cs: &[f64],
+        nc: usize,
+    ) -> Result<(), TestCaseError> {
+        let s = |v: &[f64]| v.iter().map(|&x| S::cst(x)).collect::<Vec<S>>();
+        let (m, la, tf) = (s(m), s(la), s(tf));
+        let terms = ModelTerms {
+            m_theta: &m,
+            lambda: &la,
+            tau_fixed: &tf,
+        };
+        let mut lu = Lu::new();
+        let pfl = Pfl::new(st, &terms, &mut lu).expect("M_FF is diagonally dominant");
+        let (mut a, mut tau_c, mut tau_total) =
+            ([S::cst(f64::NAN); MAX_DOF], [S::cst(f64::NAN); MAX_DOF], [S::cst(f64::NAN); MAX_DOF]);
+        for a_c in a_cs.chunks(MAX_DOF).map(|c| s(&c[..nc])) {
+            pfl.realize(&a_c, &mut a, &mut tau_c, &mut tau_total);
+            let (ea, etc, ett) = formulas(st, &terms, &a_c).expect("factorable");
+            prop_assert_eq!(bits(&a), bits(&ea));
+            prop_assert_eq!(bits(&tau_c), bits(&etc));
+            prop_assert_eq!(bits(&tau_total), bits(&ett));
+        }
+        Ok(())
     }
 }

@@ -391,6 +391,12 @@ impl AlphaUde {
         let st = &self.structure;
         let nc = st.n_controlled();
         let nd = st.nd;
+        // c₁ = (1 − α)/α and c₂ = 1/(α τ_d) per controlled DOF, once per evaluation.
+        let (mut c1, mut c2) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+        for i in 0..nc {
+            c1[i] = self.c1(i);
+            c2[i] = self.c2(i);
+        }
         let u = commanded_acceleration(
             st,
             inp.eta,
@@ -407,7 +413,7 @@ impl AlphaUde {
         // Velocity part c₂ (η̇ − ξ).
         let mut base = [S::zero(); MAX_DOF];
         for (i, &c) in st.controlled.iter().enumerate() {
-            base[i] = (inp.eta_dot[c] - z[i]) * self.c2(i);
+            base[i] = (inp.eta_dot[c] - z[i]) * c2[i];
         }
         let mut d_hat = [S::zero(); MAX_DOF];
         out.zdot = [S::zero(); 2 * MAX_DOF];
@@ -415,13 +421,13 @@ impl AlphaUde {
         match acceleration {
             AccelRealization::PreviousStep => {
                 for i in 0..nc {
-                    d_hat[i] = (mem[i] - u[i]) * self.c1(i) + base[i];
+                    d_hat[i] = (mem[i] - u[i]) * c1[i] + base[i];
                 }
             }
             AccelRealization::Filtered { tau_f } => {
                 for (i, &c) in st.controlled.iter().enumerate() {
                     let acc = (inp.eta_dot[c] - z[nc + i]) / tau_f;
-                    d_hat[i] = (acc - u[i]) * self.c1(i) + base[i];
+                    d_hat[i] = (acc - u[i]) * c1[i] + base[i];
                     zdot[nc + i] = acc;
                 }
             }
@@ -444,7 +450,7 @@ impl AlphaUde {
                         for (&p, &t) in row.iter().zip(&r_tau_total[..nd]) {
                             acc += p * t;
                         }
-                        res[i] = dh[i] - (acc - u[i]) * self.c1(i) - base[i];
+                        res[i] = dh[i] - (acc - u[i]) * c1[i] - base[i];
                     }
                     res
                 };
