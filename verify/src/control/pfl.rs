@@ -139,8 +139,8 @@ pub struct Pfl<'a, S> {
     /// Model DOF index of the i-th controlled / uncontrolled DOF.
     c: [usize; MAX_DOF],
     f: [usize; MAX_DOF],
-    /// K (nF×nC, row r for uncontrolled DOF f\[r\]).
-    k: [[f64; MAX_DOF]; MAX_DOF],
+    /// K (nF×nC row-major, row r for uncontrolled DOF f\[r\]).
+    k: &'a [f64],
     /// τ_fix,F − Λ_F (nF), the first term of each uncontrolled row's right-hand side.
     rhs0: [S; MAX_DOF],
 }
@@ -161,10 +161,8 @@ impl<'a, S: Scalar> Pfl<'a, S> {
         c[..nc].copy_from_slice(&st.controlled[..nc]);
         let mut f = [0; MAX_DOF];
         f[..nf].copy_from_slice(&st.free[..nf]);
-        let mut k = [[0.0; MAX_DOF]; MAX_DOF];
-        for (r, row) in k.iter_mut().enumerate().take(nf) {
-            row[..nc].copy_from_slice(&st.coupling[r * nc..(r + 1) * nc]);
-        }
+        // K is nF×nC by the structure's construction (None, never reached, if it is not).
+        let k = st.coupling.get(..nf * nc)?;
         let mut rhs0 = [S::zero(); MAX_DOF];
         let mut factored = None;
         if nf > 0 && st.uncontrolled == Uncontrolled::Constrained {
@@ -173,7 +171,7 @@ impl<'a, S: Scalar> Pfl<'a, S> {
                 for cidx in 0..nf {
                     let mut v = mt(f[r], f[cidx]);
                     for ci in 0..nc {
-                        v -= mt(c[ci], f[cidx]) * k[r][ci];
+                        v -= mt(c[ci], f[cidx]) * k[r * nc + ci];
                     }
                     m[r][cidx] = v;
                 }
@@ -242,7 +240,7 @@ impl<'a, S: Scalar> Pfl<'a, S> {
             // τ_fix,F − Λ_F + K (Λ_C − τ_fix,C) − (M_FC − K M_CC) a_C, row by row.
             let mut rhs = [S::zero(); MAX_DOF];
             for r in 0..nf {
-                let k = &self.k[r];
+                let k = &self.k[r * nc..r * nc + nc];
                 let mut v = self.rhs0[r];
                 for ci in 0..nc {
                     let (cr, kk) = (c[ci], k[ci]);
@@ -275,7 +273,7 @@ impl<'a, S: Scalar> Pfl<'a, S> {
             tau_total[c[i]] = v;
         }
         for r in 0..nf {
-            let k = &self.k[r];
+            let k = &self.k[r * nc..r * nc + nc];
             let mut v = tau_fixed[f[r]];
             for ci in 0..nc {
                 v += (tau_c[ci] - tau_fixed[c[ci]]) * k[ci];
