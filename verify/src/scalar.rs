@@ -243,6 +243,60 @@ impl<const N: usize> Scalar for Dual<N> {
     }
 }
 
+/// `$body` with `$d`, `$c` bound to the sizes nd and nC of a law (nC of the nd DOFs
+/// controlled): on `f64` as compile-time constants, one arm per shape 1 ≤ nC ≤ nd ≤ 6 (21
+/// arms, and one for any other pair), so that the tiny loops over DOFs, which are run-time
+/// sized and cost more in loop control than in arithmetic, unroll in a body marked
+/// `#[inline(always)]`. Every arm runs the same body: the operations and their order are
+/// those of the run-time loop. On a wider scalar (dual numbers) the body runs once with the
+/// run-time sizes: their arithmetic is what they cost, and 21 unrolled copies per dual
+/// width would be code without gain. `by_size!` is the same for one size n ≤ 6.
+macro_rules! by_shape {
+    ($s:ty, $nd:expr, $nc:expr, |$d:ident, $c:ident| $body:expr) => {{
+        let (nd_, nc_): (usize, usize) = ($nd, $nc);
+        if std::mem::size_of::<$s>() > std::mem::size_of::<f64>() {
+            let ($d, $c) = (nd_, nc_);
+            $body
+        } else {
+            $crate::scalar::by_shape!(@arms (nd_, nc_), |$d, $c| $body;
+                1: 1; 2: 1 2; 3: 1 2 3; 4: 1 2 3 4; 5: 1 2 3 4 5; 6: 1 2 3 4 5 6;)
+        }
+    }};
+    (@arms $pair:expr, |$d:ident, $c:ident| $body:expr; $($nd:literal: $($nc:literal)+;)+) => {
+        match $pair {
+            $($(($nd, $nc) => {
+                let ($d, $c): (usize, usize) = ($nd, $nc);
+                $body
+            })+)+
+            ($d, $c) => $body,
+        }
+    };
+}
+pub(crate) use by_shape;
+
+/// `by_shape!` for one size: `$body` with `$n` bound to `$size` as a compile-time
+/// constant on `f64` (one arm per n in 1..=6, and one for any other n), with the run-time
+/// size on a wider scalar.
+macro_rules! by_size {
+    ($s:ty, $size:expr, |$n:ident| $body:expr) => {{
+        let n_: usize = $size;
+        if std::mem::size_of::<$s>() > std::mem::size_of::<f64>() {
+            let $n = n_;
+            $body
+        } else {
+            match n_ {
+                1 => { let $n: usize = 1; $body }
+                2 => { let $n: usize = 2; $body }
+                3 => { let $n: usize = 3; $body }
+                4 => { let $n: usize = 4; $body }
+                5 => { let $n: usize = 5; $body }
+                6 => { let $n: usize = 6; $body }
+                $n => $body,
+            }
+        }
+    }};
+}
+
 /// Solve the small dense system A x = b in place by Gaussian elimination with partial
 /// pivoting (pivot chosen on the value part), generic over [`Scalar`], no allocation.
 /// `a` is row-major n×n (n ≤ `MAXN`), `b` has n entries and receives x.
@@ -253,12 +307,15 @@ pub fn solve_in_place<S: Scalar, const MAXN: usize>(
     a: &mut [[S; MAXN]; MAXN],
     b: &mut [S; MAXN],
 ) -> bool {
-    let mut piv = [0; MAXN];
-    if !factor_in_place(n, a, &mut piv) {
-        return false;
-    }
-    solve_factored(n, a, &piv, b);
-    true
+    // On f64 the loops unroll for n ≤ 6 (by_size!): the same operations in the same order.
+    by_size!(S, n, |n| {
+        let mut piv = [0; MAXN];
+        if !factor_in_place(n, a, &mut piv) {
+            return false;
+        }
+        solve_factored(n, a, &piv, b);
+        true
+    })
 }
 
 /// A small dense n×n matrix A factored once by the elimination of [`solve_in_place`], to
@@ -298,13 +355,13 @@ impl<S: Scalar, const MAXN: usize> Lu<S, MAXN> {
     #[inline]
     pub fn factor(&mut self, n: usize) -> bool {
         self.n = n;
-        factor_in_place(n, &mut self.a, &mut self.piv)
+        by_size!(S, n, |n| factor_in_place(n, &mut self.a, &mut self.piv))
     }
 
     /// x for A x = `b` (n entries), in place (after a successful [`Lu::factor`]).
     #[inline]
     pub fn solve(&self, b: &mut [S; MAXN]) {
-        solve_factored(self.n, &self.a, &self.piv, b);
+        by_size!(S, self.n, |n| solve_factored(n, &self.a, &self.piv, b))
     }
 }
 
@@ -318,7 +375,7 @@ impl<S: Scalar, const MAXN: usize> Default for Lu<S, MAXN> {
 /// |value| in column c (rows c..n) is swapped into row c (columns c..n; `piv[c]` records it),
 /// and every row r > c gets row c times f = a_rc / a_cc subtracted (f kept at a_rc; a zero f
 /// skips the row). `false` when a pivot is exactly zero or not finite.
-#[inline]
+#[inline(always)]
 fn factor_in_place<S: Scalar, const MAXN: usize>(
     n: usize,
     a: &mut [[S; MAXN]; MAXN],
@@ -371,7 +428,7 @@ fn is_zero<S: Scalar>(f: S) -> bool {
 
 /// The operations of the elimination on b (swaps and row updates in step order), then the
 /// back substitution x_r = (b_r − Σ_{c>r} u_rc x_c) / u_rr.
-#[inline]
+#[inline(always)]
 fn solve_factored<S: Scalar, const MAXN: usize>(
     n: usize,
     a: &[[S; MAXN]; MAXN],
@@ -492,5 +549,56 @@ mod tests {
         let mut singular = Lu::new();
         *singular.matrix_mut() = [[1.0, 2.0], [2.0, 4.0]];
         assert!(!singular.factor(2));
+    }
+
+    proptest::proptest! {
+        /// `solve_in_place` and [`Lu`], unrolled on `f64` for each n ≤ 6, are the run-time
+        /// elimination bit for bit: the same as each other and as the value part of the
+        /// dual-number solve (whose loops are not unrolled), for any n, including rows that
+        /// need swaps and singular systems.
+        #[test]
+        fn unrolled_solves_are_the_run_time_elimination(
+            n in 1usize..=6,
+            vals in proptest::collection::vec(-2.0f64..2.0, 42),
+            zero_pivot in proptest::prelude::any::<bool>(),
+        ) {
+            let mut a = [[0.0; 6]; 6];
+            for r in 0..6 {
+                for c in 0..6 {
+                    a[r][c] = vals[r * 6 + c];
+                }
+            }
+            if zero_pivot {
+                a[0][0] = 0.0; // a swap at the first step
+            }
+            let mut b = [0.0; 6];
+            b.copy_from_slice(&vals[36..42]);
+            let (mut a1, mut x1) = (a, b);
+            let ok1 = solve_in_place(n, &mut a1, &mut x1);
+            let mut lu = Lu::new();
+            *lu.matrix_mut() = a;
+            let ok2 = lu.factor(n);
+            let mut x2 = b;
+            if ok2 {
+                lu.solve(&mut x2);
+            }
+            let mut ad = [[Dual::<1>::cst(0.0); 6]; 6];
+            let mut xd = [Dual::<1>::cst(0.0); 6];
+            for r in 0..6 {
+                for c in 0..6 {
+                    ad[r][c] = Dual::cst(a[r][c]);
+                }
+                xd[r] = Dual::variable(b[r], 0);
+            }
+            let ok3 = solve_in_place(n, &mut ad, &mut xd);
+            proptest::prop_assert_eq!(ok1, ok2);
+            proptest::prop_assert_eq!(ok1, ok3);
+            if ok1 {
+                for r in 0..n {
+                    proptest::prop_assert_eq!(x1[r].to_bits(), x2[r].to_bits());
+                    proptest::prop_assert_eq!(x1[r].to_bits(), xd[r].v.to_bits());
+                }
+            }
+        }
     }
 }

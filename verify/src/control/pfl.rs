@@ -27,7 +27,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
-use crate::scalar::{Lu, Scalar};
+use crate::scalar::{by_shape, Lu, Scalar};
 use crate::scenario::Uncontrolled;
 
 /// Largest number of DOFs (Fossen's 6).
@@ -85,35 +85,6 @@ pub fn commanded_acceleration<S: Scalar>(
         u[i] = eta_d_ddot[c] + (eta_d_dot[c] - eta_dot[c]) * k_d[i] + (eta_d[c] - eta[c]) * k_p[i];
     }
     u
-}
-
-/// `$body` with `$d`, `$c` bound to the sizes nd and nC: on `f64` as compile-time constants,
-/// one arm per shape 1 ≤ nC ≤ nd ≤ 6 (21 arms, and one for any other pair), so that the tiny
-/// loops of a law over DOFs, which are run-time sized and cost more in loop control than in
-/// arithmetic, unroll in a body marked `#[inline(always)]`. Every arm runs the same body: the
-/// operations and their order are those of the run-time loop. On a wider scalar (dual
-/// numbers) the body runs once with the run-time sizes: their arithmetic is what they cost,
-/// and 21 unrolled copies per dual width would be code without gain.
-macro_rules! by_shape {
-    ($s:ty, $nd:expr, $nc:expr, |$d:ident, $c:ident| $body:expr) => {{
-        let (nd_, nc_): (usize, usize) = ($nd, $nc);
-        if std::mem::size_of::<$s>() > std::mem::size_of::<f64>() {
-            let ($d, $c) = (nd_, nc_);
-            $body
-        } else {
-            by_shape!(@arms (nd_, nc_), |$d, $c| $body;
-                1: 1; 2: 1 2; 3: 1 2 3; 4: 1 2 3 4; 5: 1 2 3 4 5; 6: 1 2 3 4 5 6;)
-        }
-    }};
-    (@arms $pair:expr, |$d:ident, $c:ident| $body:expr; $($nd:literal: $($nc:literal)+;)+) => {
-        match $pair {
-            $($(($nd, $nc) => {
-                let ($d, $c): (usize, usize) = ($nd, $nc);
-                $body
-            })+)+
-            ($d, $c) => $body,
-        }
-    };
 }
 
 /// The partial feedback linearization at one state: the structure, the model terms and
