@@ -275,27 +275,29 @@ macro_rules! by_shape {
 pub(crate) use by_shape;
 
 /// `by_shape!` for one size: `$body` with `$n` bound to `$size` as a compile-time
-/// constant on `f64` (one arm per n in 1..=6, and one for any other n), with the run-time
-/// size on a wider scalar.
+/// constant on `f64` (one arm per n in 1..=6, or per n of the list after `;`, and one for
+/// any other n), with the run-time size on a wider scalar.
 macro_rules! by_size {
-    ($s:ty, $size:expr, |$n:ident| $body:expr) => {{
+    ($s:ty, $size:expr, |$n:ident| $body:expr) => {
+        $crate::scalar::by_size!($s, $size, |$n| $body; 1 2 3 4 5 6)
+    };
+    ($s:ty, $size:expr, |$n:ident| $body:expr; $($k:literal)+) => {{
         let n_: usize = $size;
         if std::mem::size_of::<$s>() > std::mem::size_of::<f64>() {
             let $n = n_;
             $body
         } else {
             match n_ {
-                1 => { let $n: usize = 1; $body }
-                2 => { let $n: usize = 2; $body }
-                3 => { let $n: usize = 3; $body }
-                4 => { let $n: usize = 4; $body }
-                5 => { let $n: usize = 5; $body }
-                6 => { let $n: usize = 6; $body }
+                $($k => {
+                    let $n: usize = $k;
+                    $body
+                })+
                 $n => $body,
             }
         }
     }};
 }
+pub(crate) use by_size;
 
 /// Solve the small dense system A x = b in place by Gaussian elimination with partial
 /// pivoting (pivot chosen on the value part), generic over [`Scalar`], no allocation.

@@ -13,7 +13,7 @@
 //! Time t in s, dt in s; y and f(t, y) in the units of the state. The stage buffers are
 //! preallocated in [`Rk4`] (no allocation per step).
 
-use crate::scalar::Scalar;
+use crate::scalar::{by_size, Scalar};
 
 /// Stage buffers of one RK4 integrator for states of a fixed length.
 #[derive(Clone, Debug)]
@@ -45,14 +45,29 @@ impl<S: Scalar> Rk4<S> {
     /// Advance `y` (length [`Rk4::len`]) from t to t + dt in place. `f(i, t_i, y_i, k_i)`
     /// writes the derivative at stage i ∈ {0, 1, 2, 3} (times t, t + dt/2, t + dt/2, t + dt)
     /// into `k_i`; its first error aborts the step and leaves `y` unchanged.
+    ///
+    /// On `f64` the stage loops are unrolled for n ≤ 12 (the same operations in the same
+    /// order; `by_size!`).
     pub fn step<E>(
         &mut self,
         t: f64,
         dt: f64,
         y: &mut [S],
+        f: impl FnMut(usize, f64, &[S], &mut [S]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        by_size!(S, self.stage.len(), |n| self.step_n(n, t, dt, y, f); 1 2 3 4 5 6 7 8 9 10 11 12)
+    }
+
+    /// [`Rk4::step`] for the integrator's n entries.
+    #[inline(always)]
+    fn step_n<E>(
+        &mut self,
+        n: usize,
+        t: f64,
+        dt: f64,
+        y: &mut [S],
         mut f: impl FnMut(usize, f64, &[S], &mut [S]) -> Result<(), E>,
     ) -> Result<(), E> {
-        let n = self.stage.len();
         debug_assert_eq!(y.len(), n);
         let h = 0.5 * dt;
         // Every buffer resliced to n entries: the loops below index without checks.

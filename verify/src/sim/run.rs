@@ -28,7 +28,7 @@ use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
 use crate::control::{Controller, MAX_DOF};
 use crate::metrics::{self, EnergySource, Metrics};
 use crate::model::VehicleModel;
-use crate::scalar::{solve_in_place, Lu};
+use crate::scalar::{by_size, solve_in_place, Lu};
 use crate::scenario::{Allocation as ScenarioAllocation, Evaluation};
 
 /// Preallocated buffers for one run: created once before the first step, so the step loop
@@ -141,16 +141,24 @@ impl Work {
     fn forcing(&mut self, s: &Setup, ps: &Setup, t: f64) {
         if self.forcing_t != Some(t) {
             self.disturbance(s, t);
-            let nd = ps.nd;
-            for (i, o) in self.m_inv_d.iter_mut().enumerate() {
-                let mut v = 0.0;
-                for (m, dj) in ps.m_inv[i * nd..(i + 1) * nd].iter().zip(&self.d) {
-                    v += m * dj;
-                }
-                *o = v;
-            }
+            let (m_inv, d, out) = (&ps.m_inv, &self.d, &mut self.m_inv_d);
+            by_size!(f64, ps.nd, |nd| mat_vec(nd, m_inv, d, out));
             self.forcing_t = Some(t);
         }
+    }
+}
+
+/// out = M d for the row-major nd×nd `m` (each row's sum from 0, in column order; nd a
+/// constant where `by_size!` passes one).
+#[inline(always)]
+fn mat_vec(nd: usize, m: &[f64], d: &[f64], out: &mut [f64]) {
+    let (m, d, out) = (&m[..nd * nd], &d[..nd], &mut out[..nd]);
+    for i in 0..nd {
+        let mut v = 0.0;
+        for j in 0..nd {
+            v += m[i * nd + j] * d[j];
+        }
+        out[i] = v;
     }
 }
 
