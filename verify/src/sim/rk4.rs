@@ -167,4 +167,40 @@ mod tests {
         assert_eq!(r, Err("stage 3"));
         assert_eq!(y, [1.0, 2.0]);
     }
+
+    /// The step unrolled on `f64` (n ≤ 12) and the run-time loop beyond are the same
+    /// arithmetic as the dual-number step, whose loop is never unrolled: equal values bit
+    /// for bit for every length 1..=14 on a coupled nonlinear right-hand side.
+    #[test]
+    fn unrolled_steps_are_the_run_time_loop() {
+        fn rhs<S: Scalar>(y: &[S], t: f64, k: &mut [S]) {
+            let n = y.len();
+            for i in 0..n {
+                k[i] = y[(i + 1) % n] * (0.3 + 0.1 * i as f64) - y[i] * y[i] * 0.05 + t;
+            }
+        }
+        for n in 1..=14 {
+            let y0: Vec<f64> = (0..n).map(|i| 0.7 - 0.13 * i as f64).collect();
+            let mut y = y0.clone();
+            let mut rk = Rk4::<f64>::new(n);
+            let mut yd: Vec<Dual<1>> = y0.iter().map(|&v| Dual::variable(v, 0)).collect();
+            let mut rkd = Rk4::<Dual<1>>::new(n);
+            for step in 0..3 {
+                let t = step as f64 * 0.1;
+                rk.step(t, 0.1, &mut y, |_, ts, ys, k| {
+                    rhs(ys, ts, k);
+                    Ok::<(), ()>(())
+                })
+                .unwrap();
+                rkd.step(t, 0.1, &mut yd, |_, ts, ys, k| {
+                    rhs(ys, ts, k);
+                    Ok::<(), ()>(())
+                })
+                .unwrap();
+            }
+            for i in 0..n {
+                assert_eq!(y[i].to_bits(), yd[i].v.to_bits(), "n = {n}, entry {i}");
+            }
+        }
+    }
 }
