@@ -94,7 +94,7 @@ pub fn commanded_acceleration<S: Scalar>(
 ///
 /// What a realization reads is gathered here once per state, so that the nC + 1
 /// realizations of the α-UDE's exact accelerometer index small fixed arrays: the DOF
-/// indices of C and F, the offsets of their rows in M_θ, K, and the part of each
+/// indices of C and F, K (a reference into the structure), and the part of each
 /// uncontrolled row's right-hand side that does not depend on a (τ_fix,F − Λ_F). Gathering
 /// moves values and forms that one difference, which the realization formed first anyway,
 /// so every realization performs the same floating-point operations in the same order as
@@ -188,7 +188,7 @@ impl<'a, S: Scalar> Pfl<'a, S> {
     /// [`Pfl::realize`] for nd DOFs of which nC are controlled (the same as `self`'s; constants
     /// where a caller's `by_shape!` arm passes them, so that the loops unroll).
     #[inline(always)]
-    pub(crate) fn realize_in(
+    fn realize_in(
         &self,
         nd: usize,
         nc: usize,
