@@ -271,8 +271,11 @@ mod tests {
         let nd = st.nd;
         let nc = st.controlled.len();
         let mt = |i: usize, j: usize| terms.m_theta[i * nd + j];
-        let (mut a, mut tau_c, mut tau_total) =
-            ([S::zero(); MAX_DOF], [S::zero(); MAX_DOF], [S::zero(); MAX_DOF]);
+        let (mut a, mut tau_c, mut tau_total) = (
+            [S::zero(); MAX_DOF],
+            [S::zero(); MAX_DOF],
+            [S::zero(); MAX_DOF],
+        );
         for (&c, &v) in st.controlled.iter().zip(a_c) {
             a[c] = v;
         }
@@ -405,8 +408,11 @@ mod tests {
         };
         let mut lu = Lu::new();
         let pfl = Pfl::new(st, &terms, &mut lu).expect("M_FF is diagonally dominant");
-        let (mut a, mut tau_c, mut tau_total) =
-            ([S::cst(f64::NAN); MAX_DOF], [S::cst(f64::NAN); MAX_DOF], [S::cst(f64::NAN); MAX_DOF]);
+        let (mut a, mut tau_c, mut tau_total) = (
+            [S::cst(f64::NAN); MAX_DOF],
+            [S::cst(f64::NAN); MAX_DOF],
+            [S::cst(f64::NAN); MAX_DOF],
+        );
         for a_c in a_cs.chunks(MAX_DOF).map(|c| s(&c[..nc])) {
             pfl.realize(&a_c, &mut a, &mut tau_c, &mut tau_total);
             let (ea, etc, ett) = formulas(st, &terms, &a_c).expect("factorable");
