@@ -281,8 +281,9 @@ impl Tape {
 
     /// The same tape reading only the inputs it uses after the first `fixed`: inputs
     /// `0..fixed` are kept as they are, the later ones that no instruction or output reads
-    /// are dropped. Returns the tape and, for each of its inputs after `fixed`, the index of
-    /// the input of `self` it is. Evaluating it on those inputs gives `self`'s bits (the same
+    /// are dropped. Returns the tape and, for each of its inputs after `fixed`, which input of
+    /// `self` after `fixed` it is (its index among those: an index into the interpreter's
+    /// pre array). Evaluating it on those inputs gives `self`'s bits (the same
     /// instructions in the same order, registers renumbered); the interpreter uses it so that
     /// a tape copies only the parameters and hoisted values it reads.
     pub fn reading_only_used_inputs(&self, fixed: usize) -> (Tape, Vec<usize>) {
