@@ -242,9 +242,9 @@ fn controller_names_must_be_identifiers() {
 fn unknown_controller_type_lists_the_registry() {
     let text = format!("{BASE}[[controller]]\ntype = \"pid\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n");
     let e = err(&text);
-    let names: Vec<&str> = verify::control::CONTROLLERS
+    let names: Vec<&str> = verify::scenario::CONTROLLERS
         .iter()
-        .map(|(n, _, _)| *n)
+        .map(|c| c.kind)
         .collect();
     assert_eq!(names, ["fl", "alpha_ude"]);
     assert!(

@@ -14,7 +14,7 @@ fn check(spec: &Path, json: bool) -> ExitCode {
     if json {
         args.push("--json".into());
     }
-    verify::fathom(args).into()
+    fathom_cli::fathom(args).into()
 }
 
 /// `fathom --quiet schema spec -o OUT` likewise.
@@ -27,7 +27,7 @@ fn schema_spec(out: &Path) -> ExitCode {
         "-o".into(),
         out.into(),
     ];
-    verify::fathom(args).into()
+    fathom_cli::fathom(args).into()
 }
 
 fn scratch(tag: &str) -> PathBuf {

@@ -50,7 +50,7 @@ fn committed_schemas_are_what_fathom_schema_prints() {
     ] {
         let out = dir.join(file);
         let args = ["fathom", "--quiet", "schema", format, "-o"].map(std::ffi::OsString::from);
-        let exit = verify::fathom(args.into_iter().chain([out.clone().into_os_string()]));
+        let exit = fathom_cli::fathom(args.into_iter().chain([out.clone().into_os_string()]));
         assert_eq!(exit, verify::Exit::Ok, "fathom schema {format}");
         assert!(
             committed(file) == std::fs::read_to_string(&out).unwrap(),

@@ -200,5 +200,5 @@ fn monte_carlo_ten_percent_is_stable_and_reports_the_worst_case() {
     )
     .unwrap();
     let a = analyse(&cl, &Criteria::default()).unwrap();
-    eprint!("{}", verify::stability::to_text(&a, false));
+    eprintln!("{a:?}");
 }

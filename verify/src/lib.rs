@@ -1,10 +1,14 @@
-//! Fathom's verification layer: closed-loop simulation, controllers, metrics, closed-loop
-//! linearization and eigenvalue checks, QP thrust allocation, plots, and the `fathom`
-//! command-line tool.
+//! Fathom's verification library: scenarios, closed-loop simulation, Monte Carlo studies over
+//! an uncertainty model, closed-loop linearization and eigenvalue checks, QP thrust
+//! allocation, saturation margins and the paper's metrics, as typed results. The `fathom`
+//! command line (`fathom-cli`) formats them; a user's program can call them the same way.
 //!
-//! Every module of this crate is private; its API is what this file re-exports. A module
-//! that is a unit of the API is public and re-exports its own curated items (its submodules
-//! stay private); the single-purpose ones are re-exported at the crate root.
+//! The controllers it verifies are `fathom-control`'s (re-exported as [`control`]), the very
+//! code a vehicle computer embeds; this crate reads their scenario tables
+//! ([`scenario::controllers`]) and runs them on `f64` and on dual numbers.
+//!
+//! Every module of this crate is private unless it is a unit of the API with its own curated
+//! re-exports; the single-purpose ones are re-exported at the crate root.
 //!
 //! Conventions everywhere: SI units, body frame x forward / y starboard / z down, states
 //! x = [η; ν] (η inertial positions and Euler angles, ν body velocities) over the spec's
@@ -17,20 +21,17 @@
 //!
 //! # Scenarios
 //! [`scenario`]: scenario files (references, disturbances, controllers, allocation), loaded
-//! with located errors ([`scenario::load`]).
+//! with located errors ([`scenario::load`]); the controller registry
+//! ([`scenario::controllers`]).
 //!
 //! # Simulation
 //! [`sim`]: the one closed loop (`sim::step`), fixed-step RK4, [`sim::simulate`] and
 //! [`sim::simulate_all`] into a [`sim::SimLog`], and Monte Carlo studies over perturbed
 //! plants with shards and their merge ([`sim::run_study`], [`sim::merge`]).
 //!
-//! # Controllers
-//! [`control`]: the controller extension point ([`control::ControlLaw`],
-//! [`control::Controller`]), feedback linearization and the α-UDE, their registry.
-//!
-//! # Thrust inversion and allocation
-//! [`invert_thrust`]: the propeller speed for a demanded thrust. [`allocation`]: the inverse
-//! allocator (Eq. 8 inverted), the QP allocator (clarabel), thrust limits, the attainable set.
+//! # Thrust allocation
+//! [`allocation`]: the inverse allocator (Eq. 8 inverted, built here and applied by
+//! `fathom-control`), the QP allocator (clarabel), thrust limits, the attainable set.
 //!
 //! # Stability
 //! [`stability`]: trim, the exact closed-loop Jacobian, eigenvalues judged against the
@@ -39,15 +40,9 @@
 //! # Metrics
 //! [`metrics`]: the paper's performance indices J_z, J_θ, J_E and E_total (Eqs. 32–33).
 //!
-//! # Plots
-//! [`plots`]: SVG figures (the paper's Figs. 4–7, pole maps, histograms).
-//!
-//! # Verdicts and output
-//! [`Verdict`] and [`Exit`]: the pass/fail of every check and the exit codes; [`output`]: the
-//! CSV time series of a log and the one number formatter.
-//!
-//! # Command line
-//! [`fathom`]: the `fathom` tool, run on a command line (the binary is `fathom(args_os())`).
+//! # Verdicts and numbers
+//! [`Verdict`] and [`Exit`]: the pass/fail of every check and the exit codes; [`fmt`]: the
+//! one number formatter of every message and table.
 
 #![warn(missing_docs)]
 // Public items' docs link the private helpers, constants and modules they rest on: those
@@ -57,18 +52,17 @@
 
 pub mod allocation;
 mod backend;
-mod cli;
-pub mod control;
-mod inversion;
+pub mod fmt;
 pub mod metrics;
 mod model;
-pub mod output;
-pub mod plots;
-mod scalar;
 pub mod scenario;
 pub mod sim;
 pub mod stability;
+pub mod uncertainty;
 mod verdict;
+
+/// The controllers (`fathom-control`): the laws, their scalar, the thrust inversion.
+pub use fathom_control as control;
 
 // Vehicle models and backends.
 pub use backend::{
@@ -78,16 +72,13 @@ pub use backend::{
 pub use model::{Plant, PlantError, PlantExt, VehicleModel};
 
 // Scalars of the generic closed loop (f64 and forward-mode dual numbers).
-pub use scalar::{Dual, Scalar};
+pub use fathom_control::{Dual, Scalar};
 
 // Thrust inversion.
-pub use inversion::{
+pub use fathom_control::{
     invert, invert_bracketed, invert_predicted, invert_thrust, saturated_speed, InversionError,
     Inverted, Previous, DEFAULT_MAX_SPEED, FAST_NEWTON_STEPS, THRUST_TOL,
 };
 
 // Verdicts and exit codes.
 pub use verdict::{Exit, Verdict};
-
-// Command line.
-pub use cli::fathom;

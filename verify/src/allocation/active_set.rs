@@ -37,8 +37,8 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
-use super::common::{AllocError, Allocation, Saturation, ThrusterRole};
-use crate::scalar::Scalar;
+use fathom_control::allocation::{AllocError, Allocation, Saturation, ThrusterRole};
+use fathom_control::Scalar;
 use nalgebra::{DMatrix, DVector};
 
 /// Where one free thruster is in the active set.
@@ -442,7 +442,7 @@ pub fn pinned_thrust(
         .find(|&n| (model.thrust(k, n, va) - t).abs() <= 1e-12 * (1.0 + t.abs()))
         .map(Ok)
         .unwrap_or_else(|| {
-            crate::inversion::invert_thrust(model, k, t, va, if t >= 0.0 { n_max } else { -n_max })
+            fathom_control::invert_thrust(model, k, t, va, if t >= 0.0 { n_max } else { -n_max })
                 .map_err(|e| e.to_string())
         })?;
     let (_, dtdva) = model.dthrust(k, n_star, va);

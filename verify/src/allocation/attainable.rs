@@ -15,7 +15,7 @@
 // Index loops over several parallel per-DOF / per-thruster arrays read clearer than zips.
 #![allow(clippy::needless_range_loop)]
 
-use super::common::{AllocError, Layout, ThrusterRole};
+use fathom_control::allocation::{AllocError, Layout, ThrusterRole};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,

@@ -13,31 +13,25 @@
 //! QP, or model only heave and pitch). Thrusts outside [T_min, T_max] are clipped to the
 //! violated limit and flagged as saturated; the slack s = τ_d − B T then shows what was lost
 //! (the QP instead redistributes it optimally).
+//!
+//! This module computes and checks B_free⁻¹ (condition number by SVD, inverse by LU); the
+//! map it builds, [`InverseMap`], is `fathom-control`'s, the code the vehicle runs.
 
-// Index loops over several parallel per-DOF / per-thruster arrays read clearer than zips.
-#![allow(clippy::needless_range_loop)]
-
-use super::common::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
+use super::{AllocError, Allocation, ThrusterRole};
 use crate::model::VehicleModel;
-use crate::scalar::Scalar;
+use fathom_control::allocation::InverseMap;
+use fathom_control::Scalar;
 use nalgebra::DMatrix;
 
 /// Largest accepted condition number of B_free (2-norm); beyond it the inverse amplifies
 /// rounding into meaningless thrusts.
 pub const MAX_CONDITION: f64 = 1e12;
 
-/// The inverse allocator for one configuration.
+/// The inverse allocator for one configuration: B_free⁻¹ computed and checked, applied by
+/// [`InverseMap`] (which [`InverseAllocator::map`] hands to a vehicle computer).
 #[derive(Clone, Debug)]
 pub struct InverseAllocator {
-    layout: Layout,
-    /// The rows R of B the inverse serves (all DOFs for [`InverseAllocator::new`], the
-    /// controlled DOFs for [`InverseAllocator::for_rows`]).
-    rows: Vec<usize>,
-    /// B[R, free]⁻¹, row-major n_free × |R| (n_free = |R|).
-    inv: Vec<f64>,
-    /// Preallocated τ_d − τ_fixed and T_free.
-    rhs: Vec<f64>,
-    x: Vec<f64>,
+    map: InverseMap,
 }
 
 impl InverseAllocator {
@@ -60,34 +54,15 @@ impl InverseAllocator {
         roles: &[ThrusterRole],
         rows: &[usize],
     ) -> Result<Self, AllocError> {
-        let layout = Layout::new(b, n_dof, roles)?;
-        let nd = layout.nd;
+        // The shapes first (the map's own checks), with a placeholder inverse.
+        let nf = roles
+            .iter()
+            .filter(|r| matches!(r, ThrusterRole::Free { .. }))
+            .count();
+        let shape = InverseMap::new(b, n_dof, roles, rows, vec![0.0; nf * rows.len()])?;
+        let layout = shape.layout();
         let nr = rows.len();
-        let nf = layout.free.len();
-        if let Some(&r) = rows.iter().find(|&&r| r >= nd) {
-            return Err(AllocError::InvalidInput(format!(
-                "row {r} of the inverse allocation is not a DOF (only {nd} DOFs)"
-            )));
-        }
-        if (1..nr).any(|i| rows[..i].contains(&rows[i])) {
-            return Err(AllocError::InvalidInput(
-                "the rows of the inverse allocation repeat a DOF".into(),
-            ));
-        }
-        if nf != nr {
-            return Err(AllocError::InvalidInput(if nr == nd {
-                format!(
-                    "the inverse allocator needs as many free thrusters as DOFs: {nf} free, {nd} DOFs"
-                )
-            } else {
-                format!(
-                    "the inverse allocator needs as many free thrusters as allocated DOFs: {nf} free, {nr} DOFs"
-                )
-            }));
-        }
-        let bf = DMatrix::from_fn(nr, nf, |i, j| {
-            layout.b[rows[i] * layout.nt + layout.free[j]]
-        });
+        let bf = DMatrix::from_fn(nr, nf, |i, j| layout.b[rows[i] * layout.nt + layout.free[j]]);
         let sv = bf.singular_values();
         let smax = sv.max();
         let smin = sv.min();
@@ -104,43 +79,8 @@ impl InverseAllocator {
             .map(|(j, i)| inv[(j, i)])
             .collect();
         Ok(InverseAllocator {
-            inv,
-            rows: rows.to_vec(),
-            rhs: vec![0.0; nd],
-            x: vec![0.0; nf],
-            layout,
+            map: InverseMap::new(b, n_dof, roles, rows, inv)?,
         })
-    }
-
-    /// The free thrusters' thrusts T_free = B[R, free]⁻¹ r for the demand r = τ_R − τ_fix,R
-    /// (one entry per row of [`InverseAllocator::rows`]), over any scalar (the simulator on
-    /// `f64`, the linearization on dual numbers). `out[j]` is the thrust of the j-th free
-    /// thruster ([`InverseAllocator::free`]), N. No clipping, no allocation.
-    pub fn free_thrusts<S: Scalar>(&self, r: &[S], out: &mut [S]) {
-        let nr = self.rows.len();
-        for (j, o) in out.iter_mut().enumerate().take(self.layout.free.len()) {
-            let mut t = S::zero();
-            for i in 0..nr {
-                t += r[i] * self.inv[j * nr + i];
-            }
-            *o = t;
-        }
-    }
-
-    /// B[R, free]⁻¹ as a matrix (n_free × |R|).
-    pub fn inverse(&self) -> DMatrix<f64> {
-        let nr = self.rows.len();
-        DMatrix::from_fn(self.layout.free.len(), nr, |j, i| self.inv[j * nr + i])
-    }
-
-    /// The DOF rows R the inverse serves.
-    pub fn rows(&self) -> &[usize] {
-        &self.rows
-    }
-
-    /// The free thrusters' indices, ascending.
-    pub fn free(&self) -> &[usize] {
-        &self.layout.free
     }
 
     /// From `model`: thrusters with `fixed[k]` are held; the rest (bounded iff a speed limit
@@ -150,13 +90,40 @@ impl InverseAllocator {
         InverseAllocator::new(&b, model.n_dof(), &roles)
     }
 
+    /// The map the vehicle runs (`fathom-control`).
+    pub fn map(&self) -> &InverseMap {
+        &self.map
+    }
+
+    /// [`InverseMap::free_thrusts`]: T_free = B[R, free]⁻¹ r, over any scalar, no allocation.
+    pub fn free_thrusts<S: Scalar>(&self, r: &[S], out: &mut [S]) {
+        self.map.free_thrusts(r, out)
+    }
+
+    /// B[R, free]⁻¹ as a matrix (n_free × |R|).
+    pub fn inverse(&self) -> DMatrix<f64> {
+        let nr = self.map.rows().len();
+        let inv = self.map.inverse();
+        DMatrix::from_fn(self.map.free().len(), nr, |j, i| inv[j * nr + i])
+    }
+
+    /// The DOF rows R the inverse serves.
+    pub fn rows(&self) -> &[usize] {
+        self.map.rows()
+    }
+
+    /// The free thrusters' indices, ascending.
+    pub fn free(&self) -> &[usize] {
+        self.map.free()
+    }
+
     /// Number of DOFs.
     pub fn n_dof(&self) -> usize {
-        self.layout.nd
+        self.map.n_dof()
     }
     /// Number of thrusters (free and fixed).
     pub fn n_thrusters(&self) -> usize {
-        self.layout.nt
+        self.map.n_thrusters()
     }
 
     /// Same inputs and result as [`super::Allocator::solve`].
@@ -166,7 +133,7 @@ impl InverseAllocator {
         limits: &[(f64, f64)],
         fixed: &[f64],
     ) -> Result<Allocation, AllocError> {
-        let mut out = Allocation::new(self.layout.nd, self.layout.nt);
+        let mut out = Allocation::new(self.n_dof(), self.n_thrusters());
         self.solve_into(tau_d, limits, fixed, &mut out)?;
         Ok(out)
     }
@@ -179,27 +146,6 @@ impl InverseAllocator {
         fixed: &[f64],
         out: &mut Allocation,
     ) -> Result<(), AllocError> {
-        self.layout.check_inputs(tau_d, limits, fixed)?;
-        let nd = self.layout.nd;
-        let nr = self.rows.len();
-        self.layout.tau_fixed(fixed, &mut self.rhs);
-        for i in 0..nd {
-            self.rhs[i] = tau_d[i] - self.rhs[i];
-        }
-        for j in 0..self.layout.free.len() {
-            let mut t = 0.0;
-            for (i, &r) in self.rows.iter().enumerate() {
-                t += self.inv[j * nr + i] * self.rhs[r];
-            }
-            self.x[j] = t;
-        }
-        if self.x.iter().any(|v| !v.is_finite()) {
-            return Err(AllocError::Numerical(
-                "inverse allocation overflowed".into(),
-            ));
-        }
-        self.layout
-            .finish(&self.x, tau_d, limits, fixed, AllocStatus::Solved, out);
-        Ok(())
+        self.map.solve_into(tau_d, limits, fixed, out)
     }
 }

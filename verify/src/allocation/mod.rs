@@ -2,7 +2,7 @@
 //! per modelled DOF in spec order) to thruster thrusts T (N, one per thruster in spec order),
 //! with τ = B T (B the thruster configuration matrix, Eq. 8 for the testbed).
 //!
-//! - [`Allocator`]: the constrained QP (issue #6), solved with clarabel,
+//! - [`Allocator`]: the constrained QP, solved with clarabel,
 //!   min ½ Tᵀ W T + ½ sᵀ Q s  s.t.  B_free T + s = τ_d − τ_fixed,  T_min ≤ T ≤ T_max.
 //! - [`InverseAllocator`]: the closed form T = B⁻¹(τ_d − τ_fixed) for a square invertible B
 //!   (the paper's Eq. 8 inverted for the testbed's vertical pair), clipped to the limits.
@@ -21,7 +21,6 @@
 
 pub(crate) mod active_set;
 pub(crate) mod attainable;
-mod common;
 mod inverse;
 mod limits;
 mod problem;
@@ -33,7 +32,9 @@ pub use attainable::{
     attainable_fraction, bounding_box, condition_number, dof_extents, AttainableSet, Extent,
     Fraction,
 };
-pub use common::{AllocError, AllocStatus, Allocation, Saturation, ThrusterRole};
+pub use fathom_control::allocation::{
+    AllocError, AllocStatus, Allocation, InverseMap, Layout, Saturation, ThrusterRole,
+};
 pub use inverse::InverseAllocator;
 pub use limits::{
     limits_for_model, model_limits, thrust_limits, LimitNodes, LimitTable, LIMIT_SAMPLES,

@@ -4,9 +4,9 @@
 //! [`VehicleModel`], then handed to [`super::Allocator`], [`super::InverseAllocator`] or the
 //! [`super::attainable`] functions through [`Problem::roles`], `limits` and `fixed_thrust`.
 
-use super::common::{AllocError, ThrusterRole};
+use fathom_control::allocation::{AllocError, ThrusterRole};
 use super::limits::model_limits;
-use crate::inversion::{invert_thrust, InversionError};
+use fathom_control::{invert_thrust, InversionError};
 use crate::model::PlantExt;
 use crate::model::VehicleModel;
 
@@ -54,7 +54,7 @@ impl Problem {
                 return Err(AllocError::InvalidInput(format!(
                     "thruster `{}`: thrust limits at V_a = {} m/s are not finite",
                     thrusters[k],
-                    crate::output::fmt::num(va[k])
+                    crate::fmt::num(va[k])
                 )));
             }
         }
@@ -77,7 +77,7 @@ impl Problem {
             .get(k)
             .ok_or_else(|| AllocError::InvalidInput(format!("no thruster {k}")))?
             .clone();
-        let num = crate::output::fmt::num;
+        let num = crate::fmt::num;
         if !n.is_finite() {
             return Err(AllocError::InvalidInput(format!(
                 "thruster `{name}`: speed {} is not finite",

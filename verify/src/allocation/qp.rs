@@ -63,7 +63,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::active_set::{ActiveSet, ActiveSetMap, QpConfig};
-use super::common::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
+use fathom_control::allocation::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
 use crate::model::VehicleModel;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{

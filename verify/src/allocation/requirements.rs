@@ -3,7 +3,7 @@
 //! attainable set ([`super::attainable::dof_extents`]): met when max ≥ m and min ≤ −m.
 
 use super::attainable::Extent;
-use super::common::AllocError;
+use fathom_control::allocation::AllocError;
 
 /// DOF `dof` (index in the model's DOF order) must reach `magnitude` (≥ 0) in both directions.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,7 +41,7 @@ pub fn check_requirements(
         if !(r.magnitude.is_finite() && r.magnitude >= 0.0) {
             return Err(AllocError::InvalidInput(format!(
                 "required magnitude {} must be finite and ≥ 0",
-                crate::output::fmt::num(r.magnitude)
+                crate::fmt::num(r.magnitude)
             )));
         }
         if out.iter().any(|c| c.requirement.dof == r.dof) {

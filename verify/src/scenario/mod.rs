@@ -87,7 +87,9 @@ pub use parse::{load, parse_str};
 pub use signal::{Disturbance, Reference, Segment};
 pub use table::ControllerTable;
 
-use crate::control::ControllerConfig;
+pub mod controllers;
+
+pub use controllers::{ControllerConfig, CONTROLLERS};
 use model_spec::Dof;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -121,16 +123,7 @@ pub enum Evaluation {
     PerStage,
 }
 
-/// How DOFs that are not controlled enter the control law.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Uncontrolled {
-    /// Their rows of τ are what the fixed-speed thrusters produce; their acceleration a_F is
-    /// solved from those rows (exact partial feedback linearization).
-    #[default]
-    Constrained,
-    /// a_F = 0 (naive; the uncontrolled rows of τ are then not consistent with the thrusters).
-    ZeroAcceleration,
-}
+pub use fathom_control::Uncontrolled;
 
 /// Allocation of the controlled generalized forces to the free thrusters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -155,9 +148,9 @@ pub fn is_identifier(s: &str) -> bool {
 }
 
 /// One controller of a scenario: its label and type, and the configuration its own
-/// `parse` function (its line in [`crate::control::CONTROLLERS`]) read from the
+/// `parse` function (its line in [`controllers::CONTROLLERS`]) read from the
 /// `[[controller]]` table. The controller is built from it once the scenario is bound to a
-/// model (the PFL structure depends on the model): [`crate::control::build`].
+/// model (the PFL structure depends on the model): [`controllers::build`].
 #[derive(Clone, Debug)]
 pub struct ControllerSpec {
     /// Unique label, an identifier (`[A-Za-z_][A-Za-z0-9_]*`, at most
@@ -166,9 +159,9 @@ pub struct ControllerSpec {
     /// Display name in figures and legends (`label = "α-UDE (anti-windup)"`), if the scenario
     /// gives one ([`ControllerSpec::display_name`]).
     pub label: Option<String>,
-    /// The `type`: a name registered in [`crate::control::CONTROLLERS`].
+    /// The `type`: a name registered in [`controllers::CONTROLLERS`].
     pub kind: String,
-    /// The controller's own typed configuration (e.g. [`crate::control::fl::FlConfig`]).
+    /// The controller's own typed configuration (e.g. [`fathom_control::fl::FlConfig`]).
     pub config: Arc<dyn ControllerConfig>,
     /// Where the controller table starts.
     pub pos: Pos,
@@ -176,12 +169,12 @@ pub struct ControllerSpec {
 
 impl ControllerSpec {
     /// The name figures and legends show: the scenario's `label`, else the paper's spelling
-    /// of the known names ([`crate::plots::display_name`]: `fl` → FL, `alpha_ude` → α-UDE),
+    /// of the known names ([`controllers::display_name`]: `fl` → FL, `alpha_ude` → α-UDE),
     /// else the name.
     pub fn display_name(&self) -> String {
         self.label
             .clone()
-            .unwrap_or_else(|| crate::plots::display_name(&self.name))
+            .unwrap_or_else(|| controllers::display_name(&self.name))
     }
 
     /// The configuration as the controller's own type, if it is one.

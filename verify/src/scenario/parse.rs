@@ -186,9 +186,9 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
                 "duration / step = {} s / {} s = {} steps exceeds the limit of {} steps \
                  (the time series is kept in memory, one row per step); use a larger `step` or \
                  a shorter `duration`",
-                crate::output::fmt::num(duration),
-                crate::output::fmt::num(step),
-                crate::output::fmt::num(n_steps),
+                crate::fmt::num(duration),
+                crate::fmt::num(step),
+                crate::fmt::num(n_steps),
                 super::MAX_STEPS
             ),
         ));
@@ -459,7 +459,7 @@ fn or_list(items: &[String]) -> String {
 }
 
 /// The `[[controller]]` tables: `type` and `name` are read here, everything else by the
-/// registered controller's own `parse` (see [`crate::control::registry`]).
+/// registered controller's own `parse` (see [`fathom_control::registry`]).
 fn controllers(
     cx: &Ctx<'_>,
     value: Option<Spanned<DeValue<'_>>>,
@@ -532,11 +532,8 @@ fn controllers(
             }
             None => None,
         };
-        let Some(&(_, parse, _)) = crate::control::CONTROLLERS
-            .iter()
-            .find(|(n, _, _)| *n == kind.get_ref())
-        else {
-            let known: Vec<String> = crate::control::registry::type_names()
+        let Some(parse) = super::controllers::registered(kind.get_ref()).map(|c| c.parse) else {
+            let known: Vec<String> = super::controllers::type_names()
                 .iter()
                 .map(|n| format!("\"{n}\""))
                 .collect();

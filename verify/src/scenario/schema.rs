@@ -1,7 +1,7 @@
 //! The JSON Schema (draft-07) of the scenario format, derived with `schemars` from the
 //! parser's own types (`parse::RawScenario` and the types below), plus one entry per
 //! registered controller type, derived from that controller's own raw table type (the third
-//! element of its [`crate::control::CONTROLLERS`] line). So the schema cannot drift from what
+//! element of its [`crate::scenario::controllers::CONTROLLERS`] line). So the schema cannot drift from what
 //! the parser accepts: a new key in a raw type is a new property here.
 //!
 //! `fathom schema scenario` prints [`scenario_schema_json`]; the committed copy is
@@ -169,7 +169,7 @@ pub struct PositionSegments {
 pub fn scenario_schema() -> Value {
     let mut generator = schemars::generate::SchemaSettings::draft07().into_generator();
     let mut variants = Vec::new();
-    for (kind, _, schema) in crate::control::CONTROLLERS {
+    for crate::scenario::controllers::Registered { kind, schema, .. } in crate::scenario::controllers::CONTROLLERS {
         let mut own = schema(&mut generator).to_value();
         let name = json_schema!({
             "type": "string",

@@ -2,7 +2,7 @@
 //! scenario file), the scenario facts it may depend on (controlled DOFs, evaluation mode) and
 //! the helpers that turn a bad value into a located [`ScenarioError`] (file, line, column,
 //! field `controller[i].…`). Each controller's `parse` function (its
-//! [`crate::control::registry`] line) deserializes its own raw type from here, with
+//! [`fathom_control::registry`] line) deserializes its own raw type from here, with
 //! `#[serde(deny_unknown_fields)]` so that unknown keys are refused at their position.
 
 use super::error::{position, Pos, ScenarioError};

@@ -108,7 +108,7 @@ pub struct Integrals {
 
 /// Most integrands of [`Integrals`]: a tracking index per DOF plus the signed and absolute
 /// power.
-pub const INTEGRANDS: usize = crate::control::MAX_DOF + 2;
+pub const INTEGRANDS: usize = fathom_control::MAX_DOF + 2;
 
 impl Integrals {
     /// Zero integrals of `n_controlled` tracking indices (reserved here, so that

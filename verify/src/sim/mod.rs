@@ -21,8 +21,8 @@ pub use run::{run_indices, run_on_plant, run_on_plant_every, Plant, RunIndices};
 pub use setup::Setup;
 pub use step::StepError;
 
-use crate::control::ControlError;
-use crate::inversion::InversionError;
+use fathom_control::ControlError;
+use fathom_control::InversionError;
 use crate::model::VehicleModel;
 use crate::scenario::{ControllerSpec, Scenario, ScenarioError};
 
@@ -126,8 +126,8 @@ pub fn simulate_indices(
 pub fn build_controller(
     spec: &ControllerSpec,
     setup: &Setup,
-) -> Result<Box<dyn crate::control::Controller>, SimError> {
-    crate::control::build(spec, setup.structure.clone()).ok_or_else(|| {
+) -> Result<Box<dyn fathom_control::Controller>, SimError> {
+    crate::scenario::controllers::build(spec, setup.structure.clone()).ok_or_else(|| {
         SimError::Setup(format!(
             "controller `{}`: type `{}` is not registered",
             spec.name, spec.kind

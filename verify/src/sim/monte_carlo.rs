@@ -28,7 +28,7 @@ use super::setup::Setup;
 use crate::metrics;
 use crate::model::VehicleModel;
 use crate::scenario::Scenario;
-use crate::stability::params::{
+use crate::uncertainty::{
     draws, perturbed_plant, uncertain_parameters, SplitMix64, UncertainParameter, Uncertainty,
 };
 use model_spec::Model;
@@ -576,7 +576,7 @@ mod tests {
             .map(|j| UncertainParameter {
                 name: format!("p{j}"),
                 nominal: 1.0,
-                group: crate::stability::params::Group::Damping,
+                group: crate::uncertainty::Group::Damping,
                 pct: 10.0,
                 draw: j,
             })

@@ -13,7 +13,7 @@
 //! Time t in s, dt in s; y and f(t, y) in the units of the state. The stage buffers are
 //! preallocated in [`Rk4`] (no allocation per step).
 
-use crate::scalar::{by_size, Scalar};
+use fathom_control::{by_size, Scalar};
 
 /// Stage buffers of one RK4 integrator for states of a fixed length.
 #[derive(Clone, Debug)]
@@ -99,7 +99,7 @@ impl<S: Scalar> Rk4<S> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scalar::Dual;
+    use fathom_control::Dual;
 
     /// y' = λ y: one step multiplies by the degree-4 Taylor polynomial of exp(λ dt).
     #[test]

@@ -25,10 +25,10 @@ use super::setup::Setup;
 use super::step::{step, Models, Qp, Sample, StepError, StepWork};
 use super::{SimError, SimLog};
 use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
-use crate::control::{Controller, MAX_DOF};
+use fathom_control::{Controller, MAX_DOF};
 use crate::metrics::{self, EnergySource, Metrics};
 use crate::model::VehicleModel;
-use crate::scalar::{by_size, solve_in_place, Lu};
+use fathom_control::{by_size, solve_in_place, Lu};
 use crate::scenario::{Allocation as ScenarioAllocation, Evaluation};
 
 /// Preallocated buffers for one run: created once before the first step, so the step loop
@@ -208,7 +208,7 @@ fn command(
         StepError::Control(source) => SimError::Control { t, source },
         StepError::Inversion(source) => SimError::Inversion {
             t,
-            thruster: crate::inversion::thruster_of(&source)
+            thruster: fathom_control::thruster_of(&source)
                 .and_then(|k| s.thruster_names.get(k).cloned())
                 .unwrap_or_default(),
             source,

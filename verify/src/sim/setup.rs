@@ -5,7 +5,7 @@
 
 use super::SimError;
 use crate::allocation::{InverseAllocator, LimitNodes, ThrusterRole};
-use crate::control::Structure;
+use fathom_control::Structure;
 use crate::model::{PlantExt, VehicleModel};
 use crate::scenario::{Allocation, Disturbance, Reference, Scenario, ScenarioError};
 use nalgebra::DMatrix;
@@ -80,10 +80,10 @@ impl Setup {
         let state_names = model.state_names();
         let thruster_names = model.thruster_names();
         scenario.check_model(&dofs, &state_names, &thruster_names)?;
-        if nd > crate::control::MAX_DOF {
+        if nd > fathom_control::MAX_DOF {
             return Err(SimError::Setup(format!(
                 "{nd} DOFs: at most {} supported",
-                crate::control::MAX_DOF
+                fathom_control::MAX_DOF
             )));
         }
         let controlled: Vec<usize> = scenario
@@ -164,7 +164,7 @@ impl Setup {
             return Err(SimError::Setup(format!(
                 "duration / step = {} steps exceeds the limit of {} steps (fields `duration`, \
                  `step`)",
-                crate::output::fmt::num(steps),
+                crate::fmt::num(steps),
                 crate::scenario::MAX_STEPS
             )));
         }

@@ -11,7 +11,7 @@
 //!    τ_fix = Σ_k B_{:,k} T_k(n_k, V_a,k) (N, N·m).
 //! 2. If the law reads an accelerometer: the PLANT's acceleration map η̈ = P τ + p₀ with the
 //!    disturbance, p₀ ← p₀ + P d (an accelerometer measures the plant).
-//! 3. The law ([`crate::control::LawScalar::evaluate`]) gives τ_C, ż and d̂.
+//! 3. The law ([`fathom_control::LawScalar::evaluate`]) gives τ_C, ż and d̂.
 //! 4. Allocation: the inverse T_free = B\[C,free\]⁻¹ (τ_C − τ_fix,C)
 //!    ([`crate::allocation::InverseAllocator::free_thrusts`]) or, on `f64` only, the QP, or
 //!    (the linearization of a QP scenario) the QP's map for a fixed active set
@@ -20,10 +20,10 @@
 //!    predicted from the last step's inversion; it also gives T_k(n_k, V_a,k)).
 //! 6. With a sampled memory: the plant's η̈ = P τ_plant + p₀ under these speeds, τ_plant from
 //!    the plant's thrust at the plant's inflow.
-//! 7. Anti-windup only ([`crate::control::ControllerInfo::uses_achieved_force`]): the force
+//! 7. Anti-windup only ([`fathom_control::ControllerInfo::uses_achieved_force`]): the force
 //!    the thrusters achieve, τ_ach = B T(n, V_a) (controller's model, commanded speeds), and
 //!    the accelerometer under it, P τ_ach + p₀, go back to the law
-//!    ([`crate::control::ControlLaw::achieved`]), which corrects its state derivative
+//!    ([`fathom_control::ControlLaw::achieved`]), which corrects its state derivative
 //!    ([`achieved_force`]). Simulator and linearization both pass here.
 //!
 //! How a scalar carries a model term is the one thing that differs ([`StepScalar`]): `f64`
@@ -36,12 +36,12 @@
 use super::setup::Setup;
 use crate::allocation::active_set::{pinned_thrust, ActiveSetMap, Bound};
 use crate::allocation::{model_limits, Allocation, Allocator, LimitTable};
-use crate::control::{
+use fathom_control::{
     Achieved, ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms,
 };
-use crate::inversion::{invert_predicted, saturated_speed, InversionError, Previous};
+use fathom_control::{invert_predicted, saturated_speed, InversionError, Previous};
 use crate::model::VehicleModel;
-use crate::scalar::Dual;
+use fathom_control::Dual;
 
 /// A scalar the control step runs on: how a model term enters it.
 pub trait StepScalar: LawScalar {
@@ -347,7 +347,7 @@ impl<S: StepScalar> StepWork<S> {
 
 /// One control step at (x, z, mem) (module doc, steps 1–7). `warm`: thrust-inversion warm
 /// starts (nt, rev/s), updated to the speeds found. `continuous`: the continuous-time view
-/// of the law (see [`crate::control::ControlLaw::evaluate`]). Results are in `w`, the law's
+/// of the law (see [`fathom_control::ControlLaw::evaluate`]). Results are in `w`, the law's
 /// output in `w.out`.
 #[allow(clippy::too_many_arguments)]
 pub fn step<S: StepScalar>(
@@ -535,7 +535,7 @@ pub fn step<S: StepScalar>(
 
 /// Step 7: τ_ach = B T_k(n_k, V_a,k) over all thrusters (controller's model; on duals T_k
 /// carries ∂T/∂n ∂n + ∂T/∂V_a ∂V_a), the accelerometer P τ_ach + p₀ (+ P d) when the map was
-/// built, then the law's [`crate::control::ControlLaw::achieved`] correction of `w.out`.
+/// built, then the law's [`fathom_control::ControlLaw::achieved`] correction of `w.out`.
 fn achieved_force<S: StepScalar>(
     lm: &dyn VehicleModel,
     s: &Setup,

@@ -21,9 +21,9 @@ use super::operating::OperatingPoint;
 use super::qp::QpTrim;
 use super::StabilityError;
 use crate::allocation::ActiveSetMap;
-use crate::control::{Controller, LawScalar};
+use fathom_control::{Controller, LawScalar};
 use crate::model::VehicleModel;
-use crate::scalar::Dual;
+use fathom_control::Dual;
 use crate::scenario::{Allocation, ControllerSpec, Evaluation, Scenario};
 use crate::sim::step::{step, Models, Sample, StepWork};
 use crate::sim::work_pool;
@@ -162,7 +162,7 @@ pub struct ClosedLoop<'a> {
     pub law_model: &'a dyn VehicleModel,
     /// The scenario resolved on the law's model (structure, allocation).
     pub setup: Setup,
-    /// The controller (any registered [`crate::control::ControlLaw`]).
+    /// The controller (any registered [`fathom_control::ControlLaw`]).
     pub law: Box<dyn Controller>,
     /// The operating point (η_d, d₀, fixed-thruster speeds) it is linearized at.
     pub op: OperatingPoint,
@@ -212,7 +212,7 @@ impl<'a> ClosedLoop<'a> {
                 "operating point changes which thrusters are fixed-speed".into(),
             ));
         }
-        let law = crate::control::build(controller, setup.structure.clone()).ok_or_else(|| {
+        let law = crate::scenario::controllers::build(controller, setup.structure.clone()).ok_or_else(|| {
             StabilityError::Input(format!(
                 "controller `{}`: type `{}` is not registered",
                 controller.name, controller.kind
@@ -249,7 +249,7 @@ impl<'a> ClosedLoop<'a> {
         op: OperatingPoint,
     ) -> Result<Self, StabilityError> {
         let setup = self.setup.clone();
-        let law = crate::control::build(controller, setup.structure.clone()).ok_or_else(|| {
+        let law = crate::scenario::controllers::build(controller, setup.structure.clone()).ok_or_else(|| {
             StabilityError::Input(format!(
                 "controller `{}`: type `{}` is not registered",
                 controller.name, controller.kind
@@ -516,7 +516,7 @@ impl<'a> ClosedLoop<'a> {
 
     /// The residual ‖F‖∞ at which the trim is converged: [`TRIM_TOL`] plus the floor the
     /// thrust inversion puts under F. The inversion stops once |T_k − T_k,d| ≤
-    /// [`crate::inversion::THRUST_TOL`] (N), so the plant's accelerations carry an error up to
+    /// [`fathom_control::THRUST_TOL`] (N), so the plant's accelerations carry an error up to
     /// THRUST_TOL · max_i Σ_k |(M⁻¹B)_ik| that no Newton step can remove (on a 1.2 kg vehicle
     /// with I_yy − M_qdot = 6e-3 kg·m² it is ≈ 1.7e-7 rad/s², far above 1e-10).
     pub fn trim_tolerance(&self) -> f64 {
@@ -533,7 +533,7 @@ impl<'a> ClosedLoop<'a> {
             }
             floor = floor.max(row);
         }
-        TRIM_TOL + 2.0 * crate::inversion::THRUST_TOL * floor
+        TRIM_TOL + 2.0 * fathom_control::THRUST_TOL * floor
     }
 
     /// The steady motion: damped Newton on F(X) = 0 over every component except the free

@@ -15,8 +15,8 @@
 
 use super::closed_loop::{seed, split, values, with_width, ClosedLoop};
 use super::StabilityError;
-use crate::control::LawScalar;
-use crate::scalar::Dual;
+use fathom_control::LawScalar;
+use fathom_control::Dual;
 use crate::scenario::Evaluation;
 use crate::sim::rk4::Rk4;
 use nalgebra::{DMatrix, DVector};

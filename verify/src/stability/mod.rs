@@ -34,9 +34,7 @@ pub(crate) mod eigen;
 pub(crate) mod judged;
 pub(crate) mod margin;
 pub(crate) mod operating;
-pub(crate) mod params;
 pub(crate) mod qp;
-pub(crate) mod report;
 pub(crate) mod spectrum;
 pub(crate) mod sweep;
 
@@ -48,12 +46,11 @@ pub use eigen::{eigenvalues, eigenvalues_faer};
 pub use judged::free_integrators;
 pub use margin::{saturation_margins, Directed, DofMargin, SaturationMargin};
 pub use operating::OperatingPoint;
-pub use params::{
+pub use crate::uncertainty::{
     draws, perturbed_plant, uncertain_parameters, Group, SplitMix64, UncertainParameter,
     Uncertainty,
 };
 pub use qp::{design_tolerance, QpTrim, BIAS_SAFETY};
-pub use report::{to_json, to_json_all, to_text};
 pub use spectrum::{pd_roots, DesignedPole, Mode, ModeKind};
 pub use sweep::{
     default_vars, grid, monte_carlo, run_cases, sample_case, sweep_names, sweep_var, worst, Case,

@@ -18,55 +18,12 @@
 //! Matching: greedy global nearest pairs (repeatedly the closest remaining computed/designed
 //! pair), which is optimal for well-separated sets like these.
 
-use serde::Serialize;
+pub use fathom_control::{assign, pd_roots, DesignedPole, ModeKind};
+use serde::{Serialize, Serializer};
 
-/// What a mode is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ModeKind {
-    /// A root of s² + k_d s + k_p of a controlled DOF.
-    Designed,
-    /// The α-filter's −1/τ_d (or a filtered accelerometer's pole).
-    Filter,
-    /// A thruster's motor lag, −1/T_m ([`super::actuator`]).
-    Actuator,
-    /// A mode of the uncontrolled DOFs (e.g. the free surge velocity).
-    Uncontrolled,
-    /// A free position that nothing depends on (a zero eigenvalue; not an instability).
-    FreeIntegrator,
-}
-
-impl ModeKind {
-    /// Is the mode one the controller is responsible for (judged by the verdict)?
-    pub fn is_controlled(self) -> bool {
-        matches!(
-            self,
-            ModeKind::Designed | ModeKind::Filter | ModeKind::Actuator
-        )
-    }
-    /// snake_case name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ModeKind::Designed => "designed",
-            ModeKind::Filter => "filter",
-            ModeKind::Actuator => "actuator",
-            ModeKind::Uncontrolled => "uncontrolled",
-            ModeKind::FreeIntegrator => "free_integrator",
-        }
-    }
-}
-
-/// A designed (expected) eigenvalue.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DesignedPole {
-    /// Re λ, 1/s.
-    pub re: f64,
-    /// Im λ, rad/s.
-    pub im: f64,
-    /// What the mode is (designed PD root, α-UDE filter, uncontrolled, free integrator).
-    pub kind: ModeKind,
-    /// The DOF it belongs to (`heave`, `pitch`, `surge`, …).
-    pub dof: String,
+/// A [`ModeKind`] in JSON: its snake_case name ([`ModeKind::as_str`]).
+pub(crate) fn kind_name<S: Serializer>(kind: &ModeKind, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(kind.as_str())
 }
 
 /// A computed eigenvalue matched to a designed one.
@@ -81,6 +38,7 @@ pub struct Mode {
     /// Im of the designed eigenvalue.
     pub designed_im: f64,
     /// The designed mode's kind.
+    #[serde(serialize_with = "kind_name")]
     pub kind: ModeKind,
     /// The designed mode's DOF.
     pub dof: String,
@@ -90,28 +48,6 @@ pub struct Mode {
     pub natural_frequency: f64,
     /// |λ − λ_designed|.
     pub error: f64,
-}
-
-/// Roots of s² + k_d s + k_p.
-pub fn pd_roots(k_p: f64, k_d: f64) -> [(f64, f64); 2] {
-    let disc = k_d * k_d - 4.0 * k_p;
-    if disc >= 0.0 {
-        let r = disc.sqrt();
-        // Numerically stable pair: q = −(k_d + sign(k_d) r)/2, roots q and k_p/q.
-        let q = -0.5 * (k_d + if k_d >= 0.0 { r } else { -r });
-        if q == 0.0 {
-            return [(0.0, 0.0), (-k_d, 0.0)];
-        }
-        let (a, b) = (q, k_p / q);
-        if a <= b {
-            [(a, 0.0), (b, 0.0)]
-        } else {
-            [(b, 0.0), (a, 0.0)]
-        }
-    } else {
-        let im = 0.5 * (-disc).sqrt();
-        [(-0.5 * k_d, -im), (-0.5 * k_d, im)]
-    }
 }
 
 /// Build a [`Mode`] from a computed eigenvalue and its designed partner.
@@ -130,33 +66,6 @@ pub fn mode(ev: (f64, f64), d: &DesignedPole) -> Mode {
     }
 }
 
-/// Greedy global-nearest assignment of `computed` to `designed` (equal lengths). Returns, for
-/// each designed index, the computed index.
-pub fn assign(computed: &[(f64, f64)], designed: &[(f64, f64)]) -> Vec<usize> {
-    let n = designed.len().min(computed.len());
-    let mut pairs: Vec<(f64, usize, usize)> = Vec::with_capacity(computed.len() * designed.len());
-    for (i, c) in computed.iter().enumerate() {
-        for (j, d) in designed.iter().enumerate() {
-            pairs.push(((c.0 - d.0).hypot(c.1 - d.1), i, j));
-        }
-    }
-    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut used_c = vec![false; computed.len()];
-    let mut out = vec![usize::MAX; designed.len()];
-    let mut done = 0;
-    for (_, i, j) in pairs {
-        if done == n {
-            break;
-        }
-        if !used_c[i] && out[j] == usize::MAX {
-            used_c[i] = true;
-            out[j] = i;
-            done += 1;
-        }
-    }
-    out
-}
-
 /// Match eigenvalues to the designed poles; modes in the order of `designed`.
 pub fn match_modes(computed: &[(f64, f64)], designed: &[DesignedPole]) -> Vec<Mode> {
     let d: Vec<(f64, f64)> = designed.iter().map(|p| (p.re, p.im)).collect();
@@ -169,76 +78,24 @@ pub fn match_modes(computed: &[(f64, f64)], designed: &[DesignedPole]) -> Vec<Mo
         .collect()
 }
 
-/// The four design-level poles of one axis with the filtered accelerometer (module doc).
-pub fn filtered_axis_poles(
-    k_p: f64,
-    k_d: f64,
-    tau_d: f64,
-    alpha: f64,
-    tau_f: f64,
-) -> Vec<(f64, f64)> {
-    let c1 = (1.0 - alpha) / alpha;
-    let c2 = 1.0 / (alpha * tau_d);
-    // States s = (η, η̇, ξ, v), η_d = 0, d = 0 (poles do not depend on a constant d).
-    // U = −k_p η − k_d η̇; acc = (η̇ − v)/τ_f; d̂ = c1 (acc − U) + c2 (η̇ − ξ);
-    // η̈ = U − d̂; ξ̇ = U; v̇ = acc.
-    let u = [-k_p, -k_d, 0.0, 0.0];
-    let acc = [0.0, 1.0 / tau_f, 0.0, -1.0 / tau_f];
-    let mut dh = [0.0; 4];
-    for i in 0..4 {
-        dh[i] = c1 * (acc[i] - u[i]);
+/// The eigenvalues of a row-major n×n matrix (empty when they cannot be computed): the
+/// eigensolver the laws' designed spectra are computed with ([`fathom_control::Eigenvalues`]).
+pub fn eigenvalues_of(a: &[f64], n: usize) -> Vec<(f64, f64)> {
+    if a.len() != n * n {
+        return Vec::new();
     }
-    dh[1] += c2;
-    dh[2] -= c2;
-    let a = nalgebra::DMatrix::from_row_slice(
-        4,
-        4,
-        &[
-            0.0,
-            1.0,
-            0.0,
-            0.0, //
-            u[0] - dh[0],
-            u[1] - dh[1],
-            u[2] - dh[2],
-            u[3] - dh[3], //
-            u[0],
-            u[1],
-            u[2],
-            u[3], //
-            acc[0],
-            acc[1],
-            acc[2],
-            acc[3],
-        ],
-    );
-    super::eigen::eigenvalues(&a).unwrap_or_default()
+    super::eigen::eigenvalues(&nalgebra::DMatrix::from_row_slice(n, n, a)).unwrap_or_default()
+}
+
+/// The four design-level poles of one axis with the filtered accelerometer (module doc).
+#[cfg(test)]
+pub fn filtered_axis_poles(k_p: f64, k_d: f64, tau_d: f64, alpha: f64, tau_f: f64) -> Vec<(f64, f64)> {
+    eigenvalues_of(&fathom_control::filtered_axis_matrix(k_p, k_d, tau_d, alpha, tau_f), 4)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn pd_roots_by_hand() {
-        // s² + 2.5 s + 1 = (s + 2)(s + 0.5); s² + 2 s + 1 = (s + 1)²; s² + 2 s + 5: −1 ± 2i;
-        // s² + 2 s − 0.5: −1 ± √1.5.
-        assert_eq!(pd_roots(1.0, 2.5), [(-2.0, 0.0), (-0.5, 0.0)]);
-        assert_eq!(pd_roots(1.0, 2.0), [(-1.0, 0.0), (-1.0, 0.0)]);
-        assert_eq!(pd_roots(5.0, 2.0), [(-1.0, -2.0), (-1.0, 2.0)]);
-        let r = pd_roots(-0.5, 2.0);
-        assert!((r[0].0 - (-1.0 - 1.5_f64.sqrt())).abs() < 1e-15);
-        assert!((r[1].0 - (-1.0 + 1.5_f64.sqrt())).abs() < 1e-15);
-        // k_p = 0: a root at 0.
-        assert_eq!(pd_roots(0.0, 3.0), [(-3.0, 0.0), (0.0, 0.0)]);
-    }
-
-    #[test]
-    fn greedy_assignment_pairs_nearest() {
-        let computed = [(-0.49, 0.0), (-2.01, 0.0), (0.0, 0.0), (-1.0, 0.3)];
-        let designed = [(-2.0, 0.0), (-0.5, 0.0), (-1.0, 0.29), (0.0, 0.0)];
-        assert_eq!(assign(&computed, &designed), vec![1, 0, 3, 2]);
-    }
 
     #[test]
     fn filtered_axis_tends_to_the_ideal_design() {

@@ -21,7 +21,7 @@
 use super::analysis::{analyse, Criteria};
 use super::closed_loop::ClosedLoop;
 use super::operating::OperatingPoint;
-use super::params::{perturbed_plant, Uncertainty};
+use crate::uncertainty::{perturbed_plant, Uncertainty};
 use super::StabilityError;
 use crate::model::VehicleModel;
 use crate::scenario::{ControllerSpec, Scenario};
@@ -169,7 +169,7 @@ pub fn sweep_var(setup: &Setup, name: &str, values: Vec<f64>) -> Result<SweepVar
         };
         return Err(format!(
             "--sweep-var: `{}`: {why} (sweep variables: {})",
-            crate::cli::args::echo(name),
+            crate::fmt::echo(name),
             if valid.is_empty() {
                 "none".to_string()
             } else {

@@ -1,0 +1,11 @@
+//! Integration tests of the verification library: allocation, linearization through the QP,
+//! saturation margins and the step-by-step indices, through its public API.
+
+mod allocation_attainable;
+mod allocation_inverse;
+mod allocation_limits;
+mod allocation_priority;
+mod allocation_qp;
+mod qp_linearization;
+mod saturation_margin;
+mod sim_indices;
