@@ -53,6 +53,7 @@
 pub mod allocation;
 mod backend;
 pub mod fmt;
+mod indices;
 pub mod metrics;
 mod model;
 pub mod scenario;

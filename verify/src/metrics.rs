@@ -15,83 +15,12 @@
 //! trapezoidal rule is second order in dt for the tracking integrals; the |·| kinks at sign
 //! changes of the error cost O(dt²) each.
 
-use crate::sim::{Integrals, SimLog};
+pub use crate::indices::{
+    from_integrals, power_integrand, tracking_integrand, tracking_scale, EnergySource, Integrals,
+    Metrics, INTEGRANDS,
+};
+use crate::sim::SimLog;
 use model_spec::Dof;
-
-/// Indices of one run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Metrics {
-    /// (DOF name, ∫|e| dt) per controlled DOF, m·s or deg·s.
-    pub tracking: Vec<(String, f64)>,
-    /// J_E = Σ tracking.
-    pub j_e: f64,
-    /// ∫ Σ 2π n Q dt, kW·s.
-    pub e_total_kws: f64,
-    /// ∫ Σ |2π n Q| dt, kW·s.
-    pub e_total_abs_kws: f64,
-    /// What the energy integrates: `"shaft power 2πnQ"`, `"electrical power P(n)"`, or
-    /// both (`"shaft power 2πnQ + electrical power P(n)"`) when the thrusters differ.
-    pub energy_basis: String,
-}
-
-/// Per thruster, where its power comes from: the electrical power table P(n) (W) of a
-/// `table` thruster with a `power` row, else (`None`) the shaft power 2π n Q.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct EnergySource {
-    /// Per thruster (spec order): its electrical power table P(n) in W over n in rev/s
-    /// (with its coefficients, evaluated at every step of a run), or `None` for the shaft
-    /// power 2π n Q.
-    electric: Vec<Option<model_spec::SegmentedPchip>>,
-}
-
-impl EnergySource {
-    /// The sources of `model`'s thrusters, in spec order.
-    pub fn of(model: &model_spec::Model) -> Self {
-        EnergySource {
-            electric: model
-                .thrusters
-                .iter()
-                .map(|t| match &t.model {
-                    model_spec::ThrustModel::Table(model_spec::ThrustTable {
-                        shaft: model_spec::TableShaft::Power(p),
-                        ..
-                    }) => Some(model_spec::SegmentedPchip::new(p.clone())),
-                    _ => None,
-                })
-                .collect(),
-        }
-    }
-
-    /// Power of thruster `k` at speed `n` (rev/s) and torque `q` (N·m), W.
-    pub fn power(&self, k: usize, n: f64, q: f64) -> f64 {
-        match self.electric.get(k) {
-            Some(Some(p)) => p.eval(n),
-            _ => 2.0 * std::f64::consts::PI * n * q,
-        }
-    }
-
-    /// The [`Metrics::energy_basis`] of `nt` thrusters.
-    pub fn basis(&self, nt: usize) -> String {
-        let electric = (0..nt)
-            .filter(|&k| matches!(self.electric.get(k), Some(Some(_))))
-            .count();
-        match electric {
-            0 => "shaft power 2πnQ".into(),
-            e if e == nt => "electrical power P(n)".into(),
-            _ => "shaft power 2πnQ + electrical power P(n)".into(),
-        }
-    }
-}
-
-impl Metrics {
-    /// The tracking index of DOF `name`, if controlled.
-    pub fn tracking_of(&self, name: &str) -> Option<f64> {
-        self.tracking
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| *v)
-    }
-}
 
 /// The unit of DOF `name`'s tracking index: `deg·s` for rotations (roll, pitch, yaw), `m·s`
 /// for translations.
@@ -142,39 +71,13 @@ pub fn compute_with(log: &SimLog, energy: &EnergySource) -> Metrics {
             m.tracking[k].1 = *v;
         }
         m.j_e = m.tracking.iter().map(|(_, v)| v).sum();
-        if energy.electric.iter().all(Option::is_none) {
+        if energy.all_shaft() {
             m.e_total_kws = log.integrals.shaft_energy / 1000.0;
             m.e_total_abs_kws = log.integrals.shaft_energy_abs / 1000.0;
         }
         return m;
     }
     compute_rows(log, energy)
-}
-
-/// The indices from the integrals a run accumulated at every step
-/// ([`crate::sim::run_indices`]; `controlled`: the controlled DOFs' names in the order of
-/// `integrals.tracking`, `nt` thrusters). The integrals are the sums [`compute_rows`] forms
-/// from the rows, term by term, so the values equal those of [`compute_with`] on the log of
-/// the same run bit for bit.
-pub fn from_integrals(
-    controlled: &[String],
-    integrals: &Integrals,
-    energy: &EnergySource,
-    nt: usize,
-) -> Metrics {
-    let tracking: Vec<(String, f64)> = controlled
-        .iter()
-        .cloned()
-        .zip(integrals.tracking.iter().copied())
-        .collect();
-    let j_e = tracking.iter().map(|(_, v)| v).sum();
-    Metrics {
-        tracking,
-        j_e,
-        e_total_kws: integrals.shaft_energy / 1000.0,
-        e_total_abs_kws: integrals.shaft_energy_abs / 1000.0,
-        energy_basis: energy.basis(nt),
-    }
 }
 
 /// The indices by the trapezoidal rule over the logged rows.
@@ -184,30 +87,16 @@ fn compute_rows(log: &SimLog, energy: &EnergySource) -> Metrics {
         let Some(i) = log.dof_index(name) else {
             continue;
         };
-        let scale = match Dof::from_name(name) {
-            Some(d) if d.is_rotational() => 180.0 / std::f64::consts::PI,
-            _ => 1.0,
-        };
+        let scale = tracking_scale(name);
         let j = trapezoid(&log.t, |k| {
-            scale * (log.reference[k][i] - log.x[k][i]).abs()
+            tracking_integrand(scale, log.reference[k][i], log.x[k][i])
         });
         tracking.push((name.clone(), j));
     }
     let j_e = tracking.iter().map(|(_, v)| v).sum();
     let power = |k: usize, abs: bool| -> f64 {
-        log.speed[k]
-            .iter()
-            .zip(&log.torque[k])
-            .enumerate()
-            .map(|(j, (n, q))| {
-                let p = energy.power(j, *n, *q);
-                if abs {
-                    p.abs()
-                } else {
-                    p
-                }
-            })
-            .sum()
+        let row = log.speed[k].iter().zip(&log.torque[k]);
+        power_integrand(energy, row.map(|(n, q)| (*n, *q)), abs)
     };
     Metrics {
         tracking,

@@ -74,13 +74,13 @@
 
 pub(crate) mod error;
 mod parse;
+mod raw;
 mod schema;
 pub(crate) mod signal;
 mod table;
 
-pub use schema::{
-    scenario_schema, scenario_schema_json, schema_of, ControllerSchemaFn, PerDof, Positive,
-};
+pub use raw::{schema_of, ControllerSchemaFn, PerDof, Positive};
+pub use schema::{scenario_schema, scenario_schema_json};
 
 pub use error::{Pos, ScenarioError};
 pub use parse::{load, parse_str};

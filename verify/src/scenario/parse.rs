@@ -1,140 +1,16 @@
 //! TOML → [`Scenario`]: serde into span-carrying raw types, then validation.
 
 use super::error::{Pos, ScenarioError};
-use super::schema::{
-    AllocationName, DofName, EvaluationName, IntegratorName, PerDof, PositionSegments, Positive,
-    StateValues, UncontrolledName,
-};
 use super::signal::{Disturbance, Reference, Segment};
 use super::table::{ControllerTable, Ctx};
 use super::*;
-use schemars::JsonSchema;
 use serde::Deserialize;
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 use toml::de::DeValue;
 use toml::Spanned;
 
-type S<T> = Spanned<T>;
-/// `table = [[t, value], …]` with spans on every number.
-type Table = Vec<S<Vec<S<f64>>>>;
-
-/// The scenario file as written (without `[[controller]]`, which each controller reads
-/// itself). The doc comments and `schemars` attributes are the JSON Schema's
-/// (`fathom schema scenario`, [`super::schema`]): the schema is derived from these types.
-#[derive(Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-#[schemars(
-    title = "Fathom scenario",
-    description = "A closed-loop scenario for Fathom: duration, step, initial state, references, disturbances, thrusters and controllers. SI units (m, rad, s, N, N·m, rev/s). Documented in docs/guide/scenario-format.md."
-)]
-pub(super) struct RawScenario {
-    /// Label of the scenario in reports (default "scenario").
-    #[schemars(with = "Option<String>")]
-    name: Option<S<String>>,
-    /// Simulated time, s, > 0.
-    #[schemars(with = "f64", extend("exclusiveMinimum" = 0))]
-    duration: S<f64>,
-    /// Integration (and controller sample) step, s, > 0 and ≤ duration; duration/step at
-    /// most 10⁶ steps.
-    #[schemars(with = "f64", extend("exclusiveMinimum" = 0))]
-    step: S<f64>,
-    /// The integrator: only "rk4" (default).
-    #[schemars(with = "Option<IntegratorName>")]
-    integrator: Option<S<String>>,
-    /// "zoh" (default): the controller is evaluated once per step and its thrust held;
-    /// "per_stage": re-evaluated at every RK4 stage.
-    #[schemars(with = "Option<EvaluationName>")]
-    controller_evaluation: Option<S<String>>,
-    /// The DOFs the controllers command (spec DOF names, each at most once, at least one).
-    #[schemars(with = "Vec<DofName>", length(min = 1, max = 6), extend("uniqueItems" = true))]
-    controlled: S<Vec<S<String>>>,
-    /// How the DOFs that are not controlled enter the control law: "constrained" (default,
-    /// exact partial feedback linearization) or "zero_acceleration" (a_F = 0).
-    #[schemars(with = "Option<UncontrolledName>")]
-    uncontrolled: Option<S<String>>,
-    /// Initial state by state name (positions x, y, z, phi, theta, psi in m and rad;
-    /// velocities u, v, w, p, q, r in m/s and rad/s); missing states start at 0.
-    #[serde(default)]
-    #[schemars(with = "StateValues")]
-    initial: BTreeMap<S<String>, S<f64>>,
-    /// References per position state (x, y, z, phi, theta, psi; m or rad): segments in
-    /// increasing `from`. A controlled DOF without a reference tracks 0.
-    #[serde(default)]
-    #[schemars(with = "PositionSegments")]
-    reference: BTreeMap<S<String>, S<Vec<S<RawSegment>>>>,
-    /// Body-frame generalized disturbance force per DOF (Eq. 29), N or N·m:
-    /// d = constant + amplitude·cos(omega·t + phase).
-    #[serde(default)]
-    #[schemars(with = "PerDof<RawDisturbance>")]
-    disturbance: BTreeMap<S<String>, S<RawDisturbance>>,
-    /// Fixed-speed thrusters and the allocation of the others.
-    #[schemars(with = "Option<RawThrusters>")]
-    thrusters: Option<S<RawThrusters>>,
-    // `controller` is taken out of the document before this is deserialized: each
-    // `[[controller]]` table is read by its own controller (see `super::table`); its schema
-    // is added from the controller registry (`super::schema`).
-}
-
-/// One segment of a reference: from `from` on, a constant or ramp `value` (+ `rate`·(t −
-/// from)), or a `table` of (t, value) pairs interpolated linearly.
-#[derive(Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-#[schemars(rename = "ReferenceSegment")]
-pub(super) struct RawSegment {
-    /// Start time of the segment, s (strictly increasing from segment to segment).
-    #[schemars(with = "f64")]
-    from: S<f64>,
-    /// Value at `from`, m or rad (give `value` or `table`, not both).
-    #[schemars(with = "Option<f64>")]
-    value: Option<S<f64>>,
-    /// Ramp rate of a `value` segment, m/s or rad/s (default 0).
-    #[schemars(with = "Option<f64>")]
-    rate: Option<S<f64>>,
-    /// Tabulated [t, value] pairs, s and m or rad, times strictly increasing.
-    #[schemars(with = "Option<Vec<[f64; 2]>>", length(min = 1))]
-    table: Option<S<Table>>,
-}
-
-/// A disturbance d = constant + amplitude·cos(omega·t + phase) in one DOF (missing terms 0).
-#[derive(Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-#[schemars(rename = "Disturbance")]
-pub(super) struct RawDisturbance {
-    /// Constant part, N or N·m.
-    #[schemars(with = "Option<f64>")]
-    constant: Option<S<f64>>,
-    /// Amplitude of the harmonic part, N or N·m.
-    #[schemars(with = "Option<f64>")]
-    amplitude: Option<S<f64>>,
-    /// Angular frequency of the harmonic part, rad/s.
-    #[schemars(with = "Option<f64>")]
-    omega: Option<S<f64>>,
-    /// Phase of the harmonic part, rad.
-    #[schemars(with = "Option<f64>")]
-    phase: Option<S<f64>>,
-}
-
-/// `[thrusters]`: speeds held constant, and how the other thrusters are allocated.
-#[derive(Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-#[schemars(rename = "Thrusters")]
-pub(super) struct RawThrusters {
-    /// Thrusters that run at a constant speed, by thruster name, rev/s.
-    #[serde(default)]
-    #[schemars(with = "BTreeMap<String, f64>")]
-    fixed_speed: BTreeMap<S<String>, S<f64>>,
-    /// "inverse" (default; B restricted to the controlled DOFs and free thrusters, inverted)
-    /// or "qp" (weighted least-squares QP with thrust limits and slack, clarabel).
-    #[schemars(with = "Option<AllocationName>")]
-    allocation: Option<S<String>>,
-    /// "qp" only: relative slack weight per DOF (> 0, default 1); the DOF with the higher
-    /// priority gives way last.
-    #[serde(default)]
-    #[schemars(with = "PerDof<Positive>")]
-    priority: BTreeMap<S<String>, S<f64>>,
-}
+use super::raw::{RawScenario, S};
 
 /// Read and validate the scenario file at `path`.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {

@@ -5,7 +5,7 @@
 //! `MAX_LOG_ROWS − 1` steps logs every k-th step ([`decimation`]: k = ⌈steps / (MAX_LOG_ROWS −
 //! 1)⌉) and always the last one, so its memory is bounded whatever `duration / step` is. The
 //! performance indices are still integrated at every step ([`Integrals`], the same
-//! trapezoidal sums [`crate::metrics`] forms from an undecimated log, term by term in the
+//! trapezoidal sums `metrics` forms from an undecimated log, term by term in the
 //! same order), so J and the shaft energy of a decimated run equal the undecimated ones.
 //!
 //! **Storage.** Every per-sample field is a [`Rows`]: one flat, row-major `Vec<f64>` of
@@ -14,6 +14,8 @@
 //!
 //! Units: SI. Positions m / rad, velocities m/s / rad/s, generalized forces N / N·m (body
 //! frame), thrust N, propeller speed rev/s, torque N·m.
+
+use crate::indices::Integrals;
 
 /// Everything recorded by one simulation run (see the module doc for units).
 ///
@@ -73,7 +75,7 @@ pub struct SimLog {
     pub first_saturation: Vec<Option<Saturation>>,
     /// Every how many steps a row is logged (1: every step; see the module doc).
     pub log_every: usize,
-    /// The indices integrated at every step (used by [`crate::metrics`] when `log_every > 1`).
+    /// The indices integrated at every step (used by `metrics` when `log_every > 1`).
     pub integrals: Integrals,
 }
 
@@ -85,63 +87,6 @@ pub const MAX_LOG_ROWS: usize = 100_001;
 /// at least 1.
 pub fn decimation(n_steps: usize) -> usize {
     n_steps.div_ceil(MAX_LOG_ROWS - 1).max(1)
-}
-
-/// Trapezoidal integrals of the performance indices, accumulated at every step:
-/// ∫ s_i |η_d,i − η_i| dt per controlled DOF (s_i = 180/π for rotations, else 1) and the
-/// energy ∫ Σ_k P_k dt (signed and with |·|), J and W·s. P_k is the shaft power 2π n_k Q_k in a
-/// logged run; the indices-only run ([`super::run::run_indices`]) takes it from the run's
-/// [`crate::metrics::EnergySource`] (the electrical power P(n) of a power-table thruster).
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Integrals {
-    /// Per controlled DOF, in the order of [`SimLog::controlled`].
-    pub tracking: Vec<f64>,
-    /// ∫ Σ_k P_k dt, W·s.
-    pub shaft_energy: f64,
-    /// ∫ Σ_k |P_k| dt, W·s.
-    pub shaft_energy_abs: f64,
-    /// The previous step's time, if any.
-    prev_t: Option<f64>,
-    /// The previous step's integrands (tracking…, power, |power|).
-    prev: [f64; INTEGRANDS],
-}
-
-/// Most integrands of [`Integrals`]: a tracking index per DOF plus the signed and absolute
-/// power.
-pub const INTEGRANDS: usize = fathom_control::MAX_DOF + 2;
-
-impl Integrals {
-    /// Zero integrals of `n_controlled` tracking indices (reserved here, so that
-    /// [`Integrals::add`] never allocates).
-    pub fn new(n_controlled: usize) -> Self {
-        Integrals {
-            tracking: vec![0.0; n_controlled],
-            ..Integrals::default()
-        }
-    }
-
-    /// Add the step at time `t` with integrands `y` (tracking per controlled DOF, then the
-    /// signed and absolute power; at most [`INTEGRANDS`]): the trapezoid
-    /// ½ (t − t_prev)(y_prev + y) from the previous step, term by term as
-    /// [`crate::metrics::trapezoid`] sums it.
-    pub fn add(&mut self, t: f64, y: &[f64]) {
-        let y = &y[..y.len().min(INTEGRANDS)];
-        let nc = y.len().saturating_sub(2);
-        if self.tracking.len() != nc {
-            self.tracking = vec![0.0; nc];
-        }
-        if let Some(t0) = self.prev_t {
-            let h = 0.5 * (t - t0);
-            let y0 = &self.prev;
-            for i in 0..nc {
-                self.tracking[i] += h * (y0[i] + y[i]);
-            }
-            self.shaft_energy += h * (y0[nc] + y[nc]);
-            self.shaft_energy_abs += h * (y0[nc + 1] + y[nc + 1]);
-        }
-        self.prev_t = Some(t);
-        self.prev[..y.len()].copy_from_slice(y);
-    }
 }
 
 /// A thruster's first clamp to its speed limit.

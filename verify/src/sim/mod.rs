@@ -11,7 +11,8 @@ pub(crate) mod step;
 pub(crate) mod work_pool;
 
 pub use actuator::{check_step, shaft_speeds, speed_states, RK4_REAL_LIMIT};
-pub use log::{decimation, Integrals, RowIter, Rows, Saturation, SimLog, INTEGRANDS, MAX_LOG_ROWS};
+pub use crate::indices::{Integrals, INTEGRANDS};
+pub use log::{decimation, RowIter, Rows, Saturation, SimLog, MAX_LOG_ROWS};
 pub use monte_carlo::{
     merge, metric_names, run_study, sample_factors, sample_plant, sample_seed, study_key,
     summarize, ControllerSummary, Outcome, SampleRecord, Sampler, Shard, Stats, Study, StudyKey,
@@ -104,7 +105,7 @@ pub fn simulate_indices(
     model: &dyn VehicleModel,
     scenario: &Scenario,
     controller: &ControllerSpec,
-    energy: &crate::metrics::EnergySource,
+    energy: &crate::indices::EnergySource,
 ) -> Result<RunIndices, SimError> {
     let setup = Setup::new(model, scenario)?;
     let ctrl = build_controller(controller, &setup)?;

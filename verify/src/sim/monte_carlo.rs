@@ -1,6 +1,6 @@
 //! Monte Carlo simulation: N full closed-loop runs of a scenario on perturbed plants, with the
 //! controllers designed on the nominal model (as the stability Monte Carlo does), summarised
-//! per controller as the distribution of every index of [`crate::metrics`].
+//! per controller as the distribution of every index of `metrics`.
 //!
 //! **Samples.** What is perturbed and by how much is an [`Uncertainty`] (groups with their own
 //! ranges, W and B optionally correlated; [`crate::stability::params`]), resolved into the
@@ -25,7 +25,7 @@
 
 use super::run::{run_indices, Plant, RunIndices};
 use super::setup::Setup;
-use crate::metrics;
+use crate::indices as metrics;
 use crate::model::VehicleModel;
 use crate::scenario::Scenario;
 use crate::uncertainty::{

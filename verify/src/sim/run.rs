@@ -19,14 +19,17 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
-use super::log::{Integrals, Rows, INTEGRANDS};
+use super::log::Rows;
+use crate::indices::{
+    from_integrals, power_integrand, tracking_integrand, tracking_scale, EnergySource, Integrals, Metrics,
+    INTEGRANDS,
+};
 use super::rk4::Rk4;
 use super::setup::Setup;
 use super::step::{step, Models, Qp, Sample, StepError, StepWork};
 use super::{SimError, SimLog};
 use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
 use fathom_control::{Controller, MAX_DOF};
-use crate::metrics::{self, EnergySource, Metrics};
 use crate::model::VehicleModel;
 use fathom_control::{by_size, solve_in_place, Lu};
 use crate::scenario::{Allocation as ScenarioAllocation, Evaluation};
@@ -97,13 +100,7 @@ impl Work {
             .structure()
             .controlled
             .iter()
-            .map(|&c| {
-                let scale = match model_spec::Dof::from_name(&s.dof_names[c]) {
-                    Some(d) if d.is_rotational() => 180.0 / std::f64::consts::PI,
-                    _ => 1.0,
-                };
-                (c, scale)
-            })
+            .map(|&c| (c, tracking_scale(&s.dof_names[c])))
             .collect();
         Ok(Work {
             eta_d: vec![0.0; nd],
@@ -361,25 +358,17 @@ fn push_sample(
 }
 
 /// Add this step to the log's running index integrals ([`super::log::Integrals`], after
-/// [`thruster_row`]): the integrands [`crate::metrics`] forms from a logged row, the power
+/// [`thruster_row`]): the integrands `metrics` forms from a logged row, the power
 /// of each thruster from `energy`.
 fn integrate(log: &mut SimLog, energy: &EnergySource, s: &Setup, t: f64, x: &[f64], w: &Work) {
     let mut y = [0.0; INTEGRANDS];
     let nc = w.tracked.len();
     for (j, &(i, scale)) in w.tracked.iter().enumerate() {
-        y[j] = scale * (w.eta_d[i] - x[i]).abs();
+        y[j] = tracking_integrand(scale, w.eta_d[i], x[i]);
     }
     let power = |abs: bool| -> f64 {
-        (0..s.nt)
-            .map(|k| {
-                let p = energy.power(k, w.row_n[k], w.row_torque[k]);
-                if abs {
-                    p.abs()
-                } else {
-                    p
-                }
-            })
-            .sum()
+        let row = (0..s.nt).map(|k| (w.row_n[k], w.row_torque[k]));
+        power_integrand(energy, row, abs)
     };
     y[nc] = power(false);
     y[nc + 1] = power(true);
@@ -446,16 +435,16 @@ pub fn run_on_plant_every(
 /// The indices of one run without its log: what a Monte Carlo sample needs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunIndices {
-    /// J per controlled DOF, J_E and the energy ([`crate::metrics::Metrics`]), equal bit for
-    /// bit to [`crate::metrics::compute_with`] on the log of the same run.
+    /// J per controlled DOF, J_E and the energy ([`Metrics`]), equal bit for
+    /// bit to `metrics::compute_with` on the log of the same run.
     pub metrics: Metrics,
     /// Time each thruster spent clamped to its speed limit (nt; s), as
     /// [`SimLog::saturated_time`].
     pub saturated_time: Vec<f64>,
 }
 
-/// [`run_on_plant`] keeping no rows: the indices of [`crate::metrics`] are integrated in the
-/// step loop (the same trapezoidal sums, term by term, as [`crate::metrics::compute_with`] forms
+/// [`run_on_plant`] keeping no rows: the indices are integrated in the
+/// step loop (the same trapezoidal sums, term by term, as `metrics::compute_with` forms
 /// from the logged rows, so the values are equal bit for bit) with each thruster's power from
 /// `energy`. The Monte Carlo of [`super::monte_carlo`] runs this.
 pub fn run_indices(
@@ -468,7 +457,7 @@ pub fn run_indices(
 ) -> Result<RunIndices, SimError> {
     let log = run_loop(model, s, plant, ctrl, evaluation, Keep::Indices, energy)?;
     Ok(RunIndices {
-        metrics: metrics::from_integrals(&log.controlled, &log.integrals, energy, s.nt),
+        metrics: from_integrals(&log.controlled, &log.integrals, energy, s.nt),
         saturated_time: log.saturated_time,
     })
 }

@@ -15,7 +15,8 @@ pub use alpha_ude::parse as parse_alpha_ude;
 pub use fl::parse as parse_fl;
 pub use gains::{parse_gains, RawGains, RawPerDof};
 
-use super::{schema_of, ControllerSchemaFn, ControllerSpec, ControllerTable, ScenarioError};
+use super::raw::{schema_of, ControllerSchemaFn};
+use super::{ControllerSpec, ControllerTable, ScenarioError};
 use fathom_control::{Controller, Structure};
 
 /// Reads one `[[controller]]` table (without `name` and `type`) into the controller's
