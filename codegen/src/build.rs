@@ -16,7 +16,8 @@
 //! Every emitted `Model` implements `fathom_plant::Plant`, so the including crate depends on
 //! `fathom-plant`. With [`Builder::registry`] the file also lists its modules (`COMPILED`) and,
 //! when the including crate's `std` feature is on, `compiled(fingerprint)` returns the model
-//! of a spec by its fingerprint as a `Box<dyn fathom_plant::Plant>`.
+//! of a spec by its fingerprint as a `Box<dyn fathom_plant::Plant>` and `compiled_module(name)`
+//! any module by its name.
 
 use crate::emit::{self, MulAdd, ParamMode};
 use crate::vehicle::{self, VehicleError};
@@ -119,7 +120,7 @@ impl Builder {
     /// spec fingerprint, runtime parameters?), and (with the including crate's `std` feature)
     /// `compiled(fingerprint) -> Option<Box<dyn fathom_plant::Plant>>`, the model of the spec
     /// with that fingerprint at its nominal parameters, preferring a runtime-parameter module
-    /// over a baked one.
+    /// over a baked one, and `compiled_module(name)`, any module of the file by its name.
     pub fn registry(mut self) -> Self {
         self.registry = true;
         self
@@ -213,7 +214,8 @@ impl Builder {
     }
 }
 
-/// The registry of `entries` (module, fingerprint, runtime?): `COMPILED` and `compiled`.
+/// The registry of `entries` (module, fingerprint, runtime?): `COMPILED`, `compiled` and
+/// `compiled_module`.
 fn registry_source(entries: &[(&str, &str, bool)]) -> String {
     let mut s = String::from(
         "/// The modules of this file: (module name, spec fingerprint, runtime parameters?).\n",
@@ -245,6 +247,20 @@ fn registry_source(entries: &[(&str, &str, bool)]) -> String {
         seen.push(fp);
         s.push_str(&format!(
             "        {fp:?} => Some(::std::boxed::Box::new({m}::Model::nominal())),\n"
+        ));
+    }
+    s.push_str("        _ => None,\n    }\n}\n\n");
+    s.push_str(
+        "/// The module named `module` of this file (a name of [`COMPILED`], baked modules\n\
+         /// included) at its nominal parameters, or `None` for another name.\n\
+         #[allow(unexpected_cfgs)]\n\
+         #[cfg(feature = \"std\")]\n\
+         pub fn compiled_module(module: &str) -> Option<::std::boxed::Box<dyn ::fathom_plant::Plant>> {\n    \
+         match module {\n",
+    );
+    for (m, _, _) in entries {
+        s.push_str(&format!(
+            "        {m:?} => Some(::std::boxed::Box::new({m}::Model::nominal())),\n"
         ));
     }
     s.push_str("        _ => None,\n    }\n}\n");

@@ -1,10 +1,10 @@
 //! Fuzz target: spec parsing + validation + warnings + model building, on arbitrary bytes.
-//! The entry point is shared with the bounded CI run (`tests/tests/spec_fuzz.rs`).
+//! The entry point is shared with the bounded CI run (`tests/tests/integration/spec_fuzz.rs`).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-#[path = "../../tests/tests/spec_fuzz_entry/mod.rs"]
+#[path = "../../tests/tests/integration/spec_fuzz_entry/mod.rs"]
 mod spec_fuzz_entry;
 
 fuzz_target!(|data: &[u8]| {

@@ -13,7 +13,8 @@
 //! Every `Model` implements [`fathom_plant::Plant`]; [`COMPILED`] lists the modules and (with
 //! the default `std` feature) `compiled(fingerprint)` returns the model of a spec by its
 //! fingerprint (`codegen::fingerprint`), so a tool finds the compiled code of any spec listed
-//! in `build.rs` without naming it.
+//! in `build.rs` without naming it; `compiled_module(name)` returns any module of [`COMPILED`]
+//! by its name (the baked ones too).
 //!
 //! `#![no_std]` with `default-features = false, features = ["libm"]`.
 #![cfg_attr(not(feature = "std"), no_std)]

@@ -16,8 +16,9 @@
 //!
 //! The generated-function part of [`Plant`] (between the `@generated` markers in
 //! `src/lib.rs`) is written from `codegen`'s table of generated functions
-//! (`codegen::vehicle::functions::FUNCTIONS`); `codegen`'s `golden` test checks it byte for
-//! byte and `FATHOM_BLESS=1 cargo test --release -p codegen --test golden` rewrites it.
+//! (`codegen::vehicle::functions::FUNCTIONS`); `codegen`'s `golden` tests check it byte for
+//! byte and `FATHOM_BLESS=1 cargo test --release -p codegen --test integration golden`
+//! rewrites it.
 #![no_std]
 #![warn(missing_docs)]
 

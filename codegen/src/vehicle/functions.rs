@@ -9,7 +9,7 @@
 //!   macro ([`super::plant_source`], checked byte for byte by the `golden` test).
 //!
 //! Adding a generated function: one entry here (plus its equations in [`VehicleSystem`]),
-//! then `FATHOM_BLESS=1 cargo test --release -p codegen --test golden`.
+//! then `FATHOM_BLESS=1 cargo test --release -p codegen --test integration golden`.
 
 use super::VehicleSystem;
 use crate::emit::Shape;

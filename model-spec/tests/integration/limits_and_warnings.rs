@@ -1,4 +1,4 @@
-//! Issue 13 regressions: size limits, input files that are not regular files, derived
+//! Regressions: size limits, input files that are not regular files, derived
 //! values that overflow, and the warnings for mistakes that used to pass silently.
 
 use model_spec::limits::{MAX_FOURIER_COEFFICIENTS, MAX_NAME_LEN, MAX_THRUSTERS};

@@ -5,6 +5,7 @@
 //! limit 58 rev/s) and its T200 table model; the generated-function evaluations it makes,
 //! counted by a wrapper; and the evaluations per inversion of the paper scenario.
 
+use crate::common::Rng;
 use fathom_plant::{Plant, PlantError};
 use std::path::Path;
 use std::sync::Mutex;
@@ -181,20 +182,6 @@ impl Plant for Counting<'_> {
     fn thrust_and_dthrust(&self, k: usize, n: f64, va: f64) -> (f64, f64, f64) {
         self.bump(k, 2);
         self.m.thrust_and_dthrust(k, n, va)
-    }
-}
-
-/// xorshift64*: a fixed, reproducible stream in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
     }
 }
 

@@ -5,10 +5,7 @@ use codegen::emit::{bake_params, emit_file, Arg, Function, Module, Param, ParamM
 use codegen::expr::{Graph, Id, Piecewise};
 use codegen::tape::Tape;
 
-#[path = "support/rustc.rs"]
-#[allow(dead_code)] // this test builds no no_std crate
-mod support;
-use support::compile_and_run;
+use crate::support::rustc::compile_and_run;
 
 /// xorshift64*: a fixed, reproducible stream.
 struct Rng(u64);

@@ -1,5 +1,5 @@
 //! The one entry point of the spec fuzz target (`fuzz/fuzz_targets/spec.rs`) and of its
-//! bounded proptest run in CI (`tests/tests/spec_fuzz.rs`): parse + validate a spec text,
+//! bounded proptest run in CI (`tests/tests/integration/spec_fuzz.rs`): parse + validate a spec text,
 //! list its warnings, and build the model's symbolic system (`codegen::vehicle::assemble`).
 //! Whatever the bytes, nothing may panic; an error must be located inside the text.
 

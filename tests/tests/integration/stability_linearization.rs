@@ -1,20 +1,16 @@
-//! Closed-loop linearization of the testbed (issue #5): the exact Jacobian against central
+//! Closed-loop linearization of the testbed: the exact Jacobian against central
 //! finite differences, the eigenvalues against the designed spectrum (Eq. 17/25/26) at several
 //! operating points, faer against nalgebra, the trim against a hand-derived surge balance, the
 //! surge mode against its hand-derived eigenvalue, and the trim against the independent
 //! reference model.
 
+use crate::common::root;
 use fathom_tests::reference::ReferenceTestbed;
-use std::path::{Path, PathBuf};
 use verify::scenario::Scenario;
 use verify::stability::{analyse, Analysis, Criteria};
 use verify::stability::{eigenvalues, eigenvalues_faer};
 use verify::stability::{ClosedLoop, ModeKind, OperatingPoint};
 use verify::VehicleModel;
-
-fn root(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
-}
 
 fn testbed() -> Box<dyn VehicleModel> {
     verify::load_model(&root("specs/testbed_auv.toml"), None).expect("testbed loads")

@@ -3,21 +3,10 @@
 //! (`xdot_and_jacobians`, `control_terms`, `thrust_and_dthrust`) equal the separate ones bit
 //! for bit.
 
+use crate::common::Rng;
 use fathom_tests::nalgebra_testbed::NalgebraTestbed;
 use generated::{testbed_auv, testbed_auv_baked};
 use nalgebra::{Vector3, Vector6};
-
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        // xorshift64*
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let u = (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * u
-    }
-}
 
 fn state(rng: &mut Rng) -> ([f64; 6], [f64; 3]) {
     let mut x = [0.0; 6];

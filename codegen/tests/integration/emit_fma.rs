@@ -6,9 +6,7 @@ use codegen::emit::{emit_module, emit_module_with, emitted_counts_with, Arg, Fun
 use codegen::emit::{Module, MulAdd, Param, ParamMode, Shape};
 use codegen::expr::Graph;
 
-#[path = "support/rustc.rs"]
-mod support;
-use support::{build_no_std_with_libm, compile_and_run};
+use crate::support::rustc::{build_no_std_with_libm, compile_and_run};
 
 /// f(v = [x, y, z]) for five functions:
 /// - `sum`: x·y + z (the product read once: fuses);

@@ -1,4 +1,4 @@
-//! The spec-facing CLI paths of issue 13: a 65,536-character thruster name (which panicked
+//! The spec-facing CLI paths: a 65,536-character thruster name (which panicked
 //! `fathom check` with "Formatting argument out of range") and a FIFO spec path (which
 //! blocked forever) are bad input, exit 2; `fathom schema spec -o FILE` writes the schema.
 

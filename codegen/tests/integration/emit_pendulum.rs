@@ -2,18 +2,14 @@
 //! comments, and the emitted code compiled with `rustc` and run against the tape and the
 //! hand formula.
 
-#[path = "support/pendulum.rs"]
-#[allow(dead_code)]
-mod pendulum;
+use crate::support::pendulum;
 
 use codegen::emit::{bake_params, emit_file, emit_module, function_counts, ParamMode};
 use codegen::expr::{Graph, Id};
 use codegen::tape::Tape;
 use pendulum::{C, G, L, M};
 
-#[path = "support/rustc.rs"]
-mod support;
-use support::{build_no_std_with_libm, compile_and_run};
+use crate::support::rustc::{build_no_std_with_libm, compile_and_run};
 
 fn hand_xdot(theta: f64, omega: f64, tau: f64) -> [f64; 2] {
     let ml2 = M * L * L;

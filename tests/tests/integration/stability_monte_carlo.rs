@@ -2,16 +2,12 @@
 //! the nominal loop exactly; the compiled testbed with runtime parameters and the interpreter
 //! give the same perturbed loop; the parameter list and the sampler are as documented.
 
-use std::path::{Path, PathBuf};
+use crate::common::root;
 use verify::stability::{analyse, Criteria};
 use verify::stability::{monte_carlo, run_cases, worst};
 use verify::stability::{perturbed_plant, uncertain_parameters, Uncertainty};
 use verify::stability::{ClosedLoop, OperatingPoint};
 use verify::VehicleModel;
-
-fn root(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
-}
 
 #[test]
 fn perturbed_parameters_are_the_hydrodynamic_and_restoring_ones() {

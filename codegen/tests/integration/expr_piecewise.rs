@@ -10,9 +10,7 @@ use codegen::tape::Tape;
 use codegen::vehicle::thrust::table::{pchip, pchip_by_selects};
 use model_spec::{Pchip, ThrustModel};
 
-#[path = "support/rustc.rs"]
-mod support;
-use support::{build_no_std_with_libm, compile_and_run};
+use crate::support::rustc::{build_no_std_with_libm, compile_and_run};
 
 fn t200_thrust() -> Pchip {
     let spec = concat!(

@@ -1,17 +1,13 @@
-//! Motor dynamics end to end (issue 10 item 2): the linearized actuator poles against −1/T_m,
+//! Motor dynamics end to end: the linearized actuator poles against −1/T_m,
 //! the lagged closed loop tending to the instantaneous one as T_m → 0 (linearization and
 //! simulation), the logged speeds being the state speeds, and malformed keys located.
 
-use std::path::{Path, PathBuf};
+use crate::common::root;
 use verify::scenario::Scenario;
 use verify::sim::SimLog;
 use verify::stability::{analyse, Analysis, Criteria};
 use verify::stability::{ClosedLoop, ModeKind, OperatingPoint};
 use verify::VehicleModel;
-
-fn root(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
-}
 
 /// The lag spec with every `motor_time_constant` set to `tm` (interpreter unless it is the
 /// shipped 0.1 s, which is compiled in).

@@ -5,6 +5,7 @@
 //! each model's whole range, reverse branch and V_a ≠ 0 included; malformed model tables as
 //! located errors.
 
+use crate::common::Rng;
 use codegen::interp::Interpreter;
 use fathom_plant::Plant;
 use model_spec::{parse_str, ErrorKind, Model};
@@ -62,16 +63,6 @@ fn model(a: &str, b: &str) -> Model {
 }
 
 /// Deterministic pseudo-random numbers in [lo, hi) (xorshift).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 fn close(a: f64, b: f64, rel: f64, what: &str) {
     assert!(
         (a - b).abs() <= rel * (1.0 + a.abs().max(b.abs())),
@@ -134,12 +125,12 @@ fn quadratic_and_open_water_match_hand_formulas_at_random_points() {
     let p = Interpreter::new(&m).unwrap();
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     for _ in 0..2000 {
-        let n = rng.next(-80.0, 80.0);
-        let va = rng.next(-3.0, 3.0);
+        let n = rng.uniform(-80.0, 80.0);
+        let va = rng.uniform(-3.0, 3.0);
         let (t, q) = quad_hand(n, va);
         close(p.thrust(0, n, va), t, 1e-13, "quadratic T");
         close(p.torque(0, n, va), q, 1e-13, "quadratic Q");
-        let n = rng.next(-40.0, 40.0);
+        let n = rng.uniform(-40.0, 40.0);
         let (t, q) = open_hand(n, va);
         close(p.thrust(1, n, va), t, 1e-12, "open-water T");
         close(p.torque(1, n, va), q, 1e-12, "open-water Q");
@@ -247,8 +238,8 @@ fn jacobians_match_central_differences_for_every_model() {
         let mut rng = Rng(12345);
         for _ in 0..200 {
             for k in 0..2 {
-                let n = rng.next(-35.0, 35.0);
-                let va = rng.next(-2.0, 2.0);
+                let n = rng.uniform(-35.0, 35.0);
+                let va = rng.uniform(-2.0, 2.0);
                 if n.abs() < 0.5 {
                     continue; // |n| kink of the inflow term at 0
                 }
@@ -259,8 +250,8 @@ fn jacobians_match_central_differences_for_every_model() {
                 close(dn, fd_n, 1e-5, "dT/dn");
                 close(dva, fd_va, 1e-5, "dT/dva");
             }
-            let x: Vec<f64> = (0..6).map(|_| rng.next(-0.5, 0.5)).collect();
-            let n = [rng.next(5.0, 30.0), rng.next(-30.0, -5.0)];
+            let x: Vec<f64> = (0..6).map(|_| rng.uniform(-0.5, 0.5)).collect();
+            let n = [rng.uniform(5.0, 30.0), rng.uniform(-30.0, -5.0)];
             let (ns, nt) = (6, 2);
             let mut dfdx = vec![0.0; ns * ns];
             let mut dfdn = vec![0.0; ns * nt];
@@ -465,9 +456,9 @@ fn t200_spec_peaks_are_the_datasheet_values() {
 }
 
 /// The table model's emitted code: the compiled T200 spec (in `generated`, found by
-/// fingerprint) against the interpreter of the same spec, for T, Q, ∂T/∂n, ∂T/∂V_a (the
-/// fused `thrust_and_dthrust` too) across and beyond the table's speeds (where it holds its end
-/// values), and for ẋ and ∂f/∂n at random states and speeds.
+/// fingerprint) against the interpreter of the same spec, to the bit, for T, Q, ∂T/∂n,
+/// ∂T/∂V_a (the fused `thrust_and_dthrust` too) across and beyond the table's speeds (where it
+/// holds its end values), and for ẋ and ∂f/∂n at random states and speeds.
 #[test]
 fn t200_compiled_table_model_equals_the_interpreter() {
     let specs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
@@ -476,8 +467,8 @@ fn t200_compiled_table_model_equals_the_interpreter() {
     let p = Interpreter::new(&m).unwrap();
     let eq = |a: f64, b: f64, what: &str| {
         assert!(
-            (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs())) || (a.is_nan() && b.is_nan()),
-            "{what}: compiled {a} vs interpreter {b}"
+            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+            "{what}: compiled {a:e} vs interpreter {b:e}"
         );
     };
     for k in 0..8 {
@@ -502,8 +493,8 @@ fn t200_compiled_table_model_equals_the_interpreter() {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     let (ns, nt) = (p.n_states(), p.n_thrusters());
     for _ in 0..50 {
-        let x: Vec<f64> = (0..ns).map(|_| rng.next(-0.8, 0.8)).collect();
-        let n: Vec<f64> = (0..nt).map(|_| rng.next(-60.0, 60.0)).collect();
+        let x: Vec<f64> = (0..ns).map(|_| rng.uniform(-0.8, 0.8)).collect();
+        let n: Vec<f64> = (0..nt).map(|_| rng.uniform(-60.0, 60.0)).collect();
         let (mut a, mut b) = (vec![0.0; ns], vec![0.0; ns]);
         c.xdot(&x, &n, &mut a);
         p.xdot(&x, &n, &mut b);

@@ -1,17 +1,14 @@
-//! Anti-windup α-UDE (issue 11, docs/guide/saturation.md): off is today's α-UDE bit for bit;
+//! Anti-windup α-UDE (docs/guide/saturation.md): off is the plain α-UDE bit for bit;
 //! without saturation it changes nothing (to the thrust inversion's tolerance), also in the
 //! linearization; with the 50 rev/s limits and QP allocation it lowers J_E below FL's.
 
-use std::path::{Path, PathBuf};
+use crate::common::root;
+use std::path::Path;
 use verify::control::{AntiWindup, UdeConfig};
 use verify::scenario::{parse_str, Scenario};
 use verify::sim::SimLog;
 use verify::stability::{ClosedLoop, OperatingPoint};
 use verify::VehicleModel;
-
-fn root(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
-}
 
 fn model(spec: &str) -> Box<dyn VehicleModel> {
     verify::load_model(&root(spec), None).expect("spec loads")
@@ -78,9 +75,9 @@ fn the_key_is_parsed_and_checked() {
     }
 }
 
-/// `anti_windup = false` is the α-UDE of today: every logged number identical.
+/// `anti_windup = false` is the plain α-UDE (without anti-windup): every logged number identical.
 #[test]
-fn off_is_todays_alpha_ude_bit_for_bit() {
+fn off_is_the_plain_alpha_ude_bit_for_bit() {
     let m = model("specs/testbed_auv_limited.toml");
     let a = run(
         m.as_ref(),

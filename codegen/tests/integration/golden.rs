@@ -8,7 +8,7 @@
 //! functions (`codegen::vehicle::functions::FUNCTIONS`):
 //!
 //! ```text
-//! FATHOM_BLESS=1 cargo test --release -p codegen --test golden
+//! FATHOM_BLESS=1 cargo test --release -p codegen --test integration golden
 //! ```
 
 use codegen::build::Builder;
@@ -32,7 +32,7 @@ fn check(path: &Path, got: &str) {
     }
     let want = std::fs::read_to_string(path).unwrap_or_else(|e| {
         panic!(
-            "{}: {e}; run `FATHOM_BLESS=1 cargo test --release -p codegen --test golden`",
+            "{}: {e}; run `FATHOM_BLESS=1 cargo test --release -p codegen --test integration golden`",
             path.display()
         )
     });
@@ -44,7 +44,7 @@ fn check(path: &Path, got: &str) {
             .map_or_else(|| want.lines().count().min(got.lines().count()), |l| l);
         panic!(
             "{} differs from the regenerated text (first at line {}: {:?} vs {:?}); if the \
-             change is intended, run `FATHOM_BLESS=1 cargo test --release -p codegen --test golden`",
+             change is intended, run `FATHOM_BLESS=1 cargo test --release -p codegen --test integration golden`",
             path.display(),
             line + 1,
             want.lines().nth(line),
@@ -134,8 +134,16 @@ fn registry_lists_modules_and_prefers_runtime_parameters() {
     assert!(src.contains(&format!("(\"testbed_auv\", {fp:?}, true)")));
     // One arm per fingerprint, the runtime module's.
     let arm = format!("{fp:?} => Some(::std::boxed::Box::new(testbed_auv::Model::nominal()))");
-    assert_eq!(src.matches(&arm).count(), 1, "{src}");
-    assert!(!src.contains("testbed_auv_baked::Model::nominal()"));
+    let (compiled, by_name) = src
+        .split_once("pub fn compiled_module")
+        .expect("compiled_module follows compiled");
+    assert_eq!(compiled.matches(&arm).count(), 1, "{src}");
+    assert!(!compiled.contains("testbed_auv_baked::Model::nominal()"));
+    // Every module by its name, the baked one too.
+    for m in ["testbed_auv", "testbed_auv_baked"] {
+        let arm = format!("{m:?} => Some(::std::boxed::Box::new({m}::Model::nominal()))");
+        assert_eq!(by_name.matches(&arm).count(), 1, "{src}");
+    }
     // Without `registry()`, none of it.
     let (plain, _) = Builder::new()
         .emit_rerun_if_changed(false)

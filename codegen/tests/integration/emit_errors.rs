@@ -1,8 +1,6 @@
 //! Bad emitter input gives a clear error, never a panic.
 
-#[path = "support/pendulum.rs"]
-#[allow(dead_code)]
-mod pendulum;
+use crate::support::pendulum;
 
 use codegen::emit::{emit_file, emit_module, Arg, EmitError, Function, Module, ParamMode, Shape};
 use codegen::expr::Graph;

@@ -2,35 +2,23 @@
 //! registry of compiled models, and bad input (wrong slice lengths, unknown or non-finite
 //! parameters, baked modules) giving NaN or an error, never a panic.
 
+use crate::common::{compiled_specs, root};
 use codegen::interp::Interpreter;
 use fathom_plant::{Plant, PlantError};
-use std::path::PathBuf;
 use verify::stability::perturbed_plant;
 use verify::PlantExt;
 use verify::{compiled_for, resolve_backend, Backend};
 
 fn spec(name: &str) -> model_spec::Model {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../specs")
-        .join(name);
-    model_spec::load(&p).expect("spec loads")
+    model_spec::load(&root("specs").join(name)).expect("spec loads")
 }
 
-const SHIPPED: [&str; 2] = ["testbed_auv.toml", "bluerov2_heavy.toml"];
-/// Every spec `generated/build.rs` compiles (the testbed twice: runtime and baked).
-const COMPILED_SPECS: [&str; 5] = [
-    "testbed_auv.toml",
-    "bluerov2_heavy.toml",
-    "testbed_auv_limited.toml",
-    "bluerov2_heavy_t200.toml",
-    "testbed_auv_lag.toml",
-];
-
+/// For every spec of the registry (`generated::COMPILED`).
 #[test]
 fn compiled_and_interpreted_metadata_agree() {
-    for name in SHIPPED {
-        let model = spec(name);
-        let c = compiled_for(&model).expect("shipped spec is compiled in");
+    for s in compiled_specs().into_iter().filter(|s| s.runtime) {
+        let model = s.model;
+        let c = compiled_for(&model).expect("a spec of the registry is compiled in");
         let i = Interpreter::new(&model).unwrap();
         assert_eq!(c.name(), model.name);
         assert_eq!(i.name(), model.name);
@@ -197,19 +185,32 @@ fn parameter_errors() {
 
 #[test]
 fn registry_finds_every_compiled_spec_and_prefers_runtime_parameters() {
-    assert_eq!(generated::COMPILED.len(), COMPILED_SPECS.len() + 1);
-    for name in COMPILED_SPECS {
-        let model = spec(name);
-        let fp = codegen::fingerprint::fingerprint(&model);
-        assert!(generated::COMPILED.iter().any(|(_, f, rt)| *f == fp && *rt));
+    let specs = compiled_specs();
+    assert_eq!(specs.len(), generated::COMPILED.len());
+    // The shipped vehicles, the limited and lagged testbeds and the T200 table vehicle at
+    // least, and a baked module.
+    assert!(specs.iter().filter(|s| s.runtime).count() >= 5);
+    assert!(specs.iter().any(|s| !s.runtime));
+    for s in &specs {
+        let model = &s.model;
+        let what = s.path.display();
+        let fp = codegen::fingerprint::fingerprint(model);
+        assert_eq!(fp, s.fingerprint, "{what}");
         let mut p = generated::compiled(&fp).unwrap();
-        // The runtime-parameter module (the testbed is also compiled baked).
-        assert_eq!(p.set_param(0, p.param(0)), Ok(()));
-        let (_, backend) = resolve_backend(&model, None).unwrap();
+        assert_eq!(p.fingerprint(), fp, "{what}");
+        // The runtime-parameter module when the spec has one (the testbed is also compiled
+        // baked).
+        let has_runtime = specs.iter().any(|t| t.fingerprint == fp && t.runtime);
+        assert_eq!(p.set_param(0, p.param(0)).is_ok(), has_runtime, "{what}");
+        // Every module by its name, baked ones refusing parameters.
+        let mut m = generated::compiled_module(s.module).unwrap();
+        assert_eq!(m.fingerprint(), fp, "{what}");
+        assert_eq!(m.set_param(0, m.param(0)).is_ok(), s.runtime, "{what}");
+        let (_, backend) = resolve_backend(model, None).unwrap();
         assert_eq!(backend, Backend::Compiled);
-        let (_, backend) = resolve_backend(&model, Some(Backend::Interpreter)).unwrap();
+        let (_, backend) = resolve_backend(model, Some(Backend::Interpreter)).unwrap();
         assert_eq!(backend, Backend::Interpreter);
-        let (_, backend) = resolve_backend(&model, Some(Backend::Jit)).unwrap();
+        let (_, backend) = resolve_backend(model, Some(Backend::Jit)).unwrap();
         assert_eq!(backend, Backend::Jit);
     }
     // A spec that is not compiled in runs on the JIT by default.
@@ -219,6 +220,7 @@ fn registry_finds_every_compiled_spec_and_prefers_runtime_parameters() {
     assert_eq!(backend, Backend::Jit);
     assert!(resolve_backend(&lag, Some(Backend::Compiled)).is_err());
     assert!(generated::compiled("0000000000000000").is_none());
+    assert!(generated::compiled_module("no_such_module").is_none());
 }
 
 #[test]

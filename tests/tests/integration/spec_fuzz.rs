@@ -2,7 +2,7 @@
 //! `codegen::vehicle::assemble`) on mutations of the shipped specs. The unbounded run is
 //! `cargo +nightly fuzz run spec` in `fuzz/` (see its README).
 
-mod spec_fuzz_entry;
+use crate::spec_fuzz_entry;
 
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
