@@ -37,7 +37,7 @@
 //! sign and its bracket is [n_w, n_w + h] or [n_w − h, n_w], where the root is n* again.
 //! The slopes only sample that hypothesis: where T is not monotone on I (reverse inflow at
 //! small |n|) the root found can be another one of I's roots, as with the warm-start fast path
-//! above (`tests/tests/inversion_predicted.rs` counts both cases on randomized inputs).
+//! above (`tests/tests/integration/inversion_predicted.rs` counts both cases on randomized inputs).
 
 use core::fmt;
 use fathom_plant::Plant as VehicleModel;

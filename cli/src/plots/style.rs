@@ -9,7 +9,7 @@
 //! wide, a double-column one 2062 px. Text is 8 pt (ticks, legends) to 9.5 pt (figure
 //! captions): font size ÷ canvas width = 8 pt ÷ 3.5 in at least for a single-column figure
 //! (8 pt ÷ 7.16 in for a double-column one), so every text prints at ≥ 8 pt at its width.
-//! `verify/tests/plots_print.rs` checks this on the SVG text, with the text extents below.
+//! `cli/tests/integration/plots_print.rs` checks this on the SVG text, with the text extents below.
 //!
 //! Text widths are estimated as 0.6 em per character ([`text_width`]; DejaVu Sans and
 //! Helvetica average 0.5–0.58 em over digits and lower-case letters), and every margin is

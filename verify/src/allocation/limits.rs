@@ -195,7 +195,7 @@ const TABLE_MAX_INFLOW: f64 = 256.0;
 /// When the global maximizer at V_a is a speed limit (the shipped specs at every inflow
 /// they meet) the value is exactly the exact search's; in the interior the refinement
 /// finds it to the golden section's tolerance (tested against [`thrust_limits`] in
-/// `verify/tests/allocation_limits.rs`).
+/// `verify/tests/integration/allocation_limits.rs`).
 ///
 /// Tables of one model can share their nodes ([`LimitTable::sharing`], [`LimitNodes`]): a node
 /// is a pure function of the model, the thruster and its index, so a node another table

@@ -48,7 +48,7 @@
 //! the objective strictly convex in (T, s), so it is *the* solution clarabel converges to.
 //! The shortcut is therefore exact (to the rounding of one small Cholesky solve, against
 //! clarabel's 1e-8 tolerance) wherever it accepts; where a bound would be violated, some
-//! μ > 0 and clarabel solves the problem. `verify/tests/allocation_qp.rs` checks both on
+//! μ > 0 and clarabel solves the problem. `verify/tests/integration/allocation_qp.rs` checks both on
 //! random demands and inflows. [`QpSettings::shortcut`] turns it off (clarabel alone).
 //!
 //! # Data updates

@@ -24,7 +24,7 @@
 //!   an overshooting transient can exceed both, which this definition does not cover.
 //!
 //! # Checked against brute force
-//! `verify/tests/saturation_margin.rs` bisects every case (FL, α-UDE × heave, pitch × ± ×
+//! `verify/tests/integration/saturation_margin.rs` bisects every case (FL, α-UDE × heave, pitch × ± ×
 //! disturbance, step) of `specs/testbed_auv_limited.toml` on full simulations with the QP
 //! allocator; all 16 agree within 1 % (table in `docs/guide/verdicts.md`, "Saturation
 //! margins"). Where the two differed by more (FL pitch −disturbance 1.4 %, α-UDE heave −
