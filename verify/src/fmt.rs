@@ -55,6 +55,17 @@ fn non_finite(x: f64) -> String {
     }
 }
 
+/// The first 24 characters of `s` (with `…` when cut), for echoing user text in messages.
+pub fn echo(s: &str) -> String {
+    const MAX: usize = 24;
+    if s.chars().count() <= MAX {
+        s.to_string()
+    } else {
+        let head: String = s.chars().take(MAX).collect();
+        format!("{head}…")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -77,16 +88,5 @@ mod tests {
         for x in [f64::MAX, f64::MIN_POSITIVE, 5e-324, -f64::MAX] {
             assert!(num(x).len() < 30 && fixed(x, 6).len() < 30, "{x:e}");
         }
-    }
-}
-
-/// The first 24 characters of `s` (with `…` when cut), for echoing user text in messages.
-pub fn echo(s: &str) -> String {
-    const MAX: usize = 24;
-    if s.chars().count() <= MAX {
-        s.to_string()
-    } else {
-        let head: String = s.chars().take(MAX).collect();
-        format!("{head}…")
     }
 }

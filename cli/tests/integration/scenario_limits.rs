@@ -80,8 +80,7 @@ fn a_scenario_built_in_code_is_checked_by_the_setup() {
     let mut sc = verify::scenario::load(&root("scenarios/paper.toml")).unwrap();
     sc.duration = 1e12;
     let e = verify::sim::Setup::new(model.as_ref(), &sc)
-        .err()
-        .expect("refused")
+        .expect_err("refused")
         .to_string();
     assert!(e.contains("duration") && e.contains("step"), "{e}");
 }

@@ -145,7 +145,7 @@ fn small_tm_simulation_approaches_the_unlagged_one() {
     let dev = |tm: f64| {
         let log = run(lagged(tm).as_ref(), &sc);
         for (x, n) in log.x.iter().zip(&log.speed) {
-            assert_eq!(&x[6..9], &n[..]);
+            assert_eq!(&x[6..9], n);
         }
         log.x
             .iter()

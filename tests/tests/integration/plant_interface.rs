@@ -76,7 +76,7 @@ fn wrong_slice_lengths_give_nan_not_a_panic() {
         let mut out = vec![0.0; 6];
         p.xdot(&[0.0; 5], &[0.0; 3], &mut out);
         assert!(out.iter().all(|v| v.is_nan()));
-        let mut out = vec![0.0; 6];
+        let mut out = [0.0; 6];
         p.xdot(&[0.0; 6], &[0.0; 3], &mut out[..5]);
         assert!(out[..5].iter().all(|v| v.is_nan()));
         let (mut m, mut l) = (vec![0.0; 9], vec![0.0; 3]);

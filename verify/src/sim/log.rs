@@ -320,7 +320,7 @@ mod tests {
         assert_eq!(&r[1], &[4.0, 5.0, 6.0]);
         assert_eq!(r.last(), Some(&[4.0, 5.0, 6.0][..]));
         assert_eq!(r.column(1), vec![2.0, 5.0]);
-        assert_eq!(r.iter().rev().next(), Some(&[4.0, 5.0, 6.0][..]));
+        assert_eq!(r.iter().next_back(), Some(&[4.0, 5.0, 6.0][..]));
         for row in &mut r {
             row[0] = 0.0;
         }

@@ -463,7 +463,7 @@ pub fn summarize(key: &StudyKey, samples: &[SampleRecord]) -> Vec<ControllerSumm
                             col.push(*v);
                         }
                         if let Some(j) = j_e_at.and_then(|j| values.get(j)) {
-                            if worst.map_or(true, |(w, _)| *j > w) {
+                            if worst.is_none_or(|(w, _)| *j > w) {
                                 worst = Some((*j, k));
                             }
                         }

@@ -90,7 +90,7 @@ impl<S: Scalar> Rk4<S> {
         f(3, t + dt, stage, k4)?;
         let w = dt / 6.0;
         for i in 0..n {
-            y[i] = y[i] + (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * w;
+            y[i] += (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * w;
         }
         Ok(())
     }
