@@ -92,55 +92,7 @@ pub(crate) fn check(model: &Model, raw: &RawSpec, src: &Source<'_>) -> Result<()
                 return Err(fail(span, &field, format!("ρ D⁵ of thruster `{}`", t.name)));
             }
         }
-        let bound = |a: &[f64], b: &[f64]| a.iter().chain(b).map(|x| x.abs()).sum::<f64>();
-        let (checks, who): (Vec<(&str, f64)>, String) = match &t.model {
-            ThrustModel::FourQuadrant(fq) => {
-                let p = &fq.propeller;
-                (
-                    vec![
-                        ("Σ |AT| + |BT| (the bound of C_T*(β))", bound(&p.at, &p.bt)),
-                        ("Σ |AQ| + |BQ| (the bound of C_Q*(β))", bound(&p.aq, &p.bq)),
-                        ("the bollard-pull thrust coefficient K_T0", p.kt0()),
-                        ("the bollard-pull torque coefficient K_Q0", p.kq0()),
-                    ],
-                    format!("propeller `{}` of thruster `{}`", p.name, t.name),
-                )
-            }
-            ThrustModel::Quadratic(_) => (vec![], String::new()),
-            ThrustModel::OpenWater(o) => {
-                let [lo, hi] = o.valid_j;
-                let ends = |c: &[f64]| {
-                    let (a, da) = crate::thrust::poly(c, lo);
-                    let (b, db) = crate::thrust::poly(c, hi);
-                    a.abs() + da.abs() * (1.0 + lo.abs()) + b.abs() + db.abs() * (1.0 + hi.abs())
-                };
-                (
-                    vec![
-                        ("K_T and its slope at the ends of valid_j", ends(&o.kt)),
-                        ("K_Q and its slope at the ends of valid_j", ends(&o.kq)),
-                    ],
-                    format!("the open-water curves of thruster `{}`", t.name),
-                )
-            }
-            ThrustModel::Table(tt) => {
-                let row = match &tt.shaft {
-                    TableShaft::Torque(p) | TableShaft::Power(p) => p,
-                };
-                let coeffs = |p: &Pchip| {
-                    (0..p.x.len() - 1)
-                        .flat_map(|i| p.segment(i))
-                        .map(f64::abs)
-                        .sum::<f64>()
-                };
-                (
-                    vec![
-                        ("the interpolating cubics of `thrust`", coeffs(&tt.thrust)),
-                        ("the interpolating cubics of `torque`/`power`", coeffs(row)),
-                    ],
-                    format!("the table of thruster `{}`", t.name),
-                )
-            }
-        };
+        let (checks, who) = t.model.overflow_checks(&t.name);
         let (field, span) = match (&rt.propeller_file, &rt.propeller) {
             (Some(f), _) => (format!("thruster[{k}].propeller_file"), f.span()),
             (None, Some(p)) => (format!("thruster[{k}].propeller"), p.span()),

@@ -8,7 +8,7 @@ use crate::error::{ErrorKind, Source, SpecError};
 use crate::fields::finite;
 use crate::input::read_input_file;
 use crate::limits::{MAX_FOURIER_COEFFICIENTS, MAX_LABEL_LEN};
-use crate::model::Propeller;
+use crate::thrust::Propeller;
 use crate::parse::deserialize;
 use crate::raw::{Numbers, RawPropeller};
 use std::path::{Path, PathBuf};

@@ -14,6 +14,8 @@ use serde::Deserialize;
 use std::fmt;
 use toml::Spanned;
 
+pub(crate) use crate::thrust::{RawThrustModel, ThrustModelSchema};
+
 /// A spanned array of spanned numbers.
 pub type Numbers = Spanned<Vec<Spanned<f64>>>;
 /// A spanned array of rows.
@@ -268,98 +270,6 @@ pub struct RawThruster {
     /// is the commanded speed n_cmd.
     #[schemars(with = "Option<f64>", extend("exclusiveMinimum" = 0))]
     pub motor_time_constant: Option<Spanned<f64>>,
-}
-
-/// `model = { type = …, … }` as written: every key of every model, checked against `type`
-/// in validation (so that a key of another model is a located error naming the model).
-#[derive(Deserialize, Debug)]
-#[serde(deny_unknown_fields)]
-pub struct RawThrustModel {
-    #[serde(rename = "type")]
-    pub kind: Spanned<String>,
-    pub propeller_file: Option<Spanned<String>>,
-    pub propeller: Option<Spanned<RawPropeller>>,
-    pub k_forward: Option<Spanned<f64>>,
-    pub k_reverse: Option<Spanned<f64>>,
-    pub kq_forward: Option<Spanned<f64>>,
-    pub kq_reverse: Option<Spanned<f64>>,
-    pub k_inflow: Option<Spanned<f64>>,
-    pub kq_inflow: Option<Spanned<f64>>,
-    pub kt: Option<Numbers>,
-    pub kq: Option<Numbers>,
-    pub valid_j: Option<Numbers>,
-    pub speed: Option<Numbers>,
-    pub thrust: Option<Numbers>,
-    pub torque: Option<Numbers>,
-    pub power: Option<Numbers>,
-}
-
-/// The thrust model of a thruster, selected by `type` (schema only; the parser reads
-/// [`RawThrustModel`]). Speeds n in rev/s (signed, n > 0 gives thrust along `direction`),
-/// inflow V_a in m/s along `direction`.
-#[derive(JsonSchema)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-#[allow(dead_code)]
-pub enum ThrustModelSchema {
-    /// The four-quadrant Fourier propeller (Eqs. 9–12; needs the thruster's `diameter`):
-    /// exactly one of `propeller_file` / `propeller`.
-    FourQuadrant {
-        /// Path of a propeller file, relative to the spec's directory.
-        #[schemars(length(min = 1))]
-        propeller_file: Option<String>,
-        /// The Fourier coefficients inline.
-        propeller: Option<RawPropeller>,
-    },
-    /// T = k n|n| − k_inflow |n| V_a (k = k_forward for n > 0, k_reverse for n ≤ 0), Q =
-    /// kq n|n| − kq_inflow |n| V_a likewise.
-    Quadratic {
-        /// Forward thrust coefficient, N/(rev/s)², > 0.
-        #[schemars(extend("exclusiveMinimum" = 0))]
-        k_forward: f64,
-        /// Reverse thrust coefficient (magnitude: T = −k_reverse n² for n < 0), N/(rev/s)², > 0.
-        #[schemars(extend("exclusiveMinimum" = 0))]
-        k_reverse: f64,
-        /// Forward torque coefficient, N·m/(rev/s)², ≥ 0.
-        #[schemars(range(min = 0))]
-        kq_forward: f64,
-        /// Reverse torque coefficient (magnitude), N·m/(rev/s)², ≥ 0.
-        #[schemars(range(min = 0))]
-        kq_reverse: f64,
-        /// Inflow term of the thrust, N/((rev/s)·(m/s)) (default 0).
-        k_inflow: Option<f64>,
-        /// Inflow term of the torque, N·m/((rev/s)·(m/s)) (default 0).
-        kq_inflow: Option<f64>,
-    },
-    /// Open-water curves K_T(J) = Σ `kt[i]` Jⁱ, K_Q(J) = Σ `kq[i]` Jⁱ in J = V_a/(nD) (needs the
-    /// thruster's `diameter`): T = ρ D⁴ K_T n|n|, Q = ρ D⁵ K_Q n|n|; linear extension of
-    /// K_T, K_Q beyond `valid_j`, odd symmetry for n < 0, T = Q = 0 at n = 0.
-    OpenWater {
-        /// K_T coefficients, constant term first (1 to 16; K_T(0) > 0).
-        #[schemars(length(min = 1, max = 16))]
-        kt: Vec<f64>,
-        /// K_Q coefficients, constant term first (1 to 16).
-        #[schemars(length(min = 1, max = 16))]
-        kq: Vec<f64>,
-        /// [J_min, J_max], the range of J the polynomials are valid on; must contain 0.
-        valid_j: [f64; 2],
-    },
-    /// A bollard table (V_a = 0) interpolated by monotone PCHIP (Fritsch–Carlson), held at
-    /// the end values beyond: equal-length rows (2 to 256 points), forward and reverse speeds
-    /// in one array; exactly one of `torque` / `power`.
-    Table {
-        /// Propeller speed n, rev/s, strictly increasing (negative = reverse).
-        #[schemars(length(min = 2, max = 256))]
-        speed: Vec<f64>,
-        /// Thrust T, N, strictly increasing with speed.
-        #[schemars(length(min = 2, max = 256))]
-        thrust: Vec<f64>,
-        /// Shaft torque Q, N·m (energy ∫ 2π n Q dt).
-        #[schemars(length(min = 2, max = 256))]
-        torque: Option<Vec<f64>>,
-        /// Electrical power P ≥ 0, W (energy ∫ P dt).
-        #[schemars(length(min = 2, max = 256))]
-        power: Option<Vec<f64>>,
-    },
 }
 
 /// A propeller's Fourier coefficients, inline or as the whole content of a propeller file:

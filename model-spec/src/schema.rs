@@ -207,6 +207,18 @@ mod tests {
     use crate::coefficients::{parse_added_mass_key, parse_damping_key};
 
     #[test]
+    fn committed_schemas_have_these_bytes() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/schema/");
+        for (file, now) in [
+            ("spec.schema.json", spec_schema_json()),
+            ("propeller.schema.json", propeller_schema_json()),
+        ] {
+            let committed = std::fs::read_to_string(format!("{dir}{file}")).unwrap();
+            assert!(committed == now, "docs/schema/{file} differs from the schema");
+        }
+    }
+
+    #[test]
     fn derivative_keys_are_exactly_the_parsers() {
         let s = spec_schema();
         let defs = &s["definitions"];

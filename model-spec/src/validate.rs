@@ -416,7 +416,7 @@ fn thrusters(
             ));
         }
         let (model, default_max) =
-            crate::thrust::validate::thrust_model(src, r, t.span(), &prefix, base_dir)?;
+            crate::thrust::thrust_model(src, r, t.span(), &prefix, base_dir)?;
         let max_speed = match &r.max_speed {
             Some(s) => Some(positive(
                 src,

@@ -14,6 +14,17 @@ pub const MASS_BUOYANCY_RATIO: f64 = 2.0;
 /// Findings, one sentence each, in a fixed order.
 pub fn warnings(model: &Model) -> Vec<String> {
     let mut out = Vec::new();
+    restoring(model, &mut out);
+    dropped_coupling(model, &mut out);
+    coefficient_signs(model, &mut out);
+    actuation(model, &mut out);
+    thrusters_on_unmodelled_dofs(model, &mut out);
+    propellers(model, &mut out);
+    out
+}
+
+/// Weight, mass and buoyancy; the centres of gravity and buoyancy.
+fn restoring(model: &Model, out: &mut Vec<String>) {
     let rb = &model.rigid_body;
     let g = model.environment.gravity;
     let mg = rb.mass * g;
@@ -83,6 +94,10 @@ pub fn warnings(model: &Model) -> Vec<String> {
             ));
         }
     }
+}
+
+/// Couplings and coefficients of unmodelled DOFs, which the model drops.
+fn dropped_coupling(model: &Model, out: &mut Vec<String>) {
     // Coupling to unmodelled DOFs that the restriction drops.
     let m = full_mass_matrix(model);
     for &d in &model.dofs {
@@ -110,6 +125,10 @@ pub fn warnings(model: &Model) -> Vec<String> {
             unused.join(", ")
         ));
     }
+}
+
+/// Damping that adds energy, added mass of the wrong sign, none of either.
+fn coefficient_signs(model: &Model, out: &mut Vec<String>) {
     // Diagonal damping that adds energy.
     for &d in &model.dofs {
         let i = d.index();
@@ -153,6 +172,10 @@ pub fn warnings(model: &Model) -> Vec<String> {
     }) {
         out.push("no damping on any modelled DOF".to_string());
     }
+}
+
+/// Can the thrusters produce every generalized force?
+fn actuation(model: &Model, out: &mut Vec<String>) {
     // Actuation: can the thrusters produce any generalized force?
     let b = model.configuration_matrix();
     let rank = b.clone().svd(false, false).rank(1e-9 * b.amax().max(1.0));
@@ -162,9 +185,6 @@ pub fn warnings(model: &Model) -> Vec<String> {
             model.n_dof()
         ));
     }
-    thrusters_on_unmodelled_dofs(model, &mut out);
-    propellers(model, &mut out);
-    out
 }
 
 /// Force and moment components of the thrusters in DOFs that the spec does not model: the
@@ -194,35 +214,10 @@ fn thrusters_on_unmodelled_dofs(model: &Model, out: &mut Vec<String>) {
     }
 }
 
-/// Propellers that cannot reverse or give no thrust. At bollard pull (V_a = 0) the advance
-/// angle is β = 0 for n > 0 and β = π for n < 0, so the thrust has the sign of C_T*(0)
-/// forward and of C_T*(π) in reverse; a one-term series (C_T* = AT\[0\]) is the same constant
-/// in both.
+/// The findings of each thruster's model (a four-quadrant propeller that cannot reverse, …).
 fn propellers(model: &Model, out: &mut Vec<String>) {
     for t in &model.thrusters {
-        let Some(fq) = t.four_quadrant() else {
-            continue;
-        };
-        let p = &fq.propeller;
-        let (fwd, rev) = (p.ct(0.0), p.ct(std::f64::consts::PI));
-        let scale = p.at.iter().chain(&p.bt).fold(0.0f64, |a, x| a.max(x.abs()));
-        let zero = |x: f64| x.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE);
-        let who = format!("thruster `{}` (propeller `{}`)", t.name, p.name);
-        if scale == 0.0 || (zero(fwd) && zero(rev)) {
-            out.push(format!(
-                "{who} gives zero thrust at bollard pull: C_T*(0) = {fwd:e} and C_T*(π) = {rev:e}"
-            ));
-        } else if fwd * rev >= 0.0 || fwd <= 0.0 {
-            let hint = if p.at.len() == 1 {
-                " (a one-term series C_T* = AT[0] is constant in β)"
-            } else {
-                ""
-            };
-            out.push(format!(
-                "{who} cannot reverse as expected: at bollard pull C_T*(0) = {fwd:.6} (n > 0) and C_T*(π) = {rev:.6} (n < 0) \
-                 should be positive and negative{hint}"
-            ));
-        }
+        t.model.warnings(&t.name, out);
     }
 }
 

@@ -144,20 +144,7 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
     let nd = idx.len();
     let zero = g.constant(0.0);
 
-    // States: symbols for the modelled DOFs, constant 0 for the others.
-    let mut eta6 = [zero; 6];
-    let mut nu6 = [zero; 6];
-    let mut states = Vec::with_capacity(model.n_states());
-    for d in &model.dofs {
-        let s = g.symbol(d.position_name());
-        eta6[d.index()] = s;
-        states.push(s);
-    }
-    for d in &model.dofs {
-        let s = g.symbol(d.velocity_name());
-        nu6[d.index()] = s;
-        states.push(s);
-    }
+    let (eta6, nu6, mut states) = state_symbols(&mut g, model, zero);
     let eta: Vec<Id> = states[..nd].to_vec();
     let nu: Vec<Id> = states[nd..].to_vec();
     // Propeller speeds: inputs, and the speed states of lagged thrusters after ν.
@@ -210,41 +197,13 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
         .iter()
         .map(|t| thrust::inflow(&mut g, t, &nu6))
         .collect();
-    // τ_r = Σ_k B_rk T_k, each row a balanced sum over the thrusters.
-    let mut thrust_terms: Vec<Vec<Id>> = vec![Vec::new(); nd];
-    // Column k of the configuration: [e_k; r_k × e_k] (model-spec computes it for Eq. 8 too).
-    let unit_forces = model.configuration_matrix_full();
-    for (k, t) in model.thrusters.iter().enumerate() {
-        let (tk, _) = thrust::thrust_torque(&mut g, model, t, motor.shaft[k], inflow[k]);
-        let unit = unit_forces[k];
-        for (r, &i) in idx.iter().enumerate() {
-            if unit[i] != 0.0 {
-                let c = g.constant(unit[i]);
-                thrust_terms[r].push(g.mul(c, tk));
-            }
-        }
-    }
-    let thrust_force: Vec<Id> = thrust_terms.iter().map(|terms| g.sum(terms)).collect();
+    let thrust_force = thrust_force(&mut g, model, &idx, &motor.shaft, &inflow);
     let mut xdot = dynamics(&mut g, &eta_dot, &mass_inv, &thrust_force, &nonlinear);
     xdot.extend_from_slice(&motor.rates);
 
     let n_scalar = g.symbol("n");
     let va_scalar = g.symbol("va");
-    let thruster_outputs: Vec<ThrusterOutputs> = model
-        .thrusters
-        .iter()
-        .map(|t| {
-            let (thrust, torque) = thrust::thrust_torque(&mut g, model, t, n_scalar, va_scalar);
-            let dthrust_dn = g.diff(thrust, n_scalar);
-            let dthrust_dva = g.diff(thrust, va_scalar);
-            ThrusterOutputs {
-                thrust,
-                torque,
-                dthrust_dn,
-                dthrust_dva,
-            }
-        })
-        .collect();
+    let thruster_outputs = thruster_outputs(&mut g, model, n_scalar, va_scalar);
 
     // Feedback-linearization terms.
     let m_theta = matmul(&mut g, &mass, &jinv);
@@ -310,6 +269,65 @@ pub fn assemble(model: &Model) -> Result<VehicleSystem, VehicleError> {
         daccel_p_dx,
         daccel_p0_dx,
     })
+}
+
+/// The state symbols: η and ν of the modelled DOFs in Fossen's order (6-vectors with
+/// constant `zero` for the others) and the state list [η; ν] so far.
+fn state_symbols(g: &mut Graph, model: &Model, zero: Id) -> ([Id; 6], [Id; 6], Vec<Id>) {
+    // States: symbols for the modelled DOFs, constant 0 for the others.
+    let mut eta6 = [zero; 6];
+    let mut nu6 = [zero; 6];
+    let mut states = Vec::with_capacity(model.n_states());
+    for d in &model.dofs {
+        let s = g.symbol(d.position_name());
+        eta6[d.index()] = s;
+        states.push(s);
+    }
+    for d in &model.dofs {
+        let s = g.symbol(d.velocity_name());
+        nu6[d.index()] = s;
+        states.push(s);
+    }
+    (eta6, nu6, states)
+}
+
+/// τ_r = Σ_k B_rk T_k over the modelled DOFs `idx`, with T_k at the shaft speeds and
+/// inflows: each row a balanced sum over the thrusters.
+fn thrust_force(g: &mut Graph, model: &Model, idx: &[usize], shaft: &[Id], inflow: &[Id]) -> Vec<Id> {
+    let nd = idx.len();
+    let mut thrust_terms: Vec<Vec<Id>> = vec![Vec::new(); nd];
+    // Column k of the configuration: [e_k; r_k × e_k] (model-spec computes it for Eq. 8 too).
+    let unit_forces = model.configuration_matrix_full();
+    for (k, t) in model.thrusters.iter().enumerate() {
+        let (tk, _) = thrust::thrust_torque(g, model, t, shaft[k], inflow[k]);
+        let unit = unit_forces[k];
+        for (r, &i) in idx.iter().enumerate() {
+            if unit[i] != 0.0 {
+                let c = g.constant(unit[i]);
+                thrust_terms[r].push(g.mul(c, tk));
+            }
+        }
+    }
+    thrust_terms.iter().map(|terms| g.sum(terms)).collect()
+}
+
+/// Each thruster's T, Q, ∂T/∂n and ∂T/∂V_a in the scalar symbols `n`, `va`.
+fn thruster_outputs(g: &mut Graph, model: &Model, n: Id, va: Id) -> Vec<ThrusterOutputs> {
+    model
+        .thrusters
+        .iter()
+        .map(|t| {
+            let (thrust, torque) = thrust::thrust_torque(g, model, t, n, va);
+            let dthrust_dn = g.diff(thrust, n);
+            let dthrust_dva = g.diff(thrust, va);
+            ThrusterOutputs {
+                thrust,
+                torque,
+                dthrust_dn,
+                dthrust_dva,
+            }
+        })
+        .collect()
 }
 
 /// Check, without assembling the equations, that the modelled DOFs are closed under the

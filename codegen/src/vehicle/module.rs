@@ -301,114 +301,148 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
     let nd = sys.n_dof();
     let nt = sys.n_thrusters();
     let mut items = Vec::new();
-    let name_arms = sys.params.iter().enumerate().map(|(i, p)| {
-        let n = &p.name;
-        quote! { #n => Some(#i), }
-    });
     let (param_impl, params_access) = match mode {
         ParamMode::Runtime => {
-            let fields: Vec<_> = sys
-                .params
-                .iter()
-                .map(|p| format_ident!("{}", p.name))
-                .collect();
-            let idx: Vec<usize> = (0..fields.len()).collect();
-            items.push(quote! {
-                impl Params {
-                    /// Index of the parameter named `name` in [`PARAM_NAMES`].
-                    pub fn index_of(name: &str) -> Option<usize> {
-                        match name { #(#name_arms)* _ => None }
-                    }
-                    /// Value of parameter `i` ([`PARAM_NAMES`] order).
-                    pub fn get(&self, i: usize) -> Option<f64> {
-                        match i { #(#idx => Some(self.#fields),)* _ => None }
-                    }
-                    /// Set parameter `i` ([`PARAM_NAMES`] order); false for a bad index.
-                    pub fn set(&mut self, i: usize, v: f64) -> bool {
-                        match i { #(#idx => self.#fields = v,)* _ => return false }
-                        true
-                    }
-                }
-            });
-            (
-                quote! {
-                    /// The current value ([`Model::params`]).
-                    fn param(&self, i: usize) -> f64 {
-                        match self.params().get(i) { Some(v) => v, None => f64::NAN }
-                    }
-                    /// [`Params::index_of`].
-                    fn param_index(&self, name: &str) -> Option<usize> {
-                        Params::index_of(name)
-                    }
-                    /// Recomputes the precomputed part ([`Model::new`]).
-                    fn set_param(&mut self, i: usize, v: f64) -> Result<(), ::fathom_plant::PlantError> {
-                        if i >= N_PARAMS {
-                            return Err(::fathom_plant::PlantError::UnknownParameter);
-                        }
-                        if !v.is_finite() {
-                            return Err(::fathom_plant::PlantError::NotFinite);
-                        }
-                        let mut p = *self.params();
-                        p.set(i, v);
-                        *self = Model::new(&p);
-                        Ok(())
-                    }
-                    /// Checks every entry, then recomputes [`Model::new`] once.
-                    fn set_params_by_name(&mut self, values: &[(&str, f64)]) -> Result<(), ::fathom_plant::PlantError> {
-                        let mut p = *self.params();
-                        for &(name, v) in values {
-                            let i = match Params::index_of(name) {
-                                Some(i) => i,
-                                None => return Err(::fathom_plant::PlantError::UnknownParameter),
-                            };
-                            if !v.is_finite() {
-                                return Err(::fathom_plant::PlantError::NotFinite);
-                            }
-                            p.set(i, v);
-                        }
-                        *self = Model::new(&p);
-                        Ok(())
-                    }
-                },
-                quote!(),
-            )
+            let (params_impl, param_impl) = runtime_params(sys);
+            items.push(params_impl);
+            (param_impl, quote!())
         }
-        ParamMode::Baked => {
-            let values = sys.params.iter().map(|p| f64_lit(p.nominal));
-            let np = sys.params.len();
-            (
-                quote! {
-                    /// The baked-in value ([`PARAM_VALUES`]).
-                    fn param(&self, i: usize) -> f64 {
-                        match PARAM_VALUES.get(i) { Some(v) => *v, None => f64::NAN }
-                    }
-                    /// Position in [`PARAM_NAMES`].
-                    fn param_index(&self, name: &str) -> Option<usize> {
-                        match name { #(#name_arms)* _ => None }
-                    }
-                    /// Always an error: the parameters are baked in.
-                    fn set_param(&mut self, i: usize, v: f64) -> Result<(), ::fathom_plant::PlantError> {
-                        if i >= N_PARAMS {
-                            Err(::fathom_plant::PlantError::UnknownParameter)
-                        } else if !v.is_finite() {
-                            Err(::fathom_plant::PlantError::NotFinite)
-                        } else {
-                            Err(::fathom_plant::PlantError::ParametersBaked)
-                        }
-                    }
-                },
-                quote! {
-                    /// The baked-in parameter values ([`PARAM_NAMES`] order).
-                    pub const PARAM_VALUES: [f64; #np] = [#(#values),*];
-                },
-            )
-        }
+        ParamMode::Baked => baked_params(sys),
     };
     items.push(params_access);
     let ns = sys.n_states();
+    let motor = motor_items(sys, nt, &mut items);
+    let methods: Vec<TokenStream> = FUNCTIONS
+        .iter()
+        .map(|f| plant_method(f, nd, ns, nt))
+        .collect();
+    items.push(plant_impl(&param_impl, &motor, &methods));
+    items
+}
+
+/// `Plant` arms `"name" => Some(i),` of the parameters.
+fn name_arms(sys: &VehicleSystem) -> Vec<TokenStream> {
+    sys.params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let n = &p.name;
+            quote! { #n => Some(#i), }
+        })
+        .collect()
+}
+
+/// Run-time parameters: `impl Params { index_of, get, set }`, and the `Plant` methods that
+/// read and set them.
+fn runtime_params(sys: &VehicleSystem) -> (TokenStream, TokenStream) {
+    let name_arms = name_arms(sys);
+    let fields: Vec<_> = sys
+        .params
+        .iter()
+        .map(|p| format_ident!("{}", p.name))
+        .collect();
+    let idx: Vec<usize> = (0..fields.len()).collect();
+    let params_impl = quote! {
+        impl Params {
+            /// Index of the parameter named `name` in [`PARAM_NAMES`].
+            pub fn index_of(name: &str) -> Option<usize> {
+                match name { #(#name_arms)* _ => None }
+            }
+            /// Value of parameter `i` ([`PARAM_NAMES`] order).
+            pub fn get(&self, i: usize) -> Option<f64> {
+                match i { #(#idx => Some(self.#fields),)* _ => None }
+            }
+            /// Set parameter `i` ([`PARAM_NAMES`] order); false for a bad index.
+            pub fn set(&mut self, i: usize, v: f64) -> bool {
+                match i { #(#idx => self.#fields = v,)* _ => return false }
+                true
+            }
+        }
+    };
+    (
+        params_impl,
+        quote! {
+            /// The current value ([`Model::params`]).
+            fn param(&self, i: usize) -> f64 {
+                match self.params().get(i) { Some(v) => v, None => f64::NAN }
+            }
+            /// [`Params::index_of`].
+            fn param_index(&self, name: &str) -> Option<usize> {
+                Params::index_of(name)
+            }
+            /// Recomputes the precomputed part ([`Model::new`]).
+            fn set_param(&mut self, i: usize, v: f64) -> Result<(), ::fathom_plant::PlantError> {
+                if i >= N_PARAMS {
+                    return Err(::fathom_plant::PlantError::UnknownParameter);
+                }
+                if !v.is_finite() {
+                    return Err(::fathom_plant::PlantError::NotFinite);
+                }
+                let mut p = *self.params();
+                p.set(i, v);
+                *self = Model::new(&p);
+                Ok(())
+            }
+            /// Checks every entry, then recomputes [`Model::new`] once.
+            fn set_params_by_name(&mut self, values: &[(&str, f64)]) -> Result<(), ::fathom_plant::PlantError> {
+                let mut p = *self.params();
+                for &(name, v) in values {
+                    let i = match Params::index_of(name) {
+                        Some(i) => i,
+                        None => return Err(::fathom_plant::PlantError::UnknownParameter),
+                    };
+                    if !v.is_finite() {
+                        return Err(::fathom_plant::PlantError::NotFinite);
+                    }
+                    p.set(i, v);
+                }
+                *self = Model::new(&p);
+                Ok(())
+            }
+        },
+    )
+}
+
+/// Baked parameters: the `Plant` methods that read them (setting is an error), and
+/// `PARAM_VALUES`.
+fn baked_params(sys: &VehicleSystem) -> (TokenStream, TokenStream) {
+    let name_arms = name_arms(sys);
+    let values = sys.params.iter().map(|p| f64_lit(p.nominal));
+    let np = sys.params.len();
+    (
+        quote! {
+            /// The baked-in value ([`PARAM_VALUES`]).
+            fn param(&self, i: usize) -> f64 {
+                match PARAM_VALUES.get(i) { Some(v) => *v, None => f64::NAN }
+            }
+            /// Position in [`PARAM_NAMES`].
+            fn param_index(&self, name: &str) -> Option<usize> {
+                match name { #(#name_arms)* _ => None }
+            }
+            /// Always an error: the parameters are baked in.
+            fn set_param(&mut self, i: usize, v: f64) -> Result<(), ::fathom_plant::PlantError> {
+                if i >= N_PARAMS {
+                    Err(::fathom_plant::PlantError::UnknownParameter)
+                } else if !v.is_finite() {
+                    Err(::fathom_plant::PlantError::NotFinite)
+                } else {
+                    Err(::fathom_plant::PlantError::ParametersBaked)
+                }
+            }
+        },
+        quote! {
+            /// The baked-in parameter values ([`PARAM_NAMES`] order).
+            pub const PARAM_VALUES: [f64; #np] = [#(#values),*];
+        },
+    )
+}
+
+/// With a motor lag, `MOTOR_TIME_CONSTANT` (pushed to `items`) and the `Plant` method that
+/// reads it; nothing without one.
+fn motor_items(sys: &VehicleSystem, nt: usize, items: &mut Vec<TokenStream>) -> TokenStream {
     // Only a model with a motor lag has (and overrides) the motor time constants, so the
     // code of models without one is unchanged.
-    let motor = if sys.model.lagged_thrusters().next().is_some() {
+    if sys.model.lagged_thrusters().next().is_some() {
         let tms = sys
             .model
             .thrusters
@@ -432,12 +466,13 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
         }
     } else {
         quote!()
-    };
-    let methods: Vec<TokenStream> = FUNCTIONS
-        .iter()
-        .map(|f| plant_method(f, nd, ns, nt))
-        .collect();
-    items.push(quote! {
+    }
+}
+
+/// `impl ::fathom_plant::Plant for Model` around the parameter and motor methods and the
+/// per-function `methods`.
+fn plant_impl(param_impl: &TokenStream, motor: &TokenStream, methods: &[TokenStream]) -> TokenStream {
+    quote! {
         impl ::fathom_plant::Plant for Model {
             /// [`VEHICLE_NAME`].
             fn name(&self) -> &str { VEHICLE_NAME }
@@ -479,8 +514,7 @@ pub fn plant_items(sys: &VehicleSystem, mode: ParamMode) -> Vec<TokenStream> {
             #motor
             #(#methods)*
         }
-    });
-    items
+    }
 }
 
 /// One `Plant` method of the emitted impl: check the slice lengths, call the array-typed

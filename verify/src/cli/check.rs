@@ -11,7 +11,7 @@
 use super::{backend_name, bad, ensure_finite, CliError, Report};
 use crate::output::fmt;
 use crate::verdict::Verdict;
-use model_spec::{CoriolisModel, Model, ThrustModel};
+use model_spec::{CoriolisModel, Model};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -119,47 +119,8 @@ pub fn report(model: &Model, spec: &str) -> Result<CheckReport, String> {
         .iter()
         .map(|t| {
             let rho = model.environment.water_density;
-            let (propeller, source, kt0, kq0) = match &t.model {
-                ThrustModel::FourQuadrant(f) => (
-                    f.propeller.name.clone(),
-                    f.propeller.source.as_ref().map(|p| p.display().to_string()),
-                    Some(f.propeller.kt0()),
-                    Some(f.propeller.kq0()),
-                ),
-                ThrustModel::Quadratic(q) => (
-                    format!(
-                        "T = k n|n|, k = {} / {} N/(rev/s)² forward / reverse",
-                        fmt::num(q.k_forward),
-                        fmt::num(q.k_reverse)
-                    ),
-                    None,
-                    None,
-                    None,
-                ),
-                ThrustModel::OpenWater(o) => (
-                    format!(
-                        "K_T(J), K_Q(J) of degree {} and {}, J in [{}, {}]",
-                        o.kt.len() - 1,
-                        o.kq.len() - 1,
-                        fmt::num(o.valid_j[0]),
-                        fmt::num(o.valid_j[1])
-                    ),
-                    None,
-                    Some(o.kt[0]),
-                    Some(o.kq[0]),
-                ),
-                ThrustModel::Table(tb) => (
-                    format!(
-                        "bollard table of {} speeds in [{}, {}] rev/s, PCHIP",
-                        tb.thrust.x.len(),
-                        fmt::num(tb.thrust.x[0]),
-                        fmt::num(tb.thrust.x[tb.thrust.x.len() - 1])
-                    ),
-                    None,
-                    None,
-                    None,
-                ),
-            };
+            let m = t.model.summary(&fmt::num);
+            let (propeller, source, kt0, kq0) = (m.description, m.source, m.kt0, m.kq0);
             PropellerSummary {
                 thruster: t.name.clone(),
                 model: t.model.type_name().to_string(),

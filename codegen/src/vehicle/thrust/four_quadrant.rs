@@ -19,6 +19,7 @@
 
 use crate::expr::{Graph, Id};
 use model_spec::FourQuadrant;
+use super::{Equations, ThrustBuild};
 use std::f64::consts::PI;
 
 /// (T, Q) of propeller `t` in water of density `rho` (kg/m³) at speed `n` (rev/s) and
@@ -226,6 +227,31 @@ pub fn fourier_series(g: &mut Graph, trig: &AdvanceAngle, a: &[f64], b: &[f64], 
     let derivative = fourier_sum(g, trig, &kb, &ka);
     g.set_chain_rule(series, &[(beta, derivative)]);
     series
+}
+
+/// The four-quadrant propeller's equations (Eqs. 9–11).
+pub const EQUATIONS: Equations = Equations {
+    thrust: "Thrust T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D², N (Eq. 10), \
+             β = atan2(V_a, 0.7πnD) (Eq. 9)",
+    torque: "Torque Q = C_Q*(β) π/8 ρ (V_a² + (0.7πnD)²) D³, N·m (Eq. 11)",
+    derivatives: "at n = V_a = 0 the atan2 derivative is taken as 0",
+};
+
+impl ThrustBuild for FourQuadrant {
+    fn thrust_torque(&self, g: &mut Graph, rho: f64, n: Id, va: Id) -> (Id, Id) {
+        thrust_torque(g, rho, self, n, va)
+    }
+    fn describe(&self, thruster: &str) -> String {
+        format!(
+            "thruster `{thruster}` (D = {} m, {} harmonics of `{}`)",
+            self.diameter,
+            self.propeller.at.len(),
+            self.propeller.name
+        )
+    }
+    fn equations(&self) -> Equations {
+        EQUATIONS
+    }
 }
 
 #[cfg(test)]

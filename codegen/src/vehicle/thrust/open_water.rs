@@ -14,6 +14,7 @@
 
 use crate::expr::{Graph, Id};
 use model_spec::OpenWater;
+use super::{Equations, ThrustBuild};
 
 /// (T, Q) in water of density `rho` (kg/m³) at speed `n` (rev/s) and inflow `va` (m/s).
 pub fn thrust_torque(g: &mut Graph, rho: f64, m: &OpenWater, n: Id, va: Id) -> (Id, Id) {
@@ -72,4 +73,29 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, m: &OpenWater, n: Id, va: Id) -> (
     let t = curve(&m.kt, rho * d.powi(4));
     let q = curve(&m.kq, rho * d.powi(5));
     (t, q)
+}
+
+impl ThrustBuild for OpenWater {
+    fn thrust_torque(&self, g: &mut Graph, rho: f64, n: Id, va: Id) -> (Id, Id) {
+        thrust_torque(g, rho, self, n, va)
+    }
+    fn describe(&self, thruster: &str) -> String {
+        format!(
+            "thruster `{thruster}` (open water: D = {} m, K_T and K_Q of degree {} and {}, J in [{}, {}])",
+            self.diameter,
+            self.kt.len() - 1,
+            self.kq.len() - 1,
+            self.valid_j[0],
+            self.valid_j[1]
+        )
+    }
+    fn equations(&self) -> Equations {
+        Equations {
+            thrust: "Thrust T = ρ D⁴ K_T(J) n|n|, N, J = V_a/(nD) (K_T extended linearly beyond \
+                     valid_j; T = 0 at n = 0)",
+            torque: "Torque Q = ρ D⁵ K_Q(J) n|n|, N·m (K_Q extended linearly beyond valid_j; \
+                     Q = 0 at n = 0)",
+            derivatives: "exact on each branch of J; 0 at n = 0 (the branch T = Q = 0)",
+        }
+    }
 }

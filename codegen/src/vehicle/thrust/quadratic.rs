@@ -7,6 +7,7 @@
 
 use crate::expr::{Graph, Id};
 use model_spec::Quadratic;
+use super::{Equations, ThrustBuild};
 
 /// (T, Q) at speed `n` (rev/s) and inflow `va` (m/s).
 pub fn thrust_torque(g: &mut Graph, m: &Quadratic, n: Id, va: Id) -> (Id, Id) {
@@ -24,4 +25,25 @@ pub fn thrust_torque(g: &mut Graph, m: &Quadratic, n: Id, va: Id) -> (Id, Id) {
     let t = branch(m.k_forward, m.k_reverse, m.k_inflow);
     let q = branch(m.kq_forward, m.kq_reverse, m.kq_inflow);
     (t, q)
+}
+
+impl ThrustBuild for Quadratic {
+    fn thrust_torque(&self, g: &mut Graph, _rho: f64, n: Id, va: Id) -> (Id, Id) {
+        thrust_torque(g, self, n, va)
+    }
+    fn describe(&self, thruster: &str) -> String {
+        format!(
+            "thruster `{thruster}` (quadratic: k = {} / {} N/(rev/s)² forward / reverse)",
+            self.k_forward, self.k_reverse
+        )
+    }
+    fn equations(&self) -> Equations {
+        Equations {
+            thrust: "Thrust T = k n|n| − k_inflow |n| V_a, N (k = k_forward for n > 0, \
+                     k_reverse otherwise)",
+            torque: "Torque Q = kq n|n| − kq_inflow |n| V_a, N·m (kq = kq_forward for n > 0, \
+                     kq_reverse otherwise)",
+            derivatives: "d(n|n|)/dn = 2|n|, so T is C¹ in n",
+        }
+    }
 }

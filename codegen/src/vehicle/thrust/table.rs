@@ -13,6 +13,7 @@
 
 use crate::expr::{Graph, Id, Piecewise};
 use model_spec::{Pchip, TableShaft, ThrustTable};
+use super::{Equations, ThrustBuild};
 
 /// (T, Q) at speed `n` (rev/s).
 pub fn thrust_torque(g: &mut Graph, m: &ThrustTable, n: Id) -> (Id, Id) {
@@ -74,4 +75,33 @@ pub fn pchip_by_selects(g: &mut Graph, p: &Pchip, x: Id) -> Id {
         acc = g.select(cond, acc, piece);
     }
     acc
+}
+
+impl ThrustBuild for ThrustTable {
+    fn thrust_torque(&self, g: &mut Graph, _rho: f64, n: Id, _va: Id) -> (Id, Id) {
+        thrust_torque(g, self, n)
+    }
+    fn describe(&self, thruster: &str) -> String {
+        format!(
+            "thruster `{thruster}` (bollard table of {} speeds, PCHIP)",
+            self.thrust.x.len()
+        )
+    }
+    fn equations(&self) -> Equations {
+        Equations {
+            thrust: "Thrust T(n), N: the monotone PCHIP of the bollard table, held beyond its \
+                     ends (no V_a dependence)",
+            torque: match self.shaft {
+                TableShaft::Torque(_) => {
+                    "Torque Q(n), N·m: the PCHIP of the table's torque row, held beyond its ends"
+                }
+                TableShaft::Power(_) => {
+                    "Torque Q = 0, N·m (the table gives electrical power P(n), which the \
+                     energy integrates)"
+                }
+            },
+            derivatives: "∂T/∂n is the slope of the PCHIP segment n lies in (the right-hand \
+                          one at a knot, 0 where held), ∂T/∂V_a = 0",
+        }
+    }
 }
