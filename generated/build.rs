@@ -4,7 +4,7 @@
 
 fn main() {
     let specs = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs");
-    let result = codegen::build::Builder::new()
+    let result = codegen::Builder::new()
         .spec(format!("{specs}/testbed_auv.toml"))
         .spec_baked(format!("{specs}/testbed_auv.toml"), "testbed_auv_baked")
         .spec(format!("{specs}/bluerov2_heavy.toml"))
@@ -14,9 +14,9 @@ fn main() {
         .registry()
         .compile()
         .and_then(|_| {
-            codegen::build::Builder::new()
+            codegen::Builder::new()
                 .spec_baked(format!("{specs}/testbed_auv.toml"), "testbed_auv_baked_fma")
-                .mul_add(codegen::emit::MulAdd::Fused)
+                .mul_add(codegen::MulAdd::Fused)
                 .file_name("fathom_models_fma.rs")
                 .compile()
         });

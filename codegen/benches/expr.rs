@@ -3,12 +3,12 @@
 //! reference evaluator); and a bollard table (the BlueROV2 T200's 41 speeds) as one
 //! piecewise node against the chain of selects it replaced, on tapes, in the same run; and
 //! the interpreter on its runtime-parameter tapes (what it runs) against the folded tapes of
-//! `Interpreter::baked` (what it ran before 2026-12-23), `xdot` and a thrust with its
+//! `Interpreter::baked` (the folded alternative), `xdot` and a thrust with its
 //! derivatives, in the same run.
 
-use codegen::emit::{bake_params, emit_module, ParamMode};
-use codegen::expr::Id;
-use codegen::tape::Tape;
+use codegen::Id;
+use codegen::Tape;
+use codegen::{bake_params, emit_module, ParamMode};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use std::path::PathBuf;
 
@@ -75,7 +75,7 @@ fn numeric(c: &mut Criterion) {
 /// `t200_table_as_one_node_has_the_bits_of_the_select_chain`). Each iteration sweeps 64 speeds
 /// across the table.
 fn table(c: &mut Criterion) {
-    use codegen::vehicle::thrust::table::{pchip, pchip_by_selects};
+    use codegen::vehicle::{pchip, pchip_by_selects};
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../specs/bluerov2_heavy_t200.toml");
     let model = match model_spec::load(&path) {
         Ok(m) => m,
@@ -84,7 +84,7 @@ fn table(c: &mut Criterion) {
     let model_spec::ThrustModel::Table(t) = &model.thrusters[0].model else {
         panic!("the T200 spec's first thruster is a table");
     };
-    let mut g = codegen::expr::Graph::new();
+    let mut g = codegen::Graph::new();
     let n = g.symbol("n");
     let speeds: Vec<f64> = (0..64)
         .map(|i| -60.0 + 120.0 * (i as f64 + 0.5) / 64.0)
@@ -112,7 +112,7 @@ fn table(c: &mut Criterion) {
 
 /// The interpreter's two kinds of tapes on one call each of `xdot` and of the fused thrust.
 fn interpreter(c: &mut Criterion) {
-    use codegen::interp::{Interpreter, Plant};
+    use codegen::{Interpreter, Plant};
     let model = testbed();
     let (Ok(runtime), Ok(baked)) = (Interpreter::new(&model), Interpreter::baked(&model)) else {
         eprintln!("interpreter bench: the testbed does not build");

@@ -4,7 +4,7 @@
 //! ```no_run
 //! // build.rs
 //! fn main() {
-//!     codegen::build::Builder::new()
+//!     codegen::Builder::new()
 //!         .spec("specs/my_vehicle.toml")
 //!         .compile()
 //!         .unwrap_or_else(|e| panic!("{e}"));

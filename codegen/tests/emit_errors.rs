@@ -4,8 +4,8 @@
 #[allow(dead_code)]
 mod pendulum;
 
-use codegen::emit::{emit_file, emit_module, Arg, EmitError, Function, Module, ParamMode, Shape};
-use codegen::expr::Graph;
+use codegen::Graph;
+use codegen::{emit_file, emit_module, Arg, EmitError, Function, Module, ParamMode, Shape};
 
 fn base() -> (Graph, Module) {
     let mut g = Graph::new();

@@ -2,9 +2,9 @@
 //! code compiled with `rustc` and run on inputs where one rounding and two differ, against
 //! values derived by hand, and the same code built as `#![no_std]` with the `libm` feature.
 
-use codegen::emit::{emit_module, emit_module_with, emitted_counts_with, Arg, Function};
-use codegen::emit::{Module, MulAdd, Param, ParamMode, Shape};
-use codegen::expr::Graph;
+use codegen::Graph;
+use codegen::{emit_module, emit_module_with, emitted_counts_with, Arg, Function};
+use codegen::{Module, MulAdd, Param, ParamMode, Shape};
 
 #[path = "support/rustc.rs"]
 mod support;

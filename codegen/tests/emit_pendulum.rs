@@ -6,9 +6,9 @@
 #[allow(dead_code)]
 mod pendulum;
 
-use codegen::emit::{bake_params, emit_file, emit_module, function_counts, ParamMode};
-use codegen::expr::{Graph, Id};
-use codegen::tape::Tape;
+use codegen::Tape;
+use codegen::{bake_params, emit_file, emit_module, function_counts, ParamMode};
+use codegen::{Graph, Id};
 use pendulum::{C, G, L, M};
 
 #[path = "support/rustc.rs"]
@@ -257,8 +257,8 @@ fn emitted_code_is_no_std_with_libm() {
 /// Per-call counts of the emitted code, read off the emitted pendulum by hand.
 #[test]
 fn emitted_counts_match_the_emitted_code() {
-    use codegen::emit::emitted_counts;
-    use codegen::expr::OpCounts;
+    use codegen::emitted_counts;
+    use codegen::OpCounts;
     let oc = |add, mul, div, transcendental, other| OpCounts {
         add,
         mul,

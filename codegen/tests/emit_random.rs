@@ -1,9 +1,9 @@
 //! Random expressions over every operation (and their gradients), emitted in both parameter
 //! modes, compiled with `rustc -D warnings`, run, and compared bit for bit with the tape.
 
-use codegen::emit::{bake_params, emit_file, Arg, Function, Module, Param, ParamMode, Shape};
-use codegen::expr::{Graph, Id, Piecewise};
-use codegen::tape::Tape;
+use codegen::Tape;
+use codegen::{bake_params, emit_file, Arg, Function, Module, Param, ParamMode, Shape};
+use codegen::{Graph, Id, Piecewise};
 
 #[path = "support/rustc.rs"]
 #[allow(dead_code)] // this test builds no no_std crate

@@ -1,6 +1,6 @@
 //! Operation counts before/after CSE and the instruction schedule.
 
-use codegen::expr::{dag_counts, schedule, tree_counts, Graph, OpCounts};
+use codegen::{dag_counts, schedule, tree_counts, Graph, OpCounts};
 
 #[test]
 fn tree_versus_dag_counts_by_hand() {

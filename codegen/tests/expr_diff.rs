@@ -1,6 +1,6 @@
 //! Derivatives against central finite differences and hand derivations.
 
-use codegen::expr::{Graph, Id};
+use codegen::{Graph, Id};
 use proptest::prelude::*;
 
 /// Central difference of the scalar `f` (as a graph expression) in symbol `x` at `point`.

@@ -4,10 +4,10 @@
 //! the tape, and the emitted code compiled with `rustc`, agree with the graph bit for bit;
 //! the counts, the shim's `no_std` build, and bad curves.
 
-use codegen::emit::{emit_module, emitted_counts, Arg, Function, Module, ParamMode, Shape};
-use codegen::expr::{Graph, Node, Piecewise, PiecewiseError};
-use codegen::tape::Tape;
-use codegen::vehicle::thrust::table::{pchip, pchip_by_selects};
+use codegen::vehicle::{pchip, pchip_by_selects};
+use codegen::Tape;
+use codegen::{emit_module, emitted_counts, Arg, Function, Module, ParamMode, Shape};
+use codegen::{Graph, Node, Piecewise, PiecewiseError};
 use model_spec::{Pchip, ThrustModel};
 
 #[path = "support/rustc.rs"]
@@ -43,13 +43,7 @@ fn probes(p: &Pchip) -> Vec<f64> {
 
 /// The T200 thrust table at the symbol `n`, as one node and as the select chain, in one graph:
 /// (table, graph, n, node, chain).
-fn both_forms() -> (
-    Pchip,
-    Graph,
-    codegen::expr::Id,
-    codegen::expr::Id,
-    codegen::expr::Id,
-) {
+fn both_forms() -> (Pchip, Graph, codegen::Id, codegen::Id, codegen::Id) {
     let p = t200_thrust();
     let mut g = Graph::new();
     let n = g.symbol("n");
@@ -177,7 +171,7 @@ fn bad_curves_are_refused() {
 }
 
 /// Module `name` with one function `f` of the scalar argument `arg` (symbol `x`).
-fn one_function_module(name: &str, arg: &str, x: codegen::expr::Id, output: Shape) -> Module {
+fn one_function_module(name: &str, arg: &str, x: codegen::Id, output: Shape) -> Module {
     Module {
         name: name.into(),
         doc: format!("`{name}`."),
@@ -272,8 +266,8 @@ fn a_module_without_tables_has_no_piecewise_shim() {
 #[test]
 fn counts_name_one_segment_not_every_segment() {
     let (_, g, _, node, chain) = both_forms();
-    let one = codegen::expr::dag_counts(&g, &[node]);
-    let all = codegen::expr::dag_counts(&g, &[chain]);
+    let one = codegen::dag_counts(&g, &[node]);
+    let all = codegen::dag_counts(&g, &[chain]);
     assert_eq!((one.add, one.mul, one.other), (4, 3, 1));
     assert!(all.total() > 10 * one.total(), "{all} vs {one}");
 }

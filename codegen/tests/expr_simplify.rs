@@ -1,6 +1,6 @@
 //! Simplification identities and hash-consing of the expression graph.
 
-use codegen::expr::{Graph, Node};
+use codegen::{Graph, Node};
 
 #[test]
 fn hash_consing_commutative_ops() {

@@ -2,7 +2,7 @@
 //! support): the derivatives are unchanged, hand-derived here, including symbols past the
 //! first 64-bit word of the support sets and a Jacobian over many independent terms.
 
-use codegen::expr::{Graph, Id};
+use codegen::{Graph, Id};
 
 #[test]
 fn derivatives_with_independent_subgraphs_are_the_hand_derivatives() {

@@ -1,7 +1,7 @@
 //! The tape interpreter agrees bit for bit with the graph's reference evaluator.
 
-use codegen::expr::{Graph, Id, Piecewise};
-use codegen::tape::{Tape, TapeError};
+use codegen::{Graph, Id, Piecewise};
+use codegen::{Tape, TapeError};
 use proptest::prelude::*;
 
 /// Random expression over all operations (including the non-smooth ones and raw division).

@@ -2,9 +2,9 @@
 //! y/√(x²+y²)`, value 1 and 0 at the origin), their derivatives, and sin/cos pairs computed
 //! by one `sin_cos` in the tape and the emitted code.
 
-use codegen::emit::{emitted_counts, ParamMode};
-use codegen::expr::{Graph, Id, Node};
-use codegen::tape::Tape;
+use codegen::Tape;
+use codegen::{emitted_counts, ParamMode};
+use codegen::{Graph, Id, Node};
 use std::path::PathBuf;
 
 struct Rng(u64);
@@ -198,7 +198,7 @@ fn testbed_xdot_calls_only_the_sincos_of_theta() {
         let fused = libm("xdot_and_jacobians");
         assert_eq!((fused.calls(), fused.sqrt), (1, 3));
     }
-    let src = codegen::build::Builder::new()
+    let src = codegen::Builder::new()
         .emit_rerun_if_changed(false)
         .spec_baked(spec("testbed_auv.toml"), "testbed_auv_baked")
         .generate()

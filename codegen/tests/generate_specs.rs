@@ -1,7 +1,7 @@
 //! Generation of the shipped specs: deterministic bytes, no forbidden constructs, the files
 //! read reported for `rerun-if-changed`, and the output parses as Rust.
 
-use codegen::build::Builder;
+use codegen::Builder;
 use std::path::PathBuf;
 
 fn spec(name: &str) -> PathBuf {

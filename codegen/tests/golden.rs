@@ -11,9 +11,9 @@
 //! FATHOM_BLESS=1 cargo test --release -p codegen --test golden
 //! ```
 
-use codegen::build::Builder;
-use codegen::emit::MulAdd;
 use codegen::vehicle::plant_source::{self, DISPATCH_MARKERS, TRAIT_MARKERS};
+use codegen::Builder;
+use codegen::MulAdd;
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
@@ -129,7 +129,7 @@ fn registry_lists_modules_and_prefers_runtime_parameters() {
         .generate()
         .unwrap();
     let model = model_spec::load(&specs.join("testbed_auv.toml")).unwrap();
-    let fp = codegen::fingerprint::fingerprint(&model);
+    let fp = codegen::fingerprint(&model);
     assert!(src.contains(&format!("(\"testbed_auv_baked\", {fp:?}, false)")));
     assert!(src.contains(&format!("(\"testbed_auv\", {fp:?}, true)")));
     // One arm per fingerprint, the runtime module's.

@@ -2,7 +2,7 @@
 //! their own parameters: a parameter set on one changes no bit of another, and an interpreter
 //! built with parameters equals one that set them afterwards.
 
-use codegen::interp::{Interpreter, Plant};
+use codegen::{Interpreter, Plant};
 use std::path::PathBuf;
 use std::sync::Arc;
 

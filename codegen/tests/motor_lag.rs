@@ -3,7 +3,7 @@
 //! the state speeds, and the exact Jacobians (now over the speed states too) agree with
 //! central finite differences.
 
-use codegen::interp::{Interpreter, Plant};
+use codegen::{Interpreter, Plant};
 use std::path::PathBuf;
 
 fn spec(name: &str) -> PathBuf {

@@ -2,7 +2,7 @@
 //! computed values: hand-derived Table II numbers, finite differences, and the defining
 //! identities of M⁻¹ and of the feedback-linearization terms.
 
-use codegen::interp::{Interpreter, Plant};
+use codegen::{Interpreter, Plant};
 use std::path::PathBuf;
 
 fn spec(name: &str) -> PathBuf {
@@ -377,8 +377,8 @@ fn bluerov2_accel_map_is_the_time_derivative_of_eta_dot() {
 #[test]
 fn thrust_derivatives_share_the_harmonics() {
     let sys = codegen::vehicle::assemble(&testbed()).unwrap();
-    let total = |ids: &[codegen::expr::Id]| {
-        let c = codegen::expr::dag_counts(&sys.graph, ids);
+    let total = |ids: &[codegen::Id]| {
+        let c = codegen::dag_counts(&sys.graph, ids);
         c.add + c.mul + c.div + c.transcendental + c.other
     };
     for t in &sys.thrusters {

@@ -4,7 +4,7 @@
 //! - [`testbed_auv_baked`]: the same with the parameters baked in as constants.
 //! - [`bluerov2_heavy`]: a 6-DOF vehicle with 8 thrusters, runtime parameters.
 //! - [`testbed_auv_baked_fma`]: the baked testbed with every product that feeds a sum as a
-//!   fused multiply-add (`codegen::emit::MulAdd::Fused`): one rounding instead of two, so
+//!   fused multiply-add (`codegen::MulAdd::Fused`): one rounding instead of two, so
 //!   not bit-equal to [`testbed_auv_baked`]. Fast where FMA is an instruction of the target
 //!   (aarch64; x86-64 with `-C target-feature=+fma`, or called from a
 //!   `#[target_feature(enable = "fma")]` function); elsewhere every `mul_add` is a library

@@ -5,8 +5,8 @@
 //! IEEE operation the tape interpreter performs, in the same operand order:
 //! `+ − × ÷` and `√` are native (`fadd`, `fsub`, `fmul`, `fdiv`, `sqrt`; Cranelift neither
 //! contracts to FMA nor reassociates), `powi` is the same square-and-multiply chain as
-//! [`codegen::expr::ops::powi`], `abs`/`sign`/`min`/`max`/`select` are ordered `fcmp`s and
-//! `select`s written like their definitions in [`codegen::expr::ops`], and `sin`, `cos`,
+//! [`codegen::ops::powi`], `abs`/`sign`/`min`/`max`/`select` are ordered `fcmp`s and
+//! `select`s written like their definitions in [`codegen::ops`], and `sin`, `cos`,
 //! `sin_cos`, `atan2` call the `extern "C"` shims below, which call the very `f64` methods the
 //! tape interpreter calls, and a piecewise cubic calls a shim with the address of the tape's
 //! curve (which [`Code`] keeps alive), which calls [`Piecewise::eval`] as the tape does. So a
@@ -18,8 +18,8 @@
 //! (the runtime parameters and the parameter-only values hoisted out of the tapes), and output
 //! `j` is written to `outs[p][o]` for its output slot.
 
-use codegen::expr::Piecewise;
-use codegen::tape::{Op, Tape};
+use codegen::Piecewise;
+use codegen::{Op, Tape};
 use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::{
     types, AbiParam, InstBuilder, MemFlagsData, StackSlotData, StackSlotKind, UserFuncName, Value,
@@ -98,7 +98,7 @@ unsafe extern "C" fn fathom_jit_sin_cos(x: f64, out: *mut f64) {
     }
 }
 
-/// [`codegen::expr::ops::piecewise`] on a curve of a tape, as the tape interpreter calls it.
+/// [`codegen::ops::piecewise`] on a curve of a tape, as the tape interpreter calls it.
 ///
 /// # Safety
 /// `curve` points to a live [`Piecewise`] (one of the tapes' curves, which [`Code`] keeps
@@ -546,7 +546,7 @@ fn build_body(
     Ok(())
 }
 
-/// [`codegen::expr::ops::powi_pos`] as instructions: `x^1 = x`, `x^(2k) = (x^k)²`,
+/// [`codegen::ops::powi_pos`] as instructions: `x^1 = x`, `x^(2k) = (x^k)²`,
 /// `x^(2k+1) = x^(2k)·x`.
 fn powi_pos(b: &mut FunctionBuilder<'_>, x: Value, n: u32) -> Value {
     if n <= 1 {

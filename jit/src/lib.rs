@@ -4,11 +4,11 @@
 //! It is the engine for specs that were not compiled into the `generated` crate (the `fathom`
 //! CLI's default backend for them, `--backend jit`); `--backend interpreter` keeps the tape
 //! interpreter (`codegen::interp`). The invariant: every compiled function is bit-identical to
-//! [`codegen::tape::Tape::try_eval`] on the same tape (same IEEE operations in the same order,
+//! [`codegen::Tape::try_eval`] on the same tape (same IEEE operations in the same order,
 //! no FMA contraction, the same `f64::sin`/`cos`/`sin_cos`/`atan2`), checked on random inputs
 //! and edge cases for every function of every shipped spec (`jit/src/plant/tests.rs`).
 //!
-//! - the tapes are [`codegen::param_tapes::ParamTapes`] (re-exported here): the model
+//! - the tapes are [`codegen::ParamTapes`] (re-exported here): the model
 //!   parameters as inputs (one compilation serves every parameter value), parameter-only
 //!   subexpressions hoisted out of the per-call tapes; the interpreter evaluates the same.
 //! - [`compile`]: one tape → one Cranelift function (registers as SSA values).
@@ -23,6 +23,6 @@
 pub mod compile;
 pub mod plant;
 
-pub use codegen::param_tapes::ParamTapes;
+pub use codegen::ParamTapes;
 pub use compile::JitError;
 pub use plant::{BuildTime, JitPlant};

@@ -1,5 +1,5 @@
 //! [`JitPlant`]: a vehicle model whose generated functions are the JIT-compiled tapes of
-//! [`codegen::param_tapes::ParamTapes`], as a [`fathom_plant::Plant`].
+//! [`codegen::ParamTapes`], as a [`fathom_plant::Plant`].
 //!
 //! The machine code of a spec is compiled once per process and shared (`Arc`) by every
 //! [`JitPlant`] of that spec (cache keyed by the spec's fingerprint): setting a parameter only
@@ -13,14 +13,14 @@
 //! host is checked when the plant is made; should Cranelift reject one function later, that
 //! function is evaluated by the tape interpreter on the same tape (same results) instead.
 //!
-//! A plant is a [`codegen::interp::Interpreter`] (the spec's metadata, its parameter values
+//! A plant is a [`codegen::Interpreter`] (the spec's metadata, its parameter values
 //! and pre array, the tapes, all shared with the interpreter of the spec) plus the native
 //! code of those tapes: parameters, names and sizes are the interpreter's, and the native
 //! functions read its pre array.
 
 use crate::compile::{Code, Compiler, JitError, Job, NativeFn, Slot};
-use codegen::interp::Interpreter;
-use codegen::param_tapes::ParamTapes;
+use codegen::Interpreter;
+use codegen::ParamTapes;
 use codegen::vehicle::functions::{Input, Kind, FUNCTIONS};
 use fathom_plant::{Plant, PlantError};
 use model_spec::Model;
@@ -101,7 +101,7 @@ pub struct BuildTime {
 }
 
 /// A vehicle model evaluated by JIT-compiled tapes; bit-identical to
-/// [`codegen::tape::Tape::try_eval`] on the same tapes (`jit/src/plant/tests.rs`).
+/// [`codegen::Tape::try_eval`] on the same tapes (`jit/src/plant/tests.rs`).
 #[derive(Clone)]
 pub struct JitPlant {
     shared: Arc<Shared>,
@@ -183,7 +183,7 @@ impl JitPlant {
     }
 
     /// The tapes that were compiled (for checking the native code against
-    /// [`codegen::tape::Tape::try_eval`]).
+    /// [`codegen::Tape::try_eval`]).
     pub fn tapes(&self) -> &ParamTapes {
         &self.shared.tapes
     }

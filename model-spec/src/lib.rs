@@ -8,6 +8,10 @@
 //!
 //! The format is documented field by field in [`mod@format`].
 //!
+//! The modules are private and their API is re-exported here, except two namespaces: the
+//! doc module [`mod@format`] and [`limits`], the size limits the format documents (by their
+//! path, `model_spec::limits::…`).
+//!
 //! ```
 //! let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/testbed_auv.toml");
 //! let model = model_spec::load(std::path::Path::new(spec)).unwrap();
@@ -15,7 +19,7 @@
 //! assert!((m[(0, 0)] - 84.118).abs() < 1e-9); // Eq. 4: m − X_udot
 //! ```
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 // Public items' docs link the private helpers, constants and modules they rest on: those
 // links resolve in the developers' docs (`cargo doc --document-private-items`), and in the
 // public docs they render as plain names.
@@ -29,7 +33,7 @@ pub mod format;
 mod input;
 pub mod limits;
 mod locate;
-pub mod model;
+mod model;
 mod names;
 mod parse;
 mod propeller;
@@ -37,8 +41,8 @@ mod raw;
 /// The DOF names of the formats (`dofs` here, `controlled` and per-DOF tables in a scenario),
 /// for their JSON Schemas.
 pub use raw::DofName;
-pub mod schema;
-pub mod thrust;
+mod schema;
+mod thrust;
 mod validate;
 mod warnings;
 
@@ -49,6 +53,7 @@ pub use model::*;
 pub use names::check_identifier;
 pub use propeller::parse_propeller_str;
 pub use schema::{propeller_schema, propeller_schema_json, spec_schema, spec_schema_json};
+pub use thrust::{extended, poly};
 pub use validate::{SYMMETRY_TOLERANCE, UNIT_VECTOR_TOLERANCE, ZERO_ROW_TOLERANCE};
 pub use warnings::{warnings, WEIGHT_MISMATCH};
 

@@ -2,6 +2,9 @@
 //! at the offending key. They keep every later stage (code generation, interpretation,
 //! verification) within seconds and well below 1 GB of memory, and keep names usable as
 //! Rust identifiers and in aligned tables. Documented in [`mod@crate::format`].
+//!
+//! A public module (not re-exported at the crate root) because the format's documentation
+//! and the guides name each limit by its path, `model_spec::limits::MAX_…`.
 
 /// Longest vehicle or thruster name, in characters (names become Rust identifiers).
 pub const MAX_NAME_LEN: usize = 64;

@@ -8,9 +8,9 @@ use crate::error::{ErrorKind, Source, SpecError};
 use crate::fields::finite;
 use crate::input::read_input_file;
 use crate::limits::{MAX_FOURIER_COEFFICIENTS, MAX_LABEL_LEN};
-use crate::thrust::Propeller;
 use crate::parse::deserialize;
 use crate::raw::{Numbers, RawPropeller};
+use crate::thrust::Propeller;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 

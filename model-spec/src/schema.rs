@@ -214,7 +214,10 @@ mod tests {
             ("propeller.schema.json", propeller_schema_json()),
         ] {
             let committed = std::fs::read_to_string(format!("{dir}{file}")).unwrap();
-            assert!(committed == now, "docs/schema/{file} differs from the schema");
+            assert!(
+                committed == now,
+                "docs/schema/{file} differs from the schema"
+            );
         }
     }
 

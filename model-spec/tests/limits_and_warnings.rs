@@ -1,5 +1,5 @@
-//! Issue 13 regressions: size limits, input files that are not regular files, derived
-//! values that overflow, and the warnings for mistakes that used to pass silently.
+//! Size limits, input files that are not regular files, derived values that overflow, and
+//! the warnings for likely mistakes in a valid spec.
 
 use model_spec::limits::{MAX_FOURIER_COEFFICIENTS, MAX_NAME_LEN, MAX_THRUSTERS};
 use model_spec::{load, parse_str, read_input_file, warnings, ErrorKind, MAX_INPUT_BYTES};

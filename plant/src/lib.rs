@@ -19,7 +19,7 @@
 //! (`codegen::vehicle::functions::FUNCTIONS`); `codegen`'s `golden` test checks it byte for
 //! byte and `FATHOM_BLESS=1 cargo test --release -p codegen --test golden` rewrites it.
 #![no_std]
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod adapt;
 mod error;

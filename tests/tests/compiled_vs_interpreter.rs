@@ -1,7 +1,7 @@
 //! The compiled (generated) code against the interpreter over the same graph, for every
 //! function of the model API, at random states, inputs and forces, for every shipped spec.
 
-use codegen::interp::Interpreter;
+use codegen::Interpreter;
 use fathom_tests::compose::control_terms_separately;
 use std::path::PathBuf;
 use verify::compiled_for;
@@ -277,7 +277,7 @@ fn baked_compiled_is_bit_identical_to_interpreter() {
 /// The selects of the generated code (a bit mask in its `fathom_math` shim; the interpreter's
 /// is an `if`) at their edges: the origin of the advance angle, n = V_a = 0 with either sign of
 /// zero, and speeds and inflows whose squares underflow, so that r² = 0 with (n, V_a) ≠ 0
-/// (2 cos 2β then takes the origin's value, `codegen::vehicle::thrust::four_quadrant::R2_MIN`).
+/// (2 cos 2β then takes the origin's value, `codegen::vehicle::R2_MIN`).
 /// Baked code and interpreter agree to the bit, for the thrust, torque, their derivatives and
 /// `xdot`, and every value is finite.
 #[test]

@@ -2,7 +2,7 @@
 //! registry of compiled models, and bad input (wrong slice lengths, unknown or non-finite
 //! parameters, baked modules) giving NaN or an error, never a panic.
 
-use codegen::interp::Interpreter;
+use codegen::Interpreter;
 use fathom_plant::{Plant, PlantError};
 use std::path::PathBuf;
 use verify::stability::perturbed_plant;
@@ -34,7 +34,7 @@ fn compiled_and_interpreted_metadata_agree() {
         let i = Interpreter::new(&model).unwrap();
         assert_eq!(c.name(), model.name);
         assert_eq!(i.name(), model.name);
-        assert_eq!(c.fingerprint(), codegen::fingerprint::fingerprint(&model));
+        assert_eq!(c.fingerprint(), codegen::fingerprint(&model));
         assert_eq!(c.fingerprint(), i.fingerprint());
         assert_eq!(c.dofs(), model.dofs);
         assert_eq!(i.dofs(), model.dofs);
@@ -200,7 +200,7 @@ fn registry_finds_every_compiled_spec_and_prefers_runtime_parameters() {
     assert_eq!(generated::COMPILED.len(), COMPILED_SPECS.len() + 1);
     for name in COMPILED_SPECS {
         let model = spec(name);
-        let fp = codegen::fingerprint::fingerprint(&model);
+        let fp = codegen::fingerprint(&model);
         assert!(generated::COMPILED.iter().any(|(_, f, rt)| *f == fp && *rt));
         let mut p = generated::compiled(&fp).unwrap();
         // The runtime-parameter module (the testbed is also compiled baked).

@@ -5,7 +5,7 @@
 //! each model's whole range, reverse branch and V_a ≠ 0 included; malformed model tables as
 //! located errors.
 
-use codegen::interp::Interpreter;
+use codegen::Interpreter;
 use fathom_plant::Plant;
 use model_spec::{parse_str, ErrorKind, Model};
 use std::path::Path;

@@ -5,12 +5,12 @@
 //!
 //! A spec counts as compiled in when its validated model has the same fingerprint
 //! (`codegen::fingerprint`) as a module of the `generated` crate, found through that crate's
-//! registry (`generated::compiled`, written by `codegen::build::Builder::registry`): adding a
+//! registry (`generated::compiled`, written by `codegen::Builder::registry`): adding a
 //! spec to `generated/build.rs` is all it takes. Editing the spec file without rebuilding
 //! therefore falls back to the JIT instead of running stale code.
 
 use crate::model::VehicleModel;
-use codegen::interp::Interpreter;
+use codegen::Interpreter;
 use fathom_jit::JitPlant;
 use model_spec::Model;
 use std::path::Path;
@@ -67,7 +67,7 @@ pub enum BackendError {
     Spec(#[from] model_spec::SpecError),
     /// The interpreter could not be built for the spec.
     #[error("{0}")]
-    Interp(#[from] codegen::interp::InterpError),
+    Interp(#[from] codegen::InterpError),
     /// Anything else (e.g. `--backend compiled` for a spec that is not compiled in).
     #[error("{0}")]
     Other(String),
@@ -148,14 +148,14 @@ pub fn backend_for(model: &Model, backend: Option<Backend>) -> Backend {
 
 /// Whether a module of the `generated` crate was generated from `model`.
 pub fn is_compiled(model: &Model) -> bool {
-    let fp = codegen::fingerprint::fingerprint(model);
+    let fp = codegen::fingerprint(model);
     generated::COMPILED.iter().any(|(_, f, _)| *f == fp)
 }
 
 /// The compiled-in model whose fingerprint matches `model`, at its nominal parameters (the
 /// runtime-parameter module when the spec was also generated baked), if any.
 pub fn compiled_for(model: &Model) -> Option<Box<dyn VehicleModel>> {
-    generated::compiled(&codegen::fingerprint::fingerprint(model))
+    generated::compiled(&codegen::fingerprint(model))
 }
 
 /// The JIT plant of `model` at its nominal parameters (compiled once per process and spec,

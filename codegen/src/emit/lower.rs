@@ -891,19 +891,7 @@ pub(crate) fn module_tokens(
     }
 
     let name = ident("module name", &m.name)?;
-    let module_doc = match mul_add {
-        MulAdd::Separate => doc_attrs(&m.doc, true),
-        MulAdd::Fused => doc_attrs(
-            &format!(
-                "{}\n\nFused multiply-adds: every product that feeds a sum and is read nowhere \
-                 else is computed with it as `fathom_math::mul_add(x, y, c)` = x·y + c, rounded \
-                 once (`codegen::emit::MulAdd::Fused`). Build for a target with FMA (aarch64; \
-                 x86-64 with the `fma` target feature), where each is one instruction.",
-                m.doc
-            ),
-            true,
-        ),
-    };
+    let module_doc = module_doc(m, mul_add);
     let shim = if math_at == MathAt::Inside {
         math_shim(mul_add, !read.is_empty())
     } else {
@@ -912,55 +900,7 @@ pub(crate) fn module_tokens(
     let items = &m.items;
     let model = match mode {
         ParamMode::Runtime => {
-            let (new_fn, k) = new_tokens(g, &hoisted, &param_fields, &curves, &math)?;
-            let k = Literal::usize_unsuffixed(k);
-            let fields: Vec<TokenStream> = m
-                .params
-                .iter()
-                .map(|p| {
-                    let doc = doc_attrs(&p.doc, false);
-                    let n = ident("parameter name", &p.name)?;
-                    Ok(quote!(#(#doc)* pub #n: f64,))
-                })
-                .collect::<Result<_, EmitError>>()?;
-            let nominal: Vec<TokenStream> = m
-                .params
-                .iter()
-                .map(|p| {
-                    let n = ident("parameter name", &p.name)?;
-                    let v = float_lit(p.nominal, &|| format!("parameter `{}`", p.name))?;
-                    Ok(quote!(#n: #v,))
-                })
-                .collect::<Result<_, EmitError>>()?;
-            quote! {
-                /// Runtime parameters (SNAME names; SI units), one field per model parameter.
-                #[derive(Clone, Copy, Debug, PartialEq)]
-                pub struct Params {
-                    #(#fields)*
-                }
-                impl Params {
-                    /// The nominal values from the spec.
-                    pub const NOMINAL: Params = Params { #(#nominal)* };
-                }
-                /// The model; parameter-only subexpressions precomputed by [`Model::new`].
-                #[derive(Clone, Copy, Debug, PartialEq)]
-                pub struct Model {
-                    params: Params,
-                    pre: [f64; #k],
-                }
-                impl Model {
-                    #new_fn
-                    /// The model at [`Params::NOMINAL`].
-                    pub fn nominal() -> Self {
-                        Self::new(&Params::NOMINAL)
-                    }
-                    /// The parameters this model was built from.
-                    pub fn params(&self) -> &Params {
-                        &self.params
-                    }
-                    #(#fn_tokens)*
-                }
-            }
+            runtime_model(g, m, &hoisted, &param_fields, &curves, &math, &fn_tokens)?
         }
         ParamMode::Baked => quote! {
             /// The model, parameters baked in as their nominal values.
@@ -986,6 +926,86 @@ pub(crate) fn module_tokens(
         }
     };
     Ok((tokens, !read.is_empty()))
+}
+
+/// The generated module's inner doc: the module's own, and with [`MulAdd::Fused`] what that
+/// means for its bits.
+fn module_doc(m: &Module, mul_add: MulAdd) -> Vec<TokenStream> {
+    match mul_add {
+        MulAdd::Separate => doc_attrs(&m.doc, true),
+        MulAdd::Fused => doc_attrs(
+            &format!(
+                "{}\n\nFused multiply-adds: every product that feeds a sum and is read nowhere \
+                 else is computed with it as `fathom_math::mul_add(x, y, c)` = x·y + c, rounded \
+                 once (`codegen::emit::MulAdd::Fused`). Build for a target with FMA (aarch64; \
+                 x86-64 with the `fma` target feature), where each is one instruction.",
+                m.doc
+            ),
+            true,
+        ),
+    }
+}
+
+/// `Params`, `Model` with `pre` and `Model::new`, and the methods `fn_tokens` (runtime
+/// parameters).
+fn runtime_model(
+    g: &Graph,
+    m: &Module,
+    hoisted: &[Id],
+    param_fields: &HashMap<Id, Ident>,
+    curves: &HashMap<u32, Ident>,
+    math: &TokenStream,
+    fn_tokens: &[TokenStream],
+) -> Result<TokenStream, EmitError> {
+    let (new_fn, k) = new_tokens(g, hoisted, param_fields, curves, math)?;
+    let k = Literal::usize_unsuffixed(k);
+    let fields: Vec<TokenStream> = m
+        .params
+        .iter()
+        .map(|p| {
+            let doc = doc_attrs(&p.doc, false);
+            let n = ident("parameter name", &p.name)?;
+            Ok(quote!(#(#doc)* pub #n: f64,))
+        })
+        .collect::<Result<_, EmitError>>()?;
+    let nominal: Vec<TokenStream> = m
+        .params
+        .iter()
+        .map(|p| {
+            let n = ident("parameter name", &p.name)?;
+            let v = float_lit(p.nominal, &|| format!("parameter `{}`", p.name))?;
+            Ok(quote!(#n: #v,))
+        })
+        .collect::<Result<_, EmitError>>()?;
+    Ok(quote! {
+        /// Runtime parameters (SNAME names; SI units), one field per model parameter.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params {
+            #(#fields)*
+        }
+        impl Params {
+            /// The nominal values from the spec.
+            pub const NOMINAL: Params = Params { #(#nominal)* };
+        }
+        /// The model; parameter-only subexpressions precomputed by [`Model::new`].
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Model {
+            params: Params,
+            pre: [f64; #k],
+        }
+        impl Model {
+            #new_fn
+            /// The model at [`Params::NOMINAL`].
+            pub fn nominal() -> Self {
+                Self::new(&Params::NOMINAL)
+            }
+            /// The parameters this model was built from.
+            pub fn params(&self) -> &Params {
+                &self.params
+            }
+            #(#fn_tokens)*
+        }
+    })
 }
 
 /// `Model::new` and the length of `pre`.

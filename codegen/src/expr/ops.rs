@@ -4,6 +4,12 @@
 //! and the emitted code's `fathom_math` module is the text of the same definitions
 //! (`scalar_eval.rs`, `piecewise_eval.rs`, included here and copied there), so all agree bit
 //! for bit (the transcendental functions excepted when the emitted code uses `libm`).
+//!
+//! Public as `codegen::ops`, a namespace: its names (`abs`, `min`, `max`, `powi`, …) mirror
+//! `f64`'s methods and read best qualified.
+
+// The included text is also the emitted code's, whose bytes the golden files fix (`n % 2`).
+#![allow(unknown_lints, clippy::manual_is_multiple_of)]
 
 // `abs`, `sign`, `min`, `max`, `select`, `powi_pos`, `powi`: the one definition, which the
 // emitter also copies into every generated file (`emit::lower::math_shim`).

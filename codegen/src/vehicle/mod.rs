@@ -15,17 +15,26 @@
 //! Outputs: f(x, n), f_τ(x, τ), their Jacobians, per-thruster thrust and torque, M, M⁻¹ and
 //! the feedback-linearization terms M_θ = M J⁻¹ and Λ = −M_θ J̇ν + C(ν)ν + D(ν)ν + g(η) (the
 //! the correction of Eq. 15 in docs/guide/model.md: with τ = Λ + M_θ a the nominal model has η̈ = a).
+//!
+//! A public module of private parts, re-exported here: [`functions`] (the catalogue of the
+//! generated functions, which `fathom_plant`'s trait and the JIT follow) and
+//! [`plant_source`] (the generated parts of `fathom_plant`'s source) stay public as the
+//! units other crates track by name.
 
 pub mod functions;
-pub mod kinematics;
+mod kinematics;
 mod module;
-pub mod motor;
-pub mod params;
+mod motor;
+mod params;
 pub mod plant_source;
-pub mod rigid;
-pub mod thrust;
+mod rigid;
+mod thrust;
 
 pub use module::{compiled_module, configuration_values, module, plant_items};
+pub use params::{symbolic_data, ParamSet, SymbolicData};
+pub use thrust::four_quadrant::R2_MIN;
+pub use thrust::table::{pchip, pchip_by_selects};
+pub use thrust::{describe, equations, inflow, thrust_torque, Equations, ThrustBuild};
 
 use crate::emit::Param;
 use crate::expr::{Graph, Id};
@@ -293,7 +302,13 @@ fn state_symbols(g: &mut Graph, model: &Model, zero: Id) -> ([Id; 6], [Id; 6], V
 
 /// τ_r = Σ_k B_rk T_k over the modelled DOFs `idx`, with T_k at the shaft speeds and
 /// inflows: each row a balanced sum over the thrusters.
-fn thrust_force(g: &mut Graph, model: &Model, idx: &[usize], shaft: &[Id], inflow: &[Id]) -> Vec<Id> {
+fn thrust_force(
+    g: &mut Graph,
+    model: &Model,
+    idx: &[usize],
+    shaft: &[Id],
+    inflow: &[Id],
+) -> Vec<Id> {
     let nd = idx.len();
     let mut thrust_terms: Vec<Vec<Id>> = vec![Vec::new(); nd];
     // Column k of the configuration: [e_k; r_k × e_k] (model-spec computes it for Eq. 8 too).

@@ -471,7 +471,11 @@ fn motor_items(sys: &VehicleSystem, nt: usize, items: &mut Vec<TokenStream>) -> 
 
 /// `impl ::fathom_plant::Plant for Model` around the parameter and motor methods and the
 /// per-function `methods`.
-fn plant_impl(param_impl: &TokenStream, motor: &TokenStream, methods: &[TokenStream]) -> TokenStream {
+fn plant_impl(
+    param_impl: &TokenStream,
+    motor: &TokenStream,
+    methods: &[TokenStream],
+) -> TokenStream {
     quote! {
         impl ::fathom_plant::Plant for Model {
             /// [`VEHICLE_NAME`].

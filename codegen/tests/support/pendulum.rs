@@ -1,7 +1,7 @@
 //! A pendulum θ̈ = −(g/l)·sin θ − (c/(m l²))·θ̇ as a test model for the emitter.
 
-use codegen::emit::{Arg, Function, Module, Param, Shape};
-use codegen::expr::{Graph, Id};
+use codegen::{Arg, Function, Module, Param, Shape};
+use codegen::{Graph, Id};
 
 pub const G: f64 = 9.81;
 pub const L: f64 = 0.7;

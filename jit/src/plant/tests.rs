@@ -6,7 +6,7 @@
 //! to the bit as well, every spec, nominal and perturbed.
 
 use super::*;
-use codegen::interp::Interpreter;
+use codegen::Interpreter;
 use std::path::PathBuf;
 
 fn specs() -> Vec<(String, Model)> {

@@ -1,6 +1,6 @@
 //! The four-quadrant Fourier propeller (Eqs. 9–12): `model = { type = "four_quadrant",
-//! propeller_file | propeller }`, or (as before thrust models were selectable)
-//! `propeller_file` / `propeller` on the thruster; needs the thruster's `diameter`.
+//! propeller_file | propeller }`, or the thruster's own `propeller_file` / `propeller`
+//! (without `model`); needs the thruster's `diameter`.
 
 use super::validate::Cx;
 use super::{ThrustKind, ThrustSpec, ThrustSummary};

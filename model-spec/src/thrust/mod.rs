@@ -16,10 +16,10 @@
 //!
 //! # Adding a model
 //!
-//! One file `thrust/<model>.rs` holds all of a model: its keys as written ([`raw_keys!`]), its
+//! One file `thrust/<model>.rs` holds all of a model: its keys as written (`raw_keys!`), its
 //! schema type, its resolved type, its validation ([`ThrustSpec`]), and its behaviour
 //! ([`ThrustKind`]: reference values, overflow checks, warnings, the `fathom check` line).
-//! The one line naming it in [`registry!`] below declares the module and makes it a variant
+//! The one line naming it in `registry!` below declares the module and makes it a variant
 //! of [`ThrustModel`], of the `model` table's keys, of the `type` names and of the schema.
 //! Keys are unique across models (a test checks): the parser files each key under the model
 //! that declares it before it knows the `type`.
@@ -89,7 +89,7 @@ pub(crate) trait ThrustKind {
 pub(crate) trait ThrustSpec: ThrustKind + Sized {
     /// The spec's `type` name.
     const NAME: &'static str;
-    /// The keys as written ([`raw_keys!`]).
+    /// The keys as written (`raw_keys!`).
     type Raw: RawKeys;
     /// The JSON Schema of the keys (schema only): a struct whose doc is the model's
     /// description; the `type` property is added.
@@ -98,7 +98,7 @@ pub(crate) trait ThrustSpec: ThrustKind + Sized {
     fn validate(cx: &Cx<'_>, raw: &Self::Raw) -> Result<Self, SpecError>;
 }
 
-/// A model's keys as written ([`raw_keys!`] implements it).
+/// A model's keys as written (`raw_keys!` implements it).
 pub(crate) trait RawKeys: Default + std::fmt::Debug {
     /// The keys besides `type`, in the order of the format's documentation.
     const KEYS: &'static [&'static str];
@@ -270,7 +270,7 @@ macro_rules! registry {
 
 registry! {
     /// The four-quadrant Fourier propeller (Eqs. 9–12): `model = { type = "four_quadrant",
-    /// … }` or, as before, `propeller_file` / `propeller` on the thruster.
+    /// … }` or the thruster's own `propeller_file` / `propeller`.
     FourQuadrant(four_quadrant::FourQuadrant),
     /// T = k n|n| with separate forward and reverse coefficients.
     Quadratic(quadratic::Quadratic),
@@ -385,7 +385,10 @@ mod tests {
     fn keys_are_unique_across_models() {
         let mut seen = std::collections::HashSet::new();
         for k in FIELDS.iter() {
-            assert!(seen.insert(*k), "key `{k}` is declared by two thrust models");
+            assert!(
+                seen.insert(*k),
+                "key `{k}` is declared by two thrust models"
+            );
         }
         for name in NAMES {
             assert!(keys_of(name).is_some(), "{name}");

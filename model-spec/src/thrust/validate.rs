@@ -65,7 +65,14 @@ impl Cx<'_> {
 
     /// The thruster's `diameter`, which this model needs.
     pub(crate) fn diameter(&self) -> Result<f64, SpecError> {
-        diameter(self.src, self.diameter, self.whole.clone(), self.prefix, self.name, self.kind)
+        diameter(
+            self.src,
+            self.diameter,
+            self.whole.clone(),
+            self.prefix,
+            self.name,
+            self.kind,
+        )
     }
 }
 
@@ -80,9 +87,17 @@ pub(crate) fn thrust_model(
 ) -> Result<(ThrustModel, Option<f64>), SpecError> {
     let name = r.name.get_ref();
     let Some(m) = &r.model else {
-        let diameter = diameter(src, r.diameter.as_ref(), whole.clone(), prefix, name, "four_quadrant")?;
+        let diameter = diameter(
+            src,
+            r.diameter.as_ref(),
+            whole.clone(),
+            prefix,
+            name,
+            "four_quadrant",
+        )?;
         let (file, inline) = (r.propeller_file.as_ref(), r.propeller.as_ref());
-        let fq = four_quadrant::on_thruster(src, diameter, file, inline, whole, prefix, base_dir, name)?;
+        let fq =
+            four_quadrant::on_thruster(src, diameter, file, inline, whole, prefix, base_dir, name)?;
         return Ok((ThrustModel::FourQuadrant(fq), None));
     };
     not_also_a_propeller(src, r, prefix)?;
@@ -107,11 +122,7 @@ pub(crate) fn thrust_model(
 }
 
 /// A `model` table excludes the thruster's `propeller_file` / `propeller`.
-fn not_also_a_propeller(
-    src: &Source<'_>,
-    r: &RawThruster,
-    prefix: &str,
-) -> Result<(), SpecError> {
+fn not_also_a_propeller(src: &Source<'_>, r: &RawThruster, prefix: &str) -> Result<(), SpecError> {
     let (key, span) = match (&r.propeller_file, &r.propeller) {
         (Some(f), _) => ("propeller_file", f.span()),
         (None, Some(p)) => ("propeller", p.span()),

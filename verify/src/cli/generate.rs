@@ -4,9 +4,9 @@
 
 use super::{bad, CliError, Report};
 use crate::output::fmt::count;
-use codegen::build::Builder;
-use codegen::emit::{emitted_counts_with, function_counts, MulAdd, ParamMode};
-use codegen::expr::OpCounts;
+use codegen::Builder;
+use codegen::{emitted_counts_with, function_counts, MulAdd, ParamMode};
+use codegen::OpCounts;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

@@ -288,7 +288,7 @@ pub fn study_key(
 ) -> StudyKey {
     StudyKey {
         vehicle: model.name.clone(),
-        fingerprint: codegen::fingerprint::fingerprint(model),
+        fingerprint: codegen::fingerprint(model),
         scenario: scenario.name.clone(),
         samples: n,
         sampler: Sampler::new(model, uncertainty, seed),

@@ -17,7 +17,7 @@
 
 use super::StabilityError;
 use crate::model::{PlantError, VehicleModel};
-use codegen::interp::Interpreter;
+use codegen::Interpreter;
 use model_spec::Model;
 use serde::{Deserialize, Serialize};
 
@@ -160,8 +160,8 @@ pub struct UncertainParameter {
 /// The perturbed parameters of `model` under `u`, in the codegen's parameter order (the
 /// parameters with a 0 % range left out).
 pub fn uncertain_parameters(model: &Model, u: &Uncertainty) -> Vec<UncertainParameter> {
-    let mut g = codegen::expr::Graph::new();
-    let (_, ps) = codegen::vehicle::params::symbolic_data(&mut g, model);
+    let mut g = codegen::Graph::new();
+    let (_, ps) = codegen::vehicle::symbolic_data(&mut g, model);
     let mut out: Vec<UncertainParameter> = Vec::new();
     let mut draws = 0;
     for p in ps.params {

@@ -12,7 +12,7 @@
 //!
 //! A new model = its file in `model_spec` (a variant of `model_spec::ThrustModel`) and one
 //! file here implementing [`ThrustBuild`] (its expressions, its one-line description for
-//! [`describe`], its equations for [`equations`]), named by one line of [`registry!`].
+//! [`describe`], its equations for [`equations`]), named by one line of `registry!`.
 
 /// A thrust model's symbolic form, implemented by its file here for its `model_spec` type.
 pub trait ThrustBuild {

@@ -55,7 +55,7 @@ pub fn thrust_torque(g: &mut Graph, rho: f64, m: &OpenWater, n: Id, va: Id) -> (
         }
         let inside = g.mul(k, n_abs_n);
         let mut extended = |jb: f64| {
-            let (p, dp) = model_spec::thrust::poly(coeffs, jb);
+            let (p, dp) = model_spec::poly(coeffs, jb);
             let a = g.constant(p - dp * jb);
             let b = g.constant(dp);
             let t1 = g.mul(a, n_abs_n);

@@ -5,8 +5,8 @@
 //!
 //! The curve is one [`Piecewise`] node per table (`codegen::expr::piecewise`): the emitted
 //! code, the tape and the JIT find the segment of the last knot ≤ n by bisection and evaluate
-//! that segment's cubic alone (a 40-segment table was once a chain of 40 cubics and 41
-//! selects, all computed at every call). At a knot the segment starting there is taken, at
+//! that segment's cubic alone (not a chain of every segment's cubic and a select per knot,
+//! all computed at every call). At a knot the segment starting there is taken, at
 //! s = 0, so every tabulated point is reproduced exactly; ∂T/∂n is the slope of the same
 //! segment, by the same Horner pass (continuous: PCHIP is C¹; 0 where held). A power table
 //! gives no torque: Q = 0 (the energy comes from P(n), `verify::metrics`).
