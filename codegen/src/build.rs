@@ -2,13 +2,11 @@
 //! file in `OUT_DIR` out, `cargo:rerun-if-changed` on every spec and propeller file read.
 //!
 //! ```no_run
-//! // build.rs
-//! fn main() {
-//!     codegen::Builder::new()
-//!         .spec("specs/my_vehicle.toml")
-//!         .compile()
-//!         .unwrap_or_else(|e| panic!("{e}"));
-//! }
+//! // build.rs, in `fn main`:
+//! codegen::Builder::new()
+//!     .spec("specs/my_vehicle.toml")
+//!     .compile()
+//!     .unwrap_or_else(|e| panic!("{e}"));
 //! // lib.rs
 //! // include!(concat!(env!("OUT_DIR"), "/fathom_models.rs"));
 //! ```

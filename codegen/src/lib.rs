@@ -16,6 +16,9 @@
 // links resolve in the developers' docs (`cargo doc --document-private-items`), and in the
 // public docs they render as plain names.
 #![allow(rustdoc::private_intra_doc_links)]
+// Index loops over 3- and 6-vectors and matrices read like the formulas they build (several
+// arrays indexed by the same i, j).
+#![allow(clippy::needless_range_loop)]
 
 mod build;
 mod emit;

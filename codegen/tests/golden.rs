@@ -41,7 +41,7 @@ fn check(path: &Path, got: &str) {
             .lines()
             .zip(got.lines())
             .position(|(a, b)| a != b)
-            .map_or_else(|| want.lines().count().min(got.lines().count()), |l| l);
+            .unwrap_or_else(|| want.lines().count().min(got.lines().count()));
         panic!(
             "{} differs from the regenerated text (first at line {}: {:?} vs {:?}); if the \
              change is intended, run `FATHOM_BLESS=1 cargo test --release -p codegen --test golden`",

@@ -173,8 +173,8 @@ impl JsonSchema for SpannedMap {
             }
         }
         for f in 0..6 {
-            for v in 0..6 {
-                let (fl, vl) = (FORCE_LETTERS[f], VELOCITY_LETTERS[v]);
+            for (v, vl) in VELOCITY_LETTERS.iter().enumerate() {
+                let fl = FORCE_LETTERS[f];
                 let description = format!(
                     "Quadratic damping derivative {fl}_|{vl}|{vl}, the coefficient of |{vl}| {vl} in the {}, {} \
                      (SNAME sign: negative damps; missing = 0).",

@@ -41,7 +41,7 @@ fn restoring(model: &Model, out: &mut Vec<String>) {
     }
     // Mass vs. displaced mass ρ∇ = B / g (a mass in grams, a volume in litres).
     let ratio = mg / b;
-    if ratio > MASS_BUOYANCY_RATIO || ratio < 1.0 / MASS_BUOYANCY_RATIO {
+    if !(1.0 / MASS_BUOYANCY_RATIO..=MASS_BUOYANCY_RATIO).contains(&ratio) {
         let rho = model.environment.water_density;
         out.push(format!(
             "the mass m = {} kg is not near the displaced mass ρ∇ = B/g = {:.4} kg (∇ = {:.4e} m³ at ρ = {rho} kg/m³):              m·g/B = {ratio:.4e}; is a value in the wrong unit (grams, litres)?",

@@ -136,7 +136,8 @@ impl ThrustSpec for OpenWater {
                 ),
             ));
         }
-        if !(vj[0] < vj[1]) || vj[0] > 0.0 || vj[1] < 0.0 {
+        // Finite (`numbers`), so `>=` is the negation of `<`.
+        if vj[0] >= vj[1] || vj[0] > 0.0 || vj[1] < 0.0 {
             return Err(src.error(
                 ErrorKind::InvalidValue,
                 vj_raw.span(),

@@ -109,7 +109,7 @@ impl AdvanceAngle {
             let sn = step(g, two_c, &sin);
             sin.push(sn);
         }
-        let two_cos_m = if m % 2 == 0 {
+        let two_cos_m = if m.is_multiple_of(2) {
             // 2 cos 2β = (x² − y²)·(2/r²), one node (a select) as 2c is
             let (x2, y2) = (g.powi(x, 2), g.powi(y, 2));
             let r2 = g.add(x2, y2);
