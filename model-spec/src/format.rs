@@ -65,10 +65,7 @@
 //!
 //! | `type` | keys | thrust T (N) and torque Q (N·m) |
 //! |---|---|---|
-//! | `four_quadrant` | `propeller_file` or `propeller` (as above); needs `diameter` | T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D², β = atan2(V_a, 0.7πnD); Q likewise with C_Q* and D³ (Eqs. 9–12). The default: `propeller_file = …` on the thruster means this model. |
-//! | `quadratic` | `k_forward`, `k_reverse` (N/(rev/s)², > 0), `kq_forward`, `kq_reverse` (N·m/(rev/s)², ≥ 0), optional `k_inflow` (N/((rev/s)·(m/s))), `kq_inflow` (N·m/((rev/s)·(m/s))), default 0 | T = k n\|n\| − k_inflow \|n\| V_a with k = k_forward for n > 0 and k_reverse for n ≤ 0 (reverse thrust −k_reverse n²); Q = kq n\|n\| − kq_inflow \|n\| V_a likewise |
-//! | `open_water` | `kt`, `kq` (polynomial coefficients in J, constant term first, 1 to 16; `kt[0]` > 0), `valid_j = [J_min, J_max]` (J_min < J_max, containing 0); needs `diameter` | T = ρ D⁴ K_T(J) n\|n\|, Q = ρ D⁵ K_Q(J) n\|n\|, J = V_a/(nD). **Outside `valid_j`** K_T, K_Q continue linearly with their slope at the nearer end (T stays C¹; far out this is T = ρD⁴[(K_T(j_b) − K_T′(j_b) j_b) n\|n\| + K_T′(j_b) \|n\| V_a/D]). **n < 0**: the same curves in the signed J (odd symmetry, T(−n, −V_a) = −T(n, V_a)). **n = 0**: J is undefined; T = Q = 0 (the limit of the extended form, \|J\| → ∞), derivative 0 there. |
-//! | `table` | `speed` (rev/s, strictly increasing; reverse rows negative, forward positive, in one array), `thrust` (N, strictly increasing), and exactly one of `torque` (N·m) or `power` (electrical W, ≥ 0); equal lengths, 2 to 256 points | Monotone PCHIP (Fritsch–Carlson, slopes by Fritsch–Butland's weighted harmonic mean, as MATLAB `pchip`): C¹, every tabulated point reproduced exactly, monotone between. Beyond the first/last speed the end values are held. Bollard data: no V_a dependence. With `power`, the torque output is 0 and energy is ∫ P dt. |
+#![doc = crate::thrust::format_rows!()]
 //!
 //! Energy (`fathom simulate`): E = ∫ Σ 2π n Q dt for models with a torque, ∫ Σ P dt for a
 //! `power` table; the report says which.

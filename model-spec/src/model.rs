@@ -5,10 +5,9 @@
 //! verification). It is produced only by [`crate::load`] / [`crate::parse_str`], which
 //! guarantee the invariants listed on each field.
 
-pub use crate::thrust::{
-    FourQuadrant, OpenWater, Pchip, Propeller, Quadratic, SegmentedPchip, TableShaft, ThrustModel,
-    ThrustSummary, ThrustTable,
-};
+// Every model's type, with `ThrustModel` and what the models share (the registry's models
+// need no line here).
+pub use crate::thrust::*;
 use std::path::PathBuf;
 
 /// One rigid-body degree of freedom, in Fossen's order.

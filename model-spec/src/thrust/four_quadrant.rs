@@ -12,6 +12,14 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
+/// This model's row of the table of thrust models in [`mod@crate::format`].
+macro_rules! format_row {
+    () => {
+        r#" | `four_quadrant` | `propeller_file` or `propeller` (as above); needs `diameter` | T = C_T*(β) π/8 ρ (V_a² + (0.7πnD)²) D², β = atan2(V_a, 0.7πnD); Q likewise with C_Q* and D³ (Eqs. 9–12). The default: `propeller_file = …` on the thruster means this model. |"#
+    };
+}
+pub(crate) use format_row;
+
 /// The four-quadrant propeller of diameter D.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FourQuadrant {

@@ -17,8 +17,9 @@
 //! # Adding a model
 //!
 //! One file `thrust/<model>.rs` holds all of a model: its keys as written (`raw_keys!`), its
-//! schema type, its resolved type, its validation ([`ThrustSpec`]), and its behaviour
-//! ([`ThrustKind`]: reference values, overflow checks, warnings, the `fathom check` line).
+//! schema type, its resolved type, its validation ([`ThrustSpec`]), its behaviour
+//! ([`ThrustKind`]: reference values, overflow checks, warnings, the `fathom check` line) and
+//! its row of the format's documentation (`format_row!`).
 //! The one line naming it in `registry!` below declares the module and makes it a variant
 //! of [`ThrustModel`], of the `model` table's keys, of the `type` names and of the schema.
 //! Keys are unique across models (a test checks): the parser files each key under the model
@@ -145,7 +146,7 @@ macro_rules! raw_keys {
 /// `Type` (a [`ThrustSpec`]) the variant `Variant` of [`ThrustModel`].
 macro_rules! registry {
     ($($(#[$doc:meta])* $variant:ident($module:ident::$ty:ident),)*) => {
-        $(mod $module; pub use $module::$ty;)*
+        $(pub(crate) mod $module; pub use $module::$ty;)*
 
         /// A thruster's thrust model (see the module doc for the formulas).
         #[derive(Clone, Debug, PartialEq)]
@@ -168,6 +169,14 @@ macro_rules! registry {
             }
         }
 
+        /// The rows of the table of thrust models in [`mod@crate::format`], one per model.
+        macro_rules! format_rows {
+            () => {
+                concat!($($crate::thrust::$module::format_row!(), "\n",)* "")
+            };
+        }
+        pub(crate) use format_rows;
+
         /// The `type` names, in registry order.
         const NAMES: &[&str] = &[$(<$ty as ThrustSpec>::NAME),*];
 
@@ -183,7 +192,7 @@ macro_rules! registry {
         /// model that declares it, checked against `type` in validation (so that a key of
         /// another model is a located error naming the model).
         #[derive(Debug)]
-        pub struct RawThrustModel {
+        pub(crate) struct RawThrustModel {
             pub(crate) kind: Spanned<String>,
             $(pub(crate) $module: <$ty as ThrustSpec>::Raw,)*
         }
@@ -249,7 +258,7 @@ macro_rules! registry {
         /// The thrust model of a thruster, selected by `type` (schema only; the parser reads
         /// [`RawThrustModel`]). Speeds n in rev/s (signed, n > 0 gives thrust along `direction`),
         /// inflow V_a in m/s along `direction`.
-        pub struct ThrustModelSchema;
+        pub(crate) struct ThrustModelSchema;
 
         impl JsonSchema for ThrustModelSchema {
             fn schema_name() -> Cow<'static, str> {

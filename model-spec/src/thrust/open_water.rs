@@ -7,6 +7,14 @@ use crate::error::{ErrorKind, SpecError};
 use crate::raw::Numbers;
 use schemars::JsonSchema;
 
+/// This model's row of the table of thrust models in [`mod@crate::format`].
+macro_rules! format_row {
+    () => {
+        r#" | `open_water` | `kt`, `kq` (polynomial coefficients in J, constant term first, 1 to 16; `kt[0]` > 0), `valid_j = [J_min, J_max]` (J_min < J_max, containing 0); needs `diameter` | T = ρ D⁴ K_T(J) n\|n\|, Q = ρ D⁵ K_Q(J) n\|n\|, J = V_a/(nD). **Outside `valid_j`** K_T, K_Q continue linearly with their slope at the nearer end (T stays C¹; far out this is T = ρD⁴[(K_T(j_b) − K_T′(j_b) j_b) n\|n\| + K_T′(j_b) \|n\| V_a/D]). **n < 0**: the same curves in the signed J (odd symmetry, T(−n, −V_a) = −T(n, V_a)). **n = 0**: J is undefined; T = Q = 0 (the limit of the extended form, \|J\| → ∞), derivative 0 there. |"#
+    };
+}
+pub(crate) use format_row;
+
 /// Open-water curves K_T(J) = Σ_i `kt[i]` Jⁱ and K_Q(J) = Σ_i `kq[i]` Jⁱ in the advance ratio
 /// J = V_a/(nD), valid for J in [`valid_j`](Self::valid_j); T = ρ D⁴ K_T(J) n|n|,
 /// Q = ρ D⁵ K_Q(J) n|n|.

@@ -8,6 +8,14 @@ use crate::fields::{finite, positive};
 use schemars::JsonSchema;
 use toml::Spanned;
 
+/// This model's row of the table of thrust models in [`mod@crate::format`].
+macro_rules! format_row {
+    () => {
+        r#" | `quadratic` | `k_forward`, `k_reverse` (N/(rev/s)², > 0), `kq_forward`, `kq_reverse` (N·m/(rev/s)², ≥ 0), optional `k_inflow` (N/((rev/s)·(m/s))), `kq_inflow` (N·m/((rev/s)·(m/s))), default 0 | T = k n\|n\| − k_inflow \|n\| V_a with k = k_forward for n > 0 and k_reverse for n ≤ 0 (reverse thrust −k_reverse n²); Q = kq n\|n\| − kq_inflow \|n\| V_a likewise |"#
+    };
+}
+pub(crate) use format_row;
+
 /// T = k n|n| − k_inflow |n| V_a with k = `k_forward` for n > 0 and `k_reverse` for n ≤ 0
 /// (so T(n < 0) = −k_reverse n² at bollard pull); Q = kq n|n| − kq_inflow |n| V_a likewise.
 /// The inflow term is Blanke's T_{|n|V_a} (thrust falls as the propeller advances).

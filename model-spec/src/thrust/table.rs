@@ -6,6 +6,14 @@ use crate::error::{ErrorKind, Source, SpecError};
 use crate::raw::Numbers;
 use schemars::JsonSchema;
 
+/// This model's row of the table of thrust models in [`mod@crate::format`].
+macro_rules! format_row {
+    () => {
+        r#" | `table` | `speed` (rev/s, strictly increasing; reverse rows negative, forward positive, in one array), `thrust` (N, strictly increasing), and exactly one of `torque` (N·m) or `power` (electrical W, ≥ 0); equal lengths, 2 to 256 points | Monotone PCHIP (Fritsch–Carlson, slopes by Fritsch–Butland's weighted harmonic mean, as MATLAB `pchip`): C¹, every tabulated point reproduced exactly, monotone between. Beyond the first/last speed the end values are held. Bollard data: no V_a dependence. With `power`, the torque output is 0 and energy is ∫ P dt. |"#
+    };
+}
+pub(crate) use format_row;
+
 /// A bollard table: thrust (and torque or electrical power) against signed propeller speed,
 /// forward (n > 0) and reverse (n < 0) rows in one strictly increasing `speed` array,
 /// interpolated by [`Pchip`] and held at the end values beyond it. T does not depend on V_a
