@@ -3,10 +3,10 @@
 //! after CSE.
 
 use super::{bad, CliError, Report};
+use codegen::Builder;
+use codegen::OpCounts;
+use codegen::{emitted_counts_with, function_counts, MulAdd, ParamMode};
 use verify::fmt::count;
-use codegen::build::Builder;
-use codegen::emit::{emitted_counts_with, function_counts, MulAdd, ParamMode};
-use codegen::expr::OpCounts;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

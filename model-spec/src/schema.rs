@@ -173,8 +173,8 @@ impl JsonSchema for SpannedMap {
             }
         }
         for f in 0..6 {
-            for v in 0..6 {
-                let (fl, vl) = (FORCE_LETTERS[f], VELOCITY_LETTERS[v]);
+            for (v, vl) in VELOCITY_LETTERS.iter().enumerate() {
+                let fl = FORCE_LETTERS[f];
                 let description = format!(
                     "Quadratic damping derivative {fl}_|{vl}|{vl}, the coefficient of |{vl}| {vl} in the {}, {} \
                      (SNAME sign: negative damps; missing = 0).",
@@ -205,6 +205,21 @@ impl JsonSchema for SpannedMap {
 mod tests {
     use super::*;
     use crate::coefficients::{parse_added_mass_key, parse_damping_key};
+
+    #[test]
+    fn committed_schemas_have_these_bytes() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/schema/");
+        for (file, now) in [
+            ("spec.schema.json", spec_schema_json()),
+            ("propeller.schema.json", propeller_schema_json()),
+        ] {
+            let committed = std::fs::read_to_string(format!("{dir}{file}")).unwrap();
+            assert!(
+                committed == now,
+                "docs/schema/{file} differs from the schema"
+            );
+        }
+    }
 
     #[test]
     fn derivative_keys_are_exactly_the_parsers() {

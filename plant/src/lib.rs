@@ -20,7 +20,7 @@
 //! byte and `FATHOM_BLESS=1 cargo test --release -p codegen --test integration golden`
 //! rewrites it.
 #![no_std]
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod adapt;
 mod error;

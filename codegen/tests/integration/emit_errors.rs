@@ -2,8 +2,8 @@
 
 use crate::support::pendulum;
 
-use codegen::emit::{emit_file, emit_module, Arg, EmitError, Function, Module, ParamMode, Shape};
-use codegen::expr::Graph;
+use codegen::Graph;
+use codegen::{emit_file, emit_module, Arg, EmitError, Function, Module, ParamMode, Shape};
 
 fn base() -> (Graph, Module) {
     let mut g = Graph::new();

@@ -4,9 +4,9 @@
 
 use crate::support::pendulum;
 
-use codegen::emit::{bake_params, emit_file, emit_module, function_counts, ParamMode};
-use codegen::expr::{Graph, Id};
-use codegen::tape::Tape;
+use codegen::Tape;
+use codegen::{bake_params, emit_file, emit_module, function_counts, ParamMode};
+use codegen::{Graph, Id};
 use pendulum::{C, G, L, M};
 
 use crate::support::rustc::{build_no_std_with_libm, compile_and_run};
@@ -253,8 +253,8 @@ fn emitted_code_is_no_std_with_libm() {
 /// Per-call counts of the emitted code, read off the emitted pendulum by hand.
 #[test]
 fn emitted_counts_match_the_emitted_code() {
-    use codegen::emit::emitted_counts;
-    use codegen::expr::OpCounts;
+    use codegen::emitted_counts;
+    use codegen::OpCounts;
     let oc = |add, mul, div, transcendental, other| OpCounts {
         add,
         mul,

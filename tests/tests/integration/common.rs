@@ -48,7 +48,7 @@ pub fn compiled_specs() -> Vec<CompiledSpec> {
         let path = e.unwrap().path();
         if path.extension().is_some_and(|x| x == "toml") {
             if let Ok(model) = model_spec::load(&path) {
-                let fp = codegen::fingerprint::fingerprint(&model);
+                let fp = codegen::fingerprint(&model);
                 shipped.push((path, model, fp));
             }
         }

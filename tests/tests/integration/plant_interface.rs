@@ -3,7 +3,7 @@
 //! parameters, baked modules) giving NaN or an error, never a panic.
 
 use crate::common::{compiled_specs, root};
-use codegen::interp::Interpreter;
+use codegen::Interpreter;
 use fathom_plant::{Plant, PlantError};
 use verify::stability::perturbed_plant;
 use verify::PlantExt;
@@ -22,7 +22,7 @@ fn compiled_and_interpreted_metadata_agree() {
         let i = Interpreter::new(&model).unwrap();
         assert_eq!(c.name(), model.name);
         assert_eq!(i.name(), model.name);
-        assert_eq!(c.fingerprint(), codegen::fingerprint::fingerprint(&model));
+        assert_eq!(c.fingerprint(), codegen::fingerprint(&model));
         assert_eq!(c.fingerprint(), i.fingerprint());
         assert_eq!(c.dofs(), model.dofs);
         assert_eq!(i.dofs(), model.dofs);
@@ -194,7 +194,7 @@ fn registry_finds_every_compiled_spec_and_prefers_runtime_parameters() {
     for s in &specs {
         let model = &s.model;
         let what = s.path.display();
-        let fp = codegen::fingerprint::fingerprint(model);
+        let fp = codegen::fingerprint(model);
         assert_eq!(fp, s.fingerprint, "{what}");
         let mut p = generated::compiled(&fp).unwrap();
         assert_eq!(p.fingerprint(), fp, "{what}");

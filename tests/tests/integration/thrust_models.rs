@@ -6,7 +6,7 @@
 //! located errors.
 
 use crate::common::Rng;
-use codegen::interp::Interpreter;
+use codegen::Interpreter;
 use fathom_plant::Plant;
 use model_spec::{parse_str, ErrorKind, Model};
 use std::path::Path;
