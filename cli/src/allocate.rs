@@ -40,18 +40,18 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{args, backend_name, bad, ensure_finite, CliError, Report};
+use std::fmt::Write as _;
+use std::path::PathBuf;
 use verify::allocation::AttainableSet;
 use verify::allocation::{
     check_requirements, AllocStatus, Allocation, Allocator, InverseAllocator, Problem, QpSettings,
     Requirement, Saturation,
 };
+use verify::fmt;
 use verify::Backend;
 use verify::PlantExt;
 use verify::VehicleModel;
-use verify::fmt;
 use verify::Verdict;
-use std::fmt::Write as _;
-use std::path::PathBuf;
 
 /// Largest number of grid points of `--attainable`.
 pub const MAX_GRID_POINTS: usize = 20_000;

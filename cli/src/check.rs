@@ -10,11 +10,11 @@
 
 use super::{backend_name, bad, ensure_finite, CliError, Report};
 use model_spec::{CoriolisModel, Model};
-use verify::fmt;
-use verify::Verdict;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use verify::fmt;
+use verify::Verdict;
 
 /// Arguments of `fathom check`.
 #[derive(clap::Args, Debug)]

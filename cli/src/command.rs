@@ -2,9 +2,9 @@
 //! [`fathom`], the one entry point the binary (`src/main.rs`) and the tests call.
 
 use super::{finish, Verbosity};
-use verify::Exit;
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
+use verify::Exit;
 
 #[derive(Parser, Debug)]
 #[command(

@@ -2,10 +2,10 @@
 //! [--json]`: the state derivative and its Jacobians at one state.
 
 use super::{args, backend_name, bad, ensure_finite, CliError, Report};
-use verify::Backend;
-use verify::PlantExt;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use verify::Backend;
+use verify::PlantExt;
 
 /// Arguments of `fathom eval`.
 #[derive(clap::Args, Debug)]

@@ -6,9 +6,9 @@ use super::{bad, CliError, Report};
 use codegen::Builder;
 use codegen::OpCounts;
 use codegen::{emitted_counts_with, function_counts, MulAdd, ParamMode};
-use verify::fmt::count;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use verify::fmt::count;
 
 /// Arguments of `fathom generate`.
 #[derive(clap::Args, Debug)]

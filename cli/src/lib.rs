@@ -17,20 +17,20 @@
 //! - A closed standard output (`fathom generate … | head -c 10`) ends the program quietly
 //!   with the exit code it would have had.
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 #![allow(rustdoc::private_intra_doc_links)]
 
 mod allocate;
 mod args;
 mod check;
 mod command;
-pub mod output;
-pub mod plots;
 mod eval;
 mod generate;
 mod merge;
 mod monte_carlo;
+pub mod output;
 mod paper;
+pub mod plots;
 mod schema;
 mod simulate;
 mod stability;
@@ -39,8 +39,8 @@ mod stability_report;
 
 pub use command::fathom;
 
-use verify::{Exit, Verdict};
 use std::io::Write;
+use verify::{Exit, Verdict};
 
 /// How much a command prints (the global `--quiet` / `--verbose` flags).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -250,10 +250,7 @@ pub fn finish(
 }
 
 /// The name of the engine a loaded model runs on, for `--verbose`.
-pub fn backend_name(
-    model: &model_spec::Model,
-    requested: Option<verify::Backend>,
-) -> &'static str {
+pub fn backend_name(model: &model_spec::Model, requested: Option<verify::Backend>) -> &'static str {
     verify::backend_for(model, requested).as_str()
 }
 

@@ -6,8 +6,8 @@
 
 use super::monte_carlo::{render_text, study_json, write_histograms};
 use super::{CliError, Report};
-use verify::sim::{merge, Study};
 use std::path::PathBuf;
+use verify::sim::{merge, Study};
 
 /// Arguments of `fathom merge`.
 #[derive(clap::Args, Debug)]

@@ -10,15 +10,15 @@
 
 use super::simulate::{Run, SimulateArgs};
 use super::{bad, CliError, Report};
-use verify::Backend;
-use verify::metrics;
-use verify::fmt;
-use verify::sim::{self as monte_carlo, Outcome, Shard, Study, MAX_SAMPLES};
-use verify::sim::{run_on_plant, Plant};
-use verify::sim::Setup;
-use verify::uncertainty::Uncertainty;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use verify::fmt;
+use verify::metrics;
+use verify::sim::Setup;
+use verify::sim::{self as monte_carlo, Outcome, Shard, Study, MAX_SAMPLES};
+use verify::sim::{run_on_plant, Plant};
+use verify::uncertainty::Uncertainty;
+use verify::Backend;
 
 /// Check N and read the uncertainty of `args` (`--uncertainty`, `--uncertainty-group`,
 /// `--correlate-weight-buoyancy`).

@@ -9,10 +9,10 @@
 
 use super::simulate::{final_state, load_and_run, metrics_json, Run};
 use super::{CliError, Report};
-use verify::Backend;
-use verify::metrics::{TableRow, PAPER_ALPHA_UDE, PAPER_FL};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use verify::metrics::{TableRow, PAPER_ALPHA_UDE, PAPER_FL};
+use verify::Backend;
 
 /// Arguments of `fathom paper`.
 #[derive(clap::Args, Debug)]

@@ -7,14 +7,14 @@
 //! same N, PCT, S) only sample I, reported as one ordinary run (CSV and figures with `--out`).
 
 use super::{CliError, Report};
-use verify::Backend;
-use verify::metrics::{self, Metrics};
-use verify::VehicleModel;
-use verify::fmt;
-use verify::scenario::Scenario;
-use verify::sim::SimLog;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use verify::fmt;
+use verify::metrics::{self, Metrics};
+use verify::scenario::Scenario;
+use verify::sim::SimLog;
+use verify::Backend;
+use verify::VehicleModel;
 
 /// Arguments of `fathom simulate`.
 #[derive(clap::Args, Debug)]

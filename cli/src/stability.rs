@@ -46,16 +46,16 @@
 //! named `verdict` when several are analysed.
 
 use super::{args, backend_name, bad, ensure_finite, CliError, Report};
-use verify::Backend;
-use verify::fmt;
-use verify::stability::{analyse, Criteria};
-use verify::stability::OperatingPoint;
 use crate::stability_report as report;
-use verify::stability::{self as sweep, Case};
-use verify::stability::ClosedLoop;
-use verify::Verdict;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use verify::fmt;
+use verify::stability::ClosedLoop;
+use verify::stability::OperatingPoint;
+use verify::stability::{self as sweep, Case};
+use verify::stability::{analyse, Criteria};
+use verify::Backend;
+use verify::Verdict;
 
 /// Arguments of `fathom stability`.
 #[derive(clap::Args, Debug)]

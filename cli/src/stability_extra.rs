@@ -9,13 +9,13 @@
 //! "minus", "unit", "plus_thruster", "minus_thruster"}, "step": {…, "plus_at", "minus_at"}}}}`
 //! (a margin is `null` when unbounded).
 
-use verify::fmt;
-use verify::stability::Analysis;
-use verify::stability::{Directed, SaturationMargin};
-use verify::stability::ClosedLoop;
-use verify::Verdict;
 use serde_json::{json, Map, Value};
 use std::fmt::Write as _;
+use verify::fmt;
+use verify::stability::Analysis;
+use verify::stability::ClosedLoop;
+use verify::stability::{Directed, SaturationMargin};
+use verify::Verdict;
 
 /// What one controller's report adds.
 pub struct Extra {

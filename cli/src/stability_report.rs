@@ -15,9 +15,9 @@
 //!   uncontrolled mode, `abscissa_mode` when there is no judged mode.
 //! Several controllers: an object keyed by controller name, each of that form.
 
-use verify::stability::Analysis;
 use serde_json::{json, Map, Value};
 use std::fmt::Write;
+use verify::stability::Analysis;
 
 fn named(names: &[String], values: &[f64]) -> Value {
     Value::Object(

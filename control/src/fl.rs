@@ -4,7 +4,6 @@
 //! η̃̈ + k_d η̃̇ + k_p η̃ = −d_acc, d_acc = (J M⁻¹ d)_C, hence the steady offset
 //! η̃_ss = −d_acc/k_p under a constant d.
 
-
 use crate::gains::Gains;
 use crate::law::{ControlError, ControlLaw, ControllerInfo, Eigenvalues, LawInput, LawOutput};
 use crate::pfl::{commanded_acceleration, Pfl, Structure, MAX_DOF};
@@ -118,7 +117,11 @@ impl ControllerInfo for FeedbackLinearization {
     fn init(&self, _eta_dot0: &[f64], _z: &mut [f64], _mem: &mut [f64]) {}
     fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
     /// The roots of s² + k_d s + k_p per controlled DOF (Eq. 17).
-    fn designed_poles(&self, dof_names: &[String], _eigenvalues: Eigenvalues<'_>) -> Vec<DesignedPole> {
+    fn designed_poles(
+        &self,
+        dof_names: &[String],
+        _eigenvalues: Eigenvalues<'_>,
+    ) -> Vec<DesignedPole> {
         let mut out = Vec::new();
         for (i, &c) in self.structure.controlled.iter().enumerate() {
             for (re, im) in pd_roots(self.k_p[i], self.k_d[i]) {

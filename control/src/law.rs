@@ -160,8 +160,11 @@ pub trait ControllerInfo: Send + Sync + core::fmt::Debug {
     /// then every [`crate::ModeKind::Filter`] pole, one per controller state beyond the
     /// plant's. `dof_names`: the model's DOF names; `eigenvalues`: the eigensolver for a law
     /// whose design is a matrix.
-    fn designed_poles(&self, dof_names: &[String], eigenvalues: Eigenvalues<'_>)
-        -> Vec<DesignedPole>;
+    fn designed_poles(
+        &self,
+        dof_names: &[String],
+        eigenvalues: Eigenvalues<'_>,
+    ) -> Vec<DesignedPole>;
 }
 
 /// What the control step knows after allocation and thrust inversion (slices in the model's
@@ -326,9 +329,9 @@ pub fn controlled_state_names(prefix: &str, st: &Structure, dof_names: &[String]
 mod tests {
     use super::*;
     use crate::pfl::Uncontrolled;
+    use crate::{AccelRealization, AlphaUde, FeedbackLinearization};
     use alloc::vec;
     use alloc::vec::Vec;
-    use crate::{AccelRealization, AlphaUde, FeedbackLinearization};
 
     /// A scalar the test evaluates laws on: `f64` and duals, each entry seeded.
     trait Probe: LawScalar {

@@ -13,7 +13,7 @@
 //!   for, which Fathom's stability check compares with the closed loop's eigenvalues.
 //! - [`invert_thrust`] and its relatives: the propeller speed for a demanded thrust, for every
 //!   thrust model (through the generated T(n, V_a) and ∂T/∂n).
-//! - [`allocation`]: Eq. 8 inverted ([`allocation::InverseAllocator`]) and the types every
+//! - [`allocation`]: Eq. 8 inverted ([`allocation::InverseMap`], applied with a B⁻¹ the verification library computes) and the types every
 //!   allocator shares.
 //!
 //! Conventions: SI units, body frame x forward / y starboard / z down, states x = [η; ν] over
@@ -46,8 +46,7 @@ pub use fl::{FeedbackLinearization, FlConfig};
 pub use gains::Gains;
 pub use inversion::{
     invert, invert_bracketed, invert_predicted, invert_thrust, saturated_speed, thruster_of,
-    InversionError,
-    Inverted, Previous, DEFAULT_MAX_SPEED, FAST_NEWTON_STEPS, THRUST_TOL,
+    InversionError, Inverted, Previous, DEFAULT_MAX_SPEED, FAST_NEWTON_STEPS, THRUST_TOL,
 };
 pub use law::{
     controlled_state_names, Achieved, ControlError, ControlLaw, Controller, ControllerInfo,

@@ -112,7 +112,6 @@ pub struct UdeConfig {
     pub anti_windup: AntiWindup,
 }
 
-
 impl UdeConfig {
     /// The α-UDE this configuration describes, labelled `name`, on a model's PFL structure.
     pub fn build(&self, name: &str, structure: Structure) -> AlphaUde {
@@ -366,7 +365,11 @@ impl ControllerInfo for AlphaUde {
     /// (Eq. 26); with the filtered accelerometer the four eigenvalues of the per-axis
     /// design-level loop, assigned to the PD roots, −1/τ_d and −1/τ_f (see
     /// [`crate::poles`]).
-    fn designed_poles(&self, dof_names: &[String], eigenvalues: Eigenvalues<'_>) -> Vec<DesignedPole> {
+    fn designed_poles(
+        &self,
+        dof_names: &[String],
+        eigenvalues: Eigenvalues<'_>,
+    ) -> Vec<DesignedPole> {
         let (k_p, k_d) = (&self.k_p, &self.k_d);
         let mut out = Vec::new();
         let mut filters = Vec::new();

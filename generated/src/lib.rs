@@ -18,7 +18,7 @@
 //!
 //! `#![no_std]` with `default-features = false, features = ["libm"]`.
 #![cfg_attr(not(feature = "std"), no_std)]
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 include!(concat!(env!("OUT_DIR"), "/fathom_models.rs"));
 include!(concat!(env!("OUT_DIR"), "/fathom_models_fma.rs"));

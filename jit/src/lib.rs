@@ -18,7 +18,7 @@
 //! This crate is apart from `codegen` because `codegen` is a build-dependency of `generated`:
 //! Cranelift would otherwise be built a second time for that build script.
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod compile;
 pub mod plant;

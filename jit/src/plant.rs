@@ -19,9 +19,9 @@
 //! functions read its pre array.
 
 use crate::compile::{Code, Compiler, JitError, Job, NativeFn, Slot};
+use codegen::vehicle::functions::{Input, Kind, FUNCTIONS};
 use codegen::Interpreter;
 use codegen::ParamTapes;
-use codegen::vehicle::functions::{Input, Kind, FUNCTIONS};
 use fathom_plant::{Plant, PlantError};
 use model_spec::Model;
 use std::collections::HashMap;

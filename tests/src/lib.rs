@@ -1,5 +1,7 @@
 //! Integration tests live in `tests/`.
 
+#![deny(missing_docs)]
+
 pub mod compose;
 pub mod nalgebra_testbed;
 pub mod reference;

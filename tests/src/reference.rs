@@ -35,32 +35,59 @@ use verify::VehicleModel;
 /// Table II of the paper (SI, SNAME signs) plus the thruster geometry.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestbedParams {
+    /// Mass m, kg.
     pub m: f64,
+    /// Weight W, N.
     pub w: f64,
+    /// Buoyancy B, N.
     pub b: f64,
+    /// Pitch inertia I_yy, kg·m².
     pub i_yy: f64,
+    /// Centre of gravity x_g, m.
     pub x_g: f64,
+    /// Centre of gravity z_g, m (down).
     pub z_g: f64,
+    /// Centre of buoyancy x_b, m.
     pub x_b: f64,
+    /// Centre of buoyancy z_b, m (down).
     pub z_b: f64,
+    /// Propeller diameter D, m.
     pub d_prop: f64,
+    /// Fore vertical thruster x-position l_vf, m.
     pub l_vf: f64,
+    /// Aft vertical thruster x-position l_va, m.
     pub l_va: f64,
+    /// Added mass X_u̇, kg.
     pub x_udot: f64,
+    /// Added mass Z_ẇ, kg.
     pub z_wdot: f64,
+    /// Added mass Z_q̇, kg·m.
     pub z_qdot: f64,
+    /// Added mass M_ẇ, kg·m.
     pub m_wdot: f64,
+    /// Added inertia M_q̇, kg·m².
     pub m_qdot: f64,
+    /// Linear damping X_u, kg/s.
     pub x_u: f64,
+    /// Quadratic damping X_u|u|, kg/m.
     pub x_uu: f64,
+    /// Linear damping Z_w, kg/s.
     pub z_w: f64,
+    /// Quadratic damping Z_w|w|, kg/m.
     pub z_ww: f64,
+    /// Linear damping M_w, kg·m/s.
     pub m_w: f64,
+    /// Quadratic damping M_w|w|, kg.
     pub m_ww: f64,
+    /// Linear damping Z_q, kg·m/s.
     pub z_q: f64,
+    /// Quadratic damping Z_q|q|, kg·m.
     pub z_qq: f64,
+    /// Linear damping M_q, kg·m²/s.
     pub m_q: f64,
+    /// Quadratic damping M_q|q|, kg·m².
     pub m_qq: f64,
+    /// Water density ρ, kg/m³.
     pub rho: f64,
     /// Include the Z_q̇ Coriolis terms (Fossen's general C_A). `false` gives the paper's Eq. 5.
     pub full_coriolis: bool,
@@ -102,7 +129,7 @@ impl TestbedParams {
     }
 }
 
-/// Wageningen B4-70 (P/D = 1.0) four-quadrant Fourier coefficients (k = 0..20).
+/// Wageningen B4-70 (P/D = 1.0) four-quadrant Fourier coefficients (k = 0..20): A_k of C_T*(β).
 pub const AT: [f64; 21] = [
     2.5350e-02,
     1.7820e-01,
@@ -126,6 +153,7 @@ pub const AT: [f64; 21] = [
     2.1940e-03,
     -2.8306e-03,
 ];
+/// B_k of C_T*(β) (k = 0..20).
 pub const BT: [f64; 21] = [
     0.0,
     -7.4777e-01,
@@ -149,6 +177,7 @@ pub const BT: [f64; 21] = [
     -8.2244e-03,
     -6.3789e-04,
 ];
+/// A_k of C_Q*(β) (k = 0..20).
 pub const AQ: [f64; 21] = [
     2.4645e-03,
     2.6718e-02,
@@ -172,6 +201,7 @@ pub const AQ: [f64; 21] = [
     -1.3556e-04,
     -7.0825e-04,
 ];
+/// B_k of C_Q*(β) (k = 0..20).
 pub const BQ: [f64; 21] = [
     0.0,
     -1.1081e-01,
@@ -213,6 +243,7 @@ fn series_deriv(a: &[f64; 21], b: &[f64; 21], beta: f64) -> f64 {
 /// The reference 3-DOF testbed model.
 #[derive(Clone, Debug)]
 pub struct ReferenceTestbed {
+    /// Its parameters.
     pub p: TestbedParams,
     dofs: [Dof; 3],
 }
@@ -234,6 +265,7 @@ impl ReferenceTestbed {
     pub fn paper() -> Self {
         Self::new(TestbedParams::paper())
     }
+    /// The testbed with parameters `p`.
     pub fn new(p: TestbedParams) -> Self {
         ReferenceTestbed {
             p,

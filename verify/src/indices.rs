@@ -133,7 +133,7 @@ impl Metrics {
 /// [`EnergySource`] (the electrical power P(n) of a power-table thruster).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Integrals {
-    /// Per controlled DOF, in the order of [`SimLog::controlled`].
+    /// Per controlled DOF, in the order of `SimLog::controlled`.
     pub tracking: Vec<f64>,
     /// ∫ Σ_k P_k dt, W·s.
     pub shaft_energy: f64,
@@ -208,4 +208,3 @@ pub fn from_integrals(
         energy_basis: energy.basis(nt),
     }
 }
-

@@ -44,7 +44,7 @@
 //! [`Verdict`] and [`Exit`]: the pass/fail of every check and the exit codes; [`fmt`]: the
 //! one number formatter of every message and table.
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 // Public items' docs link the private helpers, constants and modules they rest on: those
 // links resolve in the developers' docs (`cargo doc --document-private-items`), and in the
 // public docs they render as plain names.

@@ -95,18 +95,16 @@ fn the_step_loop_does_not_allocate() {
     let sc = scenario("scenarios/paper.toml", 1.0);
     let names: Vec<&str> = sc.controllers.iter().map(|c| c.kind.as_str()).collect();
     assert_eq!(names, ["fl", "alpha_ude"]);
-    for c in 0..2 {
+    for (c, name) in names.iter().enumerate() {
         let short = per_run(model.as_ref(), "scenarios/paper.toml", c, 50);
         let long = per_run(model.as_ref(), "scenarios/paper.toml", c, 3000);
         eprintln!(
-            "{}: allocations per run (logged, indices only): {short:?} for 50 steps, {long:?} for 3000",
-            names[c]
+            "{name}: allocations per run (logged, indices only): {short:?} for 50 steps, {long:?} for 3000"
         );
         assert!(short.0 > 0 && short.1 > 0, "the counter counts");
         assert_eq!(
             short, long,
-            "{}: 2950 more steps must not allocate more",
-            names[c]
+            "{name}: 2950 more steps must not allocate more"
         );
     }
 }

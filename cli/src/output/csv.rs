@@ -6,9 +6,9 @@
 //! `n_<thruster>` (rev/s), `Q_<thruster>` (N·m), `d_hat_<dof>` (estimate as body-frame force),
 //! `d_<dof>` (true body-frame disturbance).
 
-use verify::sim::SimLog;
 use std::io::Write;
 use std::path::Path;
+use verify::sim::SimLog;
 
 /// Header row of [`write()`].
 pub fn header(log: &SimLog) -> Vec<String> {

@@ -2,10 +2,10 @@
 //! non-finite samples, and extremes-preserving decimation; and quantities recomputed from a
 //! log's states for drawing ([`thrust_limits`]).
 
-use verify::allocation::{LimitNodes, LimitTable};
-use verify::{PlantExt, VehicleModel};
-use verify::sim::SimLog;
 use std::sync::Arc;
+use verify::allocation::{LimitNodes, LimitTable};
+use verify::sim::SimLog;
+use verify::{PlantExt, VehicleModel};
 
 /// The thrust limits T_min(V_a(t_k)), T_max(V_a(t_k)) (N) of one speed-limited thruster at
 /// every logged sample.

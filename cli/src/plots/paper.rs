@@ -18,8 +18,8 @@ use super::error::PlotError;
 use super::panel::{Line, Panel, Stroke};
 use super::render::{caption_height, draw_grid, grid_rows, write_svg};
 use super::style::{inch_px, PrintWidth, LINE_PT, THIN_PT};
-use verify::VehicleModel;
 use verify::sim::{Rows, SimLog};
+use verify::VehicleModel;
 
 /// Degrees per radian.
 const DEG: f64 = 180.0 / PI;

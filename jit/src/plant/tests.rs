@@ -2,7 +2,7 @@
 //! generated function of every shipped spec (`specs/*.toml`): random inputs and the edge
 //! cases (all zeros: n = 0, V_a = 0, the (0, 0) of the inflow selects; negative zeros;
 //! large values), at nominal and at perturbed parameters, and from several threads; and the
-//! JIT plant against the interpreter (`codegen::interp`), which evaluates the same tapes:
+//! JIT plant against the interpreter (`codegen::Interpreter`), which evaluates the same tapes:
 //! to the bit as well, every spec, nominal and perturbed.
 
 use super::*;
@@ -217,9 +217,9 @@ fn compare_with_interpreter(name: &str, j: &dyn Plant, i: &dyn Plant, rng: &mut 
             p.fl_terms(&x, &mut m, &mut l);
             v.push(m);
             v.push(l);
-            for k in 0..nt {
-                let (t, dn, dva) = p.thrust_and_dthrust(k, n[k], x[0]);
-                v.push(vec![t, dn, dva, p.torque(k, n[k], x[0])]);
+            for (k, &nk) in n.iter().enumerate().take(nt) {
+                let (t, dn, dva) = p.thrust_and_dthrust(k, nk, x[0]);
+                v.push(vec![t, dn, dva, p.torque(k, nk, x[0])]);
             }
             v
         };

@@ -2,8 +2,8 @@
 //! for every derivative order, at knots, between them, outside, at ±∞ and NaN, and still after
 //! the tape (and the graph that owned the curves) is dropped.
 
-use codegen::{Graph, Piecewise};
 use codegen::Tape;
+use codegen::{Graph, Piecewise};
 use fathom_jit::compile::{Compiler, Job, Slot};
 
 #[test]

@@ -7,8 +7,8 @@
 //! spec added to `generated/build.rs` is covered without a line here.
 
 use crate::common::{compiled_specs, CompiledSpec, Rng};
-use codegen::Interpreter;
 use codegen::vehicle::functions::{GeneratedFn, Input, Kind, FUNCTIONS};
+use codegen::Interpreter;
 use fathom_jit::JitPlant;
 use fathom_plant::Plant;
 use fathom_tests::compose::control_terms_separately;

@@ -1,6 +1,9 @@
 //! Fathom's workspace integration tests, as one test binary: one module per area (a test's
-//! name is `<module>::<test>`, e.g. `cargo test --release -p fathom-tests --test integration integration
+//! name is `<module>::<test>`, e.g. `cargo test --release -p fathom-tests --test integration
 //! spec_fuzz::`), and `common`, the helpers they share.
+
+// Index loops mirror the matrix formulas the tests check.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 mod spec_fuzz_entry;

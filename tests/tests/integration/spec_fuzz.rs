@@ -80,9 +80,9 @@ proptest! {
         let (text, path) = shipped(k);
         let start = boundary(&text, a.index(text.len()));
         let end = boundary(&text, start + len);
-        let mut bytes = text[..start].as_bytes().to_vec();
+        let mut bytes = text.as_bytes()[..start].to_vec();
         bytes.extend_from_slice(&junk);
-        bytes.extend_from_slice(text[end..].as_bytes());
+        bytes.extend_from_slice(&text.as_bytes()[end..]);
         spec_fuzz_entry::run_bytes(&bytes, &path);
     }
 }

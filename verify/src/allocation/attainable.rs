@@ -15,11 +15,11 @@
 // Index loops over several parallel per-DOF / per-thruster arrays read clearer than zips.
 #![allow(clippy::needless_range_loop)]
 
-use fathom_control::allocation::{AllocError, Layout, ThrusterRole};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
+use fathom_control::allocation::{AllocError, Layout, ThrusterRole};
 use nalgebra::DMatrix;
 
 /// Extent of one DOF in A.

@@ -62,7 +62,9 @@ impl InverseAllocator {
         let shape = InverseMap::new(b, n_dof, roles, rows, vec![0.0; nf * rows.len()])?;
         let layout = shape.layout();
         let nr = rows.len();
-        let bf = DMatrix::from_fn(nr, nf, |i, j| layout.b[rows[i] * layout.nt + layout.free[j]]);
+        let bf = DMatrix::from_fn(nr, nf, |i, j| {
+            layout.b[rows[i] * layout.nt + layout.free[j]]
+        });
         let sv = bf.singular_values();
         let smax = sv.max();
         let smin = sv.min();

@@ -4,11 +4,11 @@
 //! [`VehicleModel`], then handed to [`super::Allocator`], [`super::InverseAllocator`] or the
 //! [`super::attainable`] functions through [`Problem::roles`], `limits` and `fixed_thrust`.
 
-use fathom_control::allocation::{AllocError, ThrusterRole};
 use super::limits::model_limits;
-use fathom_control::{invert_thrust, InversionError};
 use crate::model::PlantExt;
 use crate::model::VehicleModel;
+use fathom_control::allocation::{AllocError, ThrusterRole};
+use fathom_control::{invert_thrust, InversionError};
 
 /// One allocation's per-thruster inputs (all vectors in the spec's thruster order).
 #[derive(Clone, Debug, PartialEq)]

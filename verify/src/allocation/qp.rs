@@ -63,12 +63,12 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::active_set::{ActiveSet, ActiveSetMap, QpConfig};
-use fathom_control::allocation::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
 use crate::model::VehicleModel;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
+use fathom_control::allocation::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
 
 /// Default ratio q_i / w_k between the slack and thrust weights (see the module docs).
 pub const DEFAULT_SLACK_WEIGHT_RATIO: f64 = 1e6;

@@ -161,7 +161,7 @@ pub struct ControllerSpec {
     pub label: Option<String>,
     /// The `type`: a name registered in [`controllers::CONTROLLERS`].
     pub kind: String,
-    /// The controller's own typed configuration (e.g. [`fathom_control::fl::FlConfig`]).
+    /// The controller's own typed configuration (e.g. [`fathom_control::FlConfig`]).
     pub config: Arc<dyn ControllerConfig>,
     /// Where the controller table starts.
     pub pos: Pos,

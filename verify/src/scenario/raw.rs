@@ -273,4 +273,3 @@ pub struct PositionSegments {
     #[schemars(length(min = 1))]
     psi: Option<Vec<RawSegment>>,
 }
-

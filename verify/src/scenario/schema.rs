@@ -23,7 +23,9 @@ use serde_json::Value;
 pub fn scenario_schema() -> Value {
     let mut generator = schemars::generate::SchemaSettings::draft07().into_generator();
     let mut variants = Vec::new();
-    for crate::scenario::controllers::Registered { kind, schema, .. } in crate::scenario::controllers::CONTROLLERS {
+    for crate::scenario::controllers::Registered { kind, schema, .. } in
+        crate::scenario::controllers::CONTROLLERS
+    {
         let mut own = schema(&mut generator).to_value();
         let name = json_schema!({
             "type": "string",

@@ -10,8 +10,8 @@ pub(crate) mod setup;
 pub(crate) mod step;
 pub(crate) mod work_pool;
 
-pub use actuator::{check_step, shaft_speeds, speed_states, RK4_REAL_LIMIT};
 pub use crate::indices::{Integrals, INTEGRANDS};
+pub use actuator::{check_step, shaft_speeds, speed_states, RK4_REAL_LIMIT};
 pub use log::{decimation, RowIter, Rows, Saturation, SimLog, MAX_LOG_ROWS};
 pub use monte_carlo::{
     merge, metric_names, run_study, sample_factors, sample_plant, sample_seed, study_key,
@@ -22,10 +22,10 @@ pub use run::{run_indices, run_on_plant, run_on_plant_every, Plant, RunIndices};
 pub use setup::Setup;
 pub use step::StepError;
 
-use fathom_control::ControlError;
-use fathom_control::InversionError;
 use crate::model::VehicleModel;
 use crate::scenario::{ControllerSpec, Scenario, ScenarioError};
+use fathom_control::ControlError;
+use fathom_control::InversionError;
 
 /// Why a simulation could not be run or completed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

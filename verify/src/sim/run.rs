@@ -20,19 +20,19 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use super::log::Rows;
-use crate::indices::{
-    from_integrals, power_integrand, tracking_integrand, tracking_scale, EnergySource, Integrals, Metrics,
-    INTEGRANDS,
-};
 use super::rk4::Rk4;
 use super::setup::Setup;
 use super::step::{step, Models, Qp, Sample, StepError, StepWork};
 use super::{SimError, SimLog};
 use crate::allocation::{Allocation, Allocator, LimitTable, QpSettings};
-use fathom_control::{Controller, MAX_DOF};
+use crate::indices::{
+    from_integrals, power_integrand, tracking_integrand, tracking_scale, EnergySource, Integrals,
+    Metrics, INTEGRANDS,
+};
 use crate::model::VehicleModel;
-use fathom_control::{by_size, solve_in_place, Lu};
 use crate::scenario::{Allocation as ScenarioAllocation, Evaluation};
+use fathom_control::{by_size, solve_in_place, Lu};
+use fathom_control::{Controller, MAX_DOF};
 
 /// Preallocated buffers for one run: created once before the first step, so the step loop
 /// itself does not allocate (`verify/tests/sim_no_alloc.rs`).

@@ -5,9 +5,9 @@
 
 use super::SimError;
 use crate::allocation::{InverseAllocator, LimitNodes, ThrusterRole};
-use fathom_control::Structure;
 use crate::model::{PlantExt, VehicleModel};
 use crate::scenario::{Allocation, Disturbance, Reference, Scenario, ScenarioError};
+use fathom_control::Structure;
 use nalgebra::DMatrix;
 use std::sync::Arc;
 

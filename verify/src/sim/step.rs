@@ -36,12 +36,12 @@
 use super::setup::Setup;
 use crate::allocation::active_set::{pinned_thrust, ActiveSetMap, Bound};
 use crate::allocation::{model_limits, Allocation, Allocator, LimitTable};
+use crate::model::VehicleModel;
+use fathom_control::Dual;
+use fathom_control::{invert_predicted, saturated_speed, InversionError, Previous};
 use fathom_control::{
     Achieved, ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms,
 };
-use fathom_control::{invert_predicted, saturated_speed, InversionError, Previous};
-use crate::model::VehicleModel;
-use fathom_control::Dual;
 
 /// A scalar the control step runs on: how a model term enters it.
 pub trait StepScalar: LawScalar {

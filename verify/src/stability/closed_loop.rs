@@ -21,13 +21,13 @@ use super::operating::OperatingPoint;
 use super::qp::QpTrim;
 use super::StabilityError;
 use crate::allocation::ActiveSetMap;
-use fathom_control::{Controller, LawScalar};
 use crate::model::VehicleModel;
-use fathom_control::Dual;
 use crate::scenario::{Allocation, ControllerSpec, Evaluation, Scenario};
 use crate::sim::step::{step, Models, Sample, StepWork};
 use crate::sim::work_pool;
 use crate::sim::Setup;
+use fathom_control::Dual;
+use fathom_control::{Controller, LawScalar};
 use nalgebra::{DMatrix, DVector};
 
 /// Run `$body` with the const `$n` set to a dual width ≥ `$dim` (8, 16, 24, 32 or 64; 24 for
@@ -212,12 +212,13 @@ impl<'a> ClosedLoop<'a> {
                 "operating point changes which thrusters are fixed-speed".into(),
             ));
         }
-        let law = crate::scenario::controllers::build(controller, setup.structure.clone()).ok_or_else(|| {
-            StabilityError::Input(format!(
-                "controller `{}`: type `{}` is not registered",
-                controller.name, controller.kind
-            ))
-        })?;
+        let law = crate::scenario::controllers::build(controller, setup.structure.clone())
+            .ok_or_else(|| {
+                StabilityError::Input(format!(
+                    "controller `{}`: type `{}` is not registered",
+                    controller.name, controller.kind
+                ))
+            })?;
         let mut plant_m_inv = vec![0.0; setup.nd * setup.nd];
         plant.mass_matrix_inv(&mut plant_m_inv);
         let mut plant_b = vec![0.0; setup.nd * setup.nt];
@@ -249,12 +250,13 @@ impl<'a> ClosedLoop<'a> {
         op: OperatingPoint,
     ) -> Result<Self, StabilityError> {
         let setup = self.setup.clone();
-        let law = crate::scenario::controllers::build(controller, setup.structure.clone()).ok_or_else(|| {
-            StabilityError::Input(format!(
-                "controller `{}`: type `{}` is not registered",
-                controller.name, controller.kind
-            ))
-        })?;
+        let law = crate::scenario::controllers::build(controller, setup.structure.clone())
+            .ok_or_else(|| {
+                StabilityError::Input(format!(
+                    "controller `{}`: type `{}` is not registered",
+                    controller.name, controller.kind
+                ))
+            })?;
         if op.eta_d.len() != setup.nd || op.d0.len() != setup.nd {
             return Err(StabilityError::Input(
                 "operating point does not fit the model".into(),

@@ -15,10 +15,10 @@
 
 use super::closed_loop::{seed, split, values, with_width, ClosedLoop};
 use super::StabilityError;
-use fathom_control::LawScalar;
-use fathom_control::Dual;
 use crate::scenario::Evaluation;
 use crate::sim::rk4::Rk4;
+use fathom_control::Dual;
+use fathom_control::LawScalar;
 use nalgebra::{DMatrix, DVector};
 
 impl ClosedLoop<'_> {

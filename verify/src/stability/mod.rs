@@ -38,6 +38,10 @@ pub(crate) mod qp;
 pub(crate) mod spectrum;
 pub(crate) mod sweep;
 
+pub use crate::uncertainty::{
+    draws, perturbed_plant, uncertain_parameters, Group, SplitMix64, UncertainParameter,
+    Uncertainty,
+};
 pub use actuator::actuator_poles;
 pub use analysis::{analyse, designed_poles, Analysis, Criteria, DiscreteMode, DiscreteView};
 pub use closed_loop::{ClosedLoop, Trim};
@@ -46,10 +50,6 @@ pub use eigen::{eigenvalues, eigenvalues_faer};
 pub use judged::free_integrators;
 pub use margin::{saturation_margins, Directed, DofMargin, SaturationMargin};
 pub use operating::OperatingPoint;
-pub use crate::uncertainty::{
-    draws, perturbed_plant, uncertain_parameters, Group, SplitMix64, UncertainParameter,
-    Uncertainty,
-};
 pub use qp::{design_tolerance, QpTrim, BIAS_SAFETY};
 pub use spectrum::{pd_roots, DesignedPole, Mode, ModeKind};
 pub use sweep::{

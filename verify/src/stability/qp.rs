@@ -171,7 +171,9 @@ pub fn design_tolerance(cl: &ClosedLoop<'_>, tol: f64) -> f64 {
     if !(eps > 0.0) {
         return tol;
     }
-    let poles = cl.law.designed_poles(&cl.setup.dof_names, &super::spectrum::eigenvalues_of);
+    let poles = cl
+        .law
+        .designed_poles(&cl.setup.dof_names, &super::spectrum::eigenvalues_of);
     let mut worst: f64 = 0.0;
     for dof in &cl.setup.dof_names {
         let pair: Vec<(f64, f64)> = poles

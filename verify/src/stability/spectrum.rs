@@ -89,8 +89,17 @@ pub fn eigenvalues_of(a: &[f64], n: usize) -> Vec<(f64, f64)> {
 
 /// The four design-level poles of one axis with the filtered accelerometer (module doc).
 #[cfg(test)]
-pub fn filtered_axis_poles(k_p: f64, k_d: f64, tau_d: f64, alpha: f64, tau_f: f64) -> Vec<(f64, f64)> {
-    eigenvalues_of(&fathom_control::filtered_axis_matrix(k_p, k_d, tau_d, alpha, tau_f), 4)
+pub fn filtered_axis_poles(
+    k_p: f64,
+    k_d: f64,
+    tau_d: f64,
+    alpha: f64,
+    tau_f: f64,
+) -> Vec<(f64, f64)> {
+    eigenvalues_of(
+        &fathom_control::filtered_axis_matrix(k_p, k_d, tau_d, alpha, tau_f),
+        4,
+    )
 }
 
 #[cfg(test)]

@@ -21,12 +21,12 @@
 use super::analysis::{analyse, Criteria};
 use super::closed_loop::ClosedLoop;
 use super::operating::OperatingPoint;
-use crate::uncertainty::{perturbed_plant, Uncertainty};
 use super::StabilityError;
 use crate::model::VehicleModel;
 use crate::scenario::{ControllerSpec, Scenario};
 use crate::sim::monte_carlo::Sampler;
 use crate::sim::Setup;
+use crate::uncertainty::{perturbed_plant, Uncertainty};
 use model_spec::Model;
 use rayon::prelude::*;
 

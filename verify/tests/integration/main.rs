@@ -1,6 +1,9 @@
 //! Integration tests of the verification library: allocation, linearization through the QP,
 //! saturation margins and the step-by-step indices, through its public API.
 
+// Index loops mirror the matrix formulas the tests check.
+#![allow(clippy::needless_range_loop)]
+
 mod allocation_attainable;
 mod allocation_inverse;
 mod allocation_limits;

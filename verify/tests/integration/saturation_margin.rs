@@ -33,6 +33,7 @@ fn root() -> PathBuf {
 /// `theta_ref`, a constant disturbance, the main thruster at 12.5 rev/s, QP allocation;
 /// started at `initial` (x, z, θ, u, w, q). The disturbance is `d + ramp·cos(ω t + π)`:
 /// constant for ramp = 0, else a smooth rise by 2·ramp over t ∈ [0, π/ω].
+#[allow(clippy::too_many_arguments)] // one test scenario's knobs, each named at the call
 fn scenario(
     duration: f64,
     d_heave: f64,

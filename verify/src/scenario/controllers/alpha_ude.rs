@@ -8,9 +8,7 @@
 use super::gains::{parse_gains, RawGains, RawPerDof};
 use super::ControllerConfig;
 use crate::scenario::{ControllerTable, Evaluation, PerDof, Positive, ScenarioError};
-use fathom_control::{
-    AccelRealization, AlphaFilter, AntiWindup, Controller, Structure, UdeConfig,
-};
+use fathom_control::{AccelRealization, AlphaFilter, AntiWindup, Controller, Structure, UdeConfig};
 use schemars::JsonSchema;
 use serde::Deserialize;
 use toml::Spanned;
