@@ -20,7 +20,10 @@
 // arrays indexed by the same i, j).
 #![allow(clippy::needless_range_loop)]
 
-mod build;
+/// The build-script API (`codegen::build::Builder`, as `prost_build` is to `prost`): a
+/// crate's `build.rs` runs it on its specs and includes the output. Its items are also
+/// re-exported at the crate root.
+pub mod build;
 mod emit;
 mod expr;
 mod fingerprint;

@@ -2,7 +2,7 @@
 
 fn main() {
     let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/spec/heave_rov.toml");
-    if let Err(e) = codegen::Builder::new()
+    if let Err(e) = codegen::build::Builder::new()
         .spec_baked(spec, "heave_rov")
         .compile()
     {

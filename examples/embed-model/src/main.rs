@@ -1,6 +1,6 @@
 //! Example: a crate that embeds a Fathom-generated model from its own `build.rs` and calls it.
 //!
-//! `build.rs` runs `codegen::Builder` on `spec/heave_rov.toml`; the generated module is
+//! `build.rs` runs `codegen::build::Builder` on `spec/heave_rov.toml`; the generated module is
 //! included by the `#![no_std]` library `src/lib.rs`. This program holds the thruster at a constant speed and integrates the
 //! heave dynamics with RK4, printing depth and heave speed, then the steady speed.
 
