@@ -114,7 +114,15 @@ fn run(command: Command) -> Result<super::Report, super::CliError> {
         Command::Generate(a) => super::generate::run(a),
         Command::Eval(a) => super::eval::run(a),
         Command::Paper(a) => super::paper::run(a),
-        Command::Simulate(a) => super::simulate::run(a),
+        Command::Simulate(a) => match (a.monte_carlo, a.sample) {
+            (Some(_), None) => super::monte_carlo::run(&a),
+            (Some(n), Some(i)) => {
+                let t0 = std::time::Instant::now();
+                let loaded = super::monte_carlo::run_sample(&a, n, i)?;
+                super::simulate::report(a, loaded, t0)
+            }
+            _ => super::simulate::run(a),
+        },
         Command::Merge(a) => super::merge::run(a),
         Command::Stability(a) => super::stability::run(a),
         Command::Allocate(a) => super::allocate::run(a),

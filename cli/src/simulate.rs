@@ -3,7 +3,7 @@
 //!
 //! With `--monte-carlo N [--uncertainty PCT] [--uncertainty-group GROUP=PCT,...]
 //! [--correlate-weight-buoyancy] [--seed S] [--shard K/M]` it runs N closed-loop
-//! simulations on perturbed plants instead ([`super::monte_carlo`]); with `--sample I` (and the
+//! simulations on perturbed plants instead (`monte_carlo`); with `--sample I` (and the
 //! same N, PCT, S) only sample I, reported as one ordinary run (CSV and figures with `--out`).
 
 use super::{CliError, Report};
@@ -328,16 +328,20 @@ pub fn render_text(runs: &[Run]) -> String {
     out
 }
 
-/// Run `fathom simulate`.
+/// Run `fathom simulate` on the nominal plant.
 pub fn run(args: SimulateArgs) -> Result<Report, CliError> {
-    if args.monte_carlo.is_some() && args.sample.is_none() {
-        return super::monte_carlo::run(&args);
-    }
     let t0 = std::time::Instant::now();
-    let loaded = match (args.monte_carlo, args.sample) {
-        (Some(n), Some(i)) => super::monte_carlo::run_sample(&args, n, i)?,
-        _ => load_and_run(&args.spec, &args.scenario, args.backend)?,
-    };
+    let loaded = load_and_run(&args.spec, &args.scenario, args.backend)?;
+    report(args, loaded, t0)
+}
+
+/// The report of the runs `loaded` (started at `t0`): text or JSON, and the CSV and figures
+/// with `--out` (also for one Monte Carlo sample, `--sample`).
+pub fn report(
+    args: SimulateArgs,
+    loaded: Loaded,
+    t0: std::time::Instant,
+) -> Result<Report, CliError> {
     let backend = loaded.backend.as_str();
     let info = vec![
         format!("backend: {backend}"),

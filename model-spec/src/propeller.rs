@@ -10,7 +10,6 @@ use crate::input::read_input_file;
 use crate::limits::{MAX_FOURIER_COEFFICIENTS, MAX_LABEL_LEN};
 use crate::parse::deserialize;
 use crate::raw::{Numbers, RawPropeller};
-use crate::thrust::Propeller;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
@@ -189,4 +188,51 @@ mod tests {
             (ErrorKind::NonFinite, 2, "AT[1]")
         );
     }
+}
+
+/// A propeller's four-quadrant open-water characteristics as Fourier series in the advance
+/// angle β = atan2(V_a, 0.7 π n D) (radians):
+/// `C_T*(β) = Σ_k AT[k] cos kβ + BT[k] sin kβ`, C_Q*(β) likewise with AQ, BQ.
+/// Invariant: the four arrays are non-empty, of equal length, and finite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Propeller {
+    /// Human-readable name.
+    pub name: String,
+    /// File the coefficients were read from (`None` when given inline).
+    pub source: Option<PathBuf>,
+    /// `AT[k]`, the cosine coefficients of C_T*(β) (dimensionless).
+    pub at: Vec<f64>,
+    /// `BT[k]`, the sine coefficients of C_T*(β).
+    pub bt: Vec<f64>,
+    /// `AQ[k]`, the cosine coefficients of C_Q*(β).
+    pub aq: Vec<f64>,
+    /// `BQ[k]`, the sine coefficients of C_Q*(β).
+    pub bq: Vec<f64>,
+}
+
+impl Propeller {
+    /// C_T*(β).
+    pub fn ct(&self, beta: f64) -> f64 {
+        fourier(&self.at, &self.bt, beta)
+    }
+    /// C_Q*(β).
+    pub fn cq(&self, beta: f64) -> f64 {
+        fourier(&self.aq, &self.bq, beta)
+    }
+    /// Bollard-pull thrust coefficient K_T0 = C_T*(0) · 0.49 π³ / 8 (T = K_T ρ n² D⁴).
+    pub fn kt0(&self) -> f64 {
+        self.ct(0.0) * 0.49 * std::f64::consts::PI.powi(3) / 8.0
+    }
+    /// Bollard-pull torque coefficient K_Q0 = C_Q*(0) · 0.49 π³ / 8 (Q = K_Q ρ n² D⁵).
+    pub fn kq0(&self) -> f64 {
+        self.cq(0.0) * 0.49 * std::f64::consts::PI.powi(3) / 8.0
+    }
+}
+
+fn fourier(a: &[f64], b: &[f64], beta: f64) -> f64 {
+    a.iter()
+        .zip(b)
+        .enumerate()
+        .map(|(k, (ak, bk))| ak * (k as f64 * beta).cos() + bk * (k as f64 * beta).sin())
+        .sum()
 }

@@ -25,10 +25,11 @@
 //! Keys are unique across models (a test checks): the parser files each key under the model
 //! that declares it before it knows the `type`.
 
+mod context;
 mod pchip;
 mod validate;
 
-pub use four_quadrant::Propeller;
+pub use crate::propeller::Propeller;
 pub use open_water::{extended, poly};
 pub use pchip::{Pchip, SegmentedPchip};
 pub use table::TableShaft;
@@ -42,7 +43,7 @@ use std::borrow::Cow;
 use std::ops::Range;
 use std::sync::LazyLock;
 use toml::Spanned;
-use validate::Cx;
+use context::Cx;
 
 /// What `fathom check` reports of a thruster's model ([`ThrustModel::summary`]).
 #[derive(Clone, Debug, PartialEq)]

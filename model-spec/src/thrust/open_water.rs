@@ -1,7 +1,7 @@
 //! Open-water curves: `model = { type = "open_water", kt, kq, valid_j }`; needs the
 //! thruster's `diameter`.
 
-use super::validate::{numbers, polynomial, Cx};
+use super::context::{numbers, polynomial, Cx};
 use super::{ThrustKind, ThrustSpec, ThrustSummary};
 use crate::error::{ErrorKind, SpecError};
 use crate::raw::Numbers;

@@ -1,7 +1,7 @@
 //! The quadratic thruster: `model = { type = "quadratic", k_forward, k_reverse, kq_forward,
 //! kq_reverse, k_inflow?, kq_inflow? }`.
 
-use super::validate::{non_negative, Cx};
+use super::context::{non_negative, Cx};
 use super::{ThrustKind, ThrustSpec, ThrustSummary};
 use crate::error::SpecError;
 use crate::fields::{finite, positive};

@@ -1,6 +1,6 @@
 //! The bollard table: `model = { type = "table", speed, thrust, torque | power }`.
 
-use super::validate::{row, Cx};
+use super::context::{row, Cx};
 use super::{Pchip, ThrustKind, ThrustSpec, ThrustSummary};
 use crate::error::{ErrorKind, Source, SpecError};
 use crate::raw::Numbers;

@@ -11,35 +11,8 @@
 //! dynamics", gives the numbers). Actuator modes are judged like the controller's own
 //! (designed) poles: they must be stable and match within the tolerance.
 
-use super::closed_loop::ClosedLoop;
 use super::spectrum::{DesignedPole, ModeKind};
-use super::StabilityError;
 use crate::model::VehicleModel;
-
-/// Start the trim's speed states at the commands the loop gives at `y` (a few fixed-point
-/// passes, since the command depends on the thrust the speeds make): a speed state left at 0
-/// would make ∂T/∂n = 0 and the Newton system singular. The trim also projects every trial
-/// point of its line search with it (onto ṅ = 0, see [`ClosedLoop::trim`]). No-op without
-/// motor lags.
-pub fn seed_speed_states(
-    cl: &ClosedLoop<'_>,
-    y: &mut [f64],
-    warm: &mut [f64],
-) -> Result<(), StabilityError> {
-    let states = &cl.setup.speed_state;
-    if states.iter().all(Option::is_none) {
-        return Ok(());
-    }
-    for _ in 0..3 {
-        let (n, _) = cl.speeds(y, warm)?;
-        for (k, s) in states.iter().enumerate() {
-            if let Some(i) = *s {
-                y[i] = n[k];
-            }
-        }
-    }
-    Ok(())
-}
 
 /// One [`ModeKind::Actuator`] pole −1/T_m per thruster of `model` with a motor lag, in
 /// thruster order (the order of their speed states); `dof` is the speed state's name.

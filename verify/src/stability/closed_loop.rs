@@ -12,16 +12,16 @@
 //! ∂n = (∂T − (∂T/∂V_a) ∂V_a)/(∂T/∂n). The result's derivative part is A = ∂F/∂X, exact up to
 //! rounding (no finite differences). `Dual<0>` is the plain-value evaluation. With QP
 //! allocation the step allocates by the QP's map for its active set at the trim
-//! ([`super::qp`]: found when the loop is built, reported by [`ClosedLoop::qp_trim`]).
+//! (`qp`: found when the loop is built, reported by [`ClosedLoop::qp_trim`]).
 //!
 //! The law's model and the plant may differ (Monte Carlo over parameter uncertainty: the
 //! controller keeps the nominal model); propeller data and geometry are the same in both.
 
 use super::operating::OperatingPoint;
-use super::qp::QpTrim;
 use super::StabilityError;
 use crate::allocation::ActiveSetMap;
 use crate::model::VehicleModel;
+use crate::allocation::{Bound, Identified, QpConfig};
 use crate::scenario::{Allocation, ControllerSpec, Evaluation, Scenario};
 use crate::sim::step::{step, Models, Sample, StepWork};
 use crate::sim::work_pool;
@@ -104,7 +104,7 @@ fn qp_not_linearized() -> StabilityError {
 
 /// Refuse a resolved scenario the linearization cannot represent (bad input, not a failed
 /// verdict): an inverse allocation that did not resolve. The QP allocation is linearized by
-/// its active-set map ([`super::qp`]).
+/// its active-set map (`qp`).
 pub fn refuse_unlinearized(setup: &Setup) -> Result<(), StabilityError> {
     match (setup.allocation, &setup.inverse) {
         (Allocation::Inverse, Some(_)) | (Allocation::Qp, _) => Ok(()),
@@ -172,14 +172,13 @@ pub struct ClosedLoop<'a> {
     plant_b: Vec<f64>,
     /// With QP allocation: the map of the QP's active set the step allocates by.
     active: Option<ActiveSetMap>,
-    /// With QP allocation: the active set at the trim ([`super::qp::fix_active_set`]).
+    /// With QP allocation: the active set at the trim (`qp::fix_active_set`).
     qp: Option<QpTrim>,
 }
 
 impl<'a> ClosedLoop<'a> {
-    /// The loop of `controller` of `scenario` with the plant `plant` and the controller's model
-    /// `law_model` at `op` (see [`OperatingPoint::at_start`]).
-    pub fn new(
+    /// [`ClosedLoop::new`] before its QP active set is fixed (`construct.rs` fixes it).
+    pub(crate) fn unfixed(
         plant: &'a dyn VehicleModel,
         law_model: &'a dyn VehicleModel,
         scenario: &Scenario,
@@ -223,7 +222,7 @@ impl<'a> ClosedLoop<'a> {
         plant.mass_matrix_inv(&mut plant_m_inv);
         let mut plant_b = vec![0.0; setup.nd * setup.nt];
         plant.configuration_matrix(&mut plant_b);
-        let mut cl = ClosedLoop {
+        let cl = ClosedLoop {
             plant,
             law_model,
             setup,
@@ -235,10 +234,12 @@ impl<'a> ClosedLoop<'a> {
             active: None,
             qp: None,
         };
-        if cl.setup.allocation == Allocation::Qp {
-            cl.qp = Some(super::qp::fix_active_set(&mut cl)?);
-        }
         Ok(cl)
+    }
+
+    /// Record the QP's active set at the trim.
+    pub(crate) fn set_qp_trim(&mut self, qp: QpTrim) {
+        self.qp = Some(qp);
     }
 
     /// The same loop at another operating point `op` (same fixed-speed thrusters), keeping
@@ -551,7 +552,7 @@ impl<'a> ClosedLoop<'a> {
     /// the step lengths tried.
     ///
     /// With motor lags every trial point is projected onto ṅ = 0 (each speed state set to
-    /// its command, [`super::actuator::seed_speed_states`]), so Newton runs on the reduced
+    /// its command, [`seed_speed_states`]), so Newton runs on the reduced
     /// system F_x(x, n_cmd(x)) (its step is the full step's x part, by the Schur complement
     /// of the speed block −I/T_m). Without it the speed states take the linearized step of
     /// T(n), which is useless when a speed must change sign (∂T/∂n = 0 at n = 0): on the lag
@@ -576,7 +577,7 @@ impl<'a> ClosedLoop<'a> {
         }
         let mut y = guess.to_vec();
         let mut warm = self.initial_warm();
-        super::actuator::seed_speed_states(self, &mut y, &mut warm)?;
+        seed_speed_states(self, &mut y, &mut warm)?;
         let (_, a0) = self.jacobian(&y, &mut warm)?;
         // Free positions that nothing depends on, except rows already excluded (x and y of a
         // vehicle with free surge/sway; then a free yaw, on which only ẋ, ẏ depend).
@@ -649,7 +650,7 @@ impl<'a> ClosedLoop<'a> {
                 }
                 let mut wt = warm.clone();
                 // Motor lags: back onto ṅ = 0 (speeds = commands), see the doc above.
-                let projected = super::actuator::seed_speed_states(self, &mut yt, &mut wt);
+                let projected = seed_speed_states(self, &mut yt, &mut wt);
                 if let Ok(ft) = projected.and_then(|()| self.residual(&yt, &mut wt)) {
                     let rt = keep.iter().map(|&i| ft[i].abs()).fold(0.0, f64::max);
                     if rt.is_finite() && (rt < r || (rt <= tol && r > tol)) {
@@ -691,6 +692,57 @@ impl<'a> ClosedLoop<'a> {
         let cmd = self.command(&yd[..ns], &yd[ns..], &mem, false, warm)?;
         Ok(values(&cmd.plant_acc))
     }
+}
+
+/// The QP at the trim.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QpTrim {
+    /// The QP's configuration (B, roles, slack weights Q) on the scenario's model.
+    pub config: QpConfig,
+    /// The active set and the map's solution at the trim's demand.
+    pub identified: Identified,
+    /// Trims solved until the active set reproduced itself.
+    pub rounds: usize,
+    /// ε = ‖E‖₂ on the controlled rows (module doc).
+    pub bias: f64,
+    /// Thruster index per entry of the active set.
+    pub free: Vec<usize>,
+}
+
+impl QpTrim {
+    /// Per thruster (spec order): `Some(bound)` for a free thruster, `None` for a fixed one.
+    pub fn bounds(&self, nt: usize) -> Vec<Option<Bound>> {
+        let mut v = vec![None; nt];
+        for (j, &k) in self.free.iter().enumerate() {
+            v[k] = Some(self.identified.map.set.bounds[j]);
+        }
+        v
+    }
+}
+
+/// Start the trim's speed states at the commands the loop gives at `y` (a few fixed-point
+/// passes, since the command depends on the thrust the speeds make): a speed state left at 0
+/// would make ∂T/∂n = 0 and the Newton system singular. The trim also projects every trial
+/// point of its line search with it (onto ṅ = 0, see [`ClosedLoop::trim`]). No-op without
+/// motor lags.
+pub(crate) fn seed_speed_states(
+    cl: &ClosedLoop<'_>,
+    y: &mut [f64],
+    warm: &mut [f64],
+) -> Result<(), StabilityError> {
+    let states = &cl.setup.speed_state;
+    if states.iter().all(Option::is_none) {
+        return Ok(());
+    }
+    for _ in 0..3 {
+        let (n, _) = cl.speeds(y, warm)?;
+        for (k, s) in states.iter().enumerate() {
+            if let Some(i) = *s {
+                y[i] = n[k];
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -28,6 +28,7 @@
 pub(crate) mod actuator;
 pub(crate) mod analysis;
 pub(crate) mod closed_loop;
+mod construct;
 pub(crate) mod cluster;
 pub(crate) mod discrete;
 pub(crate) mod eigen;
@@ -44,13 +45,13 @@ pub use crate::uncertainty::{
 };
 pub use actuator::actuator_poles;
 pub use analysis::{analyse, designed_poles, Analysis, Criteria, DiscreteMode, DiscreteView};
-pub use closed_loop::{ClosedLoop, Trim};
+pub use closed_loop::{ClosedLoop, QpTrim, Trim};
 pub use cluster::Cluster;
 pub use eigen::{eigenvalues, eigenvalues_faer};
 pub use judged::free_integrators;
 pub use margin::{saturation_margins, Directed, DofMargin, SaturationMargin};
 pub use operating::OperatingPoint;
-pub use qp::{design_tolerance, QpTrim, BIAS_SAFETY};
+pub use qp::{design_tolerance, BIAS_SAFETY};
 pub use spectrum::{pd_roots, DesignedPole, Mode, ModeKind};
 pub use sweep::{
     default_vars, grid, monte_carlo, run_cases, sample_case, sweep_names, sweep_var, worst, Case,

@@ -23,10 +23,10 @@
 //! (the α-UDE's filter poles −1/τ_d) move by ε|λ| when simple and by up to |λ|√ε when the
 //! design repeats them (equal filter poles of two DOFs couple through E's off-diagonal).
 
-use super::closed_loop::{ClosedLoop, Trim};
+use super::closed_loop::{ClosedLoop, QpTrim, Trim};
 use super::spectrum::ModeKind;
 use super::StabilityError;
-use crate::allocation::active_set::{identify, ActiveSet, ActiveSetMap, Bound, Identified};
+use crate::allocation::active_set::{identify, ActiveSet, ActiveSetMap, Identified};
 use crate::allocation::{qp_config, Allocation, Allocator, QpConfig, QpSettings};
 use crate::sim::step::{step, Models, Qp, Sample, StepWork};
 
@@ -37,32 +37,6 @@ pub const MAX_ROUNDS: usize = 8;
 /// E (through M⁻¹ E M and E ∂Λ/∂x) are of the same order as the scalar model's, so the
 /// scalar prediction is widened by this much.
 pub const BIAS_SAFETY: f64 = 4.0;
-
-/// The QP at the trim.
-#[derive(Clone, Debug, PartialEq)]
-pub struct QpTrim {
-    /// The QP's configuration (B, roles, slack weights Q) on the scenario's model.
-    pub config: QpConfig,
-    /// The active set and the map's solution at the trim's demand.
-    pub identified: Identified,
-    /// Trims solved until the active set reproduced itself.
-    pub rounds: usize,
-    /// ε = ‖E‖₂ on the controlled rows (module doc).
-    pub bias: f64,
-    /// Thruster index per entry of the active set.
-    pub free: Vec<usize>,
-}
-
-impl QpTrim {
-    /// Per thruster (spec order): `Some(bound)` for a free thruster, `None` for a fixed one.
-    pub fn bounds(&self, nt: usize) -> Vec<Option<Bound>> {
-        let mut v = vec![None; nt];
-        for (j, &k) in self.free.iter().enumerate() {
-            v[k] = Some(self.identified.map.set.bounds[j]);
-        }
-        v
-    }
-}
 
 /// The QP solved by clarabel at X (the control step on `f64` with the simulator's allocator),
 /// with its active set identified. clarabel alone (the allocator's exact shortcut off), so
