@@ -1,4 +1,4 @@
-//! No heap allocation in the simulator's step loop (issue 12).
+//! No heap allocation in the simulator's step loop.
 //!
 //! A counting `#[global_allocator]` counts the allocations (alloc, alloc_zeroed, realloc) of
 //! the calling thread. A run allocates during its set-up (the `Setup`, the controller, the

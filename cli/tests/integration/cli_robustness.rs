@@ -1,4 +1,4 @@
-//! Issue 13's CLI reproducers, each against the built `fathom` binary: a closed pipe ends the
+//! Robustness reproducers of the CLI, each against the built `fathom` binary: a closed pipe ends the
 //! program quietly, non-finite results of finite input are errors (never `null` with exit 0),
 //! saturated operation counts and huge numbers are printed in bounded form, `--sweep
 //! --monte-carlo` is refused, `generate --stats -o FILE` writes FILE, and no output file

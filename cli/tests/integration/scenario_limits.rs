@@ -1,4 +1,4 @@
-//! Issue 13, crashes: a scenario whose step count is beyond [`verify::scenario::MAX_STEPS`]
+//! Crash reproducers: a scenario whose step count is beyond [`verify::scenario::MAX_STEPS`]
 //! (`duration = 1e12`, `step = 1e-9`, `step = 1e-300`, `duration = 1e308`) aborted on a
 //! multi-terabyte allocation or ran without end. It is refused at parsing (exit 2), with a
 //! message naming the fields and no 300-digit numbers, before anything is allocated.

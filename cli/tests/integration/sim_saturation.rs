@@ -1,4 +1,4 @@
-//! Issue 13, item 6: with `allocation = "inverse"` a demand beyond a thruster's speed limit
+//! Saturation in the simulator: with `allocation = "inverse"` a demand beyond a thruster's speed limit
 //! used to stop the run ("thruster 4: thrust −53.4 N … not reachable with |n| ≤ 60 rev/s";
 //! the shipped BlueROV2 hold scenario died at t = 0.45 s). The simulator clamps to the limit,
 //! logs the time each thruster spent saturated, and names thrusters by name.

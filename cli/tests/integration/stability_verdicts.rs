@@ -1,4 +1,4 @@
-//! Issue 13, verdicts: every mode judged except proven free integrators (the README's Monte
+//! Verdicts: every mode judged except proven free integrators (the README's Monte
 //! Carlo case with its right-half-plane surge pole fails), repeated designed roots matched as
 //! clusters (natural gains on the getting-started hover ROV pass), trims at the thrust
 //! inversion's floor converge, `--margin-uncontrolled`.

@@ -1,4 +1,4 @@
-//! Issue 13 items 4 and 5 and log decimation: the sweep grid is data (the default grid is the
+//! Sweeps, the uncertainty model and log decimation: the sweep grid is data (the default grid is the
 //! one the sweep always used; `--sweep-var` names its variables), the Monte Carlo perturbs
 //! groups with their own ranges and W/B correlated on request, both Monte Carlos share one
 //! sampler whose default draws are the old sequential stream's, and a decimated log keeps
@@ -33,7 +33,7 @@ fn paper_setup() -> (Box<dyn verify::VehicleModel>, verify::sim::Setup) {
 fn default_grid_is_the_old_hard_coded_grid() {
     let (_, setup) = paper_setup();
     let cases = grid(&default_vars(&setup)).unwrap();
-    // The grid before issue 13, written out by hand: fixed speed 5, 7.5, …, 20 rev/s
+    // The earlier default grid, written out by hand: fixed speed 5, 7.5, …, 20 rev/s
     // outermost, then pitch −0.1, 0, 0.1 rad, then depth 1, 5 m.
     let mut old = Vec::new();
     for n in [5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0] {
@@ -127,7 +127,7 @@ fn default_sampler_draws_the_old_sequential_stream() {
     let u = Uncertainty::uniform(10.0);
     let params = uncertain_parameters(&spec, &u);
     let cases = verify::stability::monte_carlo(&spec, &u, 60, 1);
-    // The sampler before issue 13: one SplitMix64 stream read sequentially, sample after
+    // The earlier sampler: one SplitMix64 stream read sequentially, sample after
     // sample, parameter after parameter, v·(1 + 0.1·u).
     let mut rng = SplitMix64::new(1);
     for c in &cases {

@@ -58,7 +58,7 @@ fn base_is_valid_and_quiet() {
 fn long_names_are_refused_at_the_key() {
     let ok = "t".repeat(MAX_NAME_LEN);
     assert!(parse(&base().replace("name = \"t\"", &format!("name = \"{ok}\""))).is_ok());
-    // The reproducer: 65,536 characters (panicked `fathom check` before).
+    // A reproducer: 65,536 characters.
     let long = "t".repeat(65_536);
     let text = base().replace("name = \"t\"", &format!("name = \"{long}\""));
     let e = parse(&text).unwrap_err();

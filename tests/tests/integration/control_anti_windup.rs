@@ -134,7 +134,7 @@ fn without_saturation_on_equals_off() {
 
 /// With the 50 rev/s limits the estimator no longer reads the missing thrust as a
 /// disturbance: J_E drops below FL's and the pitch error still vanishes. The thresholds are
-/// the (J_E below FL's) and the paper's claim (zero steady pitch error), not fitted.
+/// the requirement (J_E below FL's) and the paper's claim (zero steady pitch error), not fitted.
 #[test]
 fn with_saturation_anti_windup_beats_fl_and_keeps_zero_pitch_error() {
     let m = model("specs/testbed_auv_limited.toml");

@@ -1,4 +1,4 @@
-//! Closed-loop linearization and eigenvalue checks (issue #5).
+//! Closed-loop linearization and eigenvalue checks.
 //!
 //! The closed loop of a scenario's controller and a vehicle is one autonomous system
 //! Ẋ = F(X), X = [x (plant, ns); z (controller continuous states)], at an operating point
