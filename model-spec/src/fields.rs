@@ -2,7 +2,7 @@
 //! finite (TOML allows `nan` and `inf`), positive where required, the right length.
 
 use crate::error::{ErrorKind, Source, SpecError};
-use crate::raw::{Matrix, Numbers};
+use crate::raw_values::{Matrix, Numbers};
 use toml::Spanned;
 
 /// The value, or [`ErrorKind::NonFinite`] if it is NaN or ±∞.

@@ -38,6 +38,7 @@ mod names;
 mod parse;
 mod propeller;
 mod raw;
+mod raw_values;
 /// The DOF names of the formats (`dofs` here, `controlled` and per-DOF tables in a scenario),
 /// for their JSON Schemas.
 pub use raw::DofName;

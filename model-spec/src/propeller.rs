@@ -9,7 +9,7 @@ use crate::fields::finite;
 use crate::input::read_input_file;
 use crate::limits::{MAX_FOURIER_COEFFICIENTS, MAX_LABEL_LEN};
 use crate::parse::deserialize;
-use crate::raw::{Numbers, RawPropeller};
+use crate::raw_values::{Numbers, RawPropeller};
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 

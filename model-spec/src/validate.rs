@@ -415,8 +415,15 @@ fn thrusters(
                 format!("the thrust direction must be a unit vector (|e| = 1 ± {UNIT_VECTOR_TOLERANCE:e}), its norm is {norm}{hint}"),
             ));
         }
+        let keys = crate::thrust::ThrusterKeys {
+            name: &r.name,
+            diameter: r.diameter.as_ref(),
+            propeller_file: r.propeller_file.as_ref(),
+            propeller: r.propeller.as_ref(),
+            model: r.model.as_ref(),
+        };
         let (model, default_max) =
-            crate::thrust::thrust_model(src, r, t.span(), &prefix, base_dir)?;
+            crate::thrust::thrust_model(src, &keys, t.span(), &prefix, base_dir)?;
         let max_speed = match &r.max_speed {
             Some(s) => Some(positive(
                 src,

@@ -4,7 +4,7 @@
 use crate::error::{ErrorKind, Source, SpecError};
 use crate::fields::{finite, positive};
 use crate::limits::{MAX_POLYNOMIAL_COEFFICIENTS, MAX_TABLE_POINTS};
-use crate::raw::Numbers;
+use crate::raw_values::Numbers;
 use std::ops::Range;
 use std::path::Path;
 use toml::Spanned;

@@ -6,7 +6,7 @@ use super::context::Cx;
 use super::{ThrustKind, ThrustSpec, ThrustSummary};
 use crate::error::{ErrorKind, Source, SpecError};
 use crate::propeller::{self, Propeller};
-use crate::raw::RawPropeller;
+use crate::raw_values::RawPropeller;
 use schemars::JsonSchema;
 use std::ops::Range;
 use std::path::Path;

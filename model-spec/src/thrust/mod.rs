@@ -33,7 +33,7 @@ pub use crate::propeller::Propeller;
 pub use open_water::{extended, poly};
 pub use pchip::{Pchip, SegmentedPchip};
 pub use table::TableShaft;
-pub(crate) use validate::thrust_model;
+pub(crate) use validate::{thrust_model, ThrusterKeys};
 
 use crate::error::SpecError;
 use schemars::{JsonSchema, Schema, SchemaGenerator};

@@ -4,7 +4,7 @@
 use super::context::{numbers, polynomial, Cx};
 use super::{ThrustKind, ThrustSpec, ThrustSummary};
 use crate::error::{ErrorKind, SpecError};
-use crate::raw::Numbers;
+use crate::raw_values::Numbers;
 use schemars::JsonSchema;
 
 /// This model's row of the table of thrust models in [`mod@crate::format`].

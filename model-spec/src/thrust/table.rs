@@ -3,7 +3,7 @@
 use super::context::{row, Cx};
 use super::{Pchip, ThrustKind, ThrustSpec, ThrustSummary};
 use crate::error::{ErrorKind, Source, SpecError};
-use crate::raw::Numbers;
+use crate::raw_values::Numbers;
 use schemars::JsonSchema;
 
 /// This model's row of the table of thrust models in [`mod@crate::format`].

@@ -6,31 +6,46 @@
 use super::context::{diameter, Cx};
 use super::{four_quadrant, keys_of, RawThrustModel, ThrustModel, NAMES};
 use crate::error::{ErrorKind, Source, SpecError};
-use crate::raw::RawThruster;
+use crate::raw_values::RawPropeller;
+use toml::Spanned;
 use std::ops::Range;
 use std::path::Path;
 
+
+/// The keys of one `[[thruster]]` table a thrust model is read from, as written.
+pub(crate) struct ThrusterKeys<'r> {
+    /// `name`.
+    pub name: &'r Spanned<String>,
+    /// `diameter`, m.
+    pub diameter: Option<&'r Spanned<f64>>,
+    /// `propeller_file`.
+    pub propeller_file: Option<&'r Spanned<String>>,
+    /// `propeller` (inline coefficients).
+    pub propeller: Option<&'r Spanned<RawPropeller>>,
+    /// `model`.
+    pub model: Option<&'r Spanned<RawThrustModel>>,
+}
 
 /// The thrust model of thruster `r` (keys under `prefix`, e.g. `thruster[2]`; the whole table
 /// at `whole`), and the speed limit to use when the spec gives none.
 pub(crate) fn thrust_model(
     src: &Source<'_>,
-    r: &RawThruster,
+    r: &ThrusterKeys<'_>,
     whole: Range<usize>,
     prefix: &str,
     base_dir: &Path,
 ) -> Result<(ThrustModel, Option<f64>), SpecError> {
     let name = r.name.get_ref();
-    let Some(m) = &r.model else {
+    let Some(m) = r.model else {
         let diameter = diameter(
             src,
-            r.diameter.as_ref(),
+            r.diameter,
             whole.clone(),
             prefix,
             name,
             "four_quadrant",
         )?;
-        let (file, inline) = (r.propeller_file.as_ref(), r.propeller.as_ref());
+        let (file, inline) = (r.propeller_file, r.propeller);
         let fq =
             four_quadrant::on_thruster(src, diameter, file, inline, whole, prefix, base_dir, name)?;
         return Ok((ThrustModel::FourQuadrant(fq), None));
@@ -45,7 +60,7 @@ pub(crate) fn thrust_model(
         name,
         prefix,
         whole,
-        diameter: r.diameter.as_ref(),
+        diameter: r.diameter,
         at,
         span: m.span(),
         kind,
@@ -57,8 +72,12 @@ pub(crate) fn thrust_model(
 }
 
 /// A `model` table excludes the thruster's `propeller_file` / `propeller`.
-fn not_also_a_propeller(src: &Source<'_>, r: &RawThruster, prefix: &str) -> Result<(), SpecError> {
-    let (key, span) = match (&r.propeller_file, &r.propeller) {
+fn not_also_a_propeller(
+    src: &Source<'_>,
+    r: &ThrusterKeys<'_>,
+    prefix: &str,
+) -> Result<(), SpecError> {
+    let (key, span) = match (r.propeller_file, r.propeller) {
         (Some(f), _) => ("propeller_file", f.span()),
         (None, Some(p)) => ("propeller", p.span()),
         (None, None) => return Ok(()),
