@@ -18,7 +18,7 @@
 //! - A thruster without a speed limit has unbounded thrust (no bound rows; said in the
 //!   output); its speed is found by inversion up to 1000 rev/s.
 //! - Output: thrusts (N), propeller speeds (rev/s, by
-//!   [`fathom_control::invert_thrust`]), slack s = τ_d − τ_achieved, τ_achieved, status and
+//!   [`verify::invert_thrust`]), slack s = τ_d − τ_achieved, τ_achieved, status and
 //!   saturation per thruster. JSON keys: `status`, `thrusts`, `speeds`, `slack`,
 //!   `tau_achieved`, `saturated`, plus `method`, `dofs`, `thrusters`, `limits`,
 //!   `unbounded`, `notes`.

@@ -6,7 +6,7 @@
 //!
 //! The committed copies live in `docs/schema/` and are referenced from the shipped TOML
 //! files with taplo's `#:schema ../docs/schema/spec.schema.json` first line. After a format
-//! change, bless them with `cargo run --release -p verify -- schema spec -o
+//! change, bless them with `cargo run --release -p fathom-cli -- schema spec -o
 //! docs/schema/spec.schema.json`, `… schema propeller -o docs/schema/propeller.schema.json` and
 //! `… schema scenario -o docs/schema/scenario.schema.json`
 //! (a test compares the committed files with this output).

@@ -46,7 +46,7 @@ pub struct SimulateArgs {
     pub uncertainty: f64,
     /// Per-group ranges of the Monte Carlo, ± percent:
     /// `added_mass=20,damping=30,restoring=5,mass_inertia=2` (mass and inertia are kept unless
-    /// listed; [`verify::stability::params`]).
+    /// listed; [`verify::uncertainty`]).
     #[arg(long, value_name = "GROUP=PCT,...", requires = "monte_carlo")]
     pub uncertainty_group: Option<String>,
     /// W and B share one factor in the Monte Carlo (the net buoyancy scales with them).

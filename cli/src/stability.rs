@@ -25,7 +25,7 @@
 //! `--sweep-var`, repeatable, which implies `--sweep`; default
 //! [`verify::stability::sweep::default_vars`]) or N samples of plant parameters perturbed by
 //! ±PCT % (per group with `--uncertainty-group`, W and B sharing one factor with
-//! `--correlate-weight-buoyancy`; [`verify::stability::params`]), controller on the nominal
+//! `--correlate-weight-buoyancy`; [`verify::uncertainty`]), controller on the nominal
 //! model. `--sample I` analyses Monte Carlo sample I alone, as the single-point analysis (its
 //! seed and factors are the study's). Exit 0 when every
 //! case is stable (Re λ < −M on the controlled modes, Re λ < −M_u on every other judged mode;

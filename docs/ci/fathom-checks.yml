@@ -40,7 +40,7 @@ jobs:
             .fathom/target
           key: fathom-${{ runner.os }}-${{ hashFiles('.fathom/Cargo.lock') }}
       - name: Build fathom
-        run: cargo build --release --manifest-path .fathom/Cargo.toml -p verify
+        run: cargo build --release --manifest-path .fathom/Cargo.toml -p fathom-cli
       - name: Put fathom on PATH
         run: echo "$GITHUB_WORKSPACE/.fathom/target/release" >> "$GITHUB_PATH"
 

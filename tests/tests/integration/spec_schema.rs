@@ -1,8 +1,8 @@
 //! The committed JSON Schemas (`docs/schema/`) are what `fathom schema` prints, and every
 //! shipped spec, propeller file and scenario validates against them (the TOML converted to a JSON
 //! value, validated with the pure-Rust `boon` validator). Bless after a format change:
-//! `cargo run --release -p verify -- schema spec -o docs/schema/spec.schema.json` and
-//! `cargo run --release -p verify -- schema propeller -o docs/schema/propeller.schema.json`.
+//! `cargo run --release -p fathom-cli -- schema spec -o docs/schema/spec.schema.json` and
+//! `cargo run --release -p fathom-cli -- schema propeller -o docs/schema/propeller.schema.json`.
 
 use std::path::{Path, PathBuf};
 
@@ -54,7 +54,7 @@ fn committed_schemas_are_what_fathom_schema_prints() {
         assert_eq!(exit, verify::Exit::Ok, "fathom schema {format}");
         assert!(
             committed(file) == std::fs::read_to_string(&out).unwrap(),
-            "docs/schema/{file} is stale: bless it with `cargo run --release -p verify -- schema {format} -o docs/schema/{file}`"
+            "docs/schema/{file} is stale: bless it with `cargo run --release -p fathom-cli -- schema {format} -o docs/schema/{file}`"
         );
     }
     std::fs::remove_dir_all(&dir).unwrap();

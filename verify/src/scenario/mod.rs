@@ -42,7 +42,7 @@
 //!                                # the DOF with the higher priority gives way last
 //!
 //! [[controller]]                 # read by the controller its `type` names (its own keys,
-//!                                # see `verify::control::fl`, `verify::control::ude`)
+//!                                # see `verify::scenario::controllers`)
 //! name = "fl"                    # unique label (defaults to the type)
 //! type = "fl"                    # "fl" (Eq. 15–16) | "alpha_ude" (Eq. 18–24)
 //! gains.heave = { k_p = 1.0, k_d = 2.5 }   # Eq. 30, one per controlled DOF; any sign

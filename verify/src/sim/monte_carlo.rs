@@ -3,7 +3,7 @@
 //! per controller as the distribution of every index of `metrics`.
 //!
 //! **Samples.** What is perturbed and by how much is an [`Uncertainty`] (groups with their own
-//! ranges, W and B optionally correlated; [`crate::stability::params`]), resolved into the
+//! ranges, W and B optionally correlated; [`crate::uncertainty`]), resolved into the
 //! study's [`UncertainParameter`]s, which take D draws per sample. Sample i (0-based) takes
 //! draws iD, …, iD + D − 1 of the SplitMix64 stream seeded with the user's seed: its own seed
 //! s_i = seed + iD·γ ([`sample_seed`]) starts SplitMix64 exactly there, and its factors are
