@@ -268,4 +268,3 @@ pub struct RawThruster {
     #[schemars(with = "Option<f64>", extend("exclusiveMinimum" = 0))]
     pub motor_time_constant: Option<Spanned<f64>>,
 }
-

@@ -7,10 +7,9 @@ use super::context::{diameter, Cx};
 use super::{four_quadrant, keys_of, RawThrustModel, ThrustModel, NAMES};
 use crate::error::{ErrorKind, Source, SpecError};
 use crate::raw_values::RawPropeller;
-use toml::Spanned;
 use std::ops::Range;
 use std::path::Path;
-
+use toml::Spanned;
 
 /// The keys of one `[[thruster]]` table a thrust model is read from, as written.
 pub(crate) struct ThrusterKeys<'r> {
@@ -120,4 +119,3 @@ fn only_its_keys(src: &Source<'_>, raw: &RawThrustModel, at: &str) -> Result<(),
     }
     Ok(())
 }
-
