@@ -2,18 +2,18 @@
 //! modelled DOFs, the mass matrix M = M_RB + M_A (the paper's Eq. 4 for the testbed) and its
 //! inverse, the thruster configuration matrix B with τ = B T (rows = DOFs, columns =
 //! thrusters; the paper's Eq. 8), the bollard-pull coefficients K_T0 and K_Q0 of each
-//! propeller, and the non-fatal warnings of [`model_spec::warnings`].
+//! propeller, and the non-fatal warnings of [`model_spec::warnings`], as computed by
+//! [`verify::model_check::summarize`].
 //!
 //! Exit code 0 if the spec is valid, 2 if it is not (the error, `file:line:col: field `a.b`:
 //! message`, goes to standard error and nothing to standard output) or if a derived value
 //! (M⁻¹, K_T0, K_Q0, …) is not finite. `--json` adds `"verdict"` ([`Verdict::to_json`]).
 
 use super::{backend_name, bad, ensure_finite, CliError, Report};
-use model_spec::{CoriolisModel, Model};
-use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use verify::fmt;
+use verify::model_check::{summarize, SpecSummary};
 use verify::Verdict;
 
 /// Arguments of `fathom check`.
@@ -24,148 +24,6 @@ pub struct CheckArgs {
     /// Print one JSON object instead of the readable summary.
     #[arg(long)]
     pub json: bool,
-}
-
-/// One thruster's propeller and thrust model as the check reports it (in spec order).
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct PropellerSummary {
-    pub thruster: String,
-    /// The thrust model's `type` (`four_quadrant`, `quadratic`, `open_water`, `table`).
-    pub model: String,
-    /// The four-quadrant propeller's name, or a description of the other models.
-    pub propeller: String,
-    /// Propeller file, if not inline.
-    pub source: Option<String>,
-    /// D, m (`null` for the models without a diameter).
-    pub diameter: Option<f64>,
-    /// |n| limit, rev/s (the key is absent without a limit).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub max_speed: Option<f64>,
-    /// Bollard-pull K_T0 (T = K_T0 ρ n² D⁴ at n > 0): C_T*(0) · 0.49 π³ / 8 for the
-    /// four-quadrant model, kt\[0\] for open water; `null` for quadratic and table.
-    pub kt0: Option<f64>,
-    /// Bollard-pull K_Q0 (Q = K_Q0 ρ n² D⁵) likewise.
-    pub kq0: Option<f64>,
-    /// Bollard thrust T(+max_speed, 0) and T(−max_speed, 0), N (absent without a limit).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bollard_thrust: Option<[f64; 2]>,
-    /// Where the energy comes from: `"shaft"` (∫ 2π n Q dt) or `"electric"` (∫ P dt, a power
-    /// table).
-    pub energy: String,
-}
-
-/// Everything `fathom check` reports; serialized as is by `--json`.
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct CheckReport {
-    pub name: String,
-    pub spec: String,
-    /// Modelled DOFs in Fossen's order (the row/column order of every matrix below).
-    pub dofs: Vec<String>,
-    /// State vector names x = [η; ν].
-    pub states: Vec<String>,
-    /// ρ (kg/m³) and g (m/s²).
-    pub water_density: f64,
-    pub gravity: f64,
-    /// `"full"` or `"paper_eq5"`.
-    pub coriolis: String,
-    /// M = M_RB + M_A restricted to the DOFs, as rows.
-    pub mass_matrix: Vec<Vec<f64>>,
-    /// M⁻¹ (from the Cholesky factor of M), as rows.
-    pub mass_matrix_inv: Vec<Vec<f64>>,
-    /// Eigenvalues of M, ascending.
-    pub mass_matrix_eigenvalues: Vec<f64>,
-    /// Thruster names in spec order (the column order of the configuration matrix).
-    pub thrusters: Vec<String>,
-    /// B (rows = DOFs, columns = thrusters): column k is [e_k; r_k × e_k] restricted to the DOFs.
-    pub configuration_matrix: Vec<Vec<f64>>,
-    /// Numerical rank of B (tolerance 1e-9 · max |B|).
-    pub configuration_rank: usize,
-    /// K_T0 of each thruster's propeller, in thruster order (`null` where the model has none).
-    pub kt0: Vec<Option<f64>>,
-    /// K_Q0 of each thruster's propeller, in thruster order (`null` where the model has none).
-    pub kq0: Vec<Option<f64>>,
-    pub propellers: Vec<PropellerSummary>,
-    pub warnings: Vec<String>,
-}
-
-fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows())
-        .map(|i| m.row(i).iter().copied().collect())
-        .collect()
-}
-
-/// Build the report of a validated model. Fails only if M cannot be inverted, which a
-/// validated model excludes (M is checked positive definite).
-pub fn report(model: &Model, spec: &str) -> Result<CheckReport, String> {
-    let m = model.mass_matrix();
-    let inv = m
-        .clone()
-        .cholesky()
-        .map(|c| c.inverse())
-        .ok_or_else(|| "the mass matrix is not positive definite".to_string())?;
-    let mut eig: Vec<f64> = nalgebra::SymmetricEigen::new(m.clone())
-        .eigenvalues
-        .iter()
-        .copied()
-        .collect();
-    eig.sort_by(f64::total_cmp);
-    let b = model.configuration_matrix();
-    let rank = b
-        .clone()
-        .svd(false, false)
-        .rank(1e-9 * b.amax().max(f64::MIN_POSITIVE));
-    let propellers: Vec<PropellerSummary> = model
-        .thrusters
-        .iter()
-        .map(|t| {
-            let rho = model.environment.water_density;
-            let m = t.model.summary(&fmt::num);
-            let (propeller, source, kt0, kq0) = (m.description, m.source, m.kt0, m.kq0);
-            PropellerSummary {
-                thruster: t.name.clone(),
-                model: t.model.type_name().to_string(),
-                propeller,
-                source,
-                diameter: t.model.diameter(),
-                max_speed: t.max_speed,
-                kt0,
-                kq0,
-                bollard_thrust: t.max_speed.map(|n| {
-                    [
-                        t.model.bollard_thrust(n, rho),
-                        t.model.bollard_thrust(-n, rho),
-                    ]
-                }),
-                energy: if t.model.electric_power(0.0).is_some() {
-                    "electric".into()
-                } else {
-                    "shaft".into()
-                },
-            }
-        })
-        .collect();
-    Ok(CheckReport {
-        name: model.name.clone(),
-        spec: spec.to_string(),
-        dofs: model.dofs.iter().map(|d| d.name().to_string()).collect(),
-        states: model.state_names().iter().map(|s| s.to_string()).collect(),
-        water_density: model.environment.water_density,
-        gravity: model.environment.gravity,
-        coriolis: match model.options.coriolis {
-            CoriolisModel::Full => "full".into(),
-            CoriolisModel::PaperEq5 => "paper_eq5".into(),
-        },
-        mass_matrix: rows(&m),
-        mass_matrix_inv: rows(&inv),
-        mass_matrix_eigenvalues: eig,
-        thrusters: model.thrusters.iter().map(|t| t.name.clone()).collect(),
-        configuration_matrix: rows(&b),
-        configuration_rank: rank,
-        kt0: propellers.iter().map(|p| p.kt0).collect(),
-        kq0: propellers.iter().map(|p| p.kq0).collect(),
-        propellers,
-        warnings: model_spec::warnings(model),
-    })
 }
 
 fn matrix_text(
@@ -205,7 +63,7 @@ fn matrix_text(
 }
 
 /// The readable summary.
-pub fn render_text(r: &CheckReport) -> String {
+pub fn render_text(r: &SpecSummary) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{}: valid vehicle spec `{}`", r.spec, r.name);
     let _ = writeln!(
@@ -314,7 +172,7 @@ pub fn render_text(r: &CheckReport) -> String {
 
 /// Refuse a report holding a non-finite derived value (it would print as `inf` or become
 /// JSON `null`), naming the quantity.
-fn ensure_finite_report(r: &CheckReport) -> Result<(), CliError> {
+fn ensure_finite_report(r: &SpecSummary) -> Result<(), CliError> {
     let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
     ensure_finite("mass matrix M (row-major)", &[], &flat(&r.mass_matrix))?;
     ensure_finite(
@@ -353,7 +211,7 @@ pub fn run(args: CheckArgs) -> Result<Report, CliError> {
     // physically plausible, but no later command can build its equations: refuse it here.
     codegen::vehicle::check_dofs(&model)
         .map_err(|e| CliError(format!("{}: field `dofs`: {e}", args.spec.display())))?;
-    let report = report(&model, &args.spec.display().to_string())
+    let report = summarize(&model, &args.spec.display().to_string())
         .map_err(|e| CliError(format!("{}: {e}", args.spec.display())))?;
     ensure_finite_report(&report)?;
     let mut verdict = Verdict::new(format!("vehicle spec `{}` is valid", report.name));
@@ -382,31 +240,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn testbed_report() {
+    fn testbed_text() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/testbed_auv.toml");
         let model = model_spec::load(std::path::Path::new(path)).unwrap();
-        let r = report(&model, path).unwrap();
-        assert_eq!(r.dofs, ["surge", "heave", "pitch"]);
-        assert_eq!(r.thrusters, ["p", "vf", "va"]);
-        assert_eq!(
-            r.configuration_matrix,
-            vec![
-                vec![1.0, 0.0, 0.0],
-                vec![0.0, -1.0, -1.0],
-                vec![0.0, 0.585, -0.585]
-            ]
-        );
-        assert_eq!(r.configuration_rank, 3);
-        // M M⁻¹ = I.
-        for i in 0..3 {
-            for j in 0..3 {
-                let p: f64 = (0..3)
-                    .map(|k| r.mass_matrix[i][k] * r.mass_matrix_inv[k][j])
-                    .sum();
-                assert!((p - if i == j { 1.0 } else { 0.0 }).abs() < 1e-12);
-            }
-        }
-        let text = render_text(&r);
+        let text = render_text(&summarize(&model, path).unwrap());
         assert!(
             text.contains("84.118000") && text.contains("K_T0"),
             "{text}"

@@ -44,18 +44,23 @@
 //! "parameters"}`. Every form also
 //! carries `"verdict"` ([`verify::Verdict::to_json`]), so a controller may not be
 //! named `verdict` when several are analysed.
+//!
+//! The check itself is [`verify::stability::check_point`] / [`verify::stability::check_study`];
+//! this module parses the arguments, plots and formats their results.
 
-use super::{args, backend_name, bad, ensure_finite, CliError, Report};
+use super::{args, backend_name, bad, CliError, Report};
+use crate::stability_extra as extra;
 use crate::stability_report as report;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use verify::fmt;
-use verify::stability::ClosedLoop;
-use verify::stability::OperatingPoint;
-use verify::stability::{self as sweep, Case};
-use verify::stability::{analyse, Criteria};
+use verify::scenario::{ControllerSpec, Scenario};
+use verify::sim::{Sampler, Setup};
+use verify::stability::{self as sweep, abscissa_mode_text, worst_summary, Case};
+use verify::stability::{check_point, check_study, CheckInput, PointCheck, Study, StudyCheck};
+use verify::stability::{Criteria, OperatingPoint};
+use verify::uncertainty::Uncertainty;
 use verify::Backend;
-use verify::Verdict;
 
 /// Arguments of `fathom stability`.
 #[derive(clap::Args, Debug)]
@@ -129,36 +134,9 @@ pub struct StabilityArgs {
 /// Largest `--monte-carlo N` accepted.
 pub const MAX_MONTE_CARLO: usize = 100_000;
 
-/// Refuse an analysis holding a non-finite trim or eigenvalue (it would print as NaN or become
-/// JSON `null`).
-fn ensure_finite_analysis(a: &verify::stability::Analysis) -> Result<(), CliError> {
-    let q = |what: &str| format!("controller `{}`: {what}", a.controller);
-    ensure_finite(&q("trim state"), &a.state_names, &a.trim.state)?;
-    ensure_finite(&q("trim speed"), &a.thruster_names, &a.trim.speeds)?;
-    ensure_finite(&q("trim thrust"), &a.thruster_names, &a.trim.thrusts)?;
-    ensure_finite(&q("trim derivative"), &a.state_names, &a.trim.derivative)?;
-    let re: Vec<f64> = a.modes.iter().flat_map(|m| [m.re, m.im]).collect();
-    ensure_finite(&q("eigenvalue (re, im)"), &[], &re)?;
-    ensure_finite(&q("spectral abscissa"), &[], &[a.spectral_abscissa])
-}
-
-/// The summary of a controller's worst case.
-fn worst_summary<'r>(
-    results: &'r [sweep::CaseResult],
-    w: &sweep::Worst,
-) -> Option<&'r sweep::CaseSummary> {
-    results
-        .iter()
-        .find(|r| r.case == w.case && r.controller == w.controller)
-        .and_then(|r| r.outcome.as_ref().ok())
-}
-
 /// " (uncontrolled surge)": the kind and DOF of the worst case's abscissa mode.
 fn worst_mode_text(results: &[sweep::CaseResult], w: &sweep::Worst) -> String {
-    worst_summary(results, w)
-        .and_then(|s| s.abscissa_mode.as_ref())
-        .map(|(k, d)| format!(" ({} {d})", k.as_str()))
-        .unwrap_or_default()
+    abscissa_mode_text(worst_summary(results, w).and_then(|s| s.abscissa_mode.as_ref()))
 }
 
 /// Each case's abscissa over every judged mode for one controller, in case order.
@@ -188,8 +166,9 @@ fn samples_json(
         .collect()
 }
 
-/// Run `fathom stability`.
-pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
+/// Check the numeric arguments; the uncertainty model and the `--sweep-var` ranges.
+#[allow(clippy::type_complexity)]
+fn validate(args: &StabilityArgs) -> Result<(Uncertainty, Vec<(String, Vec<f64>)>), CliError> {
     if !args.margin.is_finite()
         || !args.margin_uncontrolled.is_finite()
         || !args.tol.is_finite()
@@ -222,11 +201,14 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         .iter()
         .map(|s| args::sweep_var(s, sweep::MAX_SWEEP_POINTS))
         .collect::<Result<Vec<_>, _>>()?;
-    let t0 = std::time::Instant::now();
-    let spec_model = model_spec::load(&args.spec).map_err(bad)?;
-    let model = verify::model_on(&spec_model, args.backend).map_err(bad)?;
-    let compiled = args.backend != Some(Backend::Interpreter);
-    let scenario = verify::scenario::load(&args.scenario).map_err(bad)?;
+    Ok((uncertainty, sweep_ranges))
+}
+
+/// The controllers `--controller` selects (default: all of the scenario's).
+fn select_controllers(
+    args: &StabilityArgs,
+    scenario: &Scenario,
+) -> Result<Vec<ControllerSpec>, CliError> {
     let controllers: Vec<_> = match &args.controller {
         Some(name) => match scenario.controllers.iter().find(|c| &c.name == name) {
             Some(c) => vec![c.clone()],
@@ -255,19 +237,13 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
                 .into(),
         );
     }
-    let at = match &args.at {
-        Some(s) => args::assignments("--at", s)?,
-        None => Vec::new(),
-    };
-    let criteria = Criteria {
-        margin: args.margin,
-        margin_uncontrolled: args.margin_uncontrolled,
-        tol: args.tol,
-        discrete: args.discrete,
-    };
-    let setup = verify::sim::Setup::new(model.as_ref(), &scenario).map_err(bad)?;
-    let mut op = OperatingPoint::at_start(&setup);
-    op.apply(&setup, &at).map_err(|e| {
+    Ok(controllers)
+}
+
+/// The scenario's operating point at t = 0 with the `--at` overrides.
+fn operating_point(setup: &Setup, at: &[(String, f64)]) -> Result<OperatingPoint, CliError> {
+    let mut op = OperatingPoint::at_start(setup);
+    op.apply(setup, at).map_err(|e| {
         let m = e.to_string();
         CliError(if m.contains("--at") {
             m
@@ -275,335 +251,337 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
             format!("--at: {m}")
         })
     })?;
-    let backend = backend_name(&spec_model, args.backend);
-    let info_backend = format!("backend: {backend}");
+    Ok(op)
+}
 
-    let sampler = verify::sim::Sampler::new(&spec_model, &uncertainty, args.seed);
+/// The study `--sweep` / `--sweep-var` / `--monte-carlo` asks for (none with `--sample`).
+fn study(
+    args: &StabilityArgs,
+    setup: &Setup,
+    sweep_ranges: Vec<(String, Vec<f64>)>,
+) -> Result<Option<Study>, CliError> {
     let sweep_on = args.sweep || !args.sweep_var.is_empty();
-    if (sweep_on || args.monte_carlo.is_some()) && args.sample.is_none() {
-        let vars = if sweep_ranges.is_empty() {
-            sweep::default_vars(&setup)
-        } else {
-            sweep_ranges
-                .into_iter()
-                .map(|(name, values)| sweep::sweep_var(&setup, &name, values))
-                .collect::<Result<Vec<_>, _>>()?
-        };
-        let cases: Vec<Case> = if let Some(n) = args.monte_carlo {
-            (0..n).map(|k| sweep::sample_case(&sampler, k)).collect()
-        } else {
-            sweep::grid(&vars)?
-        };
-        let results = sweep::run_cases(
-            &spec_model,
-            model.as_ref(),
-            compiled,
-            &scenario,
-            &controllers,
-            &at,
-            &cases,
-            &criteria,
-        )
-        .map_err(bad)?;
-        let worst = sweep::worst(&results, &cases, &controllers);
-        let pct = uncertainty.describe();
-        let what = if let Some(n) = args.monte_carlo {
-            format!("Monte Carlo: {n} plants with {pct} parameters (seed {}), controller on the nominal model", args.seed)
-        } else {
-            format!("operating-point sweep: {} points", cases.len())
-        };
-        if let Some(path) = &args.plot {
-            // A title that fits the figure's width (the full description is printed above).
-            let title = match args.monte_carlo {
-                Some(n) => format!(
-                    "Closed-loop poles: {n} plants, ±{}% parameters (seed {})",
-                    fmt::num(args.uncertainty),
-                    args.seed
-                ),
-                None => format!("Closed-loop poles: {} operating points", cases.len()),
-            };
-            let sets: Vec<(String, Vec<(f64, f64)>)> = controllers
-                .iter()
-                .map(|c| {
-                    let pts = results
-                        .iter()
-                        .filter(|r| r.controller == c.name)
-                        .filter_map(|r| r.outcome.as_ref().ok())
-                        .flat_map(|s| s.poles.iter().copied())
-                        .collect();
-                    (c.display_name(), pts)
-                })
-                .collect();
-            let refs: Vec<(&str, &[(f64, f64)])> = sets
-                .iter()
-                .map(|(n, p)| (n.as_str(), p.as_slice()))
-                .collect();
-            crate::plots::pole_map(path, &title, &refs).map_err(bad)?;
-        }
-        let mut verdict = Verdict::new(if args.monte_carlo.is_some() {
-            "every Monte Carlo plant stable"
-        } else {
-            "every operating point stable"
-        });
-        for w in &worst {
-            verdict.require(w.n_errors == 0, || {
-                format!(
-                    "controller `{}`: {} of {} cases could not be analysed (first: {})",
-                    w.controller,
-                    w.n_errors,
-                    w.n_cases,
-                    w.first_error.as_deref().unwrap_or("-")
-                )
-            });
-            verdict.require(w.n_stable == w.n_cases, || {
-                format!(
-                    "controller `{}`: stable in {} of {} cases; worst spectral abscissa {} 1/s{} at {}",
-                    w.controller,
-                    w.n_stable,
-                    w.n_cases,
-                    fmt::fixed(w.spectral_abscissa, 6),
-                    worst_mode_text(&results, w),
-                    w.label
-                )
-            });
-        }
-        let ok = verdict.pass();
-        let report = Report::either(
-            args.json,
-            || {
-                let mut out = String::new();
-                let _ = writeln!(out, "{what}");
-                for w in &worst {
-                    let _ = writeln!(
-                        out,
-                        "  {}: worst spectral abscissa (every judged mode) {} 1/s{} at {}; max |λ − λ_designed| {:.3e} 1/s; stable {}/{}; errors {}",
-                        w.controller, fmt::fixed(w.spectral_abscissa, 6), worst_mode_text(&results, w), w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_errors
-                    );
-                    let case = &cases[w.case];
-                    if let Some((seed, factors)) = &case.sample {
-                        let f: Vec<String> = sampler
-                            .named_factors(factors)
-                            .iter()
-                            .map(|(n, f)| format!("{n} ×{f:.4}"))
-                            .collect();
-                        let _ = writeln!(
-                            out,
-                            "    {} (seed {seed}; --sample {} reruns it) plant: {}",
-                            case.label,
-                            w.case,
-                            f.join(", ")
-                        );
-                    }
-                    if let Some(e) = &w.first_error {
-                        let _ = writeln!(out, "    first error: {e}");
-                    }
-                }
-                out
-            },
-            || {
-                let m: serde_json::Map<String, serde_json::Value> = worst
-                    .iter()
-                    .map(|w| {
-                        (
-                            w.controller.clone(),
-                            serde_json::json!({
-                                "worst_spectral_abscissa": w.spectral_abscissa,
-                                "worst_case": w.label,
-                                "worst_mode": worst_summary(&results, w).and_then(|s| s.abscissa_mode.as_ref()).map(|(k, d)| serde_json::json!({"kind": k.as_str(), "dof": d})),
-                                "worst_modes": worst_summary(&results, w).map(|s| s.modes.clone()).unwrap_or_default(),
-                                "samples": samples_json(&results, &cases, &w.controller),
-                                "max_design_error": w.max_design_error,
-                                "n_cases": w.n_cases,
-                                "n_stable": w.n_stable,
-                                "n_errors": w.n_errors,
-                                "first_error": w.first_error,
-                            }),
-                        )
-                    })
-                    .collect();
-                let mut v = serde_json::json!({ "backend": backend, "cases": cases.len(), "controllers": m, "stable": ok, "verdict": verdict.to_json() });
-                if let Some(o) = v.as_object_mut() {
-                    if args.monte_carlo.is_some() {
-                        o.insert(
-                            "monte_carlo".into(),
-                            serde_json::json!({
-                                "seed": args.seed,
-                                "uncertainty": sampler.uncertainty,
-                                "parameters": sampler.parameters,
-                            }),
-                        );
-                    } else {
-                        o.insert(
-                            "sweep".into(),
-                            vars.iter()
-                                .map(|v| serde_json::json!({"name": v.name, "values": v.values}))
-                                .collect(),
-                        );
-                    }
-                }
-                v
-            },
-        );
-        return Ok(report
-            .with_verdict(verdict)
-            .info(info_backend)
-            .info(format!("analysis: {:.3} s", t0.elapsed().as_secs_f64())));
+    if !(sweep_on || args.monte_carlo.is_some()) || args.sample.is_some() {
+        return Ok(None);
     }
+    let vars = if sweep_ranges.is_empty() {
+        sweep::default_vars(setup)
+    } else {
+        sweep_ranges
+            .into_iter()
+            .map(|(name, values)| sweep::sweep_var(setup, &name, values))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    Ok(Some(match args.monte_carlo {
+        Some(n) => Study::MonteCarlo(n),
+        None => Study::Sweep(vars),
+    }))
+}
 
+/// Run `fathom stability`.
+pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
+    let (uncertainty, sweep_ranges) = validate(&args)?;
+    let t0 = std::time::Instant::now();
+    let spec_model = model_spec::load(&args.spec).map_err(bad)?;
+    let model = verify::model_on(&spec_model, args.backend).map_err(bad)?;
+    let scenario = verify::scenario::load(&args.scenario).map_err(bad)?;
+    let controllers = select_controllers(&args, &scenario)?;
+    let at = match &args.at {
+        Some(s) => args::assignments("--at", s)?,
+        None => Vec::new(),
+    };
+    let setup = Setup::new(model.as_ref(), &scenario).map_err(bad)?;
+    let op = operating_point(&setup, &at)?;
+    let backend = backend_name(&spec_model, args.backend);
+    let sampler = Sampler::new(&spec_model, &uncertainty, args.seed);
+    let input = CheckInput {
+        spec: &spec_model,
+        model: model.as_ref(),
+        compiled: args.backend != Some(Backend::Interpreter),
+        scenario: &scenario,
+        controllers: &controllers,
+        at: &at,
+        operating_point: &op,
+        criteria: Criteria {
+            margin: args.margin,
+            margin_uncontrolled: args.margin_uncontrolled,
+            tol: args.tol,
+            discrete: args.discrete,
+        },
+        sampler: &sampler,
+    };
+    let report = match study(&args, &setup, sweep_ranges)? {
+        Some(study) => {
+            let check = check_study(&input, &study).map_err(bad)?;
+            plot_study(&args, &controllers, &check)?;
+            study_report(&args, &sampler, &study, check, &backend)
+        }
+        None => {
+            let required = required_margins(&args, &setup)?;
+            let check = check_point(&input, args.sample, &required).map_err(bad)?;
+            plot_point(&args, &controllers, &check)?;
+            point_report(&args, check, &backend)
+        }
+    };
+    Ok(report
+        .info(format!("backend: {backend}"))
+        .info(format!("analysis: {:.3} s", t0.elapsed().as_secs_f64())))
+}
+
+/// `--plot`: the poles of every case, one set per controller.
+fn plot_study(
+    args: &StabilityArgs,
+    controllers: &[ControllerSpec],
+    check: &StudyCheck,
+) -> Result<(), CliError> {
+    let Some(path) = &args.plot else {
+        return Ok(());
+    };
+    // A title that fits the figure's width (the full description is printed above).
+    let title = match args.monte_carlo {
+        Some(n) => format!(
+            "Closed-loop poles: {n} plants, ±{}% parameters (seed {})",
+            fmt::num(args.uncertainty),
+            args.seed
+        ),
+        None => format!("Closed-loop poles: {} operating points", check.cases.len()),
+    };
+    let sets: Vec<(String, Vec<(f64, f64)>)> = controllers
+        .iter()
+        .map(|c| {
+            let pts = check
+                .results
+                .iter()
+                .filter(|r| r.controller == c.name)
+                .filter_map(|r| r.outcome.as_ref().ok())
+                .flat_map(|s| s.poles.iter().copied())
+                .collect();
+            (c.display_name(), pts)
+        })
+        .collect();
+    let refs: Vec<(&str, &[(f64, f64)])> = sets
+        .iter()
+        .map(|(n, p)| (n.as_str(), p.as_slice()))
+        .collect();
+    crate::plots::pole_map(path, &title, &refs).map_err(bad)
+}
+
+/// The text of a study: what it covers, then each controller's worst case.
+fn study_text(args: &StabilityArgs, sampler: &Sampler, check: &StudyCheck) -> String {
+    let cases = &check.cases;
+    let mut out = String::new();
+    let _ = match args.monte_carlo {
+        Some(n) => writeln!(
+            out,
+            "Monte Carlo: {n} plants with {} parameters (seed {}), controller on the nominal model",
+            sampler.uncertainty.describe(),
+            args.seed
+        ),
+        None => writeln!(out, "operating-point sweep: {} points", cases.len()),
+    };
+    for w in &check.worst {
+        let _ = writeln!(
+            out,
+            "  {}: worst spectral abscissa (every judged mode) {} 1/s{} at {}; max |λ − λ_designed| {:.3e} 1/s; stable {}/{}; errors {}",
+            w.controller, fmt::fixed(w.spectral_abscissa, 6), worst_mode_text(&check.results, w), w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_errors
+        );
+        let case = &cases[w.case];
+        if let Some((seed, factors)) = &case.sample {
+            let f: Vec<String> = sampler
+                .named_factors(factors)
+                .iter()
+                .map(|(n, f)| format!("{n} ×{f:.4}"))
+                .collect();
+            let _ = writeln!(
+                out,
+                "    {} (seed {seed}; --sample {} reruns it) plant: {}",
+                case.label,
+                w.case,
+                f.join(", ")
+            );
+        }
+        if let Some(e) = &w.first_error {
+            let _ = writeln!(out, "    first error: {e}");
+        }
+    }
+    out
+}
+
+/// The JSON of a study (module doc).
+fn study_json(
+    args: &StabilityArgs,
+    sampler: &Sampler,
+    study: &Study,
+    check: &StudyCheck,
+    backend: &str,
+) -> serde_json::Value {
+    let (results, cases) = (&check.results, &check.cases);
+    let m: serde_json::Map<String, serde_json::Value> = check
+        .worst
+        .iter()
+        .map(|w| {
+            (
+                w.controller.clone(),
+                serde_json::json!({
+                    "worst_spectral_abscissa": w.spectral_abscissa,
+                    "worst_case": w.label,
+                    "worst_mode": worst_summary(results, w).and_then(|s| s.abscissa_mode.as_ref()).map(|(k, d)| serde_json::json!({"kind": k.as_str(), "dof": d})),
+                    "worst_modes": worst_summary(results, w).map(|s| s.modes.clone()).unwrap_or_default(),
+                    "samples": samples_json(results, cases, &w.controller),
+                    "max_design_error": w.max_design_error,
+                    "n_cases": w.n_cases,
+                    "n_stable": w.n_stable,
+                    "n_errors": w.n_errors,
+                    "first_error": w.first_error,
+                }),
+            )
+        })
+        .collect();
+    let verdict = &check.verdict;
+    let mut v = serde_json::json!({ "backend": backend, "cases": cases.len(), "controllers": m, "stable": verdict.pass(), "verdict": verdict.to_json() });
+    if let Some(o) = v.as_object_mut() {
+        match study {
+            Study::MonteCarlo(_) => {
+                o.insert(
+                    "monte_carlo".into(),
+                    serde_json::json!({
+                        "seed": args.seed,
+                        "uncertainty": sampler.uncertainty,
+                        "parameters": sampler.parameters,
+                    }),
+                );
+            }
+            Study::Sweep(vars) => {
+                o.insert(
+                    "sweep".into(),
+                    vars.iter()
+                        .map(|v| serde_json::json!({"name": v.name, "values": v.values}))
+                        .collect(),
+                );
+            }
+        }
+    }
+    v
+}
+
+/// The report of a study.
+fn study_report(
+    args: &StabilityArgs,
+    sampler: &Sampler,
+    study: &Study,
+    check: StudyCheck,
+    backend: &str,
+) -> Report {
+    Report::either(
+        args.json,
+        || study_text(args, sampler, &check),
+        || study_json(args, sampler, study, &check, backend),
+    )
+    .with_verdict(check.verdict)
+}
+
+/// `--require-margin`: the minimum disturbance margin per controlled DOF (N or N·m).
+fn required_margins(args: &StabilityArgs, setup: &Setup) -> Result<Vec<(String, f64)>, CliError> {
+    let Some(s) = &args.require_margin else {
+        return Ok(Vec::new());
+    };
     let controlled: Vec<String> = setup
         .structure
         .controlled
         .iter()
         .map(|&c| setup.dof_names[c].clone())
         .collect();
-    let required = match &args.require_margin {
-        Some(s) => {
-            let v = args::assignments_in("--require-margin", s, "controlled DOF", &controlled)?;
-            if let Some((n, m)) = v.iter().find(|(_, m)| *m < 0.0) {
-                return Err(CliError(format!(
-                    "--require-margin: `{n}={}` is negative",
-                    fmt::num(*m)
-                )));
-            }
-            v
-        }
-        None => Vec::new(),
+    let v = args::assignments_in("--require-margin", s, "controlled DOF", &controlled)?;
+    if let Some((n, m)) = v.iter().find(|(_, m)| *m < 0.0) {
+        return Err(CliError(format!(
+            "--require-margin: `{n}={}` is negative",
+            fmt::num(*m)
+        )));
+    }
+    Ok(v)
+}
+
+/// `--plot`: the poles at the trim, one set per controller.
+fn plot_point(
+    args: &StabilityArgs,
+    controllers: &[ControllerSpec],
+    check: &PointCheck,
+) -> Result<(), CliError> {
+    let Some(path) = &args.plot else {
+        return Ok(());
     };
-    // `--monte-carlo N --sample I`: sample I's perturbed plant, the controller nominal.
-    let sample = args.sample.map(|i| sweep::sample_case(&sampler, i));
-    let owned_plant = match &sample {
-        Some(case) => Some(
-            verify::uncertainty::perturbed_plant(&spec_model, compiled, &case.params)
-                .map_err(bad)?,
-        ),
-        None => None,
-    };
-    let plant: &dyn verify::VehicleModel = owned_plant.as_deref().unwrap_or(model.as_ref());
-    let mut all = Vec::new();
-    let mut extras = Vec::new();
-    for c in &controllers {
-        let cl = ClosedLoop::new(plant, model.as_ref(), &scenario, c, op.clone())
-            .map_err(|e| CliError(format!("controller `{}`: {e}", c.name)))?;
-        // A QP loop's designed poles are judged within the slack bias (stability::qp).
-        let crit = Criteria {
-            tol: verify::stability::design_tolerance(&cl, criteria.tol),
-            ..criteria
-        };
-        let a =
-            analyse(&cl, &crit).map_err(|e| CliError(format!("controller `{}`: {e}", c.name)))?;
-        ensure_finite_analysis(&a)?;
-        let margin = verify::stability::saturation_margins(&cl, &scenario, c)
-            .map_err(|e| CliError(format!("controller `{}`: saturation margins: {e}", c.name)))?;
-        extras.push(super::stability_extra::Extra::new(&cl, crit.tol, margin));
-        all.push(a);
-    }
-    if let Some(path) = &args.plot {
-        let sets: Vec<(String, Vec<(f64, f64)>)> = all
-            .iter()
-            .map(|a| {
-                let label = controllers
-                    .iter()
-                    .find(|c| c.name == a.controller)
-                    .map_or_else(
-                        || crate::plots::display_name(&a.controller),
-                        |c| c.display_name(),
-                    );
-                (label, a.eigenvalues.clone())
-            })
-            .collect();
-        let refs: Vec<(&str, &[(f64, f64)])> = sets
-            .iter()
-            .map(|(n, p)| (n.as_str(), p.as_slice()))
-            .collect();
-        crate::plots::pole_map(path, "closed-loop poles at the trim", &refs).map_err(bad)?;
-    }
-    let names: Vec<String> = all.iter().map(|a| format!("`{}`", a.controller)).collect();
-    let mut verdict = Verdict::new(format!(
-        "closed-loop stability and design match of {}",
-        names.join(", ")
-    ));
-    let sample_info = sample.as_ref().and_then(|case| {
-        let (seed, factors) = case.sample.as_ref()?;
-        Some((case.label.clone(), *seed, sampler.named_factors(factors)))
-    });
-    if let Some((label, seed, _)) = &sample_info {
-        verdict.note(format!(
-            "Monte Carlo {label} (seed {seed}, {} parameters): the perturbed plant differs \
-             from the controller's nominal model, so the design match is not expected",
-            uncertainty.describe()
-        ));
-    }
-    for a in &all {
-        if sample_info.is_some() {
-            // A Monte Carlo sample is judged as the study judges it: stability, not the
-            // design match (the failures are reported as notes).
-            if !a.stable {
-                verdict.fail(format!(
-                    "controller `{}`: not stable: spectral abscissa {} 1/s{}",
-                    a.controller,
-                    fmt::fixed(a.spectral_abscissa, 6),
-                    a.abscissa_mode
-                        .as_ref()
-                        .map(|(k, d)| format!(" ({} {d})", k.as_str()))
-                        .unwrap_or_default()
-                ));
-            }
-            for f in &a.failures {
-                verdict.note(format!("controller `{}`: {f}", a.controller));
-            }
-            continue;
-        }
-        for f in &a.failures {
-            verdict.fail(format!("controller `{}`: {f}", a.controller));
-        }
-        for w in &a.warnings {
-            verdict.note(format!("controller `{}`: {w}", a.controller));
-        }
-        // An analysis that does not pass must give a reason.
-        if !a.pass && a.failures.is_empty() {
-            verdict.fail(format!("controller `{}` fails", a.controller));
-        }
-    }
-    for (a, e) in all.iter().zip(&extras) {
-        e.judge(&a.controller, &required, &mut verdict);
-    }
-    let report = Report::either(
-        args.json,
-        || {
-            let head = match &sample_info {
-                Some((label, seed, f)) => format!(
-                    "Monte Carlo {label} (seed {seed}) plant: {}\n",
-                    f.iter()
-                        .map(|(n, f)| format!("{n} ×{f:.4}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-                None => String::new(),
-            };
-            head + &all
+    let sets: Vec<(String, Vec<(f64, f64)>)> = check
+        .controllers
+        .iter()
+        .map(|c| {
+            let a = &c.analysis;
+            let label = controllers
                 .iter()
-                .zip(&extras)
-                .map(|(a, e)| report::to_text(a, args.discrete) + &e.to_text())
-                .collect::<String>()
-        },
-        || {
-            let mut v = report::to_json_all(&all);
-            super::stability_extra::insert_json(&mut v, &all, &extras);
-            if let Some(o) = v.as_object_mut() {
-                if let Some((label, seed, f)) = &sample_info {
-                    o.insert(
-                        "sample".into(),
-                        serde_json::json!({"case": label, "seed": seed, "factors": f}),
-                    );
-                }
-                o.insert("verdict".into(), verdict.to_json());
-                o.insert("backend".into(), backend.into());
-            }
-            v
-        },
-    );
-    Ok(report
-        .with_verdict(verdict)
-        .info(info_backend)
-        .info(format!("analysis: {:.3} s", t0.elapsed().as_secs_f64())))
+                .find(|c| c.name == a.controller)
+                .map_or_else(
+                    || crate::plots::display_name(&a.controller),
+                    |c| c.display_name(),
+                );
+            (label, a.eigenvalues.clone())
+        })
+        .collect();
+    let refs: Vec<(&str, &[(f64, f64)])> = sets
+        .iter()
+        .map(|(n, p)| (n.as_str(), p.as_slice()))
+        .collect();
+    crate::plots::pole_map(path, "closed-loop poles at the trim", &refs).map_err(bad)
+}
+
+/// The text of a single-point check: the sample's plant (`--sample`), then each controller.
+fn point_text(args: &StabilityArgs, check: &PointCheck) -> String {
+    let head = match &check.sample {
+        Some(s) => format!(
+            "Monte Carlo {} (seed {}) plant: {}\n",
+            s.label,
+            s.seed,
+            s.factors
+                .iter()
+                .map(|(n, f)| format!("{n} ×{f:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        None => String::new(),
+    };
+    head + &check
+        .controllers
+        .iter()
+        .map(|c| report::to_text(&c.analysis, args.discrete) + &extra::to_text(c))
+        .collect::<String>()
+}
+
+/// The JSON of a single-point check (module doc).
+fn point_json(check: &PointCheck, backend: &str) -> serde_json::Value {
+    let all: Vec<_> = check
+        .controllers
+        .iter()
+        .map(|c| c.analysis.clone())
+        .collect();
+    let mut v = report::to_json_all(&all);
+    extra::insert_json(&mut v, &check.controllers);
+    if let Some(o) = v.as_object_mut() {
+        if let Some(s) = &check.sample {
+            o.insert(
+                "sample".into(),
+                serde_json::json!({"case": s.label, "seed": s.seed, "factors": s.factors}),
+            );
+        }
+        o.insert("verdict".into(), check.verdict.to_json());
+        o.insert("backend".into(), backend.into());
+    }
+    v
+}
+
+/// The report of a single-point check.
+fn point_report(args: &StabilityArgs, check: PointCheck, backend: &str) -> Report {
+    Report::either(
+        args.json,
+        || point_text(args, &check),
+        || point_json(&check, backend),
+    )
+    .with_verdict(check.verdict)
 }

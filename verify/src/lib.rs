@@ -37,6 +37,10 @@
 //! [`stability`]: trim, the exact closed-loop Jacobian, eigenvalues judged against the
 //! designed spectrum, the sampled loop, sweeps, Monte Carlo, saturation margins.
 //!
+//! # Vehicle specs
+//! [`model_check`]: the summary of a spec (M, M⁻¹, B, its rank, the bollard pull) that
+//! `fathom check` prints.
+//!
 //! # Metrics
 //! [`metrics`]: the paper's performance indices J_z, J_θ, J_E and E_total (Eqs. 32–33).
 //!
@@ -56,6 +60,7 @@ pub mod fmt;
 mod indices;
 pub mod metrics;
 mod model;
+pub mod model_check;
 pub mod scenario;
 pub mod sim;
 pub mod stability;

@@ -23,13 +23,16 @@
 //! integrator; −1/T_m per thruster with a motor lag). Every eigenvalue is judged except the free integrators proven from A's columns
 //! ([`free_integrators`]); repeated designed roots are matched as clusters ([`Cluster`]).
 //! [`DiscreteView`] is the sampled loop's one-step map; [`grid`] the operating-point grid and
-//! [`monte_carlo`] the samples of plant-parameter uncertainty.
+//! [`monte_carlo`] the samples of plant-parameter uncertainty. [`check_point`] and
+//! [`check_study`] run the whole check of a scenario's controllers (the single-point
+//! analysis with margins, or a sweep / Monte Carlo study) into typed results with verdicts.
 
 pub(crate) mod actuator;
 pub(crate) mod analysis;
+pub(crate) mod check;
 pub(crate) mod closed_loop;
-mod construct;
 pub(crate) mod cluster;
+mod construct;
 pub(crate) mod discrete;
 pub(crate) mod eigen;
 pub(crate) mod judged;
@@ -45,6 +48,10 @@ pub use crate::uncertainty::{
 };
 pub use actuator::actuator_poles;
 pub use analysis::{analyse, designed_poles, Analysis, Criteria, DiscreteMode, DiscreteView};
+pub use check::{
+    abscissa_mode_text, check_point, check_study, worst_summary, ActiveSetAtTrim, CheckError,
+    CheckInput, ControllerCheck, PointCheck, SampleInfo, Study, StudyCheck,
+};
 pub use closed_loop::{ClosedLoop, QpTrim, Trim};
 pub use cluster::Cluster;
 pub use eigen::{eigenvalues, eigenvalues_faer};

@@ -1,0 +1,449 @@
+//! The stability check of a scenario's controllers, as `fathom stability` runs it: the
+//! analysis of each controller at one operating point (its eigenvalues, the QP's active set
+//! at the trim, the saturation margins and the `--require-margin` gate), or a study of many
+//! cases (an operating-point sweep or a Monte Carlo over plant parameters), each with its
+//! verdict.
+//!
+//! Nothing here formats a report: [`PointCheck`] and [`StudyCheck`] are typed results a
+//! caller renders.
+
+use super::analysis::{analyse, Analysis, Criteria};
+use super::closed_loop::ClosedLoop;
+use super::margin::{saturation_margins, SaturationMargin};
+use super::operating::OperatingPoint;
+use super::qp::design_tolerance;
+use super::sweep::{grid, run_cases, sample_case, worst, Case, CaseResult, SweepVar, Worst};
+use super::StabilityError;
+use crate::allocation::Bound;
+use crate::fmt;
+use crate::model::VehicleModel;
+use crate::scenario::{ControllerSpec, Scenario};
+use crate::sim::monte_carlo::Sampler;
+use crate::uncertainty::perturbed_plant;
+use crate::verdict::Verdict;
+use model_spec::Model;
+
+/// The closed loops a check analyses: the vehicle, the scenario, its selected controllers,
+/// the operating point and the criteria of the verdict.
+pub struct CheckInput<'a> {
+    /// The vehicle spec (the source of a Monte Carlo sample's perturbed plant).
+    pub spec: &'a Model,
+    /// The nominal vehicle model (the controllers' model, and the plant unless perturbed).
+    pub model: &'a dyn VehicleModel,
+    /// Whether perturbed plants are compiled (false: the interpreter).
+    pub compiled: bool,
+    /// The scenario.
+    pub scenario: &'a Scenario,
+    /// The controllers analysed (in report order).
+    pub controllers: &'a [ControllerSpec],
+    /// The operating-point overrides of every case (see [`OperatingPoint::apply`]).
+    pub at: &'a [(String, f64)],
+    /// The operating point of the single-point analysis (the scenario at t = 0 with `at`).
+    pub operating_point: &'a OperatingPoint,
+    /// Margins (1/s) and tolerance of the verdict.
+    pub criteria: Criteria,
+    /// The Monte Carlo sampler (seed, uncertainty, perturbed parameters).
+    pub sampler: &'a Sampler,
+}
+
+/// The QP's active set at a controller's trim.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActiveSetAtTrim {
+    /// Each thruster (spec order) and its bound: free, at T_min or T_max; `None` for a
+    /// fixed-speed thruster.
+    pub thrusters: Vec<(String, Option<Bound>)>,
+    /// Whether the slack is used beyond the bias.
+    pub slack_used: bool,
+    /// The slack s = r − B_free T per DOF, N or N·m.
+    pub slack: Vec<(String, f64)>,
+    /// The slack bias ε = ‖E‖₂ on the controlled rows, N or N·m.
+    pub bias: f64,
+    /// max |T_map − T_clarabel| over the free thrusters, N.
+    pub clarabel_difference: f64,
+    /// Trims solved until the active set reproduced itself.
+    pub rounds: usize,
+}
+
+impl ActiveSetAtTrim {
+    /// The active set of a QP closed loop at its trim (`None` without QP allocation).
+    pub fn of(cl: &ClosedLoop<'_>) -> Option<Self> {
+        let s = &cl.setup;
+        let q = cl.qp_trim()?;
+        let bounds = q.bounds(s.nt);
+        Some(ActiveSetAtTrim {
+            thrusters: s.thruster_names.iter().cloned().zip(bounds).collect(),
+            slack_used: q.identified.slack_used,
+            slack: s
+                .dof_names
+                .iter()
+                .cloned()
+                .zip(q.identified.slack.iter().copied())
+                .collect(),
+            bias: q.bias,
+            clarabel_difference: q.identified.clarabel_difference,
+            rounds: q.rounds,
+        })
+    }
+
+    /// max |s| over the DOFs, N or N·m.
+    pub fn max_slack(&self) -> f64 {
+        self.slack.iter().fold(0.0f64, |m, (_, v)| m.max(v.abs()))
+    }
+}
+
+/// One controller's check at the operating point.
+#[derive(Clone, Debug)]
+pub struct ControllerCheck {
+    /// The trim, the eigenvalues and their match to the designed spectrum.
+    pub analysis: Analysis,
+    /// The design-match tolerance used (the criteria's, widened by a QP loop's slack bias).
+    pub design_tolerance: f64,
+    /// The saturation margins at the trim.
+    pub margins: SaturationMargin,
+    /// The QP's active set at the trim (QP allocation only).
+    pub active_set: Option<ActiveSetAtTrim>,
+}
+
+/// A Monte Carlo sample analysed alone (`--sample I`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleInfo {
+    /// The sample's label (`sample 17`).
+    pub label: String,
+    /// Its stream seed.
+    pub seed: u64,
+    /// Each perturbed parameter (SNAME name) and its factor on the nominal value.
+    pub factors: Vec<(String, f64)>,
+}
+
+/// The single-point check of every selected controller.
+#[derive(Clone, Debug)]
+pub struct PointCheck {
+    /// Each controller's check, in the order of [`CheckInput::controllers`].
+    pub controllers: Vec<ControllerCheck>,
+    /// The Monte Carlo sample whose perturbed plant was analysed, if any.
+    pub sample: Option<SampleInfo>,
+    /// The verdict: stability and design match (stability alone for a sample) and the
+    /// required saturation margins.
+    pub verdict: Verdict,
+}
+
+/// What a study covers.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Study {
+    /// The grid of these operating-point variables.
+    Sweep(Vec<SweepVar>),
+    /// This many Monte Carlo plants, the controller on the nominal model.
+    MonteCarlo(usize),
+}
+
+/// A study: every case of a sweep or Monte Carlo for every controller.
+#[derive(Clone, Debug)]
+pub struct StudyCheck {
+    /// The cases (grid points or Monte Carlo samples).
+    pub cases: Vec<Case>,
+    /// Each case's outcome per controller.
+    pub results: Vec<CaseResult>,
+    /// Each controller's worst case.
+    pub worst: Vec<Worst>,
+    /// The verdict: every case analysed and stable.
+    pub verdict: Verdict,
+}
+
+/// Why a check could not be carried out (a failed verdict is not an error).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CheckError {
+    /// The plant of a Monte Carlo sample could not be built.
+    #[error("{0}")]
+    Plant(String),
+    /// A controller's closed loop could not be built or analysed.
+    #[error("controller `{controller}`: {error}")]
+    Analysis {
+        /// The controller's scenario name.
+        controller: String,
+        /// Why.
+        error: StabilityError,
+    },
+    /// A controller's saturation margins could not be computed.
+    #[error("controller `{controller}`: saturation margins: {error}")]
+    Margins {
+        /// The controller's scenario name.
+        controller: String,
+        /// Why.
+        error: StabilityError,
+    },
+    /// An analysis holds a non-finite value (it would print as NaN or become JSON `null`).
+    #[error(
+        "controller `{controller}`: {quantity} [{entry}] is {} (not finite): the input is \
+         outside the range where the model can be evaluated in double precision",
+        fmt::num(*.value)
+    )]
+    NotFinite {
+        /// The controller's scenario name.
+        controller: String,
+        /// The quantity (`trim state`, `eigenvalue (re, im)`, …).
+        quantity: String,
+        /// The entry's name, or its index.
+        entry: String,
+        /// The value.
+        value: f64,
+    },
+    /// The study's grid or its analysis failed.
+    #[error("{0}")]
+    Study(String),
+}
+
+/// Refuse an analysis holding a non-finite trim or eigenvalue.
+fn ensure_finite(a: &Analysis) -> Result<(), CheckError> {
+    let re: Vec<f64> = a.modes.iter().flat_map(|m| [m.re, m.im]).collect();
+    let checks: [(&str, &[String], &[f64]); 6] = [
+        ("trim state", &a.state_names, &a.trim.state),
+        ("trim speed", &a.thruster_names, &a.trim.speeds),
+        ("trim thrust", &a.thruster_names, &a.trim.thrusts),
+        ("trim derivative", &a.state_names, &a.trim.derivative),
+        ("eigenvalue (re, im)", &[], &re),
+        ("spectral abscissa", &[], &[a.spectral_abscissa]),
+    ];
+    for (quantity, names, values) in checks {
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(CheckError::NotFinite {
+                controller: a.controller.clone(),
+                quantity: quantity.into(),
+                entry: names.get(i).cloned().unwrap_or_else(|| i.to_string()),
+                value: values[i],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// One controller's closed loop on `plant`: analysis, design tolerance, margins, active set.
+fn check_controller(
+    input: &CheckInput<'_>,
+    plant: &dyn VehicleModel,
+    c: &ControllerSpec,
+) -> Result<ControllerCheck, CheckError> {
+    let analysis_error = |error| CheckError::Analysis {
+        controller: c.name.clone(),
+        error,
+    };
+    let op = input.operating_point.clone();
+    let cl = ClosedLoop::new(plant, input.model, input.scenario, c, op).map_err(analysis_error)?;
+    // A QP loop's designed poles are judged within the slack bias (stability::qp).
+    let crit = Criteria {
+        tol: design_tolerance(&cl, input.criteria.tol),
+        ..input.criteria
+    };
+    let analysis = analyse(&cl, &crit).map_err(analysis_error)?;
+    ensure_finite(&analysis)?;
+    let margins =
+        saturation_margins(&cl, input.scenario, c).map_err(|error| CheckError::Margins {
+            controller: c.name.clone(),
+            error,
+        })?;
+    Ok(ControllerCheck {
+        analysis,
+        design_tolerance: crit.tol,
+        margins,
+        active_set: ActiveSetAtTrim::of(&cl),
+    })
+}
+
+/// `required`: each listed DOF's disturbance margin (both signs) ≥ its minimum (N or N·m).
+fn judge_margins(check: &ControllerCheck, required: &[(String, f64)], verdict: &mut Verdict) {
+    let controller = &check.analysis.controller;
+    for (dof, min) in required {
+        let Some(d) = check.margins.dofs.iter().find(|d| &d.dof == dof) else {
+            continue;
+        };
+        for (sign, x) in [("+", &d.disturbance_plus), ("−", &d.disturbance_minus)] {
+            let v = x.margin.unwrap_or(f64::INFINITY);
+            verdict.require(v >= *min, || {
+                format!(
+                    "controller `{controller}`: saturation margin of {dof} ({sign}) is {} {} < required {} {}{}",
+                    fmt::fixed(v, 4),
+                    d.disturbance_unit,
+                    fmt::num(*min),
+                    d.disturbance_unit,
+                    x.thruster
+                        .as_ref()
+                        .map(|n| format!(" (thruster `{n}` reaches its limit)"))
+                        .unwrap_or_default()
+                )
+            });
+        }
+    }
+}
+
+/// " (uncontrolled surge)": the kind and DOF of the abscissa mode, or nothing.
+pub fn abscissa_mode_text(mode: Option<&(super::ModeKind, String)>) -> String {
+    mode.map(|(k, d)| format!(" ({} {d})", k.as_str()))
+        .unwrap_or_default()
+}
+
+/// The verdict of a single-point check: every analysis passes (a Monte Carlo sample: is
+/// stable, the design match noted), and every required margin holds.
+fn point_verdict(
+    checks: &[ControllerCheck],
+    sample: Option<&SampleInfo>,
+    uncertainty: &str,
+    required: &[(String, f64)],
+) -> Verdict {
+    let names: Vec<String> = checks
+        .iter()
+        .map(|c| format!("`{}`", c.analysis.controller))
+        .collect();
+    let mut verdict = Verdict::new(format!(
+        "closed-loop stability and design match of {}",
+        names.join(", ")
+    ));
+    if let Some(s) = sample {
+        verdict.note(format!(
+            "Monte Carlo {} (seed {}, {uncertainty} parameters): the perturbed plant differs \
+             from the controller's nominal model, so the design match is not expected",
+            s.label, s.seed
+        ));
+    }
+    for a in checks.iter().map(|c| &c.analysis) {
+        if sample.is_some() {
+            // A Monte Carlo sample is judged as the study judges it: stability, not the
+            // design match (the failures are reported as notes).
+            if !a.stable {
+                verdict.fail(format!(
+                    "controller `{}`: not stable: spectral abscissa {} 1/s{}",
+                    a.controller,
+                    fmt::fixed(a.spectral_abscissa, 6),
+                    abscissa_mode_text(a.abscissa_mode.as_ref())
+                ));
+            }
+            for f in &a.failures {
+                verdict.note(format!("controller `{}`: {f}", a.controller));
+            }
+            continue;
+        }
+        for f in &a.failures {
+            verdict.fail(format!("controller `{}`: {f}", a.controller));
+        }
+        for w in &a.warnings {
+            verdict.note(format!("controller `{}`: {w}", a.controller));
+        }
+        // An analysis that does not pass must give a reason.
+        if !a.pass && a.failures.is_empty() {
+            verdict.fail(format!("controller `{}` fails", a.controller));
+        }
+    }
+    for c in checks {
+        judge_margins(c, required, &mut verdict);
+    }
+    verdict
+}
+
+/// Check every controller at the operating point: on the nominal plant, or with
+/// `sample = Some(i)` on Monte Carlo sample i's perturbed plant (the controller nominal).
+/// `required`: the minimum disturbance margin per controlled DOF, N or N·m.
+pub fn check_point(
+    input: &CheckInput<'_>,
+    sample: Option<usize>,
+    required: &[(String, f64)],
+) -> Result<PointCheck, CheckError> {
+    let case = sample.map(|i| sample_case(input.sampler, i));
+    let owned_plant = match &case {
+        Some(case) => Some(
+            perturbed_plant(input.spec, input.compiled, &case.params)
+                .map_err(|e| CheckError::Plant(e.to_string()))?,
+        ),
+        None => None,
+    };
+    let plant: &dyn VehicleModel = owned_plant.as_deref().unwrap_or(input.model);
+    let controllers = input
+        .controllers
+        .iter()
+        .map(|c| check_controller(input, plant, c))
+        .collect::<Result<Vec<_>, _>>()?;
+    let sample = case.and_then(|case| {
+        let (seed, factors) = case.sample.as_ref()?;
+        Some(SampleInfo {
+            label: case.label.clone(),
+            seed: *seed,
+            factors: input.sampler.named_factors(factors),
+        })
+    });
+    let uncertainty = input.sampler.uncertainty.describe();
+    let verdict = point_verdict(&controllers, sample.as_ref(), &uncertainty, required);
+    Ok(PointCheck {
+        controllers,
+        sample,
+        verdict,
+    })
+}
+
+/// The summary of a controller's worst case, if it was analysed.
+pub fn worst_summary<'r>(
+    results: &'r [CaseResult],
+    w: &Worst,
+) -> Option<&'r super::sweep::CaseSummary> {
+    results
+        .iter()
+        .find(|r| r.case == w.case && r.controller == w.controller)
+        .and_then(|r| r.outcome.as_ref().ok())
+}
+
+/// The verdict of a study: every case of every controller analysed and stable.
+fn study_verdict(study: &Study, results: &[CaseResult], worst: &[Worst]) -> Verdict {
+    let mut verdict = Verdict::new(match study {
+        Study::MonteCarlo(_) => "every Monte Carlo plant stable",
+        Study::Sweep(_) => "every operating point stable",
+    });
+    for w in worst {
+        verdict.require(w.n_errors == 0, || {
+            format!(
+                "controller `{}`: {} of {} cases could not be analysed (first: {})",
+                w.controller,
+                w.n_errors,
+                w.n_cases,
+                w.first_error.as_deref().unwrap_or("-")
+            )
+        });
+        verdict.require(w.n_stable == w.n_cases, || {
+            format!(
+                "controller `{}`: stable in {} of {} cases; worst spectral abscissa {} 1/s{} at {}",
+                w.controller,
+                w.n_stable,
+                w.n_cases,
+                fmt::fixed(w.spectral_abscissa, 6),
+                abscissa_mode_text(
+                    worst_summary(results, w).and_then(|s| s.abscissa_mode.as_ref())
+                ),
+                w.label
+            )
+        });
+    }
+    verdict
+}
+
+/// Run a study: every case for every controller, each controller's worst case and the
+/// verdict.
+pub fn check_study(input: &CheckInput<'_>, study: &Study) -> Result<StudyCheck, CheckError> {
+    let cases: Vec<Case> = match study {
+        Study::MonteCarlo(n) => (0..*n).map(|k| sample_case(input.sampler, k)).collect(),
+        Study::Sweep(vars) => grid(vars).map_err(CheckError::Study)?,
+    };
+    let results = run_cases(
+        input.spec,
+        input.model,
+        input.compiled,
+        input.scenario,
+        input.controllers,
+        input.at,
+        &cases,
+        &input.criteria,
+    )
+    .map_err(|e| CheckError::Study(e.to_string()))?;
+    let worst = worst(&results, &cases, input.controllers);
+    let verdict = study_verdict(study, &results, &worst);
+    Ok(StudyCheck {
+        cases,
+        results,
+        worst,
+        verdict,
+    })
+}
