@@ -166,9 +166,11 @@ fn samples_json(
         .collect()
 }
 
+/// The `--sweep-var` ranges: each variable's name and values.
+type SweepRanges = Vec<(String, Vec<f64>)>;
+
 /// Check the numeric arguments; the uncertainty model and the `--sweep-var` ranges.
-#[allow(clippy::type_complexity)]
-fn validate(args: &StabilityArgs) -> Result<(Uncertainty, Vec<(String, Vec<f64>)>), CliError> {
+fn validate(args: &StabilityArgs) -> Result<(Uncertainty, SweepRanges), CliError> {
     if !args.margin.is_finite()
         || !args.margin_uncontrolled.is_finite()
         || !args.tol.is_finite()
@@ -258,7 +260,7 @@ fn operating_point(setup: &Setup, at: &[(String, f64)]) -> Result<OperatingPoint
 fn study(
     args: &StabilityArgs,
     setup: &Setup,
-    sweep_ranges: Vec<(String, Vec<f64>)>,
+    sweep_ranges: SweepRanges,
 ) -> Result<Option<Study>, CliError> {
     let sweep_on = args.sweep || !args.sweep_var.is_empty();
     if !(sweep_on || args.monte_carlo.is_some()) || args.sample.is_some() {
@@ -314,13 +316,13 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         Some(study) => {
             let check = check_study(&input, &study).map_err(bad)?;
             plot_study(&args, &controllers, &check)?;
-            study_report(&args, &sampler, &study, check, &backend)
+            study_report(&args, &sampler, &study, check, backend)
         }
         None => {
             let required = required_margins(&args, &setup)?;
             let check = check_point(&input, args.sample, &required).map_err(bad)?;
             plot_point(&args, &controllers, &check)?;
-            point_report(&args, check, &backend)
+            point_report(&args, check, backend)
         }
     };
     Ok(report
