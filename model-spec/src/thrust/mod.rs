@@ -36,6 +36,7 @@ pub use table::TableShaft;
 pub(crate) use validate::thrust_model;
 
 use crate::error::SpecError;
+use context::Cx;
 use schemars::{JsonSchema, Schema, SchemaGenerator};
 use serde::de::{Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
@@ -43,7 +44,6 @@ use std::borrow::Cow;
 use std::ops::Range;
 use std::sync::LazyLock;
 use toml::Spanned;
-use context::Cx;
 
 /// What `fathom check` reports of a thruster's model ([`ThrustModel::summary`]).
 #[derive(Clone, Debug, PartialEq)]

@@ -10,7 +10,6 @@ use crate::raw::RawThruster;
 use std::ops::Range;
 use std::path::Path;
 
-
 /// The thrust model of thruster `r` (keys under `prefix`, e.g. `thruster[2]`; the whole table
 /// at `whole`), and the speed limit to use when the spec gives none.
 pub(crate) fn thrust_model(
@@ -101,4 +100,3 @@ fn only_its_keys(src: &Source<'_>, raw: &RawThrustModel, at: &str) -> Result<(),
     }
     Ok(())
 }
-

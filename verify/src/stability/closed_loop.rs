@@ -20,8 +20,8 @@
 use super::operating::OperatingPoint;
 use super::StabilityError;
 use crate::allocation::ActiveSetMap;
-use crate::model::VehicleModel;
 use crate::allocation::{Bound, Identified, QpConfig};
+use crate::model::VehicleModel;
 use crate::scenario::{Allocation, ControllerSpec, Evaluation, Scenario};
 use crate::sim::step::{step, Models, Sample, StepWork};
 use crate::sim::work_pool;

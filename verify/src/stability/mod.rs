@@ -28,8 +28,8 @@
 pub(crate) mod actuator;
 pub(crate) mod analysis;
 pub(crate) mod closed_loop;
-mod construct;
 pub(crate) mod cluster;
+mod construct;
 pub(crate) mod discrete;
 pub(crate) mod eigen;
 pub(crate) mod judged;
