@@ -11,10 +11,12 @@
 //!   of valid names ([`assignments_in`]) an unknown name is refused with that list.
 //! - `--uncertainty PCT` ([`uncertainty`]) is a percentage in [0, 100), for `stability` and
 //!   `simulate` alike.
+//! - `--shard K/M` ([`shard`]) is two integers, validated by [`verify::sim::Shard::new`].
 //! - Every message starts with the flag (`--x: …`) and echoes at most 24 characters of the
 //!   offending text.
 
 use verify::fmt;
+use verify::sim::Shard;
 
 pub use verify::fmt::echo;
 
@@ -38,6 +40,16 @@ fn items<'a>(flag: &str, s: &'a str) -> Result<Vec<&'a str>, String> {
             }
         })
         .collect()
+}
+
+/// `--shard K/M`: the K-th (1-based) of M sample ranges, 1 <= K <= M <= `MAX_SAMPLES`
+/// ([`Shard::new`]); blanks around K and M are ignored.
+pub fn shard(s: &str) -> Result<Shard, String> {
+    let bad = || format!("--shard `{s}`: expected K/M with integers 1 <= K <= M (e.g. 3/8)");
+    let (k, m) = s.split_once('/').ok_or_else(bad)?;
+    let k: usize = k.trim().parse().map_err(|_| bad())?;
+    let m: usize = m.trim().parse().map_err(|_| bad())?;
+    Shard::new(k, m).map_err(|_| bad())
 }
 
 /// One finite number of flag `flag`.
@@ -209,6 +221,19 @@ pub fn sweep_var(s: &str, max_points: usize) -> Result<(String, Vec<f64>), Strin
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shard_is_k_of_m() {
+        assert_eq!(shard(" 2 / 3"), Ok(Shard::new(2, 3).unwrap()));
+        for bad in ["0/3", "4/3", "x", "1/", "1/1000001", "-1/3"] {
+            assert_eq!(
+                shard(bad),
+                Err(format!(
+                    "--shard `{bad}`: expected K/M with integers 1 <= K <= M (e.g. 3/8)"
+                ))
+            );
+        }
+    }
 
     fn names(v: &[&str]) -> Vec<String> {
         v.iter().map(|s| s.to_string()).collect()

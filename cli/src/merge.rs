@@ -6,7 +6,7 @@
 
 use super::monte_carlo::{render_text, study_json, write_histograms};
 use super::{CliError, Report};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use verify::sim::{merge, Study};
 
 /// Arguments of `fathom merge`.
@@ -27,20 +27,13 @@ pub struct MergeArgs {
 /// Largest shard report read, bytes (a 100,000-sample study is about 60 MB).
 const MAX_REPORT_BYTES: u64 = 256 << 20;
 
-/// Read one shard report: the study and its backend.
-fn read(path: &PathBuf) -> Result<(Study, String), CliError> {
+/// Read one shard report: the study and its backend. The file is read as every input file is
+/// ([`model_spec::read_input_file_limited`]: a regular file, at most [`MAX_REPORT_BYTES`],
+/// UTF-8).
+fn read(path: &Path) -> Result<(Study, String), CliError> {
     let name = path.display();
-    let meta = std::fs::metadata(path).map_err(|e| CliError(format!("{name}: {e}")))?;
-    if !meta.is_file() {
-        return Err(CliError(format!("{name}: not a regular file")));
-    }
-    if meta.len() > MAX_REPORT_BYTES {
-        return Err(CliError(format!(
-            "{name}: {} bytes is larger than a shard report can be ({MAX_REPORT_BYTES} bytes)",
-            meta.len()
-        )));
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| CliError(format!("{name}: {e}")))?;
+    let text = model_spec::read_input_file_limited(path, "shard report", "JSON", MAX_REPORT_BYTES)
+        .map_err(|e| CliError(e.to_string()))?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| CliError(format!("{name}:{}:{}: not JSON: {e}", e.line(), e.column())))?;
     let backend = v

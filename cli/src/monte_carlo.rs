@@ -113,7 +113,7 @@ pub fn run(args: &SimulateArgs) -> Result<Report, CliError> {
     let n = args.monte_carlo.unwrap_or(0);
     let uncertainty = check_args(args, n)?;
     let shard = match &args.shard {
-        Some(s) => Shard::parse(s)?,
+        Some(s) => super::args::shard(s)?,
         None => Shard::ALL,
     };
     let t0 = std::time::Instant::now();

@@ -20,6 +20,21 @@ pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;
 /// Symbolic links are followed. A file that grows while it is read is cut at the limit and
 /// refused, so no input reads more than `MAX_INPUT_BYTES + 1` bytes.
 pub fn read_input_file(path: &Path, what: &str) -> Result<String, SpecError> {
+    read_input_file_limited(path, what, "TOML", MAX_INPUT_BYTES)
+}
+
+/// [`read_input_file`] for a file of another format and size limit: `format` names the
+/// expected format in the message that refuses a non-regular file (`"TOML"`, `"JSON"`), and
+/// the file may have at most `max_bytes` bytes (a multiple of 1 MiB, named in MiB in the
+/// message that refuses a larger file).
+///
+/// Errors: as [`read_input_file`]'s, with `max_bytes` for [`MAX_INPUT_BYTES`].
+pub fn read_input_file_limited(
+    path: &Path,
+    what: &str,
+    format: &str,
+    max_bytes: u64,
+) -> Result<String, SpecError> {
     let meta = std::fs::metadata(path)
         .map_err(|e| io_error(path, format!("cannot read the {what}: {e}")))?;
     if !meta.is_file() {
@@ -27,30 +42,31 @@ pub fn read_input_file(path: &Path, what: &str) -> Result<String, SpecError> {
         return Err(io_error(
             path,
             format!(
-                "the {what} is not a regular file (it is {kind}); give the path of a TOML file"
+                "the {what} is not a regular file (it is {kind}); give the path of a {format} file"
             ),
         ));
     }
-    if meta.len() > MAX_INPUT_BYTES {
-        return Err(too_large(path, what, meta.len()));
+    if meta.len() > max_bytes {
+        return Err(too_large(path, what, meta.len(), max_bytes));
     }
     let file = std::fs::File::open(path)
         .map_err(|e| io_error(path, format!("cannot read the {what}: {e}")))?;
     let mut bytes = Vec::with_capacity(meta.len() as usize);
-    file.take(MAX_INPUT_BYTES + 1)
+    file.take(max_bytes + 1)
         .read_to_end(&mut bytes)
         .map_err(|e| io_error(path, format!("cannot read the {what}: {e}")))?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(too_large(path, what, bytes.len() as u64));
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_large(path, what, bytes.len() as u64, max_bytes));
     }
     decode(bytes, path, what)
 }
 
-fn too_large(path: &Path, what: &str, len: u64) -> SpecError {
+fn too_large(path: &Path, what: &str, len: u64, max_bytes: u64) -> SpecError {
     io_error(
         path,
         format!(
-            "the {what} is too large: {len} bytes, the limit is {MAX_INPUT_BYTES} bytes (16 MiB)"
+            "the {what} is too large: {len} bytes, the limit is {max_bytes} bytes ({} MiB)",
+            max_bytes >> 20
         ),
     )
 }

@@ -48,7 +48,7 @@ mod warnings;
 
 pub use coefficients::{parse_added_mass_key, parse_damping_key, DampingKey};
 pub use error::{write_located, ErrorKind, SpecError};
-pub use input::{read_input_file, MAX_INPUT_BYTES};
+pub use input::{read_input_file, read_input_file_limited, MAX_INPUT_BYTES};
 pub use model::*;
 pub use names::check_identifier;
 pub use propeller::parse_propeller_str;

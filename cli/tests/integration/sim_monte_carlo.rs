@@ -94,7 +94,7 @@ fn merged_shards_equal_the_unsharded_study_bit_for_bit() {
     let whole = study(7, 10.0, 3, Shard::ALL);
     let parts: Vec<Study> = [3, 1, 2]
         .iter()
-        .map(|&k| study(7, 10.0, 3, Shard { index: k, count: 3 }))
+        .map(|&k| study(7, 10.0, 3, Shard::new(k, 3).unwrap()))
         .collect();
     let merged = merge(parts.clone()).unwrap();
     assert_eq!(merged, whole);
@@ -109,7 +109,7 @@ fn merged_shards_equal_the_unsharded_study_bit_for_bit() {
     let mut twice = parts.clone();
     twice.push(parts[0].clone());
     assert!(merge(twice).unwrap_err().contains("overlap"));
-    let other = study(7, 10.0, 4, Shard { index: 1, count: 3 });
+    let other = study(7, 10.0, 4, Shard::new(1, 3).unwrap());
     let mut mixed = parts[1..].to_vec();
     mixed.push(other);
     assert!(merge(mixed).unwrap_err().contains("another study"));

@@ -107,29 +107,39 @@ impl Sampler {
     }
 }
 
-/// The K-th of M contiguous sample ranges (1 ≤ K ≤ M).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+/// The K-th of M contiguous sample ranges (1 ≤ K ≤ M ≤ [`MAX_SAMPLES`]); made by
+/// [`Shard::new`], which refuses other values (the CLI parses the `--shard K/M` text).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
-    /// K, 1-based.
-    pub index: usize,
-    /// M.
-    pub count: usize,
+    index: usize,
+    count: usize,
 }
 
 impl Shard {
     /// The whole study.
     pub const ALL: Shard = Shard { index: 1, count: 1 };
 
-    /// Parse `K/M` (1 ≤ K ≤ M ≤ [`MAX_SAMPLES`]).
-    pub fn parse(s: &str) -> Result<Shard, String> {
-        let bad = || format!("--shard `{s}`: expected K/M with integers 1 <= K <= M (e.g. 3/8)");
-        let (k, m) = s.split_once('/').ok_or_else(bad)?;
-        let k: usize = k.trim().parse().map_err(|_| bad())?;
-        let m: usize = m.trim().parse().map_err(|_| bad())?;
-        if k == 0 || k > m || m > MAX_SAMPLES {
-            return Err(bad());
+    /// The `index`-th (1-based) of `count` shards.
+    ///
+    /// # Errors
+    /// Unless 1 ≤ `index` ≤ `count` ≤ [`MAX_SAMPLES`].
+    pub fn new(index: usize, count: usize) -> Result<Shard, String> {
+        if index == 0 || index > count || count > MAX_SAMPLES {
+            return Err(format!(
+                "shard {index}/{count}: expected integers 1 <= K <= M <= {MAX_SAMPLES}"
+            ));
         }
-        Ok(Shard { index: k, count: m })
+        Ok(Shard { index, count })
+    }
+
+    /// K, 1-based.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+
+    /// M.
+    pub fn count(&self) -> usize {
+        self.count
     }
 
     /// The sample indices [start, end) of this shard of `n` samples.
@@ -609,10 +619,10 @@ mod tests {
                 assert_eq!(at, n);
             }
         }
-        assert!(Shard::parse("0/3").is_err());
-        assert!(Shard::parse("4/3").is_err());
-        assert!(Shard::parse("x").is_err());
-        assert_eq!(Shard::parse("2/3"), Ok(Shard { index: 2, count: 3 }));
+        assert!(Shard::new(0, 3).is_err());
+        assert!(Shard::new(4, 3).is_err());
+        assert!(Shard::new(1, MAX_SAMPLES + 1).is_err());
+        assert_eq!(Shard::new(2, 3), Ok(Shard { index: 2, count: 3 }));
     }
 
     #[test]
