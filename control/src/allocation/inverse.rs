@@ -52,6 +52,19 @@ impl InverseMap {
         rows: &[usize],
         inv: Vec<f64>,
     ) -> Result<Self, AllocError> {
+        let layout = InverseMap::layout_for(b, n_dof, roles, rows)?;
+        InverseMap::with_layout(layout, rows, inv)
+    }
+
+    /// The checks of [`InverseMap::new`] on the configuration and the rows alone: `b` and
+    /// `roles` valid, `rows` distinct DOFs, as many as free thrusters. The layout it returns
+    /// is the one to compute B[rows, free]⁻¹ from and to pass to [`InverseMap::with_layout`].
+    pub fn layout_for(
+        b: &[f64],
+        n_dof: usize,
+        roles: &[ThrusterRole],
+        rows: &[usize],
+    ) -> Result<Layout, AllocError> {
         let layout = Layout::new(b, n_dof, roles)?;
         let nd = layout.nd;
         let nr = rows.len();
@@ -76,6 +89,18 @@ impl InverseMap {
                     "the inverse allocator needs as many free thrusters as allocated DOFs: {nf} free, {nr} DOFs"
                 )
             }));
+        }
+        Ok(layout)
+    }
+
+    /// The map on a `layout` from [`InverseMap::layout_for`] for the same `rows`, with `inv` =
+    /// B[rows, free]⁻¹ (row-major n_free × |rows|, finite).
+    pub fn with_layout(layout: Layout, rows: &[usize], inv: Vec<f64>) -> Result<Self, AllocError> {
+        let (nd, nr, nf) = (layout.nd, rows.len(), layout.free.len());
+        if nr != nf || rows.iter().any(|&r| r >= nd) {
+            return Err(AllocError::InvalidInput(alloc::format!(
+                "the rows of the inverse allocation do not fit its layout ({nr} rows, {nf} free thrusters, {nd} DOFs)"
+            )));
         }
         if inv.len() != nf * nr || inv.iter().any(|v| !v.is_finite()) {
             return Err(AllocError::InvalidInput(alloc::format!(

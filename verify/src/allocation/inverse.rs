@@ -54,13 +54,8 @@ impl InverseAllocator {
         roles: &[ThrusterRole],
         rows: &[usize],
     ) -> Result<Self, AllocError> {
-        // The shapes first (the map's own checks), with a placeholder inverse.
-        let nf = roles
-            .iter()
-            .filter(|r| matches!(r, ThrusterRole::Free { .. }))
-            .count();
-        let shape = InverseMap::new(b, n_dof, roles, rows, vec![0.0; nf * rows.len()])?;
-        let layout = shape.layout();
+        let layout = InverseMap::layout_for(b, n_dof, roles, rows)?;
+        let nf = layout.free.len();
         let nr = rows.len();
         let bf = DMatrix::from_fn(nr, nf, |i, j| {
             layout.b[rows[i] * layout.nt + layout.free[j]]
@@ -81,7 +76,7 @@ impl InverseAllocator {
             .map(|(j, i)| inv[(j, i)])
             .collect();
         Ok(InverseAllocator {
-            map: InverseMap::new(b, n_dof, roles, rows, inv)?,
+            map: InverseMap::with_layout(layout, rows, inv)?,
         })
     }
 
