@@ -443,6 +443,52 @@ fn fast_newton(
     None
 }
 
+/// A thruster's command for one control step ([`command_speed`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Commanded {
+    /// n, rev/s.
+    pub speed: f64,
+    /// T_k(n, V_a), N.
+    pub thrust: f64,
+    /// The demand was beyond the speed limit and n is clamped to it.
+    pub saturated: bool,
+}
+
+/// The propeller speed of thruster `k` for the demanded `thrust` (N) at inflow `va` (m/s),
+/// as one control step commands it: [`invert_predicted`] warm-started at `warm_start` and
+/// predicted from `prev` (the last step's inversion, replaced by this one's, or `None` when
+/// it failed); with `clamp`, a demand no speed within the limit reaches runs at the limit
+/// ([`saturated_speed`], flagged `saturated`), else it is the error. The simulator, the
+/// linearization (no clamp) and [`crate::Autopilot`] command through this one function.
+pub fn command_speed(
+    model: &dyn VehicleModel,
+    k: usize,
+    thrust: f64,
+    va: f64,
+    warm_start: f64,
+    prev: &mut Option<Previous>,
+    clamp: bool,
+) -> Result<Commanded, InversionError> {
+    let inverted = invert_predicted(model, k, thrust, va, warm_start, prev.as_ref());
+    *prev = inverted.as_ref().ok().map(|f| Previous::of(f, va));
+    match inverted {
+        Ok(found) => Ok(Commanded {
+            speed: found.speed,
+            thrust: found.thrust,
+            saturated: false,
+        }),
+        Err(InversionError::NoBracket { max_speed, .. }) if clamp => {
+            let n = saturated_speed(model, k, thrust, va, max_speed);
+            Ok(Commanded {
+                speed: n,
+                thrust: model.thrust(k, n, va),
+                saturated: true,
+            })
+        }
+        Err(e) => Err(e),
+    }
+}
+
 /// The speed a saturated thruster runs at when no |n| ≤ `max_speed` gives `thrust`: the
 /// limit ±max_speed whose thrust T_k(±max_speed, V_a) is nearer the demand (the simulator
 /// clamps to it instead of stopping the run; the linearization refuses saturated points).

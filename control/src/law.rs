@@ -103,6 +103,25 @@ impl<S: Scalar> LawOutput<S> {
     pub(crate) fn realize(&mut self, pfl: &pfl::Pfl<'_, S>, a_c: &[S]) {
         pfl.realize(a_c, &mut self.a, &mut self.tau_c, &mut self.tau_total);
     }
+
+    /// The commanded acceleration `a_c` (nC entries, `structure.controlled` order; m/s²,
+    /// rad/s²) realized exactly through the partial feedback linearization of `structure` on
+    /// the model `terms`: writes `a` (the imposed acceleration of every DOF), `tau_c` (the
+    /// controlled rows of τ, N and N·m) and `tau_total` (τ = B T on every row). What FL and the
+    /// α-UDE do with their U; a law of your own computes its a_c and calls this. Errors when
+    /// the uncontrolled-row system M_FF − K M_CF is singular.
+    pub fn realize_acceleration(
+        &mut self,
+        structure: &Structure,
+        terms: &ModelTerms<'_, S>,
+        a_c: &[S],
+    ) -> Result<(), ControlError> {
+        let mut lhs = crate::scalar::Lu::new();
+        let pfl =
+            pfl::Pfl::new(structure, terms, &mut lhs).ok_or(ControlError::SingularUncontrolled)?;
+        self.realize(&pfl, a_c);
+        Ok(())
+    }
 }
 
 /// A control law could not be evaluated.

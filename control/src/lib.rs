@@ -13,8 +13,11 @@
 //!   for, which Fathom's stability check compares with the closed loop's eigenvalues.
 //! - [`invert_thrust`] and its relatives: the propeller speed for a demanded thrust, for every
 //!   thrust model (through the generated T(n, V_a) and ∂T/∂n).
-//! - [`allocation`]: Eq. 8 inverted ([`allocation::InverseMap`], applied with a B⁻¹ the verification library computes) and the types every
-//!   allocator shares.
+//! - [`allocation`]: Eq. 8 inverted ([`allocation::InverseMap`], B⁻¹ by LU without `std`) and
+//!   the types every allocator shares.
+//! - [`Autopilot`]: a law with its model, inverse allocation and thrust inversion, the step a
+//!   vehicle computer runs (measured state and reference in, propeller speeds out, no heap on
+//!   the step), the simulator's zero-order-hold control step operation for operation.
 //!
 //! Conventions: SI units, body frame x forward / y starboard / z down, states x = [η; ν] over
 //! the spec's modelled DOFs in Fossen's order, thrusters in spec order, SNAME names.
@@ -32,6 +35,7 @@ extern crate alloc;
 extern crate std;
 
 pub mod allocation;
+mod autopilot;
 mod fl;
 mod gains;
 mod inversion;
@@ -42,11 +46,13 @@ mod poles;
 mod scalar;
 mod ude;
 
+pub use autopilot::{inverse_allocation, Autopilot, AutopilotError, Reference};
 pub use fl::{FeedbackLinearization, FlConfig};
 pub use gains::Gains;
 pub use inversion::{
-    invert, invert_bracketed, invert_predicted, invert_thrust, saturated_speed, thruster_of,
-    InversionError, Inverted, Previous, DEFAULT_MAX_SPEED, FAST_NEWTON_STEPS, THRUST_TOL,
+    command_speed, invert, invert_bracketed, invert_predicted, invert_thrust, saturated_speed,
+    thruster_of, Commanded, InversionError, Inverted, Previous, DEFAULT_MAX_SPEED,
+    FAST_NEWTON_STEPS, THRUST_TOL,
 };
 pub use law::{
     controlled_state_names, Achieved, ControlError, ControlLaw, Controller, ControllerInfo,

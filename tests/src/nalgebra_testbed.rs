@@ -1,6 +1,6 @@
 //! A hand-written nalgebra implementation of the testbed AUV's ẋ = f(x, n) and its exact
 //! Jacobians ∂f/∂x and ∂f/∂n: the baseline the generated code is timed against
-//! (`cargo bench -p fathom-tests --bench model`).
+//! (`cargo bench -p fathom-benches --bench model`).
 //!
 //! The equations are those of [`crate::reference`] (the paper's Eqs. 1–13 with the
 //! corrections, 3 DOF surge/heave/pitch), written the way one would by hand with nalgebra's

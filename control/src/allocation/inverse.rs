@@ -1,7 +1,8 @@
-//! Closed-form allocation for a square, invertible configuration: T_free = B_free⁻¹ (τ_d − τ_fixed),
-//! applied with a given inverse ([`InverseMap`]; the verification library's
-//! `verify::allocation::InverseAllocator` computes and checks B_free⁻¹ from a model, and a
-//! vehicle computer takes the same numbers from it).
+//! Closed-form allocation for a square, invertible configuration: T_free = B_free⁻¹ (τ_d − τ_fixed)
+//! ([`InverseMap`]). [`InverseMap::from_configuration`] computes B_free⁻¹ here
+//! ([`super::matrix::lu_inverse`]); the verification library's
+//! `verify::allocation::InverseAllocator` adds a condition-number check and uses the same
+//! inverse, so a vehicle computer and the verification get the same bits.
 //!
 //! For the testbed (paper Eq. 8, rows heave and pitch, thrusters vf and va, positive thrust
 //! along −z at signed x-positions l_vf = 0.585 m, l_va = −0.585 m):
@@ -21,6 +22,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::layout::{AllocError, AllocStatus, Allocation, Layout, ThrusterRole};
+use super::matrix::{lu_inverse, mat_mul};
 use crate::scalar::Scalar;
 use alloc::vec;
 use alloc::vec::Vec;
@@ -54,6 +56,63 @@ impl InverseMap {
     ) -> Result<Self, AllocError> {
         let layout = InverseMap::layout_for(b, n_dof, roles, rows)?;
         InverseMap::with_layout(layout, rows, inv)
+    }
+
+    /// The map for configuration `b`, `roles` and `rows` as in [`InverseMap::new`], with
+    /// B[rows, free]⁻¹ computed ([`InverseMap::free_inverse`]). No condition-number check:
+    /// the verification library refuses an ill-conditioned configuration before it is
+    /// deployed.
+    pub fn from_configuration(
+        b: &[f64],
+        n_dof: usize,
+        roles: &[ThrusterRole],
+        rows: &[usize],
+    ) -> Result<Self, AllocError> {
+        let layout = InverseMap::layout_for(b, n_dof, roles, rows)?;
+        let inv = InverseMap::free_inverse(&layout, rows)?;
+        InverseMap::with_layout(layout, rows, inv)
+    }
+
+    /// B[rows, free]⁻¹ (row-major n_free × |rows|) on a `layout` from
+    /// [`InverseMap::layout_for`] for the same `rows`, by LU with partial pivoting
+    /// ([`super::matrix::lu_inverse`]). Errors when it is singular.
+    pub fn free_inverse(layout: &Layout, rows: &[usize]) -> Result<Vec<f64>, AllocError> {
+        let nf = layout.free.len();
+        if rows.len() != nf || rows.iter().any(|&r| r >= layout.nd) {
+            return Err(AllocError::InvalidInput(alloc::format!(
+                "the rows of the inverse allocation do not fit its layout ({} rows, {nf} free thrusters)",
+                rows.len()
+            )));
+        }
+        let mut bf = vec![0.0; nf * nf];
+        for (i, &r) in rows.iter().enumerate() {
+            for (j, &k) in layout.free.iter().enumerate() {
+                bf[i * nf + j] = layout.b[r * layout.nt + k];
+            }
+        }
+        let mut inv = vec![0.0; nf * nf];
+        if !lu_inverse(&bf, nf, &mut inv) {
+            return Err(AllocError::InvalidInput(
+                "free configuration matrix is singular".into(),
+            ));
+        }
+        Ok(inv)
+    }
+
+    /// The coupling K = B[dofs, free] B[R, free]⁻¹ (row-major |dofs| × |R|) of the partial
+    /// feedback linearization: the force the free thrusters put on the DOFs `dofs` (the
+    /// uncontrolled ones) per unit of allocated demand ([`crate::Structure::coupling`]).
+    pub fn coupling(&self, dofs: &[usize]) -> Vec<f64> {
+        let (nf, nr, nt) = (self.layout.free.len(), self.rows.len(), self.layout.nt);
+        let mut b_f = vec![0.0; dofs.len() * nf];
+        for (i, &d) in dofs.iter().enumerate() {
+            for (j, &k) in self.layout.free.iter().enumerate() {
+                b_f[i * nf + j] = self.layout.b[d * nt + k];
+            }
+        }
+        let mut k = vec![0.0; dofs.len() * nr];
+        mat_mul(&b_f, &self.inv, dofs.len(), nf, nr, &mut k);
+        k
     }
 
     /// The checks of [`InverseMap::new`] on the configuration and the rows alone: `b` and

@@ -27,6 +27,23 @@ pub enum ThrusterRole {
     Fixed,
 }
 
+impl ThrusterRole {
+    /// The roles of an inverse allocation: [`ThrusterRole::Fixed`] for a thruster held at a
+    /// speed (`Some`, rev/s), else free with unit weight and no bound rows.
+    pub fn of_fixed_speeds(fixed_speed: &[Option<f64>]) -> Vec<ThrusterRole> {
+        fixed_speed
+            .iter()
+            .map(|f| match f {
+                Some(_) => ThrusterRole::Fixed,
+                None => ThrusterRole::Free {
+                    weight: 1.0,
+                    bounded: false,
+                },
+            })
+            .collect()
+    }
+}
+
 /// How an allocation was obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AllocStatus {

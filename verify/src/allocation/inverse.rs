@@ -14,8 +14,8 @@
 //! violated limit and flagged as saturated; the slack s = τ_d − B T then shows what was lost
 //! (the QP instead redistributes it optimally).
 //!
-//! This module computes and checks B_free⁻¹ (condition number by SVD, inverse by LU); the
-//! map it builds, [`InverseMap`], is `fathom-control`'s, the code the vehicle runs.
+//! This module checks B_free (condition number by SVD); the inverse (by LU) and the map it
+//! builds, [`InverseMap`], are `fathom-control`'s, the code the vehicle runs.
 
 use super::{AllocError, Allocation, ThrusterRole};
 use crate::model::VehicleModel;
@@ -68,13 +68,8 @@ impl InverseAllocator {
                 "free configuration matrix is singular or ill-conditioned (σ_max = {smax:e}, σ_min = {smin:e})"
             )));
         }
-        let inv = bf.lu().try_inverse().ok_or_else(|| {
-            AllocError::InvalidInput("free configuration matrix is singular".into())
-        })?;
-        let inv = (0..nf)
-            .flat_map(|j| (0..nr).map(move |i| (j, i)))
-            .map(|(j, i)| inv[(j, i)])
-            .collect();
+        // The inverse the vehicle computer computes too (fathom-control, nalgebra's LU order).
+        let inv = InverseMap::free_inverse(&layout, rows)?;
         Ok(InverseAllocator {
             map: InverseMap::with_layout(layout, rows, inv)?,
         })
@@ -144,5 +139,71 @@ impl InverseAllocator {
         out: &mut Allocation,
     ) -> Result<(), AllocError> {
         self.map.solve_into(tau_d, limits, fixed, out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use fathom_control::allocation::{lu_inverse, mat_mul};
+    use nalgebra::DMatrix;
+
+    /// A deterministic stream of test numbers in [-1, 1) (xorshift).
+    fn numbers(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// fathom-control's no-std LU inverse and product give nalgebra's bits (`LU::try_inverse`,
+    /// `DMatrix` product) on random matrices of every size up to 6, with scattered zeros and
+    /// wide magnitudes: the vehicle computer's B_free⁻¹ and K are the verified ones.
+    #[test]
+    fn control_inverse_and_product_equal_nalgebra_bit_for_bit() {
+        let mut next = numbers(0x9e37_79b9_7f4a_7c15);
+        for trial in 0..600 {
+            let n = 1 + trial % 6;
+            let a: Vec<f64> = (0..n * n)
+                .map(|_| {
+                    let v = next();
+                    if v.abs() < 0.15 {
+                        0.0
+                    } else {
+                        v * 10f64.powi((next() * 4.0) as i32)
+                    }
+                })
+                .collect();
+            let m = DMatrix::from_row_slice(n, n, &a);
+            let mut inv = vec![0.0; n * n];
+            let ours = lu_inverse(&a, n, &mut inv);
+            match m.clone().lu().try_inverse() {
+                Some(want) if want.iter().all(|v| v.is_finite()) => {
+                    assert!(ours, "trial {trial}: nalgebra inverts, ours refuses");
+                    for r in 0..n {
+                        for c in 0..n {
+                            assert_eq!(
+                                inv[r * n + c].to_bits(),
+                                want[(r, c)].to_bits(),
+                                "trial {trial}, entry ({r}, {c})"
+                            );
+                        }
+                    }
+                    let l = 1 + trial % 4;
+                    let b: Vec<f64> = (0..l * n).map(|_| next()).collect();
+                    let mut k = vec![0.0; l * n];
+                    mat_mul(&b, &inv, l, n, n, &mut k);
+                    let want_k = DMatrix::from_row_slice(l, n, &b) * &want;
+                    for r in 0..l {
+                        for c in 0..n {
+                            assert_eq!(k[r * n + c].to_bits(), want_k[(r, c)].to_bits());
+                        }
+                    }
+                }
+                _ => assert!(!ours, "trial {trial}: singular for nalgebra, not for ours"),
+            }
+        }
     }
 }

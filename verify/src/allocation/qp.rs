@@ -74,7 +74,7 @@ use fathom_control::allocation::{AllocError, AllocStatus, Allocation, Layout, Th
 pub const DEFAULT_SLACK_WEIGHT_RATIO: f64 = 1e6;
 
 /// clarabel settings used by [`Allocator`]. The defaults were tuned on the testbed
-/// configuration (`benches/allocation.rs`) and on the random problems of the tests:
+/// configuration (`benches/benches/allocation.rs`) and on the random problems of the tests:
 /// - tolerances 1e-8 (clarabel's default): 1e-9 and 1e-10 gave more `AlmostSolved`
 ///   outcomes at the default Q/W ratio without improving the thrusts beyond the tests' needs;
 /// - iterative refinement off: it roughly halved the time of a saturating testbed solve

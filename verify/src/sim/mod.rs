@@ -26,6 +26,7 @@ use crate::model::VehicleModel;
 use crate::scenario::{ControllerSpec, Scenario, ScenarioError};
 use fathom_control::ControlError;
 use fathom_control::InversionError;
+use fathom_control::{Controller, Structure};
 
 /// Why a simulation could not be run or completed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -75,6 +76,57 @@ pub fn simulate(
     let setup = Setup::new(model, scenario)?;
     let ctrl = build_controller(controller, &setup)?;
     run::run(model, &setup, ctrl.as_ref(), scenario.evaluation)
+}
+
+/// Simulate `scenario` on `model` with a law of your own: `make_law` builds it on the
+/// scenario's PFL structure on `model` (controlled and free DOFs, coupling K; see
+/// [`fathom_control::ControlLaw`]). The same step loop, log and errors as [`simulate`]; the
+/// scenario's `[[controller]]` tables are not used.
+pub fn simulate_law(
+    model: &dyn VehicleModel,
+    scenario: &Scenario,
+    make_law: impl FnOnce(Structure) -> Box<dyn Controller>,
+) -> Result<SimLog, SimError> {
+    let setup = Setup::new(model, scenario)?;
+    let ctrl = make_law(setup.structure.clone());
+    check_law(ctrl.as_ref(), &setup)?;
+    run::run(model, &setup, ctrl.as_ref(), scenario.evaluation)
+}
+
+/// Does `law` fit `setup`: built on its structure (DOFs, controlled and free DOFs, coupling),
+/// with at most 2·[`fathom_control::MAX_DOF`] continuous states and finite memory sizes?
+pub fn check_law(law: &dyn Controller, setup: &Setup) -> Result<(), SimError> {
+    let (st, want) = (law.structure(), &setup.structure);
+    if st.nd != want.nd
+        || st.controlled != want.controlled
+        || st.free != want.free
+        || st.coupling.len() != want.coupling.len()
+    {
+        return Err(SimError::Setup(format!(
+            "controller `{}` is built on another structure than the scenario's ({} DOFs,              controlled {:?}; the scenario: {} DOFs, controlled {:?}): build it on the              structure it is given",
+            law.name(),
+            st.nd,
+            st.controlled,
+            want.nd,
+            want.controlled
+        )));
+    }
+    let max = 2 * fathom_control::MAX_DOF;
+    if law.n_states() > max {
+        return Err(SimError::Setup(format!(
+            "controller `{}` has {} states: at most {max}",
+            law.name(),
+            law.n_states()
+        )));
+    }
+    if law.n_memory() > max {
+        return Err(SimError::Setup(format!(
+            "controller `{}` has {} memory entries: at most {max}",
+            law.name(),
+            law.n_memory()
+        )));
+    }
+    Ok(())
 }
 
 /// Simulate `scenario` on `model` with every controller: the runs are independent, so they

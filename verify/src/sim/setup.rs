@@ -8,7 +8,6 @@ use crate::allocation::{InverseAllocator, LimitNodes, ThrusterRole};
 use crate::model::{PlantExt, VehicleModel};
 use crate::scenario::{Allocation, Disturbance, Reference, Scenario, ScenarioError};
 use fathom_control::Structure;
-use nalgebra::DMatrix;
 use std::sync::Arc;
 
 /// A scenario resolved against a model (everything the step loop needs, precomputed).
@@ -116,29 +115,14 @@ impl Setup {
         let mut inverse = None;
         if scenario.allocation.value == Allocation::Inverse {
             // B[C, free] (square by check_model) and its inverse.
-            let roles: Vec<ThrusterRole> = fixed_speed
-                .iter()
-                .map(|f| match f {
-                    Some(_) => ThrusterRole::Fixed,
-                    None => ThrusterRole::Free {
-                        weight: 1.0,
-                        bounded: false,
-                    },
-                })
-                .collect();
+            let roles = ThrusterRole::of_fixed_speeds(&fixed_speed);
             let alloc = InverseAllocator::for_rows(&b, nd, &roles, &controlled).map_err(|e| {
                 alloc_err(format!(
                     "the free thrusters cannot produce the controlled forces: B[controlled, free] is singular ({e})"
                 ))
             })?;
             // K = B[F, free] B[C, free]⁻¹.
-            let bff = DMatrix::from_fn(nf, nc, |i, j| b[free[i] * nt + free_thrusters[j]]);
-            let k = &bff * &alloc.inverse();
-            for i in 0..nf {
-                for j in 0..nc {
-                    coupling[i * nc + j] = k[(i, j)];
-                }
-            }
+            coupling = alloc.map().coupling(&free);
             inverse = Some(alloc);
         }
         // With the QP the coupling K is taken as 0: the QP is asked for τ_F = τ_fix,F on the

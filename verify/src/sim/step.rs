@@ -16,8 +16,9 @@
 //!    ([`crate::allocation::InverseAllocator::free_thrusts`]) or, on `f64` only, the QP, or
 //!    (the linearization of a QP scenario) the QP's map for a fixed active set
 //!    ([`crate::allocation::ActiveSetMap::free_thrusts`]).
-//! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`invert_predicted`], warm-started and
-//!    predicted from the last step's inversion; it also gives T_k(n_k, V_a,k)).
+//! 5. Thrust inversion n_k = n(T_k, V_a,k) (rev/s, [`fathom_control::invert_predicted`], warm-started and
+//!    predicted from the last step's inversion; it also gives T_k(n_k, V_a,k); through
+//!    [`fathom_control::command_speed`], as the deployed `Autopilot`).
 //! 6. With a sampled memory: the plant's η̈ = P τ_plant + p₀ under these speeds, τ_plant from
 //!    the plant's thrust at the plant's inflow.
 //! 7. Anti-windup only ([`fathom_control::ControllerInfo::uses_achieved_force`]): the force
@@ -38,7 +39,7 @@ use crate::allocation::active_set::{pinned_thrust, ActiveSetMap, Bound};
 use crate::allocation::{model_limits, Allocation, Allocator, LimitTable};
 use crate::model::VehicleModel;
 use fathom_control::Dual;
-use fathom_control::{invert_predicted, saturated_speed, InversionError, Previous};
+use fathom_control::{command_speed, InversionError, Previous};
 use fathom_control::{
     Achieved, ControlError, Controller, LawInput, LawOutput, LawScalar, ModelTerms,
 };
@@ -216,7 +217,7 @@ pub struct StepWork<S> {
     /// scalar; [`crate::allocation::active_set`]). Set after [`StepWork::new`].
     pub active_set: Option<ActiveSetMap>,
     /// Each thruster's last inversion, the predictor of the next one (nt; used only while
-    /// the warm start is still the speed it found, see [`invert_predicted`]).
+    /// the warm start is still the speed it found, see [`fathom_control::invert_predicted`]).
     prev: Vec<Option<Previous>>,
     /// The law's output at the last [`step`] (τ_C, a, U, d̂, ż; with anti-windup corrected
     /// for the achieved force). Kept here rather than returned, so the step loop reads it in
@@ -492,19 +493,18 @@ pub fn step<S: StepScalar>(
     //    to the limit and flagged in `w.saturated` (the linearization refuses it).
     for (j, &k) in s.free_thrusters.iter().enumerate() {
         let tk = w.t_free[j];
-        w.saturated[k] = false;
         w.demanded[k] = tk.value();
-        let inverted = invert_predicted(lm, k, tk.value(), w.va[k], warm[k], w.prev[k].as_ref());
-        w.prev[k] = inverted.as_ref().ok().map(|f| Previous::of(f, w.va[k]));
-        let (nk, thrust_k) = match inverted {
-            Ok(found) => (found.speed, found.thrust),
-            Err(InversionError::NoBracket { max_speed, .. }) if !S::DERIVATIVES => {
-                w.saturated[k] = true;
-                let n = saturated_speed(lm, k, tk.value(), w.va[k], max_speed);
-                (n, lm.thrust(k, n, w.va[k]))
-            }
-            Err(e) => return Err(e.into()),
-        };
+        let c = command_speed(
+            lm,
+            k,
+            tk.value(),
+            w.va[k],
+            warm[k],
+            &mut w.prev[k],
+            !S::DERIVATIVES,
+        )?;
+        w.saturated[k] = c.saturated;
+        let (nk, thrust_k) = (c.speed, c.thrust);
         w.n[k] = if S::DERIVATIVES {
             let (dtdn, dtdva) = lm.dthrust(k, nk, w.va[k]);
             if dtdn.abs() <= 1e-12 || !dtdn.is_finite() || !dtdva.is_finite() {

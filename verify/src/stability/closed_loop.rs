@@ -27,7 +27,7 @@ use crate::sim::step::{step, Models, Sample, StepWork};
 use crate::sim::work_pool;
 use crate::sim::Setup;
 use fathom_control::Dual;
-use fathom_control::{Controller, LawScalar};
+use fathom_control::{Controller, LawScalar, Structure};
 use nalgebra::{DMatrix, DVector};
 
 /// Run `$body` with the const `$n` set to a dual width ≥ `$dim` (8, 16, 24, 32 or 64; 24 for
@@ -185,6 +185,25 @@ impl<'a> ClosedLoop<'a> {
         controller: &ControllerSpec,
         op: OperatingPoint,
     ) -> Result<Self, StabilityError> {
+        ClosedLoop::unfixed_with(plant, law_model, scenario, op, |structure| {
+            crate::scenario::controllers::build(controller, structure).ok_or_else(|| {
+                StabilityError::Input(format!(
+                    "controller `{}`: type `{}` is not registered",
+                    controller.name, controller.kind
+                ))
+            })
+        })
+    }
+
+    /// [`ClosedLoop::unfixed`] with the law made by `make_law` from the scenario's PFL
+    /// structure on `law_model`.
+    pub(crate) fn unfixed_with(
+        plant: &'a dyn VehicleModel,
+        law_model: &'a dyn VehicleModel,
+        scenario: &Scenario,
+        op: OperatingPoint,
+        make_law: impl FnOnce(Structure) -> Result<Box<dyn Controller>, StabilityError>,
+    ) -> Result<Self, StabilityError> {
         let setup =
             Setup::new(law_model, scenario).map_err(|e| StabilityError::Input(e.to_string()))?;
         refuse_unlinearized(&setup)?;
@@ -211,13 +230,9 @@ impl<'a> ClosedLoop<'a> {
                 "operating point changes which thrusters are fixed-speed".into(),
             ));
         }
-        let law = crate::scenario::controllers::build(controller, setup.structure.clone())
-            .ok_or_else(|| {
-                StabilityError::Input(format!(
-                    "controller `{}`: type `{}` is not registered",
-                    controller.name, controller.kind
-                ))
-            })?;
+        let law = make_law(setup.structure.clone())?;
+        crate::sim::check_law(law.as_ref(), &setup)
+            .map_err(|e| StabilityError::Input(e.to_string()))?;
         let mut plant_m_inv = vec![0.0; setup.nd * setup.nd];
         plant.mass_matrix_inv(&mut plant_m_inv);
         let mut plant_b = vec![0.0; setup.nd * setup.nt];

@@ -4,7 +4,7 @@
 //! (B = [[−1, −1], [0.585, −0.585]]), limits T_min(0), T_max(0) of the stand-in propeller
 //! (Wageningen B4-70, D = 0.073 m, ρ = 1025 kg/m³) at 50 rev/s.
 //!
-//! Run: `cargo bench -p verify --bench allocation`.
+//! Run: `cargo bench -p fathom-benches --bench allocation`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use std::f64::consts::PI;

@@ -16,7 +16,7 @@
 //! `#[target_feature(enable = "fma")]` callers, [`fma`]): the conditions of the CasADi anchor
 //! (`gcc -O3 -march=native`).
 //!
-//! `cargo bench -p fathom-tests --bench model`
+//! `cargo bench -p fathom-benches --bench model`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fathom_tests::nalgebra_testbed::Matrix6x3;

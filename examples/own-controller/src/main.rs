@@ -1,0 +1,83 @@
+//! Verify a controller of your own with Fathom's library, as `fathom simulate` and `fathom
+//! stability` verify the built-in ones: simulate it on a scenario, linearize the closed loop
+//! at the trim, judge its eigenvalues against the poles the law declares, print the report
+//! and exit with the verdict's code (0 pass, 1 the verdict failed, 2 bad input).
+//!
+//! `cargo run --release -p own-controller -- [SPEC SCENARIO]` (default: the testbed AUV on
+//! the paper's scenario, from the repository root).
+
+use own_controller::PolePlacement;
+use std::path::{Path, PathBuf};
+use verify::control::Controller;
+use verify::stability::{analyse, ClosedLoop, Criteria, OperatingPoint};
+
+/// The designed poles per controlled DOF (heave, pitch), 1/s.
+const POLES: [[f64; 3]; 2] = [[-0.5, -1.0, -2.0], [-0.6, -1.0, -1.5]];
+
+fn law(structure: verify::control::Structure) -> Box<dyn Controller> {
+    match PolePlacement::new("pole_placement", structure, &POLES) {
+        Ok(law) => Box::new(law),
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    }
+}
+
+fn run(spec: &Path, scenario: &Path) -> Result<bool, Box<dyn std::error::Error>> {
+    let model = verify::load_model(spec, None)?;
+    let scenario = verify::scenario::load(scenario)?;
+
+    let log = verify::sim::simulate_law(model.as_ref(), &scenario, law)?;
+    let m = verify::metrics::compute(&log);
+    println!("pole placement on {}:", scenario.name);
+    for (dof, j) in &m.tracking {
+        println!("  J_{dof} = {j:.3}");
+    }
+    println!("  J_E = {:.3}, E_total = {:.3} kW·s", m.j_e, m.e_total_kws);
+
+    let setup = verify::sim::Setup::new(model.as_ref(), &scenario)?;
+    let at = OperatingPoint::at_start(&setup);
+    let cl = ClosedLoop::for_law(model.as_ref(), model.as_ref(), &scenario, at, law)?;
+    let a = analyse(&cl, &Criteria::default())?;
+    println!("stability at the trim of t = 0:");
+    for mode in &a.modes {
+        println!(
+            "  {:>6} {:?}: λ = {:+.6} {:+.6}i, designed {:+.6} {:+.6}i, |error| = {:.1e}",
+            mode.dof, mode.kind, mode.re, mode.im, mode.designed_re, mode.designed_im, mode.error
+        );
+    }
+    println!(
+        "  spectral abscissa {:.4} 1/s; stable: {}; reproduces the design: {}",
+        a.spectral_abscissa, a.stable, a.matches_design
+    );
+    for f in &a.failures {
+        println!("  fail: {f}");
+    }
+    println!("verdict: {}", if a.pass { "pass" } else { "fail" });
+    Ok(a.pass)
+}
+
+fn main() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (spec, scenario) = match args.as_slice() {
+        [] => (
+            root.join("specs/testbed_auv.toml"),
+            root.join("scenarios/paper.toml"),
+        ),
+        [s, c] => (PathBuf::from(s), PathBuf::from(c)),
+        _ => {
+            eprintln!("usage: own-controller [SPEC SCENARIO]");
+            std::process::exit(2);
+        }
+    };
+    match run(&spec, &scenario) {
+        Ok(true) => {}
+        Ok(false) => std::process::exit(1),
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    }
+}

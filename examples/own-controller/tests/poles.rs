@@ -1,0 +1,83 @@
+//! The law of this crate, verified through Fathom's library as a user would: on the testbed
+//! AUV without disturbance, the closed loop's controlled eigenvalues are the hand-placed roots
+//! of s³ + k_d s² + k_p s + k_i (exact feedback linearization makes the error dynamics exactly
+//! that polynomial), and a simulation with the paper's step references settles.
+
+use own_controller::PolePlacement;
+use std::path::PathBuf;
+use verify::control::Controller;
+use verify::stability::{analyse, ClosedLoop, Criteria, OperatingPoint};
+
+const POLES: [[f64; 3]; 2] = [[-0.5, -1.0, -2.0], [-0.6, -1.0, -1.5]];
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn law(st: verify::control::Structure) -> Box<dyn Controller> {
+    Box::new(PolePlacement::new("pp", st, &POLES).unwrap())
+}
+
+/// The gains are the coefficients of (s − p₁)(s − p₂)(s − p₃), by hand for the heave triple
+/// (−0.5, −1, −2): s³ + 3.5 s² + 3.5 s + 1.
+#[test]
+fn gains_are_the_polynomial_coefficients() {
+    let model = verify::load_model(&root().join("specs/testbed_auv.toml"), None).unwrap();
+    let sc = verify::scenario::load(&root().join("scenarios/paper.toml")).unwrap();
+    let setup = verify::sim::Setup::new(model.as_ref(), &sc).unwrap();
+    let pp = PolePlacement::new("pp", setup.structure.clone(), &POLES).unwrap();
+    assert_eq!(pp.gains(0), (3.5, 3.5, 1.0));
+    assert!(PolePlacement::new("pp", setup.structure.clone(), &POLES[..1]).is_err());
+    assert!(PolePlacement::new("pp", setup.structure, &[[-1.0, 0.0, -1.0]; 2]).is_err());
+}
+
+#[test]
+fn the_closed_loop_has_the_placed_poles_and_passes() {
+    let model = verify::load_model(&root().join("specs/testbed_auv.toml"), None).unwrap();
+    let mut sc = verify::scenario::load(&root().join("scenarios/paper.toml")).unwrap();
+    sc.disturbances.clear();
+    let setup = verify::sim::Setup::new(model.as_ref(), &sc).unwrap();
+    let at = OperatingPoint::at_start(&setup);
+    let cl = ClosedLoop::for_law(model.as_ref(), model.as_ref(), &sc, at, law).unwrap();
+    let a = analyse(&cl, &Criteria::default()).unwrap();
+    for (i, dof) in ["heave", "pitch"].iter().enumerate() {
+        for &p in &POLES[i] {
+            let nearest = a
+                .eigenvalues
+                .iter()
+                .map(|&(re, im)| (re - p).hypot(im))
+                .fold(f64::INFINITY, f64::min);
+            // −1 is a root of both DOFs: a repeated eigenvalue, computed to ~√ε.
+            assert!(
+                nearest < 1e-7,
+                "{dof}: pole {p}, nearest eigenvalue at {nearest}"
+            );
+        }
+    }
+    assert!(a.matches_design && a.stable && a.pass, "{:?}", a.failures);
+}
+
+#[test]
+fn it_simulates_and_settles_with_the_paper_disturbance() {
+    let model = verify::load_model(&root().join("specs/testbed_auv.toml"), None).unwrap();
+    let sc = verify::scenario::load(&root().join("scenarios/paper.toml")).unwrap();
+    let log = verify::sim::simulate_law(model.as_ref(), &sc, law).unwrap();
+    let last = log.x.last().unwrap();
+    // z(120 s) against the last reference, 1 m; the integral action rejects the constant
+    // part of the disturbance and the 10 N cosine leaves centimetres.
+    assert!((last[1] - 1.0).abs() < 0.05, "z = {}", last[1]);
+    assert!(last[2].abs() < 0.01, "θ = {}", last[2]);
+}
+
+/// A law built on another structure than the scenario's is refused with an error.
+#[test]
+fn a_law_on_another_structure_is_refused() {
+    let model = verify::load_model(&root().join("specs/testbed_auv.toml"), None).unwrap();
+    let sc = verify::scenario::load(&root().join("scenarios/paper.toml")).unwrap();
+    let err = verify::sim::simulate_law(model.as_ref(), &sc, |mut st| {
+        st.controlled.reverse();
+        Box::new(PolePlacement::new("pp", st, &POLES).unwrap())
+    })
+    .unwrap_err();
+    assert!(err.to_string().contains("another structure"), "{err}");
+}
