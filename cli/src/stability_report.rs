@@ -3,7 +3,7 @@
 //! JSON of one controller:
 //! `{"trim": {"state": {name: value}, "speeds": {thruster: rev/s}, "thrusts": {thruster: N},
 //!   "derivative": {name: value}, "free_integrators": [name], "iterations": k,
-//!   "residual": r}, "modes": [{"re", "im", "designed_re", "designed_im", "kind", "dof",
+//!   "residual": r, "clipped": [thruster] (only when the pseudo-inverse clips some)}, "modes": [{"re", "im", "designed_re", "designed_im", "kind", "dof",
 //!   "damping", "natural_frequency", "error"}], "clusters": [{"designed_re", "designed_im",
 //!   "multiplicity", "dofs", "mean_re", "mean_im", "mean_error", "mean_limit", "spread",
 //!   "spread_limit"}], "spectral_abscissa": a (every judged mode), "abscissa_mode": {"kind",
@@ -41,8 +41,7 @@ pub fn to_json(a: &Analysis) -> Value {
         }),
         Err(e) => json!({ "error": e }),
     };
-    json!({
-        "trim": {
+    let mut trim = json!({
             "state": named(&a.state_names, &a.trim.state),
             "speeds": named(&a.thruster_names, &a.trim.speeds),
             "thrusts": named(&a.thruster_names, &a.trim.thrusts),
@@ -50,7 +49,12 @@ pub fn to_json(a: &Analysis) -> Value {
             "free_integrators": a.trim.free_integrators.iter().map(|&i| a.state_names[i].clone()).collect::<Vec<_>>(),
             "iterations": a.trim.iterations,
             "residual": a.trim.residual,
-        },
+    });
+    if !a.trim.clipped.is_empty() {
+        trim["clipped"] = json!(a.trim.clipped);
+    }
+    json!({
+        "trim": trim,
         "modes": a.modes,
         "clusters": a.clusters,
         "spectral_abscissa": a.spectral_abscissa,
@@ -105,6 +109,13 @@ pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
         .map(|(n, (v, t))| format!("n_{n} = {v:.4} rev/s ({t:.4} N)"))
         .collect();
     let _ = writeln!(s, "    {}", sp.join(", "));
+    if !a.trim.clipped.is_empty() {
+        let _ = writeln!(
+            s,
+            "    clipped at the limit (held at the limit speed): {}",
+            a.trim.clipped.join(", ")
+        );
+    }
     for &i in &a.trim.free_integrators {
         let _ = writeln!(
             s,

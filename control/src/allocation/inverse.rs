@@ -35,7 +35,8 @@ pub struct InverseMap {
     layout: Layout,
     /// The rows R of B the inverse serves.
     rows: Vec<usize>,
-    /// B[R, free]⁻¹, row-major n_free × |R| (n_free = |R|).
+    /// B[R, free]⁻¹, row-major n_free × |R| (n_free = |R|), or the pseudo-inverse's P
+    /// (n_free ≥ |R|).
     inv: Vec<f64>,
     /// Preallocated τ_d − τ_fixed and T_free.
     rhs: Vec<f64>,
@@ -97,6 +98,104 @@ impl InverseMap {
             ));
         }
         Ok(inv)
+    }
+
+    /// The weighted pseudo-inverse allocation on the rows `rows`: T_free = P r with
+    /// P = W⁻¹ B_Rᵀ (B_R W⁻¹ B_Rᵀ)⁻¹, B_R = B[rows, free] and W = diag(w_k) the free
+    /// thrusters' weights ([`ThrusterRole::Free`], 1/N²): of all thrusts that produce the
+    /// demand r exactly, the one of least Σ w_k T_k² (the minimum-norm solution; with all DOFs
+    /// controlled it is the field's pseudo-inverse of the configuration matrix, B⁺ τ). Needs
+    /// at least as many free thrusters as rows and B_R of full row rank; a square B_R gives
+    /// B_R⁻¹ (to rounding). Thrusts beyond a limit are clipped by the caller, thruster by
+    /// thruster (no redistribution: that is the QP's).
+    pub fn pseudo_inverse(
+        b: &[f64],
+        n_dof: usize,
+        roles: &[ThrusterRole],
+        rows: &[usize],
+    ) -> Result<Self, AllocError> {
+        let layout = Layout::new(b, n_dof, roles)?;
+        let (nd, nt, nf, nr) = (layout.nd, layout.nt, layout.free.len(), rows.len());
+        if nr == 0 || rows.iter().any(|&r| r >= nd) || (1..nr).any(|i| rows[..i].contains(&rows[i]))
+        {
+            return Err(AllocError::InvalidInput(alloc::format!(
+                "the rows of the pseudo-inverse allocation must be distinct DOFs (at least one, of {nd})"
+            )));
+        }
+        if nf < nr {
+            return Err(AllocError::InvalidInput(alloc::format!(
+                "the pseudo-inverse allocator needs at least as many free thrusters as allocated DOFs: {nf} free, {nr} DOFs"
+            )));
+        }
+        // W⁻¹ per free thruster.
+        let w_inv: Vec<f64> = layout
+            .free
+            .iter()
+            .map(|&k| match layout.roles[k] {
+                ThrusterRole::Free { weight, .. } => 1.0 / weight,
+                ThrusterRole::Fixed => 0.0,
+            })
+            .collect();
+        let b_r = |i: usize, j: usize| layout.b[rows[i] * nt + layout.free[j]];
+        // G = B_R W⁻¹ B_Rᵀ (nr×nr, symmetric positive definite at full row rank).
+        let mut g = vec![0.0; nr * nr];
+        for i in 0..nr {
+            for l in 0..nr {
+                let mut v = 0.0;
+                for j in 0..nf {
+                    v += b_r(i, j) * w_inv[j] * b_r(l, j);
+                }
+                g[i * nr + l] = v;
+            }
+        }
+        let mut g_inv = vec![0.0; nr * nr];
+        if !lu_inverse(&g, nr, &mut g_inv) {
+            return Err(AllocError::InvalidInput(
+                "the free thrusters cannot produce the allocated forces independently: B[rows, free] W⁻¹ B[rows, free]ᵀ is singular".into(),
+            ));
+        }
+        // P = W⁻¹ B_Rᵀ G⁻¹ (nf×nr).
+        let mut p = vec![0.0; nf * nr];
+        for j in 0..nf {
+            for c in 0..nr {
+                let mut v = 0.0;
+                for i in 0..nr {
+                    v += b_r(i, j) * g_inv[i * nr + c];
+                }
+                p[j * nr + c] = w_inv[j] * v;
+            }
+        }
+        // B_R P = I, or G was singular in all but rounding.
+        for i in 0..nr {
+            for c in 0..nr {
+                let v: f64 = (0..nf).map(|j| b_r(i, j) * p[j * nr + c]).sum();
+                let want = if i == c { 1.0 } else { 0.0 };
+                if !((v - want).abs() <= 1e-9) {
+                    return Err(AllocError::InvalidInput(
+                        "the free thrusters cannot produce the allocated forces independently: B[rows, free] is rank-deficient".into(),
+                    ));
+                }
+            }
+        }
+        InverseMap::with_matrix(layout, rows, p)
+    }
+
+    /// The map with any linear P = `m` (row-major n_free × |rows|, finite): the inverse's
+    /// B[rows, free]⁻¹ or the pseudo-inverse's P.
+    fn with_matrix(layout: Layout, rows: &[usize], m: Vec<f64>) -> Result<Self, AllocError> {
+        let (nd, nr, nf) = (layout.nd, rows.len(), layout.free.len());
+        if m.len() != nf * nr || m.iter().any(|v| !v.is_finite()) || rows.iter().any(|&r| r >= nd) {
+            return Err(AllocError::InvalidInput(alloc::format!(
+                "the allocation map must be {nf}×{nr} finite numbers on DOF rows"
+            )));
+        }
+        Ok(InverseMap {
+            inv: m,
+            rows: rows.to_vec(),
+            rhs: vec![0.0; nd],
+            x: vec![0.0; nf],
+            layout,
+        })
     }
 
     /// The coupling K = B[dofs, free] B[R, free]⁻¹ (row-major |dofs| × |R|) of the partial
@@ -166,13 +265,7 @@ impl InverseMap {
                 "the inverse of the free configuration matrix must be {nf}×{nr} finite numbers"
             )));
         }
-        Ok(InverseMap {
-            inv,
-            rows: rows.to_vec(),
-            rhs: vec![0.0; nd],
-            x: vec![0.0; nf],
-            layout,
-        })
+        InverseMap::with_matrix(layout, rows, inv)
     }
 
     /// The validated configuration (B, roles, free thrusters).
@@ -195,7 +288,7 @@ impl InverseMap {
         }
     }
 
-    /// B[R, free]⁻¹, row-major n_free × |R|.
+    /// The map's matrix: B[R, free]⁻¹ (inverse) or P (pseudo-inverse), row-major n_free × |R|.
     pub fn inverse(&self) -> &[f64] {
         &self.inv
     }
@@ -252,5 +345,82 @@ impl InverseMap {
         self.layout
             .finish(&self.x, tau_d, limits, fixed, AllocStatus::Solved, out);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn free(weight: f64) -> ThrusterRole {
+        ThrusterRole::Free {
+            weight,
+            bounded: false,
+        }
+    }
+
+    /// On a square B[C, free] (the testbed's heave and pitch rows with vf, va) the
+    /// pseudo-inverse is the inverse, to rounding.
+    #[test]
+    fn square_pseudo_inverse_is_the_inverse() {
+        // Rows surge, heave, pitch; thrusters p (fixed), vf, va.
+        let l = 0.585;
+        let b = [1.0, 0.0, 0.0, 0.0, -1.0, -1.0, 0.0, l, -l];
+        let roles = [ThrusterRole::Fixed, free(1.0), free(1.0)];
+        let inv = InverseMap::from_configuration(&b, 3, &roles, &[1, 2]).unwrap();
+        let pinv = InverseMap::pseudo_inverse(&b, 3, &roles, &[1, 2]).unwrap();
+        for (a, p) in inv.inverse().iter().zip(pinv.inverse()) {
+            assert!((a - p).abs() <= 1e-15 * (1.0 + a.abs()), "{a} vs {p}");
+        }
+    }
+
+    /// On 2 rows and 4 weighted thrusters: B_R P = I (the demand is produced exactly), and
+    /// P r is W-orthogonal to the null space of B_R (Σ w_k (P r)_k v_k = 0 for B_R v = 0), the
+    /// condition for the least Σ w_k T_k².
+    #[test]
+    fn weighted_pseudo_inverse_is_the_minimum_weighted_norm_right_inverse() {
+        // Rows: heave (all push −z), pitch (lever arms 0.4, 0.1, −0.2, −0.5).
+        let b = [-1.0, -1.0, -1.0, -1.0, 0.4, 0.1, -0.2, -0.5];
+        let w = [1.0, 2.0, 0.5, 4.0];
+        let roles = w.map(free);
+        let m = InverseMap::pseudo_inverse(&b, 2, &roles, &[0, 1]).unwrap();
+        let p = m.inverse();
+        for i in 0..2 {
+            for c in 0..2 {
+                let v: f64 = (0..4).map(|j| b[i * 4 + j] * p[j * 2 + c]).sum();
+                let want = if i == c { 1.0 } else { 0.0 };
+                assert!((v - want).abs() < 1e-14, "(B P)[{i}][{c}] = {v}");
+            }
+        }
+        // Two null vectors of B_R, by hand: B_R v = 0.
+        for v in [[1.0, -2.0, 1.0, 0.0], [1.0, -1.5, 0.0, 0.5]] {
+            for c in 0..2 {
+                let bv: f64 = (0..2)
+                    .map(|i| (0..4).map(|j| b[i * 4 + j] * v[j]).sum::<f64>().abs())
+                    .sum();
+                assert!(bv < 1e-15, "not a null vector: {bv}");
+                let dot: f64 = (0..4).map(|j| w[j] * p[j * 2 + c] * v[j]).sum();
+                assert!(dot.abs() < 1e-14, "column {c}: W-inner product {dot}");
+            }
+        }
+        // Equal weights spread a heave demand equally.
+        let m = InverseMap::pseudo_inverse(&b, 2, &[1.0; 4].map(free), &[0]).unwrap();
+        for j in 0..4 {
+            assert!((m.inverse()[j] + 0.25).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn pseudo_inverse_refuses_what_it_cannot_allocate() {
+        let b = [-1.0, -1.0, 0.4, 0.4];
+        let roles = [free(1.0), free(1.0)];
+        // The two thrusters have one lever arm: pitch and heave are not independent.
+        assert!(InverseMap::pseudo_inverse(&b, 2, &roles, &[0, 1]).is_err());
+        // More rows than free thrusters.
+        let one = [ThrusterRole::Fixed, free(1.0)];
+        assert!(InverseMap::pseudo_inverse(&b, 2, &one, &[0, 1]).is_err());
+        // Repeated or out-of-range rows.
+        assert!(InverseMap::pseudo_inverse(&b, 2, &roles, &[0, 0]).is_err());
+        assert!(InverseMap::pseudo_inverse(&b, 2, &roles, &[2]).is_err());
     }
 }

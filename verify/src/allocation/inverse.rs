@@ -75,6 +75,41 @@ impl InverseAllocator {
         })
     }
 
+    /// The weighted pseudo-inverse on the rows `rows`
+    /// ([`InverseMap::pseudo_inverse`]: P = W⁻¹ B_Rᵀ (B_R W⁻¹ B_Rᵀ)⁻¹, the least Σ w_k T_k²
+    /// producing the demand, each thrust clipped at its limit by the caller). Errors unless
+    /// the rows are distinct DOFs, at most as many as free thrusters, and B_R W^(−1/2) has
+    /// full row rank with condition number ≤ [`MAX_CONDITION`].
+    pub fn pseudo_for_rows(
+        b: &[f64],
+        n_dof: usize,
+        roles: &[ThrusterRole],
+        rows: &[usize],
+    ) -> Result<Self, AllocError> {
+        let layout = fathom_control::allocation::Layout::new(b, n_dof, roles)?;
+        let (nt, nr, nf) = (layout.nt, rows.len(), layout.free.len());
+        if nr <= nf && rows.iter().all(|&r| r < layout.nd) {
+            let scaled = DMatrix::from_fn(nr, nf, |i, j| {
+                let k = layout.free[j];
+                let w = match layout.roles[k] {
+                    ThrusterRole::Free { weight, .. } => weight,
+                    ThrusterRole::Fixed => 1.0,
+                };
+                layout.b[rows[i] * nt + k] / w.sqrt()
+            });
+            let sv = scaled.singular_values();
+            let (smax, smin) = (sv.max(), sv.min());
+            if !(smin > 0.0 && smax / smin <= MAX_CONDITION) {
+                return Err(AllocError::InvalidInput(format!(
+                    "the free thrusters cannot produce the allocated forces independently:                      B[rows, free] W^(-1/2) is rank-deficient or ill-conditioned (σ_max = {smax:e}, σ_min = {smin:e})"
+                )));
+            }
+        }
+        Ok(InverseAllocator {
+            map: InverseMap::pseudo_inverse(b, n_dof, roles, rows)?,
+        })
+    }
+
     /// From `model`: thrusters with `fixed[k]` are held; the rest (bounded iff a speed limit
     /// exists) must make B_free square and invertible.
     pub fn for_model(model: &dyn VehicleModel, fixed: &[bool]) -> Result<Self, AllocError> {

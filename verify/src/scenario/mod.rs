@@ -37,9 +37,10 @@
 //!
 //! [thrusters]
 //! fixed_speed = { p = 12.5 }     # rev/s, thrusters run at constant speed
-//! allocation = "inverse"         # "inverse" (B[controlled, free] inverted) | "qp"
+//! allocation = "inverse"         # "inverse" (B[controlled, free] inverted) | "pseudo_inverse" | "qp"
 //! priority = { pitch = 100.0 }   # "qp" only: relative slack weights per DOF (default 1);
 //!                                # the DOF with the higher priority gives way last
+//! weights = { vf = 2.0 }         # "pseudo_inverse" only: thrust weights w_k > 0 (default 1)
 //!
 //! [[controller]]                 # read by the controller its `type` names (its own keys,
 //!                                # see `verify::scenario::controllers`)
@@ -133,6 +134,10 @@ pub enum Allocation {
     Inverse,
     /// The QP allocator (`verify::allocation`).
     Qp,
+    /// The weighted pseudo-inverse on the controlled rows, P = W⁻¹ B_Cᵀ (B_C W⁻¹ B_Cᵀ)⁻¹
+    /// (B_C = B[controlled, free]; the least Σ w_k T_k² that produces τ_C), each thrust then
+    /// clipped at its limit: the field's allocator.
+    PseudoInverse,
 }
 
 /// Longest accepted controller name.
@@ -221,7 +226,9 @@ pub struct Scenario {
     /// DOFs not listed 1). A DOF with a higher priority gives way last when the demand is not
     /// attainable.
     pub priority: Vec<Located<(Dof, f64)>>,
-    /// The allocation method (`inverse` or `qp`).
+    /// Pseudo-inverse allocation: each free thruster's weight w_k (thrusters not listed 1).
+    pub weights: Vec<Located<(String, f64)>>,
+    /// The allocation method (`inverse`, `pseudo_inverse` or `qp`).
     pub allocation: Located<Allocation>,
     /// The `[[controller]]` tables, in file order.
     pub controllers: Vec<ControllerSpec>,
@@ -312,7 +319,41 @@ impl Scenario {
                 ));
             }
         }
+        for w in &self.weights {
+            if !thruster_names.contains(&w.value.0) {
+                return Err(self.error(
+                    w.pos,
+                    &w.field,
+                    format!(
+                        "no thruster `{}` (thrusters: {})",
+                        w.value.0,
+                        thruster_names.join(", ")
+                    ),
+                ));
+            }
+            if self.fixed_speed_of(&w.value.0).is_some() {
+                return Err(self.error(
+                    w.pos,
+                    &w.field,
+                    format!(
+                        "thruster `{}` runs at a fixed speed: only free thrusters are weighted",
+                        w.value.0
+                    ),
+                ));
+            }
+        }
         let n_free = thruster_names.len() - self.fixed_speed.len();
+        if self.allocation.value == Allocation::PseudoInverse && n_free < self.controlled.len() {
+            return Err(self.error(
+                self.allocation.pos,
+                &self.allocation.field,
+                format!(
+                    "pseudo-inverse allocation needs at least as many free thrusters as controlled DOFs: {} free, {} controlled",
+                    n_free,
+                    self.controlled.len()
+                ),
+            ));
+        }
         if self.allocation.value == Allocation::Inverse && n_free != self.controlled.len() {
             return Err(self.error(
                 self.allocation.pos,

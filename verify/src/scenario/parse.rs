@@ -76,6 +76,7 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
         uncontrolled,
         fixed_speed: thrusters.fixed_speed,
         priority: thrusters.priority,
+        weights: thrusters.weights,
         allocation: thrusters.allocation,
         controllers,
     })
@@ -335,6 +336,7 @@ fn disturbances(
 struct Thrusters {
     fixed_speed: Vec<Located<(String, f64)>>,
     priority: Vec<Located<(Dof, f64)>>,
+    weights: Vec<Located<(String, f64)>>,
     allocation: Located<Allocation>,
 }
 
@@ -344,6 +346,7 @@ fn thrusters(cx: &Ctx<'_>, raw: Option<&S<RawThrusters>>) -> Result<Thrusters, S
     let mut out = Thrusters {
         fixed_speed: Vec::new(),
         priority: Vec::new(),
+        weights: Vec::new(),
         allocation: Located {
             value: Allocation::Inverse,
             pos: Pos::default(),
@@ -374,23 +377,39 @@ fn thrusters(cx: &Ctx<'_>, raw: Option<&S<RawThrusters>>) -> Result<Thrusters, S
         let w = cx.positive(v, &field)?;
         out.priority.push(cx.located(k, field, (dof, w)));
     }
+    for (k, v) in &th.get_ref().weights {
+        let field = format!("thrusters.weights.{}", k.get_ref());
+        let w = cx.positive(v, &field)?;
+        out.weights
+            .push(cx.located(k, field, (k.get_ref().clone(), w)));
+    }
     if let Some(a) = &th.get_ref().allocation {
         let value = match a.get_ref().as_str() {
             "inverse" => Allocation::Inverse,
+            "pseudo_inverse" => Allocation::PseudoInverse,
             "qp" => Allocation::Qp,
-            o => {
-                return Err(cx.err(
-                    a,
-                    "thrusters.allocation",
-                    format!("unknown allocation `{o}` (expected \"inverse\" or \"qp\")"),
-                ))
-            }
+            o => return Err(cx.err(
+                a,
+                "thrusters.allocation",
+                format!(
+                    "unknown allocation `{o}` (expected \"inverse\", \"pseudo_inverse\" or \"qp\")"
+                ),
+            )),
         };
         out.allocation = cx.located(a, "thrusters.allocation".into(), value);
     } else {
         out.allocation.pos = cx.pos(th);
     }
-    if out.allocation.value == Allocation::Inverse {
+    if out.allocation.value != Allocation::PseudoInverse {
+        if let Some((k, _)) = th.get_ref().weights.iter().next() {
+            return Err(cx.err(
+                k,
+                &format!("thrusters.weights.{}", k.get_ref()),
+                "`weights` weighs the pseudo-inverse's thrusts: it needs allocation = \"pseudo_inverse\"",
+            ));
+        }
+    }
+    if out.allocation.value != Allocation::Qp {
         if let Some((k, _)) = th.get_ref().priority.iter().next() {
             return Err(cx.err(
                 k,

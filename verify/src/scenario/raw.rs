@@ -118,8 +118,9 @@ pub(super) struct RawThrusters {
     #[serde(default)]
     #[schemars(with = "BTreeMap<String, f64>")]
     pub(super) fixed_speed: BTreeMap<S<String>, S<f64>>,
-    /// "inverse" (default; B restricted to the controlled DOFs and free thrusters, inverted)
-    /// or "qp" (weighted least-squares QP with thrust limits and slack, clarabel).
+    /// "inverse" (default; B restricted to the controlled DOFs and free thrusters, inverted),
+    /// "pseudo_inverse" (its weighted minimum-norm right inverse, each thrust clipped at its
+    /// limit) or "qp" (weighted least-squares QP with thrust limits and slack, clarabel).
     #[schemars(with = "Option<AllocationName>")]
     pub(super) allocation: Option<S<String>>,
     /// "qp" only: relative slack weight per DOF (> 0, default 1); the DOF with the higher
@@ -127,6 +128,11 @@ pub(super) struct RawThrusters {
     #[serde(default)]
     #[schemars(with = "PerDof<Positive>")]
     pub(super) priority: BTreeMap<S<String>, S<f64>>,
+    /// "pseudo_inverse" only: weight w_k > 0 of each free thruster's thrust in Σ w_k T_k²
+    /// (1/N², default 1), by thruster name.
+    #[serde(default)]
+    #[schemars(with = "BTreeMap<String, Positive>")]
+    pub(super) weights: BTreeMap<S<String>, S<f64>>,
 }
 
 /// The schema of one controller type's own keys (everything in its `[[controller]]` table
@@ -182,6 +188,9 @@ pub enum AllocationName {
     Inverse,
     /// Weighted least-squares QP with thrust limits and slack (clarabel).
     Qp,
+    /// The weighted minimum-norm right inverse of B[controlled, free], each thrust clipped at
+    /// its limit.
+    PseudoInverse,
 }
 
 /// A number > 0.

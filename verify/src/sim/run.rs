@@ -74,7 +74,7 @@ impl Work {
         let (nd, nt) = (s.nd, s.nt);
         let warm: Vec<f64> = (0..nt).map(|k| s.fixed_speed[k].unwrap_or(0.0)).collect();
         let qp = match s.allocation {
-            ScenarioAllocation::Inverse => None,
+            ScenarioAllocation::Inverse | ScenarioAllocation::PseudoInverse => None,
             ScenarioAllocation::Qp => {
                 let fixed: Vec<bool> = s.fixed_speed.iter().map(|f| f.is_some()).collect();
                 let allocator = Allocator::for_model_with_priority(

@@ -35,7 +35,7 @@ pub struct Setup {
     /// B, nd×nt row-major.
     pub b: Vec<f64>,
     /// Inverse allocation T_free = B[C, free]⁻¹ (τ_C − τ_fix,C) (Eq. 8 inverted on the
-    /// controlled rows); `None` with `allocation = "qp"`.
+    /// controlled rows) or the pseudo-inverse; `None` with `allocation = "qp"`.
     pub inverse: Option<InverseAllocator>,
     /// M⁻¹, nd×nd row-major.
     pub m_inv: Vec<f64>,
@@ -113,15 +113,34 @@ impl Setup {
         let nf = free.len();
         let mut coupling = vec![0.0; nf * nc];
         let mut inverse = None;
-        if scenario.allocation.value == Allocation::Inverse {
+        let mut roles = ThrusterRole::of_fixed_speeds(&fixed_speed);
+        let alloc = match scenario.allocation.value {
             // B[C, free] (square by check_model) and its inverse.
-            let roles = ThrusterRole::of_fixed_speeds(&fixed_speed);
-            let alloc = InverseAllocator::for_rows(&b, nd, &roles, &controlled).map_err(|e| {
-                alloc_err(format!(
-                    "the free thrusters cannot produce the controlled forces: B[controlled, free] is singular ({e})"
-                ))
-            })?;
-            // K = B[F, free] B[C, free]⁻¹.
+            Allocation::Inverse => Some(
+                InverseAllocator::for_rows(&b, nd, &roles, &controlled).map_err(|e| {
+                    alloc_err(format!(
+                        "the free thrusters cannot produce the controlled forces: B[controlled, free] is singular ({e})"
+                    ))
+                })?,
+            ),
+            // The weighted minimum-norm right inverse of B[C, free].
+            Allocation::PseudoInverse => {
+                for (k, role) in roles.iter_mut().enumerate() {
+                    if let (ThrusterRole::Free { weight, .. }, Some(w)) =
+                        (role, scenario.weights.iter().find(|w| w.value.0 == thruster_names[k]))
+                    {
+                        *weight = w.value.1;
+                    }
+                }
+                Some(
+                    InverseAllocator::pseudo_for_rows(&b, nd, &roles, &controlled)
+                        .map_err(|e| alloc_err(e.to_string()))?,
+                )
+            }
+            Allocation::Qp => None,
+        };
+        if let Some(alloc) = alloc {
+            // K = B[F, free] P (P = B[C, free]⁻¹ or the pseudo-inverse).
             coupling = alloc.map().coupling(&free);
             inverse = Some(alloc);
         }

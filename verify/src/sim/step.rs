@@ -38,6 +38,7 @@ use super::setup::Setup;
 use crate::allocation::active_set::{pinned_thrust, ActiveSetMap, Bound};
 use crate::allocation::{model_limits, Allocation, Allocator, LimitTable};
 use crate::model::VehicleModel;
+use crate::scenario::Allocation as Method;
 use fathom_control::Dual;
 use fathom_control::{command_speed, InversionError, Previous};
 use fathom_control::{
@@ -490,22 +491,19 @@ pub fn step<S: StepScalar>(
         ));
     }
     // 5. Thrust inversion; on f64 (the simulator) a demand beyond the speed limit is clamped
-    //    to the limit and flagged in `w.saturated` (the linearization refuses it).
+    //    to the limit and flagged in `w.saturated`. The linearization refuses it, except with
+    //    the pseudo-inverse, whose allocation clips each thrust at its limit by definition:
+    //    there a clipped thruster runs at its limit speed, a constant (zero derivative).
+    let clamp = !S::DERIVATIVES || s.allocation == Method::PseudoInverse;
     for (j, &k) in s.free_thrusters.iter().enumerate() {
         let tk = w.t_free[j];
         w.demanded[k] = tk.value();
-        let c = command_speed(
-            lm,
-            k,
-            tk.value(),
-            w.va[k],
-            warm[k],
-            &mut w.prev[k],
-            !S::DERIVATIVES,
-        )?;
+        let c = command_speed(lm, k, tk.value(), w.va[k], warm[k], &mut w.prev[k], clamp)?;
         w.saturated[k] = c.saturated;
         let (nk, thrust_k) = (c.speed, c.thrust);
-        w.n[k] = if S::DERIVATIVES {
+        w.n[k] = if S::DERIVATIVES && c.saturated {
+            S::cst(nk)
+        } else if S::DERIVATIVES {
             let (dtdn, dtdva) = lm.dthrust(k, nk, w.va[k]);
             if dtdn.abs() <= 1e-12 || !dtdn.is_finite() || !dtdva.is_finite() {
                 return Err(StepError::Undefined(format!(

@@ -107,7 +107,7 @@ fn qp_not_linearized() -> StabilityError {
 /// its active-set map (`qp`).
 pub fn refuse_unlinearized(setup: &Setup) -> Result<(), StabilityError> {
     match (setup.allocation, &setup.inverse) {
-        (Allocation::Inverse, Some(_)) | (Allocation::Qp, _) => Ok(()),
+        (Allocation::Inverse | Allocation::PseudoInverse, Some(_)) | (Allocation::Qp, _) => Ok(()),
         _ => Err(qp_not_linearized()),
     }
 }
@@ -123,6 +123,8 @@ pub(crate) struct Command<const N: usize> {
     pub plant_acc: Vec<Dual<N>>,
     /// The allocated thrusts of the free thrusters (before inversion), N.
     pub t_free: Vec<Dual<N>>,
+    /// Per thruster: held at its speed limit (pseudo-inverse allocation: the thrust clipped).
+    pub clipped: Vec<bool>,
 }
 
 /// The trim's base tolerance on ‖F‖∞ (see [`ClosedLoop::trim_tolerance`]).
@@ -152,6 +154,9 @@ pub struct Trim {
     pub iterations: usize,
     /// The final residual ‖F‖∞ over the solved rows.
     pub residual: f64,
+    /// The thrusters clipped at their limit at the trim (pseudo-inverse allocation; they run
+    /// at their limit speed, which the linearization holds constant).
+    pub clipped: Vec<String>,
 }
 
 /// The closed loop of one controller at one operating point.
@@ -395,6 +400,7 @@ impl<'a> ClosedLoop<'a> {
         };
         Ok(Command {
             t_free: w.t_free.clone(),
+            clipped: w.saturated.clone(),
             n: w.n.clone(),
             zdot: w.out.zdot[..self.law.n_states()].to_vec(),
             plant_acc,
@@ -485,6 +491,21 @@ impl<'a> ClosedLoop<'a> {
             .map(|k| self.plant.thrust(k, n[k], va[k]))
             .collect();
         Ok((n, t))
+    }
+
+    /// The names of the thrusters clipped at their limit at X (continuous view).
+    pub fn clipped(&self, y: &[f64], warm: &mut [f64]) -> Result<Vec<String>, StabilityError> {
+        let ns = self.setup.ns;
+        let yd: Vec<Dual<0>> = y.iter().map(|&v| Dual::constant(v)).collect();
+        let cmd = self.command(&yd[..ns], &yd[ns..], &[], true, warm)?;
+        Ok(self
+            .setup
+            .thruster_names
+            .iter()
+            .zip(&cmd.clipped)
+            .filter(|(_, &c)| c)
+            .map(|(n, _)| n.clone())
+            .collect())
     }
 
     /// The allocated thrusts of the free thrusters at X (continuous view), N.
@@ -628,7 +649,9 @@ impl<'a> ClosedLoop<'a> {
             if (r <= tol && (r <= 1e-14 || polish >= 2 || polish_failed)) || stagnated {
                 let (speeds, thrusts) = self.speeds(&y, &mut warm)?;
                 let memory = self.trim_memory(&y, &mut warm)?;
+                let clipped = self.clipped(&y, &mut warm)?;
                 return Ok(Trim {
+                    clipped,
                     state: y,
                     speeds,
                     thrusts,

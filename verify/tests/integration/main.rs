@@ -8,6 +8,7 @@ mod allocation_attainable;
 mod allocation_inverse;
 mod allocation_limits;
 mod allocation_priority;
+mod allocation_pseudo;
 mod allocation_qp;
 mod qp_linearization;
 mod saturation_margin;
