@@ -388,13 +388,11 @@ fn thrusters(cx: &Ctx<'_>, raw: Option<&S<RawThrusters>>) -> Result<Thrusters, S
             "inverse" => Allocation::Inverse,
             "pseudo_inverse" => Allocation::PseudoInverse,
             "qp" => Allocation::Qp,
-            o => return Err(cx.err(
-                a,
-                "thrusters.allocation",
-                format!(
-                    "unknown allocation `{o}` (expected \"inverse\", \"pseudo_inverse\" or \"qp\")"
-                ),
-            )),
+            o => {
+                let known = "\"inverse\", \"pseudo_inverse\" or \"qp\"";
+                let msg = format!("unknown allocation `{o}` (expected {known})");
+                return Err(cx.err(a, "thrusters.allocation", msg));
+            }
         };
         out.allocation = cx.located(a, "thrusters.allocation".into(), value);
     } else {
