@@ -77,7 +77,8 @@ pub struct AllocateArgs {
     /// (N or N·m).
     #[arg(long, requires = "attainable")]
     pub require: Option<String>,
-    /// `qp` (default) or `inverse` (square B_free only).
+    /// `qp` (default), `inverse` (square B_free only) or `pseudo_inverse` (the least-norm
+    /// right inverse of B_free, each thrust clipped at its limit).
     #[arg(long, default_value = "qp")]
     pub method: Method,
     /// `compiled` (default for a compiled-in spec), `jit` (default otherwise) or `interpreter`.
@@ -93,6 +94,7 @@ pub struct AllocateArgs {
 pub enum Method {
     Qp,
     Inverse,
+    PseudoInverse,
 }
 
 impl std::str::FromStr for Method {
@@ -101,7 +103,10 @@ impl std::str::FromStr for Method {
         match s {
             "qp" => Ok(Method::Qp),
             "inverse" => Ok(Method::Inverse),
-            _ => Err(format!("unknown method `{s}` (expected `qp` or `inverse`)")),
+            "pseudo_inverse" => Ok(Method::PseudoInverse),
+            _ => Err(format!(
+                "unknown method `{s}` (expected `qp`, `inverse` or `pseudo_inverse`)"
+            )),
         }
     }
 }
@@ -183,6 +188,8 @@ fn allocate(
             .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc)),
         Method::Inverse => InverseAllocator::for_model(model, &mask)
             .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc)),
+        Method::PseudoInverse => InverseAllocator::pseudo_for_model(model, &mask)
+            .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc)),
     }
     .map_err(bad)?;
     ensure_finite("allocated thrust of thruster", &s.thrusters, &alloc.thrusts)?;
@@ -212,6 +219,7 @@ fn allocate(
     let method = match args.method {
         Method::Qp => "qp",
         Method::Inverse => "inverse",
+        Method::PseudoInverse => "pseudo_inverse",
     };
     Ok(Report::either(
         args.json,

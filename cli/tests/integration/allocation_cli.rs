@@ -249,3 +249,37 @@ fn bad_input_exits_2() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `--method pseudo_inverse` on the BlueROV2 Heavy: a 30 N heave demand is shared equally by
+/// the four vertical thrusters (±7.5 N, the sign each one's mounting needs; by hand, B's heave
+/// row is ±1 on them and 0 on the horizontal ones), exactly and with no slack; 250 N is
+/// beyond them, so each is clipped at its limit and the rest shows as slack (no
+/// redistribution).
+#[test]
+fn pseudo_inverse_shares_and_clips() {
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/bluerov2_heavy.toml");
+    let run = |tau: &str| {
+        let out = fathom()
+            .arg("allocate")
+            .arg(spec)
+            .args(["--tau", tau, "--method", "pseudo_inverse", "--json"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        json(&out)
+    };
+    let v = run("0,0,30,0,0,0");
+    let t = nums(&v["thrusts"]);
+    for (k, tk) in t.iter().enumerate() {
+        let want = if k < 4 { 0.0 } else { 7.5 };
+        assert!((tk.abs() - want).abs() < 1e-12, "thruster {k}: {tk}");
+    }
+    assert!(nums(&v["slack"]).iter().all(|s| s.abs() < 1e-12));
+    let v = run("0,0,250,0,0,0");
+    let slack = nums(&v["slack"]);
+    assert!((slack[2] - (250.0 - 177.810878)).abs() < 1e-5, "{slack:?}");
+}

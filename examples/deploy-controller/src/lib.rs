@@ -31,7 +31,7 @@ include!(concat!(env!("OUT_DIR"), "/fathom_models.rs"));
 use alloc::vec;
 use fathom_control::{
     inverse_allocation, AccelRealization, AlphaUde, Autopilot, AutopilotError, ControlLaw,
-    FeedbackLinearization, Reference, Uncontrolled,
+    FeedbackLinearization, Reference, Structure, Uncontrolled,
 };
 
 /// Index of heave among the model's DOFs (`testbed_auv::DOF_NAMES`: surge, heave, pitch).
@@ -98,21 +98,16 @@ fn fixed_speeds() -> [Option<f64>; N_THRUSTERS] {
 impl DepthPitchAutopilot<AlphaUde> {
     /// The α-UDE of Eq. 18–24 with the paper's gains and filters (module doc).
     pub fn alpha_ude() -> Result<Self, AutopilotError> {
-        let model = testbed_auv::Model::nominal();
-        let fixed = fixed_speeds();
-        let (structure, map) =
-            inverse_allocation(&model, &[HEAVE, PITCH], Uncontrolled::Constrained, &fixed)?;
-        let law = AlphaUde::new(
-            "alpha_ude".into(),
-            structure,
-            vec![K_P[0], K_P[1]],
-            vec![K_D[0], K_D[1]],
-            vec![TAU_D[0], TAU_D[1]],
-            vec![ALPHA[0], ALPHA[1]],
-            AccelRealization::Filtered { tau_f: TAU_F },
-        );
-        Ok(DepthPitchAutopilot {
-            inner: Autopilot::new(model, law, map, &fixed)?,
+        DepthPitchAutopilot::with_law(|structure| {
+            AlphaUde::new(
+                "alpha_ude".into(),
+                structure,
+                vec![K_P[0], K_P[1]],
+                vec![K_D[0], K_D[1]],
+                vec![TAU_D[0], TAU_D[1]],
+                vec![ALPHA[0], ALPHA[1]],
+                AccelRealization::Filtered { tau_f: TAU_F },
+            )
         })
     }
 }
@@ -120,23 +115,30 @@ impl DepthPitchAutopilot<AlphaUde> {
 impl DepthPitchAutopilot<FeedbackLinearization> {
     /// Feedback linearization (Eq. 15–16) with the paper's gains.
     pub fn feedback_linearization() -> Result<Self, AutopilotError> {
-        let model = testbed_auv::Model::nominal();
-        let fixed = fixed_speeds();
-        let (structure, map) =
-            inverse_allocation(&model, &[HEAVE, PITCH], Uncontrolled::Constrained, &fixed)?;
-        let law = FeedbackLinearization::new(
-            "fl".into(),
-            structure,
-            vec![K_P[0], K_P[1]],
-            vec![K_D[0], K_D[1]],
-        );
-        Ok(DepthPitchAutopilot {
-            inner: Autopilot::new(model, law, map, &fixed)?,
+        DepthPitchAutopilot::with_law(|structure| {
+            FeedbackLinearization::new(
+                "fl".into(),
+                structure,
+                vec![K_P[0], K_P[1]],
+                vec![K_D[0], K_D[1]],
+            )
         })
     }
 }
 
 impl<L: ControlLaw> DepthPitchAutopilot<L> {
+    /// The law `make` builds on the vehicle's structure (heave and pitch controlled, surge
+    /// free, `p` held at [`MAIN_THRUSTER_SPEED`]), with its inverse allocation.
+    fn with_law(make: impl FnOnce(Structure) -> L) -> Result<Self, AutopilotError> {
+        let model = testbed_auv::Model::nominal();
+        let fixed = fixed_speeds();
+        let (structure, map) =
+            inverse_allocation(&model, &[HEAVE, PITCH], Uncontrolled::Constrained, &fixed)?;
+        Ok(DepthPitchAutopilot {
+            inner: Autopilot::new(model, make(structure), map, &fixed)?,
+        })
+    }
+
     /// The propeller speeds (rev/s; `p`, `vf`, `va`) to hold until the next sample, from the
     /// measured state [x, z, θ, u, w, q] (m, rad, m/s, rad/s; body-frame velocities) and the
     /// reference; `dt` is the sample period, s. No heap, no panic.

@@ -142,3 +142,28 @@ fn bad_input_is_an_error_not_a_panic() {
         Err(e) => assert!(!e.to_string().is_empty()),
     }
 }
+
+/// The α-UDE with the paper's exact accelerometer needs the plant's acceleration map with
+/// the true disturbance, which a vehicle does not have: the autopilot refuses it at set-up.
+#[test]
+fn a_law_that_needs_the_true_disturbance_is_refused() {
+    use deploy_controller::{testbed_auv, HEAVE, PITCH};
+    use fathom_control::{inverse_allocation, AccelRealization, AlphaUde, Autopilot, Uncontrolled};
+    let model = testbed_auv::Model::nominal();
+    let fixed = [Some(12.5), None, None];
+    let (st, map) =
+        inverse_allocation(&model, &[HEAVE, PITCH], Uncontrolled::Constrained, &fixed).unwrap();
+    let exact = AlphaUde::new(
+        "exact".into(),
+        st,
+        vec![1.0, 1.0],
+        vec![2.5, 2.0],
+        vec![2.5, 2.5],
+        vec![0.9, 0.85],
+        AccelRealization::Exact,
+    );
+    match Autopilot::new(model, exact, map, &fixed) {
+        Err(AutopilotError::Setup(m)) => assert!(m.contains("only in simulation"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -110,6 +110,14 @@ impl InverseAllocator {
         })
     }
 
+    /// The pseudo-inverse on every DOF of `model` ([`InverseAllocator::pseudo_for_rows`]):
+    /// thrusters with `fixed[k]` are held, the others have weight 1.
+    pub fn pseudo_for_model(model: &dyn VehicleModel, fixed: &[bool]) -> Result<Self, AllocError> {
+        let (b, roles) = super::qp::model_configuration(model, fixed)?;
+        let rows: Vec<usize> = (0..model.n_dof()).collect();
+        InverseAllocator::pseudo_for_rows(&b, model.n_dof(), &roles, &rows)
+    }
+
     /// From `model`: thrusters with `fixed[k]` are held; the rest (bounded iff a speed limit
     /// exists) must make B_free square and invertible.
     pub fn for_model(model: &dyn VehicleModel, fixed: &[bool]) -> Result<Self, AllocError> {

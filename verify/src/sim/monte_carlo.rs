@@ -31,6 +31,7 @@ use crate::scenario::Scenario;
 use crate::uncertainty::{
     draws, perturbed_plant, uncertain_parameters, SplitMix64, UncertainParameter, Uncertainty,
 };
+use fathom_control::{Controller, Structure};
 use model_spec::Model;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -341,6 +342,70 @@ pub fn run_study(
         .map(|c| super::build_controller(c, &setup))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| e.to_string())?;
+    run_study_of(
+        model,
+        nominal,
+        scenario,
+        &setup,
+        key,
+        shard,
+        compiled,
+        progress,
+        &controllers,
+    )
+}
+
+/// [`run_study`] for a law of your own: `make_law` builds it on the scenario's PFL structure
+/// on `nominal` (as [`super::simulate_law`]); the study's controllers are that one law (its
+/// name replaces the scenario's controller names in `key`). The same samples, perturbed
+/// plants, step loop, indices and summary as `fathom simulate --monte-carlo`.
+#[allow(clippy::too_many_arguments)]
+pub fn run_study_law(
+    model: &Model,
+    nominal: &dyn VehicleModel,
+    scenario: &Scenario,
+    mut key: StudyKey,
+    shard: Shard,
+    compiled: bool,
+    progress: &(dyn Fn() + Sync),
+    make_law: impl FnOnce(Structure) -> Box<dyn Controller>,
+) -> Result<Study, String> {
+    if key.samples > MAX_SAMPLES {
+        return Err(format!(
+            "{} samples: at most {MAX_SAMPLES} per study",
+            key.samples
+        ));
+    }
+    let setup = Setup::new(nominal, scenario).map_err(|e| e.to_string())?;
+    let law = make_law(setup.structure.clone());
+    super::check_law(law.as_ref(), &setup).map_err(|e| e.to_string())?;
+    key.controllers = vec![law.name().to_string()];
+    run_study_of(
+        model,
+        nominal,
+        scenario,
+        &setup,
+        key,
+        shard,
+        compiled,
+        progress,
+        &[law],
+    )
+}
+
+/// The samples of `shard` for `controllers` (built on `setup`, the nominal model's).
+#[allow(clippy::too_many_arguments)]
+fn run_study_of(
+    model: &Model,
+    nominal: &dyn VehicleModel,
+    scenario: &Scenario,
+    setup: &Setup,
+    key: StudyKey,
+    shard: Shard,
+    compiled: bool,
+    progress: &(dyn Fn() + Sync),
+    controllers: &[Box<dyn Controller>],
+) -> Result<Study, String> {
     let energy = metrics::EnergySource::of(model);
     let (start, end) = shard.range(key.samples);
     let samples: Vec<SampleRecord> = (start..end)
@@ -359,7 +424,7 @@ pub fn run_study(
                         outcome(
                             run_indices(
                                 nominal,
-                                &setup,
+                                setup,
                                 plant,
                                 ctrl.as_ref(),
                                 scenario.evaluation,

@@ -81,3 +81,48 @@ fn a_law_on_another_structure_is_refused() {
     .unwrap_err();
     assert!(err.to_string().contains("another structure"), "{err}");
 }
+
+/// A Monte Carlo study of the law through the library: with no spread every perturbed plant
+/// is the nominal one, so every sample's indices equal the nominal run's (`simulate_law`)
+/// bit for bit; with ±20 % on added mass, damping and restoring the study runs every sample
+/// and the summary names the law.
+#[test]
+fn a_monte_carlo_study_of_the_law() {
+    use verify::sim::{Outcome, Shard};
+    use verify::uncertainty::Uncertainty;
+    let spec = root().join("specs/testbed_auv.toml");
+    let spec_model = model_spec::load(&spec).unwrap();
+    let model = verify::load_model(&spec, None).unwrap();
+    let mut sc = verify::scenario::load(&root().join("scenarios/paper.toml")).unwrap();
+    sc.duration = 20.0;
+    let nominal = verify::sim::simulate_law(model.as_ref(), &sc, law).unwrap();
+    let j_e = verify::metrics::compute(&nominal).j_e;
+    let none = &|| {};
+    for (pct, n) in [(0.0, 3), (20.0, 6)] {
+        let key = verify::sim::study_key(&spec_model, &sc, n, &Uncertainty::uniform(pct), 7);
+        let shard = Shard::new(1, 1).unwrap();
+        let study = verify::sim::run_study_law(
+            &spec_model,
+            model.as_ref(),
+            &sc,
+            key,
+            shard,
+            true,
+            none,
+            law,
+        )
+        .unwrap();
+        assert_eq!(study.summary.len(), 1);
+        assert_eq!(study.summary[0].controller, "pp");
+        assert_eq!(study.summary[0].n_ok, n);
+        for s in &study.samples {
+            let Outcome::Ok { values, .. } = &s.outcomes[0] else {
+                panic!("sample {} failed", s.index);
+            };
+            // values: J_z, J_theta, J_E, E_total.
+            if pct == 0.0 {
+                assert_eq!(values[2].to_bits(), j_e.to_bits(), "sample {}", s.index);
+            }
+        }
+    }
+}
