@@ -160,8 +160,6 @@ pub struct Autopilot<M: Plant, L: ControlLaw> {
     law: L,
     map: InverseMap,
     fixed_speed: Vec<Option<f64>>,
-    /// B, row-major nd×nt.
-    b: Vec<f64>,
     /// The law's continuous states z (integrated here) and its (empty) memory.
     z: Vec<f64>,
     mem: Vec<f64>,
@@ -185,8 +183,9 @@ pub struct Autopilot<M: Plant, L: ControlLaw> {
 }
 
 impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
-    /// `law` on `model` with the inverse allocation `map` (from [`inverse_allocation`], whose
-    /// structure the law was built with) and the thrusters held at `fixed_speed` (rev/s).
+    /// `law` on `model` with the inverse allocation `map` (from [`inverse_allocation`]: on the
+    /// model's B, with the structure the law was built with) and the thrusters held at
+    /// `fixed_speed` (rev/s).
     pub fn new(
         model: M,
         law: L,
@@ -227,6 +226,11 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
         }
         let mut b = vec![0.0; nd * nt];
         model.configuration_matrix(&mut b);
+        if map.layout().b != b {
+            return Err(AutopilotError::Setup(
+                "the allocation was built on another configuration matrix than the model's".into(),
+            ));
+        }
         let warm: Vec<f64> = fixed_speed.iter().map(|f| f.unwrap_or(0.0)).collect();
         let z = |n: usize| vec![0.0; n];
         Ok(Autopilot {
@@ -250,7 +254,6 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
             saturated: vec![false; nt],
             out: LawOutput::zero(),
             fixed_speed: fixed_speed.to_vec(),
-            b,
             model,
             law,
             map,
@@ -289,7 +292,7 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
             if let Some(nk) = self.fixed_speed[k] {
                 let t = model.thrust(k, nk, self.va[k]);
                 for i in 0..nd {
-                    self.tau_fixed[i] += t * self.b[i * nt + k];
+                    self.tau_fixed[i] += t * self.map.layout().b[i * nt + k];
                 }
                 self.n[k] = nk;
                 self.thrust[k] = t;
@@ -336,7 +339,7 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
             self.tau_ach.iter_mut().for_each(|v| *v = 0.0);
             for k in 0..nt {
                 for i in 0..nd {
-                    self.tau_ach[i] += self.thrust[k] * self.b[i * nt + k];
+                    self.tau_ach[i] += self.thrust[k] * self.map.layout().b[i * nt + k];
                 }
             }
             let ach = Achieved {

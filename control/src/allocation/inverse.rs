@@ -114,28 +114,20 @@ impl InverseMap {
         roles: &[ThrusterRole],
         rows: &[usize],
     ) -> Result<Self, AllocError> {
-        let layout = Layout::new(b, n_dof, roles)?;
-        let (nd, nt, nf, nr) = (layout.nd, layout.nt, layout.free.len(), rows.len());
-        if nr == 0 || rows.iter().any(|&r| r >= nd) || (1..nr).any(|i| rows[..i].contains(&rows[i]))
-        {
+        InverseMap::pseudo_inverse_on(Layout::new(b, n_dof, roles)?, rows)
+    }
+
+    /// [`InverseMap::pseudo_inverse`] on a validated `layout` (which the verification
+    /// library also reads for its condition-number check).
+    pub fn pseudo_inverse_on(layout: Layout, rows: &[usize]) -> Result<Self, AllocError> {
+        let (nt, nf, nr) = (layout.nt, layout.free.len(), rows.len());
+        check_rows(rows, layout.nd)?;
+        if nr == 0 || nf < nr {
             return Err(AllocError::InvalidInput(alloc::format!(
-                "the rows of the pseudo-inverse allocation must be distinct DOFs (at least one, of {nd})"
+                "the pseudo-inverse allocator needs at least one allocated DOF and as many free thrusters: {nf} free, {nr} DOFs"
             )));
         }
-        if nf < nr {
-            return Err(AllocError::InvalidInput(alloc::format!(
-                "the pseudo-inverse allocator needs at least as many free thrusters as allocated DOFs: {nf} free, {nr} DOFs"
-            )));
-        }
-        // W⁻¹ per free thruster.
-        let w_inv: Vec<f64> = layout
-            .free
-            .iter()
-            .map(|&k| match layout.roles[k] {
-                ThrusterRole::Free { weight, .. } => 1.0 / weight,
-                ThrusterRole::Fixed => 0.0,
-            })
-            .collect();
+        let w_inv: Vec<f64> = layout.free_weights().iter().map(|w| 1.0 / w).collect();
         let b_r = |i: usize, j: usize| layout.b[rows[i] * nt + layout.free[j]];
         // G = B_R W⁻¹ B_Rᵀ (nr×nr, symmetric positive definite at full row rank).
         let mut g = vec![0.0; nr * nr];
@@ -227,16 +219,7 @@ impl InverseMap {
         let nd = layout.nd;
         let nr = rows.len();
         let nf = layout.free.len();
-        if let Some(&r) = rows.iter().find(|&&r| r >= nd) {
-            return Err(AllocError::InvalidInput(alloc::format!(
-                "row {r} of the inverse allocation is not a DOF (only {nd} DOFs)"
-            )));
-        }
-        if (1..nr).any(|i| rows[..i].contains(&rows[i])) {
-            return Err(AllocError::InvalidInput(
-                "the rows of the inverse allocation repeat a DOF".into(),
-            ));
-        }
+        check_rows(rows, nd)?;
         if nf != nr {
             return Err(AllocError::InvalidInput(if nr == nd {
                 alloc::format!(
@@ -346,6 +329,21 @@ impl InverseMap {
             .finish(&self.x, tau_d, limits, fixed, AllocStatus::Solved, out);
         Ok(())
     }
+}
+
+/// `rows` are distinct DOFs of the `nd` (the rows of an inverse or pseudo-inverse map).
+fn check_rows(rows: &[usize], nd: usize) -> Result<(), AllocError> {
+    if let Some(&r) = rows.iter().find(|&&r| r >= nd) {
+        return Err(AllocError::InvalidInput(alloc::format!(
+            "row {r} of the inverse allocation is not a DOF (only {nd} DOFs)"
+        )));
+    }
+    if (1..rows.len()).any(|i| rows[..i].contains(&rows[i])) {
+        return Err(AllocError::InvalidInput(
+            "the rows of the inverse allocation repeat a DOF".into(),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -149,6 +149,17 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// W_kk of each free thruster, in the order of [`Layout::free`] (1/N²).
+    pub fn free_weights(&self) -> Vec<f64> {
+        self.free
+            .iter()
+            .map(|&k| match self.roles[k] {
+                ThrusterRole::Free { weight, .. } => weight,
+                ThrusterRole::Fixed => 1.0,
+            })
+            .collect()
+    }
+
     /// Check B and the roles: sizes, finiteness, positive finite weights.
     pub fn new(b: &[f64], n_dof: usize, roles: &[ThrusterRole]) -> Result<Self, AllocError> {
         let nt = roles.len();

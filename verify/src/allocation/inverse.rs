@@ -89,13 +89,9 @@ impl InverseAllocator {
         let layout = fathom_control::allocation::Layout::new(b, n_dof, roles)?;
         let (nt, nr, nf) = (layout.nt, rows.len(), layout.free.len());
         if nr <= nf && rows.iter().all(|&r| r < layout.nd) {
+            let w = layout.free_weights();
             let scaled = DMatrix::from_fn(nr, nf, |i, j| {
-                let k = layout.free[j];
-                let w = match layout.roles[k] {
-                    ThrusterRole::Free { weight, .. } => weight,
-                    ThrusterRole::Fixed => 1.0,
-                };
-                layout.b[rows[i] * nt + k] / w.sqrt()
+                layout.b[rows[i] * nt + layout.free[j]] / w[j].sqrt()
             });
             let sv = scaled.singular_values();
             let (smax, smin) = (sv.max(), sv.min());
@@ -106,7 +102,7 @@ impl InverseAllocator {
             }
         }
         Ok(InverseAllocator {
-            map: InverseMap::pseudo_inverse(b, n_dof, roles, rows)?,
+            map: InverseMap::pseudo_inverse_on(layout, rows)?,
         })
     }
 

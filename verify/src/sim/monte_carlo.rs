@@ -328,13 +328,7 @@ pub fn run_study(
     compiled: bool,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Study, String> {
-    if key.samples > MAX_SAMPLES {
-        return Err(format!(
-            "--monte-carlo {}: at most {MAX_SAMPLES} samples per study (split a larger study \
-             into several seeds)",
-            key.samples
-        ));
-    }
+    check_samples(&key)?;
     let setup = Setup::new(nominal, scenario).map_err(|e| e.to_string())?;
     let controllers = scenario
         .controllers
@@ -370,12 +364,7 @@ pub fn run_study_law(
     progress: &(dyn Fn() + Sync),
     make_law: impl FnOnce(Structure) -> Box<dyn Controller>,
 ) -> Result<Study, String> {
-    if key.samples > MAX_SAMPLES {
-        return Err(format!(
-            "{} samples: at most {MAX_SAMPLES} per study",
-            key.samples
-        ));
-    }
+    check_samples(&key)?;
     let setup = Setup::new(nominal, scenario).map_err(|e| e.to_string())?;
     let law = make_law(setup.structure.clone());
     super::check_law(law.as_ref(), &setup).map_err(|e| e.to_string())?;
@@ -391,6 +380,18 @@ pub fn run_study_law(
         progress,
         &[law],
     )
+}
+
+/// At most [`MAX_SAMPLES`] samples in the study `key`.
+fn check_samples(key: &StudyKey) -> Result<(), String> {
+    if key.samples > MAX_SAMPLES {
+        return Err(format!(
+            "--monte-carlo {}: at most {MAX_SAMPLES} samples per study (split a larger study \
+             into several seeds)",
+            key.samples
+        ));
+    }
+    Ok(())
 }
 
 /// The samples of `shard` for `controllers` (built on `setup`, the nominal model's).

@@ -127,6 +127,27 @@ pub(crate) struct Command<const N: usize> {
     pub clipped: Vec<bool>,
 }
 
+/// The thrusters at one closed-loop state: speeds (rev/s), thrusts (N), the names of those
+/// clipped at their limit.
+struct Thrusters {
+    speeds: Vec<f64>,
+    thrusts: Vec<f64>,
+    clipped: Vec<String>,
+}
+
+/// The registered controller `controller` names, on `structure`.
+fn registered_law(
+    controller: &ControllerSpec,
+    structure: Structure,
+) -> Result<Box<dyn Controller>, StabilityError> {
+    crate::scenario::controllers::build(controller, structure).ok_or_else(|| {
+        StabilityError::Input(format!(
+            "controller `{}`: type `{}` is not registered",
+            controller.name, controller.kind
+        ))
+    })
+}
+
 /// The trim's base tolerance on ‖F‖∞ (see [`ClosedLoop::trim_tolerance`]).
 pub const TRIM_TOL: f64 = 1e-10;
 /// A Newton step below this (relative to 1 + ‖X‖∞) at a failed line search means the trim
@@ -191,12 +212,7 @@ impl<'a> ClosedLoop<'a> {
         op: OperatingPoint,
     ) -> Result<Self, StabilityError> {
         ClosedLoop::unfixed_with(plant, law_model, scenario, op, |structure| {
-            crate::scenario::controllers::build(controller, structure).ok_or_else(|| {
-                StabilityError::Input(format!(
-                    "controller `{}`: type `{}` is not registered",
-                    controller.name, controller.kind
-                ))
-            })
+            registered_law(controller, structure)
         })
     }
 
@@ -271,13 +287,7 @@ impl<'a> ClosedLoop<'a> {
         op: OperatingPoint,
     ) -> Result<Self, StabilityError> {
         let setup = self.setup.clone();
-        let law = crate::scenario::controllers::build(controller, setup.structure.clone())
-            .ok_or_else(|| {
-                StabilityError::Input(format!(
-                    "controller `{}`: type `{}` is not registered",
-                    controller.name, controller.kind
-                ))
-            })?;
+        let law = registered_law(controller, setup.structure.clone())?;
         if op.eta_d.len() != setup.nd || op.d0.len() != setup.nd {
             return Err(StabilityError::Input(
                 "operating point does not fit the model".into(),
@@ -481,6 +491,11 @@ impl<'a> ClosedLoop<'a> {
         y: &[f64],
         warm: &mut [f64],
     ) -> Result<(Vec<f64>, Vec<f64>), StabilityError> {
+        self.speeds_clipped(y, warm).map(|p| (p.speeds, p.thrusts))
+    }
+
+    /// [`ClosedLoop::speeds`] and [`ClosedLoop::clipped`] from one evaluation.
+    fn speeds_clipped(&self, y: &[f64], warm: &mut [f64]) -> Result<Thrusters, StabilityError> {
         let ns = self.setup.ns;
         let yd: Vec<Dual<0>> = y.iter().map(|&v| Dual::constant(v)).collect();
         let cmd = self.command(&yd[..ns], &yd[ns..], &[], true, warm)?;
@@ -490,22 +505,20 @@ impl<'a> ClosedLoop<'a> {
         let t = (0..self.setup.nt)
             .map(|k| self.plant.thrust(k, n[k], va[k]))
             .collect();
-        Ok((n, t))
+        let clipped = (self.setup.thruster_names.iter().zip(&cmd.clipped))
+            .filter(|(_, &c)| c)
+            .map(|(name, _)| name.clone())
+            .collect();
+        Ok(Thrusters {
+            speeds: n,
+            thrusts: t,
+            clipped,
+        })
     }
 
     /// The names of the thrusters clipped at their limit at X (continuous view).
     pub fn clipped(&self, y: &[f64], warm: &mut [f64]) -> Result<Vec<String>, StabilityError> {
-        let ns = self.setup.ns;
-        let yd: Vec<Dual<0>> = y.iter().map(|&v| Dual::constant(v)).collect();
-        let cmd = self.command(&yd[..ns], &yd[ns..], &[], true, warm)?;
-        Ok(self
-            .setup
-            .thruster_names
-            .iter()
-            .zip(&cmd.clipped)
-            .filter(|(_, &c)| c)
-            .map(|(n, _)| n.clone())
-            .collect())
+        self.speeds_clipped(y, warm).map(|p| p.clipped)
     }
 
     /// The allocated thrusts of the free thrusters at X (continuous view), N.
@@ -647,9 +660,12 @@ impl<'a> ClosedLoop<'a> {
             }
             // Converged at `tol`; up to two more Newton steps polish the result to rounding.
             if (r <= tol && (r <= 1e-14 || polish >= 2 || polish_failed)) || stagnated {
-                let (speeds, thrusts) = self.speeds(&y, &mut warm)?;
+                let Thrusters {
+                    speeds,
+                    thrusts,
+                    clipped,
+                } = self.speeds_clipped(&y, &mut warm)?;
                 let memory = self.trim_memory(&y, &mut warm)?;
-                let clipped = self.clipped(&y, &mut warm)?;
                 return Ok(Trim {
                     clipped,
                     state: y,
