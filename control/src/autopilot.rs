@@ -171,6 +171,10 @@ pub struct Autopilot<M: Plant, L: ControlLaw> {
     la: Vec<f64>,
     va: Vec<f64>,
     tau_fixed: Vec<f64>,
+    /// g(η) = Λ(η, 0) and its scratch (state [η; 0], M_θ there), for a law that reads it.
+    restoring: Vec<f64>,
+    x_rest: Vec<f64>,
+    mt_rest: Vec<f64>,
     demand: Vec<f64>,
     t_free: Vec<f64>,
     tau_ach: Vec<f64>,
@@ -233,7 +237,17 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
         }
         let warm: Vec<f64> = fixed_speed.iter().map(|f| f.unwrap_or(0.0)).collect();
         let z = |n: usize| vec![0.0; n];
+        let rest = |n: usize| {
+            if law.needs_restoring() {
+                z(n)
+            } else {
+                Vec::new()
+            }
+        };
         Ok(Autopilot {
+            restoring: rest(nd),
+            x_rest: rest(ns),
+            mt_rest: rest(nd * nd),
             z: z(law.n_states()),
             mem: Vec::new(),
             started: false,
@@ -299,6 +313,12 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
                 self.warm[k] = nk;
             }
         }
+        if !self.restoring.is_empty() {
+            // g(η) = Λ(η, ν = 0).
+            self.x_rest.iter_mut().for_each(|v| *v = 0.0);
+            self.x_rest[..nd].copy_from_slice(&x[..nd]);
+            model.fl_terms(&self.x_rest, &mut self.mt_rest, &mut self.restoring);
+        }
         // 2. The law.
         let inp = LawInput {
             eta: &x[..nd],
@@ -310,6 +330,7 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
                 m_theta: &self.mt,
                 lambda: &self.la,
                 tau_fixed: &self.tau_fixed,
+                restoring: &self.restoring,
             },
             accel_p: &[],
             accel_p0: &[],
@@ -349,6 +370,7 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
                     m_theta: &self.mt,
                     lambda: &self.la,
                     tau_fixed: &self.tau_fixed,
+                    restoring: &self.restoring,
                 },
             };
             self.law

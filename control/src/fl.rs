@@ -4,6 +4,7 @@
 //! η̃̈ + k_d η̃̇ + k_p η̃ = −d_acc, d_acc = (J M⁻¹ d)_C, hence the steady offset
 //! η̃_ss = −d_acc/k_p under a constant d.
 
+use crate::design::DesignModel;
 use crate::gains::Gains;
 use crate::law::{ControlError, ControlLaw, ControllerInfo, Eigenvalues, LawInput, LawOutput};
 use crate::pfl::{commanded_acceleration, Pfl, Structure, MAX_DOF};
@@ -120,6 +121,7 @@ impl ControllerInfo for FeedbackLinearization {
     fn designed_poles(
         &self,
         dof_names: &[String],
+        _design: &DesignModel,
         _eigenvalues: Eigenvalues<'_>,
     ) -> Vec<DesignedPole> {
         let mut out = Vec::new();

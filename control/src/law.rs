@@ -19,6 +19,7 @@
 //! τ_C of the generalized force, the derivative of its continuous states and the disturbance
 //! estimate.
 
+use crate::design::DesignModel;
 use crate::pfl::{self, ModelTerms, Structure, MAX_DOF};
 use crate::poles::DesignedPole;
 use crate::scalar::{Dual, Scalar};
@@ -161,6 +162,10 @@ pub trait ControllerInfo: Send + Sync + core::fmt::Debug {
     fn n_memory(&self) -> usize;
     /// Does [`LawInput::accel_p`]/`accel_p0` have to be provided (at every evaluation)?
     fn needs_accel_map(&self) -> bool;
+    /// Does [`ModelTerms::restoring`] have to be provided (at every evaluation)? Default: no.
+    fn needs_restoring(&self) -> bool {
+        false
+    }
     /// Does the law want the generalized force the thrusters actually achieve after
     /// allocation, limits and thrust inversion ([`ControlLaw::achieved`])? Default: no.
     fn uses_achieved_force(&self) -> bool {
@@ -171,6 +176,12 @@ pub trait ControllerInfo: Send + Sync + core::fmt::Debug {
     fn state_names(&self, dof_names: &[String]) -> Vec<String>;
     /// Initial controller state and memory, from the initial inertial velocity η̇(0) (nd).
     fn init(&self, eta_dot0: &[f64], z: &mut [f64], mem: &mut [f64]);
+    /// A first guess of the controller states z at a trim where the vehicle rests at its
+    /// reference: `restoring` = g(η_d) and `hold` = g(η_d) − d₀, the generalized force (nd, N
+    /// and N·m) the thrusters must produce there (d₀ the constant disturbance). Fathom's trim
+    /// starts its Newton iteration from it. Default: leave z at zero (right for a law whose
+    /// states are zero at rest; an integrator that carries the steady force is not).
+    fn trim_guess(&self, _restoring: &[f64], _hold: &[f64], _z: &mut [f64]) {}
     /// After a step: store what sampled realisations need (`plant_eta_ddot`: the plant's η̈,
     /// nd, at the evaluation just used).
     fn update_memory(&self, plant_eta_ddot: &[f64], mem: &mut [f64]);
@@ -178,10 +189,13 @@ pub trait ControllerInfo: Send + Sync + core::fmt::Debug {
     /// [`crate::ModeKind::Designed`] pole (DOF by DOF, in `structure().controlled` order),
     /// then every [`crate::ModeKind::Filter`] pole, one per controller state beyond the
     /// plant's. `dof_names`: the model's DOF names; `eigenvalues`: the eigensolver for a law
-    /// whose design is a matrix.
+    /// whose design is a matrix; `design`: the vehicle linearized at the operating point, for
+    /// a law whose poles depend on the plant (the PID family; FL, the α-UDE and sliding mode
+    /// cancel it and ignore it).
     fn designed_poles(
         &self,
         dof_names: &[String],
+        design: &DesignModel,
         eigenvalues: Eigenvalues<'_>,
     ) -> Vec<DesignedPole>;
 }
@@ -422,6 +436,7 @@ mod tests {
                 m_theta: &mt,
                 lambda: &la,
                 tau_fixed: &tf,
+                restoring: &la,
             },
             accel_p: &p,
             accel_p0: &p0,

@@ -8,9 +8,13 @@
 //! - [`ControlLaw`], [`ControllerInfo`] and their object-safe face [`Controller`]: the
 //!   controller extension point. Feedback linearization ([`FeedbackLinearization`], Eq.
 //!   15–16) and the α-filter UDE ([`AlphaUde`], Eq. 18–24), both on the exact partial
-//!   feedback linearization ([`Structure`], [`ModelTerms`]).
+//!   feedback linearization ([`Structure`], [`ModelTerms`]); the PID family ([`Pid`]: PID,
+//!   PD with restoring compensation, nonlinear PID) and sliding-mode control with a boundary
+//!   layer ([`SlidingMode`]).
 //! - [`DesignedPole`], [`ModeKind`], [`pd_roots`]: the error dynamics each law is designed
-//!   for, which Fathom's stability check compares with the closed loop's eigenvalues.
+//!   for, which Fathom's stability check compares with the closed loop's eigenvalues;
+//!   [`DesignModel`]: the vehicle linearized at the operating point, which the PID family's
+//!   design reads.
 //! - [`invert_thrust`] and its relatives: the propeller speed for a demanded thrust, for every
 //!   thrust model (through the generated T(n, V_a) and ∂T/∂n).
 //! - [`allocation`]: Eq. 8 inverted ([`allocation::InverseMap`], B⁻¹ by LU without `std`) and
@@ -36,17 +40,21 @@ extern crate std;
 
 pub mod allocation;
 mod autopilot;
+mod design;
 mod fl;
 mod gains;
 mod inversion;
 mod law;
 mod math;
 mod pfl;
+mod pid;
 mod poles;
 mod scalar;
+mod smc;
 mod ude;
 
 pub use autopilot::{inverse_allocation, Autopilot, AutopilotError, Reference};
+pub use design::{polynomial_roots, Axis, DesignModel};
 pub use fl::{FeedbackLinearization, FlConfig};
 pub use gains::Gains;
 pub use inversion::{
@@ -59,8 +67,10 @@ pub use law::{
     Eigenvalues, LawInput, LawOutput, LawScalar,
 };
 pub use pfl::{ModelTerms, Structure, Uncontrolled, MAX_DOF};
+pub use pid::{Feedforward, Pid, PidConfig, PidGains, SATURATED_FORCE};
 pub use poles::{assign, filtered_axis_matrix, pd_roots, DesignedPole, ModeKind};
 pub use scalar::{solve_in_place, Dual, Lu, Scalar};
+pub use smc::{SlidingGains, SlidingMode, SmcConfig};
 pub use ude::{AccelRealization, AlphaFilter, AlphaUde, AntiWindup, UdeConfig};
 
 /// The model interface the laws read (re-exported from `fathom-plant`).

@@ -76,6 +76,9 @@ pub struct ModelTerms<'a, S> {
     pub lambda: &'a [S],
     /// Generalized force of the fixed-speed thrusters at the current inflow, nd.
     pub tau_fixed: &'a [S],
+    /// The restoring forces g(η) = Λ(η, η̇ = 0) (gravity and buoyancy), nd; empty unless the
+    /// law asks for them ([`crate::ControllerInfo::needs_restoring`]).
+    pub restoring: &'a [S],
 }
 
 /// U (nC, scenario order) from positions η, inertial velocities η̇ and the reference sample
@@ -418,6 +421,7 @@ mod tests {
             m_theta: &m,
             lambda: &la,
             tau_fixed: &tf,
+            restoring: &[],
         };
         let mut lu = Lu::new();
         let pfl = Pfl::new(st, &terms, &mut lu).expect("M_FF is diagonally dominant");

@@ -42,6 +42,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
+use crate::design::DesignModel;
 use crate::gains::Gains;
 use crate::law::{
     controlled_state_names, Achieved, ControlError, ControlLaw, ControllerInfo, Eigenvalues,
@@ -368,6 +369,7 @@ impl ControllerInfo for AlphaUde {
     fn designed_poles(
         &self,
         dof_names: &[String],
+        _design: &DesignModel,
         eigenvalues: Eigenvalues<'_>,
     ) -> Vec<DesignedPole> {
         let (k_p, k_d) = (&self.k_p, &self.k_d);

@@ -31,7 +31,8 @@ include!(concat!(env!("OUT_DIR"), "/fathom_models.rs"));
 use alloc::vec;
 use fathom_control::{
     inverse_allocation, AccelRealization, AlphaUde, Autopilot, AutopilotError, ControlLaw,
-    FeedbackLinearization, Reference, Structure, Uncontrolled,
+    FeedbackLinearization, Feedforward, Pid, PidConfig, PidGains, Reference, Structure,
+    Uncontrolled,
 };
 
 /// Index of heave among the model's DOFs (`testbed_auv::DOF_NAMES`: surge, heave, pitch).
@@ -123,6 +124,50 @@ impl DepthPitchAutopilot<FeedbackLinearization> {
                 vec![K_D[0], K_D[1]],
             )
         })
+    }
+}
+
+impl DepthPitchAutopilot<Pid> {
+    /// A PID per DOF with a 0.05 s filter on the measured rate and conditional-integration
+    /// anti-windup (the gains of `scenario.toml`'s `pid`: N/m, N/(m·s), N·s/m for heave and
+    /// the same per radian for pitch).
+    pub fn pid() -> Result<Self, AutopilotError> {
+        let gains = vec![
+            PidGains {
+                k_p: 466.0,
+                k_i: 127.0,
+                k_d: 481.0,
+            },
+            PidGains {
+                k_p: 328.0,
+                k_i: 189.0,
+                k_d: 187.0,
+            },
+        ];
+        DepthPitchAutopilot::pid_family("pid", gains, Some(0.05), Feedforward::None)
+    }
+
+    /// PD with restoring (gravity and buoyancy) compensation (`scenario.toml`'s
+    /// `pd_restoring`).
+    pub fn pd_restoring() -> Result<Self, AutopilotError> {
+        let pd = |k_p, k_d| PidGains { k_p, k_i: 0.0, k_d };
+        let gains = vec![pd(85.0, 227.0), pd(63.0, 92.0)];
+        DepthPitchAutopilot::pid_family("pd_restoring", gains, None, Feedforward::Restoring)
+    }
+
+    fn pid_family(
+        name: &str,
+        gains: alloc::vec::Vec<PidGains>,
+        derivative_filter: Option<f64>,
+        feedforward: Feedforward,
+    ) -> Result<Self, AutopilotError> {
+        let config = PidConfig {
+            gains,
+            derivative_filter,
+            anti_windup: true,
+            feedforward,
+        };
+        DepthPitchAutopilot::with_law(|structure| config.build(name, structure))
     }
 }
 

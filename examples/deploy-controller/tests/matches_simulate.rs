@@ -109,6 +109,16 @@ fn the_deployed_fl_commands_what_fathom_simulates() {
     assert_eq!(allocated, 0);
 }
 
+/// The PID (derivative filter, anti-windup) and the PD with restoring compensation (the
+/// autopilot evaluates g(η) = Λ(η, 0) as the simulator does).
+#[test]
+fn the_deployed_pid_family_commands_what_fathom_simulates() {
+    let (steps, allocated) = replay(DepthPitchAutopilot::pid().unwrap(), "pid");
+    assert_eq!((steps, allocated), (12_001, 0));
+    let (steps, allocated) = replay(DepthPitchAutopilot::pd_restoring().unwrap(), "pd_restoring");
+    assert_eq!((steps, allocated), (12_001, 0));
+}
+
 #[test]
 fn bad_input_is_an_error_not_a_panic() {
     let mut pilot = DepthPitchAutopilot::alpha_ude().unwrap();

@@ -22,8 +22,8 @@
 #![deny(missing_docs)]
 
 use verify::control::{
-    ControlError, ControlLaw, ControllerInfo, DesignedPole, Eigenvalues, LawInput, LawOutput,
-    ModeKind, Scalar, Structure, MAX_DOF,
+    ControlError, ControlLaw, ControllerInfo, DesignModel, DesignedPole, Eigenvalues, LawInput,
+    LawOutput, ModeKind, Scalar, Structure, MAX_DOF,
 };
 
 /// Pole placement with integral action (module doc), one triple of real poles per
@@ -103,7 +103,12 @@ impl ControllerInfo for PolePlacement {
     }
     fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
     /// p₁, p₂, p₃ of each controlled DOF.
-    fn designed_poles(&self, dof_names: &[String], _: Eigenvalues<'_>) -> Vec<DesignedPole> {
+    fn designed_poles(
+        &self,
+        dof_names: &[String],
+        _: &DesignModel,
+        _: Eigenvalues<'_>,
+    ) -> Vec<DesignedPole> {
         let mut out = Vec::new();
         for (i, &c) in self.structure.controlled.iter().enumerate() {
             for &p in &self.poles[i] {

@@ -57,6 +57,7 @@ fn law<S: Scalar>(
             m_theta: &mt,
             lambda: &l,
             tau_fixed: &tf,
+            restoring: &[],
         },
         accel_p: &p,
         accel_p0: &p0,

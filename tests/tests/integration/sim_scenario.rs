@@ -126,7 +126,7 @@ fn bad_scenarios_are_refused() {
         (format!("duration = 10.0\ncontrolled = [\"heave\", \"pitch\"]\n{CTRL}"), "step", 1),
         (format!("{BASE}[[controller]]\ntype = \"fl\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\n"), "controller[0].gains.pitch", 6),
         (format!("{BASE}[[controller]]\ntype = \"alpha_ude\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\nfilter.heave = {{ tau_d = 0.0, alpha = 0.9 }}\nfilter.pitch = {{ tau_d = 2.5, alpha = 0.85 }}\n"), "controller[0].filter.heave.tau_d", 8),
-        (format!("{BASE}[[controller]]\ntype = \"pid\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\n"), "controller[0].type", 5),
+        (format!("{BASE}[[controller]]\ntype = \"lqr\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\n"), "controller[0].type", 5),
         (format!("{BASE}{CTRL}[[controller]]\ntype = \"fl\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n"), "controller[1].name", 8),
         (format!("{BASE}controller_evaluation = \"sometimes\"\n{CTRL}"), "controller_evaluation", 4),
         // Each controller reads its own table: keys of another controller type are unknown
@@ -240,16 +240,26 @@ fn controller_names_must_be_identifiers() {
 /// The unknown-type message lists exactly the registered controllers.
 #[test]
 fn unknown_controller_type_lists_the_registry() {
-    let text = format!("{BASE}[[controller]]\ntype = \"pid\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n");
+    let text = format!("{BASE}[[controller]]\ntype = \"lqr\"\ngains.heave = {{ k_p = 1.0, k_d = 2.5 }}\ngains.pitch = {{ k_p = 1.0, k_d = 2.0 }}\n");
     let e = err(&text);
     let names: Vec<&str> = verify::scenario::CONTROLLERS
         .iter()
         .map(|c| c.kind)
         .collect();
-    assert_eq!(names, ["fl", "alpha_ude"]);
+    assert_eq!(
+        names,
+        [
+            "fl",
+            "alpha_ude",
+            "pid",
+            "pd_restoring",
+            "nonlinear_pid",
+            "sliding_mode"
+        ]
+    );
     assert!(
         e.message
-            .contains("unknown controller type `pid` (expected \"fl\" or \"alpha_ude\")"),
+            .contains("unknown controller type `lqr` (expected \"fl\", \"alpha_ude\", \"pid\", \"pd_restoring\", \"nonlinear_pid\" or \"sliding_mode\")"),
         "{e}"
     );
 }

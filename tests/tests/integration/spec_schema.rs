@@ -222,7 +222,7 @@ fn the_scenario_schema_rejects_what_the_parser_rejects_structurally() {
             "controlled = [\"heave\", \"pitch\"]",
             "controlled = [\"depth\"]",
         ),
-        ("type = \"fl\"", "type = \"pid\""), // not a registered controller
+        ("type = \"fl\"", "type = \"lqr\""), // not a registered controller
         ("type = \"alpha_ude\"", "type = \"alpha_ude\"\nk_i = 1.0"), // not an α-UDE key
         ("[initial]\n", "[initial]\nzz = 1.0\n"), // not a state
         ("name = \"fl\"", "name = \"../escaped\""), // not an identifier

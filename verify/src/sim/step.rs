@@ -189,6 +189,14 @@ pub struct StepWork<S> {
     lambda: Vec<S>,
     va_s: Vec<S>,
     tau_fixed: Vec<S>,
+    /// g(η) = Λ(η, 0) for a law that reads it, and its scratch: the state [η; 0], M_θ, Λ
+    /// and their Jacobians there.
+    restoring: Vec<S>,
+    x_rest: Vec<f64>,
+    mt_rest: Vec<f64>,
+    la_rest: Vec<f64>,
+    dmt_rest: Vec<f64>,
+    dla_rest: Vec<f64>,
     accel_p: Vec<S>,
     accel_p0: Vec<S>,
     demand: Vec<S>,
@@ -258,6 +266,12 @@ impl<S: StepScalar> StepWork<S> {
             lambda: zs(nd),
             va_s: zs(nt),
             tau_fixed: zs(nd),
+            restoring: zs(nd),
+            x_rest: z(ns),
+            mt_rest: z(nd * nd),
+            la_rest: z(nd),
+            dmt_rest: z(if S::DERIVATIVES { nd * nd * ns } else { 0 }),
+            dla_rest: z(if S::DERIVATIVES { nd * ns } else { 0 }),
             accel_p: zs(nd * nd),
             accel_p0: zs(nd),
             demand: zs(nd),
@@ -320,6 +334,11 @@ impl<S: StepScalar> StepWork<S> {
             &mut self.grad,
             &mut self.pva,
             &mut self.pdva,
+            &mut self.x_rest,
+            &mut self.mt_rest,
+            &mut self.la_rest,
+            &mut self.dmt_rest,
+            &mut self.dla_rest,
             &mut self.va,
             &mut self.thrust,
         ] {
@@ -330,6 +349,7 @@ impl<S: StepScalar> StepWork<S> {
             &mut self.lambda,
             &mut self.va_s,
             &mut self.tau_fixed,
+            &mut self.restoring,
             &mut self.accel_p,
             &mut self.accel_p0,
             &mut self.demand,
@@ -408,6 +428,21 @@ pub fn step<S: StepScalar>(
             warm[k] = nk;
         }
     }
+    // g(η) = Λ(η, ν = 0), for a law that compensates the restoring forces (its derivatives
+    // through η only).
+    let rest = ctrl.needs_restoring();
+    if rest {
+        w.x_rest.iter_mut().for_each(|v| *v = 0.0);
+        w.x_rest[..nd].copy_from_slice(&xv[..nd]);
+        lm.fl_terms(&w.x_rest, &mut w.mt_rest, &mut w.la_rest);
+        if S::DERIVATIVES {
+            lm.fl_terms_jacobian(&w.x_rest, &mut w.dmt_rest, &mut w.dla_rest);
+        }
+        for i in 0..nd {
+            let grad = row(&w.dla_rest, i, ns);
+            w.restoring[i] = S::lift(w.la_rest[i], &grad[..grad.len().min(nd)], x);
+        }
+    }
     // 2. The plant's acceleration map with the disturbance (accelerometer).
     let need_map = ctrl.needs_accel_map() || ctrl.n_memory() > 0;
     if need_map {
@@ -426,6 +461,7 @@ pub fn step<S: StepScalar>(
                 m_theta: &w.m_theta,
                 lambda: &w.lambda,
                 tau_fixed: &w.tau_fixed,
+                restoring: if rest { &w.restoring } else { &[] },
             },
             accel_p: if map { &w.accel_p } else { &[] },
             accel_p0: if map { &w.accel_p0 } else { &[] },
@@ -572,6 +608,11 @@ fn achieved_force<S: StepScalar>(
             m_theta: &w.m_theta,
             lambda: &w.lambda,
             tau_fixed: &w.tau_fixed,
+            restoring: if ctrl.needs_restoring() {
+                &w.restoring
+            } else {
+                &[]
+            },
         },
     };
     S::achieved(ctrl, &ach, &mut w.out)?;

@@ -130,9 +130,10 @@ pub fn designed_poles(
     let s = &cl.setup;
     let st = cl.law.structure();
     // The controller's own poles (designed, then filter), then the uncontrolled block.
+    let design = super::design::design_model(cl, &trim.state)?;
     let mut out = cl
         .law
-        .designed_poles(&s.dof_names, &super::spectrum::eigenvalues_of);
+        .designed_poles(&s.dof_names, &design, &super::spectrum::eigenvalues_of);
     out.extend(super::actuator::actuator_poles(cl.plant));
     // Uncontrolled block of Ã = T A T⁻¹, T = ∂(η, J(η)ν, z)/∂(η, ν, z).
     let (nd, ns) = (s.nd, s.ns);

@@ -235,11 +235,10 @@ fn check_controller(
     };
     let analysis = analyse(&cl, &crit).map_err(analysis_error)?;
     ensure_finite(&analysis)?;
-    let margins =
-        saturation_margins(&cl, input.scenario, c).map_err(|error| CheckError::Margins {
-            controller: c.name.clone(),
-            error,
-        })?;
+    let margins = saturation_margins(&cl).map_err(|error| CheckError::Margins {
+        controller: c.name.clone(),
+        error,
+    })?;
     Ok(ControllerCheck {
         analysis,
         design_tolerance: crit.tol,

@@ -29,6 +29,7 @@ use crate::sim::Setup;
 use fathom_control::Dual;
 use fathom_control::{Controller, LawScalar, Structure};
 use nalgebra::{DMatrix, DVector};
+use std::sync::Arc;
 
 /// Run `$body` with the const `$n` set to a dual width ≥ `$dim` (8, 16, 24, 32 or 64; 24 for
 /// the 18 states of a 6-DOF vehicle under the α-UDE, which 32 would carry with 14 zeros).
@@ -189,7 +190,7 @@ pub struct ClosedLoop<'a> {
     /// The scenario resolved on the law's model (structure, allocation).
     pub setup: Setup,
     /// The controller (any registered [`fathom_control::ControlLaw`]).
-    pub law: Box<dyn Controller>,
+    pub law: Arc<dyn Controller>,
     /// The operating point (η_d, d₀, fixed-thruster speeds) it is linearized at.
     pub op: OperatingPoint,
     /// ZOH or per-stage (for the discrete-time view).
@@ -251,7 +252,7 @@ impl<'a> ClosedLoop<'a> {
                 "operating point changes which thrusters are fixed-speed".into(),
             ));
         }
-        let law = make_law(setup.structure.clone())?;
+        let law: Arc<dyn Controller> = make_law(setup.structure.clone())?.into();
         crate::sim::check_law(law.as_ref(), &setup)
             .map_err(|e| StabilityError::Input(e.to_string()))?;
         let mut plant_m_inv = vec![0.0; setup.nd * setup.nd];
@@ -280,14 +281,9 @@ impl<'a> ClosedLoop<'a> {
 
     /// The same loop at another operating point `op` (same fixed-speed thrusters), keeping
     /// the QP's active set of this loop (no new active-set search).
-    pub fn at(
-        &self,
-        scenario: &Scenario,
-        controller: &ControllerSpec,
-        op: OperatingPoint,
-    ) -> Result<Self, StabilityError> {
+    pub fn at(&self, op: OperatingPoint) -> Result<Self, StabilityError> {
         let setup = self.setup.clone();
-        let law = registered_law(controller, setup.structure.clone())?;
+        let law = Arc::clone(&self.law);
         if op.eta_d.len() != setup.nd || op.d0.len() != setup.nd {
             return Err(StabilityError::Input(
                 "operating point does not fit the model".into(),
@@ -299,7 +295,7 @@ impl<'a> ClosedLoop<'a> {
             setup,
             law,
             op,
-            evaluation: scenario.evaluation,
+            evaluation: self.evaluation,
             plant_m_inv: self.plant_m_inv.clone(),
             plant_b: self.plant_b.clone(),
             active: self.active.clone(),
@@ -550,9 +546,17 @@ impl<'a> ClosedLoop<'a> {
 
     /// Initial guess of the trim: controlled positions at η_d, everything else 0.
     fn initial_guess(&self) -> Vec<f64> {
+        let (nd, ns) = (self.setup.nd, self.setup.ns);
         let mut y = vec![0.0; self.n_states()];
         for &c in &self.setup.structure.controlled {
             y[c] = self.op.eta_d[c];
+        }
+        // The law's states at rest there: g(η_d) = Λ(η_d, 0), held against d₀.
+        let (mut mt, mut g) = (vec![0.0; nd * nd], vec![0.0; nd]);
+        self.law_model.fl_terms(&y[..ns], &mut mt, &mut g);
+        let hold: Vec<f64> = g.iter().zip(&self.op.d0).map(|(g, d)| g - d).collect();
+        if g.iter().all(|v| v.is_finite()) {
+            self.law.trim_guess(&g, &hold, &mut y[ns..]);
         }
         y
     }

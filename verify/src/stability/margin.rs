@@ -58,7 +58,7 @@
 use super::closed_loop::ClosedLoop;
 use super::StabilityError;
 use crate::allocation::limits_for_model;
-use crate::scenario::{ControllerSpec, Scenario};
+
 use serde::Serialize;
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -180,13 +180,11 @@ struct Probe {
 /// there is no trim), limiting thruster and trimmed state.
 fn steady_headroom(
     cl: &ClosedLoop<'_>,
-    scenario: &Scenario,
-    c: &ControllerSpec,
     op: super::OperatingPoint,
     guess: Option<&[f64]>,
     memo: &LimitMemo,
 ) -> (f64, Option<usize>, Option<Vec<f64>>) {
-    let Ok(l2) = cl.at(scenario, c, op) else {
+    let Ok(l2) = cl.at(op) else {
         return (f64::NEG_INFINITY, None, None);
     };
     let trim = match guess {
@@ -250,12 +248,8 @@ fn bisect(mut lo: f64, mut hi: f64, h: &mut dyn FnMut(f64) -> f64) -> (f64, f64)
     (lo, hi)
 }
 
-/// The saturation margins of `cl` (built from `scenario` and `controller`) at its trim.
-pub fn saturation_margins(
-    cl: &ClosedLoop<'_>,
-    scenario: &Scenario,
-    controller: &ControllerSpec,
-) -> Result<SaturationMargin, StabilityError> {
+/// The saturation margins of `cl` at its trim (any law: the probes share it).
+pub fn saturation_margins(cl: &ClosedLoop<'_>) -> Result<SaturationMargin, StabilityError> {
     let trim = cl.trim()?;
     let s = &cl.setup;
     let mut warm = trim.speeds.clone();
@@ -307,8 +301,7 @@ pub fn saturation_margins(
                 } else {
                     op.d0[c] += sigma * m;
                 }
-                let (h2, k2, x) =
-                    steady_headroom(cl, scenario, controller, op, guess.as_deref(), &memo);
+                let (h2, k2, x) = steady_headroom(cl, op, guess.as_deref(), &memo);
                 if h2 < hi {
                     (hi, ki, at) = (h2, k2, "steady");
                 }

@@ -33,6 +33,7 @@ pub(crate) mod check;
 pub(crate) mod closed_loop;
 pub(crate) mod cluster;
 mod construct;
+pub(crate) mod design;
 pub(crate) mod discrete;
 pub(crate) mod eigen;
 pub(crate) mod judged;
@@ -54,6 +55,7 @@ pub use check::{
 };
 pub use closed_loop::{ClosedLoop, QpTrim, Trim};
 pub use cluster::Cluster;
+pub use design::design_model;
 pub use eigen::{eigenvalues, eigenvalues_faer};
 pub use judged::free_integrators;
 pub use margin::{saturation_margins, Directed, DofMargin, SaturationMargin};

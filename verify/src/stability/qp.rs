@@ -145,9 +145,18 @@ pub fn design_tolerance(cl: &ClosedLoop<'_>, tol: f64) -> f64 {
     if !(eps > 0.0) {
         return tol;
     }
-    let poles = cl
-        .law
-        .designed_poles(&cl.setup.dof_names, &super::spectrum::eigenvalues_of);
+    // The design model at the trim, for a law whose poles depend on the vehicle (unknown if
+    // the trim fails here: analysis reports that failure itself).
+    let design = cl
+        .trim()
+        .ok()
+        .and_then(|t| super::design::design_model(cl, &t.state).ok())
+        .unwrap_or_else(|| fathom_control::DesignModel::unknown(cl.setup.nd));
+    let poles = cl.law.designed_poles(
+        &cl.setup.dof_names,
+        &design,
+        &super::spectrum::eigenvalues_of,
+    );
     let mut worst: f64 = 0.0;
     for dof in &cl.setup.dof_names {
         let pair: Vec<(f64, f64)> = poles

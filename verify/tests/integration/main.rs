@@ -10,6 +10,7 @@ mod allocation_limits;
 mod allocation_priority;
 mod allocation_pseudo;
 mod allocation_qp;
+mod field_controllers;
 mod qp_linearization;
 mod saturation_margin;
 mod sim_indices;

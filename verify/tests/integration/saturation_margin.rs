@@ -260,7 +260,7 @@ fn margins_match_brute_force_simulation() {
             let trim = cl.trim().unwrap();
             (
                 ctrl,
-                saturation_margins(&cl, &base, c).unwrap(),
+                saturation_margins(&cl).unwrap(),
                 trim.state[..6].to_vec(),
             )
         })
@@ -442,7 +442,7 @@ fn a_margin_past_the_cold_trims_reach_is_the_simulations() {
     let op = OperatingPoint::at_start(&setup);
     let c = base.controllers.iter().find(|c| c.name == "fl").unwrap();
     let cl = ClosedLoop::new(m, m, &base, c, op).unwrap();
-    let margins = saturation_margins(&cl, &base, c).unwrap();
+    let margins = saturation_margins(&cl).unwrap();
     let pitch = margins.dofs.iter().find(|d| d.dof == "pitch").unwrap();
     let d = &pitch.disturbance_minus;
     assert_eq!(

@@ -10,6 +10,8 @@
 mod alpha_ude;
 mod fl;
 mod gains;
+mod pid;
+mod sliding_mode;
 
 pub use alpha_ude::parse as parse_alpha_ude;
 pub use fl::parse as parse_fl;
@@ -57,6 +59,38 @@ pub const CONTROLLERS: &[Registered] = &[
         aliases: &["alpha-ude", "ude"],
         parse: alpha_ude::parse,
         schema: schema_of::<alpha_ude::RawUde>,
+    },
+    // PID per DOF with conditional-integration anti-windup.
+    Registered {
+        kind: "pid",
+        display: "PID",
+        aliases: &["PID"],
+        parse: pid::parse_pid,
+        schema: schema_of::<pid::RawPid>,
+    },
+    // PD with restoring (gravity and buoyancy) compensation.
+    Registered {
+        kind: "pd_restoring",
+        display: "PD+g",
+        aliases: &["pd+g", "PD+g"],
+        parse: pid::parse_pd_restoring,
+        schema: schema_of::<pid::RawPdRestoring>,
+    },
+    // PID plus the model's restoring, Coriolis and damping terms.
+    Registered {
+        kind: "nonlinear_pid",
+        display: "nonlinear PID",
+        aliases: &["npid"],
+        parse: pid::parse_nonlinear_pid,
+        schema: schema_of::<pid::RawPid>,
+    },
+    // Model-based sliding mode with a boundary layer.
+    Registered {
+        kind: "sliding_mode",
+        display: "SMC",
+        aliases: &["smc", "SMC"],
+        parse: sliding_mode::parse,
+        schema: schema_of::<sliding_mode::RawSmc>,
     },
 ];
 
