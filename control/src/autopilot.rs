@@ -372,6 +372,7 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
                     tau_fixed: &self.tau_fixed,
                     restoring: &self.restoring,
                 },
+                limited: self.saturated.iter().any(|&s| s),
             };
             self.law
                 .achieved(&ach, &mut self.out)

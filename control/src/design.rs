@@ -61,6 +61,19 @@ impl DesignModel {
         }
     }
 
+    /// The same vehicle with every matrix multiplied by `f` (the vehicle that a force
+    /// scaled by 1/f drives as this one is driven by the force itself).
+    pub fn scaled(&self, f: f64) -> Self {
+        let s = |v: &[f64]| v.iter().map(|x| x * f).collect();
+        DesignModel {
+            nd: self.nd,
+            m_theta: s(&self.m_theta),
+            damping: s(&self.damping),
+            stiffness: s(&self.stiffness),
+            restoring_stiffness: s(&self.restoring_stiffness),
+        }
+    }
+
     /// The decoupled axis of DOF `c` (an index into the model's DOFs).
     pub fn axis(&self, c: usize) -> Axis {
         let i = c * self.nd + c;

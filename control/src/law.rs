@@ -213,6 +213,10 @@ pub struct Achieved<'a, S> {
     pub eta_ddot: &'a [S],
     /// The model terms at the same state (as in [`LawInput::terms`]).
     pub terms: ModelTerms<'a, S>,
+    /// Is a free thruster at a limit at this step (its speed clamped, or a QP bound
+    /// active)? A demand the allocation meets only approximately without any limit (the QP's
+    /// slack bias) is not saturation.
+    pub limited: bool,
 }
 
 /// One controller: its law over any [`Scalar`] (the metadata is [`ControllerInfo`]).

@@ -41,8 +41,9 @@
 //!
 //! # Anti-windup
 //!
-//! Conditional integration (on by default): while the thrusters do not deliver the demand of
-//! a row (|τ_C,i − τ_ach,c| > [`SATURATED_FORCE`] (1 + |τ_C,i|)) and the error would drive the
+//! Conditional integration (on by default): while a thruster is at its limit
+//! ([`crate::Achieved::limited`]), the thrusters do not deliver the demand of a row
+//! (|τ_C,i − τ_ach,c| > [`SATURATED_FORCE`] (1 + |τ_C,i|)) and the error would drive the
 //! integral further in the direction of the shortfall (k_i η̃ (τ_C,i − τ_ach,c) > 0), that
 //! axis's integral is held (ξ̇_i = 0).
 
@@ -324,7 +325,7 @@ impl ControlLaw for Pid {
         ach: &Achieved<'_, S>,
         out: &mut LawOutput<S>,
     ) -> Result<(), ControlError> {
-        if !self.config.anti_windup {
+        if !self.config.anti_windup || !ach.limited {
             return Ok(());
         }
         for (i, &c) in self.structure.controlled.iter().enumerate() {

@@ -218,6 +218,9 @@ pub struct StepWork<S> {
     pub saturated: Vec<bool>,
     /// The thrust the allocation demanded of each free thruster at this step, N.
     pub demanded: Vec<f64>,
+    /// A free thruster is at a limit at this step: clamped by the inversion, or at a bound
+    /// of the QP (its solution, or the active set of the linearization's map).
+    pub limited: bool,
     /// The plant's η̈ under the command (nd; only computed when the law has memory).
     pub plant_acc: Vec<S>,
     /// The QP allocator, if the scenario asks for it.
@@ -285,6 +288,7 @@ impl<S: StepScalar> StepWork<S> {
             thrust: z(nt),
             saturated: vec![false; nt],
             demanded: z(nt),
+            limited: false,
             plant_acc: zs(nd),
             qp,
             active_set: None,
@@ -498,8 +502,13 @@ pub fn step<S: StepScalar>(
         qp.allocator
             .solve_into(&qp.tau_d, &qp.limits, &qp.fixed, &mut qp.out)
             .map_err(|e| StepError::Allocation(e.to_string()))?;
+        w.limited = false;
         for (j, &k) in s.free_thrusters.iter().enumerate() {
-            w.t_free[j] = S::cst(qp.out.thrusts[k]);
+            let t = qp.out.thrusts[k];
+            w.t_free[j] = S::cst(t);
+            let (lo, hi) = qp.limits[k];
+            let near = |b: f64| (t - b).abs() <= 1e-9 * (1.0 + b.abs());
+            w.limited |= near(lo) || near(hi);
         }
     } else if let Some(map) = w.active_set.as_ref() {
         // The QP's map for its active set at the trim: T_F = K (r − B_P T_P), T_P at its
@@ -516,11 +525,13 @@ pub fn step<S: StepScalar>(
             }
         }
         map.free_thrusts(&st.controlled, &w.demand[..nc], &t_bound, &mut w.t_free);
+        w.limited = map.set.bounds.iter().any(|&b| b != Bound::Free);
     } else if let Some(inv) = s.inverse.as_ref() {
         for (i, &c) in st.controlled.iter().enumerate() {
             w.demand[i] = w.out.tau_c[i] - w.tau_fixed[c];
         }
         inv.free_thrusts(&w.demand[..nc], &mut w.t_free);
+        w.limited = false;
     } else {
         return Err(StepError::Undefined(
             "no allocation: the scenario resolved neither the inverse nor the QP".into(),
@@ -536,6 +547,7 @@ pub fn step<S: StepScalar>(
         w.demanded[k] = tk.value();
         let c = command_speed(lm, k, tk.value(), w.va[k], warm[k], &mut w.prev[k], clamp)?;
         w.saturated[k] = c.saturated;
+        w.limited |= c.saturated;
         let (nk, thrust_k) = (c.speed, c.thrust);
         w.n[k] = if S::DERIVATIVES && c.saturated {
             S::cst(nk)
@@ -614,6 +626,7 @@ fn achieved_force<S: StepScalar>(
                 &[]
             },
         },
+        limited: w.limited,
     };
     S::achieved(ctrl, &ach, &mut w.out)?;
     Ok(())

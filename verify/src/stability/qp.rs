@@ -20,8 +20,11 @@
 //! [`design_tolerance`] therefore computes, for every designed pair, the roots of
 //! s² + (1 ± ε)(k_d s + k_p) exactly, takes the largest displacement δ relative to
 //! 1 + |λ_d|, and widens the match tolerance by [`BIAS_SAFETY`]·δ. Other controlled poles
-//! (the α-UDE's filter poles −1/τ_d) move by ε|λ| when simple and by up to |λ|√ε when the
-//! design repeats them (equal filter poles of two DOFs couple through E's off-diagonal).
+//! (the α-UDE's filter poles −1/τ_d) move by ε|λ| when simple, by up to |λ|√ε when the
+//! design repeats them (equal filter poles of two DOFs couple through E's off-diagonal), and
+//! by up to min(|λ|√ε, ε|λ|²/δ) when another designed pole lies δ < 1 % of |λ| away. A law
+//! whose poles depend on the vehicle (the PID family) has its poles recomputed on the design
+//! model that the biased force (1 ∓ ε) τ drives (its matrices divided by 1 ∓ ε).
 
 use super::closed_loop::{ClosedLoop, QpTrim, Trim};
 use super::spectrum::ModeKind;
@@ -181,16 +184,44 @@ pub fn design_tolerance(cl: &ClosedLoop<'_>, tol: f64) -> f64 {
             }
         }
     }
+    // A law whose poles depend on the vehicle (the PID family): the achieved force (1 ∓ ε) τ
+    // is the design model's vehicle with its inertia, damping and stiffness divided by 1 ∓ ε.
+    for sign in [-1.0, 1.0] {
+        let moved = cl.law.designed_poles(
+            &cl.setup.dof_names,
+            &design.scaled(1.0 / (1.0 + sign * eps)),
+            &super::spectrum::eigenvalues_of,
+        );
+        for p in poles.iter().filter(|p| p.kind.is_controlled()) {
+            let d = moved
+                .iter()
+                .filter(|q| q.dof == p.dof && q.kind == p.kind)
+                .map(|q| (p.re - q.re).hypot(p.im - q.im))
+                .fold(f64::INFINITY, f64::min);
+            if d.is_finite() {
+                worst = worst.max(d / (1.0 + p.re.hypot(p.im)));
+            }
+        }
+    }
     let controlled: Vec<_> = poles.iter().filter(|p| p.kind.is_controlled()).collect();
     for (i, p) in controlled.iter().enumerate() {
         let m = p.re.hypot(p.im);
         // A simple pole moves by O(ε|λ|); a pole that the design repeats (equal poles of
-        // two DOFs, coupled through E's off-diagonal terms) by up to |λ|√ε.
-        let repeated = controlled
+        // two DOFs, coupled through E's off-diagonal terms) by up to |λ|√ε, and one that
+        // nearly repeats another (within 1 % of |λ|, δ apart) by up to min(|λ|√ε, ε|λ|²/δ).
+        let delta = controlled
             .iter()
             .enumerate()
-            .any(|(j, o)| j != i && (o.re - p.re).hypot(o.im - p.im) <= 1e-9 * (1.0 + m));
-        let d = if repeated { m * eps.sqrt() } else { eps * m };
+            .filter(|&(j, _)| j != i)
+            .map(|(_, o)| (o.re - p.re).hypot(o.im - p.im))
+            .fold(f64::INFINITY, f64::min);
+        let d = if delta <= 1e-9 * (1.0 + m) {
+            m * eps.sqrt()
+        } else if delta < 1e-2 * m {
+            (m * eps.sqrt()).min(eps * m * m / delta).max(eps * m)
+        } else {
+            eps * m
+        };
         worst = worst.max(d / (1.0 + m));
     }
     tol + BIAS_SAFETY * worst

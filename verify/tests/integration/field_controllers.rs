@@ -279,3 +279,34 @@ fn bad_tables_are_located_errors() {
         assert!(e.line > 1, "{e}");
     }
 }
+
+/// Under each allocation (inverse, pseudo-inverse, QP) every field controller reproduces its
+/// designed poles within the loop's design tolerance (the QP's slack bias widens it; for
+/// the PID family by the poles of the design model the biased force drives).
+#[test]
+fn every_allocation_reproduces_the_design() {
+    for allocation in ["inverse", "pseudo_inverse", "qp"] {
+        let text = SCENARIO.replace(
+            "allocation = \"inverse\"",
+            &format!("allocation = \"{allocation}\""),
+        );
+        let (model, sc) = load(&text);
+        let setup = Setup::new(model.as_ref(), &sc).unwrap();
+        for c in &sc.controllers {
+            let at = OperatingPoint::at_start(&setup);
+            let cl = ClosedLoop::new(model.as_ref(), model.as_ref(), &sc, c, at).unwrap();
+            let crit = Criteria {
+                tol: verify::stability::design_tolerance(&cl, 1e-6),
+                ..Criteria::default()
+            };
+            assert!(
+                crit.tol < 1e-3,
+                "{allocation} {}: tolerance {}",
+                c.name,
+                crit.tol
+            );
+            let a = analyse(&cl, &crit).unwrap();
+            assert!(a.pass, "{allocation} {}: {:?}", c.name, a.failures);
+        }
+    }
+}
