@@ -31,7 +31,7 @@
 use crate::allocation::{AllocError, InverseMap, ThrusterRole};
 use crate::inversion::{command_speed, InversionError, Previous};
 use crate::law::{Achieved, ControlError, ControlLaw, LawInput, LawOutput};
-use crate::pfl::{ModelTerms, Structure, Uncontrolled, MAX_DOF};
+use crate::pfl::{kinematics_inverse, ModelTerms, Structure, Uncontrolled, MAX_DOF};
 use alloc::format;
 use alloc::string::String;
 use alloc::vec;
@@ -175,6 +175,9 @@ pub struct Autopilot<M: Plant, L: ControlLaw> {
     restoring: Vec<f64>,
     x_rest: Vec<f64>,
     mt_rest: Vec<f64>,
+    /// M⁻¹ and J(η)⁻¹ = M⁻¹ M_θ, for a law that reads J⁻¹.
+    m_inv: Vec<f64>,
+    j_inv: Vec<f64>,
     demand: Vec<f64>,
     t_free: Vec<f64>,
     tau_ach: Vec<f64>,
@@ -244,7 +247,16 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
                 Vec::new()
             }
         };
+        let (m_inv, j_inv) = if law.needs_kinematics() {
+            let mut m_inv = z(nd * nd);
+            model.mass_matrix_inv(&mut m_inv);
+            (m_inv, z(nd * nd))
+        } else {
+            (Vec::new(), Vec::new())
+        };
         Ok(Autopilot {
+            m_inv,
+            j_inv,
             restoring: rest(nd),
             x_rest: rest(ns),
             mt_rest: rest(nd * nd),
@@ -319,6 +331,9 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
             self.x_rest[..nd].copy_from_slice(&x[..nd]);
             model.fl_terms(&self.x_rest, &mut self.mt_rest, &mut self.restoring);
         }
+        if !self.j_inv.is_empty() {
+            kinematics_inverse(&self.m_inv, &self.mt, nd, &mut self.j_inv);
+        }
         // 2. The law.
         let inp = LawInput {
             eta: &x[..nd],
@@ -331,6 +346,7 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
                 lambda: &self.la,
                 tau_fixed: &self.tau_fixed,
                 restoring: &self.restoring,
+                j_inv: &self.j_inv,
             },
             accel_p: &[],
             accel_p0: &[],
@@ -371,6 +387,7 @@ impl<M: Plant, L: ControlLaw> Autopilot<M, L> {
                     lambda: &self.la,
                     tau_fixed: &self.tau_fixed,
                     restoring: &self.restoring,
+                    j_inv: &self.j_inv,
                 },
                 limited: self.saturated.iter().any(|&s| s),
             };

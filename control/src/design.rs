@@ -32,6 +32,8 @@ pub struct DesignModel {
     pub stiffness: Vec<f64>,
     /// G_η = ∂g/∂η, the restoring forces' part of K_η.
     pub restoring_stiffness: Vec<f64>,
+    /// J(η) at the operating point (η̇ = J ν).
+    pub kinematics: Vec<f64>,
 }
 
 /// One DOF of the decoupled design: m η̈ + d η̇ + k η = τ.
@@ -57,7 +59,8 @@ impl DesignModel {
             m_theta: nan.clone(),
             damping: nan.clone(),
             stiffness: nan.clone(),
-            restoring_stiffness: nan,
+            restoring_stiffness: nan.clone(),
+            kinematics: nan,
         }
     }
 
@@ -71,6 +74,25 @@ impl DesignModel {
             damping: s(&self.damping),
             stiffness: s(&self.stiffness),
             restoring_stiffness: s(&self.restoring_stiffness),
+            kinematics: self.kinematics.clone(),
+        }
+    }
+
+    /// The decoupled axis of body DOF `c` (for errors in the body frame, q = J⁻¹ δη): the
+    /// diagonal entries of M_θ J, D_η J, K_η J and G_η J (with δη = J q at the operating
+    /// point).
+    pub fn body_axis(&self, c: usize) -> Axis {
+        let nd = self.nd;
+        let col = |a: &[f64]| {
+            (0..nd)
+                .map(|k| a[c * nd + k] * self.kinematics[k * nd + c])
+                .sum()
+        };
+        Axis {
+            m: col(&self.m_theta),
+            d: col(&self.damping),
+            k: col(&self.stiffness),
+            k_restoring: col(&self.restoring_stiffness),
         }
     }
 

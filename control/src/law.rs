@@ -166,6 +166,10 @@ pub trait ControllerInfo: Send + Sync + core::fmt::Debug {
     fn needs_restoring(&self) -> bool {
         false
     }
+    /// Does [`ModelTerms::j_inv`] have to be provided (at every evaluation)? Default: no.
+    fn needs_kinematics(&self) -> bool {
+        false
+    }
     /// Does the law want the generalized force the thrusters actually achieve after
     /// allocation, limits and thrust inversion ([`ControlLaw::achieved`])? Default: no.
     fn uses_achieved_force(&self) -> bool {
@@ -441,6 +445,7 @@ mod tests {
                 lambda: &la,
                 tau_fixed: &tf,
                 restoring: &la,
+                j_inv: &[],
             },
             accel_p: &p,
             accel_p0: &p0,

@@ -66,8 +66,8 @@ pub use law::{
     controlled_state_names, Achieved, ControlError, ControlLaw, Controller, ControllerInfo,
     Eigenvalues, LawInput, LawOutput, LawScalar,
 };
-pub use pfl::{ModelTerms, Structure, Uncontrolled, MAX_DOF};
-pub use pid::{Feedforward, Pid, PidConfig, PidGains, SATURATED_FORCE};
+pub use pfl::{kinematics_inverse, ModelTerms, Structure, Uncontrolled, MAX_DOF};
+pub use pid::{Feedforward, Frame, Pid, PidConfig, PidGains, SATURATED_FORCE};
 pub use poles::{assign, filtered_axis_matrix, pd_roots, DesignedPole, ModeKind};
 pub use scalar::{solve_in_place, Dual, Lu, Scalar};
 pub use smc::{SlidingGains, SlidingMode, SmcConfig};

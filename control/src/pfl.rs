@@ -79,6 +79,24 @@ pub struct ModelTerms<'a, S> {
     /// The restoring forces g(η) = Λ(η, η̇ = 0) (gravity and buoyancy), nd; empty unless the
     /// law asks for them ([`crate::ControllerInfo::needs_restoring`]).
     pub restoring: &'a [S],
+    /// J(η)⁻¹ = M⁻¹ M_θ (nd×nd, the map from η̇ to ν; [`kinematics_inverse`]); empty unless
+    /// the law asks for it ([`crate::ControllerInfo::needs_kinematics`]).
+    pub j_inv: &'a [S],
+}
+
+/// J(η)⁻¹ = M⁻¹ M_θ into `out` (nd×nd row-major; `m_inv` = M⁻¹, the model's constant inverse
+/// mass matrix): out\[r,c\] = Σ_k M⁻¹\[r,k\] M_θ\[k,c\], k ascending. The simulator and
+/// [`crate::Autopilot`] both compute it here.
+pub fn kinematics_inverse<S: Scalar>(m_inv: &[f64], m_theta: &[S], nd: usize, out: &mut [S]) {
+    for r in 0..nd {
+        for c in 0..nd {
+            let mut v = S::zero();
+            for k in 0..nd {
+                v += m_theta[k * nd + c] * m_inv[r * nd + k];
+            }
+            out[r * nd + c] = v;
+        }
+    }
 }
 
 /// U (nC, scenario order) from positions η, inertial velocities η̇ and the reference sample
@@ -422,6 +440,7 @@ mod tests {
             lambda: &la,
             tau_fixed: &tf,
             restoring: &[],
+            j_inv: &[],
         };
         let mut lu = Lu::new();
         let pfl = Pfl::new(st, &terms, &mut lu).expect("M_FF is diagonally dominant");

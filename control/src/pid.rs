@@ -1,15 +1,21 @@
 //! The PID family: PID per DOF, PD with restoring compensation and nonlinear PID. One law
 //! ([`Pid`]) whose feedforward ([`Feedforward`]) tells the three apart.
 //!
-//! Per controlled DOF c (scenario order i), with the error η̃ = η_d − η in the coordinates
-//! the model's DOFs are written in (earth-fixed positions and Euler angles; each DOF's force
-//! drives its own row of τ, as an ROV's depth, heading and attitude autopilots do):
+//! Per controlled DOF c (scenario order i), with the error e and rates in one of two frames
+//! ([`Frame`]; each DOF's command drives its own row of τ):
 //!
-//!   τ_C,i = f_i + k_p,i η̃_c + k_i,i ξ_i + k_d,i (η̇_d,c − v_c),   ξ̇_i = η̃_c,
+//!   τ_C,i = f_i + k_p,i e_c + k_i,i ξ_i + k_d,i (r_d,c − v_c),   ξ̇_i = e_c,
 //!
-//! where v_c is the measured rate η̇_c, or with a derivative filter of time constant T_f
-//! its first-order low-pass v̇_c = (η̇_c − v_c)/T_f (the derivative acts on the measurement,
-//! so a reference step gives no derivative kick). The gains are force-level: k_p in N/m or
+//! - [`Frame::Earth`]: e = η̃ = η_d − η (earth-fixed positions and Euler angles), the rates
+//!   r = η̇ and r_d = η̇_d, as an ROV's depth, heading and attitude autopilots do;
+//! - [`Frame::Body`]: e = J(η)⁻¹ η̃ (the position error rotated into the body frame), r =
+//!   J⁻¹ η̇ = ν and r_d = J⁻¹ η̇_d (η̃ and η̇_d taken on the controlled DOFs only), the
+//!   station-keeping PID of vehicles that hold position at any heading;
+//!
+//! and v_c is the measured rate r_c, or with a derivative filter of time constant T_f its
+//! first-order low-pass v̇_c = (r_c − v_c)/T_f (the derivative acts on the measurement, so a
+//! reference step gives no derivative kick; the filter starts at η̇_c(0), which is ν_c(0) at
+//! zero attitude and heading). The gains are force-level: k_p in N/m or
 //! N·m/rad, k_i in N/(m·s) or N·m/(rad·s), k_d in N·s/m or N·m·s/rad. The feedforward f:
 //!
 //! - [`Feedforward::None`] (PID): f = 0;
@@ -25,7 +31,8 @@
 //!
 //! A PID does not cancel the vehicle's dynamics, so its poles are those of the vehicle with
 //! the PID around it. The design is per DOF ("decoupled", [`crate::DesignModel::axis`]):
-//! axis c of the model linearized at the operating point, m η̈ + d η̇ + k η = τ, where the
+//! axis c of the model linearized at the operating point, m η̈ + d η̇ + k η = τ (in the body
+//! frame the axes of q = J⁻¹ δη, [`crate::DesignModel::body_axis`]), where the
 //! feedforward removes what it compensates (restoring: k − ∂g_c/∂η_c; nonlinear PID: all of
 //! d and k). The closed loop of the axis then has the characteristic polynomial
 //!
@@ -53,7 +60,7 @@ use crate::design::{poly_add, poly_mul, polynomial_roots, DesignModel};
 use crate::law::{
     Achieved, ControlError, ControlLaw, ControllerInfo, Eigenvalues, LawInput, LawOutput,
 };
-use crate::pfl::Structure;
+use crate::pfl::{Structure, MAX_DOF};
 use crate::poles::{pd_roots, DesignedPole, ModeKind};
 use crate::scalar::Scalar;
 use alloc::format;
@@ -75,6 +82,16 @@ pub enum Feedforward {
     /// The model's Λ_C(η, η̇): restoring, Coriolis, damping and kinematic terms (nonlinear
     /// PID).
     Model,
+}
+
+/// The frame of the PID's error and rates (module doc).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Frame {
+    /// η_d − η and η̇: earth-fixed positions and Euler angles.
+    #[default]
+    Earth,
+    /// J(η)⁻¹ (η_d − η) and ν: the error rotated into the body frame.
+    Body,
 }
 
 /// PID gains of one controlled DOF (force-level, module doc).
@@ -99,6 +116,8 @@ pub struct PidConfig {
     pub anti_windup: bool,
     /// The feedforward (which member of the family).
     pub feedforward: Feedforward,
+    /// The frame of the error and rates.
+    pub frame: Frame,
 }
 
 impl PidConfig {
@@ -152,7 +171,10 @@ impl Pid {
     /// first, on the decoupled axis (m, d, k) after the feedforward.
     fn characteristic(&self, i: usize, design: &DesignModel) -> Vec<f64> {
         let c = self.structure.controlled[i];
-        let ax = design.axis(c);
+        let ax = match self.config.frame {
+            Frame::Earth => design.axis(c),
+            Frame::Body => design.body_axis(c),
+        };
         let (d, k) = match self.config.feedforward {
             Feedforward::None => (ax.d, ax.k),
             Feedforward::Restoring => (ax.d, ax.k - ax.k_restoring),
@@ -203,6 +225,9 @@ impl ControllerInfo for Pid {
     }
     fn needs_restoring(&self) -> bool {
         self.config.feedforward == Feedforward::Restoring
+    }
+    fn needs_kinematics(&self) -> bool {
+        self.config.frame == Frame::Body
     }
     fn uses_achieved_force(&self) -> bool {
         self.config.anti_windup && self.integral.iter().any(Option::is_some)
@@ -280,21 +305,38 @@ impl ControlLaw for Pid {
         out: &mut LawOutput<S>,
     ) -> Result<(), ControlError> {
         let st = &self.structure;
-        let nc = st.n_controlled();
+        let (nd, nc) = (st.nd, st.n_controlled());
         *out = LawOutput::zero();
+        // η̃ and η̇_d on the controlled DOFs (zero elsewhere), for the body frame's J⁻¹.
+        let (mut err, mut rate_d) = ([S::zero(); MAX_DOF], [S::zero(); MAX_DOF]);
+        for &c in &st.controlled {
+            err[c] = inp.eta_d[c] - inp.eta[c];
+            rate_d[c] = inp.eta_d_dot[c];
+        }
+        let body = |v: &[S], c: usize| {
+            let row = &inp.terms.j_inv[c * nd..(c + 1) * nd];
+            let mut s = S::zero();
+            for k in 0..nd {
+                s += row[k] * v[k];
+            }
+            s
+        };
         for (i, &c) in st.controlled.iter().enumerate() {
             let g = self.config.gains[i];
-            let e = inp.eta_d[c] - inp.eta[c];
+            let (e, measured, desired) = match self.config.frame {
+                Frame::Earth => (err[c], inp.eta_dot[c], rate_d[c]),
+                Frame::Body => (body(&err, c), body(inp.eta_dot, c), body(&rate_d, c)),
+            };
             let rate = match self.filter {
                 Some((f0, t_f)) => {
                     let v = z[f0 + i];
-                    // v̇ = (η̇ − v)/T_f.
-                    out.zdot[f0 + i] = (inp.eta_dot[c] - v) / t_f;
+                    // v̇ = (r − v)/T_f.
+                    out.zdot[f0 + i] = (measured - v) / t_f;
                     v
                 }
-                None => inp.eta_dot[c],
+                None => measured,
             };
-            let mut tau = e * g.k_p + (inp.eta_d_dot[c] - rate) * g.k_d;
+            let mut tau = e * g.k_p + (desired - rate) * g.k_d;
             if let Some(xi) = self.integral[i] {
                 tau += z[xi] * g.k_i;
                 out.zdot[xi] = e;

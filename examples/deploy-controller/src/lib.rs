@@ -31,7 +31,7 @@ include!(concat!(env!("OUT_DIR"), "/fathom_models.rs"));
 use alloc::vec;
 use fathom_control::{
     inverse_allocation, AccelRealization, AlphaUde, Autopilot, AutopilotError, ControlLaw,
-    FeedbackLinearization, Feedforward, Pid, PidConfig, PidGains, Reference, Structure,
+    FeedbackLinearization, Feedforward, Frame, Pid, PidConfig, PidGains, Reference, Structure,
     Uncontrolled,
 };
 
@@ -129,8 +129,8 @@ impl DepthPitchAutopilot<FeedbackLinearization> {
 
 impl DepthPitchAutopilot<Pid> {
     /// A PID per DOF with a 0.05 s filter on the measured rate and conditional-integration
-    /// anti-windup (the gains of `scenario.toml`'s `pid`: N/m, N/(m·s), N·s/m for heave and
-    /// the same per radian for pitch).
+    /// anti-windup, its error in the body frame (the gains of `scenario.toml`'s `pid`: N/m,
+    /// N/(m·s), N·s/m for heave and the same per radian for pitch).
     pub fn pid() -> Result<Self, AutopilotError> {
         let gains = vec![
             PidGains {
@@ -144,7 +144,7 @@ impl DepthPitchAutopilot<Pid> {
                 k_d: 187.0,
             },
         ];
-        DepthPitchAutopilot::pid_family("pid", gains, Some(0.05), Feedforward::None)
+        DepthPitchAutopilot::pid_family("pid", gains, Some(0.05), Feedforward::None, Frame::Body)
     }
 
     /// PD with restoring (gravity and buoyancy) compensation (`scenario.toml`'s
@@ -152,7 +152,13 @@ impl DepthPitchAutopilot<Pid> {
     pub fn pd_restoring() -> Result<Self, AutopilotError> {
         let pd = |k_p, k_d| PidGains { k_p, k_i: 0.0, k_d };
         let gains = vec![pd(85.0, 227.0), pd(63.0, 92.0)];
-        DepthPitchAutopilot::pid_family("pd_restoring", gains, None, Feedforward::Restoring)
+        DepthPitchAutopilot::pid_family(
+            "pd_restoring",
+            gains,
+            None,
+            Feedforward::Restoring,
+            Frame::Earth,
+        )
     }
 
     fn pid_family(
@@ -160,12 +166,14 @@ impl DepthPitchAutopilot<Pid> {
         gains: alloc::vec::Vec<PidGains>,
         derivative_filter: Option<f64>,
         feedforward: Feedforward,
+        frame: Frame,
     ) -> Result<Self, AutopilotError> {
         let config = PidConfig {
             gains,
             derivative_filter,
             anti_windup: true,
             feedforward,
+            frame,
         };
         DepthPitchAutopilot::with_law(|structure| config.build(name, structure))
     }

@@ -109,8 +109,8 @@ fn the_deployed_fl_commands_what_fathom_simulates() {
     assert_eq!(allocated, 0);
 }
 
-/// The PID (derivative filter, anti-windup) and the PD with restoring compensation (the
-/// autopilot evaluates g(η) = Λ(η, 0) as the simulator does).
+/// The body-frame PID (derivative filter, anti-windup; the autopilot forms J⁻¹ = M⁻¹ M_θ as
+/// the simulator does) and the PD with restoring compensation (g(η) = Λ(η, 0) likewise).
 #[test]
 fn the_deployed_pid_family_commands_what_fathom_simulates() {
     let (steps, allocated) = replay(DepthPitchAutopilot::pid().unwrap(), "pid");

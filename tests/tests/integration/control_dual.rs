@@ -58,6 +58,7 @@ fn law<S: Scalar>(
             lambda: &l,
             tau_fixed: &tf,
             restoring: &[],
+            j_inv: &[],
         },
         accel_p: &p,
         accel_p0: &p0,

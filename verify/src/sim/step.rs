@@ -197,6 +197,9 @@ pub struct StepWork<S> {
     la_rest: Vec<f64>,
     dmt_rest: Vec<f64>,
     dla_rest: Vec<f64>,
+    /// M⁻¹ and J(η)⁻¹ = M⁻¹ M_θ, for a law that reads J⁻¹.
+    m_inv: Vec<f64>,
+    j_inv: Vec<S>,
     accel_p: Vec<S>,
     accel_p0: Vec<S>,
     demand: Vec<S>,
@@ -275,6 +278,8 @@ impl<S: StepScalar> StepWork<S> {
             la_rest: z(nd),
             dmt_rest: z(if S::DERIVATIVES { nd * nd * ns } else { 0 }),
             dla_rest: z(if S::DERIVATIVES { nd * ns } else { 0 }),
+            m_inv: z(nd * nd),
+            j_inv: zs(nd * nd),
             accel_p: zs(nd * nd),
             accel_p0: zs(nd),
             demand: zs(nd),
@@ -343,6 +348,7 @@ impl<S: StepScalar> StepWork<S> {
             &mut self.la_rest,
             &mut self.dmt_rest,
             &mut self.dla_rest,
+            &mut self.m_inv,
             &mut self.va,
             &mut self.thrust,
         ] {
@@ -354,6 +360,7 @@ impl<S: StepScalar> StepWork<S> {
             &mut self.va_s,
             &mut self.tau_fixed,
             &mut self.restoring,
+            &mut self.j_inv,
             &mut self.accel_p,
             &mut self.accel_p0,
             &mut self.demand,
@@ -447,6 +454,12 @@ pub fn step<S: StepScalar>(
             w.restoring[i] = S::lift(w.la_rest[i], &grad[..grad.len().min(nd)], x);
         }
     }
+    // J(η)⁻¹ = M⁻¹ M_θ, for a law that works in the body frame.
+    let kin = ctrl.needs_kinematics();
+    if kin {
+        lm.mass_matrix_inv(&mut w.m_inv);
+        fathom_control::kinematics_inverse(&w.m_inv, &w.m_theta, nd, &mut w.j_inv);
+    }
     // 2. The plant's acceleration map with the disturbance (accelerometer).
     let need_map = ctrl.needs_accel_map() || ctrl.n_memory() > 0;
     if need_map {
@@ -466,6 +479,7 @@ pub fn step<S: StepScalar>(
                 lambda: &w.lambda,
                 tau_fixed: &w.tau_fixed,
                 restoring: if rest { &w.restoring } else { &[] },
+                j_inv: if kin { &w.j_inv } else { &[] },
             },
             accel_p: if map { &w.accel_p } else { &[] },
             accel_p0: if map { &w.accel_p0 } else { &[] },
@@ -622,6 +636,11 @@ fn achieved_force<S: StepScalar>(
             tau_fixed: &w.tau_fixed,
             restoring: if ctrl.needs_restoring() {
                 &w.restoring
+            } else {
+                &[]
+            },
+            j_inv: if ctrl.needs_kinematics() {
+                &w.j_inv
             } else {
                 &[]
             },

@@ -26,6 +26,7 @@ pub fn design_model(cl: &ClosedLoop<'_>, state: &[f64]) -> Result<DesignModel, S
     m.dftau_dx(x, &vec![0.0; nd], &mut kin);
     let k1 = DMatrix::from_fn(nd, nd, |i, j| kin[i * ns + j]);
     let k2 = DMatrix::from_fn(nd, nd, |i, j| kin[i * ns + nd + j]);
+    let kinematics = (0..nd * nd).map(|r| k2[(r / nd, r % nd)]).collect();
     let k2_inv = k2.lu().try_inverse().ok_or_else(|| {
         StabilityError::Evaluation("the kinematics J(η) is singular at the trim".into())
     })?;
@@ -43,12 +44,14 @@ pub fn design_model(cl: &ClosedLoop<'_>, state: &[f64]) -> Result<DesignModel, S
         damping: row_major(&damping),
         stiffness: row_major(&stiffness),
         restoring_stiffness: (0..nd * nd).map(|r| dla[(r / nd) * ns + r % nd]).collect(),
+        kinematics,
     };
     let finite = [
         &model.m_theta,
         &model.damping,
         &model.stiffness,
         &model.restoring_stiffness,
+        &model.kinematics,
     ]
     .iter()
     .all(|v| v.iter().all(|x| x.is_finite()));

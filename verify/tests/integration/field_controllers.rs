@@ -310,3 +310,71 @@ fn every_allocation_reproduces_the_design() {
         }
     }
 }
+
+/// The body-frame PID at 0.2 rad pitch: in the body axes q = J⁻¹ δη the vehicle's rows are
+/// M_θ J = M = diag(15, 26, 0.6), D_η J = diag(4, 6, 0.8) and K_η J, whose pitch entry is
+/// 3.555 cos 0.2 and whose other non-zero entries are in the pitch column (surge and heave
+/// follow pitch, nothing feeds back): each closed-loop pole is a root of one axis's
+/// s (m s² + (d + k_d) s + k + k_p) + k_i. Surge 15 (s + 0.5)(s + 1)(s + 2) (k_d = 52.5 − 4,
+/// k_p = 52.5, k_i = 15), heave 26 (s + 1)(s + 2)(s + 3), pitch 0.6 s³ + 4.8 s² +
+/// (3.555 cos 0.2 + 8.295) s + 9.
+#[test]
+fn the_body_frame_pid_poles_are_the_hand_derived_ones_at_a_pitch_angle() {
+    let text = r#"
+name = "body_pid"
+duration = 10.0
+step = 0.01
+controlled = ["surge", "heave", "pitch"]
+[[reference.z]]
+from = 0.0
+value = 2.0
+[[reference.theta]]
+from = 0.0
+value = 0.2
+[thrusters]
+allocation = "inverse"
+[[controller]]
+name = "pid"
+type = "pid"
+frame = "body"
+gains.surge = { k_p = 52.5, k_i = 15.0, k_d = 48.5 }
+gains.heave = { k_p = 286.0, k_i = 156.0, k_d = 150.0 }
+gains.pitch = { k_p = 8.295, k_i = 9.0, k_d = 4.0 }
+"#;
+    let (model, sc) = load(text);
+    let setup = Setup::new(model.as_ref(), &sc).unwrap();
+    let cl = ClosedLoop::new(
+        model.as_ref(),
+        model.as_ref(),
+        &sc,
+        &sc.controllers[0],
+        OperatingPoint::at_start(&setup),
+    )
+    .unwrap();
+    let a = analyse(&cl, &Criteria::default()).unwrap();
+    assert!(a.pass, "{:?}", a.failures);
+    let theta = a.state_names.iter().position(|n| n == "theta").unwrap();
+    assert!((a.trim.state[theta] - 0.2).abs() < 1e-9);
+    let k_pitch = 3.555 * 0.2_f64.cos();
+    for (dof, p) in [
+        ("surge", [15.0, 52.5, 52.5, 15.0]),
+        ("heave", [26.0, 156.0, 286.0, 156.0]),
+        ("pitch", [0.6, 4.8, k_pitch + 8.295, 9.0]),
+    ] {
+        let roots: Vec<_> = a
+            .modes
+            .iter()
+            .filter(|m| m.kind == ModeKind::Designed && m.dof == dof)
+            .collect();
+        assert_eq!(roots.len(), 3, "{dof}");
+        for m in roots {
+            let (pr, pi, scale) = eval(&p, m.re, m.im);
+            assert!(
+                pr.hypot(pi) < 1e-11 * scale,
+                "{dof}: p({}{:+}i) = {pr}{pi:+}i",
+                m.re,
+                m.im
+            );
+        }
+    }
+}

@@ -2,13 +2,14 @@
 //! `"nonlinear_pid"`. `gains.<dof> = { k_p, k_i, k_d }` per controlled DOF (force-level:
 //! N/m, N/(m·s), N·s/m or N·m/rad, …; `k_i` optional, default 0, and refused by
 //! `pd_restoring`), `derivative_filter` (T_f, s, > 0; optional) and `anti_windup` (conditional
-//! integration, default true; not for `pd_restoring`, which does not integrate). The law is
+//! integration, default true; not for `pd_restoring`, which does not integrate) and `frame`
+//! (`"earth"`, default, or `"body"`: the error rotated into the body frame). The law is
 //! [`fathom_control::Pid`].
 
 use super::gains::RawPerDof;
 use super::ControllerConfig;
 use crate::scenario::{ControllerTable, PerDof, Positive, ScenarioError};
-use fathom_control::{Controller, Feedforward, PidConfig, PidGains, Structure};
+use fathom_control::{Controller, Feedforward, Frame, PidConfig, PidGains, Structure};
 use schemars::JsonSchema;
 use serde::Deserialize;
 use toml::Spanned;
@@ -29,6 +30,10 @@ pub(crate) struct RawPid {
     /// Conditional-integration anti-windup: the integral of an axis is held while its
     /// thrusters fall short of the demand in the direction it would wind (default true).
     anti_windup: Option<bool>,
+    /// The frame of the error and rates: "earth" (default; η_d − η and η̇) or "body"
+    /// (J(η)⁻¹ (η_d − η) and ν).
+    #[schemars(with = "Option<FrameName>")]
+    frame: Option<Spanned<String>>,
 }
 
 /// The `[[controller]]` table of a PD with restoring compensation as written.
@@ -45,6 +50,20 @@ pub(crate) struct RawPdRestoring {
     /// Time constant of the first-order filter on the measured rate, s (> 0; default none).
     #[schemars(with = "Option<Positive>")]
     derivative_filter: Option<Spanned<f64>>,
+    /// The frame of the error and rates: "earth" (default) or "body".
+    #[schemars(with = "Option<FrameName>")]
+    frame: Option<Spanned<String>>,
+}
+
+/// `frame`: one of these names.
+#[derive(JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[allow(dead_code)]
+enum FrameName {
+    /// η_d − η and η̇: earth-fixed positions and Euler angles.
+    Earth,
+    /// J(η)⁻¹ (η_d − η) and ν: the error rotated into the body frame.
+    Body,
 }
 
 /// The PID gains of one DOF as written.
@@ -107,6 +126,21 @@ fn filter(t: &ControllerTable<'_>, v: &Option<Spanned<f64>>) -> Result<Option<f6
         .transpose()
 }
 
+fn frame(t: &ControllerTable<'_>, v: &Option<Spanned<String>>) -> Result<Frame, ScenarioError> {
+    match v {
+        None => Ok(Frame::Earth),
+        Some(s) => match s.get_ref().as_str() {
+            "earth" => Ok(Frame::Earth),
+            "body" => Ok(Frame::Body),
+            other => Err(t.err(
+                s,
+                "frame",
+                format!("unknown frame `{other}` (expected \"earth\" or \"body\")"),
+            )),
+        },
+    }
+}
+
 fn pid_with(
     t: &ControllerTable<'_>,
     feedforward: Feedforward,
@@ -117,6 +151,7 @@ fn pid_with(
         derivative_filter: filter(t, &raw.derivative_filter)?,
         anti_windup: raw.anti_windup.unwrap_or(true),
         feedforward,
+        frame: frame(t, &raw.frame)?,
     }))
 }
 
@@ -142,6 +177,7 @@ pub fn parse_pd_restoring(
         derivative_filter: filter(t, &raw.derivative_filter)?,
         anti_windup: false,
         feedforward: Feedforward::Restoring,
+        frame: frame(t, &raw.frame)?,
     }))
 }
 
