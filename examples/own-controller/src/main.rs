@@ -1,7 +1,8 @@
 //! Verify a controller of your own with Fathom's library, as `fathom simulate` and `fathom
 //! stability` verify the built-in ones: simulate it on a scenario, linearize the closed loop
-//! at the trim, judge its eigenvalues against the poles the law declares, print the report
-//! and exit with the verdict's code (0 pass, 1 the verdict failed, 2 bad input).
+//! at the trim, judge its eigenvalues against the poles the law declares, compute its
+//! saturation margins, print the report and exit with the verdict's code (0 pass, 1 the
+//! verdict failed, 2 bad input).
 //!
 //! `cargo run --release -p own-controller -- [SPEC SCENARIO]` (default: the testbed AUV on
 //! the paper's scenario, from the repository root).
@@ -9,7 +10,7 @@
 use own_controller::PolePlacement;
 use std::path::{Path, PathBuf};
 use verify::control::Controller;
-use verify::stability::{analyse, ClosedLoop, Criteria, OperatingPoint};
+use verify::stability::{analyse, saturation_margins, ClosedLoop, Criteria, OperatingPoint};
 
 /// The designed poles per controlled DOF (heave, pitch), 1/s.
 const POLES: [[f64; 3]; 2] = [[-0.5, -1.0, -2.0], [-0.6, -1.0, -1.5]];
@@ -53,6 +54,31 @@ fn run(spec: &Path, scenario: &Path) -> Result<bool, Box<dyn std::error::Error>>
     );
     for f in &a.failures {
         println!("  fail: {f}");
+    }
+    let margins = saturation_margins(&cl)?;
+    if margins.headroom.is_finite() {
+        println!(
+            "saturation margins (headroom at the trim {:.3} N):",
+            margins.headroom
+        );
+        let show = |d: &verify::stability::Directed| {
+            d.margin
+                .map_or_else(|| "unbounded".to_string(), |m| format!("{m:.4}"))
+        };
+        for d in &margins.dofs {
+            println!(
+                "  {}: disturbance +{} / −{} {}; reference step +{} / −{} {}",
+                d.dof,
+                show(&d.disturbance_plus),
+                show(&d.disturbance_minus),
+                d.disturbance_unit,
+                show(&d.step_plus),
+                show(&d.step_minus),
+                d.step_unit
+            );
+        }
+    } else {
+        println!("saturation margins: none (no free thruster has a speed limit)");
     }
     println!("verdict: {}", if a.pass { "pass" } else { "fail" });
     Ok(a.pass)

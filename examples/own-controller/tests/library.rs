@@ -6,7 +6,7 @@
 use own_controller::PolePlacement;
 use std::path::PathBuf;
 use verify::control::Controller;
-use verify::stability::{analyse, ClosedLoop, Criteria, OperatingPoint};
+use verify::stability::{analyse, saturation_margins, ClosedLoop, Criteria, OperatingPoint};
 
 const POLES: [[f64; 3]; 2] = [[-0.5, -1.0, -2.0], [-0.6, -1.0, -1.5]];
 
@@ -123,6 +123,44 @@ fn a_monte_carlo_study_of_the_law() {
             if pct == 0.0 {
                 assert_eq!(values[2].to_bits(), j_e.to_bits(), "sample {}", s.index);
             }
+        }
+    }
+}
+
+/// The saturation margins of a law of your own, through the same library call as a
+/// registered law's. Independent check: at a steady state both the pole placement (integral
+/// action) and the α-UDE (its estimate converges to a constant disturbance) hold the
+/// reference exactly, so the thrusts there, and the disturbance at which one of them
+/// reaches its limit, do not depend on the law: the two laws' steady disturbance margins on
+/// the speed-limited testbed agree.
+#[test]
+fn its_saturation_margins_are_computed_like_a_registered_laws() {
+    let model = verify::load_model(&root().join("specs/testbed_auv_limited.toml"), None).unwrap();
+    let sc = verify::scenario::load(&root().join("scenarios/paper.toml")).unwrap();
+    let setup = verify::sim::Setup::new(model.as_ref(), &sc).unwrap();
+    let at = OperatingPoint::at_start(&setup);
+    let own = ClosedLoop::for_law(model.as_ref(), model.as_ref(), &sc, at.clone(), law).unwrap();
+    let mine = saturation_margins(&own).unwrap();
+    let ude = sc
+        .controllers
+        .iter()
+        .find(|c| c.name == "alpha_ude")
+        .unwrap();
+    let registered = ClosedLoop::new(model.as_ref(), model.as_ref(), &sc, ude, at).unwrap();
+    let theirs = saturation_margins(&registered).unwrap();
+    assert!(mine.headroom.is_finite() && mine.headroom > 0.0);
+    assert_eq!(mine.dofs.len(), 2);
+    for (a, b) in mine.dofs.iter().zip(&theirs.dofs) {
+        for (x, y) in [
+            (&a.disturbance_plus, &b.disturbance_plus),
+            (&a.disturbance_minus, &b.disturbance_minus),
+        ] {
+            let (x, y) = (x.margin.unwrap(), y.margin.unwrap());
+            assert!(
+                (x - y).abs() <= 1e-6 * (1.0 + y.abs()),
+                "{}: pole placement {x}, α-UDE {y}",
+                a.dof
+            );
         }
     }
 }
