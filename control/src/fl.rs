@@ -8,7 +8,7 @@ use crate::design::DesignModel;
 use crate::gains::Gains;
 use crate::law::{ControlError, ControlLaw, ControllerInfo, Eigenvalues, LawInput, LawOutput};
 use crate::pfl::{commanded_acceleration, Pfl, Structure, MAX_DOF};
-use crate::poles::{pd_roots, DesignedPole, ModeKind};
+use crate::poles::{pd_roots, DesignedPole};
 use crate::scalar::{Lu, Scalar};
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -103,20 +103,6 @@ impl ControllerInfo for FeedbackLinearization {
     fn structure(&self) -> &Structure {
         &self.structure
     }
-    fn n_states(&self) -> usize {
-        0
-    }
-    fn n_memory(&self) -> usize {
-        0
-    }
-    fn needs_accel_map(&self) -> bool {
-        false
-    }
-    fn state_names(&self, _dof_names: &[String]) -> Vec<String> {
-        Vec::new()
-    }
-    fn init(&self, _eta_dot0: &[f64], _z: &mut [f64], _mem: &mut [f64]) {}
-    fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
     /// The roots of s² + k_d s + k_p per controlled DOF (Eq. 17).
     fn designed_poles(
         &self,
@@ -126,14 +112,8 @@ impl ControllerInfo for FeedbackLinearization {
     ) -> Vec<DesignedPole> {
         let mut out = Vec::new();
         for (i, &c) in self.structure.controlled.iter().enumerate() {
-            for (re, im) in pd_roots(self.k_p[i], self.k_d[i]) {
-                out.push(DesignedPole {
-                    re,
-                    im,
-                    kind: ModeKind::Designed,
-                    dof: dof_names[c].clone(),
-                });
-            }
+            let roots = pd_roots(self.k_p[i], self.k_d[i]);
+            out.extend(DesignedPole::designed(&dof_names[c], roots));
         }
         out
     }

@@ -155,13 +155,21 @@ pub trait ControllerInfo: Send + Sync + core::fmt::Debug {
     fn name(&self) -> &str;
     /// The PFL structure.
     fn structure(&self) -> &Structure;
-    /// Number of continuous controller states (integrated with the plant).
-    fn n_states(&self) -> usize;
+    /// Number of continuous controller states (integrated with the plant). Default: none.
+    fn n_states(&self) -> usize {
+        0
+    }
     /// Number of sampled memory entries (updated once per step by
-    /// [`ControllerInfo::update_memory`]; only the discrete-time view has them).
-    fn n_memory(&self) -> usize;
+    /// [`ControllerInfo::update_memory`]; only the discrete-time view has them). Default:
+    /// none.
+    fn n_memory(&self) -> usize {
+        0
+    }
     /// Does [`LawInput::accel_p`]/`accel_p0` have to be provided (at every evaluation)?
-    fn needs_accel_map(&self) -> bool;
+    /// Default: no.
+    fn needs_accel_map(&self) -> bool {
+        false
+    }
     /// Does [`ModelTerms::restoring`] have to be provided (at every evaluation)? Default: no.
     fn needs_restoring(&self) -> bool {
         false
@@ -176,10 +184,13 @@ pub trait ControllerInfo: Send + Sync + core::fmt::Debug {
         false
     }
     /// Names of the `n_states` controller states, e.g. `xi_heave`, `v_pitch`, given the
-    /// model's DOF names.
-    fn state_names(&self, dof_names: &[String]) -> Vec<String>;
+    /// model's DOF names. Default: none (a law without states).
+    fn state_names(&self, _dof_names: &[String]) -> Vec<String> {
+        Vec::new()
+    }
     /// Initial controller state and memory, from the initial inertial velocity η̇(0) (nd).
-    fn init(&self, eta_dot0: &[f64], z: &mut [f64], mem: &mut [f64]);
+    /// Default: nothing (a law without states and memory).
+    fn init(&self, _eta_dot0: &[f64], _z: &mut [f64], _mem: &mut [f64]) {}
     /// A first guess of the controller states z at a trim where the vehicle rests at its
     /// reference: `restoring` = g(η_d) and `hold` = g(η_d) − d₀, the generalized force (nd, N
     /// and N·m) the thrusters must produce there (d₀ the constant disturbance). Fathom's trim
@@ -187,8 +198,8 @@ pub trait ControllerInfo: Send + Sync + core::fmt::Debug {
     /// states are zero at rest; an integrator that carries the steady force is not).
     fn trim_guess(&self, _restoring: &[f64], _hold: &[f64], _z: &mut [f64]) {}
     /// After a step: store what sampled realisations need (`plant_eta_ddot`: the plant's η̈,
-    /// nd, at the evaluation just used).
-    fn update_memory(&self, plant_eta_ddot: &[f64], mem: &mut [f64]);
+    /// nd, at the evaluation just used). Default: nothing.
+    fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
     /// The eigenvalues the design puts on the controlled DOFs (1/s): every
     /// [`crate::ModeKind::Designed`] pole (DOF by DOF, in `structure().controlled` order),
     /// then every [`crate::ModeKind::Filter`] pole, one per controller state beyond the

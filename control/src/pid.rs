@@ -61,7 +61,7 @@ use crate::law::{
     Achieved, ControlError, ControlLaw, ControllerInfo, Eigenvalues, LawInput, LawOutput,
 };
 use crate::pfl::{Structure, MAX_DOF};
-use crate::poles::{pd_roots, DesignedPole, ModeKind};
+use crate::poles::{pd_roots, DesignedPole};
 use crate::scalar::Scalar;
 use alloc::format;
 use alloc::string::String;
@@ -217,12 +217,6 @@ impl ControllerInfo for Pid {
             0
         }
     }
-    fn n_memory(&self) -> usize {
-        0
-    }
-    fn needs_accel_map(&self) -> bool {
-        false
-    }
     fn needs_restoring(&self) -> bool {
         self.config.feedforward == Feedforward::Restoring
     }
@@ -255,7 +249,6 @@ impl ControllerInfo for Pid {
             }
         }
     }
-    fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
     /// At rest at the reference the integral carries what the feedforward does not:
     /// ξ_i = (hold_c − f_c)/k_i (f_c = g_c with either feedforward, Λ = g at rest).
     fn trim_guess(&self, restoring: &[f64], hold: &[f64], z: &mut [f64]) {
@@ -284,12 +277,7 @@ impl ControllerInfo for Pid {
             } else {
                 polynomial_roots(&p, eigenvalues)
             };
-            designed.extend(roots.into_iter().map(|(re, im)| DesignedPole {
-                re,
-                im,
-                kind: ModeKind::Designed,
-                dof: dof_names[c].clone(),
-            }));
+            designed.extend(DesignedPole::designed(&dof_names[c], roots));
         }
         designed
     }

@@ -72,6 +72,21 @@ pub struct DesignedPole {
     pub dof: String,
 }
 
+impl DesignedPole {
+    /// Each of `roots` (Re, Im) as a [`ModeKind::Designed`] pole of DOF `dof`.
+    pub fn designed(dof: &str, roots: impl IntoIterator<Item = (f64, f64)>) -> Vec<Self> {
+        roots
+            .into_iter()
+            .map(|(re, im)| DesignedPole {
+                re,
+                im,
+                kind: ModeKind::Designed,
+                dof: dof.into(),
+            })
+            .collect()
+    }
+}
+
 /// Roots of s² + k_d s + k_p.
 pub fn pd_roots(k_p: f64, k_d: f64) -> [(f64, f64); 2] {
     let disc = k_d * k_d - 4.0 * k_p;

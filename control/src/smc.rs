@@ -20,7 +20,7 @@
 use crate::design::DesignModel;
 use crate::law::{ControlError, ControlLaw, ControllerInfo, Eigenvalues, LawInput, LawOutput};
 use crate::pfl::{Pfl, Structure, MAX_DOF};
-use crate::poles::{DesignedPole, ModeKind};
+use crate::poles::DesignedPole;
 use crate::scalar::{Lu, Scalar};
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -72,20 +72,6 @@ impl ControllerInfo for SlidingMode {
     fn structure(&self) -> &Structure {
         &self.structure
     }
-    fn n_states(&self) -> usize {
-        0
-    }
-    fn n_memory(&self) -> usize {
-        0
-    }
-    fn needs_accel_map(&self) -> bool {
-        false
-    }
-    fn state_names(&self, _dof_names: &[String]) -> Vec<String> {
-        Vec::new()
-    }
-    fn init(&self, _eta_dot0: &[f64], _z: &mut [f64], _mem: &mut [f64]) {}
-    fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
     /// −λ and −k/φ per controlled DOF (module doc).
     fn designed_poles(
         &self,
@@ -95,14 +81,8 @@ impl ControllerInfo for SlidingMode {
     ) -> Vec<DesignedPole> {
         let mut out = Vec::new();
         for (g, &c) in self.gains.iter().zip(&self.structure.controlled) {
-            for re in [-g.lambda, -g.k / g.phi] {
-                out.push(DesignedPole {
-                    re,
-                    im: 0.0,
-                    kind: ModeKind::Designed,
-                    dof: dof_names[c].clone(),
-                });
-            }
+            let roots = [(-g.lambda, 0.0), (-g.k / g.phi, 0.0)];
+            out.extend(DesignedPole::designed(&dof_names[c], roots));
         }
         out
     }

@@ -88,12 +88,6 @@ impl ControllerInfo for PolePlacement {
     fn n_states(&self) -> usize {
         self.structure.n_controlled()
     }
-    fn n_memory(&self) -> usize {
-        0
-    }
-    fn needs_accel_map(&self) -> bool {
-        false
-    }
     fn state_names(&self, dof_names: &[String]) -> Vec<String> {
         verify::control::controlled_state_names("xi", &self.structure, dof_names)
     }
@@ -101,7 +95,6 @@ impl ControllerInfo for PolePlacement {
     fn init(&self, _eta_dot0: &[f64], z: &mut [f64], _mem: &mut [f64]) {
         z.iter_mut().for_each(|v| *v = 0.0);
     }
-    fn update_memory(&self, _plant_eta_ddot: &[f64], _mem: &mut [f64]) {}
     /// p₁, p₂, p₃ of each controlled DOF.
     fn designed_poles(
         &self,

@@ -69,6 +69,17 @@ fn load(text: &str) -> (Box<dyn verify::VehicleModel>, Scenario) {
     (model, sc)
 }
 
+/// The closed loop of controller `name` of `sc` at the scenario's start.
+fn closed_loop<'a>(
+    model: &'a dyn verify::VehicleModel,
+    sc: &Scenario,
+    name: &str,
+) -> ClosedLoop<'a> {
+    let setup = Setup::new(model, sc).unwrap();
+    let c = sc.controllers.iter().find(|c| c.name == name).unwrap();
+    ClosedLoop::new(model, model, sc, c, OperatingPoint::at_start(&setup)).unwrap()
+}
+
 /// The hand-derived poles of controller `name` on DOF `dof` (module doc).
 fn by_hand(name: &str, dof: &str) -> Vec<f64> {
     match (name, dof) {
@@ -127,6 +138,26 @@ fn eval(p: &[f64], re: f64, im: f64) -> (f64, f64, f64) {
     (a, b, scale)
 }
 
+/// Every computed controlled eigenvalue of `dof` is a root of `p` (relative to its scale),
+/// and there are as many as `p`'s degree.
+fn assert_roots_of(a: &verify::stability::Analysis, dof: &str, p: &[f64]) {
+    let roots: Vec<_> = a
+        .modes
+        .iter()
+        .filter(|m| m.kind.is_controlled() && m.dof == dof)
+        .collect();
+    assert_eq!(roots.len(), p.len() - 1, "{dof}");
+    for m in roots {
+        let (pr, pi, scale) = eval(p, m.re, m.im);
+        assert!(
+            pr.hypot(pi) < 1e-11 * scale,
+            "{dof}: p({}{:+}i) = {pr}{pi:+}i",
+            m.re,
+            m.im
+        );
+    }
+}
+
 /// With the derivative filter T_f = 0.05 s every computed controlled eigenvalue of a DOF is a
 /// root of that DOF's hand-expanded quartic (m s³ + d s² + k_p' s + k_i)(T_f s + 1) + k_d s²:
 /// heave 1.3 s⁴ + 26.3 s³ + 170.3 s² + 293.8 s + 156 (26 × 0.05 = 1.3, 6 × 0.05 + 26 = 26.3,
@@ -135,37 +166,14 @@ fn eval(p: &[f64], re: f64, im: f64) -> (f64, f64, f64) {
 #[test]
 fn the_filtered_pid_poles_are_roots_of_the_hand_quartic() {
     let (model, sc) = load(SCENARIO);
-    let setup = Setup::new(model.as_ref(), &sc).unwrap();
-    let c = sc.controllers.iter().find(|c| c.name == "pidf").unwrap();
-    let cl = ClosedLoop::new(
-        model.as_ref(),
-        model.as_ref(),
-        &sc,
-        c,
-        OperatingPoint::at_start(&setup),
-    )
-    .unwrap();
+    let cl = closed_loop(model.as_ref(), &sc, "pidf");
     let a = analyse(&cl, &Criteria::default()).unwrap();
     assert!(a.pass, "{:?}", a.failures);
     for (dof, p) in [
         ("heave", [1.3, 26.3, 170.3, 293.8, 156.0]),
         ("pitch", [0.03, 0.64, 5.3925, 12.3, 9.0]),
     ] {
-        let roots: Vec<_> = a
-            .modes
-            .iter()
-            .filter(|m| m.kind.is_controlled() && m.dof == dof)
-            .collect();
-        assert_eq!(roots.len(), 4, "{dof}");
-        for m in roots {
-            let (pr, pi, scale) = eval(&p, m.re, m.im);
-            assert!(
-                pr.hypot(pi) < 1e-11 * scale,
-                "{dof}: p({}{:+}i) = {pr}{pi:+}i",
-                m.re,
-                m.im
-            );
-        }
+        assert_roots_of(&a, dof, &p);
     }
 }
 
@@ -175,15 +183,7 @@ fn the_filtered_pid_poles_are_roots_of_the_hand_quartic() {
 #[test]
 fn the_design_model_is_the_hand_linearization() {
     let (model, sc) = load(SCENARIO);
-    let setup = Setup::new(model.as_ref(), &sc).unwrap();
-    let cl = ClosedLoop::new(
-        model.as_ref(),
-        model.as_ref(),
-        &sc,
-        &sc.controllers[0],
-        OperatingPoint::at_start(&setup),
-    )
-    .unwrap();
+    let cl = closed_loop(model.as_ref(), &sc, &sc.controllers[0].name);
     let trim = cl.trim().unwrap();
     let d = design_model(&cl, &trim.state).unwrap();
     let diag = |m: &[f64], i: usize| m[i * 3 + i];
@@ -210,16 +210,7 @@ fn the_design_model_is_the_hand_linearization() {
 #[test]
 fn the_sliding_mode_disturbance_margin_is_the_reaching_bound() {
     let (model, sc) = load(SCENARIO);
-    let setup = Setup::new(model.as_ref(), &sc).unwrap();
-    let c = sc.controllers.iter().find(|c| c.name == "smc").unwrap();
-    let cl = ClosedLoop::new(
-        model.as_ref(),
-        model.as_ref(),
-        &sc,
-        c,
-        OperatingPoint::at_start(&setup),
-    )
-    .unwrap();
+    let cl = closed_loop(model.as_ref(), &sc, "smc");
     let m = saturation_margins(&cl).unwrap();
     let heave = m.dofs.iter().find(|d| d.dof == "heave").unwrap();
     for side in [&heave.disturbance_plus, &heave.disturbance_minus] {
@@ -342,15 +333,7 @@ gains.heave = { k_p = 286.0, k_i = 156.0, k_d = 150.0 }
 gains.pitch = { k_p = 8.295, k_i = 9.0, k_d = 4.0 }
 "#;
     let (model, sc) = load(text);
-    let setup = Setup::new(model.as_ref(), &sc).unwrap();
-    let cl = ClosedLoop::new(
-        model.as_ref(),
-        model.as_ref(),
-        &sc,
-        &sc.controllers[0],
-        OperatingPoint::at_start(&setup),
-    )
-    .unwrap();
+    let cl = closed_loop(model.as_ref(), &sc, &sc.controllers[0].name);
     let a = analyse(&cl, &Criteria::default()).unwrap();
     assert!(a.pass, "{:?}", a.failures);
     let theta = a.state_names.iter().position(|n| n == "theta").unwrap();
@@ -361,20 +344,6 @@ gains.pitch = { k_p = 8.295, k_i = 9.0, k_d = 4.0 }
         ("heave", [26.0, 156.0, 286.0, 156.0]),
         ("pitch", [0.6, 4.8, k_pitch + 8.295, 9.0]),
     ] {
-        let roots: Vec<_> = a
-            .modes
-            .iter()
-            .filter(|m| m.kind == ModeKind::Designed && m.dof == dof)
-            .collect();
-        assert_eq!(roots.len(), 3, "{dof}");
-        for m in roots {
-            let (pr, pi, scale) = eval(&p, m.re, m.im);
-            assert!(
-                pr.hypot(pi) < 1e-11 * scale,
-                "{dof}: p({}{:+}i) = {pr}{pi:+}i",
-                m.re,
-                m.im
-            );
-        }
+        assert_roots_of(&a, dof, &p);
     }
 }
