@@ -22,7 +22,7 @@ struct Cli {
     verbose: bool,
     /// Worker threads for the parts that run in parallel (the controllers of a scenario, the
     /// samples of a Monte Carlo study, the operating points of a sweep), 1 to 1024. Default:
-    /// one per logical CPU (or `RAYON_NUM_THREADS`). Results do not depend on it.
+    /// one per logical CPU (or `RAYON_NUM_THREADS`, 1 to 1024). Results do not depend on it.
     #[arg(
         long,
         global = true,
@@ -87,24 +87,45 @@ where
         Verbosity::Normal
     };
     let command = cli.command;
-    let result = match cli.threads {
-        None => run(command),
-        Some(n) => match rayon::ThreadPoolBuilder::new()
-            .num_threads(usize::from(n))
-            .build()
-        {
+    let threads = match cli.threads {
+        Some(n) => Ok(Some(usize::from(n))),
+        None => threads_from_env(),
+    };
+    let result = match threads {
+        Err(e) => Err(e),
+        Ok(None) => run(command),
+        Ok(Some(n)) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
             // Every parallel iterator below runs on this pool.
             Ok(pool) => pool.install(|| run(command)),
             Err(e) => Err(super::CliError(format!(
-                "--threads {n}: cannot start the worker threads: {e}"
+                "{n} worker threads: cannot start them: {e}"
             ))),
         },
     };
     finish(result, verbosity, started)
 }
 
-/// Most worker threads `--threads` accepts.
+/// Most worker threads `--threads` (and `RAYON_NUM_THREADS`) accepts.
 const MAX_THREADS: i64 = 1024;
+
+/// The worker threads `RAYON_NUM_THREADS` asks for, checked as `--threads` is (rayon would
+/// otherwise try to start any number it is given): unset, empty or 0 is rayon's default (one
+/// per logical CPU); 1 to [`MAX_THREADS`] that many; anything else bad input.
+fn threads_from_env() -> Result<Option<usize>, super::CliError> {
+    let Some(raw) = std::env::var_os("RAYON_NUM_THREADS") else {
+        return Ok(None);
+    };
+    let text = raw.to_string_lossy();
+    match text.trim().parse::<i64>() {
+        _ if text.trim().is_empty() => Ok(None),
+        Ok(0) => Ok(None),
+        Ok(n) if (1..=MAX_THREADS).contains(&n) => Ok(usize::try_from(n).ok()),
+        _ => Err(super::CliError(format!(
+            "RAYON_NUM_THREADS={text:?}: expected a number of worker threads from 1 to {MAX_THREADS} \
+             (0 or unset: one per logical CPU)"
+        ))),
+    }
+}
 
 /// Run the subcommand on the current thread pool; the report's `--verbose` details end with
 /// the pool's size.

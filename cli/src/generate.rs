@@ -43,6 +43,7 @@ pub fn run(args: GenerateArgs) -> Result<Report, CliError> {
         let src = source(&args)?;
         match &args.output {
             Some(path) => {
+                crate::output::check_output_file(path).map_err(CliError)?;
                 std::fs::write(path, &src)
                     .map_err(|e| CliError(format!("writing {}: {e}", path.display())))?;
                 report = report.info(format!("wrote {} ({} bytes)", path.display(), src.len()));

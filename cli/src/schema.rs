@@ -56,6 +56,7 @@ pub fn run(args: SchemaArgs) -> Result<Report, CliError> {
     let text = args.format.schema_json();
     match &args.out {
         Some(path) => {
+            crate::output::check_output_file(path).map_err(CliError)?;
             std::fs::write(path, &text).map_err(|e| {
                 CliError(format!("{}: cannot write the schema: {e}", path.display()))
             })?;

@@ -171,13 +171,12 @@ type SweepRanges = Vec<(String, Vec<f64>)>;
 
 /// Check the numeric arguments; the uncertainty model and the `--sweep-var` ranges.
 fn validate(args: &StabilityArgs) -> Result<(Uncertainty, SweepRanges), CliError> {
-    if !args.margin.is_finite()
-        || !args.margin_uncontrolled.is_finite()
-        || !args.tol.is_finite()
-        || args.tol < 0.0
-    {
+    let ok = |v: f64| v.is_finite() && v >= 0.0;
+    if !ok(args.margin) || !ok(args.margin_uncontrolled) || !ok(args.tol) {
         return Err(
-            "--margin, --margin-uncontrolled and --tol must be finite (and --tol >= 0)".into(),
+            "--margin, --margin-uncontrolled and --tol must be finite and >= 0 (a negative \
+             margin would count unstable modes as stable)"
+                .into(),
         );
     }
     let uncertainty = args::uncertainty(

@@ -18,6 +18,10 @@ pub fn write_svg<F>(path: &Path, size: (u32, u32), figure: &str, draw: F) -> Res
 where
     F: FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
 {
+    crate::output::check_output_file(path).map_err(|message| PlotError::Write {
+        path: path.to_path_buf(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, message),
+    })?;
     let buf = render_svg(size, figure, draw)?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {

@@ -410,3 +410,53 @@ fn controller_names_cannot_leave_out() {
     assert!(!out.join("alpha_ude.csv").exists(), "nothing is written");
     assert!(stderr(&o).contains("../escaped"), "{}", stderr(&o));
 }
+
+/// Output files that are FIFOs are refused at once (exit 2, naming what the path is) instead
+/// of waiting forever for a reader: `generate -o`, `schema -o` and `stability --plot`; a
+/// character device such as /dev/null is written.
+#[test]
+fn output_to_a_fifo_is_refused_not_a_hang() {
+    let dir = tmp("fifo-out");
+    let fifo = dir.join("out");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if !made.map(|s| s.success()).unwrap_or(false) {
+        return; // no mkfifo on this system
+    }
+    let f = fifo.display().to_string();
+    let (tb, pp) = (testbed(), paper());
+    for args in [
+        vec!["generate", tb.as_str(), "-o", f.as_str()],
+        vec!["schema", "spec", "-o", f.as_str()],
+        vec!["stability", tb.as_str(), pp.as_str(), "--plot", f.as_str()],
+    ] {
+        let mut child = fathom()
+            .args(&args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let started = std::time::Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if started.elapsed().as_secs() > 60 {
+                let _ = child.kill();
+                panic!("{args:?} still waiting on the FIFO after 60 s");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let mut err = String::new();
+        child
+            .stderr
+            .take()
+            .unwrap()
+            .read_to_string(&mut err)
+            .unwrap();
+        assert_eq!(status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("a FIFO"), "{args:?}: {err}");
+    }
+    let o = run(&["schema", "spec", "-o", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -150,6 +150,16 @@ fn bad_input_exits_2() {
         vec![spec(), "/nonexistent/scenario.toml".into()],
         vec!["/nonexistent/spec.toml".into(), paper()],
         vec![spec(), paper(), "--tol".into(), "-1".into()],
+        // A negative margin would count an unstable mode as stable (Re λ < +10).
+        vec![spec(), paper(), "--margin=-10".into()],
+        vec![spec(), paper(), "--margin-uncontrolled=-1".into()],
+        vec![
+            spec(),
+            paper(),
+            "--monte-carlo".into(),
+            "3".into(),
+            "--margin-uncontrolled=-1".into(),
+        ],
         // Unreachable trim: a heave disturbance beyond what the thrusters can hold.
         vec![spec(), paper(), "--at".into(), "d_heave=1e7".into()],
     ] {
@@ -300,4 +310,25 @@ fn qp_scenario_reports_active_set_and_margins() {
         assert_eq!(o.status.code(), Some(2), "{bad}: {err}");
         assert!(err.contains("--require-margin"), "{bad}: {err}");
     }
+}
+
+/// A loop that cannot be analysed at all (no trim: a heave disturbance beyond what the
+/// thrusters hold) is bad input nominally, and a study in which no case can be analysed is
+/// the same error, not a verdict whose "worst" case is −∞.
+#[test]
+fn a_study_with_no_analysable_case_is_an_error() {
+    let base = [spec(), paper(), "--at".into(), "d_heave=1e7".into()];
+    let base: Vec<&str> = base.iter().map(String::as_str).collect();
+    let nominal = fathom(&base);
+    assert_eq!(nominal.status.code(), Some(2));
+    let mut args = base.clone();
+    args.extend(["--monte-carlo", "3"]);
+    let study = fathom(&args);
+    let err = String::from_utf8_lossy(&study.stderr);
+    assert_eq!(study.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("none of the 3 cases could be analysed"),
+        "{err}"
+    );
+    assert!(!err.contains("-inf") && !String::from_utf8_lossy(&study.stdout).contains("-inf"));
 }

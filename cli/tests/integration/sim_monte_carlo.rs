@@ -113,6 +113,22 @@ fn merged_shards_equal_the_unsharded_study_bit_for_bit() {
     let mut mixed = parts[1..].to_vec();
     mixed.push(other);
     assert!(merge(mixed).unwrap_err().contains("another study"));
+    // A sample of the wrong shape: an "ok" outcome with one index too few, or none.
+    for keep in [3, 0] {
+        let mut bad = parts.clone();
+        if let Outcome::Ok { values, .. } = &mut bad[0].samples[0].outcomes[0] {
+            values.truncate(keep);
+        }
+        let e = merge(bad).unwrap_err();
+        assert!(e.contains("does not have the study's shape"), "{e}");
+    }
+    // An index name that would become a path outside the output directory.
+    let mut bad = parts.clone();
+    for p in &mut bad {
+        p.study.metrics[0] = "x/../../ESCAPED".into();
+    }
+    let e = merge(bad).unwrap_err();
+    assert!(e.contains("not an identifier"), "{e}");
 }
 
 #[test]
@@ -291,6 +307,27 @@ fn threads_set_the_pool_and_change_no_result() {
         assert_eq!(o.status.code(), Some(2), "--threads {bad}");
         assert!(String::from_utf8_lossy(&o.stderr).contains("--threads"));
     }
+    // RAYON_NUM_THREADS is checked like --threads (rayon would try to start them all).
+    for bad in ["5000", "100000", "two", "-3"] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_fathom"))
+            .args(["check", spec])
+            .env("RAYON_NUM_THREADS", bad)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "RAYON_NUM_THREADS={bad}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("RAYON_NUM_THREADS"),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_fathom"))
+        .args(["--verbose", "check", spec])
+        .env("RAYON_NUM_THREADS", "2")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("info: worker threads: 2\n"));
 }
 
 #[test]

@@ -604,6 +604,38 @@ pub fn merge(mut parts: Vec<Study>) -> Result<Study, String> {
             i + 1
         ));
     }
+    // Index names become file names (the histograms): identifiers only.
+    let identifier = |m: &str| {
+        !m.is_empty() && m.len() <= 64 && m.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_')
+    };
+    if let Some(m) = key.metrics.iter().find(|m| !identifier(m)) {
+        return Err(format!(
+            "the shard reports name an index {m:?}, which is not an identifier \
+             ([A-Za-z0-9_], 1 to 64 characters): not a report of `fathom simulate`"
+        ));
+    }
+    // Every sample of the study's shape: one outcome per controller, one value per index and
+    // one factor per parameter.
+    let (nc, nm, np) = (
+        key.controllers.len(),
+        key.metrics.len(),
+        key.sampler.parameters.len(),
+    );
+    for p in &parts {
+        for s in &p.samples {
+            let values_ok = s.outcomes.iter().all(|o| match o {
+                Outcome::Ok { values, .. } => values.len() == nm,
+                Outcome::Failed { .. } => true,
+            });
+            if s.outcomes.len() != nc || s.factors.len() != np || !values_ok {
+                return Err(format!(
+                    "sample {} does not have the study's shape ({nc} controllers, {nm} indices \
+                     each, {np} parameter factors)",
+                    s.index
+                ));
+            }
+        }
+    }
     parts.sort_by_key(|p| p.range);
     let mut at = 0;
     for p in &parts {

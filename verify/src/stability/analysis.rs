@@ -13,16 +13,34 @@ use serde::Serialize;
 /// Pass/fail criteria.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Criteria {
-    /// Every controlled mode must have Re λ < −margin (1/s). Default 0.
+    /// Every controlled mode must have Re λ < −margin (1/s), margin ≥ 0 (a negative margin
+    /// would admit unstable modes; [`analyse`] refuses it). Default 0.
     pub margin: f64,
     /// Every other judged mode (uncontrolled; everything but proven free integrators) must
-    /// have Re λ < −margin_uncontrolled (1/s). Default 0: asymptotically stable.
+    /// have Re λ < −margin_uncontrolled (1/s), ≥ 0. Default 0: asymptotically stable.
     pub margin_uncontrolled: f64,
     /// … and |λ − λ_designed| ≤ tol·(1 + |λ_designed|). Default 1e-6.
     pub tol: f64,
     /// Also require the sampled loop's judged eigenvalues |z| < exp(−margin·dt) (controlled)
     /// and |z| < exp(−margin_uncontrolled·dt) (the others).
     pub discrete: bool,
+}
+
+impl Criteria {
+    /// The margins finite and ≥ 0 (so that "stable" always implies Re λ < 0 and |z| < 1),
+    /// the tolerance finite and ≥ 0.
+    pub fn check(&self) -> Result<(), StabilityError> {
+        let ok = |v: f64| v.is_finite() && v >= 0.0;
+        if ok(self.margin) && ok(self.margin_uncontrolled) && ok(self.tol) {
+            Ok(())
+        } else {
+            Err(StabilityError::Input(format!(
+                "the margins and the tolerance must be finite and >= 0 (a negative margin would \
+                 count unstable modes as stable): margin {}, margin_uncontrolled {}, tol {}",
+                self.margin, self.margin_uncontrolled, self.tol
+            )))
+        }
+    }
 }
 
 impl Default for Criteria {
@@ -222,6 +240,7 @@ fn cexp(re: f64, im: f64, dt: f64) -> (f64, f64) {
 /// roots one by one, repeated roots as clusters, [`super::cluster`]); every other mode needs
 /// Re λ < −margin_uncontrolled.
 pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, StabilityError> {
+    criteria.check()?;
     let trim = cl.trim()?;
     let mut warm = trim.speeds.clone();
     let (_, a) = cl.jacobian(&trim.state, &mut warm)?;

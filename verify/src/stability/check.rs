@@ -438,6 +438,19 @@ pub fn check_study(input: &CheckInput<'_>, study: &Study) -> Result<StudyCheck, 
     )
     .map_err(|e| CheckError::Study(e.to_string()))?;
     let worst = worst(&results, &cases, input.controllers);
+    // A study of which no case could be analysed has no result to judge (its "worst" case
+    // would be the best possible): the same error as the nominal check, not a verdict.
+    if let Some(w) = worst
+        .iter()
+        .find(|w| w.n_cases > 0 && w.n_errors == w.n_cases)
+    {
+        return Err(CheckError::Study(format!(
+            "controller `{}`: none of the {} cases could be analysed (first: {})",
+            w.controller,
+            w.n_cases,
+            w.first_error.as_deref().unwrap_or("-")
+        )));
+    }
     let verdict = study_verdict(study, &results, &worst);
     Ok(StudyCheck {
         cases,
