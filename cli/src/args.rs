@@ -206,21 +206,41 @@ pub fn sweep_var(s: &str, max_points: usize) -> Result<(String, Vec<f64>), Strin
             fmt::num(hi)
         ));
     }
-    let values = (0..n)
+    // lo + (hi − lo) t, or lo (1 − t) + hi t where hi − lo overflows (−1e308:1e308).
+    let span = hi - lo;
+    let values: Vec<f64> = (0..n)
         .map(|i| {
+            let t = (i as f64) / ((n - 1).max(1) as f64);
             if i + 1 == n {
                 hi
+            } else if span.is_finite() {
+                lo + span * t
             } else {
-                lo + (hi - lo) * (i as f64) / ((n - 1).max(1) as f64)
+                lo * (1.0 - t) + hi * t
             }
         })
         .collect();
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        return Err(format!(
+            "{FLAG}: `{name}`: the grid {}:{}:{n} has a point {v} that is not finite",
+            fmt::num(lo),
+            fmt::num(hi)
+        ));
+    }
     Ok((name.to_string(), values))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_whose_span_overflows_is_still_finite() {
+        let (_, v) = sweep_var("d_heave=-1e308:1e308:3", 100).unwrap();
+        assert_eq!(v, [-1e308, 0.0, 1e308]);
+        let (_, v) = sweep_var("z=1:5:3", 100).unwrap();
+        assert_eq!(v, [1.0, 3.0, 5.0]);
+    }
 
     #[test]
     fn shard_is_k_of_m() {

@@ -179,6 +179,13 @@ fn validate(args: &StabilityArgs) -> Result<(Uncertainty, SweepRanges), CliError
                 .into(),
         );
     }
+    if args.tol > 1.0 {
+        return Err(format!(
+            "--tol {}: a relative tolerance above 1 accepts any pole (|λ − λ_d| ≤ tol (1 + |λ_d|))",
+            verify::fmt::num(args.tol)
+        )
+        .into());
+    }
     let uncertainty = args::uncertainty(
         args.uncertainty,
         args.uncertainty_group.as_deref(),

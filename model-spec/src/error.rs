@@ -54,6 +54,9 @@ pub enum ErrorKind {
     Conflict,
     /// A value outside its allowed set (unknown DOF name, unknown option, wrong array length).
     InvalidValue,
+    /// A diagonal damping derivative of a modelled DOF that injects energy (X_u > 0 or
+    /// X_uu > 0 in SNAME signs), without `[options] allow_negative_damping = "reason"`.
+    EnergyInjectingDamping,
     /// Beyond a size limit of the format ([`crate::limits`]): a name too long, too many
     /// thrusters or too many propeller coefficients.
     LimitExceeded,

@@ -44,6 +44,7 @@
 //! | key | values |
 //! |---|---|
 //! | `coriolis` | `"full"` (default; Fossen's C_A(ν) from the whole M_A) or `"paper_eq5"` (C_A from the diagonal of M_A only, the paper's Eq. 5) |
+//! | `allow_negative_damping` | a diagonal damping derivative of a modelled DOF that injects energy (X_u > 0, X_uu > 0, … in SNAME signs) is an error unless this gives the reason as a non-empty string, e.g. `"identified in a towing test at 2 m/s"`; it then stays a warning |
 //!
 //! ## `[[thruster]]` (one or more, in this order in τ = B T)
 //! | key | meaning |

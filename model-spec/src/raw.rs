@@ -211,6 +211,11 @@ pub struct RawOptions {
     /// How the added-mass Coriolis–centripetal matrix C_A(ν) is formed.
     #[schemars(with = "Option<RawCoriolis>")]
     pub coriolis: Option<Spanned<RawCoriolis>>,
+    /// Accept diagonal damping derivatives that inject energy (X_u > 0, X_uu > 0, … in SNAME
+    /// signs, a negative damping): the reason, e.g. "identified from a towing test at 2 m/s".
+    /// Without it such a value is an error (usually a sign or convention slip).
+    #[schemars(with = "Option<String>", length(min = 1))]
+    pub allow_negative_damping: Option<Spanned<String>>,
 }
 
 /// How C_A(ν) is formed.

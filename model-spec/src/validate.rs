@@ -38,6 +38,7 @@ pub(crate) fn build(raw: &RawSpec, src: &Source<'_>, base_dir: &Path) -> Result<
     let (rigid_body, inertia_at) = rigid_body(&raw.rigid_body, src, &dofs)?;
     let (added_mass, am_spans) = added_mass(raw.added_mass.as_ref(), src)?;
     let (linear_damping, quadratic_damping) = damping(raw.damping.as_ref(), src)?;
+    energy_injection(raw, src, &dofs)?;
     let options = options(raw.options.as_ref());
     let thrusters = thrusters(&raw.thruster, src, base_dir)?;
 
@@ -336,6 +337,54 @@ fn damping(d: Option<&Spanned<SpannedMap>>, src: &Source<'_>) -> Result<Damping,
         }
     }
     Ok((lin, quad))
+}
+
+/// A diagonal damping derivative of a modelled DOF that is positive (SNAME: a negative one
+/// damps) injects energy; it is refused unless `[options] allow_negative_damping` gives the
+/// reason. An empty reason is refused too.
+fn energy_injection(raw: &RawSpec, src: &Source<'_>, dofs: &[Dof]) -> Result<(), SpecError> {
+    let allow = raw
+        .options
+        .as_ref()
+        .and_then(|o| o.get_ref().allow_negative_damping.as_ref());
+    if let Some(reason) = allow {
+        if reason.get_ref().trim().is_empty() {
+            return Err(src.error(
+                ErrorKind::InvalidValue,
+                reason.span(),
+                "options.allow_negative_damping",
+                "give the reason the damping may inject energy (a non-empty string)",
+            ));
+        }
+        return Ok(());
+    }
+    let Some(d) = raw.damping.as_ref() else {
+        return Ok(());
+    };
+    for (key, value) in &d.get_ref().0 {
+        let (force, vel) = match parse_damping_key(key.get_ref()) {
+            Ok(DampingKey::Linear { force, vel } | DampingKey::Quadratic { force, vel }) => {
+                (force, vel)
+            }
+            Err(_) => continue,
+        };
+        let x = *value.get_ref();
+        if force == vel && x > 0.0 && dofs.iter().any(|d| d.index() == force) {
+            let name = key.get_ref();
+            return Err(src.error(
+                ErrorKind::EnergyInjectingDamping,
+                value.span(),
+                &format!("damping.{name}"),
+                format!(
+                    "{name} = {x} > 0 injects energy (SNAME sign: a negative derivative damps; \
+                     a drag magnitude D = diag(...) is written with a minus sign). If the \
+                     vehicle really has negative damping there, say why in [options] \
+                     allow_negative_damping = \"...\""
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn options(o: Option<&Spanned<RawOptions>>) -> Options {

@@ -18,6 +18,7 @@ pub fn warnings(model: &Model) -> Vec<String> {
     dropped_coupling(model, &mut out);
     coefficient_signs(model, &mut out);
     actuation(model, &mut out);
+    thruster_reach(model, &mut out);
     thrusters_on_unmodelled_dofs(model, &mut out);
     propellers(model, &mut out);
     out
@@ -171,6 +172,35 @@ fn coefficient_signs(model: &Model, out: &mut Vec<String>) {
         model.linear_damping[i][i] == 0.0 && model.quadratic_damping[i][i] == 0.0
     }) {
         out.push("no damping on any modelled DOF".to_string());
+    }
+}
+
+/// Factor by which a thruster's distance from the body origin may exceed the vehicle's largest
+/// radius of gyration before a warning asks whether its position is in the wrong unit: on a
+/// real vehicle the thrusters sit within a few radii of gyration of the origin (the testbed's
+/// 2.3, the BlueROV2's 1.3), a position in millimetres puts them a thousand times further.
+pub const THRUSTER_REACH: f64 = 10.0;
+
+/// Thrusters far outside the vehicle: |r| against the largest radius of gyration
+/// k = √(I_max / m) of the inertia the spec gives.
+fn thruster_reach(model: &Model, out: &mut Vec<String>) {
+    let rb = &model.rigid_body;
+    let i_max = (0..3).map(|i| rb.inertia[i][i]).fold(0.0_f64, f64::max);
+    let k = (i_max / rb.mass).sqrt();
+    if !(k > 0.0 && k.is_finite()) {
+        return;
+    }
+    for t in &model.thrusters {
+        let r = t.position.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if r > THRUSTER_REACH * k {
+            out.push(format!(
+                "thruster `{}` is {r:.4} m from the body origin, {:.0} times the vehicle's largest \
+                 radius of gyration k = √(I/m) = {k:.4} m: is its position in the wrong unit \
+                 (millimetres)?",
+                t.name,
+                r / k
+            ));
+        }
     }
 }
 

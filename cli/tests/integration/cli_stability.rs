@@ -152,6 +152,7 @@ fn bad_input_exits_2() {
         vec![spec(), paper(), "--tol".into(), "-1".into()],
         // A negative margin would count an unstable mode as stable (Re λ < +10).
         vec![spec(), paper(), "--margin=-10".into()],
+        vec![spec(), paper(), "--tol".into(), "1e308".into()],
         vec![spec(), paper(), "--margin-uncontrolled=-1".into()],
         vec![
             spec(),

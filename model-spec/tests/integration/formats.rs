@@ -140,13 +140,28 @@ fn warnings_for_suspicious_physics() {
         "weight = 90.0\nbuoyancy = 90.0",
     );
     assert!(w.iter().any(|s| s.contains("differs from m·g")), "{w:?}");
-    // Positive diagonal damping.
-    let w = with("X_u = -2.0", "X_u = 2.0");
+    // Positive diagonal damping injects energy: an error at the coefficient, unless the spec
+    // gives the reason; then it stays a warning.
+    let e = parse(&base().replace("X_u = -2.0", "X_u = 2.0")).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::EnergyInjectingDamping, "{e}");
+    assert_eq!(e.field, "damping.X_u", "{e}");
+    assert!(
+        e.line > 1 && e.to_string().contains("allow_negative_damping"),
+        "{e}"
+    );
+    let allowed = format!(
+        "{}\n[options]\nallow_negative_damping = \"identified in a towing test\"\n",
+        base().replace("X_u = -2.0", "X_u = 2.0")
+    );
+    let w = warnings(&parse(&allowed).unwrap());
     assert!(
         w.iter()
             .any(|s| s.contains("X_u") && s.contains("adds energy")),
         "{w:?}"
     );
+    let empty = allowed.replace("identified in a towing test", " ");
+    let e = parse(&empty).unwrap_err();
+    assert_eq!(e.field, "options.allow_negative_damping", "{e}");
     // No damping at all.
     let w = with("X_u = -2.0", "");
     assert!(w.iter().any(|s| s.contains("no damping")), "{w:?}");
@@ -207,5 +222,43 @@ fn rigid_body_not_positive_definite_blames_the_inertia() {
         1 + text[..text.find("inertia =").unwrap()]
             .matches('\n')
             .count()
+    );
+}
+
+/// Thruster positions in millimetres (the testbed's 0.9 m and 0.585 m lever arms written as
+/// 900 and 585) are far outside a vehicle whose largest radius of gyration is
+/// √(12.01 / 80.1) = 0.387 m: a warning names each thruster and the ratio (900 / 0.387 ≈
+/// 2324); in metres the same spec has no such warning.
+#[test]
+fn thruster_positions_in_millimetres_are_flagged() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let text = std::fs::read_to_string(dir.join("testbed_auv.toml")).unwrap();
+    let parse_here = |t: &str| parse_str(t, &dir.join("testbed_auv.toml")).unwrap();
+    let reach = |w: &[String]| {
+        w.iter()
+            .filter(|s| s.contains("radius of gyration"))
+            .count()
+    };
+    assert_eq!(reach(&warnings(&parse_here(&text))), 0);
+    let mm = text
+        .replace(
+            "position = [-0.9, 0.0, 0.0]",
+            "position = [-900.0, 0.0, 0.0]",
+        )
+        .replace(
+            "position = [0.585, 0.0, 0.0]",
+            "position = [585.0, 0.0, 0.0]",
+        )
+        .replace(
+            "position = [-0.585, 0.0, 0.0]",
+            "position = [-585.0, 0.0, 0.0]",
+        );
+    assert_ne!(mm, text);
+    let w = warnings(&parse_here(&mm));
+    assert_eq!(reach(&w), 3, "{w:?}");
+    assert!(
+        w.iter()
+            .any(|s| s.contains("thruster `p` is 900.0000 m") && s.contains("2324 times")),
+        "{w:?}"
     );
 }

@@ -28,15 +28,16 @@ pub struct Criteria {
 
 impl Criteria {
     /// The margins finite and ≥ 0 (so that "stable" always implies Re λ < 0 and |z| < 1),
-    /// the tolerance finite and ≥ 0.
+    /// the tolerance in [0, 1] (above 1 any pole would match).
     pub fn check(&self) -> Result<(), StabilityError> {
         let ok = |v: f64| v.is_finite() && v >= 0.0;
-        if ok(self.margin) && ok(self.margin_uncontrolled) && ok(self.tol) {
+        if ok(self.margin) && ok(self.margin_uncontrolled) && ok(self.tol) && self.tol <= 1.0 {
             Ok(())
         } else {
             Err(StabilityError::Input(format!(
-                "the margins and the tolerance must be finite and >= 0 (a negative margin would \
-                 count unstable modes as stable): margin {}, margin_uncontrolled {}, tol {}",
+                "the margins must be finite and >= 0 (a negative margin would count unstable \
+                 modes as stable) and the tolerance in [0, 1]: margin {}, margin_uncontrolled \
+                 {}, tol {}",
                 self.margin, self.margin_uncontrolled, self.tol
             )))
         }
