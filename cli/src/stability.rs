@@ -1,11 +1,13 @@
-//! `fathom stability SPEC SCENARIO [--controller NAME] [--at name=value,...] [--margin M]
+//! `fathom stability SPEC SCENARIO [--controller NAME] [--trim-at T] [--at name=value,...] [--margin M]
 //! [--tol T] [--json] [--discrete] [--backend B] [--sweep [--sweep-var NAME=LO:HI:N]...]
 //! [--monte-carlo N --uncertainty PCT [--uncertainty-group GROUP=PCT,...]
 //! [--correlate-weight-buoyancy] --seed S [--sample I]] [--plot FILE.svg]
 //! [--require-margin DOF=MIN,...]`: linearize the closed loop at
 //! its trim and check the eigenvalues against the designed spectrum (see
 //! [`verify::stability`]); report the QP's active set (QP scenarios) and the saturation
-//! margins ([`verify::stability::margin`]).
+//! margins ([`verify::stability::margin`]). The report begins with the operating point the
+//! trim holds: the scenario's references, disturbance and fixed speeds at `--trim-at T`
+//! (default 0 s), with the `--at` overrides (JSON: `operating_point`).
 //!
 //! With QP allocation the design match tolerance is T widened by the slack bias
 //! ([`verify::stability::design_tolerance`]). `--require-margin heave=20,pitch=5` fails the
@@ -76,6 +78,11 @@ pub struct StabilityArgs {
     /// (`d_heave=5`, N or N·m), fixed speeds (`n_p=15`, rev/s). Default: the scenario at t = 0.
     #[arg(long)]
     pub at: Option<String>,
+    /// The time (s) whose references, disturbance and fixed speeds define the operating point
+    /// (the trim holds those references against that disturbance); `--at` then overrides.
+    /// Default 0.
+    #[arg(long, value_name = "T", default_value_t = 0.0)]
+    pub trim_at: f64,
     /// Stability margin M: controlled modes need Re λ < −M (1/s).
     #[arg(long, default_value_t = 0.0)]
     pub margin: f64,
@@ -248,9 +255,21 @@ fn select_controllers(
     Ok(controllers)
 }
 
-/// The scenario's operating point at t = 0 with the `--at` overrides.
-fn operating_point(setup: &Setup, at: &[(String, f64)]) -> Result<OperatingPoint, CliError> {
-    let mut op = OperatingPoint::at_start(setup);
+/// The scenario's operating point at `--trim-at` with the `--at` overrides.
+fn operating_point(
+    setup: &Setup,
+    t: f64,
+    duration: f64,
+    at: &[(String, f64)],
+) -> Result<OperatingPoint, CliError> {
+    if !(t.is_finite() && (0.0..=duration).contains(&t)) {
+        return Err(CliError(format!(
+            "--trim-at {}: must be a time within the scenario, 0 to {} s",
+            fmt::num(t),
+            fmt::num(duration)
+        )));
+    }
+    let mut op = OperatingPoint::at_time(setup, t);
     op.apply(setup, at).map_err(|e| {
         let m = e.to_string();
         CliError(if m.contains("--at") {
@@ -299,7 +318,8 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         None => Vec::new(),
     };
     let setup = Setup::new(model.as_ref(), &scenario).map_err(bad)?;
-    let op = operating_point(&setup, &at)?;
+    let op = operating_point(&setup, args.trim_at, scenario.duration, &at)?;
+    let held = Held::new(&setup, &op, args.trim_at, &at);
     let backend = backend_name(&spec_model, args.backend);
     let sampler = Sampler::new(&spec_model, &uncertainty, args.seed);
     let input = CheckInput {
@@ -322,13 +342,13 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         Some(study) => {
             let check = check_study(&input, &study).map_err(bad)?;
             plot_study(&args, &controllers, &check)?;
-            study_report(&args, &sampler, &study, check, backend)
+            study_report(&args, &sampler, &study, check, backend, &held)
         }
         None => {
             let required = required_margins(&args, &setup)?;
             let check = check_point(&input, args.sample, &required).map_err(bad)?;
             plot_point(&args, &controllers, &check)?;
-            point_report(&args, check, backend)
+            point_report(&args, check, backend, &held)
         }
     };
     Ok(report
@@ -479,13 +499,81 @@ fn study_report(
     study: &Study,
     check: StudyCheck,
     backend: &str,
+    held: &Held,
 ) -> Report {
     Report::either(
         args.json,
-        || study_text(args, sampler, &check),
-        || study_json(args, sampler, study, &check, backend),
+        || held.text("base operating point") + &study_text(args, sampler, &check),
+        || held.insert(study_json(args, sampler, study, &check, backend)),
     )
     .with_verdict(check.verdict)
+}
+
+/// What the trim holds (the operating point), for the report: its time, the `--at`
+/// overrides and the values.
+struct Held {
+    t: f64,
+    at: Vec<(String, f64)>,
+    description: String,
+    json: serde_json::Value,
+}
+
+impl Held {
+    fn new(setup: &Setup, op: &OperatingPoint, t: f64, at: &[(String, f64)]) -> Self {
+        let named = |pairs: Vec<(String, f64)>| {
+            serde_json::Value::Object(pairs.into_iter().map(|(k, v)| (k, v.into())).collect())
+        };
+        let refs = setup
+            .structure
+            .controlled
+            .iter()
+            .map(|&c| (setup.state_names[c].clone(), op.eta_d[c]))
+            .collect();
+        let dist = (0..setup.nd)
+            .map(|i| (setup.dof_names[i].clone(), op.d0[i]))
+            .collect();
+        let fixed = setup
+            .thruster_names
+            .iter()
+            .zip(&op.fixed_speed)
+            .filter_map(|(n, f)| f.map(|v| (n.clone(), v)))
+            .collect();
+        let json = serde_json::json!({
+            "t": t,
+            "at": named(at.to_vec()),
+            "references": named(refs),
+            "disturbance": named(dist),
+            "fixed_speeds": named(fixed),
+        });
+        Held {
+            t,
+            at: at.to_vec(),
+            description: op.describe(setup),
+            json,
+        }
+    }
+
+    /// `<what> (t = T s[, with --at]): …` and a newline.
+    fn text(&self, what: &str) -> String {
+        let with = if self.at.is_empty() {
+            ""
+        } else {
+            ", with --at"
+        };
+        format!(
+            "{what} (t = {} s{with}): {}\n",
+            fmt::num(self.t),
+            self.description
+        )
+    }
+
+    /// `v` with an `operating_point` field.
+    fn insert(&self, mut v: serde_json::Value) -> serde_json::Value {
+        if let Some(o) = v.as_object_mut() {
+            o.insert("operating_point".into(), self.json.clone());
+        }
+        v
+    }
 }
 
 /// `--require-margin`: the minimum disturbance margin per controlled DOF (N or N·m).
@@ -585,11 +673,11 @@ fn point_json(check: &PointCheck, backend: &str) -> serde_json::Value {
 }
 
 /// The report of a single-point check.
-fn point_report(args: &StabilityArgs, check: PointCheck, backend: &str) -> Report {
+fn point_report(args: &StabilityArgs, check: PointCheck, backend: &str, held: &Held) -> Report {
     Report::either(
         args.json,
-        || point_text(args, &check),
-        || point_json(&check, backend),
+        || held.text("operating point") + &point_text(args, &check),
+        || held.insert(point_json(&check, backend)),
     )
     .with_verdict(check.verdict)
 }

@@ -374,7 +374,7 @@ fn energy_injection(raw: &RawSpec, src: &Source<'_>, dofs: &[Dof]) -> Result<(),
             return Err(src.error(
                 ErrorKind::EnergyInjectingDamping,
                 value.span(),
-                &format!("damping.{name}"),
+                format!("damping.{name}"),
                 format!(
                     "{name} = {x} > 0 injects energy (SNAME sign: a negative derivative damps; \
                      a drag magnitude D = diag(...) is written with a minus sign). If the \

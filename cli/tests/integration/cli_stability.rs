@@ -333,3 +333,49 @@ fn a_study_with_no_analysable_case_is_an_error() {
     );
     assert!(!err.contains("-inf") && !String::from_utf8_lossy(&study.stdout).contains("-inf"));
 }
+
+/// The report states the operating point the trim holds, and `--trim-at` chooses its time:
+/// at t = 50 s the paper's depth reference is 2 m (Eq. 27) and the heave disturbance
+/// 5 + 10 cos(0.2 × 50) N (Eq. 29); the trim holds that depth.
+#[test]
+fn the_trim_holds_the_operating_point_of_trim_at() {
+    let o = fathom(&[&spec(), &paper(), "--trim-at", "50", "--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v = json(&o);
+    let op = &v["operating_point"];
+    assert_eq!(op["t"], 50.0);
+    assert_eq!(op["references"]["z"], 2.0);
+    assert_eq!(op["references"]["theta"], 0.0);
+    let d_heave = 5.0 + 10.0 * (0.2_f64 * 50.0).cos();
+    assert!((op["disturbance"]["heave"].as_f64().unwrap() - d_heave).abs() < 1e-12);
+    assert_eq!(op["disturbance"]["pitch"], 2.0);
+    assert_eq!(op["fixed_speeds"]["p"], 12.5);
+    // The α-UDE holds the reference exactly; FL with the steady offset of the disturbance
+    // (−3.39 N against (m − Z_wdot) k_p ≈ 169 N/m: about 2 cm).
+    let z = |c: &str| v[c]["trim"]["state"]["z"].as_f64().unwrap();
+    assert!((z("alpha_ude") - 2.0).abs() < 1e-9, "α-UDE trim z = {}", z("alpha_ude"));
+    assert!((z("fl") - 2.0).abs() < 0.05, "FL trim z = {}", z("fl"));
+    // The text report's first line says the same.
+    let t = fathom(&[&spec(), &paper(), "--trim-at", "50"]);
+    let text = String::from_utf8_lossy(&t.stdout);
+    let first = text.lines().next().unwrap();
+    assert!(
+        first.starts_with("operating point (t = 50 s): z = 2 m, theta = 0 rad; d_heave = ")
+            && first.ends_with("d_pitch = 2 N·m; n_p = 12.5 rev/s"),
+        "{first}"
+    );
+    // Default: t = 0, where the depth reference is 5 m.
+    let d = json(&fathom(&[&spec(), &paper(), "--json"]));
+    assert_eq!(d["operating_point"]["t"], 0.0);
+    assert_eq!(d["operating_point"]["references"]["z"], 5.0);
+    // Outside the scenario: bad input.
+    for bad in ["-1", "121", "nan"] {
+        let o = fathom(&[&spec(), &paper(), "--trim-at", bad]);
+        assert_eq!(o.status.code(), Some(2), "--trim-at {bad}");
+    }
+}

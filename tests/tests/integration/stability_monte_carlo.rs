@@ -81,7 +81,7 @@ fn zero_uncertainty_equals_nominal() {
         true,
         &sc,
         &sc.controllers,
-        &[],
+        &OperatingPoint::at_start(&verify::sim::Setup::new(model.as_ref(), &sc).unwrap()),
         &cases,
         &Criteria::default(),
     )
@@ -165,7 +165,7 @@ fn monte_carlo_ten_percent_is_stable_and_reports_the_worst_case() {
         true,
         &sc,
         &sc.controllers,
-        &[],
+        &OperatingPoint::at_start(&verify::sim::Setup::new(model.as_ref(), &sc).unwrap()),
         &cases,
         &Criteria::default(),
     )

@@ -207,6 +207,11 @@ impl Setup {
         })
     }
 
+    /// Is DOF `i` a rotation (its position an Euler angle, rad; its force a moment, N·m)?
+    pub fn dof_is_rotation(&self, i: usize) -> bool {
+        !matches!(self.state_names[i].as_str(), "x" | "y" | "z")
+    }
+
     /// Reference sample (η_d, η̇_d, η̈_d) per DOF at time t (0 without a reference).
     pub fn reference_at(
         &self,

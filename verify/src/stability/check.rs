@@ -432,7 +432,7 @@ pub fn check_study(input: &CheckInput<'_>, study: &Study) -> Result<StudyCheck, 
         input.compiled,
         input.scenario,
         input.controllers,
-        input.at,
+        input.operating_point,
         &cases,
         &input.criteria,
     )

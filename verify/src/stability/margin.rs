@@ -262,7 +262,7 @@ pub fn saturation_margins(cl: &ClosedLoop<'_>) -> Result<SaturationMargin, Stabi
     let name = |k: Option<usize>| k.map(|k| s.thruster_names[k].clone());
     let mut dofs = Vec::new();
     for &c in &s.structure.controlled {
-        let rot = s.state_names[c] != "x" && s.state_names[c] != "y" && s.state_names[c] != "z";
+        let rot = s.dof_is_rotation(c);
         let dir = |sigma: f64, step: bool| -> Directed {
             if h0 == f64::INFINITY {
                 // No speed-limited free thruster: nothing can reach a limit.

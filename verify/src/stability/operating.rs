@@ -18,17 +18,69 @@ pub struct OperatingPoint {
 impl OperatingPoint {
     /// The scenario's values at t = 0: references η_d(0), disturbance d(0), fixed speeds.
     pub fn at_start(setup: &Setup) -> Self {
+        OperatingPoint::at_time(setup, 0.0)
+    }
+
+    /// The scenario's values at time `t` (s): references η_d(t), the disturbance d(t), the
+    /// fixed speeds. The trim holds these references against this disturbance.
+    pub fn at_time(setup: &Setup, t: f64) -> Self {
         let mut eta_d = vec![0.0; setup.nd];
         let mut v = vec![0.0; setup.nd];
         let mut a = vec![0.0; setup.nd];
-        setup.reference_at(0.0, &mut eta_d, &mut v, &mut a);
+        setup.reference_at(t, &mut eta_d, &mut v, &mut a);
         let mut d0 = vec![0.0; setup.nd];
-        setup.disturbance_at(0.0, &mut d0);
+        setup.disturbance_at(t, &mut d0);
         OperatingPoint {
             eta_d,
             d0,
             fixed_speed: setup.fixed_speed.clone(),
         }
+    }
+
+    /// What the trim holds, in words: the controlled positions' references (m, rad), the
+    /// non-zero disturbances (N, N·m) and the fixed speeds (rev/s), e.g. `z = 5 m, theta = 0
+    /// rad; d_heave = 15 N, d_pitch = 2 N·m; n_p = 12.5 rev/s`.
+    pub fn describe(&self, setup: &Setup) -> String {
+        let num = crate::fmt::num;
+        let refs: Vec<String> = setup
+            .structure
+            .controlled
+            .iter()
+            .map(|&c| {
+                let unit = if setup.dof_is_rotation(c) { "rad" } else { "m" };
+                format!("{} = {} {unit}", setup.state_names[c], num(self.eta_d[c]))
+            })
+            .collect();
+        let dist: Vec<String> = (0..setup.nd)
+            .filter(|&i| self.d0[i] != 0.0)
+            .map(|i| {
+                let unit = if setup.dof_is_rotation(i) {
+                    "N·m"
+                } else {
+                    "N"
+                };
+                format!("d_{} = {} {unit}", setup.dof_names[i], num(self.d0[i]))
+            })
+            .collect();
+        let fixed: Vec<String> = setup
+            .thruster_names
+            .iter()
+            .zip(&self.fixed_speed)
+            .filter_map(|(t, f)| f.map(|n| format!("n_{t} = {} rev/s", num(n))))
+            .collect();
+        let part = |v: Vec<String>, none: &str| {
+            if v.is_empty() {
+                none.to_string()
+            } else {
+                v.join(", ")
+            }
+        };
+        format!(
+            "{}; {}; {}",
+            part(refs, "no references"),
+            part(dist, "no disturbance"),
+            part(fixed, "no fixed-speed thruster")
+        )
     }
 
     /// Apply overrides: a position state name (`z=2`, `theta=0.05`, rad) sets η_d; `d_<dof>`

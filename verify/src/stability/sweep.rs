@@ -300,9 +300,9 @@ pub fn sample_case(sampler: &Sampler, k: usize) -> Case {
     }
 }
 
-/// Analyse every case with every controller, in parallel. `law_model`: the controller's
-/// (nominal) model; `compiled`: build perturbed plants from the compiled testbed when
-/// possible.
+/// Analyse every case with every controller, in parallel, each at `base` with the case's
+/// overrides. `law_model`: the controller's (nominal) model; `compiled`: build perturbed
+/// plants from the compiled testbed when possible.
 #[allow(clippy::too_many_arguments)]
 pub fn run_cases(
     model: &Model,
@@ -310,7 +310,7 @@ pub fn run_cases(
     compiled: bool,
     scenario: &Scenario,
     controllers: &[ControllerSpec],
-    base_at: &[(String, f64)],
+    base: &OperatingPoint,
     cases: &[Case],
     criteria: &Criteria,
 ) -> Result<Vec<CaseResult>, StabilityError> {
@@ -343,11 +343,8 @@ pub fn run_cases(
                     Err(e) => return err(e.to_string()),
                 }
             };
-            let mut op = OperatingPoint::at_start(&setup);
-            if let Err(e) = op
-                .apply(&setup, base_at)
-                .and_then(|_| op.apply(&setup, &case.at))
-            {
+            let mut op = base.clone();
+            if let Err(e) = op.apply(&setup, &case.at) {
                 return err(e.to_string());
             }
             controllers
