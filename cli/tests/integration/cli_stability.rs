@@ -358,7 +358,11 @@ fn the_trim_holds_the_operating_point_of_trim_at() {
     // The α-UDE holds the reference exactly; FL with the steady offset of the disturbance
     // (−3.39 N against (m − Z_wdot) k_p ≈ 169 N/m: about 2 cm).
     let z = |c: &str| v[c]["trim"]["state"]["z"].as_f64().unwrap();
-    assert!((z("alpha_ude") - 2.0).abs() < 1e-9, "α-UDE trim z = {}", z("alpha_ude"));
+    assert!(
+        (z("alpha_ude") - 2.0).abs() < 1e-9,
+        "α-UDE trim z = {}",
+        z("alpha_ude")
+    );
     assert!((z("fl") - 2.0).abs() < 0.05, "FL trim z = {}", z("fl"));
     // The text report's first line says the same.
     let t = fathom(&[&spec(), &paper(), "--trim-at", "50"]);

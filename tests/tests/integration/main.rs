@@ -14,6 +14,7 @@ mod control_alpha_ude;
 mod control_anti_windup;
 mod control_dual;
 mod control_fl;
+mod doc_links;
 mod inversion_predicted;
 mod inversion_roundtrip;
 mod motor_lag;
