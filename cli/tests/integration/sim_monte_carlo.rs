@@ -388,3 +388,42 @@ fn saturated_samples_are_counted() {
     }
     assert!(s.summary.iter().any(|c| c.n_saturated == 2));
 }
+
+/// Two scenario files of one name (the paper's) with other gains are different studies: their
+/// keys differ in the scenario fingerprint and their shards do not merge; the fingerprint does
+/// not depend on the file's name or on where in it the values are written.
+#[test]
+fn shards_of_scenarios_with_one_name_and_other_contents_do_not_merge() {
+    let text = std::fs::read_to_string(short_paper_scenario()).unwrap();
+    let parse = |t: &str, f: &str| verify::scenario::parse_str(t, Path::new(f)).unwrap();
+    let fp = verify::sim::scenario_fingerprint;
+    let base = fp(&parse(&text, "a.toml"));
+    // Another file name, a comment and a blank line: the same runs, the same fingerprint.
+    assert_eq!(base, fp(&parse(&format!("# a copy\n\n{text}"), "b.toml")));
+    let other_gain = text.replacen("k_p = 1.0", "k_p = 1.5", 1);
+    assert_ne!(other_gain, text);
+    assert_ne!(base, fp(&parse(&other_gain, "a.toml")));
+    let other_duration = text.replace("duration = 20.0", "duration = 19.0");
+    assert_ne!(base, fp(&parse(&other_duration, "a.toml")));
+
+    let model = model_spec::load(&root("specs/testbed_auv.toml")).unwrap();
+    let (nominal, _) = verify::resolve_backend(&model, None).unwrap();
+    let u = verify::stability::Uncertainty::uniform(10.0);
+    let shard = |t: &str, k: usize| {
+        let sc = parse(t, "paper.toml");
+        let key = study_key(&model, &sc, 4, &u, 3);
+        run_study(
+            &model,
+            nominal.as_ref(),
+            &sc,
+            key,
+            Shard::new(k, 2).unwrap(),
+            true,
+            &|| {},
+        )
+        .unwrap()
+    };
+    let e = merge(vec![shard(&text, 1), shard(&other_gain, 2)]).unwrap_err();
+    assert!(e.contains("another study"), "{e}");
+    assert!(merge(vec![shard(&text, 1), shard(&text, 2)]).is_ok());
+}

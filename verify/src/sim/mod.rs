@@ -15,8 +15,8 @@ pub use actuator::{check_step, shaft_speeds, speed_states, RK4_REAL_LIMIT};
 pub use log::{decimation, RowIter, Rows, Saturation, SimLog, MAX_LOG_ROWS};
 pub use monte_carlo::{
     merge, metric_names, run_study, run_study_law, sample_factors, sample_plant, sample_seed,
-    study_key, summarize, ControllerSummary, Outcome, SampleRecord, Sampler, Shard, Stats, Study,
-    StudyKey, Worst, MAX_SAMPLES,
+    scenario_fingerprint, study_key, summarize, ControllerSummary, Outcome, SampleRecord, Sampler,
+    Shard, Stats, Study, StudyKey, Worst, MAX_SAMPLES,
 };
 pub use run::{run_indices, run_on_plant, run_on_plant_every, Plant, RunIndices};
 pub use setup::Setup;

@@ -160,6 +160,11 @@ pub struct StudyKey {
     pub fingerprint: String,
     /// The scenario's name.
     pub scenario: String,
+    /// A fingerprint of everything in the scenario that determines a run
+    /// ([`scenario_fingerprint`]): two files of one name with other contents differ here.
+    /// (Reports written before it existed read as empty.)
+    #[serde(default)]
+    pub scenario_fingerprint: String,
     /// N, the number of samples of the whole study.
     pub samples: usize,
     /// Seed, uncertainty and the perturbed parameters.
@@ -289,6 +294,41 @@ pub fn metric_names(scenario: &Scenario) -> Vec<String> {
     names
 }
 
+/// FNV-1a (64-bit, 16 hex digits) of the scenario's contents that determine a run: timing,
+/// integrator and evaluation, initial state, references, disturbances, controlled DOFs,
+/// allocation and its keys, and each controller's name, type and configuration. Not the file
+/// name, nor where in the file each value was written (reformatting a file keeps it).
+pub fn scenario_fingerprint(s: &Scenario) -> String {
+    fn values<T: std::fmt::Debug>(v: &[crate::scenario::Located<T>]) -> Vec<&T> {
+        v.iter().map(|l| &l.value).collect()
+    }
+    let controllers: Vec<_> = s
+        .controllers
+        .iter()
+        .map(|c| (&c.name, &c.kind, &c.config))
+        .collect();
+    let text = format!(
+        "{:?}",
+        (
+            (&s.name, s.duration, s.step, s.integrator, s.evaluation),
+            values(&s.initial),
+            values(&s.references),
+            values(&s.disturbances),
+            values(&s.controlled),
+            s.uncontrolled,
+            values(&s.fixed_speed),
+            (values(&s.priority), values(&s.weights), &s.allocation.value),
+            controllers,
+        )
+    );
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
 /// The key of a study of `scenario` on `model` with `n` samples under `uncertainty`.
 pub fn study_key(
     model: &Model,
@@ -301,6 +341,7 @@ pub fn study_key(
         vehicle: model.name.clone(),
         fingerprint: codegen::fingerprint(model),
         scenario: scenario.name.clone(),
+        scenario_fingerprint: scenario_fingerprint(scenario),
         samples: n,
         sampler: Sampler::new(model, uncertainty, seed),
         controllers: scenario
@@ -599,8 +640,8 @@ pub fn merge(mut parts: Vec<Study>) -> Result<Study, String> {
     if let Some((i, _)) = parts.iter().enumerate().find(|(_, p)| p.study != key) {
         return Err(format!(
             "shard report {} belongs to another study than the first (vehicle, spec \
-             fingerprint, scenario, sample count, uncertainty, seed, parameters or \
-             controllers differ)",
+             fingerprint, scenario or its contents, sample count, uncertainty, seed, \
+             parameters or controllers differ)",
             i + 1
         ));
     }
