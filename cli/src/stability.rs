@@ -173,26 +173,24 @@ fn samples_json(
         .collect()
 }
 
+/// The verdict's criteria from `--margin`, `--margin-uncontrolled`, `--tol`, `--discrete`.
+fn criteria(args: &StabilityArgs) -> Criteria {
+    Criteria {
+        margin: args.margin,
+        margin_uncontrolled: args.margin_uncontrolled,
+        tol: args.tol,
+        discrete: args.discrete,
+    }
+}
+
 /// The `--sweep-var` ranges: each variable's name and values.
 type SweepRanges = Vec<(String, Vec<f64>)>;
 
 /// Check the numeric arguments; the uncertainty model and the `--sweep-var` ranges.
 fn validate(args: &StabilityArgs) -> Result<(Uncertainty, SweepRanges), CliError> {
-    let ok = |v: f64| v.is_finite() && v >= 0.0;
-    if !ok(args.margin) || !ok(args.margin_uncontrolled) || !ok(args.tol) {
-        return Err(
-            "--margin, --margin-uncontrolled and --tol must be finite and >= 0 (a negative \
-             margin would count unstable modes as stable)"
-                .into(),
-        );
-    }
-    if args.tol > 1.0 {
-        return Err(format!(
-            "--tol {}: a relative tolerance above 1 accepts any pole (|λ − λ_d| ≤ tol (1 + |λ_d|))",
-            verify::fmt::num(args.tol)
-        )
-        .into());
-    }
+    criteria(args)
+        .check()
+        .map_err(|e| CliError(format!("--margin, --margin-uncontrolled, --tol: {e}")))?;
     let uncertainty = args::uncertainty(
         args.uncertainty,
         args.uncertainty_group.as_deref(),
@@ -330,12 +328,7 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         controllers: &controllers,
         at: &at,
         operating_point: &op,
-        criteria: Criteria {
-            margin: args.margin,
-            margin_uncontrolled: args.margin_uncontrolled,
-            tol: args.tol,
-            discrete: args.discrete,
-        },
+        criteria: criteria(&args),
         sampler: &sampler,
     };
     let report = match study(&args, &setup, sweep_ranges)? {

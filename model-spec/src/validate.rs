@@ -37,8 +37,7 @@ pub(crate) fn build(raw: &RawSpec, src: &Source<'_>, base_dir: &Path) -> Result<
     let environment = environment(raw, src)?;
     let (rigid_body, inertia_at) = rigid_body(&raw.rigid_body, src, &dofs)?;
     let (added_mass, am_spans) = added_mass(raw.added_mass.as_ref(), src)?;
-    let (linear_damping, quadratic_damping) = damping(raw.damping.as_ref(), src)?;
-    energy_injection(raw, src, &dofs)?;
+    let (linear_damping, quadratic_damping) = damping(raw, src, &dofs)?;
     let options = options(raw.options.as_ref());
     let thrusters = thrusters(&raw.thruster, src, base_dir)?;
 
@@ -322,69 +321,52 @@ fn added_mass(
 
 type Damping = ([[f64; 6]; 6], [[f64; 6]; 6]);
 
-fn damping(d: Option<&Spanned<SpannedMap>>, src: &Source<'_>) -> Result<Damping, SpecError> {
-    let (mut lin, mut quad) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
-    if let Some(d) = d {
-        for (key, value) in &d.get_ref().0 {
-            let field = format!("damping.{}", key.get_ref());
-            let k = parse_damping_key(key.get_ref())
-                .map_err(|m| src.error(ErrorKind::UnknownKey, key.span(), &field, m))?;
-            let x = finite(src, value, &field)?;
-            match k {
-                DampingKey::Linear { force, vel } => lin[force][vel] = x,
-                DampingKey::Quadratic { force, vel } => quad[force][vel] = x,
-            }
-        }
-    }
-    Ok((lin, quad))
-}
-
-/// A diagonal damping derivative of a modelled DOF that is positive (SNAME: a negative one
-/// damps) injects energy; it is refused unless `[options] allow_negative_damping` gives the
-/// reason. An empty reason is refused too.
-fn energy_injection(raw: &RawSpec, src: &Source<'_>, dofs: &[Dof]) -> Result<(), SpecError> {
+/// The damping derivatives. A diagonal one of a modelled DOF that is positive (SNAME: a
+/// negative one damps) injects energy; it is refused unless `[options]
+/// allow_negative_damping` gives the reason (a non-empty string).
+fn damping(raw: &RawSpec, src: &Source<'_>, dofs: &[Dof]) -> Result<Damping, SpecError> {
     let allow = raw
         .options
         .as_ref()
         .and_then(|o| o.get_ref().allow_negative_damping.as_ref());
-    if let Some(reason) = allow {
-        if reason.get_ref().trim().is_empty() {
-            return Err(src.error(
-                ErrorKind::InvalidValue,
-                reason.span(),
-                "options.allow_negative_damping",
-                "give the reason the damping may inject energy (a non-empty string)",
-            ));
-        }
-        return Ok(());
+    if let Some(reason) = allow.filter(|r| r.get_ref().trim().is_empty()) {
+        return Err(src.error(
+            ErrorKind::InvalidValue,
+            reason.span(),
+            "options.allow_negative_damping",
+            "give the reason the damping may inject energy (a non-empty string)",
+        ));
     }
-    let Some(d) = raw.damping.as_ref() else {
-        return Ok(());
-    };
-    for (key, value) in &d.get_ref().0 {
-        let (force, vel) = match parse_damping_key(key.get_ref()) {
-            Ok(DampingKey::Linear { force, vel } | DampingKey::Quadratic { force, vel }) => {
-                (force, vel)
-            }
-            Err(_) => continue,
-        };
-        let x = *value.get_ref();
-        if force == vel && x > 0.0 && dofs.iter().any(|d| d.index() == force) {
+    let (mut lin, mut quad) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+    if let Some(d) = raw.damping.as_ref() {
+        for (key, value) in &d.get_ref().0 {
             let name = key.get_ref();
-            return Err(src.error(
-                ErrorKind::EnergyInjectingDamping,
-                value.span(),
-                format!("damping.{name}"),
-                format!(
-                    "{name} = {x} > 0 injects energy (SNAME sign: a negative derivative damps; \
-                     a drag magnitude D = diag(...) is written with a minus sign). If the \
-                     vehicle really has negative damping there, say why in [options] \
-                     allow_negative_damping = \"...\""
-                ),
-            ));
+            let field = format!("damping.{name}");
+            let k = parse_damping_key(name)
+                .map_err(|m| src.error(ErrorKind::UnknownKey, key.span(), &field, m))?;
+            let x = finite(src, value, &field)?;
+            let (DampingKey::Linear { force, vel } | DampingKey::Quadratic { force, vel }) = k;
+            if allow.is_none() && force == vel && x > 0.0 && dofs.iter().any(|d| d.index() == force)
+            {
+                return Err(src.error(
+                    ErrorKind::EnergyInjectingDamping,
+                    value.span(),
+                    field,
+                    format!(
+                        "{name} = {x} > 0 injects energy (SNAME sign: a negative derivative \
+                         damps; a drag magnitude D = diag(...) is written with a minus sign). If \
+                         the vehicle really has negative damping there, say why in [options] \
+                         allow_negative_damping = \"...\""
+                    ),
+                ));
+            }
+            match k {
+                DampingKey::Linear { .. } => lin[force][vel] = x,
+                DampingKey::Quadratic { .. } => quad[force][vel] = x,
+            }
         }
     }
-    Ok(())
+    Ok((lin, quad))
 }
 
 fn options(o: Option<&Spanned<RawOptions>>) -> Options {

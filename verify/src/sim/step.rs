@@ -197,8 +197,7 @@ pub struct StepWork<S> {
     la_rest: Vec<f64>,
     dmt_rest: Vec<f64>,
     dla_rest: Vec<f64>,
-    /// M⁻¹ and J(η)⁻¹ = M⁻¹ M_θ, for a law that reads J⁻¹.
-    m_inv: Vec<f64>,
+    /// J(η)⁻¹ = M⁻¹ M_θ, for a law that reads it.
     j_inv: Vec<S>,
     accel_p: Vec<S>,
     accel_p0: Vec<S>,
@@ -278,7 +277,6 @@ impl<S: StepScalar> StepWork<S> {
             la_rest: z(nd),
             dmt_rest: z(if S::DERIVATIVES { nd * nd * ns } else { 0 }),
             dla_rest: z(if S::DERIVATIVES { nd * ns } else { 0 }),
-            m_inv: z(nd * nd),
             j_inv: zs(nd * nd),
             accel_p: zs(nd * nd),
             accel_p0: zs(nd),
@@ -348,7 +346,6 @@ impl<S: StepScalar> StepWork<S> {
             &mut self.la_rest,
             &mut self.dmt_rest,
             &mut self.dla_rest,
-            &mut self.m_inv,
             &mut self.va,
             &mut self.thrust,
         ] {
@@ -457,8 +454,7 @@ pub fn step<S: StepScalar>(
     // J(η)⁻¹ = M⁻¹ M_θ, for a law that works in the body frame.
     let kin = ctrl.needs_kinematics();
     if kin {
-        lm.mass_matrix_inv(&mut w.m_inv);
-        fathom_control::kinematics_inverse(&w.m_inv, &w.m_theta, nd, &mut w.j_inv);
+        fathom_control::kinematics_inverse(&s.m_inv, &w.m_theta, nd, &mut w.j_inv);
     }
     // 2. The plant's acceleration map with the disturbance (accelerometer).
     let need_map = ctrl.needs_accel_map() || ctrl.n_memory() > 0;

@@ -765,6 +765,8 @@ pub struct QpTrim {
     pub bias: f64,
     /// Thruster index per entry of the active set.
     pub free: Vec<usize>,
+    /// The closed-loop state of the trim at that active set (ns + nz).
+    pub state: Vec<f64>,
 }
 
 impl QpTrim {

@@ -128,6 +128,7 @@ pub fn fix_active_set(cl: &mut ClosedLoop<'_>) -> Result<QpTrim, StabilityError>
                 rounds: round,
                 bias,
                 free,
+                state: trim.state,
             });
         }
         set = id.map.set.clone();
@@ -148,13 +149,10 @@ pub fn design_tolerance(cl: &ClosedLoop<'_>, tol: f64) -> f64 {
     if !(eps > 0.0) {
         return tol;
     }
-    // The design model at the trim, for a law whose poles depend on the vehicle (unknown if
-    // the trim fails here: analysis reports that failure itself).
-    let design = cl
-        .trim()
-        .ok()
-        .and_then(|t| super::design::design_model(cl, &t.state).ok())
-        .unwrap_or_else(|| fathom_control::DesignModel::unknown(cl.setup.nd));
+    // The design model at the QP's trim, for a law whose poles depend on the vehicle
+    // (unknown if it cannot be evaluated there: the analysis reports that failure itself).
+    let design = super::design::design_model(cl, &q.state)
+        .unwrap_or_else(|_| fathom_control::DesignModel::unknown(cl.setup.nd));
     let poles = cl.law.designed_poles(
         &cl.setup.dof_names,
         &design,
