@@ -90,9 +90,14 @@ pub struct StabilityArgs {
     /// (asymptotically stable); only proven free integrators are exempt.
     #[arg(long, default_value_t = 0.0, value_name = "M_U")]
     pub margin_uncontrolled: f64,
-    /// Relative+absolute tolerance of the designed-pole match.
+    /// Relative+absolute tolerance of the designed-pole match, judged on the design loop
+    /// (ideal actuators, no disturbance): |λ − λ_d| ≤ T·(1 + |λ_d|).
     #[arg(long, default_value_t = 1e-6)]
     pub tol: f64,
+    /// Bound the real loop's shift from the designed poles (motor lag, disturbance):
+    /// |λ − λ_d| ≤ B·(1 + |λ_d|) per controlled mode. Default: reported, not judged.
+    #[arg(long, value_name = "B")]
+    pub max_shift: Option<f64>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -162,6 +167,10 @@ fn samples_json(
                     "spectral_abscissa": s.spectral_abscissa,
                     "controlled_abscissa": s.controlled_abscissa,
                     "stable": s.stable,
+                    "meets_margin": s.meets_margin,
+                    "reproduces_design": s.reproduces_design,
+                    "pass": s.pass,
+                    "failures": s.failures,
                 }),
                 Err(e) => serde_json::json!({ "case": cases[r.case].label, "error": e }),
             };
@@ -180,6 +189,8 @@ fn criteria(args: &StabilityArgs) -> Criteria {
         margin_uncontrolled: args.margin_uncontrolled,
         tol: args.tol,
         discrete: args.discrete,
+        max_shift: args.max_shift,
+        ..Criteria::default()
     }
 }
 
@@ -188,9 +199,11 @@ type SweepRanges = Vec<(String, Vec<f64>)>;
 
 /// Check the numeric arguments; the uncertainty model and the `--sweep-var` ranges.
 fn validate(args: &StabilityArgs) -> Result<(Uncertainty, SweepRanges), CliError> {
-    criteria(args)
-        .check()
-        .map_err(|e| CliError(format!("--margin, --margin-uncontrolled, --tol: {e}")))?;
+    criteria(args).check().map_err(|e| {
+        CliError(format!(
+            "--margin, --margin-uncontrolled, --tol, --max-shift: {e}"
+        ))
+    })?;
     let uncertainty = args::uncertainty(
         args.uncertainty,
         args.uncertainty_group.as_deref(),
@@ -403,9 +416,13 @@ fn study_text(args: &StabilityArgs, sampler: &Sampler, check: &StudyCheck) -> St
     for w in &check.worst {
         let _ = writeln!(
             out,
-            "  {}: worst spectral abscissa (every judged mode) {} 1/s{} at {}; max |λ − λ_designed| {:.3e} 1/s; stable {}/{}; errors {}",
-            w.controller, fmt::fixed(w.spectral_abscissa, 6), worst_mode_text(&check.results, w), w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_errors
+            "  {}: worst spectral abscissa (every judged mode) {} 1/s{} at {}; max |λ − λ_designed| {:.3e} 1/s; stable {}/{}, meets margin {}/{}{}; errors {}",
+            w.controller, fmt::fixed(w.spectral_abscissa, 6), worst_mode_text(&check.results, w), w.label, w.max_design_error, w.n_stable, w.n_cases, w.n_meets_margin, w.n_cases,
+            w.n_reproduces_design.map(|n| format!(", reproduces the design {n}/{}", w.n_cases)).unwrap_or_default(), w.n_errors
         );
+        if let Some(f) = &w.worst_failure {
+            let _ = writeln!(out, "    worst failure: {f}");
+        }
         let case = &cases[w.case];
         if let Some((seed, factors)) = &case.sample {
             let f: Vec<String> = sampler
@@ -452,6 +469,10 @@ fn study_json(
                     "max_design_error": w.max_design_error,
                     "n_cases": w.n_cases,
                     "n_stable": w.n_stable,
+                    "n_meets_margin": w.n_meets_margin,
+                    "n_reproduces_design": w.n_reproduces_design,
+                    "n_failed": w.n_failed,
+                    "worst_failure": w.worst_failure,
                     "n_errors": w.n_errors,
                     "first_error": w.first_error,
                 }),
@@ -459,7 +480,17 @@ fn study_json(
         })
         .collect();
     let verdict = &check.verdict;
-    let mut v = serde_json::json!({ "backend": backend, "cases": cases.len(), "controllers": m, "stable": verdict.pass(), "verdict": verdict.to_json() });
+    let all = |f: fn(&sweep::Worst) -> bool| check.worst.iter().all(f);
+    let mut v = serde_json::json!({
+        "backend": backend, "cases": cases.len(), "controllers": m,
+        "stable": all(|w| w.n_errors == 0 && w.n_stable == w.n_cases),
+        "meets_margin": all(|w| w.n_errors == 0 && w.n_meets_margin == w.n_cases),
+        "reproduces_design": match study {
+            Study::Sweep(_) => serde_json::json!(all(|w| w.n_errors == 0 && w.n_reproduces_design == Some(w.n_cases))),
+            Study::MonteCarlo(_) => serde_json::json!("not judged"),
+        },
+        "pass": verdict.pass(),
+        "verdict": verdict.to_json() });
     if let Some(o) = v.as_object_mut() {
         match study {
             Study::MonteCarlo(_) => {
@@ -639,7 +670,16 @@ fn point_text(args: &StabilityArgs, check: &PointCheck) -> String {
     head + &check
         .controllers
         .iter()
-        .map(|c| report::to_text(&c.analysis, args.discrete) + &extra::to_text(c))
+        .map(|c| {
+            let error = if c.design_loop.is_some() {
+                "shift"
+            } else {
+                "error"
+            };
+            report::to_text(&c.analysis, args.discrete, error)
+                + &extra::to_text(c)
+                + &extra::verdict_text(c, &criteria(args), check.sample.is_some())
+        })
         .collect::<String>()
 }
 

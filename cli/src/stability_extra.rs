@@ -7,12 +7,17 @@
 //! "clarabel_difference": N, "rounds": k}` (QP only), `"design_tolerance": T`,
 //! `"saturation_margin": {"headroom", "tightest", "dofs": {dof: {"disturbance": {"plus",
 //! "minus", "unit", "plus_thruster", "minus_thruster"}, "step": {…, "plus_at", "minus_at"}}}}`
-//! (a margin is `null` when unbounded).
+//! (a margin is `null` when unbounded), `"reproduces_design": bool`, `"pass": bool` (the
+//! controller's whole verdict: the real loop's and the design loop's), and, when the real loop
+//! has motor lag or a disturbance, `"design_loop": {"idealized": [what it changes],
+//! "tolerance", "trim": {name: value}, "modes", "clusters", "matches_design", "failures"}` and
+//! `"shifts": [{"kind", "dof", "designed_re", "designed_im", "re", "im", "shift"}]` (the real
+//! loop's controlled and actuator modes against their designed poles, 1/s).
 
 use serde_json::{json, Map, Value};
 use std::fmt::Write as _;
 use verify::fmt;
-use verify::stability::{ActiveSetAtTrim, ControllerCheck, Directed};
+use verify::stability::{ActiveSetAtTrim, ControllerCheck, Criteria, Directed, ModeKind};
 
 /// The JSON of the QP's active set at the trim.
 fn active_set_json(q: &ActiveSetAtTrim) -> Value {
@@ -47,6 +52,127 @@ fn active_set_text(q: &ActiveSetAtTrim) -> String {
         q.bias,
         q.clarabel_difference
     )
+}
+
+/// The real loop's controlled and actuator modes, the ones whose shift from the design is
+/// reported.
+fn shifted(c: &ControllerCheck) -> impl Iterator<Item = &verify::stability::Mode> {
+    c.analysis
+        .modes
+        .iter()
+        .filter(|m| m.kind.is_controlled() || m.kind == ModeKind::Actuator)
+}
+
+/// "yes" / "NO".
+fn yes(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "NO"
+    }
+}
+
+/// The controller's verdict lines: the design loop and the real loop's shifts (when they
+/// differ), each criterion's answer, and the failures.
+pub fn verdict_text(c: &ControllerCheck, criteria: &Criteria, sample: bool) -> String {
+    let a = &c.analysis;
+    let mut t = String::new();
+    if let Some(d) = &c.design_loop {
+        let da = &d.analysis;
+        let max = da
+            .modes
+            .iter()
+            .filter(|m| m.kind.is_controlled())
+            .map(|m| m.error)
+            .fold(0.0, f64::max);
+        let _ = writeln!(
+            t,
+            "  design loop ({}): max |λ − λ_designed| {:.3e} over its controlled modes (tolerance {:.3e}{})",
+            d.idealized.join("; "),
+            max,
+            d.tolerance,
+            if da.clusters.is_empty() {
+                String::new()
+            } else {
+                format!(", {} repeated root(s) judged as clusters", da.clusters.len())
+            }
+        );
+        let _ = writeln!(
+            t,
+            "  shift of the real loop from the design ({}):",
+            match criteria.max_shift {
+                Some(b) => format!("judged: --max-shift {}", fmt::num(b)),
+                None => "reported, not judged; --max-shift bounds it".into(),
+            }
+        );
+        for m in shifted(c) {
+            let _ = writeln!(
+                t,
+                "    {:<10} {:<12} designed {:>10.6}{:+.6}i  real {:>10.6}{:+.6}i  shift {:.3e}",
+                m.kind.as_str(),
+                m.dof,
+                m.designed_re,
+                m.designed_im,
+                m.re,
+                m.im,
+                m.error
+            );
+        }
+    }
+    let margin = if criteria.margin > 0.0 || criteria.margin_uncontrolled > 0.0 {
+        format!(
+            "  meets margin {} 1/s (uncontrolled {} 1/s): {}\n",
+            fmt::num(criteria.margin),
+            fmt::num(criteria.margin_uncontrolled),
+            yes(a.meets_margin)
+        )
+    } else {
+        String::new()
+    };
+    let _ = write!(
+        t,
+        "  stable: {} (spectral abscissa {} 1/s)\n{margin}",
+        yes(a.stable),
+        fmt::fixed(a.spectral_abscissa, 6)
+    );
+    if sample {
+        let _ = writeln!(
+            t,
+            "  reproduces the design: not judged (a perturbed plant is not the design model)"
+        );
+    } else {
+        let _ = writeln!(
+            t,
+            "  reproduces the design: {}{}",
+            yes(c.reproduces_design),
+            if c.design_loop.is_some() {
+                " (on the design loop)"
+            } else {
+                ""
+            }
+        );
+    }
+    let design_failures = c.design_loop.iter().flat_map(|d| {
+        d.analysis
+            .failures
+            .iter()
+            .map(move |f| format!("design loop: {f}"))
+    });
+    let failures: Vec<String> = a
+        .failures
+        .iter()
+        .map(|f| f.to_string())
+        .chain(design_failures)
+        .collect();
+    if failures.is_empty() {
+        let _ = writeln!(t, "  verdict: PASS");
+    } else {
+        let _ = writeln!(t, "  verdict: FAIL");
+        for f in failures {
+            let _ = writeln!(t, "    {f}");
+        }
+    }
+    t
 }
 
 /// Text lines appended to the controller's table.
@@ -122,8 +248,11 @@ fn json(c: &ControllerCheck) -> Vec<(String, Value)> {
             )
         })
         .collect();
+    let design_pass = c.design_loop.as_ref().is_none_or(|d| d.analysis.pass);
     let mut v = vec![
         ("design_tolerance".to_string(), json!(c.design_tolerance)),
+        ("reproduces_design".to_string(), json!(c.reproduces_design)),
+        ("pass".to_string(), json!(c.analysis.pass && design_pass)),
         (
             "saturation_margin".to_string(),
             json!({
@@ -135,6 +264,34 @@ fn json(c: &ControllerCheck) -> Vec<(String, Value)> {
     ];
     if let Some(a) = &c.active_set {
         v.push(("active_set".into(), active_set_json(a)));
+    }
+    if let Some(d) = &c.design_loop {
+        let da = &d.analysis;
+        let trim: Map<String, Value> = da
+            .state_names
+            .iter()
+            .zip(&da.trim.state)
+            .map(|(n, x)| (n.clone(), json!(x)))
+            .collect();
+        v.push((
+            "design_loop".into(),
+            json!({
+                "idealized": d.idealized,
+                "tolerance": d.tolerance,
+                "trim": trim,
+                "modes": da.modes,
+                "clusters": da.clusters,
+                "matches_design": da.matches_design,
+                "failures": da.failures,
+            }),
+        ));
+        let shifts: Vec<Value> = shifted(c)
+            .map(|m| {
+                json!({"kind": m.kind.as_str(), "dof": m.dof, "designed_re": m.designed_re,
+                       "designed_im": m.designed_im, "re": m.re, "im": m.im, "shift": m.error})
+            })
+            .collect();
+        v.push(("shifts".into(), json!(shifts)));
     }
     v
 }

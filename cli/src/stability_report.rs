@@ -8,7 +8,9 @@
 //!   "multiplicity", "dofs", "mean_re", "mean_im", "mean_error", "mean_limit", "spread",
 //!   "spread_limit"}], "spectral_abscissa": a (every judged mode), "abscissa_mode": {"kind",
 //!   "dof"}, "controlled_abscissa": c, "uncontrolled_abscissa": b, "stable": bool,
-//!   "matches_design": bool, "pass": bool, "failures": [..], "warnings": [..],
+//!   "meets_margin": bool, "matches_design": bool, "pass": bool, "failures": [{"criterion":
+//!   "stable" | "margin" | "design" | "shift", "dof", "mode", "sampled", "message"}],
+//!   "warnings": [..],
 //!   "discrete": {"dt", "spectral_radius" (judged modes), "controlled_spectral_radius",
 //!   "stable", "modes": [{"re", "im", "abs", "designed_re", "designed_im", "kind", "dof",
 //!   "error"}]} (or {"error": msg})}`. `uncontrolled_abscissa` is null when there is no
@@ -37,6 +39,7 @@ pub fn to_json(a: &Analysis) -> Value {
             "spectral_radius": d.spectral_radius,
             "controlled_spectral_radius": d.controlled_spectral_radius,
             "stable": d.stable,
+            "meets_margin": d.meets_margin,
             "modes": d.modes,
         }),
         Err(e) => json!({ "error": e }),
@@ -62,6 +65,7 @@ pub fn to_json(a: &Analysis) -> Value {
         "controlled_abscissa": a.controlled_abscissa,
         "uncontrolled_abscissa": if a.uncontrolled_abscissa.is_finite() { json!(a.uncontrolled_abscissa) } else { Value::Null },
         "stable": a.stable,
+        "meets_margin": a.meets_margin,
         "matches_design": a.matches_design,
         "pass": a.pass,
         "failures": a.failures,
@@ -86,8 +90,10 @@ fn opt(v: Option<f64>) -> String {
     v.map_or("-".to_string(), |d| format!("{d:.4}"))
 }
 
-/// Human-readable report (trim, mode table, abscissa, discrete view, verdict).
-pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
+/// Human-readable report (trim, mode table, abscissa, discrete view); `error`: the heading
+/// of |λ − λ_designed| (`error` where it is the design match, `shift` on a real loop with a
+/// separate design loop).
+pub fn to_text(a: &Analysis, show_discrete: bool, error: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "controller `{}`", a.controller);
     let _ = writeln!(
@@ -126,7 +132,7 @@ pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
     let _ = writeln!(
         s,
         "  {:<16} {:>12} {:>12} {:>12} {:>12} {:>9} {:>9} {:>10}  dof",
-        "mode", "re", "im", "designed re", "designed im", "damping", "ω_n", "error"
+        "mode", "re", "im", "designed re", "designed im", "damping", "ω_n", error
     );
     for m in &a.modes {
         let _ = writeln!(
@@ -144,9 +150,16 @@ pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
         );
     }
     for c in &a.clusters {
+        let spread = match c.spread_limit {
+            Some(l) => format!("≤ {l:.1e}, Jordan-block bound p = {}", c.jordan_size),
+            None => format!(
+                "not judged: its bound {:.1e} (p = {}) cannot tell the root from its neighbours",
+                c.spread_bound, c.jordan_size
+            ),
+        };
         let _ = writeln!(
             s,
-            "  repeated root {:.6}{:+.6}i ×{} ({}): mean error {:.2e} (≤ {:.1e}), spread {:.2e} (≤ {:.1e}, m-th-root bound)",
+            "  repeated root {:.6}{:+.6}i ×{} ({}): mean error {:.2e} (≤ {:.1e}), spread {:.2e} ({spread})",
             c.designed_re,
             c.designed_im,
             c.multiplicity,
@@ -154,7 +167,6 @@ pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
             c.mean_error,
             c.mean_limit,
             c.spread,
-            c.spread_limit
         );
     }
     let at = a
@@ -216,17 +228,6 @@ pub fn to_text(a: &Analysis, show_discrete: bool) -> String {
     }
     for w in &a.warnings {
         let _ = writeln!(s, "  warning: {w}");
-    }
-    if a.pass {
-        let _ = writeln!(
-            s,
-            "  verdict: PASS (every judged mode stable, designed poles reproduced)"
-        );
-    } else {
-        let _ = writeln!(s, "  verdict: FAIL");
-        for f in &a.failures {
-            let _ = writeln!(s, "    {f}");
-        }
     }
     s
 }

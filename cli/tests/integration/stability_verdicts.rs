@@ -8,8 +8,8 @@ use std::process::{Command, Output};
 use verify::stability::eigenvalues_faer;
 use verify::stability::monte_carlo;
 use verify::stability::perturbed_plant;
-use verify::stability::Criteria;
 use verify::stability::{ClosedLoop, OperatingPoint};
+use verify::stability::{Criteria, Criterion};
 
 fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
@@ -131,13 +131,16 @@ fn readme_monte_carlo_judges_the_surge_pole() {
         (independent - worst).abs() < 1e-9,
         "{independent} vs {worst}"
     );
-    // The library verdict on that sample fails, naming the uncontrolled surge mode.
+    // The library verdict on that sample fails, naming the uncontrolled surge mode and the
+    // criterion (stability itself, not a margin: Re λ > 0).
     let a = verify::stability::analyse(&cl, &Criteria::default()).unwrap();
-    assert!(!a.stable && !a.pass);
+    assert!(!a.stable && !a.meets_margin && !a.pass);
     assert!(
-        a.failures
-            .iter()
-            .any(|f| f.contains("surge uncontrolled") && f.contains("--margin-uncontrolled")),
+        a.failures.iter().any(|f| f.criterion == Criterion::Stable
+            && f.dof == "surge"
+            && f.mode == verify::stability::ModeKind::Uncontrolled
+            && f.message.contains("surge uncontrolled mode")
+            && f.message.contains("not stable")),
         "{:?}",
         a.failures
     );

@@ -3,6 +3,7 @@
 
 use super::closed_loop::{ClosedLoop, Trim};
 use super::cluster::{clusters, Cluster};
+use super::criterion::{Criterion, Failure};
 use super::eigen::eigenvalues;
 use super::judged;
 use super::spectrum::{match_modes, mode, DesignedPole, Mode, ModeKind};
@@ -24,6 +25,14 @@ pub struct Criteria {
     /// Also require the sampled loop's judged eigenvalues |z| < exp(−margin·dt) (controlled)
     /// and |z| < exp(−margin_uncontrolled·dt) (the others).
     pub discrete: bool,
+    /// Judge the match to the designed poles, as [`Criterion::Design`] (default), or as
+    /// [`Criterion::Shift`] (the real loop against `--max-shift`), or not at all (`None`:
+    /// the match is computed and reported, and fails nothing).
+    pub judge_design: Option<Criterion>,
+    /// With a separate design loop (motor lag or a disturbance), the bound B on the real
+    /// loop's shifts from the designed poles, |λ − λ_d| ≤ B·(1 + |λ_d|) per controlled mode
+    /// ([`Criterion::Shift`]); `None` (default): reported, not judged.
+    pub max_shift: Option<f64>,
 }
 
 impl Criteria {
@@ -31,14 +40,23 @@ impl Criteria {
     /// the tolerance in [0, 1] (above 1 any pole would match).
     pub fn check(&self) -> Result<(), StabilityError> {
         let ok = |v: f64| v.is_finite() && v >= 0.0;
-        if ok(self.margin) && ok(self.margin_uncontrolled) && ok(self.tol) && self.tol <= 1.0 {
+        let shift_ok = self.max_shift.is_none_or(|b| ok(b) && b <= 1.0);
+        if ok(self.margin)
+            && ok(self.margin_uncontrolled)
+            && ok(self.tol)
+            && self.tol <= 1.0
+            && shift_ok
+        {
             Ok(())
         } else {
             Err(StabilityError::Input(format!(
                 "the margins must be finite and >= 0 (a negative margin would count unstable \
-                 modes as stable) and the tolerance in [0, 1]: margin {}, margin_uncontrolled \
-                 {}, tol {}",
-                self.margin, self.margin_uncontrolled, self.tol
+                 modes as stable) and the tolerance and the shift bound in [0, 1]: margin {}, \
+                 margin_uncontrolled {}, tol {}, max_shift {}",
+                self.margin,
+                self.margin_uncontrolled,
+                self.tol,
+                self.max_shift.map_or("none".to_string(), |b| b.to_string())
             )))
         }
     }
@@ -51,6 +69,8 @@ impl Default for Criteria {
             margin_uncontrolled: 0.0,
             tol: 1e-6,
             discrete: false,
+            judge_design: Some(Criterion::Design),
+            max_shift: None,
         }
     }
 }
@@ -89,9 +109,11 @@ pub struct DiscreteView {
     pub spectral_radius: f64,
     /// max |z| over the controlled modes.
     pub controlled_spectral_radius: f64,
+    /// Every judged |z| < 1.
+    pub stable: bool,
     /// Every controlled |z| < exp(−margin·dt) and every other judged |z| <
     /// exp(−margin_uncontrolled·dt).
-    pub stable: bool,
+    pub meets_margin: bool,
     /// The one-step map's Jacobian.
     pub jacobian: DMatrix<f64>,
 }
@@ -124,17 +146,22 @@ pub struct Analysis {
     pub controlled_abscissa: f64,
     /// max Re λ over the uncontrolled modes (free integrators excluded), −∞ if none.
     pub uncontrolled_abscissa: f64,
-    /// Every controlled mode has Re λ < −margin and every other judged mode
-    /// Re λ < −margin_uncontrolled.
+    /// Every judged mode has Re λ < 0 ([`Criterion::Stable`]; with `Criteria::discrete` also
+    /// |z| < 1 for the sampled loop).
     pub stable: bool,
-    /// Every controlled mode is within the tolerance of its designed pole.
+    /// Every controlled mode has Re λ < −margin and every other judged mode
+    /// Re λ < −margin_uncontrolled ([`Criterion::Margin`]; with `Criteria::discrete` also the
+    /// sampled loop's |z| bounds). Implies `stable`.
+    pub meets_margin: bool,
+    /// Every controlled mode is within the tolerance of its designed pole (computed whether
+    /// or not `Criteria::judge_design` judges it).
     pub matches_design: bool,
     /// The discrete-time view (an error message if it could not be evaluated).
     pub discrete: Result<DiscreteView, String>,
-    /// Stable, matching, and (with `Criteria::discrete`) discretely stable.
+    /// No failure: meets the margin, and matches the design when the criteria judge it.
     pub pass: bool,
-    /// Why it does not pass (one line per failing mode).
-    pub failures: Vec<String>,
+    /// Why it does not pass: one per failed criterion of a mode, naming both.
+    pub failures: Vec<Failure>,
     /// Notes that do not fail the verdict.
     pub warnings: Vec<String>,
 }
@@ -273,7 +300,11 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
     let mut abscissa_mode = None;
     let mut controlled = f64::NEG_INFINITY;
     let mut unc = f64::NEG_INFINITY;
-    let (mut stable, mut matches) = (true, true);
+    let (mut stable, mut meets_margin, mut matches) = (true, true, true);
+    let design_words = |c: Option<Criterion>| match c {
+        Some(Criterion::Shift) => "--max-shift",
+        _ => "--tol",
+    };
     for (i, m) in modes.iter().enumerate() {
         if m.kind == ModeKind::FreeIntegrator {
             continue;
@@ -284,47 +315,72 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
             m.kind.as_str(),
             fmt_c(m.designed_re, m.designed_im)
         );
+        let fail = |criterion: Criterion, detail: String| Failure {
+            criterion,
+            dof: m.dof.clone(),
+            mode: m.kind,
+            sampled: false,
+            message: format!("{name}: {}: {detail}", criterion.failed()),
+        };
         if m.re > abscissa || m.re.is_nan() || abscissa_mode.is_none() {
             abscissa = if m.re.is_nan() { f64::NAN } else { m.re };
             abscissa_mode = Some((m.kind, m.dof.clone()));
         }
-        let margin = if m.kind.is_controlled() {
+        let (margin, flag) = if m.kind.is_controlled() {
             controlled = controlled.max(m.re);
-            criteria.margin
+            (criteria.margin, "--margin")
         } else {
             unc = unc.max(m.re);
-            criteria.margin_uncontrolled
+            (criteria.margin_uncontrolled, "--margin-uncontrolled")
         };
-        if m.re >= -margin || m.re.is_nan() {
+        if !(m.re < 0.0) {
             stable = false;
-            let flag = if m.kind.is_controlled() {
-                "--margin"
-            } else {
-                "--margin-uncontrolled"
-            };
-            failures.push(format!(
-                "{name}: Re λ = {:.6} is not below −{} ({flag}; λ = {})",
-                m.re,
-                margin + 0.0,
-                fmt_c(m.re, m.im)
+            meets_margin = false;
+            failures.push(fail(
+                Criterion::Stable,
+                format!(
+                    "Re λ = {:.6} is not below 0 (λ = {})",
+                    m.re,
+                    fmt_c(m.re, m.im)
+                ),
+            ));
+        } else if m.re >= -margin {
+            meets_margin = false;
+            failures.push(fail(
+                Criterion::Margin,
+                format!(
+                    "Re λ = {:.6} is not below −{} ({flag} {}; λ = {})",
+                    m.re,
+                    margin + 0.0,
+                    margin + 0.0,
+                    fmt_c(m.re, m.im)
+                ),
             ));
         }
         if m.kind.is_controlled() && !in_cluster(i) {
             let lim = criteria.tol * (1.0 + m.designed_re.hypot(m.designed_im));
             if m.error > lim || m.error.is_nan() {
                 matches = false;
-                failures.push(format!(
-                    "{name}: computed {} differs by {:.3e} (> {:.1e})",
-                    fmt_c(m.re, m.im),
-                    m.error,
-                    lim
-                ));
+                if let Some(c) = criteria.judge_design {
+                    failures.push(fail(
+                        c,
+                        format!(
+                            "computed {} differs by {:.3e} (> {:.1e}, {} {:.1e} × (1 + |λ_d|))",
+                            fmt_c(m.re, m.im),
+                            m.error,
+                            lim,
+                            design_words(Some(c)),
+                            criteria.tol
+                        ),
+                    ));
+                }
             }
         }
     }
     for c in &groups {
         let what = format!(
-            "{} root {} (×{}, {})",
+            "{} {} root {} (×{})",
+            c.dofs,
             if c.multiplicity == 2 {
                 "double"
             } else {
@@ -332,51 +388,90 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
             },
             fmt_c(c.designed_re, c.designed_im),
             c.multiplicity,
-            c.dofs
         );
-        if !(c.mean_error <= c.mean_limit) {
+        let kind = c.kind;
+        let mut fail = |detail: String| {
             matches = false;
-            failures.push(format!(
-                "{what}: the mean of its eigenvalues {} differs by {:.3e} (> {:.1e})",
+            if let Some(criterion) = criteria.judge_design {
+                failures.push(Failure {
+                    criterion,
+                    dof: c.dofs.clone(),
+                    mode: kind,
+                    sampled: false,
+                    message: format!("{what}: {}: {detail}", criterion.failed()),
+                });
+            }
+        };
+        if !(c.mean_error <= c.mean_limit) {
+            fail(format!(
+                "the mean of its eigenvalues {} differs by {:.3e} (> {:.1e})",
                 fmt_c(c.mean_re, c.mean_im),
                 c.mean_error,
                 c.mean_limit
             ));
         }
-        if !(c.spread <= c.spread_limit) {
-            matches = false;
-            failures.push(format!(
-                "{what}: its eigenvalues spread {:.3e} from it, more than the m-th-root bound {:.1e}",
-                c.spread, c.spread_limit
-            ));
+        if let Some(limit) = c.spread_limit {
+            if !(c.spread <= limit) {
+                fail(format!(
+                    "its eigenvalues spread {:.3e} from it, more than the bound {:.1e}",
+                    c.spread, limit
+                ));
+            }
         }
     }
     let discrete = discrete_view(cl, &trim, &designed, criteria).map_err(|e| e.to_string());
-    let mut pass = stable && matches;
     if criteria.discrete {
         match &discrete {
-            Ok(d) if !d.stable => {
-                pass = false;
+            Ok(d) => {
                 for m in &d.modes {
+                    if m.kind == ModeKind::FreeIntegrator {
+                        continue;
+                    }
                     let lim = discrete_limit(m.kind, criteria, d.dt);
-                    if m.kind != ModeKind::FreeIntegrator && (m.abs >= lim || m.abs.is_nan()) {
-                        failures.push(format!(
-                            "sampled loop: {} {} mode |z| = {:.9} is not < {:.9}",
+                    let criterion = if !(m.abs < 1.0) {
+                        stable = false;
+                        meets_margin = false;
+                        Criterion::Stable
+                    } else if m.abs >= lim {
+                        meets_margin = false;
+                        Criterion::Margin
+                    } else {
+                        continue;
+                    };
+                    failures.push(Failure {
+                        criterion,
+                        dof: m.dof.clone(),
+                        mode: m.kind,
+                        sampled: true,
+                        message: format!(
+                            "sampled loop: {} {} mode: {}: |z| = {:.9} is not < {:.9}",
                             m.dof,
                             m.kind.as_str(),
+                            criterion.failed(),
                             m.abs,
-                            lim
-                        ));
-                    }
+                            if criterion == Criterion::Stable {
+                                1.0
+                            } else {
+                                lim
+                            }
+                        ),
+                    });
                 }
             }
             Err(e) => {
-                pass = false;
-                failures.push(format!("sampled loop: {e}"));
+                stable = false;
+                meets_margin = false;
+                failures.push(Failure {
+                    criterion: Criterion::Stable,
+                    dof: String::new(),
+                    mode: ModeKind::Uncontrolled,
+                    sampled: true,
+                    message: format!("sampled loop: not evaluated, so not shown stable: {e}"),
+                });
             }
-            _ => {}
         }
     }
+    let pass = failures.is_empty();
     Ok(Analysis {
         controller: cl.law.name().to_string(),
         state_names: cl.state_names(),
@@ -391,6 +486,7 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
         controlled_abscissa: controlled,
         uncontrolled_abscissa: unc,
         stable,
+        meets_margin,
         matches_design: matches,
         discrete,
         pass,
@@ -492,13 +588,15 @@ pub fn discrete_view(
         .filter(|m| m.kind.is_controlled())
         .map(|m| m.abs)
         .fold(0.0, f64::max);
-    let stable = judged().all(|m| m.abs < discrete_limit(m.kind, criteria, dt));
+    let stable = judged().all(|m| m.abs < 1.0);
+    let meets_margin = judged().all(|m| m.abs < discrete_limit(m.kind, criteria, dt));
     Ok(DiscreteView {
         dt,
         modes,
         spectral_radius: rho,
         controlled_spectral_radius: rho_c,
         stable,
+        meets_margin,
         jacobian: phi,
     })
 }

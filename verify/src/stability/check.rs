@@ -7,11 +7,11 @@
 //! Nothing here formats a report: [`PointCheck`] and [`StudyCheck`] are typed results a
 //! caller renders.
 
-use super::analysis::{analyse, Analysis, Criteria};
+use super::analysis::{Analysis, Criteria};
 use super::closed_loop::ClosedLoop;
+use super::design_loop::{analyse_loops, ideal_actuator_model, DesignLoopCheck, Loops};
 use super::margin::{saturation_margins, SaturationMargin};
 use super::operating::OperatingPoint;
-use super::qp::design_tolerance;
 use super::sweep::{grid, run_cases, sample_case, worst, Case, CaseResult, SweepVar, Worst};
 use super::StabilityError;
 use crate::allocation::Bound;
@@ -94,8 +94,16 @@ impl ActiveSetAtTrim {
 /// One controller's check at the operating point.
 #[derive(Clone, Debug)]
 pub struct ControllerCheck {
-    /// The trim, the eigenvalues and their match to the designed spectrum.
+    /// The real loop: the trim, the eigenvalues, stability and margins, and each mode's
+    /// distance from its designed pole (the design match itself when there is no separate
+    /// design loop, else the shift).
     pub analysis: Analysis,
+    /// The design loop, when the real loop has motor lag or a disturbance
+    /// ([`super::design_loop`]).
+    pub design_loop: Option<DesignLoopCheck>,
+    /// Whether the design is reproduced (by the design loop when there is one); false for a
+    /// Monte Carlo sample, whose design is not judged.
+    pub reproduces_design: bool,
     /// The design-match tolerance used (the criteria's, widened by a QP loop's slack bias).
     pub design_tolerance: f64,
     /// The saturation margins at the trim.
@@ -216,35 +224,78 @@ fn ensure_finite(a: &Analysis) -> Result<(), CheckError> {
     Ok(())
 }
 
-/// One controller's closed loop on `plant`: analysis, design tolerance, margins, active set.
+/// One controller's closed loops on `plant`: the real loop's analysis, margins and active set,
+/// and the design loop's match (`judge_design`; `ideal`: the ideal-actuator model).
 fn check_controller(
     input: &CheckInput<'_>,
     plant: &dyn VehicleModel,
+    ideal: Option<&dyn VehicleModel>,
     c: &ControllerSpec,
+    judge_design: bool,
 ) -> Result<ControllerCheck, CheckError> {
     let analysis_error = |error| CheckError::Analysis {
         controller: c.name.clone(),
         error,
     };
-    let op = input.operating_point.clone();
-    let cl = ClosedLoop::new(plant, input.model, input.scenario, c, op).map_err(analysis_error)?;
-    // A QP loop's designed poles are judged within the slack bias (stability::qp).
-    let crit = Criteria {
-        tol: design_tolerance(&cl, input.criteria.tol),
-        ..input.criteria
-    };
-    let analysis = analyse(&cl, &crit).map_err(analysis_error)?;
+    let Loops {
+        real,
+        analysis,
+        tolerance,
+        design,
+    } = analyse_loops(
+        plant,
+        input.model,
+        ideal,
+        input.scenario,
+        c,
+        input.operating_point,
+        &input.criteria,
+        judge_design,
+    )
+    .map_err(analysis_error)?;
     ensure_finite(&analysis)?;
-    let margins = saturation_margins(&cl).map_err(|error| CheckError::Margins {
+    if let Some(d) = &design {
+        ensure_finite(&d.analysis)?;
+    }
+    let margins = saturation_margins(&real).map_err(|error| CheckError::Margins {
         controller: c.name.clone(),
         error,
     })?;
+    let reproduces_design = judge_design
+        && design
+            .as_ref()
+            .map_or(analysis.matches_design, |d| d.analysis.matches_design);
     Ok(ControllerCheck {
+        active_set: ActiveSetAtTrim::of(&real),
+        design_tolerance: design.as_ref().map_or(tolerance, |d| d.tolerance),
         analysis,
-        design_tolerance: crit.tol,
+        design_loop: design,
+        reproduces_design,
         margins,
-        active_set: ActiveSetAtTrim::of(&cl),
     })
+}
+
+/// What a check requires, in words: `stable, meets margin 0.3 1/s (uncontrolled 0 1/s),
+/// reproduces the design`.
+pub fn criteria_words(criteria: &Criteria, judge_design: bool) -> String {
+    let mut w = String::from("stable");
+    if criteria.margin > 0.0 || criteria.margin_uncontrolled > 0.0 {
+        w += &format!(
+            ", meets margin {} 1/s (uncontrolled {} 1/s)",
+            fmt::num(criteria.margin),
+            fmt::num(criteria.margin_uncontrolled)
+        );
+    }
+    if criteria.discrete {
+        w += ", sampled loop too";
+    }
+    if judge_design {
+        w += ", reproduces the design";
+        if let Some(b) = criteria.max_shift {
+            w += &format!(", shifts within {}", fmt::num(b));
+        }
+    }
+    w
 }
 
 /// `required`: each listed DOF's disturbance margin (both signs) ≥ its minimum (N or N·m).
@@ -279,12 +330,13 @@ pub fn abscissa_mode_text(mode: Option<&(super::ModeKind, String)>) -> String {
         .unwrap_or_default()
 }
 
-/// The verdict of a single-point check: every analysis passes (a Monte Carlo sample: is
-/// stable, the design match noted), and every required margin holds.
+/// The verdict of a single-point check: every real loop stable and meeting its margin (a
+/// Monte Carlo sample: only that), every design reproduced, every required margin held.
 fn point_verdict(
     checks: &[ControllerCheck],
     sample: Option<&SampleInfo>,
     uncertainty: &str,
+    criteria: &Criteria,
     required: &[(String, f64)],
 ) -> Verdict {
     let names: Vec<String> = checks
@@ -292,35 +344,30 @@ fn point_verdict(
         .map(|c| format!("`{}`", c.analysis.controller))
         .collect();
     let mut verdict = Verdict::new(format!(
-        "closed-loop stability and design match of {}",
-        names.join(", ")
+        "{}: {}",
+        names.join(", "),
+        criteria_words(criteria, sample.is_none())
     ));
     if let Some(s) = sample {
         verdict.note(format!(
             "Monte Carlo {} (seed {}, {uncertainty} parameters): the perturbed plant differs \
-             from the controller's nominal model, so the design match is not expected",
+             from the controller's nominal model, so the design is not judged",
             s.label, s.seed
         ));
     }
-    for a in checks.iter().map(|c| &c.analysis) {
-        if sample.is_some() {
-            // A Monte Carlo sample is judged as the study judges it: stability, not the
-            // design match (the failures are reported as notes).
-            if !a.stable {
-                verdict.fail(format!(
-                    "controller `{}`: not stable: spectral abscissa {} 1/s{}",
-                    a.controller,
-                    fmt::fixed(a.spectral_abscissa, 6),
-                    abscissa_mode_text(a.abscissa_mode.as_ref())
-                ));
-            }
-            for f in &a.failures {
-                verdict.note(format!("controller `{}`: {f}", a.controller));
-            }
-            continue;
-        }
+    for c in checks {
+        let a = &c.analysis;
         for f in &a.failures {
             verdict.fail(format!("controller `{}`: {f}", a.controller));
+        }
+        if let Some(d) = &c.design_loop {
+            for f in &d.analysis.failures {
+                verdict.fail(format!(
+                    "controller `{}`: design loop ({}): {f}",
+                    a.controller,
+                    d.idealized.join("; ")
+                ));
+            }
         }
         for w in &a.warnings {
             verdict.note(format!("controller `{}`: {w}", a.controller));
@@ -353,10 +400,24 @@ pub fn check_point(
         None => None,
     };
     let plant: &dyn VehicleModel = owned_plant.as_deref().unwrap_or(input.model);
+    // The design is judged on the nominal plant only (a sample's plant is not the model the
+    // law was designed on).
+    let judge_design = case.is_none();
+    let ideal = if judge_design {
+        ideal_actuator_model(input.spec, input.compiled).map_err(|error| CheckError::Analysis {
+            controller: input
+                .controllers
+                .first()
+                .map_or(String::new(), |c| c.name.clone()),
+            error,
+        })?
+    } else {
+        None
+    };
     let controllers = input
         .controllers
         .iter()
-        .map(|c| check_controller(input, plant, c))
+        .map(|c| check_controller(input, plant, ideal.as_deref(), c, judge_design))
         .collect::<Result<Vec<_>, _>>()?;
     let sample = case.and_then(|case| {
         let (seed, factors) = case.sample.as_ref()?;
@@ -367,7 +428,13 @@ pub fn check_point(
         })
     });
     let uncertainty = input.sampler.uncertainty.describe();
-    let verdict = point_verdict(&controllers, sample.as_ref(), &uncertainty, required);
+    let verdict = point_verdict(
+        &controllers,
+        sample.as_ref(),
+        &uncertainty,
+        &input.criteria,
+        required,
+    );
     Ok(PointCheck {
         controllers,
         sample,
@@ -386,11 +453,17 @@ pub fn worst_summary<'r>(
         .and_then(|r| r.outcome.as_ref().ok())
 }
 
-/// The verdict of a study: every case of every controller analysed and stable.
-fn study_verdict(study: &Study, results: &[CaseResult], worst: &[Worst]) -> Verdict {
+/// The verdict of a study: every case of every controller analysed, stable and meeting the
+/// margins; in a sweep also reproducing the design (a Monte Carlo's perturbed plants are not
+/// the design model, so its design is not judged).
+fn study_verdict(study: &Study, criteria: &Criteria, worst: &[Worst]) -> Verdict {
+    let judge_design = matches!(study, Study::Sweep(_));
+    let words = criteria_words(criteria, judge_design);
     let mut verdict = Verdict::new(match study {
-        Study::MonteCarlo(_) => "every Monte Carlo plant stable",
-        Study::Sweep(_) => "every operating point stable",
+        Study::MonteCarlo(_) => format!(
+            "every Monte Carlo plant: {words}; the design is not judged on a perturbed plant"
+        ),
+        Study::Sweep(_) => format!("every operating point: {words}"),
     });
     for w in worst {
         verdict.require(w.n_errors == 0, || {
@@ -402,17 +475,20 @@ fn study_verdict(study: &Study, results: &[CaseResult], worst: &[Worst]) -> Verd
                 w.first_error.as_deref().unwrap_or("-")
             )
         });
-        verdict.require(w.n_stable == w.n_cases, || {
+        verdict.require(w.n_failed == 0, || {
+            let analysed = w.n_cases - w.n_errors;
+            let design = w
+                .n_reproduces_design
+                .map(|n| format!(", reproduces the design in {n}"))
+                .unwrap_or_default();
             format!(
-                "controller `{}`: stable in {} of {} cases; worst spectral abscissa {} 1/s{} at {}",
+                "controller `{}`: {} of {analysed} cases fail (stable in {}, meets the margin in \
+                 {}{design}); worst: {}",
                 w.controller,
+                w.n_failed,
                 w.n_stable,
-                w.n_cases,
-                fmt::fixed(w.spectral_abscissa, 6),
-                abscissa_mode_text(
-                    worst_summary(results, w).and_then(|s| s.abscissa_mode.as_ref())
-                ),
-                w.label
+                w.n_meets_margin,
+                w.worst_failure.as_deref().unwrap_or("-")
             )
         });
     }
@@ -451,7 +527,7 @@ pub fn check_study(input: &CheckInput<'_>, study: &Study) -> Result<StudyCheck, 
             w.first_error.as_deref().unwrap_or("-")
         )));
     }
-    let verdict = study_verdict(study, &results, &worst);
+    let verdict = study_verdict(study, &input.criteria, &worst);
     Ok(StudyCheck {
         cases,
         results,

@@ -11,29 +11,44 @@
 //!   to the cluster's invariant subspace, which is well conditioned whatever the Jordan
 //!   structure (its perturbation is O(δ)). Required: |mean − λ_d| ≤ tol·(1 + |λ_d|), the same
 //!   tolerance as a simple root.
-//! - **The spread** max_i |λ_i − λ_d|, against the m-th-root bound
-//!   ρ_m = max(θ, θ^{1/m}), θ = δ · Σ_{k=0}^{m−1} ν^k, with ν = ‖A‖_F and δ = c·n·u·‖A‖_F
-//!   (n the matrix size, u = 2⁻⁵³, c = 10). This is Henrici's bound (Henrici 1962; Golub & Van
-//!   Loan, Matrix Computations, Thm. 7.2.3: for A = Q(D + N)Q* in Schur form, every eigenvalue
-//!   μ of A + E has dist(μ, λ(A)) ≤ max(θ, θ^{1/p}), θ = ‖E‖₂ Σ_{k<p} ‖N‖₂^k, p the index of
-//!   nilpotency of N), applied to the cluster: its index is at most m; ‖N‖₂ ≤ ‖N‖_F ≤ ‖A‖_F
-//!   because the Schur form is a unitary similarity; ‖E‖₂ ≤ δ covers the backward error of the
-//!   Schur iteration (≈ n·u·‖A‖_F) and the rounding of the exact Jacobian, with the factor c.
-//!   Required: spread ≤ max(tol·(1 + |λ_d|), ρ_m). For m = 1 this is the simple-root test.
+//! - **The spread** max_i |λ_i − λ_d|, against the bound ρ_p = max(θ, θ^{1/p}),
+//!   θ = δ · Σ_{k=0}^{p−1} ν^k, with ν = ‖A‖_F and δ = c·n·u·‖A‖_F (n the matrix size,
+//!   u = 2⁻⁵³, c = 10). This is Henrici's bound (Henrici 1962; Golub & Van Loan, Matrix
+//!   Computations, Thm. 7.2.3: for A = Q(D + N)Q* in Schur form, every eigenvalue μ of A + E
+//!   has dist(μ, λ(A)) ≤ max(θ, θ^{1/p}), θ = ‖E‖₂ Σ_{k<p} ‖N‖₂^k, p the index of nilpotency
+//!   of N), applied to the cluster: restricted to the root's invariant subspace N is nilpotent
+//!   with index p, the size of the root's largest Jordan block; ‖N‖₂ ≤ ‖N‖_F ≤ ‖A‖_F because
+//!   the Schur form is a unitary similarity; ‖E‖₂ ≤ δ covers the backward error of the Schur
+//!   iteration (≈ n·u·‖A‖_F) and the rounding of the exact Jacobian, with the factor c.
+//!   Every design decouples its controlled DOFs (each DOF's error dynamics are a loop of
+//!   their own), and one DOF's loop is a minimal realization of its characteristic
+//!   polynomial, so its root of multiplicity k is one Jordan block of size k: p is the root's
+//!   largest multiplicity within one DOF (2 for (s + 1)² per DOF, whatever the number of
+//!   DOFs that share it). Required: spread ≤ max(tol·(1 + |λ_d|), ρ_p). For p = 1 this is the
+//!   simple-root test.
 //!
-//! The spread cannot tell a genuine split smaller than ρ_m from rounding (it is the resolution
+//! The spread cannot tell a genuine split smaller than ρ_p from rounding (it is the resolution
 //! at which eigenvalues can show a repeated root), so a design error that keeps the mean (a
-//! wrong k_p of a double root: the roots' sum is −k_d) is seen only above ρ_m (≈ 1e-7 for a
-//! double root of the testbed, ≈ 1e-2 for the 6-fold root of the hover example).
+//! wrong k_p of a double root: the roots' sum is −k_d) is seen only above ρ_p (≈ 1e-7 for a
+//! double root of the testbed). Where ρ_p is at least half the distance from λ_d to the origin
+//! or to the nearest other designed root, the bound would not tell the root from its
+//! neighbours: the spread is then reported without a bound (`spread_limit` absent,
+//! `spread_judged` false) and the mean alone is judged.
 //!
 //! Clusters are formed on the designed values (single linkage): two controlled designed poles
-//! within tol·(1 + |λ_d|) of each other are one root (the tolerance cannot tell them apart).
+//! within r·(1 + |λ_d|) of each other are one root, with the resolution
+//! r = min(tol, [`CLUSTER_RESOLUTION`]). A loose tolerance therefore never merges distinct
+//! designed roots (−0.4 and −0.5 stay two roots at any tolerance).
 
-use super::spectrum::Mode;
+use super::spectrum::{Mode, ModeKind};
 use serde::Serialize;
 
 /// The c of δ = c·n·u·‖A‖_F (module doc).
 pub const BACKWARD_ERROR_FACTOR: f64 = 10.0;
+
+/// The largest relative distance r at which two designed values are one repeated root (the
+/// default design tolerance; a tighter tolerance tightens it, a looser one does not).
+pub const CLUSTER_RESOLUTION: f64 = 1e-6;
 
 /// One repeated designed root and how its matched eigenvalues compare.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -46,6 +61,12 @@ pub struct Cluster {
     pub multiplicity: usize,
     /// The DOFs whose poles are in the cluster, e.g. `heave` or `heave+pitch`.
     pub dofs: String,
+    /// The members' kind (`designed` when any member is a designed mode).
+    #[serde(serialize_with = "super::spectrum::kind_name")]
+    pub kind: ModeKind,
+    /// p: the largest number of the cluster's poles that belong to one DOF (the size of its
+    /// largest Jordan block, module doc).
+    pub jordan_size: usize,
     /// Mean of the matched eigenvalues.
     pub mean_re: f64,
     /// Im of that mean, rad/s.
@@ -54,23 +75,29 @@ pub struct Cluster {
     pub mean_error: f64,
     /// tol·(1 + |λ_d|).
     pub mean_limit: f64,
-    /// max |λ_i − λ_d| and its limit max(tol·(1 + |λ_d|), ρ_m).
+    /// max |λ_i − λ_d|.
     pub spread: f64,
-    /// max(tol·(1 + |λ_d|), ρ_m).
-    pub spread_limit: f64,
+    /// ρ_p of the module doc.
+    pub spread_bound: f64,
+    /// max(tol·(1 + |λ_d|), ρ_p) when the spread is judged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spread_limit: Option<f64>,
+    /// Whether the spread is judged (false: ρ_p cannot tell λ_d from the origin or from the
+    /// nearest other designed root, module doc).
+    pub spread_judged: bool,
     /// Indices of the member modes in the analysis' mode list.
     #[serde(skip)]
     pub members: Vec<usize>,
 }
 
 impl Cluster {
-    /// Mean and spread within their limits.
+    /// Mean and (when judged) spread within their limits.
     pub fn ok(&self) -> bool {
-        self.mean_error <= self.mean_limit && self.spread <= self.spread_limit
+        self.mean_error <= self.mean_limit && self.spread_limit.is_none_or(|l| self.spread <= l)
     }
 }
 
-/// ρ_m of the module doc for an `n`×`n` matrix of Frobenius norm `a_frob`.
+/// ρ_p of the module doc (p = `m`) for an `n`×`n` matrix of Frobenius norm `a_frob`.
 pub fn spread_bound(m: usize, n: usize, a_frob: f64) -> f64 {
     let nu = a_frob;
     let delta = BACKWARD_ERROR_FACTOR * n as f64 * f64::EPSILON / 2.0 * a_frob;
@@ -89,7 +116,7 @@ pub fn clusters(modes: &[Mode], tol: f64, n: usize, a_frob: f64) -> Vec<Cluster>
     let mut group: Vec<usize> = (0..idx.len()).collect();
     let close = |a: &Mode, b: &Mode| {
         let d = (a.designed_re - b.designed_re).hypot(a.designed_im - b.designed_im);
-        d <= tol * (1.0 + a.designed_re.hypot(a.designed_im))
+        d <= tol.min(CLUSTER_RESOLUTION) * (1.0 + a.designed_re.hypot(a.designed_im))
     };
     for i in 0..idx.len() {
         for j in 0..i {
@@ -136,17 +163,39 @@ pub fn clusters(modes: &[Mode], tol: f64, n: usize, a_frob: f64) -> Vec<Cluster>
                 dofs.push(&modes[i].dof);
             }
         }
+        let jordan_size = dofs
+            .iter()
+            .map(|d| members.iter().filter(|&&i| modes[i].dof == *d).count())
+            .max()
+            .unwrap_or(m);
+        let kind = if members.iter().any(|&i| modes[i].kind == ModeKind::Designed) {
+            ModeKind::Designed
+        } else {
+            modes[members[0]].kind
+        };
+        // The distance to the origin and to the nearest controlled designed value outside it.
+        let room = idx
+            .iter()
+            .filter(|i| !members.contains(i))
+            .map(|&i| (modes[i].designed_re - dre).hypot(modes[i].designed_im - dim))
+            .fold(dre.hypot(dim), f64::min);
+        let bound = spread_bound(jordan_size, n, a_frob);
+        let judged = bound < 0.5 * room;
         out.push(Cluster {
             designed_re: dre,
             designed_im: dim,
             multiplicity: m,
             dofs: dofs.join("+"),
+            kind,
+            jordan_size,
             mean_re: mre,
             mean_im: mim,
             mean_error: (mre - dre).hypot(mim - dim),
             mean_limit: lim,
             spread,
-            spread_limit: lim.max(spread_bound(m, n, a_frob)),
+            spread_bound: bound,
+            spread_limit: judged.then(|| lim.max(bound)),
+            spread_judged: judged,
             members,
         });
     }
@@ -201,7 +250,11 @@ mod tests {
         assert!(c[0].mean_error < 1e-14);
         assert!((c[0].spread - 0.1).abs() < 1e-12);
         // The limit is the tolerance 1e-6·(1 + 1) here (ρ₂ ≈ 1.4e-7 is below it).
-        assert!((c[0].spread_limit - 2e-6).abs() < 1e-18, "{:?}", c[0]);
+        assert!(
+            (c[0].spread_limit.unwrap() - 2e-6).abs() < 1e-18,
+            "{:?}",
+            c[0]
+        );
         assert!(!c[0].ok());
     }
 

@@ -33,7 +33,9 @@ pub(crate) mod check;
 pub(crate) mod closed_loop;
 pub(crate) mod cluster;
 mod construct;
+pub(crate) mod criterion;
 pub(crate) mod design;
+pub(crate) mod design_loop;
 pub(crate) mod discrete;
 pub(crate) mod eigen;
 pub(crate) mod judged;
@@ -54,8 +56,12 @@ pub use check::{
     CheckInput, ControllerCheck, PointCheck, SampleInfo, Study, StudyCheck,
 };
 pub use closed_loop::{ClosedLoop, QpTrim, Trim};
-pub use cluster::Cluster;
+pub use cluster::{Cluster, CLUSTER_RESOLUTION};
+pub use criterion::{Criterion, Failure};
 pub use design::design_model;
+pub use design_loop::{
+    analyse_loops, ideal_actuator_model, without_motor_lag, DesignLoopCheck, Loops,
+};
 pub use eigen::{eigenvalues, eigenvalues_faer};
 pub use judged::free_integrators;
 pub use margin::{saturation_margins, Directed, DofMargin, SaturationMargin};

@@ -18,8 +18,9 @@
 //! controller; the summary reports the worst spectral abscissa over every judged mode (all
 //! but the proven free integrators, [`super::judged`]) and where it occurs.
 
-use super::analysis::{analyse, Criteria};
-use super::closed_loop::ClosedLoop;
+use super::analysis::Criteria;
+use super::criterion::Failure;
+use super::design_loop::{analyse_loops, ideal_actuator_model};
 use super::operating::OperatingPoint;
 use super::StabilityError;
 use crate::model::VehicleModel;
@@ -65,12 +66,22 @@ pub struct CaseSummary {
     pub controlled_abscissa: f64,
     /// max Re λ over the uncontrolled modes (−∞ if none).
     pub uncontrolled_abscissa: f64,
-    /// max |λ − λ_designed| over the controlled modes.
+    /// max |λ − λ_designed| over the controlled modes of the design loop (the real loop
+    /// when it is its own design loop).
     pub max_design_error: f64,
-    /// [`Analysis::stable`](super::Analysis::stable) at this case.
+    /// max |λ − λ_designed| over the real loop's controlled modes when it has a separate
+    /// design loop (motor lag, disturbance), else `None`.
+    pub max_shift: Option<f64>,
+    /// Every judged mode Re λ < 0 ([`Criterion::Stable`](super::Criterion::Stable)).
     pub stable: bool,
-    /// [`Analysis::pass`](super::Analysis::pass) at this case.
+    /// Every judged mode below its margin ([`Criterion::Margin`](super::Criterion::Margin)).
+    pub meets_margin: bool,
+    /// The design reproduced, when judged (`None`: a Monte Carlo sample, not judged).
+    pub reproduces_design: Option<bool>,
+    /// No failure at this case.
     pub pass: bool,
+    /// Each failed criterion (design-loop failures say so in their message).
+    pub failures: Vec<Failure>,
     /// All eigenvalues (re, im).
     pub poles: Vec<(f64, f64)>,
     /// The matched modes (with their kinds).
@@ -94,8 +105,18 @@ pub struct Worst {
     pub max_design_error: f64,
     /// Cases analysed.
     pub n_cases: usize,
-    /// Cases whose closed loop is stable.
+    /// Cases whose closed loop is stable (Re λ < 0).
     pub n_stable: usize,
+    /// Cases whose closed loop meets the margins.
+    pub n_meets_margin: usize,
+    /// Cases that reproduce the design, of those where it is judged (`None`: judged in none,
+    /// the Monte Carlo).
+    pub n_reproduces_design: Option<usize>,
+    /// Cases with any failure.
+    pub n_failed: usize,
+    /// The first failure of the failing case with the largest spectral abscissa: its label
+    /// and the failure line (mode, DOF, criterion).
+    pub worst_failure: Option<String>,
     /// Cases without a result (trim failure, …) and the first message.
     pub n_errors: usize,
     /// The first such case's message.
@@ -317,6 +338,13 @@ pub fn run_cases(
     let setup =
         Setup::new(law_model, scenario).map_err(|e| StabilityError::Input(e.to_string()))?;
     super::closed_loop::refuse_unlinearized(&setup)?;
+    // The design is judged at the nominal plant's cases (the sweep), on the design loop.
+    let ideal = if cases.iter().any(|c| c.params.is_empty()) {
+        ideal_actuator_model(model, compiled)?
+    } else {
+        None
+    };
+    let ideal = ideal.as_deref();
     let results: Vec<Vec<CaseResult>> = cases
         .par_iter()
         .enumerate()
@@ -347,29 +375,22 @@ pub fn run_cases(
             if let Err(e) = op.apply(&setup, &case.at) {
                 return err(e.to_string());
             }
+            let judge_design = case.params.is_empty();
             controllers
                 .iter()
                 .map(|c| {
-                    let outcome = ClosedLoop::new(plant, law_model, scenario, c, op.clone())
-                        .and_then(|cl| analyse(&cl, criteria))
-                        .map(|a| CaseSummary {
-                            spectral_abscissa: a.spectral_abscissa,
-                            abscissa_mode: a.abscissa_mode.clone(),
-                            controlled_abscissa: a.controlled_abscissa,
-                            uncontrolled_abscissa: a.uncontrolled_abscissa,
-                            max_design_error: a
-                                .modes
-                                .iter()
-                                .filter(|m| m.kind.is_controlled())
-                                .map(|m| m.error)
-                                .fold(0.0, f64::max),
-                            stable: a.stable,
-                            pass: a.pass,
-                            poles: a.eigenvalues.clone(),
-                            modes: a.modes.clone(),
-                            trim: a.trim.state.clone(),
-                        })
-                        .map_err(|e| e.to_string());
+                    let outcome = analyse_loops(
+                        plant,
+                        law_model,
+                        ideal,
+                        scenario,
+                        c,
+                        &op,
+                        criteria,
+                        judge_design,
+                    )
+                    .map(|l| summary(&l, judge_design))
+                    .map_err(|e| e.to_string());
                     CaseResult {
                         case: i,
                         controller: c.name.clone(),
@@ -380,6 +401,44 @@ pub fn run_cases(
         })
         .collect();
     Ok(results.into_iter().flatten().collect())
+}
+
+/// The summary of one case's loops.
+fn summary(l: &super::design_loop::Loops<'_>, judge_design: bool) -> CaseSummary {
+    let a = &l.analysis;
+    let max_error = |a: &super::Analysis| {
+        a.modes
+            .iter()
+            .filter(|m| m.kind.is_controlled())
+            .map(|m| m.error)
+            .fold(0.0, f64::max)
+    };
+    let mut failures = a.failures.clone();
+    if let Some(d) = &l.design {
+        failures.extend(d.analysis.failures.iter().map(|f| Failure {
+            message: format!("design loop ({}): {}", d.idealized.join("; "), f.message),
+            ..f.clone()
+        }));
+    }
+    CaseSummary {
+        spectral_abscissa: a.spectral_abscissa,
+        abscissa_mode: a.abscissa_mode.clone(),
+        controlled_abscissa: a.controlled_abscissa,
+        uncontrolled_abscissa: a.uncontrolled_abscissa,
+        max_design_error: l
+            .design
+            .as_ref()
+            .map_or(max_error(a), |d| max_error(&d.analysis)),
+        max_shift: l.design.as_ref().map(|_| max_error(a)),
+        stable: a.stable,
+        meets_margin: a.meets_margin,
+        reproduces_design: judge_design.then(|| l.reproduces_design()),
+        pass: failures.is_empty(),
+        failures,
+        poles: a.eigenvalues.clone(),
+        modes: a.modes.clone(),
+        trim: a.trim.state.clone(),
+    }
 }
 
 /// The worst case per controller (in the order of `controllers`).
@@ -397,14 +456,29 @@ pub fn worst(results: &[CaseResult], cases: &[Case], controllers: &[ControllerSp
                 max_design_error: 0.0,
                 n_cases: mine.len(),
                 n_stable: 0,
+                n_meets_margin: 0,
+                n_reproduces_design: None,
+                n_failed: 0,
+                worst_failure: None,
                 n_errors: 0,
                 first_error: None,
             };
+            let mut worst_failing = f64::NEG_INFINITY;
             for r in mine {
                 match &r.outcome {
                     Ok(s) => {
-                        if s.stable {
-                            w.n_stable += 1;
+                        w.n_stable += s.stable as usize;
+                        w.n_meets_margin += s.meets_margin as usize;
+                        if let Some(r) = s.reproduces_design {
+                            *w.n_reproduces_design.get_or_insert(0) += r as usize;
+                        }
+                        if let Some(f) = s.failures.first() {
+                            w.n_failed += 1;
+                            let a = s.spectral_abscissa;
+                            if w.worst_failure.is_none() || a > worst_failing || a.is_nan() {
+                                worst_failing = a;
+                                w.worst_failure = Some(format!("{}: {f}", cases[r.case].label));
+                            }
                         }
                         if s.spectral_abscissa > w.spectral_abscissa
                             || s.spectral_abscissa.is_nan()
