@@ -14,14 +14,19 @@
 //! verdict (exit 1) when a listed DOF's disturbance margin (the smaller of the two signs) is
 //! below its minimum (N or N·m).
 //!
-//! Exit 0 when every analysed controller passes: every eigenvalue except the proven free
-//! integrators is judged ([`verify::stability::judged`]); every controlled mode has Re λ < −M
-//! and is within T·(1 + |λ_d|) of its designed pole (a repeated root as a cluster: its mean
-//! within the tolerance, its spread within the m-th-root bound of
-//! [`verify::stability::cluster`]); every other mode has Re λ < −M_u (`--margin-uncontrolled`,
-//! default 0); with `--discrete` also |z| < exp(−M dt), exp(−M_u dt) for the sampled loop.
-//! 1 otherwise (the failing modes are named); 2 on bad input or when the trim or
-//! linearization cannot be computed.
+//! Exit 0 when every analysed controller passes (the words of
+//! [`verify::stability::Criterion`]): every eigenvalue except the proven free integrators is
+//! judged ([`verify::stability::judged`]); "stable": Re λ < 0; "meets margin": every
+//! controlled mode Re λ < −M, every other Re λ < −M_u (`--margin-uncontrolled`, default 0);
+//! with `--discrete` also |z| < 1, exp(−M dt), exp(−M_u dt) for the sampled loop;
+//! "reproduces the design": every controlled mode within T·(1 + |λ_d|) of its designed pole
+//! (a repeated root as a cluster: its mean within the tolerance, its spread within the
+//! Jordan-block bound of [`verify::stability::cluster`]), judged on the design loop
+//! ([`verify::stability::design_loop`]: ideal actuators, no disturbance) when the real loop
+//! has motor lag or a disturbance that moves its poles; the real loop's shift from the design
+//! is then reported and judged only against `--max-shift B`. 1 otherwise (each failure names
+//! the mode, the DOF and the criterion); 2 on bad input or when the trim or linearization
+//! cannot be computed.
 //!
 //! `--sweep` / `--monte-carlo`: the grid of [`verify::stability::sweep::grid`] (the variables of
 //! `--sweep-var`, repeatable, which implies `--sweep`; default
@@ -29,19 +34,22 @@
 //! ±PCT % (per group with `--uncertainty-group`, W and B sharing one factor with
 //! `--correlate-weight-buoyancy`; [`verify::uncertainty`]), controller on the nominal
 //! model. `--sample I` analyses Monte Carlo sample I alone, as the single-point analysis (its
-//! seed and factors are the study's). Exit 0 when every
-//! case is stable (Re λ < −M on the controlled modes, Re λ < −M_u on every other judged mode;
-//! the design match is reported, not required, since a perturbed plant moves the poles), 1
-//! otherwise. The two cannot be
+//! seed and factors are the study's). Exit 0 when every case is stable and meets the margins,
+//! and (a sweep) reproduces the design; a Monte Carlo does not judge the design, since a
+//! perturbed plant moves the poles. 1 otherwise, with the worst failure (case, mode, DOF,
+//! criterion). The two cannot be
 //! combined (bad input, exit 2): run them as two commands. N is at most [`MAX_MONTE_CARLO`].
 //!
 //! JSON (`--json`): one controller as `{"trim", "modes", "spectral_abscissa", "stable", …}`
 //! ([`verify::stability::report`]); several as an object keyed by controller name. Sweeps:
 //! `{"cases": n, "controllers": {name: {"worst_spectral_abscissa", "worst_case",
 //! "worst_mode": {"kind", "dof"}, "worst_modes": [mode of the worst case, with its kind],
-//! "max_design_error", "n_stable", "n_errors", "first_error", "samples": [{"case",
-//! "spectral_abscissa", "controlled_abscissa", "stable"} or {"case", "error"}, with "seed"
-//! for a Monte Carlo sample]}}, "stable"}` (the spectral abscissae over every judged mode),
+//! "max_design_error", "n_stable", "n_meets_margin", "n_reproduces_design" (null in a Monte
+//! Carlo), "n_failed", "worst_failure", "n_errors", "first_error", "samples": [{"case",
+//! "spectral_abscissa", "controlled_abscissa", "stable", "meets_margin", "reproduces_design",
+//! "pass", "failures"} or {"case", "error"}, with "seed" for a Monte Carlo sample]}},
+//! "stable", "meets_margin", "design_judged", "reproduces_design" (null when not judged),
+//! "pass"}` (the spectral abscissae over every judged mode),
 //! plus `"sweep": [{"name", "values"}]` or `"monte_carlo": {"seed", "uncertainty",
 //! "parameters"}`. Every form also
 //! carries `"verdict"` ([`verify::Verdict::to_json`]), so a controller may not be
@@ -485,9 +493,11 @@ fn study_json(
         "backend": backend, "cases": cases.len(), "controllers": m,
         "stable": all(|w| w.n_errors == 0 && w.n_stable == w.n_cases),
         "meets_margin": all(|w| w.n_errors == 0 && w.n_meets_margin == w.n_cases),
+        // A Monte Carlo does not judge the design (`design_judged` false, this field null).
+        "design_judged": matches!(study, Study::Sweep(_)),
         "reproduces_design": match study {
             Study::Sweep(_) => serde_json::json!(all(|w| w.n_errors == 0 && w.n_reproduces_design == Some(w.n_cases))),
-            Study::MonteCarlo(_) => serde_json::json!("not judged"),
+            Study::MonteCarlo(_) => serde_json::Value::Null,
         },
         "pass": verdict.pass(),
         "verdict": verdict.to_json() });

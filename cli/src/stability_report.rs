@@ -150,6 +150,14 @@ pub fn to_text(a: &Analysis, show_discrete: bool, error: &str) -> String {
         );
     }
     for c in &a.clusters {
+        if error == "shift" {
+            let _ = writeln!(
+                s,
+                "  repeated root {:.6}{:+.6}i ×{} ({}): shift of the mean {:.2e}, spread {:.2e} (not judged on the real loop)",
+                c.designed_re, c.designed_im, c.multiplicity, c.dofs, c.mean_error, c.spread
+            );
+            continue;
+        }
         let spread = match c.spread_limit {
             Some(l) => format!("≤ {l:.1e}, Jordan-block bound p = {}", c.jordan_size),
             None => format!(

@@ -30,4 +30,5 @@ mod spec_schema;
 mod spec_testbed;
 mod stability_linearization;
 mod stability_monte_carlo;
+mod stability_verdicts;
 mod thrust_models;

@@ -315,11 +315,12 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
             m.kind.as_str(),
             fmt_c(m.designed_re, m.designed_im)
         );
-        let fail = |criterion: Criterion, detail: String| Failure {
+        let fail = |criterion: Criterion, excess: f64, detail: String| Failure {
             criterion,
             dof: m.dof.clone(),
             mode: m.kind,
             sampled: false,
+            excess,
             message: format!("{name}: {}: {detail}", criterion.failed()),
         };
         if m.re > abscissa || m.re.is_nan() || abscissa_mode.is_none() {
@@ -338,6 +339,7 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
             meets_margin = false;
             failures.push(fail(
                 Criterion::Stable,
+                m.re + margin,
                 format!(
                     "Re λ = {:.6} is not below 0 (λ = {})",
                     m.re,
@@ -348,6 +350,7 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
             meets_margin = false;
             failures.push(fail(
                 Criterion::Margin,
+                m.re + margin,
                 format!(
                     "Re λ = {:.6} is not below −{} ({flag} {}; λ = {})",
                     m.re,
@@ -364,6 +367,7 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
                 if let Some(c) = criteria.judge_design {
                     failures.push(fail(
                         c,
+                        m.error - lim,
                         format!(
                             "computed {} differs by {:.3e} (> {:.1e}, {} {:.1e} × (1 + |λ_d|))",
                             fmt_c(m.re, m.im),
@@ -390,7 +394,7 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
             c.multiplicity,
         );
         let kind = c.kind;
-        let mut fail = |detail: String| {
+        let mut fail = |excess: f64, detail: String| {
             matches = false;
             if let Some(criterion) = criteria.judge_design {
                 failures.push(Failure {
@@ -398,24 +402,31 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
                     dof: c.dofs.clone(),
                     mode: kind,
                     sampled: false,
+                    excess,
                     message: format!("{what}: {}: {detail}", criterion.failed()),
                 });
             }
         };
         if !(c.mean_error <= c.mean_limit) {
-            fail(format!(
-                "the mean of its eigenvalues {} differs by {:.3e} (> {:.1e})",
-                fmt_c(c.mean_re, c.mean_im),
-                c.mean_error,
-                c.mean_limit
-            ));
+            fail(
+                c.mean_error - c.mean_limit,
+                format!(
+                    "the mean of its eigenvalues {} differs by {:.3e} (> {:.1e})",
+                    fmt_c(c.mean_re, c.mean_im),
+                    c.mean_error,
+                    c.mean_limit
+                ),
+            );
         }
         if let Some(limit) = c.spread_limit {
             if !(c.spread <= limit) {
-                fail(format!(
-                    "its eigenvalues spread {:.3e} from it, more than the bound {:.1e}",
-                    c.spread, limit
-                ));
+                fail(
+                    c.spread - limit,
+                    format!(
+                        "its eigenvalues spread {:.3e} from it, more than the bound {:.1e}",
+                        c.spread, limit
+                    ),
+                );
             }
         }
     }
@@ -438,11 +449,17 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
                     } else {
                         continue;
                     };
+                    let bound = if criterion == Criterion::Stable {
+                        1.0
+                    } else {
+                        lim
+                    };
                     failures.push(Failure {
                         criterion,
                         dof: m.dof.clone(),
                         mode: m.kind,
                         sampled: true,
+                        excess: m.abs - bound,
                         message: format!(
                             "sampled loop: {} {} mode: {}: |z| = {:.9} is not < {:.9}",
                             m.dof,
@@ -466,6 +483,7 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
                     dof: String::new(),
                     mode: ModeKind::Uncontrolled,
                     sampled: true,
+                    excess: f64::INFINITY,
                     message: format!("sampled loop: not evaluated, so not shown stable: {e}"),
                 });
             }

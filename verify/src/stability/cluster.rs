@@ -271,4 +271,46 @@ mod tests {
         );
         assert!(clusters(&m, 1e-6, 2, 3.0).is_empty());
     }
+
+    /// −0.4 and −0.5 are two roots at any tolerance (the clusters form at the resolution
+    /// min(tol, 1e-6), not at tol): with tol 0.5 nothing is merged.
+    #[test]
+    fn a_loose_tolerance_does_not_merge_distinct_roots() {
+        let d = [designed(-0.4, 1), designed(-0.5, 1)].concat();
+        let m = match_modes(&[(-0.4, 0.0), (-0.5, 0.0)], &d);
+        assert!(clusters(&m, 0.5, 2, 1.0).is_empty());
+    }
+
+    /// Six DOFs with a double root each at −1 (one ×12 cluster): p = 2, the multiplicity
+    /// within one DOF, so the bound is ρ₂ = √θ, θ = δ(1 + ν) (by hand), not the ×12 root's
+    /// θ^{1/12}, and it is judged (far below the distance 1 to the origin).
+    #[test]
+    fn the_spread_bound_uses_the_largest_jordan_block() {
+        let dofs = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
+        let d: Vec<DesignedPole> = dofs
+            .iter()
+            .flat_map(|n| {
+                (0..2).map(move |_| DesignedPole {
+                    re: -1.0,
+                    im: 0.0,
+                    kind: ModeKind::Designed,
+                    dof: n.to_string(),
+                })
+            })
+            .collect();
+        let ev: Vec<(f64, f64)> = (0..12).map(|_| (-1.0, 0.0)).collect();
+        let m = match_modes(&ev, &d);
+        let (n, frob) = (24, 50.0);
+        let c = clusters(&m, 1e-6, n, frob);
+        assert_eq!(c.len(), 1);
+        assert_eq!((c[0].multiplicity, c[0].jordan_size), (12, 2));
+        let delta = 10.0 * n as f64 * (f64::EPSILON / 2.0) * frob;
+        let rho = (delta * (1.0 + frob)).sqrt();
+        assert!(
+            (c[0].spread_bound - rho).abs() < 1e-15 * rho.max(1.0),
+            "{:?}",
+            c[0]
+        );
+        assert!(c[0].spread_judged && c[0].spread_limit == Some(rho.max(2e-6)));
+    }
 }

@@ -54,6 +54,10 @@ pub struct Failure {
     pub mode: ModeKind,
     /// Judged on the sampled loop's one-step map (`--discrete`), not on A.
     pub sampled: bool,
+    /// How far beyond its limit the quantity is, in its own unit (Re λ + σ in 1/s, |z| − bound,
+    /// or the match error less its tolerance): the worst failure of a case is the one with
+    /// the largest excess.
+    pub excess: f64,
     /// The whole line: the mode, the criterion's words and the numbers.
     pub message: String,
 }

@@ -68,7 +68,12 @@ pub fn idealized(cl: &ClosedLoop<'_>) -> Vec<String> {
         .filter(|&k| cl.plant.motor_time_constant(k).is_some())
         .map(|k| cl.plant.thruster_name(k))
         .collect();
-    if !lagged.is_empty() {
+    if lagged.len() > 1 && lagged.len() == cl.plant.n_thrusters() {
+        out.push(format!(
+            "motor lag of all {} thrusters taken to 0",
+            lagged.len()
+        ));
+    } else if !lagged.is_empty() {
         out.push(format!(
             "motor lag of {} taken to 0",
             lagged

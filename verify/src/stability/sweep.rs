@@ -114,8 +114,8 @@ pub struct Worst {
     pub n_reproduces_design: Option<usize>,
     /// Cases with any failure.
     pub n_failed: usize,
-    /// The first failure of the failing case with the largest spectral abscissa: its label
-    /// and the failure line (mode, DOF, criterion).
+    /// The failure furthest beyond its limit over every case ([`Failure::excess`]): the
+    /// case's label and the failure line (mode, DOF, criterion).
     pub worst_failure: Option<String>,
     /// Cases without a result (trim failure, …) and the first message.
     pub n_errors: usize,
@@ -463,7 +463,7 @@ pub fn worst(results: &[CaseResult], cases: &[Case], controllers: &[ControllerSp
                 n_errors: 0,
                 first_error: None,
             };
-            let mut worst_failing = f64::NEG_INFINITY;
+            let mut worst_excess = f64::NEG_INFINITY;
             for r in mine {
                 match &r.outcome {
                     Ok(s) => {
@@ -472,11 +472,15 @@ pub fn worst(results: &[CaseResult], cases: &[Case], controllers: &[ControllerSp
                         if let Some(r) = s.reproduces_design {
                             *w.n_reproduces_design.get_or_insert(0) += r as usize;
                         }
-                        if let Some(f) = s.failures.first() {
+                        // The failure furthest beyond its limit, over every case.
+                        let worst = s
+                            .failures
+                            .iter()
+                            .max_by(|a, b| a.excess.total_cmp(&b.excess));
+                        if let Some(f) = worst {
                             w.n_failed += 1;
-                            let a = s.spectral_abscissa;
-                            if w.worst_failure.is_none() || a > worst_failing || a.is_nan() {
-                                worst_failing = a;
+                            if w.worst_failure.is_none() || f.excess > worst_excess {
+                                worst_excess = f.excess;
                                 w.worst_failure = Some(format!("{}: {f}", cases[r.case].label));
                             }
                         }
