@@ -5,6 +5,10 @@
 //! propeller, and the non-fatal warnings of [`model_spec::warnings`], as computed by
 //! [`verify::model_check::summarize`].
 //!
+//! `--deny-warnings` makes any warning (a probable mistake; [`model_spec::warnings`] and an
+//! added-mass pair symmetrized within [`model_spec::ADDED_MASS_SYMMETRIZE_TOLERANCE`]) an
+//! error, exit 2; notes ([`model_spec::notes`]) never fail.
+//!
 //! Exit code 0 if the spec is valid, 2 if it is not (the error, `file:line:col: field `a.b`:
 //! message`, goes to standard error and nothing to standard output) or if a derived value
 //! (M⁻¹, K_T0, K_Q0, …) is not finite. `--json` adds `"verdict"` ([`Verdict::to_json`]).
@@ -24,6 +28,10 @@ pub struct CheckArgs {
     /// Print one JSON object instead of the readable summary.
     #[arg(long)]
     pub json: bool,
+    /// Fail (exit 2) on any warning (a probable mistake: a unit, a sign, a missing term);
+    /// notes never fail. For CI.
+    #[arg(long)]
+    pub deny_warnings: bool,
 }
 
 fn matrix_text(
@@ -162,9 +170,15 @@ pub fn render_text(r: &SpecSummary) -> String {
     if r.warnings.is_empty() {
         let _ = writeln!(out, "No warnings.");
     } else {
-        let _ = writeln!(out, "Warnings:");
+        let _ = writeln!(out, "Warnings (probable mistakes):");
         for w in &r.warnings {
             let _ = writeln!(out, "  - {w}");
+        }
+    }
+    if !r.notes.is_empty() {
+        let _ = writeln!(out, "Notes:");
+        for n in &r.notes {
+            let _ = writeln!(out, "  - {n}");
         }
     }
     out
@@ -206,16 +220,26 @@ fn ensure_finite_report(r: &SpecSummary) -> Result<(), CliError> {
 /// Run `fathom check`: the report, with a verdict that passes for every valid spec (the
 /// warnings are its notes).
 pub fn run(args: CheckArgs) -> Result<Report, CliError> {
-    let model = model_spec::load(&args.spec).map_err(bad)?;
+    let (model, changed) = model_spec::load_noted(&args.spec).map_err(bad)?;
     // A DOF set the kinematics do not close (heave and pitch without surge) is valid TOML and
     // physically plausible, but no later command can build its equations: refuse it here.
     codegen::vehicle::check_dofs(&model)
         .map_err(|e| CliError(format!("{}: field `dofs`: {e}", args.spec.display())))?;
-    let report = summarize(&model, &args.spec.display().to_string())
+    let mut report = summarize(&model, &args.spec.display().to_string())
         .map_err(|e| CliError(format!("{}: {e}", args.spec.display())))?;
+    report.warnings.splice(0..0, changed);
     ensure_finite_report(&report)?;
+    if args.deny_warnings && !report.warnings.is_empty() {
+        return Err(CliError(format!(
+            "{}: --deny-warnings: {} warning{}: {}",
+            args.spec.display(),
+            report.warnings.len(),
+            if report.warnings.len() == 1 { "" } else { "s" },
+            report.warnings.join("; ")
+        )));
+    }
     let mut verdict = Verdict::new(format!("vehicle spec `{}` is valid", report.name));
-    for w in &report.warnings {
+    for w in report.warnings.iter().chain(&report.notes) {
         verdict.note(w.clone());
     }
     let out = if args.json {

@@ -55,8 +55,10 @@ pub use names::check_identifier;
 pub use propeller::parse_propeller_str;
 pub use schema::{propeller_schema, propeller_schema_json, spec_schema, spec_schema_json};
 pub use thrust::{extended, poly};
-pub use validate::{SYMMETRY_TOLERANCE, UNIT_VECTOR_TOLERANCE, ZERO_ROW_TOLERANCE};
-pub use warnings::{warnings, WEIGHT_MISMATCH};
+pub use validate::{
+    ADDED_MASS_SYMMETRIZE_TOLERANCE, SYMMETRY_TOLERANCE, UNIT_VECTOR_TOLERANCE, ZERO_ROW_TOLERANCE,
+};
+pub use warnings::{notes, warnings, WEIGHT_MISMATCH};
 
 use error::Source;
 use std::path::Path;
@@ -64,18 +66,32 @@ use std::path::Path;
 /// Read, resolve and validate the spec at `path`. Propeller files are resolved relative to
 /// the spec's directory. The returned model's `source` is `Some(path)`.
 pub fn load(path: &Path) -> Result<Model, SpecError> {
+    load_noted(path).map(|(m, _)| m)
+}
+
+/// [`load`], and what validation changed in the spec's values (an added-mass pair
+/// symmetrized within [`ADDED_MASS_SYMMETRIZE_TOLERANCE`]), one sentence each: the warnings
+/// `fathom check` adds to those of [`warnings()`].
+pub fn load_noted(path: &Path) -> Result<(Model, Vec<String>), SpecError> {
     let text = read_input_file(path, "spec")?;
-    let mut model = parse_str(&text, path)?;
+    let (mut model, notes) = parse_str_noted(&text, path)?;
     model.source = Some(path.to_path_buf());
-    Ok(model)
+    Ok((model, notes))
 }
 
 /// Parse and validate spec text. `file` names the text in error messages and its directory
 /// is the base for `propeller_file` references (the current directory if it has none). The
 /// returned model's `source` is `None`.
 pub fn parse_str(source: &str, file: &Path) -> Result<Model, SpecError> {
+    parse_str_noted(source, file).map(|(m, _)| m)
+}
+
+/// [`parse_str`], and what validation changed (see [`load_noted`]).
+pub fn parse_str_noted(source: &str, file: &Path) -> Result<(Model, Vec<String>), SpecError> {
     let src = Source::new(source, file);
     let raw: raw::RawSpec = parse::deserialize(&src)?;
     let base_dir = file.parent().unwrap_or(Path::new(""));
-    validate::build(&raw, &src, base_dir)
+    let mut notes = Vec::new();
+    let model = validate::build(&raw, &src, base_dir, &mut notes)?;
+    Ok((model, notes))
 }

@@ -24,11 +24,24 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-9;
 /// moments) counts as zero: no thruster acts on that DOF.
 pub const ZERO_ROW_TOLERANCE: f64 = 1e-9;
 
+/// Relative difference |X_ij − X_ji| / max(|X_ij|, |X_ji|) up to which an asymmetric pair of
+/// added-mass derivatives is taken for rounding of one matrix (published tables round each
+/// entry on its own: 10.774 against 10.775 is 9.3e-5) and symmetrized to its mean, with a
+/// warning that gives both values; a larger difference is refused.
+pub const ADDED_MASS_SYMMETRIZE_TOLERANCE: f64 = 1e-3;
+
 /// Where an entry of a 6×6 derivative table was written: (field path, span).
 type EntrySpans = HashMap<(usize, usize), (String, Range<usize>)>;
 
-/// Build and validate the model. `base_dir` resolves `propeller_file` references.
-pub(crate) fn build(raw: &RawSpec, src: &Source<'_>, base_dir: &Path) -> Result<Model, SpecError> {
+/// Build and validate the model. `base_dir` resolves `propeller_file` references. `notes`
+/// receives what validation changed (an added-mass pair symmetrized within
+/// [`ADDED_MASS_SYMMETRIZE_TOLERANCE`]), one sentence each.
+pub(crate) fn build(
+    raw: &RawSpec,
+    src: &Source<'_>,
+    base_dir: &Path,
+    notes: &mut Vec<String>,
+) -> Result<Model, SpecError> {
     name_length(src, &raw.name, "name")?;
     check_identifier(raw.name.get_ref())
         .map_err(|m| src.error(ErrorKind::BadName, raw.name.span(), "name", m))?;
@@ -36,7 +49,8 @@ pub(crate) fn build(raw: &RawSpec, src: &Source<'_>, base_dir: &Path) -> Result<
     let (dofs, dof_spans) = dofs(raw, src)?;
     let environment = environment(raw, src)?;
     let (rigid_body, inertia_at) = rigid_body(&raw.rigid_body, src, &dofs)?;
-    let (added_mass, am_spans) = added_mass(raw.added_mass.as_ref(), src)?;
+    let (mut added_mass, am_spans) = added_mass(raw.added_mass.as_ref(), src)?;
+    symmetrize_added_mass(&mut added_mass, &dofs, notes);
     let (linear_damping, quadratic_damping) = damping(raw, src, &dofs)?;
     let options = options(raw.options.as_ref());
     let thrusters = thrusters(&raw.thruster, src, base_dir)?;
@@ -57,6 +71,31 @@ pub(crate) fn build(raw: &RawSpec, src: &Source<'_>, base_dir: &Path) -> Result<
     check_mass_matrix(&model, src, raw, inertia_at, &am_spans)?;
     check_controllability(&model, src, &dof_spans)?;
     Ok(model)
+}
+
+/// Replace each pair of off-diagonal added-mass derivatives of modelled DOFs that differ by
+/// at most [`ADDED_MASS_SYMMETRIZE_TOLERANCE`] (relative) by its mean, noting both values.
+fn symmetrize_added_mass(a: &mut [[f64; 6]; 6], dofs: &[Dof], notes: &mut Vec<String>) {
+    for (k, di) in dofs.iter().enumerate() {
+        for dj in &dofs[..k] {
+            let (i, j) = (di.index(), dj.index());
+            let (x, y) = (a[i][j], a[j][i]);
+            let big = x.abs().max(y.abs());
+            if x != y && (x - y).abs() <= ADDED_MASS_SYMMETRIZE_TOLERANCE * big {
+                let mean = 0.5 * (x + y);
+                a[i][j] = mean;
+                a[j][i] = mean;
+                notes.push(format!(
+                    "added mass {} = {x} and {} = {y} differ by {:.2e} (relative, within {}): \
+                     taken as rounding of a symmetric M_A and symmetrized to {mean}",
+                    crate::model::added_mass_name(i, j),
+                    crate::model::added_mass_name(j, i),
+                    (x - y).abs() / big,
+                    ADDED_MASS_SYMMETRIZE_TOLERANCE
+                ));
+            }
+        }
+    }
 }
 
 /// Where each DOF was listed: (field path, span).

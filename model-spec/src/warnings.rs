@@ -1,5 +1,7 @@
-//! Non-fatal findings about a valid model: things that are physically legal but often a
-//! mistake, or that the user should know when reading results.
+//! Non-fatal findings about a valid model, in two kinds: [`warnings()`], values that are
+//! physically legal but usually a mistake (a unit, a sign, a missing term: `fathom check
+//! --deny-warnings` fails on them), and [`notes()`], facts the user should know when reading
+//! results (a net buoyancy, couplings the DOF restriction drops), which no gate fails on.
 
 use crate::model::*;
 
@@ -11,21 +13,32 @@ pub const WEIGHT_MISMATCH: f64 = 0.01;
 /// m ≈ ρ ∇ within a few per cent; a mass in grams is off by 1000.
 pub const MASS_BUOYANCY_RATIO: f64 = 2.0;
 
-/// Findings, one sentence each, in a fixed order.
+/// The probable mistakes, one sentence each, in a fixed order.
 pub fn warnings(model: &Model) -> Vec<String> {
-    let mut out = Vec::new();
-    restoring(model, &mut out);
-    dropped_coupling(model, &mut out);
-    coefficient_signs(model, &mut out);
+    findings(model).0
+}
+
+/// The informational findings, one sentence each, in a fixed order.
+pub fn notes(model: &Model) -> Vec<String> {
+    findings(model).1
+}
+
+/// (warnings, notes).
+fn findings(model: &Model) -> (Vec<String>, Vec<String>) {
+    let (mut out, mut info) = (Vec::new(), Vec::new());
+    restoring(model, &mut out, &mut info);
+    dropped_coupling(model, &mut info);
+    coefficient_signs(model, &mut out, &mut info);
     actuation(model, &mut out);
     thruster_reach(model, &mut out);
     thrusters_on_unmodelled_dofs(model, &mut out);
     propellers(model, &mut out);
-    out
+    (out, info)
 }
 
-/// Weight, mass and buoyancy; the centres of gravity and buoyancy.
-fn restoring(model: &Model, out: &mut Vec<String>) {
+/// Weight, mass and buoyancy; the centres of gravity and buoyancy (the net buoyancy and a
+/// static trim moment are notes).
+fn restoring(model: &Model, out: &mut Vec<String>, info: &mut Vec<String>) {
     let rb = &model.rigid_body;
     let g = model.environment.gravity;
     let mg = rb.mass * g;
@@ -59,7 +72,7 @@ fn restoring(model: &Model, out: &mut Vec<String>) {
         } else {
             ("negatively", "sinks")
         };
-        out.push(format!(
+        info.push(format!(
             "the vehicle is {kind} buoyant: B − W = {net:.3} N (it {dir} when the thrusters stop; a controller must hold this force)"
         ));
     }
@@ -82,7 +95,7 @@ fn restoring(model: &Model, out: &mut Vec<String>) {
     if has(Dof::Pitch) {
         let m0 = xg * w - xb * b;
         if m0.abs() > 1e-9 * mg {
-            out.push(format!(
+            info.push(format!(
                 "x_g W − x_b B = {m0:.4} N·m: the restoring pitch moment is not zero at θ = 0, the vehicle trims at a non-zero pitch"
             ));
         }
@@ -90,7 +103,7 @@ fn restoring(model: &Model, out: &mut Vec<String>) {
     if has(Dof::Roll) {
         let k0 = yg * w - yb * b;
         if k0.abs() > 1e-9 * mg {
-            out.push(format!(
+            info.push(format!(
                 "y_g W − y_b B = {k0:.4} N·m: the restoring roll moment is not zero at φ = 0, the vehicle lists"
             ));
         }
@@ -128,20 +141,21 @@ fn dropped_coupling(model: &Model, out: &mut Vec<String>) {
     }
 }
 
-/// Damping that adds energy, added mass of the wrong sign, none of either.
-fn coefficient_signs(model: &Model, out: &mut Vec<String>) {
-    // Diagonal damping that adds energy.
+/// Damping that adds energy (a note: validation refuses it unless the spec gives the reason),
+/// added mass of the wrong sign, none of either.
+fn coefficient_signs(model: &Model, out: &mut Vec<String>, info: &mut Vec<String>) {
+    // Diagonal damping that adds energy (allowed with a reason, else refused).
     for &d in &model.dofs {
         let i = d.index();
         if model.linear_damping[i][i] > 0.0 {
-            out.push(format!(
+            info.push(format!(
                 "{} = {} > 0 adds energy (SNAME sign: a negative derivative damps)",
                 linear_damping_name(i, i),
                 model.linear_damping[i][i]
             ));
         }
         if model.quadratic_damping[i][i] > 0.0 {
-            out.push(format!(
+            info.push(format!(
                 "{} = {} > 0 adds energy (SNAME sign: a negative derivative damps)",
                 quadratic_damping_name(i, i),
                 model.quadratic_damping[i][i]

@@ -74,8 +74,12 @@ pub struct SpecSummary {
     pub kq0: Vec<Option<f64>>,
     /// Each thruster's propeller and thrust model, in thruster order.
     pub propellers: Vec<PropellerSummary>,
-    /// The non-fatal warnings of [`model_spec::warnings`].
+    /// The probable mistakes: what validation changed (an added-mass pair symmetrized,
+    /// [`model_spec::load_noted`]) and [`model_spec::warnings`].
     pub warnings: Vec<String>,
+    /// The informational findings of [`model_spec::notes`] (a net buoyancy, dropped
+    /// couplings).
+    pub notes: Vec<String>,
 }
 
 /// A matrix as rows.
@@ -158,6 +162,7 @@ pub fn summarize(model: &Model, spec: &str) -> Result<SpecSummary, String> {
         kq0: propellers.iter().map(|p| p.kq0).collect(),
         propellers,
         warnings: model_spec::warnings(model),
+        notes: model_spec::notes(model),
     })
 }
 

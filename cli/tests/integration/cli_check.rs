@@ -101,11 +101,13 @@ fn json_has_the_keys_and_values() {
         assert!((k.as_f64().unwrap() - 0.445).abs() < 5e-4);
     }
     assert_eq!(v["kq0"].as_array().unwrap().len(), 3);
-    assert!(v["warnings"]
+    // The net buoyancy is a note (a fact), and the testbed has no warning (probable mistake).
+    assert!(v["notes"]
         .as_array()
         .unwrap()
         .iter()
         .any(|w| w.as_str().unwrap().contains("buoyant")));
+    assert!(v["warnings"].as_array().unwrap().is_empty());
 }
 
 #[test]
@@ -235,4 +237,47 @@ propeller_file = "{p}"
         String::from_utf8_lossy(&out.stderr)
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--deny-warnings`: a spec with thrusters in millimetres (a warning) exits 2 naming it; the
+/// testbed, whose only findings are notes (its net buoyancy), exits 0.
+#[test]
+fn deny_warnings_fails_on_a_mistake_not_on_a_note() {
+    let text = std::fs::read_to_string(specs().join("testbed_auv.toml")).unwrap();
+    // The spec's propeller files are relative to it: the copy names them absolutely.
+    let props = specs().join("propellers");
+    let mm = text
+        .replace(
+            "position = [-0.9, 0.0, 0.0]",
+            "position = [-900.0, 0.0, 0.0]",
+        )
+        .replace(
+            "propeller_file = \"propellers/",
+            &format!("propeller_file = \"{}/", props.display()),
+        );
+    assert_ne!(mm, text);
+    let dir = std::env::temp_dir().join(format!("fathom_deny_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mm.toml");
+    std::fs::write(&path, &mm).unwrap();
+    let out = fathom()
+        .args(["check", "--deny-warnings"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--deny-warnings: 1 warning") && err.contains("thruster `p` is 900.0000 m"),
+        "{err}"
+    );
+    let ok = fathom()
+        .args(["check", "--deny-warnings"])
+        .arg(specs().join("testbed_auv.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(ok.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&ok.stdout);
+    assert!(text.contains("No warnings.") && text.contains("Notes:") && text.contains("buoyant"));
 }

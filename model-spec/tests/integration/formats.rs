@@ -1,7 +1,7 @@
 //! Alternative spellings of the format (inertia products, added-mass `matrix`, quoted
 //! `|v|v` keys, inline propellers) and the non-fatal warnings, on small self-contained specs.
 
-use model_spec::{parse_str, warnings, Dof, ErrorKind};
+use model_spec::{notes, parse_str, warnings, Dof, ErrorKind};
 use std::path::Path;
 
 /// A minimal valid spec: one surge thruster, surge only, with inline propeller.
@@ -50,7 +50,9 @@ fn minimal_spec_and_inline_propeller() {
         "center_of_gravity = [0.0, 0.0, 0.1]",
     ))
     .unwrap();
-    let w = warnings(&m);
+    // A dropped coupling is a note (a fact of the DOF restriction), not a warning.
+    assert!(!warnings(&m).iter().any(|s| s.contains("couples")));
+    let w = notes(&m);
     assert!(
         w.iter()
             .any(|s| s.contains("couples modelled surge with unmodelled pitch (|M| = 1.0000)")),
@@ -105,8 +107,8 @@ fn quoted_abs_spelling_of_quadratic_damping() {
     let m = parse(&text).unwrap();
     assert_eq!(m.quadratic_damping[0][0], -7.0);
     assert_eq!(m.quadratic_damping[2][2], -3.0);
-    // Z_ww belongs to the unmodelled heave: reported as ignored.
-    let w = warnings(&m);
+    // Z_ww belongs to the unmodelled heave: reported as ignored (a note).
+    let w = notes(&m);
     assert!(
         w.iter()
             .any(|s| s.contains("ignored") && s.contains("Z_ww")),
@@ -153,7 +155,10 @@ fn warnings_for_suspicious_physics() {
         "{}\n[options]\nallow_negative_damping = \"identified in a towing test\"\n",
         base().replace("X_u = -2.0", "X_u = 2.0")
     );
-    let w = warnings(&parse(&allowed).unwrap());
+    // Allowed with a reason, it is a note (the spec says it is meant), not a warning.
+    let m = parse(&allowed).unwrap();
+    assert!(!warnings(&m).iter().any(|s| s.contains("adds energy")));
+    let w = notes(&m);
     assert!(
         w.iter()
             .any(|s| s.contains("X_u") && s.contains("adds energy")),
@@ -185,7 +190,7 @@ fn warnings_for_suspicious_physics() {
     assert!(!w.iter().any(|s| s.contains("couples")), "{w:?}");
     // With x_g ≠ 0, pitch couples with heave (unmodelled): M_RB[2][4] = −m x_g.
     let m = parse(&text.replace("[0.0, 0.0, -0.1]", "[0.05, 0.0, -0.1]")).unwrap();
-    let w = warnings(&m);
+    let w = notes(&m);
     assert!(
         w.iter()
             .any(|s| s.contains("couples modelled pitch with unmodelled heave")),
@@ -261,4 +266,44 @@ fn thruster_positions_in_millimetres_are_flagged() {
             .any(|s| s.contains("thruster `p` is 900.0000 m") && s.contains("2324 times")),
         "{w:?}"
     );
+}
+
+/// An added-mass pair asymmetric by rounding (Z_qdot = 0.240 against M_wdot = 0.2401,
+/// relative 4.2e-4 ≤ 1e-3) is symmetrized to the mean 0.24005 with a note giving both values;
+/// 0.250 against 0.240 (4 %) is refused as before; a symmetric spec is unchanged.
+#[test]
+fn added_mass_asymmetric_by_rounding_is_symmetrized_with_a_warning() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let file = dir.join("testbed_auv.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let (plain, notes) = model_spec::parse_str_noted(&text, &file).unwrap();
+    assert!(notes.is_empty(), "{notes:?}");
+    let rounded = text.replace("M_wdot = 0.240 ", "M_wdot = 0.2401");
+    assert_ne!(rounded, text);
+    let (m, notes) = model_spec::parse_str_noted(&rounded, &file).unwrap();
+    // Z_qdot is ∂Z/∂q̇: force 2 (Z), velocity 4 (q); M_wdot the transposed entry.
+    assert_eq!(m.added_mass[2][4], 0.5 * (0.240 + 0.2401));
+    assert_eq!(m.added_mass[4][2], m.added_mass[2][4]);
+    assert_eq!(plain.added_mass[2][4], 0.240);
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(
+        notes[0].contains("M_wdot = 0.2401") && notes[0].contains("Z_qdot = 0.24"),
+        "{}",
+        notes[0]
+    );
+    let far = text.replace("M_wdot = 0.240 ", "M_wdot = 0.250 ");
+    let e = model_spec::parse_str_noted(&far, &file).err().unwrap();
+    assert!(e.to_string().contains("not symmetric"), "{e}");
+}
+
+/// Warnings are probable mistakes, notes are facts: the testbed's net buoyancy (B − W =
+/// 4.91 N) is a note, so no shipped spec has a warning, and millimetre positions are one.
+#[test]
+fn net_buoyancy_is_a_note_not_a_warning() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let m = model_spec::load(&dir.join("testbed_auv.toml")).unwrap();
+    assert!(warnings(&m).is_empty(), "{:?}", warnings(&m));
+    assert!(model_spec::notes(&m)
+        .iter()
+        .any(|n| n.contains("positively buoyant: B − W = 4.910 N")));
 }
