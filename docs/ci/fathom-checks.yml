@@ -14,6 +14,10 @@ env:
   # Your vehicle spec and the scenario whose controllers you verify.
   SPEC: specs/my_vehicle.toml
   SCENARIO: scenarios/my_mission.toml
+  # The stability margin (1/s) the sweep and the Monte Carlo require of every controlled mode
+  # of the real loop (motor lags and perturbed plants included): Re λ < −MARGIN. Choose it
+  # from your design's slowest controlled pole less the shift the nominal report shows.
+  MARGIN: "0.3"
   # The Fathom revision to build (a tag or commit of the Fathom repository).
   FATHOM_REV: main
   CARGO_TERM_COLOR: always
@@ -46,25 +50,28 @@ jobs:
 
       - run: mkdir -p fathom-out
 
-      # 1. The spec is valid and physically plausible (exit 2 on an error; warnings print).
+      # 1. The spec is valid and physically plausible: exit 2 on an error, and with
+      #    --deny-warnings also on a probable mistake (a unit, a sign); notes only print.
       - name: fathom check
-        run: fathom check "$SPEC" --json > fathom-out/check.json
+        run: fathom check "$SPEC" --deny-warnings --json > fathom-out/check.json
 
-      # 2. Nominal closed-loop stability: trim, exact linearization, eigenvalues matched to
-      #    the designed error dynamics, and the sampled loop (--discrete).
+      # 2. Nominal closed-loop check: trim, exact linearization; the real loop (motor lags,
+      #    disturbance) stable, also sampled (--discrete); the design reproduced on the design
+      #    loop (ideal actuators, no disturbance); the real loop's shifts are reported.
       - name: fathom stability (nominal)
         run: fathom stability "$SPEC" "$SCENARIO" --discrete --json > fathom-out/stability.json
 
-      # 3. The same over a grid of operating points, with a stability margin (1/s).
+      # 3. The same over a grid of operating points, with the stability margin (1/s).
       - name: fathom stability (sweep)
-        run: fathom stability "$SPEC" "$SCENARIO" --sweep --margin 0.3 --json > fathom-out/sweep.json
+        run: fathom stability "$SPEC" "$SCENARIO" --sweep --margin "$MARGIN" --json > fathom-out/sweep.json
 
       # 4. Robustness to plant-parameter uncertainty: 200 perturbed plants (±10 %), the
-      #    controller on the nominal model; a pole map for the report.
+      #    controller on the nominal model, each stable and meeting the margin (the design is
+      #    not judged on a perturbed plant); a pole map for the report.
       - name: fathom stability (Monte Carlo)
         run: >
           fathom stability "$SPEC" "$SCENARIO" --monte-carlo 200 --uncertainty 10 --seed 1
-          --margin 0.3 --plot fathom-out/poles.svg --json > fathom-out/monte_carlo.json
+          --margin "$MARGIN" --plot fathom-out/poles.svg --json > fathom-out/monte_carlo.json
 
       # 4b. Saturation margins at the trim: the extra constant disturbance (N, N·m, both
       #     signs) each controlled DOF takes before a thruster reaches its limit. Edit the

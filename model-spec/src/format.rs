@@ -118,12 +118,19 @@
 //! limits above, and derived quantities that overflow f64 although every input is finite
 //! (m g, W r_g, B r_b, M_RB + M_A, r × e, ρ D⁵, K_T0, K_Q0, the coefficient sums).
 //!
-//! ## Warnings ([`crate::warnings()`]; the spec is valid, but this is often a mistake)
+//! ## Warnings ([`crate::warnings()`]; the spec is valid, but this is probably a mistake)
 //! W ≠ m g by more than 1 %; m g and B differ by more than a factor 2 (a unit mistake: a mass
-//! in grams); net buoyancy; CG not below CB; a non-zero static roll/pitch moment at level
-//! attitude; mass-matrix coupling to unmodelled DOFs; coefficients of unmodelled DOFs; a
-//! diagonal damping derivative > 0 (adds energy); a diagonal added-mass derivative > 0
-//! (SNAME says negative); no added mass / no damping at all; a configuration matrix of
-//! deficient rank; thrusters that produce force or moment in unmodelled DOFs; a propeller
-//! whose bollard-pull thrust coefficients C_T*(0) (n > 0) and C_T*(π) (n < 0) are not
-//! positive and negative (it cannot reverse; a one-term series is constant) or are zero.
+//! in grams); CG not below CB; a diagonal added-mass derivative > 0 (SNAME says negative); no
+//! added mass / no damping at all; a configuration matrix of deficient rank; a thruster more
+//! than 10 radii of gyration from the origin (positions in millimetres); thrusters that
+//! produce force or moment in unmodelled DOFs; a propeller whose bollard-pull thrust
+//! coefficients C_T*(0) (n > 0) and C_T*(π) (n < 0) are not positive and negative (it cannot
+//! reverse; a one-term series is constant) or are zero; an off-diagonal added-mass pair
+//! X_ij ≠ X_ji within a relative 1e-3 ([`crate::ADDED_MASS_SYMMETRIZE_TOLERANCE`]: rounding of
+//! a published table), which is symmetrized to its mean (beyond it, M is not symmetric: an
+//! error). `fathom check --deny-warnings` fails (exit 2) on any of them.
+//!
+//! ## Notes ([`crate::notes()`]; facts to know when reading results, never a failure)
+//! Net buoyancy; a non-zero static roll/pitch moment at level attitude; mass-matrix coupling
+//! to unmodelled DOFs; coefficients of unmodelled DOFs; a diagonal damping derivative > 0
+//! that `allow_negative_damping` allows.
