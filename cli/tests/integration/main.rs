@@ -6,6 +6,7 @@ mod cli_check;
 mod cli_output;
 mod cli_robustness;
 mod cli_stability;
+mod doc_outputs;
 mod motor_lag_cli;
 mod plots_figures;
 mod plots_paper_run;
