@@ -16,7 +16,7 @@ use verify::fmt;
 use verify::metrics;
 use verify::sim::Setup;
 use verify::sim::{self as monte_carlo, Outcome, Shard, Study, MAX_SAMPLES};
-use verify::sim::{run_on_plant, Plant};
+use verify::sim::{run_on_plant_until_failure, Plant, SimError, SimLog, Stopped};
 use verify::uncertainty::Uncertainty;
 use verify::Backend;
 
@@ -54,7 +54,9 @@ fn load(
     Ok((model, nominal, backend, scenario))
 }
 
-/// `--monte-carlo N --sample I`: sample I's plant, every controller, as ordinary runs.
+/// `--monte-carlo N --sample I`: sample I's plant, every controller, as ordinary runs. A run
+/// that fails keeps its log up to the failure and the failure ([`Run::failure`]); a plant
+/// that cannot be built fails every controller before the run (no rows).
 pub fn run_sample(
     args: &SimulateArgs,
     n: usize,
@@ -70,34 +72,64 @@ pub fn run_sample(
     let (model, nominal, backend, scenario) = load(args)?;
     let key = monte_carlo::study_key(&model, &scenario, n, &uncertainty, args.seed);
     let (_, factors) = key.sampler.sample(i);
-    let (plant, plant_setup) = monte_carlo::sample_plant(
+    let setup = Setup::new(nominal.as_ref(), &scenario).map_err(bad)?;
+    let energy = metrics::EnergySource::of(&model);
+    let sampled = monte_carlo::sample_plant(
         &model,
         &scenario,
         &key,
         &factors,
         backend != Backend::Interpreter,
-    )?;
-    let setup = Setup::new(nominal.as_ref(), &scenario).map_err(bad)?;
+    );
     let mut runs = Vec::new();
     for c in &scenario.controllers {
         let ctrl = verify::sim::build_controller(c, &setup).map_err(bad)?;
+        let (plant, plant_setup) = match &sampled {
+            Ok((p, ps)) => (p, ps),
+            Err(e) => {
+                let log = SimLog {
+                    controller: c.name.clone(),
+                    ..SimLog::default()
+                };
+                runs.push(Run {
+                    metrics: metrics::compute_with(&log, &energy),
+                    log,
+                    failure: Some(SimError::Setup(format!("the sample's plant: {e}"))),
+                });
+                continue;
+            }
+        };
         let p = Plant {
             model: plant.as_ref(),
-            setup: &plant_setup,
+            setup: plant_setup,
         };
-        let log = run_on_plant(
+        let (log, failure) = match run_on_plant_until_failure(
             nominal.as_ref(),
             &setup,
             p,
             ctrl.as_ref(),
             scenario.evaluation,
-        )
-        .map_err(bad)?;
-        let r = Run {
-            metrics: metrics::compute_with(&log, &metrics::EnergySource::of(&model)),
-            log,
+        ) {
+            Ok(log) => (log, None),
+            Err(Stopped { error, log }) => {
+                let log = log.map_or_else(
+                    || SimLog {
+                        controller: c.name.clone(),
+                        ..SimLog::default()
+                    },
+                    |l| *l,
+                );
+                (log, Some(error))
+            }
         };
-        super::simulate::check_finite(&r)?;
+        let r = Run {
+            metrics: metrics::compute_with(&log, &energy),
+            log,
+            failure,
+        };
+        if r.failure.is_none() {
+            super::simulate::check_finite(&r)?;
+        }
         runs.push(r);
     }
     Ok(super::simulate::Loaded {
@@ -241,6 +273,20 @@ fn display_name(name: &str) -> String {
     }
 }
 
+/// Failed samples listed one by one in the text report (all of them are in the JSON).
+const MAX_LISTED_FAILURES: usize = 10;
+
+/// The five parameter factors farthest from 1, as text (`Z_ww ×0.902, …`).
+fn farthest(factors: &[(String, f64)]) -> String {
+    let mut far: Vec<&(String, f64)> = factors.iter().collect();
+    far.sort_by(|a, b| (b.1 - 1.0).abs().total_cmp(&(a.1 - 1.0).abs()));
+    far.iter()
+        .take(5)
+        .map(|(p, f)| format!("{p} ×{}", fmt::fixed(*f, 3)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The text report of a study.
 pub fn render_text(study: &Study) -> String {
     let k = &study.study;
@@ -258,10 +304,22 @@ pub fn render_text(study: &Study) -> String {
         k.sampler.seed
     );
     for s in &study.summary {
+        let counts: Vec<String> = s
+            .failure_counts
+            .iter()
+            .map(|(kind, n)| format!("{n} {kind}"))
+            .collect();
         let _ = writeln!(
             out,
-            "{}: {} completed, {} failed",
-            s.controller, s.n_ok, s.n_failed
+            "{}: {} completed, {} failed{}",
+            s.controller,
+            s.n_ok,
+            s.n_failed,
+            if counts.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", counts.join(", "))
+            }
         );
         if s.n_saturated > 0 {
             let _ = writeln!(
@@ -271,8 +329,29 @@ pub fn render_text(study: &Study) -> String {
                 fmt::fixed(s.max_saturated_s, 2)
             );
         }
-        if let Some((i, e)) = &s.first_failure {
-            let _ = writeln!(out, "  first failure: sample {i}: {e}");
+        for f in s.failures.iter().take(MAX_LISTED_FAILURES) {
+            let when = match f.t {
+                Some(t) => format!("at t = {} s", fmt::fixed(t, 3)),
+                None => "before the run".to_string(),
+            };
+            let _ = writeln!(
+                out,
+                "  failed: sample {} (seed {}), {} {when}: {}",
+                f.index, f.seed, f.kind, f.error
+            );
+            let _ = writeln!(
+                out,
+                "    factors farthest from 1: {} (rerun with --sample {})",
+                farthest(&f.factors),
+                f.index
+            );
+        }
+        if s.failures.len() > MAX_LISTED_FAILURES {
+            let _ = writeln!(
+                out,
+                "  … and {} more failed samples (every one in the --json report)",
+                s.failures.len() - MAX_LISTED_FAILURES
+            );
         }
         if !s.stats.is_empty() {
             let _ = writeln!(
@@ -296,13 +375,6 @@ pub fn render_text(study: &Study) -> String {
             );
         }
         if let Some(w) = &s.worst {
-            let mut far: Vec<&(String, f64)> = w.factors.iter().collect();
-            far.sort_by(|a, b| (b.1 - 1.0).abs().total_cmp(&(a.1 - 1.0).abs()));
-            let far: Vec<String> = far
-                .iter()
-                .take(5)
-                .map(|(p, f)| format!("{p} ×{}", fmt::fixed(*f, 3)))
-                .collect();
             let _ = writeln!(
                 out,
                 "  worst: sample {} (seed {}), J_E = {}; factors farthest from 1: {} \
@@ -310,7 +382,7 @@ pub fn render_text(study: &Study) -> String {
                 w.index,
                 w.seed,
                 fmt::fixed(w.j_e, 3),
-                far.join(", "),
+                farthest(&w.factors),
                 w.index
             );
         }

@@ -73,6 +73,9 @@ pub struct SimulateArgs {
 pub struct Run {
     pub log: SimLog,
     pub metrics: Metrics,
+    /// Why the run stopped before its end (a Monte Carlo sample rerun with `--sample`): then
+    /// `log` holds the steps before the failure and `metrics` are its indices up to there.
+    pub failure: Option<verify::sim::SimError>,
 }
 
 /// Simulate every controller of `scenario` on `model`.
@@ -90,6 +93,7 @@ pub fn run_all(
         .map(|log| Run {
             metrics: metrics::compute_with(&log, energy),
             log,
+            failure: None,
         })
         .collect();
     for r in &runs {
@@ -196,7 +200,8 @@ pub fn write_csvs(runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, String> {
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let mut out = Vec::new();
-    for r in runs {
+    // A run that failed before its first step has no rows to write.
+    for r in runs.iter().filter(|r| !r.log.t.is_empty()) {
         let p = dir.join(format!("{}.csv", r.log.controller));
         crate::output::csv::write(&r.log, 0.1, &p)
             .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
@@ -214,8 +219,28 @@ pub fn write_outputs(
     dir: &Path,
 ) -> Result<Vec<PathBuf>, String> {
     let mut written = write_csvs(runs, dir)?;
-    let logs: Vec<&SimLog> = runs.iter().map(|r| &r.log).collect();
-    let figs = crate::plots::paper_figures_with(&logs, options, dir)
+    // The runs with rows (a failed run: up to its failure), with their legend names.
+    let (logs, labels): (Vec<&SimLog>, Vec<String>) = runs
+        .iter()
+        .zip(0..)
+        .filter(|(r, _)| !r.log.t.is_empty())
+        .map(|(r, i)| {
+            let label = options
+                .labels
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| crate::plots::display_name(&r.log.controller));
+            (&r.log, label)
+        })
+        .unzip();
+    if logs.is_empty() {
+        return Ok(written);
+    }
+    let options = crate::plots::PaperOptions {
+        labels,
+        model: options.model,
+    };
+    let figs = crate::plots::paper_figures_with(&logs, &options, dir)
         .map_err(|e| format!("figures: {e}"))?;
     written.extend(figs);
     Ok(written)
@@ -265,7 +290,40 @@ pub fn metrics_json(r: &Run) -> serde_json::Value {
     if let (Some(u), Some(o)) = (final_state(&r.log, "u"), v.as_object_mut()) {
         o.insert("u_final".into(), serde_json::json!(u));
     }
+    if let (Some(e), Some(o)) = (&r.failure, v.as_object_mut()) {
+        o.insert("failure".into(), failure_json(e, &r.log));
+    }
     v
+}
+
+/// The `failure` object of a run that stopped: its category, time (absent before the run),
+/// the message, and the time of the last logged row (absent when no row was logged).
+pub fn failure_json(e: &verify::sim::SimError, log: &SimLog) -> serde_json::Value {
+    let mut f = serde_json::json!({
+        "kind": e.kind().as_str(),
+        "error": e.to_string(),
+    });
+    if let Some(o) = f.as_object_mut() {
+        if let Some(t) = e.time() {
+            o.insert("t".into(), serde_json::json!(t));
+        }
+        if let Some(t) = log.t.last() {
+            o.insert("logged_until".into(), serde_json::json!(t));
+        }
+    }
+    f
+}
+
+/// The failure line of a run that stopped: category, time and reason.
+pub fn failure_line(controller: &str, e: &verify::sim::SimError) -> String {
+    match e.time() {
+        Some(t) => format!(
+            "`{controller}` failed ({}) at t = {} s: {e}",
+            e.kind(),
+            fmt::fixed(t, 3)
+        ),
+        None => format!("`{controller}` failed ({}) before the run: {e}", e.kind()),
+    }
 }
 
 /// Last value of state `name`, if it exists.
@@ -279,6 +337,19 @@ pub fn render_text(runs: &[Run]) -> String {
     let mut out = String::new();
     for r in runs {
         let _ = writeln!(out, "{}:", r.log.controller);
+        if let Some(e) = &r.failure {
+            let _ = writeln!(out, "  {}", failure_line(&r.log.controller, e));
+            match r.log.t.last() {
+                Some(t) => {
+                    let _ = writeln!(
+                        out,
+                        "  (the indices below are up to the last logged step, t = {} s)",
+                        fmt::fixed(*t, 3)
+                    );
+                }
+                None => continue,
+            }
+        }
         for (dof, j) in &r.metrics.tracking {
             let _ = writeln!(
                 out,
@@ -352,7 +423,7 @@ pub fn report(
         None => Vec::new(),
     };
     let runs = &loaded.runs;
-    Ok(Report::written(
+    let report = Report::written(
         args.json,
         &written,
         info,
@@ -365,5 +436,19 @@ pub fn report(
             obj.insert("backend".into(), backend.into());
             serde_json::Value::Object(obj)
         },
-    ))
+    );
+    // A failed run (a Monte Carlo sample rerun with --sample) is a verdict: exit 1.
+    if runs.iter().all(|r| r.failure.is_none()) {
+        return Ok(report);
+    }
+    let mut verdict = verify::Verdict::new(match args.sample {
+        Some(i) => format!("monte carlo sample {i}"),
+        None => "the simulation".to_string(),
+    });
+    for r in runs {
+        if let Some(e) = &r.failure {
+            verdict.fail(failure_line(&r.log.controller, e));
+        }
+    }
+    Ok(report.with_verdict(verdict))
 }

@@ -53,7 +53,7 @@ fn study(n: usize, pct: f64, seed: u64, shard: Shard) -> Study {
 fn values(s: &Study, sample: usize, controller: usize) -> Vec<f64> {
     match &s.samples[sample].outcomes[controller] {
         Outcome::Ok { values, .. } => values.clone(),
-        Outcome::Failed { error } => panic!("sample {sample} failed: {error}"),
+        Outcome::Failed { error, .. } => panic!("sample {sample} failed: {error}"),
     }
 }
 

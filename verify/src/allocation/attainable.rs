@@ -9,6 +9,8 @@
 //!   τ_fixed,i + Σ_k min/max(B_ik T_min,k, B_ik T_max,k).
 //! - [`attainable_fraction`]: the fraction of a grid of cell-centre points over that box that
 //!   lies in A (each point decided by a feasibility LP).
+//! - [`is_attainable`]: whether one demand τ lies in A (a feasibility LP, after the bounding
+//!   box).
 //! - [`condition_number`]: σ_max/σ_min of B_free restricted to the DOFs the free thrusters act
 //!   on (rows of B_free that are not all zero), ∞ if that matrix does not have full row rank.
 
@@ -235,6 +237,42 @@ pub fn bounding_box(
             (lo, hi)
         })
         .collect())
+}
+
+/// Is the demand `tau` (nd) in A? `Some(false)` when some DOF of `tau` lies outside the
+/// [`bounding_box`] (certain: the box contains A) or the feasibility LP
+/// {T : B_free T = τ − τ_fixed, T_min ≤ T ≤ T_max} is infeasible; `Some(true)` when the LP
+/// finds such a T; `None` when the LP ends otherwise (undecided).
+pub fn is_attainable(
+    b: &[f64],
+    n_dof: usize,
+    roles: &[ThrusterRole],
+    limits: &[(f64, f64)],
+    fixed: &[f64],
+    tau: &[f64],
+) -> Result<Option<bool>, AllocError> {
+    let bbox = bounding_box(b, n_dof, roles, limits, fixed)?;
+    if tau.len() != n_dof || tau.iter().any(|v| !v.is_finite()) {
+        return Err(AllocError::InvalidInput(format!(
+            "the demand must be {n_dof} finite numbers, got {tau:?}"
+        )));
+    }
+    if tau.iter().zip(&bbox).any(|(t, (lo, hi))| t < lo || t > hi) {
+        return Ok(Some(false));
+    }
+    let lp = Lp::new(b, n_dof, roles)?;
+    let l = &lp.layout;
+    let mut tau_fixed = vec![0.0; n_dof];
+    l.tau_fixed(fixed, &mut tau_fixed);
+    // DOFs no free thruster acts on hold exactly their fixed value (the box is that point).
+    let rhs: Vec<f64> = lp.rows.iter().map(|&i| tau[i] - tau_fixed[i]).collect();
+    let q = vec![0.0; l.free.len()];
+    let (status, _) = lp.solve(&q, &lp.rows, &rhs, limits)?;
+    Ok(match status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Some(true),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Some(false),
+        _ => None,
+    })
 }
 
 /// Fraction of a cell-centre grid over [`bounding_box`] that is attainable: at most

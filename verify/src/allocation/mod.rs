@@ -29,8 +29,8 @@ mod requirements;
 
 pub use active_set::{identify, ActiveSet, ActiveSetMap, Bound, Identified, QpConfig};
 pub use attainable::{
-    attainable_fraction, bounding_box, condition_number, dof_extents, AttainableSet, Extent,
-    Fraction,
+    attainable_fraction, bounding_box, condition_number, dof_extents, is_attainable, AttainableSet,
+    Extent, Fraction,
 };
 pub use fathom_control::allocation::{
     AllocError, AllocStatus, Allocation, InverseMap, Layout, Saturation, ThrusterRole,
@@ -41,5 +41,5 @@ pub use limits::{
     TABLE_STEP,
 };
 pub use problem::Problem;
-pub use qp::{qp_config, Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
+pub use qp::{qp_config, Allocator, QpSettings, Shortfall, DEFAULT_SLACK_WEIGHT_RATIO};
 pub use requirements::{check_requirements, Requirement, RequirementCheck};

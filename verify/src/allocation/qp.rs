@@ -157,6 +157,29 @@ pub struct Allocator {
     shortcut: Option<Shortcut>,
     /// Whether the last solve was the shortcut's.
     last_shortcut: bool,
+    /// The slack weights Q (nd), for [`Allocator::shortfall`].
+    dof_weights: Vec<f64>,
+}
+
+/// Why the QP found no allocation for a demand, in the terms of the demand's reach
+/// ([`Allocator::shortfall`]): what was asked, what the thrusters can give, and which
+/// thrusters the demand drives past their limits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shortfall {
+    /// The demanded generalized force τ_d per DOF (N, N·m).
+    pub tau_d: Vec<f64>,
+    /// The bounding box of the attainable set per DOF, (lo, hi) (±∞ where a thruster
+    /// without thrust limits acts).
+    pub reach: Vec<(f64, f64)>,
+    /// Is τ_d attainable ([`super::attainable::is_attainable`]): `Some(false)` when it lies
+    /// beyond what the thrusters can give, `None` undecided.
+    pub attainable: Option<bool>,
+    /// The free thrusters whose least-squares thrust (the QP's optimum without thrust
+    /// limits, T° = (W + BᵀQB)⁻¹BᵀQ(τ_d − τ_fixed)) lies outside their limits: (thruster,
+    /// T°, T_min, T_max), N.
+    pub beyond_limits: Vec<(usize, f64, f64, f64)>,
+    /// The solver's failure.
+    pub solver: String,
 }
 
 /// The empty active set's map K and its preallocated work vectors (module doc, "The exact
@@ -301,6 +324,7 @@ impl Allocator {
             rhs,
             shortcut,
             last_shortcut: false,
+            dof_weights: dof_weights.to_vec(),
         })
     }
 
@@ -427,6 +451,58 @@ impl Allocator {
         }
         self.layout.finish(x, tau_d, limits, fixed, status, out);
         Ok(())
+    }
+}
+
+impl Allocator {
+    /// The demand's reach after a failed solve of (`tau_d`, `limits`, `fixed`) with the
+    /// solver's `error` ([`Shortfall`]): the bounding box of the attainable set, whether τ_d
+    /// is attainable, and the thrusters its least-squares thrusts drive past their limits.
+    /// Not on the per-step path (it allocates and may solve a feasibility LP).
+    pub fn shortfall(
+        &self,
+        tau_d: &[f64],
+        limits: &[(f64, f64)],
+        fixed: &[f64],
+        error: &AllocError,
+    ) -> Shortfall {
+        let l = &self.layout;
+        let reach = super::attainable::bounding_box(&l.b, l.nd, &l.roles, limits, fixed)
+            .unwrap_or_else(|_| vec![(f64::NAN, f64::NAN); l.nd]);
+        let attainable =
+            super::attainable::is_attainable(&l.b, l.nd, &l.roles, limits, fixed, tau_d)
+                .ok()
+                .flatten();
+        let mut beyond_limits = Vec::new();
+        let config = QpConfig {
+            nd: l.nd,
+            nt: l.nt,
+            b: l.b.clone(),
+            roles: l.roles.clone(),
+            q: self.dof_weights.clone(),
+        };
+        let nf = l.free.len();
+        if let Ok(map) = ActiveSetMap::new(&config, &ActiveSet::all_free(nf)) {
+            let mut tau_fixed = vec![0.0; l.nd];
+            l.tau_fixed(fixed, &mut tau_fixed);
+            let r: Vec<f64> = tau_d.iter().zip(&tau_fixed).map(|(t, f)| t - f).collect();
+            let rows: Vec<usize> = (0..l.nd).collect();
+            let mut t = vec![0.0; nf];
+            map.free_thrusts(&rows, &r, &vec![0.0; nf], &mut t);
+            for (&k, &tk) in l.free.iter().zip(&t) {
+                let (lo, hi) = limits[k];
+                if l.bounded(k) && !(lo <= tk && tk <= hi) {
+                    beyond_limits.push((k, tk, lo, hi));
+                }
+            }
+        }
+        Shortfall {
+            tau_d: tau_d.to_vec(),
+            reach,
+            attainable,
+            beyond_limits,
+            solver: error.to_string(),
+        }
     }
 }
 

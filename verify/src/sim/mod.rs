@@ -15,10 +15,13 @@ pub use actuator::{check_step, shaft_speeds, speed_states, RK4_REAL_LIMIT};
 pub use log::{decimation, RowIter, Rows, Saturation, SimLog, MAX_LOG_ROWS};
 pub use monte_carlo::{
     merge, metric_names, run_study, run_study_law, sample_factors, sample_plant, sample_seed,
-    scenario_fingerprint, study_key, summarize, ControllerSummary, Outcome, SampleRecord, Sampler,
-    Shard, Stats, Study, StudyKey, Worst, MAX_SAMPLES,
+    scenario_fingerprint, study_key, summarize, ControllerSummary, FailedSample, Outcome,
+    SampleRecord, Sampler, Shard, Stats, Study, StudyKey, Worst, MAX_SAMPLES,
 };
-pub use run::{run_indices, run_on_plant, run_on_plant_every, Plant, RunIndices};
+pub use run::{
+    run_indices, run_on_plant, run_on_plant_every, run_on_plant_until_failure, Plant, RunIndices,
+    Stopped,
+};
 pub use setup::Setup;
 pub use step::StepError;
 
@@ -27,6 +30,7 @@ use crate::scenario::{ControllerSpec, Scenario, ScenarioError};
 use fathom_control::ControlError;
 use fathom_control::InversionError;
 use fathom_control::{Controller, Structure};
+use serde::{Deserialize, Serialize};
 
 /// Why a simulation could not be run or completed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -65,6 +69,188 @@ pub enum SimError {
         /// Why the law failed.
         source: ControlError,
     },
+    /// The attitude left the range of the model's kinematics: with roll or yaw modelled
+    /// alongside pitch, the zyx-Euler kinematics T(Θ) divide by cos θ, so the model
+    /// describes the vehicle only for |θ| < 90°, and the run stops at the first state with
+    /// cos θ ≤ 0.
+    #[error(
+        "attitude beyond the model's range at t = {} s: pitch {state} = {} rad ({} deg); the \
+         zyx-Euler kinematics of a model with roll or yaw are singular at |theta| = 90 deg",
+        time(*t),
+        crate::fmt::num(*value),
+        crate::fmt::fixed(value.to_degrees(), 2)
+    )]
+    Attitude {
+        /// Time, s.
+        t: f64,
+        /// The pitch state's name.
+        state: String,
+        /// θ, rad.
+        value: f64,
+    },
+    /// The QP allocation found no thrusts for a demand beyond what the thrusters can give
+    /// (the allocator's QP is feasible for every demand through its slack, so its solver
+    /// fails only on demands far outside the attainable set).
+    #[error("{}", saturated_message(*t, demand, reach, thrusters, solver))]
+    Saturated {
+        /// Time, s.
+        t: f64,
+        /// (DOF, demanded force τ_d, N or N·m), every DOF.
+        demand: Vec<(String, f64)>,
+        /// (DOF, lo, hi): the DOFs whose demand lies outside the bounding box of the
+        /// attainable set, with that box (empty when the demand is beyond reach in
+        /// combination only).
+        reach: Vec<(String, f64, f64)>,
+        /// (thruster, least-squares thrust T°, T_min, T_max), N: the thrusters the demand
+        /// drives past their limits.
+        thrusters: Vec<(String, f64, f64, f64)>,
+        /// The solver's failure.
+        solver: String,
+    },
+    /// The allocation failed on a demand the thrusters can give (or could not be decided):
+    /// the solver's failure, not the vehicle's.
+    #[error("QP allocation failed at t = {} s ({reason}): {message}", time(*t))]
+    Allocation {
+        /// Time, s.
+        t: f64,
+        /// Why this is not a saturation (the demand is attainable, or undecided).
+        reason: String,
+        /// The solver's failure.
+        message: String,
+    },
+}
+
+/// A simulated time for a message: at most 6 decimals (a step's multiple without the
+/// rounding of `k · dt`), trailing zeros dropped.
+fn time(t: f64) -> String {
+    let s = format!("{t:.6}");
+    match s.contains('.') {
+        true => s.trim_end_matches('0').trim_end_matches('.').to_string(),
+        false => s,
+    }
+}
+
+/// The text of [`SimError::Saturated`].
+fn saturated_message(
+    t: f64,
+    demand: &[(String, f64)],
+    reach: &[(String, f64, f64)],
+    thrusters: &[(String, f64, f64, f64)],
+    solver: &str,
+) -> String {
+    let f = |v: f64| crate::fmt::fixed(v, 3);
+    let demand: Vec<String> = demand
+        .iter()
+        .map(|(d, v)| format!("{d} {}", f(*v)))
+        .collect();
+    let mut out = format!(
+        "thrusters saturated at t = {} s: the demanded force (N, N·m) [{}] is beyond what the \
+         thrusters can give",
+        time(t),
+        demand.join(", ")
+    );
+    if !reach.is_empty() {
+        let r: Vec<String> = reach
+            .iter()
+            .map(|(d, lo, hi)| format!("{d} can reach at most {} … {}", f(*lo), f(*hi)))
+            .collect();
+        out += &format!(" ({})", r.join("; "));
+    }
+    if !thrusters.is_empty() {
+        let k: Vec<String> = thrusters
+            .iter()
+            .map(|(n, t, lo, hi)| format!("`{n}` {} N (limits {} … {})", f(*t), f(*lo), f(*hi)))
+            .collect();
+        out += &format!(
+            "; thrusters at their limits (least-squares thrust beyond them): {}",
+            k.join(", ")
+        );
+    }
+    out + &format!("; the QP solver stopped: {solver}")
+}
+
+/// What made a run fail, one word per category: the failure categories of a Monte Carlo
+/// study ([`SimError::kind`]). Serialized as the lower-case word.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureKind {
+    /// The run could not be set up (before t = 0): the scenario does not fit the model, a
+    /// perturbed plant cannot be built, the allocator cannot be constructed.
+    Setup,
+    /// The attitude left the model's range (pitch through ±90° with roll or yaw modelled:
+    /// [`SimError::Attitude`]).
+    Attitude,
+    /// A state or an index became non-finite: the run diverged.
+    Diverged,
+    /// The demand exceeded what the thrusters can give: the QP allocation had no solution
+    /// for it ([`SimError::Saturated`]).
+    Saturated,
+    /// A demanded thrust could not be inverted to a propeller speed.
+    Inversion,
+    /// The control law could not be evaluated (e.g. a singular inertia matrix at the state).
+    Control,
+    /// The allocation solver failed on a demand within reach (or undecided).
+    Allocation,
+}
+
+impl FailureKind {
+    /// Every category, in the order reports list them.
+    pub const ALL: [FailureKind; 7] = [
+        FailureKind::Setup,
+        FailureKind::Attitude,
+        FailureKind::Diverged,
+        FailureKind::Saturated,
+        FailureKind::Inversion,
+        FailureKind::Control,
+        FailureKind::Allocation,
+    ];
+
+    /// The category's word, as in the JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FailureKind::Setup => "setup",
+            FailureKind::Attitude => "attitude",
+            FailureKind::Diverged => "diverged",
+            FailureKind::Saturated => "saturated",
+            FailureKind::Inversion => "inversion",
+            FailureKind::Control => "control",
+            FailureKind::Allocation => "allocation",
+        }
+    }
+}
+
+impl std::fmt::Display for FailureKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl SimError {
+    /// The failure's category.
+    pub fn kind(&self) -> FailureKind {
+        match self {
+            SimError::Scenario(_) | SimError::Setup(_) => FailureKind::Setup,
+            SimError::NonFinite { .. } => FailureKind::Diverged,
+            SimError::Inversion { .. } => FailureKind::Inversion,
+            SimError::Control { .. } => FailureKind::Control,
+            SimError::Attitude { .. } => FailureKind::Attitude,
+            SimError::Saturated { .. } => FailureKind::Saturated,
+            SimError::Allocation { .. } => FailureKind::Allocation,
+        }
+    }
+
+    /// The simulated time of the failure, s (`None` for a set-up failure: before the run).
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            SimError::Scenario(_) | SimError::Setup(_) => None,
+            SimError::NonFinite { t, .. }
+            | SimError::Inversion { t, .. }
+            | SimError::Control { t, .. }
+            | SimError::Attitude { t, .. }
+            | SimError::Saturated { t, .. }
+            | SimError::Allocation { t, .. } => Some(*t),
+        }
+    }
 }
 
 /// Simulate `scenario` on `model` with one of its controllers.

@@ -20,11 +20,12 @@
 //!
 //! **Summary.** Per controller and index: min, the 5th, 25th, 50th, 75th and 95th percentiles
 //! (linear interpolation between order statistics, Hyndman & Fan type 7), max and mean (summed
-//! in index order), over the samples whose run completed; the failed samples are counted and
-//! the first one's error kept. The worst sample is the one with the largest J_E.
+//! in index order), over the samples whose run completed; the failed samples are counted per
+//! [`FailureKind`] and listed (index, seed, category, time, error, factors). The worst sample is the one with the largest J_E.
 
 use super::run::{run_indices, Plant, RunIndices};
 use super::setup::Setup;
+use super::{FailureKind, SimError};
 use crate::indices as metrics;
 use crate::model::VehicleModel;
 use crate::scenario::Scenario;
@@ -188,11 +189,46 @@ pub enum Outcome {
         /// The longest time any thruster was at its speed limit, s.
         saturated_s: f64,
     },
-    /// The run stopped (diverged, thrust not reachable, …) or an index was not finite.
+    /// The run stopped (diverged, saturated, …) or an index was not finite.
     Failed {
-        /// The error message.
+        /// The failure's category.
+        kind: FailureKind,
+        /// When it failed, s of simulated time (absent for a set-up failure, before the
+        /// run, and for an index that is not finite, which is a property of the whole run).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        t: Option<f64>,
+        /// What failed.
         error: String,
     },
+}
+
+impl Outcome {
+    /// The failed outcome of a run that stopped with `e`.
+    pub fn failed(e: &SimError) -> Outcome {
+        Outcome::Failed {
+            kind: e.kind(),
+            t: e.time(),
+            error: e.to_string(),
+        }
+    }
+}
+
+/// A failed sample of one controller, as the summary lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FailedSample {
+    /// Sample index i (0-based).
+    pub index: usize,
+    /// The sample's seed s_i.
+    pub seed: u64,
+    /// The failure's category.
+    pub kind: FailureKind,
+    /// When it failed, s (absent: before the run, or a property of the whole run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t: Option<f64>,
+    /// What failed.
+    pub error: String,
+    /// (parameter, factor) of the sample.
+    pub factors: Vec<(String, f64)>,
 }
 
 /// One perturbed plant and every controller's run on it.
@@ -256,8 +292,11 @@ pub struct ControllerSummary {
     pub n_saturated: usize,
     /// The longest time any thruster spent at its speed limit over the samples, s.
     pub max_saturated_s: f64,
-    /// The first failed sample's index and error.
-    pub first_failure: Option<(usize, String)>,
+    /// (category, number of failed samples), the categories with at least one, in the order
+    /// of [`FailureKind::ALL`].
+    pub failure_counts: Vec<(FailureKind, usize)>,
+    /// Every failed sample, in index order.
+    pub failures: Vec<FailedSample>,
     /// (index name, statistics), in the order of [`StudyKey::metrics`]; empty if no run
     /// completed.
     pub stats: Vec<(String, Stats)>,
@@ -455,7 +494,14 @@ fn run_study_of(
         .map(|i| {
             let (seed, factors) = key.sampler.sample(i);
             let outcomes = match sample_plant(model, scenario, &key, &factors, compiled) {
-                Err(e) => vec![Outcome::Failed { error: e }; controllers.len()],
+                Err(error) => vec![
+                    Outcome::Failed {
+                        kind: FailureKind::Setup,
+                        t: None,
+                        error,
+                    };
+                    controllers.len()
+                ],
                 Ok((p, ps)) => controllers
                     .iter()
                     .map(|ctrl| {
@@ -463,17 +509,14 @@ fn run_study_of(
                             model: p.as_ref(),
                             setup: &ps,
                         };
-                        outcome(
-                            run_indices(
-                                nominal,
-                                setup,
-                                plant,
-                                ctrl.as_ref(),
-                                scenario.evaluation,
-                                &energy,
-                            )
-                            .map_err(|e| e.to_string()),
-                        )
+                        outcome(run_indices(
+                            nominal,
+                            setup,
+                            plant,
+                            ctrl.as_ref(),
+                            scenario.evaluation,
+                            &energy,
+                        ))
                     })
                     .collect(),
             };
@@ -512,18 +555,23 @@ pub fn sample_plant(
 }
 
 /// The indices of one run (integrated in its step loop, no log kept), or why there are none.
-fn outcome(run: Result<RunIndices, String>) -> Outcome {
+fn outcome(run: Result<RunIndices, SimError>) -> Outcome {
     let run = match run {
         Ok(r) => r,
-        Err(error) => return Outcome::Failed { error },
+        Err(e) => return Outcome::failed(&e),
     };
     let m = &run.metrics;
     let mut values: Vec<f64> = m.tracking.iter().map(|(_, v)| *v).collect();
     values.push(m.j_e);
     values.push(m.e_total_kws);
     match values.iter().position(|v| !v.is_finite()) {
-        Some(_) => Outcome::Failed {
-            error: "an index is not finite".into(),
+        Some(i) => Outcome::Failed {
+            kind: FailureKind::Diverged,
+            t: None,
+            error: format!(
+                "index {i} of the run ({}) is not finite: the run diverged",
+                crate::fmt::num(values[i])
+            ),
         },
         None => Outcome::Ok {
             values,
@@ -564,7 +612,7 @@ pub fn summarize(key: &StudyKey, samples: &[SampleRecord]) -> Vec<ControllerSumm
         .enumerate()
         .map(|(c, name)| {
             let mut columns: Vec<Vec<f64>> = vec![Vec::new(); key.metrics.len()];
-            let (mut n_failed, mut first_failure, mut worst) = (0, None, None::<(f64, usize)>);
+            let (mut failures, mut worst) = (Vec::new(), None::<(f64, usize)>);
             let (mut n_saturated, mut max_saturated_s) = (0, 0.0f64);
             for (k, s) in samples.iter().enumerate() {
                 match s.outcomes.get(c) {
@@ -585,12 +633,14 @@ pub fn summarize(key: &StudyKey, samples: &[SampleRecord]) -> Vec<ControllerSumm
                             }
                         }
                     }
-                    Some(Outcome::Failed { error }) => {
-                        n_failed += 1;
-                        if first_failure.is_none() {
-                            first_failure = Some((s.index, error.clone()));
-                        }
-                    }
+                    Some(Outcome::Failed { kind, t, error }) => failures.push(FailedSample {
+                        index: s.index,
+                        seed: s.seed,
+                        kind: *kind,
+                        t: *t,
+                        error: error.clone(),
+                        factors: key.sampler.named_factors(&s.factors),
+                    }),
                     None => {}
                 }
             }
@@ -613,13 +663,19 @@ pub fn summarize(key: &StudyKey, samples: &[SampleRecord]) -> Vec<ControllerSumm
                     factors: key.sampler.named_factors(&s.factors),
                 }
             });
+            let failure_counts = FailureKind::ALL
+                .iter()
+                .map(|&k| (k, failures.iter().filter(|f| f.kind == k).count()))
+                .filter(|(_, n)| *n > 0)
+                .collect();
             ControllerSummary {
                 controller: name.clone(),
                 n_ok,
-                n_failed,
+                n_failed: failures.len(),
                 n_saturated,
                 max_saturated_s,
-                first_failure,
+                failure_counts,
+                failures,
                 stats,
                 worst,
             }

@@ -210,9 +210,53 @@ fn command(
                 .unwrap_or_default(),
             source,
         },
-        StepError::Allocation(m) => SimError::Setup(format!("QP allocation at t = {t} s: {m}")),
-        StepError::Undefined(m) => SimError::Setup(format!("at t = {t} s: {m}")),
+        StepError::Shortfall(why) => shortfall_error(s, t, &why),
+        StepError::Undefined(message) => SimError::Allocation {
+            t,
+            reason: "the allocation is undefined at this state".into(),
+            message,
+        },
     })
+}
+
+/// A failed QP solve at time `t` as what it is: [`SimError::Saturated`] when the demand lies
+/// beyond what the thrusters can give, else [`SimError::Allocation`] (the solver failed on a
+/// demand within reach, or attainability is undecided).
+fn shortfall_error(s: &Setup, t: f64, why: &crate::allocation::Shortfall) -> SimError {
+    match why.attainable {
+        Some(false) => SimError::Saturated {
+            t,
+            demand: s
+                .dof_names
+                .iter()
+                .cloned()
+                .zip(why.tau_d.iter().copied())
+                .collect(),
+            reach: s
+                .dof_names
+                .iter()
+                .zip(why.tau_d.iter().zip(&why.reach))
+                .filter(|(_, (v, (lo, hi)))| **v < *lo || **v > *hi)
+                .map(|(d, (_, (lo, hi)))| (d.clone(), *lo, *hi))
+                .collect(),
+            thrusters: why
+                .beyond_limits
+                .iter()
+                .map(|&(k, tk, lo, hi)| (s.thruster_names[k].clone(), tk, lo, hi))
+                .collect(),
+            solver: why.solver.clone(),
+        },
+        Some(true) => SimError::Allocation {
+            t,
+            reason: "the demand is within the thrusters' reach".into(),
+            message: why.solver.clone(),
+        },
+        None => SimError::Allocation {
+            t,
+            reason: "whether the thrusters can give the demand is undecided".into(),
+            message: why.solver.clone(),
+        },
+    }
 }
 
 /// The vehicle that moves, with its set-up (B and M⁻¹ of its own parameters). The simulator
@@ -375,7 +419,10 @@ fn integrate(log: &mut SimLog, energy: &EnergySource, s: &Setup, t: f64, x: &[f6
     log.integrals.add(t, &y[..nc + 2]);
 }
 
-fn check_finite(s: &Setup, t: f64, x: &[f64]) -> Result<(), SimError> {
+/// Refuse a state that is non-finite ([`SimError::NonFinite`]) or beyond the range of the
+/// model's kinematics (`pitch`: the index of θ when roll or yaw is modelled alongside it,
+/// [`euler_pitch`]; [`SimError::Attitude`] once cos θ ≤ 0).
+fn check_state(s: &Setup, pitch: Option<usize>, t: f64, x: &[f64]) -> Result<(), SimError> {
     if let Some(i) = x.iter().position(|v| !v.is_finite()) {
         return Err(SimError::NonFinite {
             t,
@@ -383,7 +430,29 @@ fn check_finite(s: &Setup, t: f64, x: &[f64]) -> Result<(), SimError> {
             value: x[i],
         });
     }
+    if let Some(i) = pitch {
+        if x[i].cos() <= 0.0 {
+            return Err(SimError::Attitude {
+                t,
+                state: s.state_names[i].clone(),
+                value: x[i],
+            });
+        }
+    }
     Ok(())
+}
+
+/// The state index of θ when the model's kinematics are singular at |θ| = 90°: pitch modelled
+/// with roll or yaw (zyx Euler angles, T(Θ) with tan θ and 1/cos θ). With pitch alone
+/// (θ̇ = q) every θ is in range.
+fn euler_pitch(model: &dyn VehicleModel) -> Option<usize> {
+    use crate::model::PlantExt;
+    use model_spec::Dof;
+    let dofs = model.dofs();
+    let pitch = dofs.iter().position(|d| *d == Dof::Pitch)?;
+    dofs.iter()
+        .any(|d| matches!(d, Dof::Roll | Dof::Yaw))
+        .then_some(pitch)
 }
 
 /// Run one controller on a resolved scenario (the plant is the controller's model).
@@ -420,6 +489,42 @@ pub fn run_on_plant_every(
     evaluation: Evaluation,
     log_every: usize,
 ) -> Result<SimLog, SimError> {
+    run_logged(model, s, plant, ctrl, evaluation, log_every).map_err(|e| e.error)
+}
+
+/// A run that stopped before its end: why, and the log of the steps before the failure
+/// (`None` when it failed before its first step).
+#[derive(Clone, Debug)]
+pub struct Stopped {
+    /// Why the run stopped.
+    pub error: SimError,
+    /// The rows logged before the failure (the last row is the last step whose control
+    /// command and state were complete).
+    pub log: Option<Box<SimLog>>,
+}
+
+/// [`run_on_plant`] keeping the log of a run that fails ([`Stopped`]): what `fathom
+/// simulate --monte-carlo N --sample I` writes for a failed sample.
+pub fn run_on_plant_until_failure(
+    model: &dyn VehicleModel,
+    s: &Setup,
+    plant: Plant<'_>,
+    ctrl: &dyn Controller,
+    evaluation: Evaluation,
+) -> Result<SimLog, Stopped> {
+    let every = super::log::decimation(s.n_steps);
+    run_logged(model, s, plant, ctrl, evaluation, every)
+}
+
+/// The step loop logging a row every `log_every` steps.
+fn run_logged(
+    model: &dyn VehicleModel,
+    s: &Setup,
+    plant: Plant<'_>,
+    ctrl: &dyn Controller,
+    evaluation: Evaluation,
+    log_every: usize,
+) -> Result<SimLog, Stopped> {
     let shaft = EnergySource::default();
     run_loop(
         model,
@@ -455,7 +560,8 @@ pub fn run_indices(
     evaluation: Evaluation,
     energy: &EnergySource,
 ) -> Result<RunIndices, SimError> {
-    let log = run_loop(model, s, plant, ctrl, evaluation, Keep::Indices, energy)?;
+    let log =
+        run_loop(model, s, plant, ctrl, evaluation, Keep::Indices, energy).map_err(|e| e.error)?;
     Ok(RunIndices {
         metrics: from_integrals(&log.controlled, &log.integrals, energy, s.nt),
         saturated_time: log.saturated_time,
@@ -482,13 +588,15 @@ fn run_loop(
     evaluation: Evaluation,
     keep: Keep,
     energy: &EnergySource,
-) -> Result<SimLog, SimError> {
+) -> Result<SimLog, Stopped> {
     let ps = plant.setup;
     let (nd, ns, nt) = (s.nd, s.ns, s.nt);
     let nz = ctrl.n_states();
     let ny = ns + nz;
     let dt = s.dt;
-    let mut w = Work::new(model, s, ctrl)?;
+    let stopped = |error| Stopped { error, log: None };
+    let mut w = Work::new(model, s, ctrl).map_err(stopped)?;
+    let pitch = euler_pitch(plant.model);
     let mut y = vec![0.0; ny];
     y[..ns].copy_from_slice(&s.x0);
     let mut mem = vec![0.0; ctrl.n_memory()];
@@ -498,7 +606,7 @@ fn run_loop(
         let (_, z) = y.split_at_mut(ns);
         ctrl.init(&xd[..nd], z, &mut mem);
     }
-    check_finite(s, 0.0, &y[..ns])?;
+    check_state(s, pitch, 0.0, &y[..ns]).map_err(stopped)?;
     let (rows, log_every) = match keep {
         Keep::Rows(k) => (true, k.max(1)),
         Keep::Indices => (false, 1),
@@ -544,64 +652,74 @@ fn run_loop(
     });
     let mut n_held = vec![0.0; nt];
 
-    for step in 0..=s.n_steps {
-        let t = step as f64 * dt;
-        let (x, z) = y.split_at(ns);
-        command(model, s, plant, ctrl, t, x, z, &mem, &mut w)?;
-        let logged = rows && log.keeps(step, s.n_steps);
-        if integrating || logged {
-            thruster_row(plant.model, s, x, &mut w);
-        }
-        if integrating {
-            integrate(&mut log, energy, s, t, x, &w);
-        }
-        if logged {
-            push_sample(&mut log, s, ctrl, t, x, &mut w);
-        }
-        if step == s.n_steps {
-            break;
-        }
-        record_saturation(&mut log, &w.step, t, dt);
-        match evaluation {
-            Evaluation::Zoh => {
-                n_held.copy_from_slice(&w.step.n);
-                rk4.step(t, dt, &mut y[..ns], |_, ts, xs, k| {
-                    w.forcing(s, ps, ts);
-                    plant_xdot(plant.model, xs, &n_held, &w.m_inv_d, k);
-                    Ok::<(), SimError>(())
-                })?;
-                for j in 0..nz {
-                    y[ns + j] += dt * w.step.out.zdot[j];
+    // The steps, in a closure so that a failure keeps the log of the steps before it.
+    let mut steps = || -> Result<(), SimError> {
+        for step in 0..=s.n_steps {
+            let t = step as f64 * dt;
+            let (x, z) = y.split_at(ns);
+            command(model, s, plant, ctrl, t, x, z, &mem, &mut w)?;
+            let logged = rows && log.keeps(step, s.n_steps);
+            if integrating || logged {
+                thruster_row(plant.model, s, x, &mut w);
+            }
+            if integrating {
+                integrate(&mut log, energy, s, t, x, &w);
+            }
+            if logged {
+                push_sample(&mut log, s, ctrl, t, x, &mut w);
+            }
+            if step == s.n_steps {
+                break;
+            }
+            record_saturation(&mut log, &w.step, t, dt);
+            match evaluation {
+                Evaluation::Zoh => {
+                    n_held.copy_from_slice(&w.step.n);
+                    rk4.step(t, dt, &mut y[..ns], |_, ts, xs, k| {
+                        w.forcing(s, ps, ts);
+                        plant_xdot(plant.model, xs, &n_held, &w.m_inv_d, k);
+                        Ok::<(), SimError>(())
+                    })?;
+                    for j in 0..nz {
+                        y[ns + j] += dt * w.step.out.zdot[j];
+                    }
+                }
+                Evaluation::PerStage => {
+                    // Stage 1 is the evaluation just logged.
+                    rk4.step(t, dt, &mut y, |i, ts, ys, k| {
+                        if i > 0 {
+                            command(
+                                model,
+                                s,
+                                plant,
+                                ctrl,
+                                ts,
+                                &ys[..ns],
+                                &ys[ns..],
+                                &mem,
+                                &mut w,
+                            )?;
+                        }
+                        n_held.copy_from_slice(&w.step.n);
+                        w.forcing(s, ps, ts);
+                        plant_xdot(plant.model, &ys[..ns], &n_held, &w.m_inv_d, &mut k[..ns]);
+                        k[ns..].copy_from_slice(&w.step.out.zdot[..nz]);
+                        Ok::<(), SimError>(())
+                    })?;
                 }
             }
-            Evaluation::PerStage => {
-                // Stage 1 is the evaluation just logged.
-                rk4.step(t, dt, &mut y, |i, ts, ys, k| {
-                    if i > 0 {
-                        command(
-                            model,
-                            s,
-                            plant,
-                            ctrl,
-                            ts,
-                            &ys[..ns],
-                            &ys[ns..],
-                            &mem,
-                            &mut w,
-                        )?;
-                    }
-                    n_held.copy_from_slice(&w.step.n);
-                    w.forcing(s, ps, ts);
-                    plant_xdot(plant.model, &ys[..ns], &n_held, &w.m_inv_d, &mut k[..ns]);
-                    k[ns..].copy_from_slice(&w.step.out.zdot[..nz]);
-                    Ok::<(), SimError>(())
-                })?;
+            if ctrl.n_memory() > 0 {
+                ctrl.update_memory(&w.step.plant_acc, &mut mem);
             }
+            check_state(s, pitch, t + dt, &y[..ns])?;
         }
-        if ctrl.n_memory() > 0 {
-            ctrl.update_memory(&w.step.plant_acc, &mut mem);
-        }
-        check_finite(s, t + dt, &y[..ns])?;
+        Ok(())
+    };
+    match steps() {
+        Ok(()) => Ok(log),
+        Err(error) => Err(Stopped {
+            error,
+            log: Some(Box::new(log)),
+        }),
     }
-    Ok(log)
 }

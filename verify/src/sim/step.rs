@@ -123,9 +123,10 @@ pub enum StepError {
     /// A demanded thrust could not be inverted.
     #[error("{0}")]
     Inversion(#[from] InversionError),
-    /// The QP allocation failed.
-    #[error("QP allocation: {0}")]
-    Allocation(String),
+    /// The QP allocation failed, and why in terms of the demand's reach: whether it lies
+    /// beyond what the thrusters can give, and the thrusters it drives past their limits.
+    #[error("QP allocation: {}", .0.solver)]
+    Shortfall(Box<crate::allocation::Shortfall>),
     /// The step is not differentiable here or not available on this scalar.
     #[error("{0}")]
     Undefined(String),
@@ -509,9 +510,15 @@ pub fn step<S: StepScalar>(
             Some(table) => table.model_limits(lm, &w.va, &mut qp.limits),
             None => model_limits(lm, &w.va, &mut qp.limits),
         }
-        qp.allocator
+        if let Err(e) = qp
+            .allocator
             .solve_into(&qp.tau_d, &qp.limits, &qp.fixed, &mut qp.out)
-            .map_err(|e| StepError::Allocation(e.to_string()))?;
+        {
+            // With the slack the QP is feasible for every demand: a failure is the solver's
+            // (in practice a demand far beyond the thrusters' reach). Say which.
+            let why = qp.allocator.shortfall(&qp.tau_d, &qp.limits, &qp.fixed, &e);
+            return Err(StepError::Shortfall(Box::new(why)));
+        }
         w.limited = false;
         for (j, &k) in s.free_thrusters.iter().enumerate() {
             let t = qp.out.thrusts[k];
