@@ -11,6 +11,7 @@ mod plots_figures;
 mod plots_paper_run;
 mod plots_print;
 mod scenario_limits;
+mod sim_failures;
 mod sim_monte_carlo;
 mod sim_saturation;
 mod stability_verdicts;

@@ -1,7 +1,9 @@
 //! Attainable set of the testbed's vertical pair: extents, grid fraction, condition number.
 
 use verify::allocation::ThrusterRole;
-use verify::allocation::{attainable_fraction, bounding_box, condition_number, dof_extents};
+use verify::allocation::{
+    attainable_fraction, bounding_box, condition_number, dof_extents, is_attainable,
+};
 
 const B: [f64; 4] = [-1.0, -1.0, 0.585, -0.585];
 const FREE: ThrusterRole = ThrusterRole::Free {
@@ -89,4 +91,18 @@ fn condition_numbers() {
         condition_number(&b32, 3, &[FREE; 2]).unwrap().0,
         f64::INFINITY
     );
+}
+
+#[test]
+fn one_demand_is_attainable_or_not_by_hand() {
+    // Limits −20 … 30 N. T_vf = T_va = t gives Z = −2t, M = 0; T_vf = −T_va gives pitch.
+    let limits = [(-20.0, 30.0); 2];
+    let at = |tau: [f64; 2]| is_attainable(&B, 2, &[FREE; 2], &limits, &[0.0; 2], &tau).unwrap();
+    // Z = −50 N: t = 25 N each, within the limits.
+    assert_eq!(at([-50.0, 0.0]), Some(true));
+    // Z = −70 N: beyond the heave extent −60 N and outside the bounding box.
+    assert_eq!(at([-70.0, 0.0]), Some(false));
+    // Z = −60 N with M = 20 N·m: inside the box (Z ∈ [−60, 40], M ∈ ±29.25) but both
+    // thrusters at 30 N are needed for Z, leaving nothing for M: T_vf − T_va = 20/0.585.
+    assert_eq!(at([-60.0, 20.0]), Some(false));
 }
