@@ -15,13 +15,18 @@
 //!   ([`verify::allocation::thrust_limits`]) and the speed found by thrust inversion.
 //! - `--fixed main=12.5`: hold thruster `main` at 12.5 rev/s; its thrust T(n, V_a) enters as
 //!   a known force τ_fixed (the testbed's main thruster in the paper).
-//! - A thruster without a speed limit has unbounded thrust (no bound rows; said in the
-//!   output); its speed is found by inversion up to 1000 rev/s.
+//! - A thruster without a `max_speed` is bounded by the thrust inversion's speed cap
+//!   ([`verify::speed_cap`]: 1000 rev/s), the one bound the inversion searches within: its
+//!   limits are the thrust at that cap (said in the output, JSON `speed_capped`).
+//! - A QP demand so far beyond reach that the solver finds no allocation is reported as a
+//!   result, not an error: the demand, the attainable box per DOF, the unmet demand (at least
+//!   the demand's distance to that box), the thrusters whose least-squares thrusts exceed
+//!   their limits (JSON `status` `"beyond_reach"`), and a failed verdict (exit 1).
 //! - Output: thrusts (N), propeller speeds (rev/s, by
 //!   [`verify::invert_thrust`]), slack s = τ_d − τ_achieved, τ_achieved, status and
 //!   saturation per thruster. JSON keys: `status`, `thrusts`, `speeds`, `slack`,
 //!   `tau_achieved`, `saturated`, plus `method`, `dofs`, `thrusters`, `limits`,
-//!   `unbounded`, `notes`.
+//!   `speed_capped`, `notes`.
 //! - `--attainable`: per-DOF extents (the largest/smallest force or moment in a DOF alone,
 //!   other DOFs at the fixed thrusters' value), the fraction of a ≤ 20 000-point grid over the
 //!   bounding box that is attainable, and the condition number of B_free
@@ -29,7 +34,7 @@
 //!   named DOF must reach at least that magnitude in both directions (max ≥ value and
 //!   min ≤ −value; [`verify::allocation::check_requirements`]), judged by a
 //!   [`verify::Verdict`] (`"verdict"` in the JSON).
-//! - JSON never holds `null`: infinities (unbounded thrusters) are the strings `"inf"` /
+//! - JSON never holds `null`: infinities are the strings `"inf"` /
 //!   `"-inf"`, an extent with no attainable point is `"infeasible"`, and `fraction` is absent
 //!   when the bounding box is infinite. A thrust no propeller speed reaches is an error.
 //!
@@ -44,8 +49,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use verify::allocation::AttainableSet;
 use verify::allocation::{
-    check_requirements, AllocStatus, Allocation, Allocator, InverseAllocator, Problem, QpSettings,
-    Requirement, Saturation,
+    check_requirements, AllocError, AllocStatus, Allocation, Allocator, InverseAllocator, Problem,
+    QpSettings, Requirement, Saturation, Shortfall,
 };
 use verify::fmt;
 use verify::Backend;
@@ -183,15 +188,37 @@ fn allocate(
     let tau = args::numbers("--tau", args.tau.as_deref().unwrap_or(""), &s.dofs)?;
     let mask = s.fixed_mask();
     let mut alloc = Allocation::new(nd, nt);
-    match args.method {
-        Method::Qp => Allocator::for_model(model, &mask, QpSettings::default())
-            .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc)),
+    let beyond: Option<Shortfall> = match args.method {
+        Method::Qp => {
+            Allocator::for_model(model, &mask, QpSettings::default()).and_then(|mut a| {
+                let solved = a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc);
+                match solved {
+                    // The QP is feasible for every demand through its slack: its solver fails
+                    // only on demands far beyond reach. That is the result, not bad input.
+                    Err(ref e)
+                        if !matches!(e, AllocError::InvalidInput(_) | AllocError::Setup(_)) =>
+                    {
+                        let why = a.shortfall(&tau, &s.limits, &s.fixed_thrust, e);
+                        if why.attainable == Some(false) {
+                            return Ok(Some(why));
+                        }
+                        solved.map(|()| None)
+                    }
+                    other => other.map(|()| None),
+                }
+            })
+        }
         Method::Inverse => InverseAllocator::for_model(model, &mask)
-            .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc)),
+            .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc))
+            .map(|()| None),
         Method::PseudoInverse => InverseAllocator::pseudo_for_model(model, &mask)
-            .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc)),
+            .and_then(|mut a| a.solve_into(&tau, &s.limits, &s.fixed_thrust, &mut alloc))
+            .map(|()| None),
     }
     .map_err(bad)?;
+    if let Some(why) = beyond {
+        return Ok(beyond_reach(args, model, s, &why));
+    }
     ensure_finite("allocated thrust of thruster", &s.thrusters, &alloc.thrusts)?;
     ensure_finite("achieved τ in DOF", &s.dofs, &alloc.tau_achieved)?;
     ensure_finite("slack in DOF", &s.dofs, &alloc.slack)?;
@@ -202,11 +229,13 @@ fn allocate(
         .map_err(|e| CliError(format!("no propeller speed for the allocated thrust: {e}")))?;
 
     let mut notes = Vec::new();
-    let unbounded: Vec<bool> = (0..nt).map(|k| s.is_unbounded(k)).collect();
-    for k in (0..nt).filter(|&k| unbounded[k]) {
+    let capped: Vec<bool> = (0..nt).map(|k| s.is_capped(k)).collect();
+    for k in (0..nt).filter(|&k| capped[k]) {
         notes.push(format!(
-            "thruster {} has no speed limit: its thrust is unbounded in the allocation",
-            s.thrusters[k]
+            "thruster {} has no max_speed: its thrust is bounded at the thrust inversion's \
+             speed cap of {} rev/s",
+            s.thrusters[k],
+            fmt::num(verify::DEFAULT_MAX_SPEED)
         ));
     }
     if alloc.status == AllocStatus::AlmostSolved {
@@ -291,11 +320,111 @@ fn allocate(
                 "tau_achieved": alloc.tau_achieved,
                 "saturated": alloc.saturated.iter().map(|x| sat_name(*x)).collect::<Vec<_>>(),
                 "limits": s.limits.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
-                "unbounded": unbounded,
+                "speed_capped": capped,
                 "notes": notes,
             })
         },
     ))
+}
+
+/// The report of a QP demand beyond what the thrusters can give (the solver found no
+/// allocation, [`Shortfall`]): the demand, the attainable box per DOF, the unmet demand per
+/// DOF (the demand's signed distance to that box, τ_d − clamp(τ_d, box): the slack of any
+/// allocation is at least this in magnitude),
+/// the thrusters whose least-squares thrusts lie beyond their limits; a failed verdict.
+fn beyond_reach(
+    args: &AllocateArgs,
+    model: &dyn VehicleModel,
+    s: &Problem,
+    why: &Shortfall,
+) -> Report {
+    let unmet: Vec<f64> = why
+        .tau_d
+        .iter()
+        .zip(&why.reach)
+        .map(|(t, (lo, hi))| t - t.clamp(*lo, *hi))
+        .collect();
+    let mut verdict = Verdict::new(format!("allocation of the demand on {}", model.name()));
+    for (i, u) in unmet.iter().enumerate().filter(|(_, u)| **u != 0.0) {
+        let (lo, hi) = why.reach[i];
+        verdict.fail(format!(
+            "{}: demanded {} {unit}, the thrusters reach at most {} … {} {unit} (at least {} \
+             {unit} unmet)",
+            s.dofs[i],
+            fmt::fixed(why.tau_d[i], 3),
+            fmt::fixed(lo, 3),
+            fmt::fixed(hi, 3),
+            fmt::fixed(u.abs(), 3),
+            unit = force_unit(&s.dofs[i])
+        ));
+    }
+    if verdict.failures.is_empty() {
+        verdict.fail("the demand lies outside the attainable set (a feasibility LP)".to_string());
+    }
+    let beyond: Vec<(String, f64, f64, f64)> = why
+        .beyond_limits
+        .iter()
+        .map(|&(k, t, lo, hi)| (s.thrusters[k].clone(), t, lo, hi))
+        .collect();
+    let report = Report::either(
+        args.json,
+        || {
+            let mut out = String::new();
+            let _ = writeln!(
+                out,
+                "vehicle {}: allocation by qp: the demand is beyond what the thrusters can give \
+                 (the QP solver stopped: {})",
+                model.name(),
+                why.solver
+            );
+            let _ = writeln!(
+                out,
+                "  {:<10} {:>14} {:>14} {:>14} {:>14}  unit",
+                "DOF", "demanded", "reach min", "reach max", "unmet ≥"
+            );
+            for i in 0..s.dofs.len() {
+                let (lo, hi) = why.reach[i];
+                let _ = writeln!(
+                    out,
+                    "  {:<10} {:>14} {:>14} {:>14} {:>14}  {}",
+                    s.dofs[i],
+                    fmt::fixed(why.tau_d[i], 3),
+                    fmt::fixed(lo, 3),
+                    fmt::fixed(hi, 3),
+                    fmt::fixed(unmet[i].abs(), 3),
+                    force_unit(&s.dofs[i])
+                );
+            }
+            for (n, t, lo, hi) in &beyond {
+                let _ = writeln!(
+                    out,
+                    "  thruster {n}: least-squares thrust {} N beyond its limits {} … {} N",
+                    fmt::fixed(*t, 3),
+                    fmt::fixed(*lo, 3),
+                    fmt::fixed(*hi, 3)
+                );
+            }
+            out
+        },
+        || {
+            serde_json::json!({
+                "method": "qp",
+                "status": "beyond_reach",
+                "solver": why.solver,
+                "dofs": s.dofs,
+                "thrusters": s.thrusters,
+                "tau_demanded": why.tau_d,
+                "reach": why.reach.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
+                "unmet": unmet,
+                "beyond_limits": beyond.iter().map(|(n, t, lo, hi)| serde_json::json!({
+                    "thruster": n, "least_squares_thrust": t, "limits": [json_num(*lo), json_num(*hi)],
+                })).collect::<Vec<_>>(),
+                "limits": s.limits.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
+                "verdict": verdict.to_json(),
+            })
+        },
+    );
+    report.with_verdict(verdict)
 }
 
 fn attainable(
@@ -328,8 +457,8 @@ fn attainable(
     .map_err(bad)?;
     let checks = check_requirements(&set.extents, &requirements)
         .map_err(|e| CliError(format!("--require: {e}")))?;
-    let unbounded: Vec<String> = (0..nt)
-        .filter(|&k| s.is_unbounded(k))
+    let capped: Vec<String> = (0..nt)
+        .filter(|&k| s.is_capped(k))
         .map(|k| s.thrusters[k].clone())
         .collect();
     let ext = |v: Option<f64>| v.map_or("infeasible".to_string(), |x| fmt::fixed(x, 4));
@@ -367,8 +496,8 @@ fn attainable(
                     fmt::fixed(hi, 4)
                 );
             }
-            for u in &unbounded {
-                let _ = writeln!(out, "  note: thruster {u} has no speed limit: unbounded thrust, every demand in its span is attainable");
+            for u in &capped {
+                let _ = writeln!(out, "  note: thruster {u} has no max_speed: bounded at the thrust inversion's speed cap of {} rev/s", fmt::num(verify::DEFAULT_MAX_SPEED));
             }
             let _ = writeln!(
                 out,
@@ -429,7 +558,7 @@ fn attainable(
                 "dofs": s.dofs,
                 "thrusters": s.thrusters,
                 "limits": s.limits.iter().map(|(a, b)| [json_num(*a), json_num(*b)]).collect::<Vec<_>>(),
-                "unbounded_thrusters": unbounded,
+                "speed_capped_thrusters": capped,
                 "extents": set.extents.iter().enumerate().map(|(i, x)| serde_json::json!({
                     "dof": s.dofs[i], "min": json_extent(x.min), "max": json_extent(x.max),
                 })).collect::<Vec<_>>(),

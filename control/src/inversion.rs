@@ -46,6 +46,14 @@ use fathom_plant::Plant as VehicleModel;
 pub const THRUST_TOL: f64 = 1e-9;
 /// Speed bound searched when the spec gives no `max_speed`, rev/s.
 pub const DEFAULT_MAX_SPEED: f64 = 1000.0;
+
+/// The speed bound of thruster `k`, rev/s: its `max_speed`, or [`DEFAULT_MAX_SPEED`] when the
+/// spec gives none. The one definition the thrust inversion searches within and the
+/// allocators bound the thrust by (a thruster without a speed limit still cannot turn faster
+/// than the inversion searches).
+pub fn speed_cap(model: &dyn VehicleModel, k: usize) -> f64 {
+    model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED)
+}
 const MAX_ITER: usize = 200;
 /// Newton steps tried from the warm start before the bracketed search.
 pub const FAST_NEWTON_STEPS: usize = 6;
@@ -190,7 +198,7 @@ pub fn invert_predicted(
 ) -> Result<Inverted, InversionError> {
     if let Some(p) = prev {
         if p.speed == warm_start && thrust.is_finite() && va.is_finite() {
-            let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
+            let max_speed = speed_cap(model, k);
             if let Some(found) = predicted(model, k, thrust, va, p, max_speed) {
                 return Ok(found);
             }
@@ -322,7 +330,7 @@ pub fn invert(
     warm_start: f64,
 ) -> Result<Inverted, InversionError> {
     finite_inputs(k, thrust, va, warm_start)?;
-    let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
+    let max_speed = speed_cap(model, k);
     let r = |n: f64| model.thrust(k, n, va) - thrust;
     let n0 = warm_start.clamp(-max_speed, max_speed);
     let (t0, d0, dva0) = model.thrust_and_dthrust(k, n0, va);
@@ -367,7 +375,7 @@ pub fn invert_bracketed(
     warm_start: f64,
 ) -> Result<Inverted, InversionError> {
     finite_inputs(k, thrust, va, warm_start)?;
-    let max_speed = model.max_speed(k).unwrap_or(DEFAULT_MAX_SPEED);
+    let max_speed = speed_cap(model, k);
     let r = |n: f64| model.thrust(k, n, va) - thrust;
     let n0 = warm_start.clamp(-max_speed, max_speed);
     let r0 = r(n0);

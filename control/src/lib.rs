@@ -59,7 +59,7 @@ pub use fl::{FeedbackLinearization, FlConfig};
 pub use gains::Gains;
 pub use inversion::{
     command_speed, invert, invert_bracketed, invert_predicted, invert_thrust, saturated_speed,
-    thruster_of, Commanded, InversionError, Inverted, Previous, DEFAULT_MAX_SPEED,
+    speed_cap, thruster_of, Commanded, InversionError, Inverted, Previous, DEFAULT_MAX_SPEED,
     FAST_NEWTON_STEPS, THRUST_TOL,
 };
 pub use law::{

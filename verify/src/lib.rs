@@ -82,8 +82,8 @@ pub use fathom_control::{Dual, Scalar};
 
 // Thrust inversion.
 pub use fathom_control::{
-    invert, invert_bracketed, invert_predicted, invert_thrust, saturated_speed, InversionError,
-    Inverted, Previous, DEFAULT_MAX_SPEED, FAST_NEWTON_STEPS, THRUST_TOL,
+    invert, invert_bracketed, invert_predicted, invert_thrust, saturated_speed, speed_cap,
+    InversionError, Inverted, Previous, DEFAULT_MAX_SPEED, FAST_NEWTON_STEPS, THRUST_TOL,
 };
 
 // Verdicts and exit codes.

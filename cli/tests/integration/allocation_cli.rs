@@ -108,7 +108,7 @@ fn allocate_testbed_with_fixed_main_thruster() {
     // Surge is not controllable with p fixed: its slack is −T_p.
     let slack = nums(&v["slack"]);
     assert!((slack[0] + t[0]).abs() < 1e-12);
-    assert_eq!(v["unbounded"], serde_json::json!([false, true, true]));
+    assert_eq!(v["speed_capped"], serde_json::json!([false, true, true]));
 }
 
 #[test]
@@ -210,7 +210,7 @@ fn attainable_requirements() {
         .output()
         .unwrap();
     assert_eq!(unl.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&unl.stdout).contains("no speed limit"));
+    assert!(String::from_utf8_lossy(&unl.stdout).contains("no max_speed"));
 }
 
 #[test]
@@ -282,4 +282,85 @@ fn pseudo_inverse_shares_and_clips() {
     let v = run("0,0,250,0,0,0");
     let slack = nums(&v["slack"]);
     assert!((slack[2] - (250.0 - 177.810878)).abs() < 1e-5, "{slack:?}");
+}
+
+/// T(n, V_a = 0) / n² of thruster `k` of the testbed from the spec's data (the four-quadrant
+/// model at β = 0: C_T*(0) · π/8 · ρ (0.7 π D)² D²), independent of the generated code.
+fn bollard_coefficient(k: usize) -> f64 {
+    use std::f64::consts::PI;
+    let m = model_spec::load(&testbed()).unwrap();
+    let fq = m.thrusters[k].four_quadrant().unwrap();
+    let d = fq.diameter;
+    fq.propeller.ct(0.0) * PI / 8.0 * m.environment.water_density * (0.7 * PI * d).powi(2) * d * d
+}
+
+#[test]
+fn a_vehicle_without_speed_limits_saturates_at_the_inversion_speed_cap() {
+    // No max_speed on the testbed: the allocation bounds each thruster at the thrust the
+    // inversion's 1000 rev/s cap gives, T = K_T0 ρ D⁴ · 1000² at V_a = 0.
+    let cap = verify::DEFAULT_MAX_SPEED;
+    let t_cap = bollard_coefficient(1) * cap * cap;
+    assert_eq!(bollard_coefficient(1), bollard_coefficient(2));
+    let o = fathom()
+        .arg("allocate")
+        .arg(testbed())
+        .args(["--tau", "0,-1e6,0", "--json"])
+        .output()
+        .unwrap();
+    // A demand beyond reach is a result (exit 1), not bad input (exit 2).
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["status"], "beyond_reach");
+    // Heave: both vertical thrusters push up (−z) at most t_cap each.
+    let heave_min = v["reach"][1][0].as_f64().unwrap();
+    assert!(
+        (heave_min + 2.0 * t_cap).abs() < 1e-6 * t_cap,
+        "{heave_min} vs {}",
+        -2.0 * t_cap
+    );
+    let unmet = v["unmet"][1].as_f64().unwrap();
+    assert!((unmet - (-1e6 - heave_min)).abs() < 1e-6, "{unmet}");
+    assert_eq!(v["unmet"][0], 0.0);
+    let beyond: Vec<&str> = v["beyond_limits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["thruster"].as_str().unwrap())
+        .collect();
+    assert_eq!(beyond, ["vf", "va"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("fail: heave: demanded -1000000.000 N"));
+    // The inverse clips at the same limit and inverts it to exactly the cap.
+    let o = fathom()
+        .arg("allocate")
+        .arg(testbed())
+        .args(["--tau", "0,-1e6,0", "--method", "inverse", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let t = v["thrusts"].as_array().unwrap();
+    let n = v["speeds"].as_array().unwrap();
+    for k in 1..3 {
+        let tk = t[k].as_f64().unwrap();
+        assert!(
+            (tk - t_cap).abs() < 1e-6 * t_cap,
+            "thrust {k}: {tk} vs {t_cap}"
+        );
+        assert!(
+            (n[k].as_f64().unwrap() - cap).abs() < 1e-6,
+            "speed {k}: {}",
+            n[k]
+        );
+    }
+    assert_eq!(v["speed_capped"], serde_json::json!([true, true, true]));
 }

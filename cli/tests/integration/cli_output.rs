@@ -294,9 +294,10 @@ fn verdicts_render_the_same_for_every_check_command() {
     assert!(err(&o).contains(f), "{}", err(&o));
 }
 
-/// `allocate` JSON never holds null: unbounded limits are "inf" strings.
+/// `allocate` JSON never holds null. A thruster without `max_speed` is bounded by the
+/// inversion's speed cap, so its limits, extents and the attainable fraction are finite.
 #[test]
-fn allocate_json_writes_infinities_as_strings() {
+fn allocate_json_has_no_null_and_caps_thrusters_without_limits() {
     let o = run(&[
         "allocate",
         &path("specs/testbed_auv.toml"),
@@ -309,9 +310,15 @@ fn allocate_json_writes_infinities_as_strings() {
     let t = out(&o);
     assert!(!t.contains("null"), "{t}");
     let v: serde_json::Value = serde_json::from_str(&t).unwrap();
-    assert_eq!(v["limits"][1], serde_json::json!(["-inf", "inf"]));
-    assert_eq!(v["extents"][1]["max"], "inf");
-    assert!(v.get("fraction").is_none(), "undefined for an infinite box");
+    assert_eq!(v["speed_capped_thrusters"], serde_json::json!(["vf", "va"]));
+    let (lo, hi) = (v["limits"][1][0].as_f64(), v["limits"][1][1].as_f64());
+    assert!(
+        lo.unwrap() < 0.0 && hi.unwrap() > 0.0,
+        "{:?}",
+        v["limits"][1]
+    );
+    assert!(v["extents"][1]["max"].as_f64().unwrap().is_finite());
+    assert!(v["fraction"].is_object(), "{}", v["fraction"]);
 }
 
 /// `simulate --json` on the paper's scenario: finite indices, no null.

@@ -72,12 +72,24 @@ fn model_limits_match_the_spec_propeller() {
             );
         }
     }
-    // The shipped testbed has no speed limits: unbounded.
+    // The shipped testbed has no speed limits: none in the spec, and the allocation's limits
+    // are those of the thrust inversion's speed cap.
     let free = load_model(&specs().join("testbed_auv.toml"), None).unwrap();
+    let free_data = model_spec::load(&specs().join("testbed_auv.toml")).unwrap();
     assert_eq!(limits_for_model(free.as_ref(), 1, 0.0), None);
     let mut l = [(0.0, 0.0); 3];
     model_limits(free.as_ref(), &[0.0; 3], &mut l);
-    assert!(l.iter().all(|x| *x == (f64::NEG_INFINITY, f64::INFINITY)));
+    for (k, got) in l.iter().enumerate() {
+        let want = thrust_limits(
+            &thrust_from_spec(&free_data, k),
+            verify::DEFAULT_MAX_SPEED,
+            0.0,
+        );
+        assert!(
+            (got.0 - want.0).abs() < 1e-9 * want.0.abs() && (got.1 - want.1).abs() < 1e-9 * want.1,
+            "k {k}: {got:?} vs {want:?}"
+        );
+    }
 }
 
 /// The O(1) limit table against the exact search, on the shipped limited testbed (compiled)
@@ -126,10 +138,18 @@ fn limit_table_matches_the_exact_search() {
         interior > 100,
         "{interior} of {queries} queries had an interior extreme"
     );
-    // No limit: unbounded, as model_limits.
+    // No limit in the spec: the inversion's speed cap, as model_limits.
     let free = load_model(&specs().join("testbed_auv.toml"), None).unwrap();
     let mut t = LimitTable::new(free.as_ref());
-    assert_eq!(t.limits(free.as_ref(), 1, 0.3), None);
+    let mut exact = [(0.0, 0.0); 3];
+    model_limits(free.as_ref(), &[0.3; 3], &mut exact);
+    let got = t.limits(free.as_ref(), 1, 0.3).unwrap();
+    assert!(
+        (got.0 - exact[1].0).abs() < 1e-6 * exact[1].0.abs()
+            && (got.1 - exact[1].1).abs() < 1e-6 * exact[1].1,
+        "{got:?} vs {:?}",
+        exact[1]
+    );
     // Non-finite inflow: NaN, as the exact search.
     assert!(table
         .limits(model.as_ref(), 1, f64::NAN)

@@ -428,14 +428,13 @@ pub fn pinned_thrust(
     bound: Bound,
     va: f64,
 ) -> Result<(f64, f64), String> {
-    let (lo, hi) = super::limits_for_model(model, k, va)
-        .ok_or_else(|| format!("thruster {k} has no speed limit but is pinned at a bound"))?;
+    let (lo, hi) = super::speed_limits(model, k, va);
     let t = match bound {
         Bound::Lower => lo,
         Bound::Upper => hi,
         Bound::Free => return Err(format!("thruster {k} is not pinned")),
     };
-    let n_max = model.max_speed(k).unwrap_or(0.0).abs();
+    let n_max = fathom_control::speed_cap(model, k).abs();
     // The extreme is usually at an end of the speed range; else find n* by inversion.
     let n_star = [n_max, -n_max]
         .into_iter()

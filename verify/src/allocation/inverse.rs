@@ -114,8 +114,9 @@ impl InverseAllocator {
         InverseAllocator::pseudo_for_rows(&b, model.n_dof(), &roles, &rows)
     }
 
-    /// From `model`: thrusters with `fixed[k]` are held; the rest (bounded iff a speed limit
-    /// exists) must make B_free square and invertible.
+    /// From `model`: thrusters with `fixed[k]` are held; the rest (bounded by their speed
+    /// limit or the inversion's speed cap, [`super::speed_limits`]) must make B_free square
+    /// and invertible.
     pub fn for_model(model: &dyn VehicleModel, fixed: &[bool]) -> Result<Self, AllocError> {
         let (b, roles) = super::qp::model_configuration(model, fixed)?;
         InverseAllocator::new(&b, model.n_dof(), &roles)

@@ -160,11 +160,21 @@ pub fn limits_for_model(model: &dyn VehicleModel, k: usize, va: f64) -> Option<(
     Some(thrust_limits(&|n, v| model.thrust(k, n, v), n_max, va))
 }
 
+/// (T_min, T_max) of thruster `k` of `model` at inflow `va` (m/s) over |n| ≤
+/// [`fathom_control::speed_cap`]: its `max_speed`, or the thrust inversion's bound
+/// [`fathom_control::DEFAULT_MAX_SPEED`] when the spec gives none. The limits the allocators
+/// bound every free thruster by, so that an allocated thrust is one the inversion can reach.
+pub fn speed_limits(model: &dyn VehicleModel, k: usize, va: f64) -> (f64, f64) {
+    let n_max = fathom_control::speed_cap(model, k);
+    thrust_limits(&|n, v| model.thrust(k, n, v), n_max, va)
+}
+
 /// Limits of every thruster of `model` at inflows `va` (nt) into `out` (nt), in the form the
-/// allocators take: `(-inf, inf)` for a thruster without a speed limit.
+/// allocators take: [`speed_limits`] (finite for finite thrust maps; NaN for non-finite
+/// inputs, which the allocators refuse).
 pub fn model_limits(model: &dyn VehicleModel, va: &[f64], out: &mut [(f64, f64)]) {
     for (k, (o, v)) in out.iter_mut().zip(va).enumerate() {
-        *o = limits_for_model(model, k, *v).unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        *o = speed_limits(model, k, *v);
     }
 }
 
@@ -302,8 +312,8 @@ impl LimitTable {
         LimitTable {
             thrusters: (0..model.n_thrusters())
                 .map(|k| {
-                    model.max_speed(k).map(|n_max| ThrusterTable {
-                        n_max: n_max.abs(),
+                    Some(ThrusterTable {
+                        n_max: fathom_control::speed_cap(model, k).abs(),
                         base: 0,
                         nodes: Vec::new(),
                     })

@@ -37,8 +37,8 @@ pub use fathom_control::allocation::{
 };
 pub use inverse::InverseAllocator;
 pub use limits::{
-    limits_for_model, model_limits, thrust_limits, LimitNodes, LimitTable, LIMIT_SAMPLES,
-    TABLE_STEP,
+    limits_for_model, model_limits, speed_limits, thrust_limits, LimitNodes, LimitTable,
+    LIMIT_SAMPLES, TABLE_STEP,
 };
 pub use problem::Problem;
 pub use qp::{qp_config, Allocator, QpSettings, Shortfall, DEFAULT_SLACK_WEIGHT_RATIO};

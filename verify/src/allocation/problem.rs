@@ -23,10 +23,11 @@ pub struct Problem {
     pub fixed_speed: Vec<Option<f64>>,
     /// T(n_fixed, V_a) of a held thruster, N (0 for a free one).
     pub fixed_thrust: Vec<f64>,
-    /// Whether a thruster has a speed limit (so T_min ≤ T ≤ T_max rows exist for it).
-    pub bounded: Vec<bool>,
-    /// (T_min, T_max) at V_a, N: (−∞, ∞) for a free thruster without a speed limit, and the
-    /// single fixed thrust for a held one.
+    /// Whether a thruster has no `max_speed` in the spec, so that its speed bound is the
+    /// thrust inversion's cap [`fathom_control::DEFAULT_MAX_SPEED`].
+    pub capped: Vec<bool>,
+    /// (T_min, T_max) at V_a over the thruster's speed bound ([`super::speed_limits`]), N,
+    /// and the single fixed thrust for a held one.
     pub limits: Vec<(f64, f64)>,
 }
 
@@ -63,7 +64,7 @@ impl Problem {
             va: va.to_vec(),
             fixed_speed: vec![None; nt],
             fixed_thrust: vec![0.0; nt],
-            bounded: (0..nt).map(|k| model.max_speed(k).is_some()).collect(),
+            capped: (0..nt).map(|k| model.max_speed(k).is_none()).collect(),
             limits,
             thrusters,
         })
@@ -127,9 +128,9 @@ impl Problem {
         self.fixed_speed.iter().map(Option::is_some).collect()
     }
 
-    /// A free thruster without a speed limit (unbounded thrust).
-    pub fn is_unbounded(&self, k: usize) -> bool {
-        !self.is_fixed(k) && !self.bounded[k]
+    /// A free thruster without a `max_speed`, bounded by the inversion's speed cap.
+    pub fn is_capped(&self, k: usize) -> bool {
+        !self.is_fixed(k) && self.capped[k]
     }
 
     /// The roles of the thrusters (weight 1 for every free thruster).
@@ -141,7 +142,7 @@ impl Problem {
                 } else {
                     ThrusterRole::Free {
                         weight: 1.0,
-                        bounded: self.bounded[k],
+                        bounded: true,
                     }
                 }
             })

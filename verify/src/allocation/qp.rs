@@ -329,8 +329,9 @@ impl Allocator {
     }
 
     /// An allocator for `model`'s configuration matrix: thrusters with `fixed[k] == true` are
-    /// held at a given thrust; the others are free with weight 1 N⁻², bounded iff the spec
-    /// gives a speed limit; slack weights q_i = [`DEFAULT_SLACK_WEIGHT_RATIO`].
+    /// held at a given thrust; the others are free with weight 1 N⁻², bounded by
+    /// [`super::speed_limits`] (the spec's `max_speed`, else the inversion's speed cap); slack
+    /// weights q_i = [`DEFAULT_SLACK_WEIGHT_RATIO`].
     pub fn for_model(
         model: &dyn VehicleModel,
         fixed: &[bool],
@@ -554,7 +555,8 @@ pub fn qp_config(
 }
 
 /// B (row-major nd×nt) of `model` and roles: `fixed[k]` → Fixed, else Free with weight 1 and
-/// bounded iff `model.max_speed(k)` is some.
+/// bounded (by [`super::speed_limits`]: the spec's `max_speed`, else the thrust inversion's
+/// speed cap [`fathom_control::DEFAULT_MAX_SPEED`]).
 pub(crate) fn model_configuration(
     model: &dyn VehicleModel,
     fixed: &[bool],
@@ -573,9 +575,10 @@ pub(crate) fn model_configuration(
             if fixed[k] {
                 ThrusterRole::Fixed
             } else {
+                // Bounded by its speed limit, or by the inversion's speed cap without one.
                 ThrusterRole::Free {
                     weight: 1.0,
-                    bounded: model.max_speed(k).is_some(),
+                    bounded: true,
                 }
             }
         })
