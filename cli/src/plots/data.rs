@@ -178,6 +178,35 @@ pub fn extent<I: IntoIterator<Item = f64>>(values: I) -> Option<(f64, f64)> {
         })
 }
 
+/// The largest magnitude an axis end may have: beyond it the span, the tick spacing and the
+/// tick labels (powers of ten above the largest value) overflow double precision (an axis
+/// at 1e308 was labelled `inf`).
+pub const AXIS_MAX: f64 = 1e300;
+
+/// [`padded`], refused (with a message naming `what` and the offending value) when the data
+/// or the padded range reach beyond ±[`AXIS_MAX`] or the span is not finite: such a figure
+/// cannot be drawn with finite, distinct tick labels.
+pub fn axis_range(
+    extent: Option<(f64, f64)>,
+    margin: f64,
+    what: &str,
+) -> Result<(f64, f64), String> {
+    let (lo, hi) = padded(extent, margin);
+    let ok = |v: f64| v.is_finite() && v.abs() <= AXIS_MAX;
+    if ok(lo) && ok(hi) && (hi - lo).is_finite() && hi > lo {
+        return Ok((lo, hi));
+    }
+    let worst = extent.map_or(f64::NAN, |(a, b)| if a.abs() > b.abs() { a } else { b });
+    Err(format!(
+        "{what}: the data reach {} (axis [{}, {}]), beyond ±{}: an axis cannot be drawn and \
+         labelled in double precision; the figure is not written",
+        verify::fmt::num(worst),
+        verify::fmt::num(lo),
+        verify::fmt::num(hi),
+        verify::fmt::num(AXIS_MAX)
+    ))
+}
+
 /// An axis range around `(lo, hi)` with a relative `margin` on both sides; a degenerate
 /// (constant) extent is widened by 10 % of its magnitude, or ±1 around zero; `None` gives
 /// [0, 1].
@@ -224,6 +253,22 @@ mod tests {
         assert!(pts.contains(&(54_321.0, 7.0)));
         assert!(pts.contains(&(77_777.0, -9.0)));
         assert!(pts.windows(2).all(|w| w[0].0 < w[1].0), "index order kept");
+    }
+
+    #[test]
+    fn axis_ranges_beyond_double_precision_are_refused() {
+        assert_eq!(axis_range(Some((0.0, 10.0)), 0.05, "p"), Ok((-0.5, 10.5)));
+        for e in [
+            (1e308, 1e308),
+            (-1e308, 1e308),
+            (0.0, 1e301),
+            (-f64::MAX, 0.0),
+        ] {
+            let m = axis_range(Some(e), 0.05, "panel `x`").unwrap_err();
+            assert!(m.starts_with("panel `x`: the data reach"), "{m}");
+        }
+        // Up to AXIS_MAX the range is drawn.
+        assert!(axis_range(Some((0.0, 1e299)), 0.05, "p").is_ok());
     }
 
     #[test]

@@ -33,6 +33,10 @@ pub enum PlotError {
         /// Figure being drawn.
         figure: String,
     },
+    /// The data reach beyond what an axis can be drawn and labelled with
+    /// ([`super::data::AXIS_MAX`]); the message names the figure and the value.
+    #[error("{0}")]
+    OutOfRange(String),
     /// The output directory could not be created.
     #[error("cannot create output directory {path}: {source}")]
     CreateDir {

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::data::{extent, padded};
+use super::data::{axis_range, extent};
 use super::error::PlotError;
 use super::panel::{axes, AxesSpec, Entry, Key, Stroke, SET_COLORS};
 use super::render::write_svg;
@@ -80,7 +80,12 @@ pub fn histogram(
         .iter()
         .flat_map(|o| o.iter().map(|p| p.1))
         .fold(1.0, f64::max);
-    let xr = padded(Some((lo, hi)), 0.03);
+    let xr = axis_range(
+        Some((lo, hi)),
+        0.03,
+        &format!("histogram `{title}`, x axis"),
+    )
+    .map_err(PlotError::OutOfRange)?;
     let legend: Vec<Entry> = sets
         .iter()
         .enumerate()

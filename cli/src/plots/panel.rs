@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::data::{extent, padded};
+use super::data::{axis_range, extent};
 use super::style::{
     font, line_height, pt, pt_px, text_width, wrap, AXIS_PT, FRAME_PT, LEGEND_PT, TICK_PT, TITLE_PT,
 };
@@ -462,8 +462,16 @@ pub fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
 ) -> Result<(), String> {
     let sign = if panel.y_down { -1.0 } else { 1.0 };
-    let xr = padded(extent(panel.points().map(|p| p.0)), 0.0);
-    let yr = padded(extent(panel.points().map(|p| sign * p.1)), 0.06);
+    let xr = axis_range(
+        extent(panel.points().map(|p| p.0)),
+        0.0,
+        &format!("panel `{}`, x axis ({})", panel.title, panel.x_label),
+    )?;
+    let yr = axis_range(
+        extent(panel.points().map(|p| sign * p.1)),
+        0.06,
+        &format!("panel `{}`, y axis ({})", panel.title, panel.y_label),
+    )?;
     let legend: Vec<Entry> = panel
         .lines
         .iter()

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::data::{extent, padded};
+use super::data::{axis_range, extent};
 use super::error::PlotError;
 use super::panel::{axes, marker_style, AxesSpec, Entry, Key, Marker, MARKER_PT, SET_COLORS};
 use super::render::write_svg;
@@ -28,8 +28,12 @@ pub fn pole_map(path: &Path, title: &str, sets: &[(&str, &[(f64, f64)])]) -> Res
         });
     }
     // Both axes include the origin, so the imaginary axis is always in view.
-    let xr = padded(extent(all().map(|p| p.0).chain([0.0])), 0.1);
-    let yr = padded(extent(all().map(|p| p.1).chain([0.0])), 0.1);
+    let range = |v: Option<(f64, f64)>, axis: &str| {
+        axis_range(v, 0.1, &format!("pole map `{title}`, {axis} axis"))
+            .map_err(PlotError::OutOfRange)
+    };
+    let xr = range(extent(all().map(|p| p.0).chain([0.0])), "real")?;
+    let yr = range(extent(all().map(|p| p.1).chain([0.0])), "imaginary")?;
     const SHAPES: [Marker; 3] = [Marker::Cross, Marker::Circle, Marker::Triangle];
     let mut legend: Vec<Entry> = sets
         .iter()

@@ -194,6 +194,11 @@ impl ControllerSpec {
 /// thrusters), so 10⁶ steps bound the log to about 2 GB; a longer mission is a larger step.
 pub const MAX_STEPS: usize = 1_000_000;
 
+/// The largest |x|, |y|, |z| of an initial position, m: 10⁷ m (10 000 km, beyond the Earth's
+/// radius), past which a local flat-Earth NED frame describes no vehicle; a larger value is a
+/// mistake (1e308 overflowed the figures' axes).
+pub const MAX_POSITION: f64 = 1e7;
+
 /// A parsed, validated scenario (model-independent checks done; see
 /// [`Scenario::check_model`] for the model-dependent ones).
 #[derive(Clone, Debug)]

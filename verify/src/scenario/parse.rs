@@ -58,7 +58,7 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
     let references = references(&cx, &raw.reference)?;
     let disturbances = disturbances(&cx, &raw.disturbance)?;
     let thrusters = thrusters(&cx, raw.thrusters.as_ref())?;
-    let controllers = controllers(&cx, controller, &controlled, evaluation)?;
+    let controllers = controllers(&cx, controller, &controlled, evaluation, step)?;
 
     Ok(Scenario {
         file: file.to_path_buf(),
@@ -188,6 +188,18 @@ fn initial(
             return Err(cx.err(k, &field, format!("unknown state `{}`", k.get_ref())));
         }
         let x = cx.finite(v, &field)?;
+        if matches!(k.get_ref().as_str(), "x" | "y" | "z") && !(x.abs() <= super::MAX_POSITION) {
+            return Err(cx.err(
+                v,
+                &field,
+                format!(
+                    "initial position {} m is beyond ±{} m: a local NED frame describes no \
+                     vehicle that far from its origin (the Earth's radius is 6.4e6 m)",
+                    crate::fmt::num(x),
+                    crate::fmt::num(super::MAX_POSITION)
+                ),
+            ));
+        }
         initial.push(cx.located(k, field, (k.get_ref().clone(), x)));
     }
     Ok(initial)
@@ -435,6 +447,7 @@ fn controllers(
     value: Option<Spanned<DeValue<'_>>>,
     controlled: &[Located<Dof>],
     evaluation: Evaluation,
+    step: f64,
 ) -> Result<Vec<ControllerSpec>, ScenarioError> {
     let start = Pos { line: 1, column: 1 };
     let Some(value) = value else {
@@ -463,6 +476,7 @@ fn controllers(
             &out,
             controlled,
             evaluation,
+            step,
         )?;
         out.push(spec);
     }
@@ -478,6 +492,7 @@ fn controller(
     earlier: &[ControllerSpec],
     controlled: &[Located<Dof>],
     evaluation: Evaluation,
+    step: f64,
 ) -> Result<ControllerSpec, ScenarioError> {
     let DeValue::Table(table) = item.get_ref() else {
         return Err(cx.err(item, &base, "each [[controller]] entry must be a table"));
@@ -538,6 +553,7 @@ fn controller(
         pos: cx.pos(item),
         controlled,
         evaluation,
+        step,
     };
     let config = parse(&own)?;
     Ok(ControllerSpec {

@@ -48,7 +48,8 @@ pub(super) struct RawScenario {
     #[schemars(with = "Option<UncontrolledName>")]
     pub(super) uncontrolled: Option<S<String>>,
     /// Initial state by state name (positions x, y, z, phi, theta, psi in m and rad;
-    /// velocities u, v, w, p, q, r in m/s and rad/s); missing states start at 0.
+    /// velocities u, v, w, p, q, r in m/s and rad/s); missing states start at 0. Positions
+    /// x, y, z within ±1e7 m (a local NED frame).
     #[serde(default)]
     #[schemars(with = "StateValues")]
     pub(super) initial: BTreeMap<S<String>, S<f64>>,

@@ -117,6 +117,8 @@ pub struct ControllerTable<'a> {
     pub controlled: &'a [Located<Dof>],
     /// The scenario's controller evaluation (ZOH or per RK4 stage).
     pub evaluation: Evaluation,
+    /// The scenario's control and integration step, s.
+    pub step: f64,
 }
 
 impl ControllerTable<'_> {
@@ -146,6 +148,53 @@ impl ControllerTable<'_> {
     /// A finite number > 0.
     pub fn positive(&self, v: &Spanned<f64>, rel: &str) -> Result<f64, ScenarioError> {
         self.cx.positive(v, &self.field(rel))
+    }
+    /// The largest step / τ at which a controller state with time constant τ (its pole
+    /// −1/τ) is stable as the simulator integrates it, and why: under zero-order hold the
+    /// controller's states advance by forward Euler once per step (stable for step/τ < 2);
+    /// evaluated per RK4 stage, by RK4 (stable on the real axis for step/τ ≤
+    /// [`crate::sim::RK4_REAL_LIMIT`]).
+    pub fn step_resolution(&self) -> (f64, &'static str) {
+        match self.evaluation {
+            Evaluation::Zoh => (
+                2.0,
+                "under zero-order hold the controller's states advance by forward Euler, stable \
+                 only for step/τ < 2",
+            ),
+            Evaluation::PerStage => (
+                crate::sim::RK4_REAL_LIMIT,
+                "evaluated per RK4 stage, the controller's states are integrated by RK4, stable \
+                 on the real axis only for step/τ ≤ 2.785",
+            ),
+        }
+    }
+    /// A filter time constant τ (s) of a controller state: finite, > 0 and resolvable at the
+    /// scenario's step ([`ControllerTable::step_resolution`]). A shorter τ makes the
+    /// simulated filter unstable, not fast: its result is not the designed law's.
+    pub fn time_constant(&self, v: &Spanned<f64>, rel: &str) -> Result<f64, ScenarioError> {
+        let tau = self.positive(v, rel)?;
+        let (limit, why) = self.step_resolution();
+        let ratio = self.step / tau;
+        let ok = match self.evaluation {
+            Evaluation::Zoh => ratio < limit,
+            Evaluation::PerStage => ratio <= limit,
+        };
+        if ok {
+            return Ok(tau);
+        }
+        Err(self.err(
+            v,
+            rel,
+            format!(
+                "time constant {} s is too short for the step {} s (step/τ = {}): {why}; \
+                 lengthen it to more than step/{} = {} s or shorten `step`",
+                crate::fmt::num(tau),
+                crate::fmt::num(self.step),
+                crate::fmt::num(ratio),
+                crate::fmt::num(limit),
+                crate::fmt::num(self.step / limit),
+            ),
+        ))
     }
     /// One entry per controlled DOF (in [`ControllerTable::controlled`] order) from a
     /// `{dof = {...}}` table at `controller[i].<rel>`: unknown or uncontrolled DOFs and missing

@@ -25,7 +25,9 @@ pub(crate) struct RawUde {
     /// "filtered" (dirty derivative with time constant `tau_f`).
     #[schemars(with = "Option<AccelerationName>")]
     acceleration: Option<Spanned<String>>,
-    /// Time constant of the dirty derivative, s, > 0 (acceleration = "filtered" only).
+    /// Time constant of the dirty derivative, s, > 0 (acceleration = "filtered" only), more
+    /// than step/2 under zero-order hold (at least step/2.785 per RK4 stage): a shorter one
+    /// is unstable as simulated.
     #[schemars(with = "Option<Positive>")]
     tau_f: Option<Spanned<f64>>,
     /// PD gains per controlled DOF (Eq. 30), one entry for each DOF in `controlled`.
@@ -46,7 +48,9 @@ pub(crate) struct RawUde {
 #[serde(deny_unknown_fields)]
 #[schemars(rename = "AlphaFilter")]
 struct RawFilter {
-    /// Filter time constant τ_d, s, > 0.
+    /// Filter time constant τ_d, s, > 0: more than step/2 under zero-order hold (the
+    /// estimator's state advances by forward Euler, stable for step/τ_d < 2), at least
+    /// step/2.785 per RK4 stage (RK4's stability limit on the real axis).
     #[schemars(with = "Positive")]
     tau_d: Spanned<f64>,
     /// Weight α of the estimate, dimensionless, ≠ 0.
@@ -102,7 +106,7 @@ pub fn parse(t: &ControllerTable<'_>) -> Result<Box<dyn ControllerConfig>, Scena
         ));
     };
     let filter = t.per_dof(fl, "filter", |p, f| {
-        let tau_d = t.positive(&p.tau_d, &format!("{f}.tau_d"))?;
+        let tau_d = t.time_constant(&p.tau_d, &format!("{f}.tau_d"))?;
         let alpha = t.finite(&p.alpha, &format!("{f}.alpha"))?;
         if alpha == 0.0 {
             return Err(t.err(
@@ -119,7 +123,7 @@ pub fn parse(t: &ControllerTable<'_>) -> Result<Box<dyn ControllerConfig>, Scena
             ("exact", None) => AccelRealization::Exact,
             ("previous_step", None) => AccelRealization::PreviousStep,
             ("filtered", Some(tf)) => AccelRealization::Filtered {
-                tau_f: t.positive(tf, "tau_f")?,
+                tau_f: t.time_constant(tf, "tau_f")?,
             },
             ("filtered", None) => {
                 return Err(t.err(a, "tau_f", "missing field `tau_f` for \"filtered\""))

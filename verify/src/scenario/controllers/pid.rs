@@ -122,7 +122,7 @@ fn gains(
 
 fn filter(t: &ControllerTable<'_>, v: &Option<Spanned<f64>>) -> Result<Option<f64>, ScenarioError> {
     v.as_ref()
-        .map(|v| t.positive(v, "derivative_filter"))
+        .map(|v| t.time_constant(v, "derivative_filter"))
         .transpose()
 }
 
