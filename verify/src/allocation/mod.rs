@@ -29,17 +29,17 @@ mod requirements;
 
 pub use active_set::{identify, ActiveSet, ActiveSetMap, Bound, Identified, QpConfig};
 pub use attainable::{
-    attainable_fraction, bounding_box, condition_number, dof_extents, AttainableSet, Extent,
-    Fraction,
+    attainable_fraction, bounding_box, condition_number, dof_extents, is_attainable, AttainableSet,
+    Extent, Fraction,
 };
 pub use fathom_control::allocation::{
     AllocError, AllocStatus, Allocation, InverseMap, Layout, Saturation, ThrusterRole,
 };
 pub use inverse::InverseAllocator;
 pub use limits::{
-    limits_for_model, model_limits, thrust_limits, LimitNodes, LimitTable, LIMIT_SAMPLES,
-    TABLE_STEP,
+    limits_for_model, model_limits, speed_limits, thrust_limits, LimitNodes, LimitTable,
+    LIMIT_SAMPLES, TABLE_STEP,
 };
 pub use problem::Problem;
-pub use qp::{qp_config, Allocator, QpSettings, DEFAULT_SLACK_WEIGHT_RATIO};
+pub use qp::{qp_config, Allocator, QpSettings, Shortfall, DEFAULT_SLACK_WEIGHT_RATIO};
 pub use requirements::{check_requirements, Requirement, RequirementCheck};
