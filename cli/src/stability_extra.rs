@@ -7,7 +7,9 @@
 //! "clarabel_difference": N, "rounds": k}` (QP only), `"design_tolerance": T`,
 //! `"saturation_margin": {"headroom", "tightest", "dofs": {dof: {"disturbance": {"plus",
 //! "minus", "unit", "plus_thruster", "minus_thruster"}, "step": {…, "plus_at", "minus_at"}}}}`
-//! (a margin is `null` when unbounded), `"reproduces_design": bool`, `"pass": bool` (the
+//! (a margin is `null` exactly when it is unbounded, no limited thruster approaching a limit:
+//! each `disturbance` and `step` lists those directions in `"unbounded": ["plus", …]`, and
+//! `"headroom_unbounded"` says the same of the headroom), `"reproduces_design": bool`, `"pass": bool` (the
 //! controller's whole verdict: the real loop's and the design loop's), and, when the real loop
 //! has motor lag or a disturbance, `"design_loop": {"idealized": [what it changes],
 //! "tolerance", "trim": {name: value}, "modes", "clusters", "matches_design", "failures"}` and
@@ -221,6 +223,14 @@ pub fn to_text(c: &ControllerCheck) -> String {
 /// The keys one controller adds.
 fn json(c: &ControllerCheck) -> Vec<(String, Value)> {
     let m = &c.margins;
+    // A margin is `null` exactly when it is unbounded, and `unbounded` lists which.
+    fn unbounded(pairs: [(&'static str, &Directed); 2]) -> Vec<&'static str> {
+        pairs
+            .iter()
+            .filter(|(_, x)| x.margin.is_none())
+            .map(|(n, _)| *n)
+            .collect()
+    }
     let dofs: Map<String, Value> = m
         .dofs
         .iter()
@@ -231,6 +241,7 @@ fn json(c: &ControllerCheck) -> Vec<(String, Value)> {
                     "disturbance": {
                         "plus": d.disturbance_plus.margin,
                         "minus": d.disturbance_minus.margin,
+                        "unbounded": unbounded([("plus", &d.disturbance_plus), ("minus", &d.disturbance_minus)]),
                         "unit": d.disturbance_unit,
                         "plus_thruster": d.disturbance_plus.thruster,
                         "minus_thruster": d.disturbance_minus.thruster,
@@ -238,6 +249,7 @@ fn json(c: &ControllerCheck) -> Vec<(String, Value)> {
                     "step": {
                         "plus": d.step_plus.margin,
                         "minus": d.step_minus.margin,
+                        "unbounded": unbounded([("plus", &d.step_plus), ("minus", &d.step_minus)]),
                         "unit": d.step_unit,
                         "plus_thruster": d.step_plus.thruster,
                         "minus_thruster": d.step_minus.thruster,
@@ -257,6 +269,7 @@ fn json(c: &ControllerCheck) -> Vec<(String, Value)> {
             "saturation_margin".to_string(),
             json!({
                 "headroom": if m.headroom.is_finite() { json!(m.headroom) } else { Value::Null },
+                "headroom_unbounded": !m.headroom.is_finite(),
                 "tightest": m.tightest,
                 "dofs": dofs,
             }),

@@ -14,7 +14,7 @@
 //!   "discrete": {"dt", "spectral_radius" (judged modes), "controlled_spectral_radius",
 //!   "stable", "modes": [{"re", "im", "abs", "designed_re", "designed_im", "kind", "dof",
 //!   "error"}]} (or {"error": msg})}`. `uncontrolled_abscissa` is null when there is no
-//!   uncontrolled mode, `abscissa_mode` when there is no judged mode.
+//!   uncontrolled mode (`n_uncontrolled` 0), `abscissa_mode` when there is no judged mode.
 //! Several controllers: an object keyed by controller name, each of that form.
 
 use serde_json::{json, Map, Value};
@@ -64,6 +64,7 @@ pub fn to_json(a: &Analysis) -> Value {
         "abscissa_mode": a.abscissa_mode.as_ref().map(|(k, d)| json!({"kind": k.as_str(), "dof": d})),
         "controlled_abscissa": a.controlled_abscissa,
         "uncontrolled_abscissa": if a.uncontrolled_abscissa.is_finite() { json!(a.uncontrolled_abscissa) } else { Value::Null },
+        "n_uncontrolled": a.modes.iter().filter(|m| m.kind == verify::stability::ModeKind::Uncontrolled).count(),
         "stable": a.stable,
         "meets_margin": a.meets_margin,
         "matches_design": a.matches_design,

@@ -17,6 +17,7 @@ mod control_fl;
 mod doc_links;
 mod inversion_predicted;
 mod inversion_roundtrip;
+mod merge_fuzz;
 mod motor_lag;
 mod nalgebra_reference;
 mod plant_interface;

@@ -90,7 +90,7 @@ fn every_shipped_spec_validates_and_names_its_schema() {
             n += 1;
         }
     }
-    assert_eq!(n, 7);
+    assert_eq!(n, 8);
 }
 
 #[test]

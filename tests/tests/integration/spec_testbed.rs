@@ -180,19 +180,21 @@ fn testbed_fields_are_table_ii() {
 #[test]
 fn testbed_warnings_say_buoyant_and_nothing_else_alarming() {
     let w = warnings(&testbed());
-    // B − W = 785.78 − 780.87 = 4.91 N.
+    // B − W = 785.78 − 780.87 = 4.91 N: a note (a fact of the design), not a warning.
     assert!(
-        w.iter()
+        model_spec::notes(&testbed())
+            .iter()
             .any(|s| s.contains("positively buoyant") && s.contains("4.910")),
         "{w:?}"
     );
+    assert!(w.is_empty(), "{w:?}");
     // |W − m g| = |780.87 − 785.781| = 4.911 N = 0.62 % < 1 %: no weight warning.
     assert!(!w.iter().any(|s| s.contains("differs from m·g")), "{w:?}");
     // z_g = 0.025 > z_b = 0: CG below CB, no stability warning.
     assert!(!w.iter().any(|s| s.contains("unstable")), "{w:?}");
     // M_w = +15.264 is an off-diagonal term: no "adds energy" warning.
     assert!(!w.iter().any(|s| s.contains("adds energy")), "{w:?}");
-    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(model_spec::notes(&testbed()).len(), 1);
 }
 
 #[test]
@@ -315,6 +317,11 @@ fn bluerov2_heavy_is_valid_6dof_8_thrusters() {
         );
     }
     let w = warnings(&model);
-    assert!(w.iter().any(|s| s.contains("negatively buoyant")), "{w:?}");
+    assert!(
+        model_spec::notes(&model)
+            .iter()
+            .any(|s| s.contains("negatively buoyant")),
+        "{w:?}"
+    );
     assert!(!w.iter().any(|s| s.contains("rank")), "{w:?}");
 }
