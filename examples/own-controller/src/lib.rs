@@ -142,3 +142,75 @@ impl ControlLaw for PolePlacement {
         out.realize_acceleration(&self.structure, &inp.terms, &a_c[..nc])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::{Path, PathBuf};
+    use verify::stability::{
+        analyse_law_loops, ideal_actuator_model, Criteria, Criterion, OperatingPoint,
+    };
+
+    fn root() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    /// On the lagged testbed (T_m = 0.1 s on every thruster) the law passes on its design
+    /// loop, and a broken implementation (pitch k_p 20 % off the declared poles) fails there,
+    /// as "does not reproduce the design" on pitch, although both real loops are stable.
+    #[test]
+    fn on_a_lagged_vehicle_a_broken_implementation_still_fails_the_design() {
+        let spec = model_spec::load(&root().join("specs/testbed_auv_lag.toml")).unwrap();
+        let model = verify::model_on(&spec, None).unwrap();
+        let ideal = ideal_actuator_model(&spec, true).unwrap();
+        let sc = verify::scenario::load(&root().join("scenarios/paper_lag.toml")).unwrap();
+        let setup = verify::sim::Setup::new(model.as_ref(), &sc).unwrap();
+        let at = OperatingPoint::at_start(&setup);
+        let poles = [[-0.5, -1.0, -2.0], [-0.6, -1.0, -1.5]];
+        let check = |broken: bool| {
+            let make = |st: Structure| -> Box<dyn verify::control::Controller> {
+                let mut law = PolePlacement::new("pp", st, &poles).unwrap();
+                if broken {
+                    law.gains[1].1 *= 1.2;
+                }
+                Box::new(law)
+            };
+            analyse_law_loops(
+                model.as_ref(),
+                model.as_ref(),
+                ideal.as_deref(),
+                &sc,
+                &at,
+                &Criteria::default(),
+                &make,
+            )
+            .unwrap()
+        };
+        let good = check(false);
+        let d = good
+            .design
+            .as_ref()
+            .expect("a lagged plant has a design loop");
+        assert!(
+            d.analysis.pass && good.analysis.pass,
+            "{:?}",
+            d.analysis.failures
+        );
+        assert!(
+            !good.analysis.matches_design,
+            "the lag moves the real loop's poles"
+        );
+        let bad = check(true);
+        let d = bad.design.as_ref().unwrap();
+        assert!(bad.analysis.stable && !d.analysis.matches_design);
+        assert!(
+            d.analysis
+                .failures
+                .iter()
+                .all(|f| f.criterion == Criterion::Design && f.dof.contains("pitch")),
+            "{:?}",
+            d.analysis.failures
+        );
+        assert!(!d.analysis.failures.is_empty());
+    }
+}

@@ -10,7 +10,9 @@
 use own_controller::PolePlacement;
 use std::path::{Path, PathBuf};
 use verify::control::Controller;
-use verify::stability::{analyse, saturation_margins, ClosedLoop, Criteria, OperatingPoint};
+use verify::stability::{
+    analyse_law_loops, ideal_actuator_model, saturation_margins, Criteria, OperatingPoint,
+};
 
 /// The designed poles per controlled DOF (heave, pitch), 1/s.
 const POLES: [[f64; 3]; 2] = [[-0.5, -1.0, -2.0], [-0.6, -1.0, -1.5]];
@@ -26,7 +28,10 @@ fn law(structure: verify::control::Structure) -> Box<dyn Controller> {
 }
 
 fn run(spec: &Path, scenario: &Path) -> Result<bool, Box<dyn std::error::Error>> {
-    let model = verify::load_model(spec, None)?;
+    let spec_model = model_spec::load(spec)?;
+    let model = verify::model_on(&spec_model, None)?;
+    // With motor lag the design is judged on the design loop (every lag taken to 0).
+    let ideal = ideal_actuator_model(&spec_model, true)?;
     let scenario = verify::scenario::load(scenario)?;
 
     let log = verify::sim::simulate_law(model.as_ref(), &scenario, law)?;
@@ -39,8 +44,16 @@ fn run(spec: &Path, scenario: &Path) -> Result<bool, Box<dyn std::error::Error>>
 
     let setup = verify::sim::Setup::new(model.as_ref(), &scenario)?;
     let at = OperatingPoint::at_start(&setup);
-    let cl = ClosedLoop::for_law(model.as_ref(), model.as_ref(), &scenario, at, law)?;
-    let a = analyse(&cl, &Criteria::default())?;
+    let loops = analyse_law_loops(
+        model.as_ref(),
+        model.as_ref(),
+        ideal.as_deref(),
+        &scenario,
+        &at,
+        &Criteria::default(),
+        &law,
+    )?;
+    let (cl, a) = (&loops.real, &loops.analysis);
     println!("stability at the trim of t = 0:");
     for mode in &a.modes {
         println!(
@@ -48,14 +61,24 @@ fn run(spec: &Path, scenario: &Path) -> Result<bool, Box<dyn std::error::Error>>
             mode.dof, mode.kind, mode.re, mode.im, mode.designed_re, mode.designed_im, mode.error
         );
     }
+    if let Some(d) = &loops.design {
+        println!(
+            "  design loop ({}): reproduces the design: {}",
+            d.idealized.join("; "),
+            d.analysis.matches_design
+        );
+    }
     println!(
         "  spectral abscissa {:.4} 1/s; stable: {}; reproduces the design: {}",
-        a.spectral_abscissa, a.stable, a.matches_design
+        a.spectral_abscissa,
+        a.stable,
+        loops.reproduces_design()
     );
-    for f in &a.failures {
+    let design_failures = loops.design.iter().flat_map(|d| &d.analysis.failures);
+    for f in a.failures.iter().chain(design_failures) {
         println!("  fail: {f}");
     }
-    let margins = saturation_margins(&cl)?;
+    let margins = saturation_margins(cl)?;
     if margins.headroom.is_finite() {
         println!(
             "saturation margins (headroom at the trim {:.3} N):",
@@ -80,8 +103,9 @@ fn run(spec: &Path, scenario: &Path) -> Result<bool, Box<dyn std::error::Error>>
     } else {
         println!("saturation margins: none (no free thruster has a speed limit)");
     }
-    println!("verdict: {}", if a.pass { "pass" } else { "fail" });
-    Ok(a.pass)
+    let pass = a.pass && loops.design.as_ref().is_none_or(|d| d.analysis.pass);
+    println!("verdict: {}", if pass { "pass" } else { "fail" });
+    Ok(pass)
 }
 
 fn main() {

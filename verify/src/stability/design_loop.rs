@@ -26,6 +26,7 @@ use super::qp::design_tolerance;
 use super::StabilityError;
 use crate::model::{PlantExt, VehicleModel};
 use crate::scenario::{ControllerSpec, Scenario};
+use fathom_control::{Controller, Structure};
 use model_spec::Model;
 
 /// The spec with every thruster's motor lag taken to 0 (`None` when it has none).
@@ -117,6 +118,15 @@ pub struct Loops<'a> {
     pub design: Option<DesignLoopCheck>,
 }
 
+/// How a loop is built on (plant, law model) at an operating point: the scenario's
+/// controller ([`ClosedLoop::new`]) or a law of your own ([`ClosedLoop::for_law`]).
+type Build<'b, 'a> = &'b dyn Fn(
+    &'a dyn VehicleModel,
+    &'a dyn VehicleModel,
+    &Scenario,
+    OperatingPoint,
+) -> Result<ClosedLoop<'a>, StabilityError>;
+
 /// Build and analyse the loops of controller `c`: the real loop on `plant` at `op`; when
 /// `judge_design` and the plant has motor lag, or the disturbance moves the real loop's
 /// poles off the design, the design loop on `ideal` (the ideal-actuator model, `None` when
@@ -132,7 +142,50 @@ pub fn analyse_loops<'a>(
     criteria: &Criteria,
     judge_design: bool,
 ) -> Result<Loops<'a>, StabilityError> {
-    let real = ClosedLoop::new(plant, law_model, scenario, c, op.clone())?;
+    let build = |p, m, sc: &Scenario, o| ClosedLoop::new(p, m, sc, c, o);
+    analyse_loops_with(
+        plant,
+        law_model,
+        ideal,
+        scenario,
+        op,
+        criteria,
+        judge_design,
+        &build,
+    )
+}
+
+/// [`analyse_loops`] for a law of your own (as [`ClosedLoop::for_law`]: `make_law` builds it
+/// on the scenario's PFL structure), the design judged on the design loop when the plant has
+/// motor lag or the disturbance moves the poles. `ideal`: [`ideal_actuator_model`] of the
+/// spec.
+pub fn analyse_law_loops<'a>(
+    plant: &'a dyn VehicleModel,
+    law_model: &'a dyn VehicleModel,
+    ideal: Option<&'a dyn VehicleModel>,
+    scenario: &Scenario,
+    op: &OperatingPoint,
+    criteria: &Criteria,
+    make_law: &dyn Fn(Structure) -> Box<dyn Controller>,
+) -> Result<Loops<'a>, StabilityError> {
+    let build = |p, m, sc: &Scenario, o| ClosedLoop::for_law(p, m, sc, o, make_law);
+    analyse_loops_with(
+        plant, law_model, ideal, scenario, op, criteria, true, &build,
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn analyse_loops_with<'a>(
+    plant: &'a dyn VehicleModel,
+    law_model: &'a dyn VehicleModel,
+    ideal: Option<&'a dyn VehicleModel>,
+    scenario: &Scenario,
+    op: &OperatingPoint,
+    criteria: &Criteria,
+    judge_design: bool,
+    build: Build<'_, 'a>,
+) -> Result<Loops<'a>, StabilityError> {
+    let real = build(plant, law_model, scenario, op.clone())?;
     let changes = idealized(&real);
     let lagged = (0..plant.n_thrusters()).any(|k| plant.motor_time_constant(k).is_some());
     let own = Criteria {
@@ -169,7 +222,7 @@ pub fn analyse_loops<'a>(
         ideal_scenario
             .initial
             .retain(|i| states.contains(&i.value.0));
-        let dcl = ClosedLoop::new(ideal_model, ideal_model, &ideal_scenario, c, ideal_op)
+        let dcl = build(ideal_model, ideal_model, &ideal_scenario, ideal_op)
             .map_err(|e| design_loop_error(e, &changes))?;
         let tolerance = design_tolerance(&dcl, criteria.tol);
         let dcrit = Criteria {

@@ -60,7 +60,8 @@ pub use cluster::{Cluster, CLUSTER_RESOLUTION};
 pub use criterion::{Criterion, Failure};
 pub use design::design_model;
 pub use design_loop::{
-    analyse_loops, ideal_actuator_model, without_motor_lag, DesignLoopCheck, Loops,
+    analyse_law_loops, analyse_loops, ideal_actuator_model, without_motor_lag, DesignLoopCheck,
+    Loops,
 };
 pub use eigen::{eigenvalues, eigenvalues_faer};
 pub use judged::free_integrators;
