@@ -15,9 +15,10 @@ env:
   SPEC: specs/my_vehicle.toml
   SCENARIO: scenarios/my_mission.toml
   # The stability margin (1/s) the sweep and the Monte Carlo require of every controlled mode
-  # of the real loop (motor lags and perturbed plants included): Re λ < −MARGIN. Choose it
-  # from your design's slowest controlled pole less the shift the nominal report shows.
-  MARGIN: "0.3"
+  # of the real loop (motor lags and perturbed plants included): Re λ < −MARGIN. 0 requires
+  # stability alone; raise it to what your vehicle needs, below your design's slowest
+  # controlled pole less the shifts the nominal report and the Monte Carlo show.
+  MARGIN: "0"
   # The Fathom revision to build (a tag or commit of the Fathom repository).
   FATHOM_REV: main
   CARGO_TERM_COLOR: always
