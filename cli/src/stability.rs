@@ -7,7 +7,8 @@
 //! [`verify::stability`]); report the QP's active set (QP scenarios) and the saturation
 //! margins ([`verify::stability::margin`]). The report begins with the operating point the
 //! trim holds: the scenario's references, disturbance and fixed speeds at `--trim-at T`
-//! (default 0 s), with the `--at` overrides (JSON: `operating_point`).
+//! (default the scenario's `trim_at`, else 0 s), with the `--at` overrides (JSON:
+//! `operating_point`).
 //!
 //! With QP allocation the design match tolerance is T widened by the slack bias
 //! ([`verify::stability::design_tolerance`]). `--require-margin heave=20,pitch=5` fails the
@@ -88,9 +89,9 @@ pub struct StabilityArgs {
     pub at: Option<String>,
     /// The time (s) whose references, disturbance and fixed speeds define the operating point
     /// (the trim holds those references against that disturbance); `--at` then overrides.
-    /// Default 0.
-    #[arg(long, value_name = "T", default_value_t = 0.0)]
-    pub trim_at: f64,
+    /// Default: the scenario's `trim_at`, else 0.
+    #[arg(long, value_name = "T")]
+    pub trim_at: Option<f64>,
     /// Stability margin M: controlled modes need Re λ < −M (1/s).
     #[arg(long, default_value_t = 0.0)]
     pub margin: f64,
@@ -337,8 +338,9 @@ pub fn run(args: StabilityArgs) -> Result<Report, CliError> {
         None => Vec::new(),
     };
     let setup = Setup::new(model.as_ref(), &scenario).map_err(bad)?;
-    let op = operating_point(&setup, args.trim_at, scenario.duration, &at)?;
-    let held = Held::new(&setup, &op, args.trim_at, &at);
+    let trim_at = args.trim_at.or(scenario.trim_at).unwrap_or(0.0);
+    let op = operating_point(&setup, trim_at, scenario.duration, &at)?;
+    let held = Held::new(&setup, &op, trim_at, &at);
     let backend = backend_name(&spec_model, args.backend);
     let sampler = Sampler::new(&spec_model, &uncertainty, args.seed);
     let input = CheckInput {

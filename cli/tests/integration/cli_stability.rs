@@ -383,3 +383,32 @@ fn the_trim_holds_the_operating_point_of_trim_at() {
         assert_eq!(o.status.code(), Some(2), "--trim-at {bad}");
     }
 }
+
+/// The scenario key `trim_at` chooses the trim's time as `--trim-at` does (the same report),
+/// the flag overrides it, and a time outside the scenario is refused at the key.
+#[test]
+fn the_scenario_key_trim_at_is_the_flags_default() {
+    let text = std::fs::read_to_string(paper()).unwrap();
+    let keyed = |t: &str| text.replacen("\nstep = ", &format!("\ntrim_at = {t}\nstep = "), 1);
+    let dir = std::env::temp_dir().join(format!("fathom_trim_key_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("paper_trim.toml");
+    std::fs::write(&file, keyed("50.0")).unwrap();
+    let f = file.display().to_string();
+    let by_key = fathom(&[&spec(), &f]);
+    let by_flag = fathom(&[&spec(), &paper(), "--trim-at", "50"]);
+    assert_eq!(by_key.status.code(), Some(0));
+    assert_eq!(by_key.stdout, by_flag.stdout);
+    assert!(String::from_utf8_lossy(&by_key.stdout).starts_with("operating point (t = 50 s)"));
+    let overridden = fathom(&[&spec(), &f, "--trim-at", "0"]);
+    assert_eq!(overridden.stdout, fathom(&[&spec(), &paper()]).stdout);
+    std::fs::write(&file, keyed("500.0")).unwrap();
+    let bad = fathom(&[&spec(), &f]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("field `trim_at`") && err.contains("0 to 120 s"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -211,6 +211,9 @@ pub struct Scenario {
     pub duration: f64,
     /// s.
     pub step: f64,
+    /// The time (s) whose references, disturbance and fixed speeds define the operating
+    /// point `fathom stability` linearizes at, when the scenario gives one (`trim_at`).
+    pub trim_at: Option<f64>,
     /// The integrator (`rk4`).
     pub integrator: Integrator,
     /// When the controller is evaluated (zero-order hold per step, or per RK4 stage).

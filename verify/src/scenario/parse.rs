@@ -50,6 +50,7 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
         .map_err(|e| cx.serde_err(&e, ""))?;
 
     let (duration, step) = timing(&cx, &raw.duration, &raw.step)?;
+    let trim_at = trim_at(&cx, raw.trim_at.as_ref(), duration)?;
     let integrator = integrator(&cx, raw.integrator.as_ref())?;
     let evaluation = evaluation(&cx, raw.controller_evaluation.as_ref())?;
     let uncontrolled = uncontrolled(&cx, raw.uncontrolled.as_ref())?;
@@ -67,6 +68,7 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
             .map_or_else(|| "scenario".to_string(), |n| n.into_inner()),
         duration,
         step,
+        trim_at,
         integrator,
         evaluation,
         initial,
@@ -112,6 +114,31 @@ fn timing(cx: &Ctx<'_>, duration: &S<f64>, step: &S<f64>) -> Result<(f64, f64), 
         ));
     }
     Ok((duration, step))
+}
+
+/// `trim_at`: a time within the scenario, 0 to `duration` s.
+fn trim_at(
+    cx: &Ctx<'_>,
+    raw: Option<&S<f64>>,
+    duration: f64,
+) -> Result<Option<f64>, ScenarioError> {
+    let Some(v) = raw else {
+        return Ok(None);
+    };
+    let t = cx.finite(v, "trim_at")?;
+    if (0.0..=duration).contains(&t) {
+        Ok(Some(t))
+    } else {
+        Err(cx.err(
+            v,
+            "trim_at",
+            format!(
+                "must be a time within the scenario, 0 to {} s, got {}",
+                crate::fmt::num(duration),
+                crate::fmt::num(t)
+            ),
+        ))
+    }
 }
 
 /// `integrator`: "rk4" (the default).

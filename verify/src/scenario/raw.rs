@@ -33,6 +33,11 @@ pub(super) struct RawScenario {
     /// most 10⁶ steps.
     #[schemars(with = "f64", extend("exclusiveMinimum" = 0))]
     pub(super) step: S<f64>,
+    /// The time, s, in [0, duration], whose references, disturbance and fixed speeds define
+    /// the operating point `fathom stability` trims and linearizes at (default 0;
+    /// `--trim-at` overrides it).
+    #[schemars(with = "Option<f64>", extend("minimum" = 0))]
+    pub(super) trim_at: Option<S<f64>>,
     /// The integrator: only "rk4" (default).
     #[schemars(with = "Option<IntegratorName>")]
     pub(super) integrator: Option<S<String>>,
