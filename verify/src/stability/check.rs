@@ -343,8 +343,17 @@ fn point_verdict(
         .iter()
         .map(|c| format!("`{}`", c.analysis.controller))
         .collect();
+    let required_words = if required.is_empty() {
+        String::new()
+    } else {
+        let list: Vec<String> = required
+            .iter()
+            .map(|(dof, min)| format!("{dof} {}", fmt::num(*min)))
+            .collect();
+        format!(", saturation margins at least {}", list.join(", "))
+    };
     let mut verdict = Verdict::new(format!(
-        "{}: {}",
+        "{}: {}{required_words}",
         names.join(", "),
         criteria_words(criteria, sample.is_none())
     ));
