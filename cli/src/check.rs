@@ -5,9 +5,9 @@
 //! propeller, and the non-fatal warnings of [`model_spec::warnings`], as computed by
 //! [`verify::model_check::summarize`].
 //!
-//! `--deny-warnings` makes any warning (a probable mistake; [`model_spec::warnings`] and an
-//! added-mass pair symmetrized within [`model_spec::ADDED_MASS_SYMMETRIZE_TOLERANCE`]) an
-//! error, exit 2; notes ([`model_spec::notes`]) never fail.
+//! `--deny-warnings` makes any warning (a probable mistake, [`model_spec::warnings`]) an
+//! error, exit 2; notes ([`model_spec::notes`], and an added-mass pair symmetrized within
+//! [`model_spec::ADDED_MASS_SYMMETRIZE_TOLERANCE`], with both values) never fail.
 //!
 //! Exit code 0 if the spec is valid, 2 if it is not (the error, `file:line:col: field `a.b`:
 //! message`, goes to standard error and nothing to standard output) or if a derived value
@@ -227,7 +227,8 @@ pub fn run(args: CheckArgs) -> Result<Report, CliError> {
         .map_err(|e| CliError(format!("{}: field `dofs`: {e}", args.spec.display())))?;
     let mut report = summarize(&model, &args.spec.display().to_string())
         .map_err(|e| CliError(format!("{}: {e}", args.spec.display())))?;
-    report.warnings.splice(0..0, changed);
+    // A pair symmetrized within the rounding tolerance is accepted: a note, not a warning.
+    report.notes.splice(0..0, changed);
     ensure_finite_report(&report)?;
     if args.deny_warnings && !report.warnings.is_empty() {
         return Err(CliError(format!(

@@ -125,12 +125,13 @@
 //! than 10 radii of gyration from the origin (positions in millimetres); thrusters that
 //! produce force or moment in unmodelled DOFs; a propeller whose bollard-pull thrust
 //! coefficients C_T*(0) (n > 0) and C_T*(π) (n < 0) are not positive and negative (it cannot
-//! reverse; a one-term series is constant) or are zero; an off-diagonal added-mass pair
-//! X_ij ≠ X_ji within a relative 1e-3 ([`crate::ADDED_MASS_SYMMETRIZE_TOLERANCE`]: rounding of
-//! a published table), which is symmetrized to its mean (beyond it, M is not symmetric: an
-//! error). `fathom check --deny-warnings` fails (exit 2) on any of them.
+//! reverse; a one-term series is constant) or are zero. `fathom check --deny-warnings` fails
+//! (exit 2) on any of them.
 //!
 //! ## Notes ([`crate::notes()`]; facts to know when reading results, never a failure)
 //! Net buoyancy; a non-zero static roll/pitch moment at level attitude; mass-matrix coupling
 //! to unmodelled DOFs; coefficients of unmodelled DOFs; a diagonal damping derivative > 0
-//! that `allow_negative_damping` allows.
+//! that `allow_negative_damping` allows; an off-diagonal added-mass pair X_ij ≠ X_ji within a
+//! relative 1e-3 ([`crate::ADDED_MASS_SYMMETRIZE_TOLERANCE`]: rounding of a published table,
+//! e.g. 10.774 against 10.775), symmetrized to its mean with both values stated (beyond the
+//! tolerance M is not symmetric: an error).

@@ -70,8 +70,8 @@ pub fn load(path: &Path) -> Result<Model, SpecError> {
 }
 
 /// [`load`], and what validation changed in the spec's values (an added-mass pair
-/// symmetrized within [`ADDED_MASS_SYMMETRIZE_TOLERANCE`]), one sentence each: the warnings
-/// `fathom check` adds to those of [`warnings()`].
+/// symmetrized within [`ADDED_MASS_SYMMETRIZE_TOLERANCE`]), one sentence each: the notes
+/// `fathom check` adds to those of [`notes()`].
 pub fn load_noted(path: &Path) -> Result<(Model, Vec<String>), SpecError> {
     let text = read_input_file(path, "spec")?;
     let (mut model, notes) = parse_str_noted(&text, path)?;

@@ -27,7 +27,7 @@ pub const ZERO_ROW_TOLERANCE: f64 = 1e-9;
 /// Relative difference |X_ij − X_ji| / max(|X_ij|, |X_ji|) up to which an asymmetric pair of
 /// added-mass derivatives is taken for rounding of one matrix (published tables round each
 /// entry on its own: 10.774 against 10.775 is 9.3e-5) and symmetrized to its mean, with a
-/// warning that gives both values; a larger difference is refused.
+/// note that gives both values; a larger difference is refused.
 pub const ADDED_MASS_SYMMETRIZE_TOLERANCE: f64 = 1e-3;
 
 /// Where an entry of a 6×6 derivative table was written: (field path, span).
@@ -85,9 +85,12 @@ fn symmetrize_added_mass(a: &mut [[f64; 6]; 6], dofs: &[Dof], notes: &mut Vec<St
                 let mean = 0.5 * (x + y);
                 a[i][j] = mean;
                 a[j][i] = mean;
+                // The mean to 9 decimals, trailing zeros dropped (the value kept is exact).
+                let shown = format!("{mean:.9}");
+                let shown = shown.trim_end_matches('0').trim_end_matches('.');
                 notes.push(format!(
                     "added mass {} = {x} and {} = {y} differ by {:.2e} (relative, within {}): \
-                     taken as rounding of a symmetric M_A and symmetrized to {mean}",
+                     taken as rounding of a symmetric M_A and symmetrized to {shown}",
                     crate::model::added_mass_name(i, j),
                     crate::model::added_mass_name(j, i),
                     (x - y).abs() / big,

@@ -74,11 +74,11 @@ pub struct SpecSummary {
     pub kq0: Vec<Option<f64>>,
     /// Each thruster's propeller and thrust model, in thruster order.
     pub propellers: Vec<PropellerSummary>,
-    /// The probable mistakes: what validation changed (an added-mass pair symmetrized,
-    /// [`model_spec::load_noted`]) and [`model_spec::warnings`].
+    /// The probable mistakes of [`model_spec::warnings`].
     pub warnings: Vec<String>,
     /// The informational findings of [`model_spec::notes`] (a net buoyancy, dropped
-    /// couplings).
+    /// couplings), and what validation changed (an added-mass pair symmetrized,
+    /// [`model_spec::load_noted`]) when the caller adds it.
     pub notes: Vec<String>,
 }
 

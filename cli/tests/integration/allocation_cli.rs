@@ -307,33 +307,33 @@ fn a_vehicle_without_speed_limits_saturates_at_the_inversion_speed_cap() {
         .args(["--tau", "0,-1e6,0", "--json"])
         .output()
         .unwrap();
-    // A demand beyond reach is a result (exit 1), not bad input (exit 2).
+    // A demand beyond reach is a result, not bad input: the QP saturates (exit 0), both
+    // vertical thrusters at the cap's thrust, the rest of the demand in the slack.
     assert_eq!(
         o.status.code(),
-        Some(1),
+        Some(0),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["status"], "beyond_reach");
-    // Heave: both vertical thrusters push up (−z) at most t_cap each.
-    let heave_min = v["reach"][1][0].as_f64().unwrap();
-    assert!(
-        (heave_min + 2.0 * t_cap).abs() < 1e-6 * t_cap,
-        "{heave_min} vs {}",
-        -2.0 * t_cap
+    assert_eq!(
+        v["saturated"],
+        serde_json::json!(["none", "upper", "upper"])
     );
-    let unmet = v["unmet"][1].as_f64().unwrap();
-    assert!((unmet - (-1e6 - heave_min)).abs() < 1e-6, "{unmet}");
-    assert_eq!(v["unmet"][0], 0.0);
-    let beyond: Vec<&str> = v["beyond_limits"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|b| b["thruster"].as_str().unwrap())
-        .collect();
-    assert_eq!(beyond, ["vf", "va"]);
-    assert!(String::from_utf8_lossy(&o.stderr).contains("fail: heave: demanded -1000000.000 N"));
+    for (k, tk) in v["thrusts"].as_array().unwrap().iter().enumerate().skip(1) {
+        let tk = tk.as_f64().unwrap();
+        assert!(
+            (tk - t_cap).abs() < 1e-6 * t_cap,
+            "thrust {k}: {tk} vs {t_cap}"
+        );
+    }
+    // Heave: both push up (−z) with t_cap each; the slack is what is left of −10⁶ N.
+    let slack = v["slack"][1].as_f64().unwrap();
+    assert!(
+        (slack - (-1e6 + 2.0 * t_cap)).abs() < 1e-3,
+        "{slack} vs {}",
+        -1e6 + 2.0 * t_cap
+    );
     // The inverse clips at the same limit and inverts it to exactly the cap.
     let o = fathom()
         .arg("allocate")

@@ -281,3 +281,38 @@ fn deny_warnings_fails_on_a_mistake_not_on_a_note() {
     let text = String::from_utf8_lossy(&ok.stdout);
     assert!(text.contains("No warnings.") && text.contains("Notes:") && text.contains("buoyant"));
 }
+
+/// The published asymmetry of an added-mass table (M_wdot 0.2401 against Z_qdot 0.240) is a
+/// note with both values: `--deny-warnings` passes.
+#[test]
+fn added_mass_rounding_is_a_note_that_deny_warnings_accepts() {
+    let text = std::fs::read_to_string(specs().join("testbed_auv.toml")).unwrap();
+    let props = specs().join("propellers");
+    let rounded = text.replace("M_wdot = 0.240 ", "M_wdot = 0.2401").replace(
+        "propeller_file = \"propellers/",
+        &format!("propeller_file = \"{}/", props.display()),
+    );
+    assert_ne!(rounded, text);
+    let dir = std::env::temp_dir().join(format!("fathom_sym_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("rounded.toml");
+    std::fs::write(&path, &rounded).unwrap();
+    let out = fathom()
+        .args(["check", "--deny-warnings"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let notes = text.split("Notes:").nth(1).unwrap_or("");
+    assert!(
+        notes.contains("M_wdot = 0.2401") && notes.contains("symmetrized to 0.24005"),
+        "{text}"
+    );
+}

@@ -7,8 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use verify::sim::{
-    merge, run_study, sample_factors, sample_seed, study_key, FailureKind, Outcome, Shard,
-    SimError, Study,
+    merge, run_study, sample_factors, sample_seed, study_key, FailureKind, Outcome, Shard, Study,
 };
 
 fn root(p: &str) -> PathBuf {
@@ -88,83 +87,84 @@ fn fathom(args: &[&str]) -> std::process::Output {
         .expect("run fathom")
 }
 
+/// A demand a thousand times beyond reach does not stop a run: the QP saturates (its slack
+/// takes what the thrusters cannot give), both vertical thrusters at their limits from the
+/// step on, and the run completes.
 #[test]
-fn a_qp_failure_inside_the_run_is_saturation_with_the_demand_and_the_thrusters() {
+fn a_demand_far_beyond_reach_saturates_and_the_run_goes_on() {
     let spec = model_spec::load(&root("specs/testbed_auv_limited.toml")).unwrap();
     let model = verify::load_model(&root("specs/testbed_auv_limited.toml"), None).unwrap();
     let scenario = verify::scenario::load(&saturating_scenario()).unwrap();
-    let e = verify::sim::simulate(model.as_ref(), &scenario, &scenario.controllers[0]).unwrap_err();
-    assert_eq!(e.kind(), FailureKind::Saturated, "{e}");
-    assert_eq!(e.time(), Some(STEP_AT), "{e}");
-    let SimError::Saturated {
-        t,
-        demand,
-        reach,
-        thrusters,
-        ..
-    } = &e
-    else {
-        panic!("not a saturation: {e}")
-    };
-    assert_eq!(*t, STEP_AT);
-    // The vehicle is at rest at the step: FL asks for (m − Z_ẇ)·k_p·Δz of heave force (plus
-    // the net buoyancy and the pitch coupling, below 1e-3 of it).
-    let heave = demand.iter().find(|(d, _)| d == "heave").unwrap().1;
-    let expected = (spec.rigid_body.mass - spec.added_mass[2][2]) * 1.0 * DEPTH_STEP;
-    assert!(
-        ((heave - expected) / expected).abs() < 1e-3,
-        "heave demand {heave} N, expected about {expected} N"
-    );
-    // Heave is beyond reach: its box ends where both vertical thrusters give their most.
-    let (_, lo, hi) = reach.iter().find(|(d, _, _)| d == "heave").unwrap();
-    assert!(*lo < 0.0 && *hi > 0.0 && heave > 1e3 * hi, "{lo} … {hi}");
-    // Both vertical thrusters (the free ones) are driven past their limits.
-    let names: Vec<&str> = thrusters.iter().map(|(n, ..)| n.as_str()).collect();
-    assert_eq!(names, ["vf", "va"]);
-    for (n, t_ls, lo, hi) in thrusters {
+    let log = verify::sim::simulate(model.as_ref(), &scenario, &scenario.controllers[0])
+        .unwrap_or_else(|e| panic!("{e}"));
+    // The thrusters stay within their speed limits, and the vehicle, pushing as hard as
+    // they can, is still within metres of the start 2 s after a 10 km step.
+    for k in [1, 2] {
+        let limit = spec.thrusters[k].max_speed.unwrap();
+        let peak = (0..log.speed.len())
+            .map(|i| log.speed.get(i).unwrap()[k].abs())
+            .fold(0.0, f64::max);
         assert!(
-            !(lo <= t_ls && t_ls <= hi),
-            "{n}: {t_ls} within {lo} … {hi}"
+            peak <= limit * (1.0 + 1e-12) && peak > 0.8 * limit,
+            "thruster {k}: {peak}"
         );
     }
-    let text = e.to_string();
-    assert!(text.starts_with("thrusters saturated at t = 1 s"), "{text}");
-    assert!(!text.contains("set-up"), "{text}");
+    let z = log.x.get(log.x.len() - 1).unwrap()[1];
+    assert!(z.abs() < 10.0, "z = {z}");
+    assert!(log.t.last().unwrap() > &(scenario.duration - 0.2));
 }
+
+/// The BlueROV2 T200 hold at ±60 % (seed 1, 12 samples): FL fails samples 1, 5 and 9
+/// (saturated: demands thousands of times beyond reach, where the QP solver gives up) and 8
+/// (attitude: pitch through 90°); each is listed with its seed, factors, category and time.
+const WILD: (&str, &str, usize, f64) = (
+    "specs/bluerov2_heavy_t200.toml",
+    "scenarios/bluerov2_t200_hold.toml",
+    12,
+    60.0,
+);
 
 #[test]
 fn failed_samples_are_listed_with_category_time_seed_and_factors() {
-    let s = study(
-        "specs/testbed_auv_limited.toml",
-        &saturating_scenario(),
-        3,
-        10.0,
-        1,
-        Shard::ALL,
-    );
+    let (spec, sc, n, pct) = WILD;
+    let s = study(spec, &root(sc), n, pct, 1, Shard::ALL);
     let params = &s.study.sampler.parameters;
     let sum = &s.summary[0];
-    assert_eq!((sum.n_ok, sum.n_failed), (0, 3));
-    assert_eq!(sum.failure_counts, [(FailureKind::Saturated, 3)]);
-    for (i, f) in sum.failures.iter().enumerate() {
-        assert_eq!(f.index, i);
+    assert_eq!((sum.n_ok, sum.n_failed), (8, 4));
+    assert_eq!(
+        sum.failure_counts,
+        [(FailureKind::Attitude, 1), (FailureKind::Saturated, 3)]
+    );
+    let listed: Vec<(usize, FailureKind)> =
+        sum.failures.iter().map(|f| (f.index, f.kind)).collect();
+    assert_eq!(
+        listed,
+        [
+            (1, FailureKind::Saturated),
+            (5, FailureKind::Saturated),
+            (8, FailureKind::Attitude),
+            (9, FailureKind::Saturated)
+        ]
+    );
+    for f in &sum.failures {
         // One draw per parameter (none correlated): sample i starts at draw i·P.
-        assert_eq!(f.seed, sample_seed(1, i, params.len()));
+        assert_eq!(f.seed, sample_seed(1, f.index, params.len()));
         let factors: Vec<f64> = f.factors.iter().map(|(_, v)| *v).collect();
         assert_eq!(factors, sample_factors(f.seed, params));
-        assert_eq!((f.kind, f.t), (FailureKind::Saturated, Some(STEP_AT)));
-        assert!(f.error.contains("heave"), "{}", f.error);
-        match &s.samples[i].outcomes[0] {
-            Outcome::Failed { kind, t, .. } => {
-                assert_eq!((*kind, *t), (FailureKind::Saturated, Some(STEP_AT)))
-            }
-            o => panic!("sample {i} did not fail: {o:?}"),
+        let t = f.t.unwrap();
+        assert!(t > 0.0 && t < 30.0, "{t}");
+        match &s.samples[f.index].outcomes[0] {
+            Outcome::Failed { kind, t: tt, .. } => assert_eq!((*kind, *tt), (f.kind, f.t)),
+            o => panic!("sample {} did not fail: {o:?}", f.index),
+        }
+        if f.kind == FailureKind::Saturated {
+            assert!(f.error.contains("heave can reach at most"), "{}", f.error);
         }
     }
     // The JSON names the category by its word.
     let v = serde_json::to_value(&s).unwrap();
-    assert_eq!(v["samples"][0]["outcomes"][0]["kind"], "saturated");
-    assert_eq!(v["summary"][0]["failures"][2]["t"], STEP_AT);
+    assert_eq!(v["samples"][1]["outcomes"][0]["kind"], "saturated");
+    assert_eq!(v["samples"][8]["outcomes"][0]["kind"], "attitude");
 }
 
 #[test]
@@ -265,16 +265,19 @@ fn assert_no_null(v: &serde_json::Value, at: &str) {
 
 #[test]
 fn sample_rerun_of_a_failed_sample_writes_the_log_up_to_the_failure_and_exits_1() {
-    let spec = root("specs/testbed_auv_limited.toml");
-    let sc = saturating_scenario();
+    let (spec, sc, n, pct) = WILD;
+    let (spec, sc) = (root(spec), root(sc));
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_failures_sample");
     let _ = std::fs::remove_dir_all(&dir);
+    let (n, pct) = (n.to_string(), pct.to_string());
     let args = [
         "simulate",
         spec.to_str().unwrap(),
         sc.to_str().unwrap(),
         "--monte-carlo",
-        "3",
+        &n,
+        "--uncertainty",
+        &pct,
         "--seed",
         "1",
         "--sample",
@@ -288,21 +291,31 @@ fn sample_rerun_of_a_failed_sample_writes_the_log_up_to_the_failure_and_exits_1(
         String::from_utf8_lossy(&o.stderr),
     );
     assert_eq!(o.status.code(), Some(1), "{out}\n{err}");
-    assert!(
-        out.contains("`fl` failed (saturated) at t = 1.000 s"),
-        "{out}"
-    );
+    assert!(out.contains("`fl` failed (saturated) at t = "), "{out}");
     assert!(err.contains("fail: `fl` failed (saturated)"), "{err}");
-    // The CSV is sampled every 0.1 s: rows t = 0, 0.1, …, 0.9 come before the failure at 1 s.
+    // JSON: the failure with its category and time, and no null anywhere.
+    let mut a = args[..11].to_vec();
+    a.push("--json");
+    let o = fathom(&a);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["fl"]["failure"]["kind"], "saturated");
+    let t = v["fl"]["failure"]["t"].as_f64().unwrap();
+    assert!(v["fl"]["failure"]["logged_until"].as_f64().unwrap() < t);
+    assert_no_null(&v, "$");
+    // The CSV (a row every 0.1 s) ends before the failure, and holds every row up to it.
     let csv = std::fs::read_to_string(dir.join("fl.csv")).unwrap();
     let times: Vec<f64> = csv
         .lines()
         .skip(1)
         .map(|l| l.split(',').next().unwrap().parse().unwrap())
         .collect();
-    assert_eq!(times.len(), 10, "{times:?}");
-    assert!(times.iter().all(|t| *t < STEP_AT));
-    assert!((times[9] - 0.9).abs() < 1e-9, "{times:?}");
+    assert!(times.iter().all(|x| *x < t), "{t}");
+    assert!(
+        times.len() as f64 >= (t / 0.1).floor() - 1.0,
+        "{} rows, t = {t}",
+        times.len()
+    );
     for fig in [
         "fig4a_trajectory.svg",
         "fig5_velocities.svg",
@@ -310,26 +323,16 @@ fn sample_rerun_of_a_failed_sample_writes_the_log_up_to_the_failure_and_exits_1(
     ] {
         assert!(dir.join(fig).is_file(), "{fig} not written");
     }
-    // JSON: the failure with its category and time, and no null anywhere.
-    let mut a = args[..9].to_vec();
-    a.push("--json");
-    let o = fathom(&a);
-    assert_eq!(o.status.code(), Some(1));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["fl"]["failure"]["kind"], "saturated");
-    assert_eq!(v["fl"]["failure"]["t"], STEP_AT);
-    assert!(v["fl"]["failure"]["logged_until"].as_f64().unwrap() < STEP_AT);
-    assert_no_null(&v, "$");
 }
 
 #[test]
 fn merged_shards_list_the_failures_of_the_unsharded_study() {
-    let sc = saturating_scenario();
-    let spec = "specs/testbed_auv_limited.toml";
-    let whole = study(spec, &sc, 3, 10.0, 1, Shard::ALL);
+    let (spec, sc, n, pct) = WILD;
+    let sc = root(sc);
+    let whole = study(spec, &sc, n, pct, 1, Shard::ALL);
     let parts: Vec<Study> = [2, 1]
         .iter()
-        .map(|&k| study(spec, &sc, 3, 10.0, 1, Shard::new(k, 2).unwrap()))
+        .map(|&k| study(spec, &sc, n, pct, 1, Shard::new(k, 2).unwrap()))
         .collect();
     let round: Vec<Study> = parts
         .iter()
@@ -337,7 +340,7 @@ fn merged_shards_list_the_failures_of_the_unsharded_study() {
         .collect();
     let merged = merge(round).unwrap();
     assert_eq!(merged, whole);
-    assert_eq!(merged.summary[0].failures.len(), 3);
+    assert_eq!(merged.summary[0].failures.len(), 4);
     // The text `fathom merge` prints equals the unsharded run's.
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_failures_merge");
     std::fs::create_dir_all(&dir).unwrap();
@@ -346,7 +349,9 @@ fn merged_shards_list_the_failures_of_the_unsharded_study() {
         root(spec).to_str().unwrap().to_string(),
         sc.to_str().unwrap().to_string(),
         "--monte-carlo".into(),
-        "3".into(),
+        n.to_string(),
+        "--uncertainty".into(),
+        pct.to_string(),
         "--seed".into(),
         "1".into(),
     ];
@@ -376,8 +381,11 @@ fn merged_shards_list_the_failures_of_the_unsharded_study() {
         String::from_utf8_lossy(&text.stdout),
     );
     assert_eq!(m, t);
-    assert!(t.contains("fl: 0 completed, 3 failed (3 saturated)"), "{t}");
-    assert!(t.contains("failed: sample 2 (seed "), "{t}");
+    assert!(
+        t.contains("fl: 8 completed, 4 failed (1 attitude, 3 saturated)"),
+        "{t}"
+    );
+    assert!(t.contains("failed: sample 8 (seed "), "{t}");
 }
 
 #[test]

@@ -269,7 +269,8 @@ fn thruster_positions_in_millimetres_are_flagged() {
 }
 
 /// An added-mass pair asymmetric by rounding (Z_qdot = 0.240 against M_wdot = 0.2401,
-/// relative 4.2e-4 ≤ 1e-3) is symmetrized to the mean 0.24005 with a note giving both values;
+/// relative 4.2e-4 ≤ 1e-3) is symmetrized to the mean 0.24005 with a note giving both values
+/// (not a warning: `--deny-warnings` accepts it);
 /// 0.250 against 0.240 (4 %) is refused as before; a symmetric spec is unchanged.
 #[test]
 fn added_mass_asymmetric_by_rounding_is_symmetrized_with_a_warning() {

@@ -81,6 +81,11 @@ pub const DEFAULT_SLACK_WEIGHT_RATIO: f64 = 1e6;
 ///   (~70 → ~37 µs on the shared 2-core machine) and every accuracy test still passes;
 /// - `max_step_fraction` 0.99 (clarabel's default): 0.999 saved an iteration but ended in
 ///   `InsufficientProgress` on some random unattainable demands;
+/// - infeasibility tolerances 1e-14 (clarabel's default 1e-8): the slack makes every demand
+///   feasible, yet at the default tolerances clarabel declared `PrimalInfeasible` on demands
+///   1.5 times beyond the attainable set of a 2 kN-thruster work-class ROV (1.1e4 N of heave
+///   against 7.7e3 N); at 1e-14 it solves them (the slack takes the rest), and a solvable
+///   problem's iterates do not change (the tolerance only decides an infeasibility claim);
 /// - equilibration on (P's diagonal spans 6 decades); no presolve and no zero-dropping
 ///   (either would forbid data updates); qdldl (the KKT systems are tiny); at most 100
 ///   iterations (testbed allocations take 4–10).
@@ -136,6 +141,8 @@ impl QpSettings {
             .tol_gap_abs(self.tol)
             .tol_gap_rel(self.tol)
             .tol_feas(self.tol)
+            .tol_infeas_abs(1e-14)
+            .tol_infeas_rel(1e-14)
             .direct_solve_method("qdldl".to_string())
             .build()
             .map_err(|e| AllocError::Setup(format!("clarabel settings: {e}")))
