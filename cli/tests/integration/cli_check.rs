@@ -243,29 +243,11 @@ propeller_file = "{p}"
 /// testbed, whose only findings are notes (its net buoyancy), exits 0.
 #[test]
 fn deny_warnings_fails_on_a_mistake_not_on_a_note() {
-    let text = std::fs::read_to_string(specs().join("testbed_auv.toml")).unwrap();
-    // The spec's propeller files are relative to it: the copy names them absolutely.
-    let props = specs().join("propellers");
-    let mm = text
-        .replace(
-            "position = [-0.9, 0.0, 0.0]",
-            "position = [-900.0, 0.0, 0.0]",
-        )
-        .replace(
-            "propeller_file = \"propellers/",
-            &format!("propeller_file = \"{}/", props.display()),
-        );
-    assert_ne!(mm, text);
-    let dir = std::env::temp_dir().join(format!("fathom_deny_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("mm.toml");
-    std::fs::write(&path, &mm).unwrap();
-    let out = fathom()
-        .args(["check", "--deny-warnings"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
+    let out = deny_warnings_on_testbed_with(
+        "position = [-0.9, 0.0, 0.0]",
+        "position = [-900.0, 0.0, 0.0]",
+        "deny",
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
@@ -286,23 +268,7 @@ fn deny_warnings_fails_on_a_mistake_not_on_a_note() {
 /// note with both values: `--deny-warnings` passes.
 #[test]
 fn added_mass_rounding_is_a_note_that_deny_warnings_accepts() {
-    let text = std::fs::read_to_string(specs().join("testbed_auv.toml")).unwrap();
-    let props = specs().join("propellers");
-    let rounded = text.replace("M_wdot = 0.240 ", "M_wdot = 0.2401").replace(
-        "propeller_file = \"propellers/",
-        &format!("propeller_file = \"{}/", props.display()),
-    );
-    assert_ne!(rounded, text);
-    let dir = std::env::temp_dir().join(format!("fathom_sym_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("rounded.toml");
-    std::fs::write(&path, &rounded).unwrap();
-    let out = fathom()
-        .args(["check", "--deny-warnings"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
+    let out = deny_warnings_on_testbed_with("M_wdot = 0.240 ", "M_wdot = 0.2401", "sym");
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(
         out.status.code(),
@@ -315,4 +281,27 @@ fn added_mass_rounding_is_a_note_that_deny_warnings_accepts() {
         notes.contains("M_wdot = 0.2401") && notes.contains("symmetrized to 0.24005"),
         "{text}"
     );
+}
+
+/// `fathom check --deny-warnings` on the testbed spec with `from` replaced by `to`, written to
+/// a scratch file (its propeller files named absolutely, as the copy is elsewhere).
+fn deny_warnings_on_testbed_with(from: &str, to: &str, tag: &str) -> std::process::Output {
+    let text = std::fs::read_to_string(specs().join("testbed_auv.toml")).unwrap();
+    assert!(text.contains(from), "{from}");
+    let props = specs().join("propellers");
+    let changed = text.replace(from, to).replace(
+        "propeller_file = \"propellers/",
+        &format!("propeller_file = \"{}/", props.display()),
+    );
+    let dir = std::env::temp_dir().join(format!("fathom_{tag}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("spec.toml");
+    std::fs::write(&path, &changed).unwrap();
+    let out = fathom()
+        .args(["check", "--deny-warnings"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    out
 }
