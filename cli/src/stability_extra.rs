@@ -81,22 +81,19 @@ pub fn verdict_text(c: &ControllerCheck, criteria: &Criteria, sample: bool) -> S
     let mut t = String::new();
     if let Some(d) = &c.design_loop {
         let da = &d.analysis;
-        let max = da
-            .modes
-            .iter()
-            .filter(|m| m.kind.is_controlled())
-            .map(|m| m.error)
-            .fold(0.0, f64::max);
         let _ = writeln!(
             t,
-            "  design loop ({}): max |λ − λ_designed| {:.3e} over its controlled modes (tolerance {:.3e}{})",
-            d.idealized.join("; "),
-            max,
+            "  {}: max |λ − λ_designed| {:.3e} over its controlled modes (tolerance {:.3e}{})",
+            d.label(),
+            da.max_design_error(),
             d.tolerance,
             if da.clusters.is_empty() {
                 String::new()
             } else {
-                format!(", {} repeated root(s) judged as clusters", da.clusters.len())
+                format!(
+                    ", {} repeated root(s) judged as clusters",
+                    da.clusters.len()
+                )
             }
         );
         let _ = writeln!(

@@ -513,6 +513,17 @@ pub fn analyse(cl: &ClosedLoop<'_>, criteria: &Criteria) -> Result<Analysis, Sta
     })
 }
 
+impl Analysis {
+    /// max |λ − λ_designed| over the controlled modes (0 when there is none).
+    pub fn max_design_error(&self) -> f64 {
+        self.modes
+            .iter()
+            .filter(|m| m.kind.is_controlled())
+            .map(|m| m.error)
+            .fold(0.0, f64::max)
+    }
+}
+
 /// The bound on |z| of a judged mode of the sampled loop: exp(−margin·dt) for a controlled
 /// mode, exp(−margin_uncontrolled·dt) for the others.
 fn discrete_limit(kind: ModeKind, criteria: &Criteria, dt: f64) -> f64 {

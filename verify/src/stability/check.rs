@@ -237,12 +237,7 @@ fn check_controller(
         controller: c.name.clone(),
         error,
     };
-    let Loops {
-        real,
-        analysis,
-        tolerance,
-        design,
-    } = analyse_loops(
+    let loops = analyse_loops(
         plant,
         input.model,
         ideal,
@@ -253,6 +248,13 @@ fn check_controller(
         judge_design,
     )
     .map_err(analysis_error)?;
+    let reproduces_design = judge_design && loops.reproduces_design();
+    let Loops {
+        real,
+        analysis,
+        tolerance,
+        design,
+    } = loops;
     ensure_finite(&analysis)?;
     if let Some(d) = &design {
         ensure_finite(&d.analysis)?;
@@ -261,10 +263,6 @@ fn check_controller(
         controller: c.name.clone(),
         error,
     })?;
-    let reproduces_design = judge_design
-        && design
-            .as_ref()
-            .map_or(analysis.matches_design, |d| d.analysis.matches_design);
     Ok(ControllerCheck {
         active_set: ActiveSetAtTrim::of(&real),
         design_tolerance: design.as_ref().map_or(tolerance, |d| d.tolerance),
@@ -371,11 +369,7 @@ fn point_verdict(
         }
         if let Some(d) = &c.design_loop {
             for f in &d.analysis.failures {
-                verdict.fail(format!(
-                    "controller `{}`: design loop ({}): {f}",
-                    a.controller,
-                    d.idealized.join("; ")
-                ));
+                verdict.fail(format!("controller `{}`: {}: {f}", a.controller, d.label()));
             }
         }
         for w in &a.warnings {

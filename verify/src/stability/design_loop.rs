@@ -252,9 +252,21 @@ fn analyse_loops_with<'a>(
     })
 }
 
+/// `design loop (<what it changes>)`: how reports name the design loop.
+fn label(changes: &[String]) -> String {
+    format!("design loop ({})", changes.join("; "))
+}
+
+impl DesignLoopCheck {
+    /// `design loop (<what it changes>)`: how reports name this loop before its failures.
+    pub fn label(&self) -> String {
+        label(&self.idealized)
+    }
+}
+
 /// An error of the design loop, saying it is the design loop's.
 fn design_loop_error(e: StabilityError, changes: &[String]) -> StabilityError {
-    let what = format!("design loop ({}): ", changes.join("; "));
+    let what = format!("{}: ", label(changes));
     match e {
         StabilityError::Input(m) => StabilityError::Input(format!("{what}{m}")),
         StabilityError::Trim(m) => StabilityError::Trim(format!("{what}{m}")),

@@ -406,17 +406,10 @@ pub fn run_cases(
 /// The summary of one case's loops.
 fn summary(l: &super::design_loop::Loops<'_>, judge_design: bool) -> CaseSummary {
     let a = &l.analysis;
-    let max_error = |a: &super::Analysis| {
-        a.modes
-            .iter()
-            .filter(|m| m.kind.is_controlled())
-            .map(|m| m.error)
-            .fold(0.0, f64::max)
-    };
     let mut failures = a.failures.clone();
     if let Some(d) = &l.design {
         failures.extend(d.analysis.failures.iter().map(|f| Failure {
-            message: format!("design loop ({}): {}", d.idealized.join("; "), f.message),
+            message: format!("{}: {}", d.label(), f.message),
             ..f.clone()
         }));
     }
@@ -428,8 +421,8 @@ fn summary(l: &super::design_loop::Loops<'_>, judge_design: bool) -> CaseSummary
         max_design_error: l
             .design
             .as_ref()
-            .map_or(max_error(a), |d| max_error(&d.analysis)),
-        max_shift: l.design.as_ref().map(|_| max_error(a)),
+            .map_or(a.max_design_error(), |d| d.analysis.max_design_error()),
+        max_shift: l.design.as_ref().map(|_| a.max_design_error()),
         stable: a.stable,
         meets_margin: a.meets_margin,
         reproduces_design: judge_design.then(|| l.reproduces_design()),
